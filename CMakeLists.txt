@@ -1,0 +1,35 @@
+# EVOLVE: test-time training of VLA policies over LCM, on MuJoCo scenes.
+cmake_minimum_required(VERSION 3.20)
+project(evolve LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(mujoco 2.2 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Java REQUIRED COMPONENTS Development)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+include_directories(${CMAKE_SOURCE_DIR})
+
+enable_testing()
+
+add_subdirectory(lcmtypes)
+add_subdirectory(deploy)
+add_subdirectory(actor)
+add_subdirectory(tests)

@@ -1,0 +1,4 @@
+# deploy/: set-up, launchers, the `evolve` front door and its command-line helpers.
+add_subdirectory(cli)
+add_subdirectory(evolve)
+configure_file(lcm-spy.in ${CMAKE_BINARY_DIR}/lcm-spy @ONLY)

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs the Debian packages EVOLVE needs (only the missing ones; a no-op when all are
+# there), raises the UDP receive buffer limit for LCM, and builds into build/.
+#   deploy/setup.sh            install + configure + build
+#   deploy/setup.sh --no-build install only
+set -euo pipefail
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${EVOLVE_BUILD_DIR:-$here/build}"
+
+packages=(build-essential cmake pkg-config
+  liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev
+  libmujoco-dev libeigen3-dev libopencv-dev
+  libegl-dev libegl-mesa0 libgl-dev libgl1-mesa-dri
+  libhdf5-dev nlohmann-json3-dev
+  libgtest-dev libbenchmark-dev default-jdk-headless)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  sudo_cmd=""; [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+  $sudo_cmd apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# LCM over UDP multicast drops large bursts unless the kernel allows big receive buffers.
+if [ "$(cat /proc/sys/net/core/rmem_max 2>/dev/null || echo 0)" -lt 16777216 ]; then
+  if [ "$(id -u)" -eq 0 ]; then sysctl -q -w net.core.rmem_max=16777216 || true
+  else echo "setup: note: run 'sudo sysctl -w net.core.rmem_max=16777216' for reliable LCM" >&2; fi
+fi
+
+[ "${1:-}" = "--no-build" ] && exit 0
+cmake -S "$here" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build "$build_dir" -j"$(nproc)"

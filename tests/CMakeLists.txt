@@ -1,0 +1,1 @@
+# tests/ mirrors the source folders.
