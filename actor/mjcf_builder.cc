@@ -227,7 +227,7 @@ void Gripper(std::ostream& os) {
     os << "        <joint name=\"finger_" << side << "\" type=\"slide\" axis=\"0 " << (left ? "1" : "-1")
        << " 0\" range=\"0 " << F(GripperGeometry::kMaxOpening) << "\" damping=\"2\" armature=\"0.01\"/>\n";
     os << "        <geom type=\"box\" pos=\"0 " << F(left ? ht : -ht) << " -0.036\" size=\"0.011 " << F(ht)
-       << " 0.036\" rgba=\"0.55 0.55 0.6 1\" mass=\"0.03\" friction=\"2 0.02 0.002\" condim=\"4\" "
+       << " 0.036\" rgba=\"0.55 0.55 0.6 1\" mass=\"0.03\" friction=\"2 0.02 0.002\" "
        << "solref=\"0.005 1\"/>\n";
     os << "      </body>\n";
   }
@@ -256,8 +256,8 @@ std::string BuildMjcf(const TaskSpec& task, int render_size) {
   std::ostringstream os;
   os << "<mujoco model=\"" << task.name << "\">\n"
      << "  <compiler angle=\"radian\" autolimits=\"true\"/>\n"
-     << "  <option timestep=\"0.0025\" integrator=\"implicit\"/>\n"
-     << "  <size nconmax=\"400\" njmax=\"1200\"/>\n"
+     << "  <option timestep=\"0.005\" iterations=\"30\" tolerance=\"1e-6\" jacobian=\"sparse\" solver=\"Newton\"/>\n"
+     << "  <size nconmax=\"150\" njmax=\"500\"/>\n"
      << "  <visual>\n"
      << "    <global offwidth=\"" << render_size << "\" offheight=\"" << render_size << "\"/>\n"
      << "    <quality shadowsize=\"0\" offsamples=\"0\"/>\n"
@@ -268,8 +268,10 @@ std::string BuildMjcf(const TaskSpec& task, int render_size) {
      << "  </default>\n"
      << "  <worldbody>\n"
      << "    <light directional=\"true\" castshadow=\"false\" pos=\"0 -0.5 1.5\" dir=\"0.2 0.4 -1\" diffuse=\"0.5 0.5 0.5\"/>\n"
-     << "    <geom name=\"floor\" type=\"plane\" pos=\"0 0 -0.75\" size=\"2 2 0.1\" rgba=\"0.32 0.34 0.38 1\"/>\n"
-     << "    <geom name=\"table\" type=\"box\" pos=\"0 0 -0.02\" size=\"0.5 0.4 0.02\" rgba=\"0.78 0.72 0.62 1\" friction=\"0.8 0.01 0.001\"/>\n"
+     // The table top collides as a plane (cheaper than box-box contacts); the box is its look.
+     << "    <geom name=\"floor\" type=\"box\" pos=\"0 0 -0.76\" size=\"1.5 1.5 0.01\" rgba=\"0.32 0.34 0.38 1\"" << kVisual << "/>\n"
+     << "    <geom name=\"table_top\" type=\"plane\" pos=\"0 0 0\" size=\"0.5 0.4 0.01\" rgba=\"0 0 0 0\" group=\"3\" friction=\"0.8 0.01 0.001\"/>\n"
+     << "    <geom name=\"table\" type=\"box\" pos=\"0 0 -0.02\" size=\"0.5 0.4 0.02\" rgba=\"0.78 0.72 0.62 1\"" << kVisual << "/>\n"
      << "    <camera name=\"agentview\" pos=\"0 -0.72 0.62\" xyaxes=\"1 0 0 0 0.62 0.78\" fovy=\"52\"/>\n";
   for (const auto& f : task.fixtures) Fixture(os, f);
   for (const auto& o : task.objects) Object(os, o);

@@ -1,0 +1,71 @@
+#include "deploy/evolve/cli_common.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "actor/suites.h"
+
+namespace evolve::cli {
+
+const SuiteSpec& SuiteFlag(const FlagParser& flags, const std::string& program) {
+  try {
+    return FindSuite(flags.Get("suite"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(program + ": --suite: " + e.what());
+  }
+}
+
+std::vector<int> TaskList(const std::string& text, const SuiteSpec& suite, const std::string& program) {
+  std::vector<int> out;
+  const int n = static_cast<int>(suite.tasks.size());
+  if (text == "all") {
+    for (int i = 0; i < n; ++i) out.push_back(i);
+    return out;
+  }
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    const size_t comma = text.find(',', pos);
+    const std::string item = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (item.empty() || *end != '\0' || v < 0 || v >= n) {
+      throw UsageError(program + ": --tasks must be 'all' or indices in [0, " + std::to_string(n) +
+                       ") separated by commas, got '" + text + "'");
+    }
+    out.push_back(static_cast<int>(v));
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  return out;
+}
+
+void CheckOutputPath(const std::string& path, const std::string& extension, const std::string& program) {
+  namespace fs = std::filesystem;
+  if (path.size() <= extension.size() || path.compare(path.size() - extension.size(), extension.size(), extension) != 0) {
+    throw UsageError(program + ": output '" + path + "' must end with " + extension);
+  }
+  fs::path dir = fs::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  if (!fs::is_directory(dir)) throw UsageError(program + ": output folder '" + dir.string() + "' does not exist");
+  if (access(dir.c_str(), W_OK) != 0) throw UsageError(program + ": output folder '" + dir.string() + "' is not writable");
+  if (fs::is_directory(path)) throw UsageError(program + ": output '" + path + "' is a folder");
+}
+
+std::string PartialPath(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  const auto slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return path + ".partial";
+  return path.substr(0, dot) + ".partial" + path.substr(dot);
+}
+
+void MoveIntoPlace(const std::string& from, const std::string& to) {
+  if (std::rename(from.c_str(), to.c_str()) != 0) {
+    std::remove(from.c_str());
+    throw std::runtime_error("could not move " + from + " to " + to);
+  }
+}
+
+}  // namespace evolve::cli

@@ -1,0 +1,30 @@
+#pragma once
+/// @file
+/// Helpers shared by the `evolve` sub-commands: suite/task flag validation, output-path
+/// checks and atomic file placement. Stateless.
+
+#include <string>
+#include <vector>
+
+#include "actor/task_spec.h"
+#include "deploy/cli/flag_parser.h"
+
+namespace evolve::cli {
+
+/// The suite named by --suite, or UsageError listing the accepted names.
+const SuiteSpec& SuiteFlag(const FlagParser& flags, const std::string& program);
+
+/// Task indices from a "--tasks" list ("all" or "0,3,7"), each checked against the suite.
+std::vector<int> TaskList(const std::string& text, const SuiteSpec& suite, const std::string& program);
+
+/// Throws UsageError unless `path` ends with `extension` and its folder exists and is
+/// writable.
+void CheckOutputPath(const std::string& path, const std::string& extension, const std::string& program);
+
+/// A temporary name beside `path` keeping its extension ("a/b.png" -> "a/b.partial.png").
+std::string PartialPath(const std::string& path);
+
+/// Renames `from` onto `to`; throws std::runtime_error on failure.
+void MoveIntoPlace(const std::string& from, const std::string& to);
+
+}  // namespace evolve::cli

@@ -1,0 +1,15 @@
+#pragma once
+/// @file
+/// Sub-commands of the `evolve` front door. Each takes the argv after the sub-command's
+/// name, returns the process exit status, and throws UsageError for bad flags (exit 2) or
+/// std::exception for failures (exit 1); main() prints the message.
+
+namespace evolve::cli {
+
+int Suites(int argc, char** argv);
+int Render(int argc, char** argv);
+int Demos(int argc, char** argv);
+int Replay(int argc, char** argv);
+int Bench(int argc, char** argv);
+
+}  // namespace evolve::cli

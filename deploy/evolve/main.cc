@@ -1,0 +1,53 @@
+// evolve: the user's front door to EVOLVE's offline jobs.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "deploy/cli/flag_parser.h"
+#include "deploy/evolve/commands.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  int (*run)(int, char**);
+  const char* help;
+};
+
+const Command kCommands[] = {
+    {"suites", evolve::cli::Suites, "list the benchmark suites, tasks, instructions and max steps"},
+    {"render", evolve::cli::Render, "render a task's scene from a camera to a PNG"},
+    {"demos", evolve::cli::Demos, "record scripted-expert demonstrations (LIBERO robomimic HDF5)"},
+    {"replay", evolve::cli::Replay, "turn a recorded demonstration into an MP4 video"},
+    {"bench", evolve::cli::Bench, "benchmarks: `evolve bench sim`"},
+};
+
+void Usage(FILE* out) {
+  std::fprintf(out, "usage: evolve COMMAND [flags]   (evolve COMMAND --help for its flags)\n\ncommands:\n");
+  for (const auto& c : kCommands) std::fprintf(out, "  %-8s %s\n", c.name, c.help);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") || !std::strcmp(argv[1], "help")) {
+    Usage(argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  for (const auto& c : kCommands) {
+    if (std::strcmp(argv[1], c.name) != 0) continue;
+    try {
+      return c.run(argc - 1, argv + 1);
+    } catch (const evolve::UsageError& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "evolve %s: error: %s\n", c.name, e.what());
+      return 1;
+    }
+  }
+  std::fprintf(stderr, "evolve: unknown command '%s'\n", argv[1]);
+  Usage(stderr);
+  return 2;
+}
