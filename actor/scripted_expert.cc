@@ -94,8 +94,9 @@ void ScriptedExpert::PlanTurnOn(const Skill& s) {
   phases_.push_back({"switch:front", [=, this] { auto t = env_.SitePos(tip); return Vec3{t[0], t[1] - 0.045, t[2] + 0.04}; }, closed, 0.008, 0, 60});
   phases_.push_back({"switch:descend", [=, this] { auto t = env_.SitePos(tip); return Vec3{t[0], t[1] - 0.04, t[2] - 0.0}; }, closed, 0.006, 0, 30});
   phases_.push_back({"switch:push", [=, this] { auto t = env_.SitePos(tip); return Vec3{t[0], t[1] + 0.045, t[2] - 0.012}; }, closed, 0.008, 0, 30});
-  phases_.push_back({"switch:back", [=, this] { auto e = Ee(); return Vec3{e[0], e[1] - 0.05, e[2] + 0.02}; }, closed, 0.01, 0, 20});
-  phases_.push_back({"switch:retreat", [=, this] { auto e = Ee(); return Vec3{e[0], e[1], e[2] + 0.06}; }, closed, 0.015, 0, 20});
+  // Lift clear of the lever before backing off, so the fingers cannot drag it back.
+  phases_.push_back({"switch:lift", [=, this] { auto e = Ee(); return Vec3{e[0], e[1], e[2] + 0.06}; }, closed, 0.01, 0, 20});
+  phases_.push_back({"switch:retreat", [=, this] { auto e = Ee(); return Vec3{e[0], e[1] - 0.04, e[2] + 0.02}; }, closed, 0.015, 0, 20});
 }
 
 void ScriptedExpert::PlanPush(const Skill& s) {

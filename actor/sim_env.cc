@@ -157,7 +157,10 @@ bool SimEnv::StateIsFinite() const {
     if (!std::isfinite(d->qpos[i]) || std::abs(d->qpos[i]) > 1e3) return false;
   for (int i = 0; i < m->nv; ++i)
     if (!std::isfinite(d->qvel[i]) || std::abs(d->qvel[i]) > 1e3) return false;
-  return d->warning[mjWARN_BADQACC].number == 0;
+  // MuJoCo resets the state itself when it meets a bad qpos/qvel/qacc; its warning
+  // counters are how we learn of it.
+  return d->warning[mjWARN_BADQPOS].number == 0 && d->warning[mjWARN_BADQVEL].number == 0 &&
+         d->warning[mjWARN_BADQACC].number == 0;
 }
 
 StepStatus SimEnv::Step(const Action& action) {
@@ -263,6 +266,24 @@ std::array<double, 3> SimEnv::ObjectHalf(const std::string& object) const {
   if (it == object_half_.end()) throw std::invalid_argument("task has no object named '" + object + "'");
   return it->second;
 }
+void SimEnv::SetObjectPosition(const std::string& object, const std::array<double, 3>& pos) {
+  const int j = Lookup(model_.get(), mjOBJ_JOINT, object, "free joint");
+  double* q = data_->qpos + model_->jnt_qposadr[j];
+  double* v = data_->qvel + model_->jnt_dofadr[j];
+  for (int i = 0; i < 3; ++i) q[i] = pos[i];
+  q[3] = 1;
+  q[4] = q[5] = q[6] = 0;
+  for (int i = 0; i < 6; ++i) v[i] = 0;
+  mj_forward(model_.get(), data_.get());
+}
+
+void SimEnv::SetJointPos(const std::string& joint, double value) {
+  const int j = Lookup(model_.get(), mjOBJ_JOINT, joint, "joint");
+  data_->qpos[model_->jnt_qposadr[j]] = value;
+  mj_forward(model_.get(), data_.get());
+  UpdateIndicators();
+}
+
 bool SimEnv::HasSite(const std::string& site) const {
   return mj_name2id(model_.get(), mjOBJ_SITE, site.c_str()) >= 0;
 }

@@ -82,6 +82,14 @@ class SimEnv {
   std::array<double, 3> ObjectHalf(const std::string& object) const;
   bool HasSite(const std::string& site) const;
 
+  // Building states by hand (tests, fault injection); each ends with mj_forward.
+  /// Moves free object `object` to `pos` (metres), upright and at rest.
+  void SetObjectPosition(const std::string& object, const std::array<double, 3>& pos);
+  /// Sets the position of a hinge or slide joint (radians or metres).
+  void SetJointPos(const std::string& joint, double value);
+  /// Raw simulator state, for fault injection in tests.
+  mjData* mutable_data() { return data_.get(); }
+
   /// Physics substeps per control step.
   int substeps() const { return substeps_; }
 

@@ -1,1 +1,31 @@
 # tests/ mirrors the source folders.
+include(GoogleTest)
+
+function(evolve_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+evolve_test(sim_test actor/scenes_test.cc actor/goal_oracle_test.cc actor/sim_env_test.cc
+  actor/expert_test.cc actor/init_states_test.cc)
+target_link_libraries(sim_test PRIVATE evolve_sim)
+
+evolve_test(render_test actor/scene_renderer_test.cc)
+target_link_libraries(render_test PRIVATE evolve_sim)
+
+evolve_test(dataset_test actor/demo_dataset_test.cc)
+target_link_libraries(dataset_test PRIVATE evolve_sim)
+
+evolve_test(lcmtypes_test lcmtypes/lcmtypes_test.cc)
+target_link_libraries(lcmtypes_test PRIVATE evolve_lcmtypes)
+list(LENGTH EVOLVE_LCM_TYPES num_lcm_types)
+target_compile_definitions(lcmtypes_test PRIVATE EVOLVE_NUM_LCM_TYPES=${num_lcm_types})
+
+evolve_test(cli_test deploy/flag_parser_test.cc)
+target_link_libraries(cli_test PRIVATE evolve_cli)
+
+# The front door's error paths and outputs, through the real binary.
+set(EVOLVE_BIN $<TARGET_FILE:evolve>)
+add_test(NAME evolve_cli.commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/evolve_cli_test.sh ${EVOLVE_BIN} ${CMAKE_BINARY_DIR}/lcm-spy)
+set_tests_properties(evolve_cli.commands PROPERTIES TIMEOUT 600)

@@ -23,7 +23,7 @@ void ProgressBar::Add(long n, const std::string& note) {
 
 void ProgressBar::Finish() {
   if (finished_) return;
-  Draw(true);
+  if (tty_ || last_drawn_ != done_) Draw(true);
   if (tty_) std::fputc('\n', stderr);
   finished_ = true;
 }
@@ -39,6 +39,7 @@ void ProgressBar::Draw(bool force) {
   }
   last_draw_ = now;
   last_decile_ = decile;
+  last_drawn_ = done_;
   const int width = 30;
   const int filled = static_cast<int>(width * done_ / total_);
   const double rate = elapsed > 0 ? done_ / elapsed : 0.0;

@@ -22,7 +22,7 @@ class ProgressBar {
  private:
   void Draw(bool force);
   std::string label_, note_;
-  long total_, done_ = 0;
+  long total_, done_ = 0, last_drawn_ = -1;
   int last_decile_ = -1;
   bool tty_, finished_ = false;
   std::chrono::steady_clock::time_point start_, last_draw_;

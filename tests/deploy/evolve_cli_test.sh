@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The evolve front door end to end: each command's output, and bad input ending with a
+# clear message, a non-zero exit and nothing half-written.
+#   evolve_cli_test.sh EVOLVE_BINARY LCM_SPY_LAUNCHER
+set -u
+evolve="$1"; spy="$2"
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+pass=0; fail=0
+ok() { pass=$((pass+1)); echo "ok   $1"; }
+bad() { fail=$((fail+1)); echo "FAIL $1"; }
+# expect_fail NAME PATTERN CMD...: CMD exits non-zero and stderr matches PATTERN
+expect_fail() {
+  local name="$1" pattern="$2"; shift 2
+  if "$@" >"$tmp/out" 2>"$tmp/err"; then bad "$name (exit 0)"; return; fi
+  grep -q -- "$pattern" "$tmp/err" && ok "$name" || { bad "$name: stderr lacks '$pattern'"; cat "$tmp/err"; }
+}
+
+"$evolve" --help | grep -q "demos" && ok "evolve --help" || bad "evolve --help"
+for c in suites render demos replay; do "$evolve" $c --help | grep -q -- "--" && ok "$c --help" || bad "$c --help"; done
+"$evolve" suites | grep -q "open the bottom drawer of the cabinet" && ok "suites table" || bad "suites table"
+"$evolve" suites --json > "$tmp/s.json" && python3 -c "import json,sys; d=json.load(open('$tmp/s.json')); assert [s['name'] for s in d]==['spatial','object','goal','long']; assert all(len(s['tasks'])==10 for s in d); assert [s['max_steps'] for s in d]==[220,280,300,520]" && ok "suites --json" || bad "suites --json"
+
+"$evolve" render --suite goal --task 7 --camera eye_in_hand --size 64 --out "$tmp/r.png" >/dev/null && \
+  python3 -c "d=open('$tmp/r.png','rb').read(); assert d[:8]==b'\x89PNG\r\n\x1a\n' and int.from_bytes(d[16:20],'big')==64" && ok "render png" || bad "render png"
+[ ! -e "$tmp/r.partial.png" ] && ok "render leaves no partial file" || bad "render partial"
+expect_fail "unknown suite" "accepted: spatial, object, goal, long" "$evolve" render --suite libero --task 0 --out "$tmp/x.png"
+expect_fail "task out of range" "must be in \[0, 9\], got 12" "$evolve" render --suite goal --task 12 --out "$tmp/x.png"
+expect_fail "impossible size" "must be in \[8, 2048\], got 0" "$evolve" render --suite goal --task 1 --size 0 --out "$tmp/x.png"
+expect_fail "bad camera" "agentview or eye_in_hand" "$evolve" render --suite goal --task 1 --camera top --out "$tmp/x.png"
+expect_fail "unwritable folder" "does not exist" "$evolve" render --suite goal --task 1 --out "$tmp/no/such/x.png"
+expect_fail "wrong extension" "must end with .png" "$evolve" render --suite goal --task 1 --out "$tmp/x.jpg"
+expect_fail "unknown flag" "unknown flag --colour" "$evolve" render --suite goal --task 1 --colour red --out "$tmp/x.png"
+expect_fail "unknown command" "unknown command" "$evolve" frobnicate
+
+"$evolve" demos --suite object --tasks 1,6 --per-task 2 --size 32 --out "$tmp/d.hdf5" > "$tmp/demos.txt" 2>"$tmp/demos.err" && \
+  grep -q "wrote 4 demonstrations" "$tmp/demos.txt" && grep -q "expert success per task" "$tmp/demos.txt" && ok "demos" || { bad "demos"; cat "$tmp/demos.txt" "$tmp/demos.err"; }
+grep -q "demos object \[" "$tmp/demos.err" && ok "demos progress bar" || bad "demos progress bar"
+[ ! -e "$tmp/d.hdf5.partial" ] && ok "demos leaves no partial file" || bad "demos partial"
+"$evolve" replay --data "$tmp/d.hdf5" --demo 3 --out "$tmp/v.mp4" >/dev/null && [ -s "$tmp/v.mp4" ] && \
+  python3 -c "d=open('$tmp/v.mp4','rb').read(64); assert b'ftyp' in d" && ok "replay mp4" || bad "replay mp4"
+expect_fail "replay missing file" "cannot open" "$evolve" replay --data "$tmp/none.hdf5" --out "$tmp/v2.mp4"
+echo "junk" > "$tmp/junk.hdf5"
+expect_fail "replay malformed file" "not an HDF5 file" "$evolve" replay --data "$tmp/junk.hdf5" --out "$tmp/v2.mp4"
+expect_fail "replay demo out of range" "must be in \[0, 3\], got 4" "$evolve" replay --data "$tmp/d.hdf5" --demo 4 --out "$tmp/v2.mp4"
+[ ! -e "$tmp/v2.mp4" ] && [ ! -e "$tmp/v2.partial.mp4" ] && ok "failed replay writes nothing" || bad "failed replay wrote"
+expect_fail "demos bad per-task" "must be in \[1, 300\]" "$evolve" demos --suite goal --per-task 0 --out "$tmp/e.hdf5"
+expect_fail "demos bad tasks" "--tasks must be" "$evolve" demos --suite goal --tasks 3,x --out "$tmp/e.hdf5"
+
+"$evolve" bench sim --steps 100 | grep -q "physics/s" && ok "bench sim runs" || bad "bench sim"
+"$spy" --check >/dev/null && ok "lcm-spy class path" || bad "lcm-spy class path"
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

@@ -1,0 +1,67 @@
+#include "deploy/cli/flag_parser.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace evolve {
+namespace {
+
+bool Parse(FlagParser& f, std::vector<std::string> args) {
+  std::vector<char*> argv = {const_cast<char*>("prog")};
+  for (auto& a : args) argv.push_back(a.data());
+  return f.Parse(static_cast<int>(argv.size()), argv.data());
+}
+
+FlagParser Make() {
+  FlagParser f("evolve test", "a test");
+  f.Add("suite", "", "suite name", true);
+  f.Add("size", "128", "size");
+  f.AddSwitch("json", "json out");
+  return f;
+}
+
+TEST(FlagParser, ParsesValuesSwitchesAndDefaults) {
+  FlagParser f = Make();
+  ASSERT_TRUE(Parse(f, {"--suite", "goal", "--json"}));
+  EXPECT_EQ(f.Get("suite"), "goal");
+  EXPECT_EQ(f.GetInt("size", 8, 2048), 128);
+  EXPECT_FALSE(f.Has("size"));
+  EXPECT_TRUE(f.Switch("json"));
+  FlagParser g = Make();
+  ASSERT_TRUE(Parse(g, {"--suite=long", "--size=64"}));
+  EXPECT_EQ(g.Get("suite"), "long");
+  EXPECT_EQ(g.GetInt("size", 8, 2048), 64);
+}
+
+TEST(FlagParser, ErrorsNameTheFlagAndWhatIsAccepted) {
+  auto message = [](std::vector<std::string> args) {
+    FlagParser f = Make();
+    try {
+      Parse(f, args);
+      f.GetInt("size", 8, 2048);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message({"--suite", "a", "--bogus", "1"}).find("unknown flag --bogus"), std::string::npos);
+  EXPECT_NE(message({"--suite", "a", "--bogus", "1"}).find("--size"), std::string::npos);
+  EXPECT_NE(message({}).find("--suite is required"), std::string::npos);
+  EXPECT_NE(message({"--suite"}).find("needs a value"), std::string::npos);
+  EXPECT_NE(message({"--suite", "a", "--size", "big"}).find("must be an integer, got 'big'"), std::string::npos);
+  EXPECT_NE(message({"--suite", "a", "--size", "4"}).find("must be in [8, 2048], got 4"), std::string::npos);
+  EXPECT_NE(message({"--suite", "a", "stray"}).find("unexpected argument 'stray'"), std::string::npos);
+}
+
+TEST(FlagParser, HelpStopsParsingAndListsFlags) {
+  FlagParser f = Make();
+  testing::internal::CaptureStdout();
+  EXPECT_FALSE(Parse(f, {"--help"}));
+  const std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_NE(out.find("--suite"), std::string::npos);
+  EXPECT_NE(out.find("(default: 128)"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace evolve

@@ -1,0 +1,163 @@
+// Every lcmtype round-trips through encode/decode, and a damaged buffer is refused.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "evolve/ack_t.hpp"
+#include "evolve/chunk_t.hpp"
+#include "evolve/critic_reply_t.hpp"
+#include "evolve/critic_request_t.hpp"
+#include "evolve/heartbeat_t.hpp"
+#include "evolve/job_t.hpp"
+#include "evolve/stage_t.hpp"
+
+namespace evolve {
+namespace {
+
+template <typename T>
+std::vector<uint8_t> Encode(const T& msg) {
+  std::vector<uint8_t> buf(msg.getEncodedSize());
+  EXPECT_EQ(msg.encode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
+  return buf;
+}
+
+// Decodes `msg`'s encoding, re-encodes the result and expects the same bytes; also
+// expects a truncated buffer and a wrong fingerprint to be refused.
+template <typename T>
+T RoundTrip(const T& msg) {
+  const std::vector<uint8_t> bytes = Encode(msg);
+  T back;
+  EXPECT_EQ(back.decode(bytes.data(), 0, static_cast<int>(bytes.size())), static_cast<int>(bytes.size()));
+  EXPECT_EQ(Encode(back), bytes);
+  T scratch;
+  EXPECT_LT(scratch.decode(bytes.data(), 0, static_cast<int>(bytes.size()) - 1), 0) << "truncated";
+  std::vector<uint8_t> wrong = bytes;
+  wrong[0] ^= 0xff;
+  EXPECT_LT(scratch.decode(wrong.data(), 0, static_cast<int>(wrong.size())), 0) << "fingerprint";
+  return back;
+}
+
+TEST(LcmTypes, Heartbeat) {
+  heartbeat_t m;
+  m.utime = 1700000000000001;
+  m.run_id = "run-a";
+  m.role = "actor";
+  m.sender = "actor-host-42";
+  m.host = "host";
+  m.pid = 42;
+  m.state = "busy";
+  m.seq = 9;
+  m.weight_version = 3;
+  m.load = 0.5f;
+  m.num_counters = 2;
+  m.counter_names = {"requests", "dropped_bad_run_id"};
+  m.counter_values = {10, 1};
+  const heartbeat_t b = RoundTrip(m);
+  EXPECT_EQ(b.sender, m.sender);
+  EXPECT_EQ(b.counter_names, m.counter_names);
+  EXPECT_EQ(b.counter_values, m.counter_values);
+  EXPECT_FLOAT_EQ(b.load, 0.5f);
+}
+
+TEST(LcmTypes, Ack) {
+  ack_t m;
+  m.utime = 5;
+  m.run_id = "r";
+  m.sender = "learner-h-1";
+  m.target = "actor-h-2";
+  m.seq = 77;
+  EXPECT_EQ(RoundTrip(m).seq, 77);
+}
+
+TEST(LcmTypes, Chunk) {
+  chunk_t m;
+  m.utime = 6;
+  m.run_id = "r";
+  m.sender = "learner-h-1";
+  m.seq = 3;
+  m.kind = "weights";
+  m.object_id = 12;
+  m.index = 1;
+  m.count = 4;
+  m.total_size = 1 << 20;
+  m.checksum = -1234567890123LL;
+  m.size = 300;
+  m.data.resize(300);
+  for (int i = 0; i < 300; ++i) m.data[i] = static_cast<uint8_t>(i * 7);
+  const chunk_t b = RoundTrip(m);
+  EXPECT_EQ(b.data, m.data);
+  EXPECT_EQ(b.checksum, m.checksum);
+}
+
+TEST(LcmTypes, Job) {
+  job_t m;
+  m.utime = 7;
+  m.run_id = "r";
+  m.sender = "coordinator-h-1";
+  m.seq = 1;
+  m.job_id = 1001;
+  m.target = "actor-h-3";
+  m.suite = "long";
+  m.task = 9;
+  m.init_seed = 3000017;
+  m.rollout_seed = 99;
+  m.group_id = 125;
+  m.horizon = 364;
+  m.weight_version = 4;
+  m.reward_mode = "interval";
+  const job_t b = RoundTrip(m);
+  EXPECT_EQ(b.horizon, 364);
+  EXPECT_EQ(b.reward_mode, "interval");
+}
+
+TEST(LcmTypes, Stage) {
+  stage_t m;
+  m.utime = 8;
+  m.run_id = "r";
+  m.iteration = 3;
+  m.stage = 1;
+  m.horizon = 208;
+  m.weight_version = 3;
+  m.done = true;
+  const stage_t b = RoundTrip(m);
+  EXPECT_TRUE(b.done);
+  EXPECT_EQ(b.horizon, 208);
+}
+
+TEST(LcmTypes, CriticRequestAndReply) {
+  critic_request_t q;
+  q.utime = 9;
+  q.run_id = "r";
+  q.sender = "actor-h-2";
+  q.request_id = 17;
+  q.worker = "";
+  q.instruction = "turn on the stove";
+  q.height = q.width = 4;
+  q.channels = 3;
+  q.frame_size = 48;
+  q.frame_a.assign(48, 1);
+  q.frame_b.assign(48, 200);
+  const critic_request_t qb = RoundTrip(q);
+  EXPECT_EQ(qb.frame_b, q.frame_b);
+  critic_reply_t r;
+  r.utime = 10;
+  r.run_id = "r";
+  r.worker = "critic-h-5";
+  r.target = "actor-h-2";
+  r.request_id = 17;
+  r.progress = -12.5f;
+  r.batch_size = 8;
+  EXPECT_FLOAT_EQ(RoundTrip(r).progress, -12.5f);
+}
+
+TEST(LcmTypes, EveryGeneratedTypeIsCovered) {
+  // Fingerprints differ per type: a type added to lcmtypes/ must get a test above.
+  const int64_t hashes[] = {heartbeat_t::getHash(), ack_t::getHash(), chunk_t::getHash(), job_t::getHash(),
+                            stage_t::getHash(), critic_request_t::getHash(), critic_reply_t::getHash()};
+  for (size_t i = 0; i < std::size(hashes); ++i)
+    for (size_t j = i + 1; j < std::size(hashes); ++j) EXPECT_NE(hashes[i], hashes[j]);
+  EXPECT_EQ(std::size(hashes), static_cast<size_t>(EVOLVE_NUM_LCM_TYPES));
+}
+
+}  // namespace
+}  // namespace evolve
