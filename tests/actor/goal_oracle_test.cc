@@ -3,19 +3,15 @@
 
 #include "actor/goal_oracle.h"
 #include "actor/suites.h"
+#include "tests/actor/test_env.h"
 
 namespace evolve {
 namespace {
 
-std::unique_ptr<SimEnv> Make(const std::string& suite, int task) {
-  std::string error;
-  auto env = SimEnv::Create(FindTask(suite, task), &error);
-  EXPECT_NE(env, nullptr) << error;
-  return env;
-}
+using testing::MakeEnv;
 
 TEST(GoalOracle, OnHoldsOnlyWhenRestingOnTheSurface) {
-  auto env = Make("spatial", 0);  // bowl_target on plate_top
+  auto env = MakeEnv("spatial", 0);  // bowl_target on plate_top
   const Predicate on = env->task().goal[0];
   ASSERT_EQ(on.kind, PredicateKind::kOn);
   EXPECT_FALSE(PredicateHolds(on, *env)) << "init state must not already succeed";
@@ -31,7 +27,7 @@ TEST(GoalOracle, OnHoldsOnlyWhenRestingOnTheSurface) {
 }
 
 TEST(GoalOracle, InHoldsInsideTheContainerOnly) {
-  auto env = Make("object", 0);  // alphabet soup in the basket
+  auto env = MakeEnv("object", 0);  // alphabet soup in the basket
   const Predicate in = env->task().goal[0];
   ASSERT_EQ(in.kind, PredicateKind::kIn);
   EXPECT_FALSE(PredicateHolds(in, *env));
@@ -46,7 +42,7 @@ TEST(GoalOracle, InHoldsInsideTheContainerOnly) {
 }
 
 TEST(GoalOracle, OpenAndClosedFollowTheDrawerJoint) {
-  auto env = Make("goal", 0);
+  auto env = MakeEnv("goal", 0);
   const Predicate open{PredicateKind::kOpen, "cabinet_bottom_drawer", ""};
   const Predicate closed{PredicateKind::kClosed, "cabinet_bottom_drawer", ""};
   EXPECT_FALSE(PredicateHolds(open, *env));
@@ -60,7 +56,7 @@ TEST(GoalOracle, OpenAndClosedFollowTheDrawerJoint) {
 }
 
 TEST(GoalOracle, TurnedOnFollowsTheSwitch) {
-  auto env = Make("goal", 7);
+  auto env = MakeEnv("goal", 7);
   const Predicate on = env->task().goal[0];
   ASSERT_EQ(on.kind, PredicateKind::kTurnedOn);
   EXPECT_FALSE(PredicateHolds(on, *env));
@@ -71,7 +67,7 @@ TEST(GoalOracle, TurnedOnFollowsTheSwitch) {
 }
 
 TEST(GoalOracle, InRegionIsTheRectangleBesideTheReference) {
-  auto env = Make("goal", 5);  // plate in front of the stove
+  auto env = MakeEnv("goal", 5);  // plate in front of the stove
   const Predicate region = env->task().goal[0];
   ASSERT_EQ(region.kind, PredicateKind::kInRegion);
   EXPECT_FALSE(PredicateHolds(region, *env));
@@ -84,7 +80,7 @@ TEST(GoalOracle, InRegionIsTheRectangleBesideTheReference) {
 }
 
 TEST(GoalOracle, ConjunctionNeedsEverySubGoal) {
-  auto env = Make("long", 3);  // bowl in the bottom drawer, and the drawer closed
+  auto env = MakeEnv("long", 3);  // bowl in the bottom drawer, and the drawer closed
   ASSERT_EQ(env->task().goal.size(), 2u);
   const auto s = env->SitePos("cabinet_bottom_drawer_inside"), sh = env->SiteHalf("cabinet_bottom_drawer_inside");
   env->SetObjectPosition("bowl", {s[0], s[1], s[2] - sh[2] + env->ObjectHalf("bowl")[2]});

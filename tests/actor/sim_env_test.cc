@@ -7,19 +7,15 @@
 #include "actor/init_states.h"
 #include "actor/sim_env.h"
 #include "actor/suites.h"
+#include "tests/actor/test_env.h"
 
 namespace evolve {
 namespace {
 
-std::unique_ptr<SimEnv> Make(const std::string& suite, int task) {
-  std::string error;
-  auto env = SimEnv::Create(FindTask(suite, task), &error);
-  EXPECT_NE(env, nullptr) << error;
-  return env;
-}
+using testing::MakeEnv;
 
 TEST(SimEnv, PositionActionMovesTheGripperByTheScaledDelta) {
-  auto env = Make("object", 0);
+  auto env = MakeEnv("object", 0);
   const auto before = env->GetProprio().ee_pos;
   Action a{};
   a[0] = 1.0;  // full +x
@@ -33,7 +29,7 @@ TEST(SimEnv, PositionActionMovesTheGripperByTheScaledDelta) {
 }
 
 TEST(SimEnv, GripperActionClosesAndOpensTheFingers) {
-  auto env = Make("object", 0);
+  auto env = MakeEnv("object", 0);
   Action a{};
   a[6] = 1.0;
   for (int i = 0; i < 10; ++i) env->Step(a);
@@ -44,7 +40,7 @@ TEST(SimEnv, GripperActionClosesAndOpensTheFingers) {
 }
 
 TEST(SimEnv, ResetIsDeterministicPerSeedAndDiffersAcrossSeeds) {
-  auto a = Make("spatial", 2), b = Make("spatial", 2);
+  auto a = MakeEnv("spatial", 2), b = MakeEnv("spatial", 2);
   a->Reset(InitSeed(SeedUse::kEval, 7));
   b->Reset(InitSeed(SeedUse::kEval, 7));
   for (int i = 0; i < a->model()->nq; ++i) ASSERT_EQ(a->data()->qpos[i], b->data()->qpos[i]);
@@ -55,7 +51,7 @@ TEST(SimEnv, ResetIsDeterministicPerSeedAndDiffersAcrossSeeds) {
 }
 
 TEST(SimEnv, NonFiniteActionsAreIgnoredNotPropagated) {
-  auto env = Make("goal", 8);
+  auto env = MakeEnv("goal", 8);
   Action a{};
   a[0] = std::numeric_limits<double>::quiet_NaN();
   a[2] = std::numeric_limits<double>::infinity();
@@ -64,7 +60,7 @@ TEST(SimEnv, NonFiniteActionsAreIgnoredNotPropagated) {
 }
 
 TEST(SimEnv, NanInTheStateEndsTheEpisodeWithUnstableStatus) {
-  auto env = Make("goal", 8);
+  auto env = MakeEnv("goal", 8);
   env->mutable_data()->qvel[0] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(env->Step(Action{}), StepStatus::kUnstable);
   EXPECT_TRUE(env->unstable());
@@ -75,13 +71,13 @@ TEST(SimEnv, NanInTheStateEndsTheEpisodeWithUnstableStatus) {
 }
 
 TEST(SimEnv, ExplodingStateEndsTheEpisodeWithUnstableStatus) {
-  auto env = Make("goal", 8);
+  auto env = MakeEnv("goal", 8);
   env->mutable_data()->qvel[env->model()->nv - 1] = 1e9;
   EXPECT_EQ(env->Step(Action{}), StepStatus::kUnstable);
 }
 
 TEST(SimEnv, LookupsNameWhatIsMissing) {
-  auto env = Make("goal", 8);
+  auto env = MakeEnv("goal", 8);
   try {
     env->BodyPos("unicorn");
     FAIL();
