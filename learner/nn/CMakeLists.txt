@@ -1,0 +1,7 @@
+# The neural-network library: layers with hand-written backward passes over one flat
+# parameter vector. Owned by learner/; the critic depends on it.
+add_library(evolve_nn linear.cc conv2d.cc layer_norm.cc embedding.cc film.cc spatial_softmax.cc
+  categorical.cc adam.cc checkpoint.cc)
+target_include_directories(evolve_nn PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_nn PUBLIC Eigen3::Eigen)
+target_compile_options(evolve_nn PUBLIC -march=x86-64-v3)

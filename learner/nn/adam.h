@@ -1,0 +1,33 @@
+#pragma once
+/// @file
+/// Adam over a flat parameter vector, with global-norm gradient clipping. Holds its moment
+/// vectors; one thread.
+
+#include <cstdint>
+
+#include "learner/nn/tensor.h"
+
+namespace evolve::nn {
+
+class Adam {
+ public:
+  struct Options {
+    float lr = 1e-3f, beta1 = 0.9f, beta2 = 0.999f, eps = 1e-8f;
+    float clip_norm = 1.0f;  ///< <= 0 disables clipping
+  };
+  Adam(int size, Options options);
+  /// Applies one update from `grads` (clipped in place). Returns the pre-clip norm.
+  float Step(Vec* params, Vec* grads);
+  int64_t steps() const { return t_; }
+  Options& options() { return options_; }
+  /// Moments and step count, for checkpoints: [m, v, t].
+  Vec State() const;
+  void SetState(const Vec& state);
+
+ private:
+  Options options_;
+  Vec m_, v_;
+  int64_t t_ = 0;
+};
+
+}  // namespace evolve::nn

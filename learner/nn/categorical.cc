@@ -1,0 +1,94 @@
+#include "learner/nn/categorical.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace evolve::nn {
+namespace {
+
+// Softmax of `n` logits scaled by 1/t into `p`; returns log of the normaliser (of scaled).
+float Softmax(const float* logits, int n, float t, float* p) {
+  float mx = logits[0] / t;
+  for (int k = 1; k < n; ++k) mx = std::max(mx, logits[k] / t);
+  float z = 0;
+  for (int k = 0; k < n; ++k) z += (p[k] = std::exp(logits[k] / t - mx));
+  for (int k = 0; k < n; ++k) p[k] /= z;
+  return mx + std::log(z);
+}
+
+}  // namespace
+
+Mat Categorical::LogProb(const Mat& logits, const std::vector<int>& choice, float temperature) const {
+  Mat out(logits.rows(), tokens_);
+  std::vector<float> p(bins_);
+  for (int i = 0; i < logits.rows(); ++i)
+    for (int j = 0; j < tokens_; ++j) {
+      const float* l = logits.data() + i * logits.cols() + j * bins_;
+      const float lse = Softmax(l, bins_, temperature, p.data());
+      out(i, j) = l[choice[i * tokens_ + j]] / temperature - lse;
+    }
+  return out;
+}
+
+float Categorical::CrossEntropy(const Mat& logits, const std::vector<int>& target, Mat* dlogits) const {
+  if (static_cast<int>(target.size()) != logits.rows() * tokens_) throw std::invalid_argument("target size mismatch");
+  dlogits->resize(logits.rows(), logits.cols());
+  const float scale = 1.0f / (logits.rows() * tokens_);
+  double loss = 0;
+  for (int i = 0; i < logits.rows(); ++i)
+    for (int j = 0; j < tokens_; ++j) {
+      const float* l = logits.data() + i * logits.cols() + j * bins_;
+      float* d = dlogits->data() + i * dlogits->cols() + j * bins_;
+      const float lse = Softmax(l, bins_, 1.0f, d);
+      const int t = target[i * tokens_ + j];
+      loss += lse - l[t];
+      for (int k = 0; k < bins_; ++k) d[k] *= scale;
+      d[t] -= scale;
+    }
+  return static_cast<float>(loss * scale);
+}
+
+void Categorical::LogProbGrad(const Mat& logits, const std::vector<int>& choice, const Mat& weight,
+                              float temperature, Mat* dlogits) const {
+  dlogits->resize(logits.rows(), logits.cols());
+  for (int i = 0; i < logits.rows(); ++i)
+    for (int j = 0; j < tokens_; ++j) {
+      const float* l = logits.data() + i * logits.cols() + j * bins_;
+      float* d = dlogits->data() + i * dlogits->cols() + j * bins_;
+      Softmax(l, bins_, temperature, d);
+      const float w = weight(i, j) / temperature;
+      for (int k = 0; k < bins_; ++k) d[k] *= -w;
+      d[choice[i * tokens_ + j]] += w;
+    }
+}
+
+std::vector<int> Categorical::Sample(const Mat& logits, float temperature, std::mt19937_64& rng) const {
+  std::vector<int> out(logits.rows() * tokens_);
+  std::vector<float> p(bins_);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int i = 0; i < logits.rows(); ++i)
+    for (int j = 0; j < tokens_; ++j) {
+      Softmax(logits.data() + i * logits.cols() + j * bins_, bins_, temperature, p.data());
+      float r = u(rng), acc = 0;
+      int k = 0;
+      for (; k < bins_ - 1; ++k) {
+        acc += p[k];
+        if (r < acc) break;
+      }
+      out[i * tokens_ + j] = k;
+    }
+  return out;
+}
+
+std::vector<int> Categorical::Argmax(const Mat& logits) const {
+  std::vector<int> out(logits.rows() * tokens_);
+  for (int i = 0; i < logits.rows(); ++i)
+    for (int j = 0; j < tokens_; ++j) {
+      const float* l = logits.data() + i * logits.cols() + j * bins_;
+      out[i * tokens_ + j] = static_cast<int>(std::max_element(l, l + bins_) - l);
+    }
+  return out;
+}
+
+}  // namespace evolve::nn

@@ -1,0 +1,39 @@
+#pragma once
+/// @file
+/// Factorised categorical distributions over discrete tokens: logits of shape
+/// (n, tokens * bins), one softmax per token. Gives log-probabilities of chosen tokens,
+/// cross-entropy against targets, sampling with a temperature and argmax, and the gradient
+/// of a weighted sum of chosen-token log-probabilities (what SFT and GRPO need).
+
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "learner/nn/tensor.h"
+
+namespace evolve::nn {
+
+class Categorical {
+ public:
+  Categorical(int tokens, int bins) : tokens_(tokens), bins_(bins) {}
+
+  /// Log-probability of each chosen token: `choice` (n * tokens) -> (n, tokens).
+  Mat LogProb(const Mat& logits, const std::vector<int>& choice, float temperature = 1.0f) const;
+  /// Mean cross-entropy over all n * tokens targets; writes d(loss)/d(logits) into `dlogits`.
+  float CrossEntropy(const Mat& logits, const std::vector<int>& target, Mat* dlogits) const;
+  /// d(sum_ij weight(i,j) * log p(choice_ij))/d(logits) at `temperature`.
+  void LogProbGrad(const Mat& logits, const std::vector<int>& choice, const Mat& weight, float temperature,
+                   Mat* dlogits) const;
+  /// Samples one bin per token with softmax(logits / temperature).
+  std::vector<int> Sample(const Mat& logits, float temperature, std::mt19937_64& rng) const;
+  /// The most likely bin per token.
+  std::vector<int> Argmax(const Mat& logits) const;
+
+  int tokens() const { return tokens_; }
+  int bins() const { return bins_; }
+
+ private:
+  int tokens_, bins_;
+};
+
+}  // namespace evolve::nn

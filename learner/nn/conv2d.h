@@ -1,0 +1,31 @@
+#pragma once
+/// @file
+/// Conv2d through im2col and one GEMM per sample. Input (n, cin*h*w) in CHW order, output
+/// (n, cout*ho*wo) with ho = (h + 2 pad - k) / stride + 1. Weights (cout, cin*k*k).
+
+#include <random>
+
+#include "learner/nn/tensor.h"
+
+namespace evolve::nn {
+
+class Conv2d {
+ public:
+  Conv2d(ParameterLayout* layout, const std::string& name, int cin, int cout, int h, int w, int k,
+         int stride, int pad);
+  void Init(float* params, std::mt19937_64& rng) const;
+  void Forward(const float* params, const Mat& x, Mat* y) const;
+  void Backward(const float* params, const Mat& x, const Mat& dy, Mat* dx, float* grads) const;
+  int out_h() const { return ho_; }
+  int out_w() const { return wo_; }
+  int cout() const { return cout_; }
+  int out_size() const { return cout_ * ho_ * wo_; }
+  int in_size() const { return cin_ * h_ * w_; }
+
+ private:
+  void Im2Col(const float* x, Mat* cols) const;
+  void Col2ImAdd(const Mat& cols, float* dx) const;
+  int cin_, cout_, h_, w_, k_, stride_, pad_, ho_, wo_, w_off_, b_off_;
+};
+
+}  // namespace evolve::nn

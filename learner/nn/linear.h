@@ -1,0 +1,27 @@
+#pragma once
+/// @file
+/// Linear: y = x W^T + b, x of shape (n, in), W (out, in) row-major, b (out).
+
+#include <random>
+
+#include "learner/nn/tensor.h"
+
+namespace evolve::nn {
+
+class Linear {
+ public:
+  Linear(ParameterLayout* layout, const std::string& name, int in, int out);
+  /// He-uniform weights scaled by `gain`, zero bias.
+  void Init(float* params, std::mt19937_64& rng, float gain = 1.0f) const;
+  void Forward(const float* params, const Mat& x, Mat* y) const;
+  /// Accumulates dW, db into `grads`; writes dx when `dx` is not null.
+  void Backward(const float* params, const Mat& x, const Mat& dy, Mat* dx, float* grads) const;
+  int in() const { return in_; }
+  int out() const { return out_; }
+  int weight_offset() const { return w_; }
+
+ private:
+  int in_, out_, w_, b_;
+};
+
+}  // namespace evolve::nn

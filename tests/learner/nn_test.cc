@@ -1,0 +1,600 @@
+// Every layer tested four ways (tiny-dnn's discipline): forward against a hand-computed
+// value, a central-difference gradient check, a save/load round trip, and a small problem
+// it learns.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <random>
+
+#include "learner/nn/activations.h"
+#include "learner/nn/adam.h"
+#include "learner/nn/categorical.h"
+#include "learner/nn/checkpoint.h"
+#include "learner/nn/conv2d.h"
+#include "learner/nn/embedding.h"
+#include "learner/nn/film.h"
+#include "learner/nn/layer_norm.h"
+#include "learner/nn/linear.h"
+#include "learner/nn/spatial_softmax.h"
+
+namespace evolve::nn {
+namespace {
+
+Mat Random(int r, int c, std::mt19937_64& rng, float scale = 1.0f) {
+  std::normal_distribution<float> n(0.0f, scale);
+  Mat m(r, c);
+  for (int i = 0; i < m.size(); ++i) m.data()[i] = n(rng);
+  return m;
+}
+
+// Relative error between a numerical and an analytic gradient of loss(v) w.r.t. v.
+float GradError(std::function<float()> loss, float* v, int n, const float* analytic, float eps = 1e-2f) {
+  double num_sq = 0, ana_sq = 0, diff_sq = 0;
+  for (int i = 0; i < n; ++i) {
+    const float keep = v[i];
+    v[i] = keep + eps;
+    const double up = loss();
+    v[i] = keep - eps;
+    const double down = loss();
+    v[i] = keep;
+    const double num = (up - down) / (2 * eps);
+    num_sq += num * num;
+    ana_sq += analytic[i] * analytic[i];
+    diff_sq += (num - analytic[i]) * (num - analytic[i]);
+  }
+  return static_cast<float>(std::sqrt(diff_sq) / (std::sqrt(num_sq) + std::sqrt(ana_sq) + 1e-12));
+}
+
+float Dot(const Mat& a, const Mat& b) { return (a.array() * b.array()).sum(); }
+
+std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / (name + std::to_string(::getpid()))).string();
+}
+
+// Saves and reloads `params`, returning the loaded copy.
+Vec RoundTrip(const Vec& params, const std::string& arch) {
+  Checkpoint c{arch, params, {}, "{}"}, back;
+  std::string error;
+  const std::string path = TempPath("nn_ckpt_");
+  EXPECT_TRUE(SaveCheckpoint(path, c, &error)) << error;
+  EXPECT_TRUE(LoadCheckpoint(path, arch, &back, &error)) << error;
+  std::filesystem::remove(path);
+  return back.params;
+}
+
+// ---------------------------------------------------------------------------- Linear
+TEST(Linear, ForwardMatchesHandComputed) {
+  ParameterLayout layout;
+  Linear l(&layout, "fc", 2, 2);
+  Vec p(layout.total());
+  p << 1, 2, 3, 4, 0.5f, -1;  // W = [[1, 2], [3, 4]], b = [0.5, -1]
+  Mat x(1, 2), y;
+  x << 1, 1;
+  l.Forward(p.data(), x, &y);
+  EXPECT_FLOAT_EQ(y(0, 0), 3.5f);
+  EXPECT_FLOAT_EQ(y(0, 1), 6.0f);
+}
+
+TEST(Linear, GradientsMatchCentralDifferences) {
+  std::mt19937_64 rng(1);
+  ParameterLayout layout;
+  Linear l(&layout, "fc", 5, 4);
+  Vec p(layout.total());
+  l.Init(p.data(), rng);
+  Mat x = Random(3, 5, rng), r = Random(3, 4, rng), y, dx;
+  auto loss = [&] { l.Forward(p.data(), x, &y); return Dot(y, r); };
+  Vec g = Vec::Zero(p.size());
+  l.Backward(p.data(), x, r, &dx, g.data());
+  EXPECT_LT(GradError(loss, p.data(), p.size(), g.data()), 1e-2f);
+  EXPECT_LT(GradError(loss, x.data(), x.size(), dx.data()), 1e-2f);
+}
+
+TEST(Linear, SaveLoadRoundTrip) {
+  std::mt19937_64 rng(2);
+  ParameterLayout layout;
+  Linear l(&layout, "fc", 6, 3);
+  Vec p(layout.total());
+  l.Init(p.data(), rng);
+  const Vec q = RoundTrip(p, "linear 6 3");
+  Mat x = Random(2, 6, rng), a, b;
+  l.Forward(p.data(), x, &a);
+  l.Forward(q.data(), x, &b);
+  EXPECT_EQ(a, b);
+}
+
+TEST(Linear, LearnsALinearMap) {
+  std::mt19937_64 rng(3);
+  ParameterLayout layout;
+  Linear l(&layout, "fc", 3, 2);
+  Vec p(layout.total()), g(layout.total());
+  l.Init(p.data(), rng);
+  Mat A = Random(3, 2, rng);
+  Adam adam(p.size(), {.lr = 0.05f, .clip_norm = 0});
+  float loss = 0;
+  for (int it = 0; it < 400; ++it) {
+    Mat x = Random(16, 3, rng), y;
+    const Mat target = x * A;
+    l.Forward(p.data(), x, &y);
+    const Mat d = (y - target) / 16.0f;
+    loss = 0.5f * d.squaredNorm() * 16;
+    g.setZero();
+    l.Backward(p.data(), x, d, nullptr, g.data());
+    adam.Step(&p, &g);
+  }
+  EXPECT_LT(loss, 1e-3f);
+}
+
+// ---------------------------------------------------------------------------- Conv2d
+TEST(Conv2d, ForwardMatchesHandComputed) {
+  ParameterLayout layout;
+  Conv2d c(&layout, "conv", 1, 1, 3, 3, 2, 1, 0);
+  Vec p(layout.total());
+  p << 1, 1, 1, 1, 0.5f;
+  Mat x(1, 9), y;
+  x << 1, 2, 3, 4, 5, 6, 7, 8, 9;
+  c.Forward(p.data(), x, &y);
+  ASSERT_EQ(y.cols(), 4);
+  EXPECT_FLOAT_EQ(y(0, 0), 12.5f);
+  EXPECT_FLOAT_EQ(y(0, 1), 16.5f);
+  EXPECT_FLOAT_EQ(y(0, 2), 24.5f);
+  EXPECT_FLOAT_EQ(y(0, 3), 28.5f);
+}
+
+TEST(Conv2d, StridePaddingShapes) {
+  ParameterLayout layout;
+  Conv2d c(&layout, "conv", 3, 8, 64, 64, 5, 2, 2);
+  EXPECT_EQ(c.out_h(), 32);
+  EXPECT_EQ(c.out_w(), 32);
+  EXPECT_THROW(Conv2d(&layout, "bad", 1, 1, 2, 2, 5, 1, 0), std::invalid_argument);
+}
+
+TEST(Conv2d, GradientsMatchCentralDifferences) {
+  std::mt19937_64 rng(4);
+  ParameterLayout layout;
+  Conv2d c(&layout, "conv", 2, 3, 5, 6, 3, 2, 1);
+  Vec p(layout.total());
+  c.Init(p.data(), rng);
+  Mat x = Random(2, c.in_size(), rng), r = Random(2, c.out_size(), rng), y, dx;
+  auto loss = [&] { c.Forward(p.data(), x, &y); return Dot(y, r); };
+  Vec g = Vec::Zero(p.size());
+  c.Backward(p.data(), x, r, &dx, g.data());
+  EXPECT_LT(GradError(loss, p.data(), p.size(), g.data()), 1e-2f);
+  EXPECT_LT(GradError(loss, x.data(), x.size(), dx.data()), 1e-2f);
+}
+
+TEST(Conv2d, SaveLoadRoundTrip) {
+  std::mt19937_64 rng(5);
+  ParameterLayout layout;
+  Conv2d c(&layout, "conv", 2, 4, 8, 8, 3, 1, 1);
+  Vec p(layout.total());
+  c.Init(p.data(), rng);
+  const Vec q = RoundTrip(p, "conv");
+  Mat x = Random(1, c.in_size(), rng), a, b;
+  c.Forward(p.data(), x, &a);
+  c.Forward(q.data(), x, &b);
+  EXPECT_EQ(a, b);
+}
+
+TEST(Conv2d, LearnsATeacherFilter) {
+  std::mt19937_64 rng(6);
+  ParameterLayout layout;
+  Conv2d student(&layout, "s", 1, 2, 6, 6, 3, 1, 1);
+  ParameterLayout tl;
+  Conv2d teacher(&tl, "t", 1, 2, 6, 6, 3, 1, 1);
+  Vec p(layout.total()), g(layout.total()), tp(tl.total());
+  student.Init(p.data(), rng);
+  teacher.Init(tp.data(), rng);
+  Adam adam(p.size(), {.lr = 0.02f, .clip_norm = 0});
+  float first = 0, loss = 0;
+  for (int it = 0; it < 300; ++it) {
+    Mat x = Random(8, 36, rng), y, t;
+    student.Forward(p.data(), x, &y);
+    teacher.Forward(tp.data(), x, &t);
+    const Mat d = (y - t) / 8.0f;
+    loss = d.squaredNorm() * 8;
+    if (it == 0) first = loss;
+    g.setZero();
+    student.Backward(p.data(), x, d, nullptr, g.data());
+    adam.Step(&p, &g);
+  }
+  EXPECT_LT(loss, 0.01f * first);
+}
+
+// ---------------------------------------------------------------------------- LayerNorm
+TEST(LayerNorm, ForwardMatchesHandComputed) {
+  ParameterLayout layout;
+  LayerNorm n(&layout, "ln", 3, 0.0f);
+  Vec p(layout.total());
+  n.Init(p.data());
+  Mat x(1, 3), y;
+  x << 1, 2, 3;
+  n.Forward(p.data(), x, &y);
+  EXPECT_NEAR(y(0, 0), -std::sqrt(1.5f), 1e-5);
+  EXPECT_NEAR(y(0, 1), 0.0f, 1e-6);
+  EXPECT_NEAR(y(0, 2), std::sqrt(1.5f), 1e-5);
+}
+
+TEST(LayerNorm, GradientsMatchCentralDifferences) {
+  std::mt19937_64 rng(7);
+  ParameterLayout layout;
+  LayerNorm n(&layout, "ln", 6);
+  Vec p(layout.total());
+  n.Init(p.data());
+  p += Vec::Random(p.size()) * 0.3f;
+  Mat x = Random(3, 6, rng), r = Random(3, 6, rng), y, dx;
+  auto loss = [&] { n.Forward(p.data(), x, &y); return Dot(y, r); };
+  Vec g = Vec::Zero(p.size());
+  n.Backward(p.data(), x, r, &dx, g.data());
+  EXPECT_LT(GradError(loss, p.data(), p.size(), g.data()), 1e-2f);
+  EXPECT_LT(GradError(loss, x.data(), x.size(), dx.data(), 1e-3f), 2e-2f);
+}
+
+TEST(LayerNorm, SaveLoadRoundTripAndLearnsAnAffineTarget) {
+  std::mt19937_64 rng(8);
+  ParameterLayout layout;
+  LayerNorm n(&layout, "ln", 4);
+  Vec p(layout.total()), g(layout.total());
+  n.Init(p.data());
+  Adam adam(p.size(), {.lr = 0.05f, .clip_norm = 0});
+  const Eigen::RowVector4f scale(2, -1, 0.5f, 3), shift(1, 0, -2, 0.5f);
+  float loss = 0;
+  for (int it = 0; it < 400; ++it) {
+    Mat x = Random(8, 4, rng), y;
+    n.Forward(p.data(), x, &y);
+    Mat xhat = y;  // with gamma = 1, beta = 0 this is the normalised input; target from it
+    Vec unit(p.size());
+    n.Init(unit.data());
+    n.Forward(unit.data(), x, &xhat);
+    const Mat t = (xhat.array().rowwise() * scale.array()).rowwise() + shift.array();
+    const Mat d = (y - t) / 8.0f;
+    loss = d.squaredNorm() * 8;
+    g.setZero();
+    n.Backward(p.data(), x, d, nullptr, g.data());
+    adam.Step(&p, &g);
+  }
+  EXPECT_LT(loss, 1e-3f);
+  EXPECT_EQ(RoundTrip(p, "ln"), p);
+}
+
+// ---------------------------------------------------------------------------- Embedding
+TEST(Embedding, ForwardIsTheMeanOfTheTokensRows) {
+  ParameterLayout layout;
+  Embedding e(&layout, "emb", 3, 2);
+  Vec p(layout.total());
+  p << 1, 2, 3, 4, 5, 6;
+  Mat y;
+  e.Forward(p.data(), {{0, 2}, {1}, {}}, &y);
+  EXPECT_FLOAT_EQ(y(0, 0), 3.0f);
+  EXPECT_FLOAT_EQ(y(0, 1), 4.0f);
+  EXPECT_FLOAT_EQ(y(1, 0), 3.0f);
+  EXPECT_FLOAT_EQ(y(2, 1), 0.0f);
+  EXPECT_THROW(e.Forward(p.data(), {{3}}, &y), std::out_of_range);
+}
+
+TEST(Embedding, GradientsMatchCentralDifferences) {
+  std::mt19937_64 rng(9);
+  ParameterLayout layout;
+  Embedding e(&layout, "emb", 5, 3);
+  Vec p(layout.total());
+  e.Init(p.data(), rng);
+  const TokenBatch tokens = {{0, 1, 1}, {4}, {2, 3}};
+  Mat r = Random(3, 3, rng), y;
+  auto loss = [&] { e.Forward(p.data(), tokens, &y); return Dot(y, r); };
+  Vec g = Vec::Zero(p.size());
+  e.Backward(tokens, r, g.data());
+  EXPECT_LT(GradError(loss, p.data(), p.size(), g.data()), 1e-2f);
+}
+
+TEST(Embedding, SaveLoadRoundTripAndLearnsTargets) {
+  std::mt19937_64 rng(10);
+  ParameterLayout layout;
+  Embedding e(&layout, "emb", 4, 2);
+  Vec p(layout.total()), g(layout.total());
+  e.Init(p.data(), rng);
+  const TokenBatch tokens = {{0}, {1}, {2}, {3}};
+  Mat target(4, 2);
+  target << 1, 0, 0, 1, -1, 0, 0, -1;
+  Adam adam(p.size(), {.lr = 0.05f, .clip_norm = 0});
+  float loss = 0;
+  for (int it = 0; it < 300; ++it) {
+    Mat y;
+    e.Forward(p.data(), tokens, &y);
+    const Mat d = y - target;
+    loss = d.squaredNorm();
+    g.setZero();
+    e.Backward(tokens, d, g.data());
+    adam.Step(&p, &g);
+  }
+  EXPECT_LT(loss, 1e-3f);
+  EXPECT_EQ(RoundTrip(p, "emb"), p);
+}
+
+// ---------------------------------------------------------------------------- FiLM
+TEST(Film, ForwardScalesAndShiftsEachChannel) {
+  Film f(2, 2);
+  Mat x(1, 4), cond(1, 4), y;
+  x << 1, 2, 3, 4;
+  cond << 1, 0, 0.5f, -1;  // gamma = (1, 0), beta = (0.5, -1)
+  f.Forward(x, cond, &y);
+  EXPECT_FLOAT_EQ(y(0, 0), 2.5f);
+  EXPECT_FLOAT_EQ(y(0, 1), 4.5f);
+  EXPECT_FLOAT_EQ(y(0, 2), 2.0f);
+  EXPECT_FLOAT_EQ(y(0, 3), 3.0f);
+}
+
+TEST(Film, GradientsMatchCentralDifferences) {
+  std::mt19937_64 rng(11);
+  Film f(3, 4);
+  Mat x = Random(2, 12, rng), cond = Random(2, 6, rng), r = Random(2, 12, rng), y, dx, dc;
+  auto loss = [&] { f.Forward(x, cond, &y); return Dot(y, r); };
+  f.Backward(x, cond, r, &dx, &dc);
+  EXPECT_LT(GradError(loss, x.data(), x.size(), dx.data()), 1e-2f);
+  EXPECT_LT(GradError(loss, cond.data(), cond.size(), dc.data()), 1e-2f);
+}
+
+TEST(Film, ConditioningLayerLearnsPerTokenModulationAndRoundTrips) {
+  // Language token -> Embedding -> Linear -> FiLM(x): learn to scale x by the token's factor.
+  std::mt19937_64 rng(12);
+  ParameterLayout layout;
+  Embedding e(&layout, "emb", 2, 4);
+  Linear l(&layout, "film", 4, 2);
+  Film f(1, 3);
+  Vec p(layout.total()), g(layout.total());
+  e.Init(p.data(), rng);
+  l.Init(p.data(), rng, 0.1f);
+  Adam adam(p.size(), {.lr = 0.03f, .clip_norm = 0});
+  const float factor[2] = {2.0f, -0.5f};
+  float loss = 0;
+  for (int it = 0; it < 500; ++it) {
+    TokenBatch tokens;
+    Mat x = Random(8, 3, rng), t(8, 3);
+    for (int i = 0; i < 8; ++i) {
+      tokens.push_back({i % 2});
+      t.row(i) = x.row(i) * factor[i % 2];
+    }
+    Mat emb, cond, y, dx, dcond, demb;
+    e.Forward(p.data(), tokens, &emb);
+    l.Forward(p.data(), emb, &cond);
+    f.Forward(x, cond, &y);
+    const Mat d = (y - t) / 8.0f;
+    loss = d.squaredNorm() * 8;
+    g.setZero();
+    f.Backward(x, cond, d, &dx, &dcond);
+    l.Backward(p.data(), emb, dcond, &demb, g.data());
+    e.Backward(tokens, demb, g.data());
+    adam.Step(&p, &g);
+  }
+  EXPECT_LT(loss, 1e-2f);
+  EXPECT_EQ(RoundTrip(p, "film"), p);
+}
+
+// ---------------------------------------------------------------------------- SpatialSoftmax
+TEST(SpatialSoftmax, ForwardGivesTheExpectedCoordinates) {
+  SpatialSoftmax s(1, 1, 2);
+  Mat x(1, 2), y;
+  x << 0, std::log(3.0f);  // p = (0.25, 0.75) at x = -1, +1
+  s.Forward(x, &y);
+  EXPECT_NEAR(y(0, 0), 0.5f, 1e-6);
+  EXPECT_NEAR(y(0, 1), 0.0f, 1e-6);
+}
+
+TEST(SpatialSoftmax, GradientsMatchCentralDifferences) {
+  std::mt19937_64 rng(13);
+  SpatialSoftmax s(2, 3, 4);
+  Mat x = Random(2, 24, rng), r = Random(2, 4, rng), y, dx;
+  auto loss = [&] { s.Forward(x, &y); return Dot(y, r); };
+  s.Backward(x, r, &dx);
+  EXPECT_LT(GradError(loss, x.data(), x.size(), dx.data(), 1e-3f), 2e-2f);
+}
+
+TEST(SpatialSoftmax, ConvFeatureLearnsToPointAtTheBrightPixelAndRoundTrips) {
+  // Conv -> SpatialSoftmax must report where the single lit pixel is.
+  std::mt19937_64 rng(14);
+  ParameterLayout layout;
+  Conv2d c(&layout, "c", 1, 1, 5, 5, 3, 1, 1);
+  SpatialSoftmax s(1, 5, 5);
+  Vec p(layout.total()), g(layout.total());
+  c.Init(p.data(), rng);
+  Adam adam(p.size(), {.lr = 0.05f, .clip_norm = 0});
+  std::uniform_int_distribution<int> pos(0, 24);
+  float loss = 0;
+  for (int it = 0; it < 600; ++it) {
+    Mat x = Mat::Zero(8, 25), t(8, 2);
+    for (int i = 0; i < 8; ++i) {
+      const int k = pos(rng);
+      x(i, k) = 1.0f;
+      t(i, 0) = -1.0f + 2.0f * (k % 5) / 4;
+      t(i, 1) = -1.0f + 2.0f * (k / 5) / 4;
+    }
+    Mat feat, y, dfeat;
+    c.Forward(p.data(), x, &feat);
+    s.Forward(feat, &y);
+    const Mat d = (y - t) / 8.0f;
+    loss = d.squaredNorm() * 8 / 8;
+    g.setZero();
+    s.Backward(feat, d, &dfeat);
+    c.Backward(p.data(), x, dfeat, nullptr, g.data());
+    adam.Step(&p, &g);
+  }
+  EXPECT_LT(loss, 0.02f);
+  EXPECT_EQ(RoundTrip(p, "ssm"), p);
+}
+
+// ---------------------------------------------------------------------------- ReLU
+TEST(Relu, ForwardAndGradient) {
+  Mat x(1, 4), y, dx;
+  x << -1, 2, -0.5f, 3;
+  Relu::Forward(x, &y);
+  EXPECT_EQ(y(0, 0), 0.0f);
+  EXPECT_EQ(y(0, 1), 2.0f);
+  std::mt19937_64 rng(15);
+  Mat r = Random(1, 4, rng);
+  Relu::Backward(y, r, &dx);
+  auto loss = [&] { Relu::Forward(x, &y); return Dot(y, r); };
+  EXPECT_LT(GradError(loss, x.data(), x.size(), dx.data(), 1e-3f), 1e-2f);
+}
+
+TEST(Relu, TwoLayerReluNetworkLearnsXorAndRoundTrips) {
+  std::mt19937_64 rng(16);
+  ParameterLayout layout;
+  Linear a(&layout, "a", 2, 8), b(&layout, "b", 8, 1);
+  Vec p(layout.total()), g(layout.total());
+  a.Init(p.data(), rng);
+  b.Init(p.data(), rng);
+  Adam adam(p.size(), {.lr = 0.03f, .clip_norm = 0});
+  Mat x(4, 2), t(4, 1);
+  x << 0, 0, 0, 1, 1, 0, 1, 1;
+  t << 0, 1, 1, 0;
+  float loss = 0;
+  for (int it = 0; it < 1500; ++it) {
+    Mat h, hr, y, dh, dhr;
+    a.Forward(p.data(), x, &h);
+    Relu::Forward(h, &hr);
+    b.Forward(p.data(), hr, &y);
+    const Mat d = (y - t) / 4.0f;
+    loss = d.squaredNorm() * 4;
+    g.setZero();
+    b.Backward(p.data(), hr, d, &dhr, g.data());
+    Relu::Backward(hr, dhr, &dh);
+    a.Backward(p.data(), x, dh, nullptr, g.data());
+    adam.Step(&p, &g);
+  }
+  EXPECT_LT(loss, 1e-2f);
+  EXPECT_EQ(RoundTrip(p, "xor"), p);
+}
+
+// ---------------------------------------------------------------------------- Categorical
+TEST(Categorical, LogProbAndCrossEntropyMatchHandComputed) {
+  Categorical cat(1, 2);
+  Mat logits(1, 2), d;
+  logits << 0, std::log(3.0f);
+  const Mat lp = cat.LogProb(logits, {1});
+  EXPECT_NEAR(lp(0, 0), std::log(0.75f), 1e-6);
+  EXPECT_NEAR(cat.CrossEntropy(logits, {0}, &d), -std::log(0.25f), 1e-6);
+  EXPECT_NEAR(d(0, 0), 0.25f - 1.0f, 1e-6);
+  EXPECT_EQ(cat.Argmax(logits), std::vector<int>{1});
+}
+
+TEST(Categorical, GradientsMatchCentralDifferences) {
+  std::mt19937_64 rng(17);
+  Categorical cat(3, 5);
+  Mat logits = Random(2, 15, rng), d;
+  const std::vector<int> target = {0, 4, 2, 1, 1, 3};
+  auto ce = [&] { Mat tmp; return cat.CrossEntropy(logits, target, &tmp); };
+  cat.CrossEntropy(logits, target, &d);
+  EXPECT_LT(GradError(ce, logits.data(), logits.size(), d.data(), 1e-3f), 1e-2f);
+  Mat w = Random(2, 3, rng);
+  auto wlp = [&] { return Dot(cat.LogProb(logits, target, 1.6f), w); };
+  cat.LogProbGrad(logits, target, w, 1.6f, &d);
+  EXPECT_LT(GradError(wlp, logits.data(), logits.size(), d.data(), 1e-3f), 1e-2f);
+}
+
+TEST(Categorical, SamplingFollowsTheTemperature) {
+  Categorical cat(1, 2);
+  Mat logits(1, 2);
+  logits << 0, std::log(3.0f);
+  std::mt19937_64 rng(18);
+  int ones = 0, ones_hot = 0;
+  for (int i = 0; i < 20000; ++i) {
+    ones += cat.Sample(logits, 1.0f, rng)[0];
+    ones_hot += cat.Sample(logits, 100.0f, rng)[0];
+  }
+  EXPECT_NEAR(ones / 20000.0, 0.75, 0.015);
+  EXPECT_NEAR(ones_hot / 20000.0, 0.5, 0.015);
+}
+
+TEST(Categorical, LinearClassifierLearnsAndRoundTrips) {
+  std::mt19937_64 rng(19);
+  ParameterLayout layout;
+  Linear l(&layout, "cls", 2, 3);
+  Categorical cat(1, 3);
+  Vec p(layout.total()), g(layout.total());
+  l.Init(p.data(), rng);
+  Adam adam(p.size(), {.lr = 0.05f, .clip_norm = 0});
+  float loss = 0;
+  for (int it = 0; it < 400; ++it) {
+    Mat x = Random(16, 2, rng), logits, d;
+    std::vector<int> t(16);
+    for (int i = 0; i < 16; ++i) t[i] = x(i, 0) > 0.5f ? 2 : (x(i, 0) < -0.5f ? 0 : 1);
+    x.col(0) *= 4.0f;  // make classes separable
+    l.Forward(p.data(), x, &logits);
+    loss = cat.CrossEntropy(logits, t, &d);
+    g.setZero();
+    l.Backward(p.data(), x, d, nullptr, g.data());
+    adam.Step(&p, &g);
+  }
+  EXPECT_LT(loss, 0.25f);
+  EXPECT_EQ(RoundTrip(p, "cls"), p);
+}
+
+// ---------------------------------------------------------------------------- Adam, checkpoint
+TEST(Adam, ClipsTheGlobalNormAndRoundTripsItsState) {
+  Adam adam(3, {.lr = 0.1f, .clip_norm = 1.0f});
+  Vec p = Vec::Zero(3), g(3);
+  g << 30, 40, 0;
+  EXPECT_FLOAT_EQ(adam.Step(&p, &g), 50.0f);
+  EXPECT_NEAR(g.norm(), 1.0f, 1e-5);
+  Adam other(3, {});
+  other.SetState(adam.State());
+  EXPECT_EQ(other.State(), adam.State());
+  EXPECT_EQ(other.steps(), 1);
+}
+
+class CheckpointErrors : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = TempPath("ckpt_err_");
+    Checkpoint c{"arch/v1", Vec::LinSpaced(100, 0, 1), {Vec::Ones(7)}, R"({"iteration":3})"};
+    ASSERT_TRUE(SaveCheckpoint(path_, c, &error_)) << error_;
+  }
+  void TearDown() override { std::filesystem::remove(path_); }
+  std::string path_, error_;
+};
+
+TEST_F(CheckpointErrors, RoundTripKeepsEverySection) {
+  Checkpoint c;
+  ASSERT_TRUE(LoadCheckpoint(path_, "arch/v1", &c, &error_)) << error_;
+  EXPECT_EQ(c.params, Vec::LinSpaced(100, 0, 1));
+  ASSERT_EQ(c.extra.size(), 1u);
+  EXPECT_EQ(c.extra[0], Vec::Ones(7));
+  EXPECT_EQ(c.metadata, R"({"iteration":3})");
+}
+
+TEST_F(CheckpointErrors, TruncatedFileIsAClearError) {
+  std::filesystem::resize_file(path_, std::filesystem::file_size(path_) - 10);
+  Checkpoint c;
+  EXPECT_FALSE(LoadCheckpoint(path_, "", &c, &error_));
+  EXPECT_NE(error_.find("truncated"), std::string::npos) << error_;
+}
+
+TEST_F(CheckpointErrors, AlteredByteFailsTheChecksum) {
+  std::fstream f(path_, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(-20, std::ios::end);
+  f.put('\x7f');
+  f.close();
+  Checkpoint c;
+  EXPECT_FALSE(LoadCheckpoint(path_, "", &c, &error_));
+  EXPECT_NE(error_.find("checksum"), std::string::npos) << error_;
+}
+
+TEST_F(CheckpointErrors, ArchitectureMismatchNamesBoth) {
+  Checkpoint c;
+  EXPECT_FALSE(LoadCheckpoint(path_, "arch/v2", &c, &error_));
+  EXPECT_NE(error_.find("arch/v1"), std::string::npos);
+  EXPECT_NE(error_.find("arch/v2"), std::string::npos);
+}
+
+TEST_F(CheckpointErrors, ForeignOrMissingFile) {
+  Checkpoint c;
+  EXPECT_FALSE(LoadCheckpoint(path_ + ".none", "", &c, &error_));
+  EXPECT_NE(error_.find("cannot open"), std::string::npos);
+  std::ofstream(path_) << "hello world, not a checkpoint";
+  EXPECT_FALSE(LoadCheckpoint(path_, "", &c, &error_));
+  EXPECT_NE(error_.find("bad magic"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace evolve::nn
