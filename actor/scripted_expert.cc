@@ -30,7 +30,7 @@ void ScriptedExpert::PlanPickPlace(const Skill& s) {
   auto clear_z = [this, site, sh, into] { return env_.SitePos(site)[2] + (into ? sh[2] : 0.0); };
   auto grasp_z = [this, obj, h] {
     const double c = env_.BodyPos(obj)[2];
-    return std::max(c + std::max(0.0, h[2] - 0.03), c - h[2] + 0.016);
+    return std::max(c + std::max(0.0, h[2] - 0.045), c - h[2] + 0.016);
   };
   auto travel_z = [this, obj, h, clear_z, grasp_z] {
     const double offset = grasp_z() - (env_.BodyPos(obj)[2] - h[2]);
@@ -112,7 +112,8 @@ void ScriptedExpert::PlanPush(const Skill& s) {
     return Vec3{dx / n, dy / n, 0};
   };
   const double closed = 1.0;
-  const double push_z = 2 * h[2] + 0.004;
+  // Fingertips at a third of the object's height, so they meet its side, never its top.
+  const double push_z = 0.7 * h[2] + GripperGeometry::kTipBelowGrip;
   auto start = [=, this](double z) {
     auto p = env_.BodyPos(obj);
     auto d = dir();
@@ -121,19 +122,25 @@ void ScriptedExpert::PlanPush(const Skill& s) {
   phases_.push_back({"push:rise", [=, this] { auto e = Ee(); return Vec3{e[0], e[1], std::max(e[2], 0.12)}; }, closed, 0.02, 0, 30});
   phases_.push_back({"push:behind", [=] { return start(0.1); }, closed, 0.008, 0, 60});
   phases_.push_back({"push:descend", [=] { return start(push_z); }, closed, 0.005, 0, 30});
-  // Two pushing strokes, each aimed anew from where the object went.
-  for (int stroke = 0; stroke < 2; ++stroke) {
+  // Three strokes, each aimed anew from where the object went (a pushed box turns and
+  // drifts sideways); the gripper re-aligns behind the object between strokes.
+  const double fractions[3] = {0.6, 1.0, 1.0};
+  for (int stroke = 0; stroke < 3; ++stroke) {
+    if (stroke > 0) {
+      phases_.push_back({"push:lift", [=, this] { auto e = Ee(); return Vec3{e[0], e[1], 0.06}; }, closed, 0.01, 0, 15});
+      phases_.push_back({"push:realign", [=] { return start(0.06); }, closed, 0.008, 0, 30});
+      phases_.push_back({"push:descend", [=] { return start(push_z); }, closed, 0.005, 0, 20});
+    }
+    const double frac = fractions[stroke];
     phases_.push_back({"push:stroke", [=, this] {
                          auto p = env_.BodyPos(obj);
                          auto g = goal();
                          auto d = dir();
-                         const double frac = stroke == 0 ? 0.7 : 1.0;
                          return Vec3{p[0] + (g[0] - p[0]) * frac - d[0] * (r + 0.008),
                                      p[1] + (g[1] - p[1]) * frac - d[1] * (r + 0.008), push_z};
                        }, closed, 0.008, 0, 50});
-    if (stroke == 0) phases_.push_back({"push:realign", [=] { return start(push_z); }, closed, 0.006, 0, 20});
   }
-  phases_.push_back({"push:retreat", [=, this] { auto e = Ee(); auto d = dir(); return Vec3{e[0] - d[0] * 0.03, e[1] - d[1] * 0.03, 0.12}; }, closed, 0.015, 0, 20});
+  phases_.push_back({"push:retreat", [=, this] { auto e = Ee(); return Vec3{e[0], e[1], 0.12}; }, closed, 0.015, 0, 20});
 }
 
 void ScriptedExpert::PlanSkill() {

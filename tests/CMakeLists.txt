@@ -32,3 +32,6 @@ set_tests_properties(evolve_cli.commands PROPERTIES TIMEOUT 600)
 
 evolve_test(nn_test learner/nn_test.cc)
 target_link_libraries(nn_test PRIVATE evolve_nn)
+
+evolve_test(policy_test learner/policy_test.cc)
+target_link_libraries(policy_test PRIVATE evolve_policy)

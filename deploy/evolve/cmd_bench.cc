@@ -8,6 +8,7 @@
 #include "actor/suites.h"
 #include "deploy/evolve/commands.h"
 #include "deploy/cli/flag_parser.h"
+#include "learner/vla_policy.h"
 
 namespace evolve::cli {
 
@@ -65,15 +66,44 @@ int BenchSim(int argc, char** argv) {
   return 0;
 }
 
+int BenchPolicy(int argc, char** argv) {
+  FlagParser flags("evolve bench policy", "VLA policy forward latency at batch 1 and throughput at batch 32, one thread.");
+  flags.Add("iterations", "300", "forward passes per measurement");
+  if (!flags.Parse(argc, argv)) return 0;
+  const int iters = static_cast<int>(flags.GetInt("iterations", 10, 100000));
+  VlaPolicy policy;
+  nn::Vec params;
+  policy.Init(&params, 1);
+  std::vector<uint8_t> img(64 * 64 * 3, 100);
+  PolicyObservation obs;
+  obs.agentview = obs.eye_in_hand = img.data();
+  obs.image_size = 64;
+  obs.tokens = {1, 2, 3};
+  for (int batch : {1, 32}) {
+    VlaPolicy::Batch b;
+    VlaPolicy::ResizeBatch(batch, 64, &b);
+    for (int i = 0; i < batch; ++i) policy.AddToBatch(obs, &b, i);
+    VlaPolicy::Workspace ws;
+    policy.Forward(params.data(), b, &ws);
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < iters; ++i) policy.Forward(params.data(), b, &ws);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("batch %2d: %.3f ms per forward, %.0f samples/s\n", batch, 1e3 * secs / iters, batch * iters / secs);
+  }
+  std::printf("(%d parameters; target: batch-1 forward <= 2 ms on one core)\n", policy.num_params());
+  return 0;
+}
+
 }  // namespace
 
 int Bench(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "sim") return BenchSim(argc - 1, argv + 1);
+  if (argc >= 2 && std::string(argv[1]) == "policy") return BenchPolicy(argc - 1, argv + 1);
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::printf("usage: evolve bench sim [flags]\n  sim   control steps/s of one scene per suite\n");
+    std::printf("usage: evolve bench sim|policy [flags]\n  sim      control steps/s of one scene per suite\n  policy   policy forward latency and throughput\n");
     return 0;
   }
-  throw UsageError("evolve bench: expected a benchmark name; accepted: sim");
+  throw UsageError("evolve bench: expected a benchmark name; accepted: sim, policy");
 }
 
 }  // namespace evolve::cli

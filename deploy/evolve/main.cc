@@ -20,7 +20,9 @@ const Command kCommands[] = {
     {"render", evolve::cli::Render, "render a task's scene from a camera to a PNG"},
     {"demos", evolve::cli::Demos, "record scripted-expert demonstrations (LIBERO robomimic HDF5)"},
     {"replay", evolve::cli::Replay, "turn a recorded demonstration into an MP4 video"},
-    {"bench", evolve::cli::Bench, "benchmarks: `evolve bench sim`"},
+    {"sft", evolve::cli::Sft, "supervised finetuning of the VLA policy on demonstrations"},
+    {"eval", evolve::cli::Eval, "success rates of a policy on a suite's evaluation init states"},
+    {"bench", evolve::cli::Bench, "benchmarks: `evolve bench sim`, `evolve bench policy`"},
 };
 
 void Usage(FILE* out) {

@@ -1,0 +1,185 @@
+// evolve eval: success rates of a policy on a suite's fixed evaluation init states.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "actor/goal_oracle.h"
+#include "actor/init_states.h"
+#include "actor/suites.h"
+#include "deploy/cli/progress_bar.h"
+#include "deploy/evolve/cli_common.h"
+#include "deploy/evolve/commands.h"
+#include "learner/nn/checkpoint.h"
+#include "learner/policy_rollout.h"
+
+namespace evolve::cli {
+
+namespace {
+
+constexpr int kRenderSize = 128;
+
+void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>& frames, const std::string& text,
+                bool success) {
+  const int s = kRenderSize * 3, banner = 28;
+  cv::VideoWriter video(PartialPath(path), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 20, cv::Size(s, s + banner));
+  if (!video.isOpened()) return;
+  cv::Mat frame(s + banner, s, CV_8UC3);
+  for (size_t t = 0; t < frames.size(); ++t) {
+    frame.setTo(cv::Scalar(30, 30, 30));
+    cv::Mat rgb(kRenderSize, kRenderSize, CV_8UC3, const_cast<uint8_t*>(frames[t].data())), bgr, big;
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    cv::resize(bgr, big, cv::Size(s, s), 0, 0, cv::INTER_NEAREST);
+    big.copyTo(frame(cv::Rect(0, banner, s, s)));
+    cv::putText(frame, text, cv::Point(4, 18), cv::FONT_HERSHEY_SIMPLEX, std::min(0.45, 40.0 / text.size()),
+                cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    if (t + 1 == frames.size())
+      cv::putText(frame, success ? "SUCCESS" : "FAILURE", cv::Point(8, banner + 24), cv::FONT_HERSHEY_SIMPLEX, 0.8,
+                  success ? cv::Scalar(0, 220, 0) : cv::Scalar(0, 0, 230), 2, cv::LINE_AA);
+    video.write(frame);
+  }
+  video.release();
+  MoveIntoPlace(PartialPath(path), path);
+}
+
+// Evaluates the (task, trial) pairs with index % workers == worker; writes one line per
+// trial ("task trial success steps") to `fd`.
+void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSpec& suite, int trials, int worker,
+                   int workers, const std::string& video_dir, int videos_per_task, int fd) {
+  for (size_t t = 0; t < suite.tasks.size(); ++t) {
+    std::string error;
+    auto env = SimEnv::Create(suite.tasks[t], &error, kRenderSize);
+    if (!env) throw std::runtime_error(error);
+    auto renderer = SceneRenderer::Create(env->model(), kRenderSize, &error);
+    if (!renderer) throw std::runtime_error(error);
+    PolicyRollout rollout(policy, *env, *renderer);
+    for (int k = 0; k < trials; ++k) {
+      if (static_cast<int>((t * trials + k) % workers) != worker) continue;
+      env->Reset(InitSeed(SeedUse::kEval, k));
+      RolloutOptions o;
+      o.max_steps = suite.tasks[t].max_steps;
+      o.greedy = true;
+      o.record_frames = !video_dir.empty() && k < videos_per_task;
+      bool success = false;
+      const RolloutResult r = rollout.Run(params.data(), o, [&](const SimEnv& e) { return success = TaskSucceeded(e); });
+      if (o.record_frames) {
+        WriteVideo(video_dir + "/" + suite.tasks[t].name + "_trial" + std::to_string(k) + (success ? "_success" : "_failure") + ".mp4",
+                   r.frames, suite.tasks[t].instruction, success);
+      }
+      char line[64];
+      const int n = std::snprintf(line, sizeof(line), "%zu %d %d %d\n", t, k, success ? 1 : 0, r.steps);
+      if (write(fd, line, n) != n) throw std::runtime_error("result pipe closed");
+    }
+  }
+}
+
+}  // namespace
+
+int Eval(int argc, char** argv) {
+  const std::string prog = "evolve eval";
+  FlagParser flags(prog, "Evaluate a policy on a suite's fixed evaluation init states (argmax actions, suite max steps).");
+  flags.Add("policy", "", "policy checkpoint", true);
+  flags.Add("suite", "", "suite: spatial, object, goal, long", true);
+  flags.Add("trials", "50", "trials per task, [1, 50] (the fixed evaluation init states)");
+  flags.Add("json", "", "write the results as JSON to this file");
+  flags.Add("video", "", "write rollout videos into this folder");
+  flags.Add("videos-per-task", "1", "videos per task when --video is given");
+  flags.Add("workers", "2", "worker processes, [1, 64]");
+  if (!flags.Parse(argc, argv)) return 0;
+  const SuiteSpec& suite = SuiteFlag(flags, prog);
+  const int trials = static_cast<int>(flags.GetInt("trials", 1, kEvalInitStates));
+  const int workers = static_cast<int>(flags.GetInt("workers", 1, 64));
+  const int videos_per_task = static_cast<int>(flags.GetInt("videos-per-task", 0, kEvalInitStates));
+  const std::string json_path = flags.Get("json"), video_dir = flags.Get("video");
+  if (!json_path.empty()) CheckOutputPath(json_path, ".json", prog);
+  if (!video_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(video_dir, ec);
+    if (ec || access(video_dir.c_str(), W_OK) != 0) throw UsageError(prog + ": --video folder '" + video_dir + "' is not writable");
+  }
+  nn::Checkpoint ckpt;
+  std::string error;
+  if (!nn::LoadCheckpoint(flags.Get("policy"), "", &ckpt, &error)) throw UsageError(prog + ": --policy: " + error);
+  VlaPolicy::Config config;
+  try {
+    config = VlaPolicy::ConfigFromArchitecture(ckpt.architecture);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(prog + ": --policy: " + e.what());
+  }
+  VlaPolicy policy(config);
+  if (ckpt.architecture != policy.architecture() || ckpt.params.size() != policy.num_params()) {
+    throw UsageError(prog + ": --policy: architecture '" + ckpt.architecture + "' does not match this build's '" +
+                     policy.architecture() + "'");
+  }
+
+  // Workers are separate processes: each owns its EGL context and scenes.
+  int fds[2];
+  if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
+  std::vector<pid_t> children;
+  for (int w = 0; w < workers; ++w) {
+    const pid_t pid = fork();
+    if (pid < 0) throw std::runtime_error("fork failed");
+    if (pid == 0) {
+      close(fds[0]);
+      int status = 0;
+      try {
+        EvaluateShard(policy, ckpt.params, suite, trials, w, workers, video_dir, videos_per_task, fds[1]);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
+        status = 1;
+      }
+      _exit(status);
+    }
+    children.push_back(pid);
+  }
+  close(fds[1]);
+  std::map<int, std::pair<int, int>> per_task;  // task -> (successes, trials)
+  ProgressBar bar("eval " + suite.name, static_cast<long>(trials) * suite.tasks.size());
+  FILE* in = fdopen(fds[0], "r");
+  int task, trial, success, steps, done = 0, ok = 0;
+  while (std::fscanf(in, "%d %d %d %d", &task, &trial, &success, &steps) == 4) {
+    per_task[task].first += success;
+    per_task[task].second += 1;
+    ok += success;
+    ++done;
+    bar.Add(1, "success " + std::to_string(ok) + "/" + std::to_string(done));
+  }
+  std::fclose(in);
+  bar.Finish();
+  bool failed = false;
+  for (pid_t pid : children) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    failed |= !WIFEXITED(status) || WEXITSTATUS(status) != 0;
+  }
+  if (failed || done != trials * static_cast<int>(suite.tasks.size())) {
+    throw std::runtime_error("evaluation incomplete: " + std::to_string(done) + " of " +
+                             std::to_string(trials * suite.tasks.size()) + " trials reported");
+  }
+  nlohmann::json out = {{"suite", suite.name}, {"trials_per_task", trials}, {"policy", flags.Get("policy")}};
+  out["tasks"] = nlohmann::json::array();
+  std::printf("\n%s: success per task (%d trials each, evaluation init states 0..%d)\n", suite.name.c_str(), trials, trials - 1);
+  for (const auto& [t, r] : per_task) {
+    const double rate = static_cast<double>(r.first) / r.second;
+    out["tasks"].push_back({{"name", suite.tasks[t].name}, {"instruction", suite.tasks[t].instruction}, {"success_rate", rate}});
+    std::printf("  %2d  %5.1f%%  %s\n", t, 100 * rate, suite.tasks[t].instruction.c_str());
+  }
+  const double rate = static_cast<double>(ok) / done;
+  out["success_rate"] = rate;
+  std::printf("  suite %5.1f%%\n", 100 * rate);
+  if (!json_path.empty()) {
+    const std::string partial = PartialPath(json_path);
+    std::ofstream(partial) << out.dump(2) << "\n";
+    MoveIntoPlace(partial, json_path);
+    std::printf("wrote %s\n", json_path.c_str());
+  }
+  return 0;
+}
+
+}  // namespace evolve::cli

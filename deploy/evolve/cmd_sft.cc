@@ -1,0 +1,85 @@
+// evolve sft: supervised finetuning of the VLA policy on demonstrations.
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "deploy/cli/progress_bar.h"
+#include "deploy/evolve/cli_common.h"
+#include "deploy/evolve/commands.h"
+#include "learner/nn/checkpoint.h"
+#include "learner/sft_trainer.h"
+
+namespace evolve::cli {
+
+namespace {
+std::vector<std::string> SplitComma(const std::string& s) {
+  std::vector<std::string> out;
+  size_t pos = 0;
+  while (pos <= s.size()) {
+    const size_t c = s.find(',', pos);
+    out.push_back(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
+    if (c == std::string::npos) break;
+    pos = c + 1;
+  }
+  return out;
+}
+}  // namespace
+
+int Sft(int argc, char** argv) {
+  const std::string prog = "evolve sft";
+  FlagParser flags(prog, "Supervised finetuning of the VLA policy on demonstrations (cross-entropy on action tokens).");
+  flags.Add("data", "", "demonstration files (HDF5), comma-separated", true);
+  flags.Add("demos-per-task", "0", "demonstrations kept per task and file (0: all; 1: the 1-demo setting)");
+  flags.Add("out", "", "output policy checkpoint", true);
+  flags.Add("steps", "3000", "optimisation steps, [1, 1000000]");
+  flags.Add("batch", "64", "batch size, [1, 4096]");
+  flags.Add("lr", "0.001", "Adam learning rate (cosine decay to 10%)");
+  flags.Add("hidden", "128", "hidden width of the action head");
+  flags.Add("threads", "2", "worker threads, [1, 64]");
+  flags.Add("seed", "0", "seed of initialisation and batches");
+  if (!flags.Parse(argc, argv)) return 0;
+  const std::string out = flags.Get("out");
+  CheckOutputPath(out, ".ckpt", prog);
+  SftOptions o;
+  o.steps = static_cast<int>(flags.GetInt("steps", 1, 1000000));
+  o.batch = static_cast<int>(flags.GetInt("batch", 1, 4096));
+  o.lr = static_cast<float>(flags.GetDouble("lr", 1e-6, 1.0));
+  o.threads = static_cast<int>(flags.GetInt("threads", 1, 64));
+  o.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1LL << 62));
+  const int demos_per_task = static_cast<int>(flags.GetInt("demos-per-task", 0, 100000));
+  VlaPolicy::Config pc;
+  pc.hidden = static_cast<int>(flags.GetInt("hidden", 8, 4096));
+  VlaPolicy policy(pc);
+
+  const auto paths = SplitComma(flags.Get("data"));
+  SftDataset data;
+  try {
+    data.Load(paths, demos_per_task, policy.config().image);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(prog + ": --data: " + e.what());
+  }
+  std::printf("sft: %d demonstrations, %zu frames, policy %d parameters\n", data.num_demos(), data.frames().size(),
+              policy.num_params());
+  nn::Vec params;
+  policy.Init(&params, o.seed);
+  SftTrainer trainer(policy, data, o);
+  ProgressBar bar("sft", o.steps);
+  float ema = -1;
+  const float final_loss = trainer.Train(&params, [&](int, float loss) {
+    ema = ema < 0 ? loss : 0.98f * ema + 0.02f * loss;
+    char note[48];
+    std::snprintf(note, sizeof(note), "loss %.3f", ema);
+    bar.Add(1, note);
+  });
+  bar.Finish();
+  nlohmann::json meta = {{"kind", "policy"}, {"data", paths}, {"demos_per_task", demos_per_task},
+                         {"demos", data.num_demos()}, {"frames", data.frames().size()}, {"steps", o.steps},
+                         {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_loss", final_loss},
+                         {"weight_version", 0}};
+  std::string error;
+  if (!nn::SaveCheckpoint(out, {policy.architecture(), params, {}, meta.dump()}, &error)) throw std::runtime_error(error);
+  std::printf("sft: final loss %.4f, %.0f samples/s on %d threads; wrote %s\n", final_loss,
+              trainer.samples_per_second(), o.threads, out.c_str());
+  return 0;
+}
+
+}  // namespace evolve::cli

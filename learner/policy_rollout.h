@@ -1,0 +1,57 @@
+#pragma once
+/// @file
+/// Runs the VLA policy in a SimEnv for one episode: at every chunk boundary it renders both
+/// cameras, runs one forward pass and executes the 8-step action chunk (argmax for
+/// evaluation, sampling with a temperature for test-time training). The episode ends at
+/// `max_steps`, on unstable physics, or when `stop` says so (evaluation passes the oracle;
+/// test-time training passes its progress estimate, never the oracle). One thread; the
+/// env, renderer and policy workspace belong to it.
+
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "actor/scene_renderer.h"
+#include "actor/sim_env.h"
+#include "learner/vla_policy.h"
+
+namespace evolve {
+
+struct RolloutOptions {
+  int max_steps = 0;
+  bool greedy = true;
+  float temperature = 1.6f;
+  uint64_t seed = 0;
+  bool record_frames = false;  ///< keep every agentview frame (for videos)
+};
+
+struct RolloutResult {
+  int steps = 0;
+  bool unstable = false;
+  bool stopped = false;  ///< `stop` returned true
+  std::vector<std::vector<uint8_t>> frames;  ///< agentview at every step when recorded
+  std::vector<int> chunk_tokens;  ///< 56 tokens per chunk executed
+};
+
+class PolicyRollout {
+ public:
+  /// `render_size` must be a multiple of the policy's input size.
+  PolicyRollout(const VlaPolicy& policy, SimEnv& env, SceneRenderer& renderer);
+
+  /// Runs from the current state of the env (the caller resets it). `stop(env)` is asked
+  /// after every step.
+  RolloutResult Run(const float* params, const RolloutOptions& options,
+                    const std::function<bool(const SimEnv&)>& stop);
+
+ private:
+  const VlaPolicy& policy_;
+  SimEnv& env_;
+  SceneRenderer& renderer_;
+  VlaPolicy::Workspace ws_;
+  VlaPolicy::Batch batch_;
+  std::vector<uint8_t> agentview_, eye_;
+  std::vector<int> tokens_;
+};
+
+}  // namespace evolve

@@ -1,0 +1,72 @@
+#include "learner/sft_dataset.h"
+
+#include <map>
+#include <stdexcept>
+
+#include "actor/demo_dataset.h"
+#include "learner/instruction_tokenizer.h"
+
+namespace evolve {
+
+std::array<float, kProprioDims> PolicyProprio(const double* ee_pos, const double* ee_ori, const double* gripper) {
+  std::array<float, kProprioDims> p;
+  for (int i = 0; i < 3; ++i) p[i] = static_cast<float>(3.0 * ee_pos[i]);
+  for (int i = 0; i < 3; ++i) p[3 + i] = static_cast<float>(ee_ori[i]);
+  for (int i = 0; i < 2; ++i) p[6 + i] = static_cast<float>(20.0 * gripper[i]);
+  return p;
+}
+
+void DownsampleImage(const uint8_t* in, int S, int s, uint8_t* out) {
+  if (S % s != 0) throw std::invalid_argument("image size " + std::to_string(S) + " is not a multiple of " + std::to_string(s));
+  const int f = S / s;
+  for (int y = 0; y < s; ++y)
+    for (int x = 0; x < s; ++x)
+      for (int c = 0; c < 3; ++c) {
+        int acc = 0;
+        for (int dy = 0; dy < f; ++dy)
+          for (int dx = 0; dx < f; ++dx) acc += in[((y * f + dy) * S + x * f + dx) * 3 + c];
+        out[(y * s + x) * 3 + c] = static_cast<uint8_t>((acc + f * f / 2) / (f * f));
+      }
+}
+
+void SftDataset::Load(const std::vector<std::string>& paths, int demos_per_task, int image) {
+  image_ = image;
+  const auto& tok = InstructionTokenizer::Benchmark();
+  std::map<std::string, int> instruction_index;
+  for (const auto& path : paths) {
+    std::string error;
+    auto reader = DemoReader::Open(path, &error);
+    if (!reader) throw std::runtime_error(error);
+    std::map<int, int> taken;  // task index -> demos kept
+    for (int d = 0; d < reader->num_demos(); ++d) {
+      const Demo demo = reader->Read(d);
+      if (demos_per_task > 0 && taken[demo.task_index] >= demos_per_task) continue;
+      ++taken[demo.task_index];
+      ++num_demos_;
+      auto [it, fresh] = instruction_index.emplace(demo.instruction, static_cast<int>(tokens_.size()));
+      if (fresh) {
+        tokens_.push_back(tok.Encode(demo.instruction));
+        instructions_.push_back(demo.instruction);
+      }
+      const int n = demo.num_samples(), S = demo.image_size;
+      const size_t plane = static_cast<size_t>(S) * S * 3;
+      for (int t = 0; t < n; ++t) {
+        Frame f;
+        f.agentview.resize(image * image * 3);
+        f.eye_in_hand.resize(image * image * 3);
+        DownsampleImage(demo.agentview.data() + t * plane, S, image, f.agentview.data());
+        DownsampleImage(demo.eye_in_hand.data() + t * plane, S, image, f.eye_in_hand.data());
+        f.proprio = PolicyProprio(&demo.ee_pos[t * 3], &demo.ee_ori[t * 3], &demo.gripper[t * 2]);
+        for (int k = 0; k < kChunk; ++k) {
+          const int src = std::min(t + k, n - 1);
+          for (int j = 0; j < kActionDims; ++j) f.target[k * kActionDims + j] = ActionToBin(demo.actions[src * 7 + j]);
+        }
+        f.tokens_index = it->second;
+        frames_.push_back(std::move(f));
+      }
+    }
+  }
+  if (frames_.empty()) throw std::runtime_error("no demonstration frames loaded");
+}
+
+}  // namespace evolve

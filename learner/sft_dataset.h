@@ -1,0 +1,47 @@
+#pragma once
+/// @file
+/// SftDataset: demonstration frames prepared for supervised finetuning. Images are
+/// downsampled once to the policy's input size at load; each sample is one time step with
+/// its target chunk (the next 8 actions, the last one repeated past the end). Read-only
+/// after Load; safe to read from many threads.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "learner/vla_policy.h"
+
+namespace evolve {
+
+class SftDataset {
+ public:
+  struct Frame {
+    std::vector<uint8_t> agentview, eye_in_hand;  ///< image x image x 3
+    std::array<float, kProprioDims> proprio;
+    std::array<int, kTokens> target;
+    int tokens_index;  ///< into instructions()
+  };
+
+  /// Loads `paths`, keeping at most `demos_per_task` demonstrations of each (file, task)
+  /// (0: all). Throws std::runtime_error naming the file on a bad dataset.
+  void Load(const std::vector<std::string>& paths, int demos_per_task, int image);
+
+  const std::vector<Frame>& frames() const { return frames_; }
+  const std::vector<std::vector<int>>& instruction_tokens() const { return tokens_; }
+  int num_demos() const { return num_demos_; }
+  int image() const { return image_; }
+
+ private:
+  std::vector<Frame> frames_;
+  std::vector<std::vector<int>> tokens_;
+  std::vector<std::string> instructions_;
+  int num_demos_ = 0, image_ = 0;
+};
+
+/// Proprioception as the policy takes it (scaled to comparable ranges).
+std::array<float, kProprioDims> PolicyProprio(const double* ee_pos, const double* ee_ori, const double* gripper);
+
+/// Downsamples an S x S x 3 image by an integer factor to `out` (s x s x 3).
+void DownsampleImage(const uint8_t* in, int S, int s, uint8_t* out);
+
+}  // namespace evolve

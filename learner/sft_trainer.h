@@ -1,0 +1,43 @@
+#pragma once
+/// @file
+/// SftTrainer: supervised finetuning of the VLA policy by cross-entropy on the discretised
+/// demonstration actions, with random-shift image augmentation, Adam and gradient
+/// clipping. Each step's batch is split over worker threads, each with its own workspace
+/// and gradient buffer; the gradients are summed before the update, so the result does not
+/// depend on the thread count beyond floating-point summation order.
+
+#include <cstdint>
+#include <functional>
+
+#include "learner/nn/adam.h"
+#include "learner/sft_dataset.h"
+#include "learner/vla_policy.h"
+
+namespace evolve {
+
+struct SftOptions {
+  int steps = 2000;
+  int batch = 64;
+  float lr = 1e-3f;
+  int max_shift = 4;   ///< augmentation: random translation in pixels
+  int threads = 2;
+  uint64_t seed = 0;
+};
+
+class SftTrainer {
+ public:
+  SftTrainer(const VlaPolicy& policy, const SftDataset& data, SftOptions options);
+  /// Runs the optimisation on `params` (initialised by the caller). `progress(step, loss)`
+  /// is called after every step. Returns the mean loss of the last 50 steps.
+  float Train(nn::Vec* params, const std::function<void(int, float)>& progress);
+  /// Samples per second of the last Train().
+  double samples_per_second() const { return samples_per_second_; }
+
+ private:
+  const VlaPolicy& policy_;
+  const SftDataset& data_;
+  SftOptions options_;
+  double samples_per_second_ = 0;
+};
+
+}  // namespace evolve

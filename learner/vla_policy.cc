@@ -1,0 +1,165 @@
+#include "learner/vla_policy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "learner/instruction_tokenizer.h"
+#include "learner/nn/activations.h"
+
+namespace evolve {
+
+using nn::Mat;
+
+int ActionToBin(double a) {
+  const double x = std::clamp(a, -1.0, 1.0);
+  return std::clamp(static_cast<int>(std::lround((x + 1.0) * 0.5 * (kBins - 1))), 0, kBins - 1);
+}
+
+double BinToAction(int bin) { return -1.0 + 2.0 * bin / (kBins - 1); }
+
+namespace {
+constexpr int kConv1 = 16, kConv2 = 32, kConv3 = 32, kEmbed = 32;
+}
+
+VlaPolicy::VlaPolicy(Config c)
+    : config_(c),
+      conv1_(&layout_, "conv1", 6, kConv1, c.image, c.image, 5, 2, 2),
+      conv2_(&layout_, "conv2", kConv1, kConv2, conv1_.out_h(), conv1_.out_w(), 3, 2, 1),
+      conv3_(&layout_, "conv3", kConv2, kConv3, conv2_.out_h(), conv2_.out_w(), 3, 2, 1),
+      film_(kConv2, conv2_.out_h() * conv2_.out_w()),
+      keypoints_(kConv3, conv3_.out_h(), conv3_.out_w()),
+      embed_(&layout_, "embed", InstructionTokenizer::Benchmark().vocab_size(), kEmbed),
+      film_proj_(&layout_, "film", kEmbed, 2 * kConv2),
+      fc1_(&layout_, "fc1", keypoints_.out_size() + kEmbed + kProprioDims, c.hidden),
+      fc2_(&layout_, "fc2", c.hidden, kTokens * kBins),
+      norm_(&layout_, "norm", c.hidden),
+      head_(kTokens, kBins) {
+  if (c.image < 16 || c.image % 8 != 0) {
+    throw std::invalid_argument("policy image size must be a multiple of 8 and >= 16, got " + std::to_string(c.image));
+  }
+}
+
+std::string VlaPolicy::architecture() const {
+  std::ostringstream os;
+  os << "evolve.vla_policy/v1 image=" << config_.image << " hidden=" << config_.hidden << " chunk=" << kChunk
+     << " dims=" << kActionDims << " bins=" << kBins << " vocab=" << InstructionTokenizer::Benchmark().vocab_size()
+     << ":" << std::hex << InstructionTokenizer::Benchmark().fingerprint() << std::dec << " params=" << num_params();
+  return os.str();
+}
+
+VlaPolicy::Config VlaPolicy::ConfigFromArchitecture(const std::string& arch) {
+  if (arch.rfind("evolve.vla_policy/v1 ", 0) != 0) {
+    throw std::invalid_argument("not a VLA policy checkpoint (architecture '" + arch + "')");
+  }
+  auto field = [&](const std::string& key) {
+    const auto pos = arch.find(" " + key + "=");
+    if (pos == std::string::npos) throw std::invalid_argument("architecture lacks " + key + ": '" + arch + "'");
+    return std::stoi(arch.substr(pos + key.size() + 2));
+  };
+  Config c;
+  c.image = field("image");
+  c.hidden = field("hidden");
+  return c;
+}
+
+void VlaPolicy::Init(nn::Vec* params, uint64_t seed) const {
+  std::mt19937_64 rng(seed);
+  params->setZero(num_params());
+  float* p = params->data();
+  conv1_.Init(p, rng);
+  conv2_.Init(p, rng);
+  conv3_.Init(p, rng);
+  embed_.Init(p, rng);
+  film_proj_.Init(p, rng, 0.1f);  // start near the identity modulation
+  fc1_.Init(p, rng);
+  norm_.Init(p);
+  fc2_.Init(p, rng, 0.1f);  // near-uniform action distributions at first
+}
+
+void VlaPolicy::ResizeBatch(int n, int image, Batch* b) {
+  b->images.resize(n, 6 * image * image);
+  b->proprio.resize(n, kProprioDims);
+  b->tokens.assign(n, {});
+}
+
+void VlaPolicy::AddToBatch(const PolicyObservation& obs, Batch* b, int row, int sx, int sy) const {
+  const int S = obs.image_size, s = config_.image;
+  if (S < s || S % s != 0) {
+    throw std::invalid_argument("observation image size " + std::to_string(S) + " must be a multiple of the policy's " +
+                                std::to_string(s));
+  }
+  const int f = S / s;
+  const float scale = 1.0f / (255.0f * f * f);
+  float* out = b->images.data() + static_cast<size_t>(row) * b->images.cols();
+  const uint8_t* cams[2] = {obs.agentview, obs.eye_in_hand};
+  for (int cam = 0; cam < 2; ++cam) {
+    const uint8_t* img = cams[cam];
+    for (int y = 0; y < s; ++y) {
+      const int yy = std::clamp(y - sy, 0, s - 1);
+      for (int x = 0; x < s; ++x) {
+        const int xx = std::clamp(x - sx, 0, s - 1);
+        float acc[3] = {0, 0, 0};
+        for (int dy = 0; dy < f; ++dy) {
+          const uint8_t* src = img + ((yy * f + dy) * S + xx * f) * 3;
+          for (int dx = 0; dx < f; ++dx)
+            for (int ch = 0; ch < 3; ++ch) acc[ch] += src[dx * 3 + ch];
+        }
+        for (int ch = 0; ch < 3; ++ch) out[((cam * 3 + ch) * s + y) * s + x] = acc[ch] * scale - 0.5f;
+      }
+    }
+  }
+  for (int i = 0; i < kProprioDims; ++i) b->proprio(row, i) = obs.proprio[i];
+  b->tokens[row] = obs.tokens;
+}
+
+void VlaPolicy::Forward(const float* p, const Batch& b, Workspace* w) const {
+  conv1_.Forward(p, b.images, &w->c1);
+  nn::Relu::Forward(w->c1, &w->r1);
+  conv2_.Forward(p, w->r1, &w->c2);
+  embed_.Forward(p, b.tokens, &w->emb);
+  film_proj_.Forward(p, w->emb, &w->cond);
+  film_.Forward(w->c2, w->cond, &w->f2);
+  nn::Relu::Forward(w->f2, &w->r2);
+  conv3_.Forward(p, w->r2, &w->c3);
+  nn::Relu::Forward(w->c3, &w->r3);
+  keypoints_.Forward(w->r3, &w->kp);
+  const int n = b.size(), nk = keypoints_.out_size();
+  w->z.resize(n, nk + kEmbed + kProprioDims);
+  w->z << w->kp, w->emb, b.proprio;
+  fc1_.Forward(p, w->z, &w->h);
+  norm_.Forward(p, w->h, &w->hn);
+  nn::Relu::Forward(w->hn, &w->hr);
+  fc2_.Forward(p, w->hr, &w->logits);
+}
+
+void VlaPolicy::Backward(const float* p, const Batch& b, Workspace* w, const Mat& dlogits, float* g) const {
+  Mat dhr, dhn, dh, dz, dr3, dc3, dr2, df2, dc2, dcond, demb, dr1, dc1;
+  fc2_.Backward(p, w->hr, dlogits, &dhr, g);
+  nn::Relu::Backward(w->hr, dhr, &dhn);
+  norm_.Backward(p, w->h, dhn, &dh, g);
+  fc1_.Backward(p, w->z, dh, &dz, g);
+  const int nk = keypoints_.out_size();
+  const Mat dkp = dz.leftCols(nk);
+  Mat demb_direct = dz.middleCols(nk, kEmbed);
+  keypoints_.Backward(w->r3, dkp, &dr3);
+  nn::Relu::Backward(w->r3, dr3, &dc3);
+  conv3_.Backward(p, w->r2, dc3, &dr2, g);
+  nn::Relu::Backward(w->r2, dr2, &df2);
+  film_.Backward(w->c2, w->cond, df2, &dc2, &dcond);
+  film_proj_.Backward(p, w->emb, dcond, &demb, g);
+  demb += demb_direct;
+  embed_.Backward(b.tokens, demb, g);
+  conv2_.Backward(p, w->r1, dc2, &dr1, g);
+  nn::Relu::Backward(w->r1, dr1, &dc1);
+  conv1_.Backward(p, b.images, dc1, nullptr, g);
+}
+
+std::vector<double> VlaPolicy::TokensToActions(const int* tokens) {
+  std::vector<double> a(kTokens);
+  for (int i = 0; i < kTokens; ++i) a[i] = BinToAction(tokens[i]);
+  return a;
+}
+
+}  // namespace evolve

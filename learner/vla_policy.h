@@ -1,0 +1,109 @@
+#pragma once
+/// @file
+/// VlaPolicy: the small vision-language-action policy of DESIGN.md section 5.1. One
+/// forward pass maps (agentview, eye_in_hand, instruction, proprioception) to an action
+/// chunk of K = 8 steps x 7 dimensions, each a categorical over 256 bins uniform on
+/// [-1, 1] (parallel decoding of discrete action tokens).
+///
+///   images (6 x 64 x 64, both cameras stacked) -> conv5x5/2 (16) -> ReLU
+///     -> conv3x3/2 (32) -> FiLM(language) -> ReLU -> conv3x3/2 (32) -> ReLU
+///     -> spatial softmax (64 keypoint coordinates)
+///   instruction words -> embedding (32, mean) -> linear -> FiLM's gamma, beta
+///   [keypoints, language, proprio (8)] -> linear (hidden) -> LayerNorm -> ReLU
+///     -> linear -> 56 x 256 logits
+///
+/// The parameters are one flat vector (see learner/nn/tensor.h); the class holds shapes
+/// only and is safe to share across threads, each thread with its own Workspace.
+
+#include <array>
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "learner/nn/categorical.h"
+#include "learner/nn/conv2d.h"
+#include "learner/nn/embedding.h"
+#include "learner/nn/film.h"
+#include "learner/nn/layer_norm.h"
+#include "learner/nn/linear.h"
+#include "learner/nn/spatial_softmax.h"
+
+namespace evolve {
+
+inline constexpr int kChunk = 8;        ///< action steps per chunk
+inline constexpr int kActionDims = 7;   ///< per step
+inline constexpr int kBins = 256;       ///< per token
+inline constexpr int kTokens = kChunk * kActionDims;
+inline constexpr int kProprioDims = 8;  ///< ee_pos (3), ee_ori (3), gripper (2)
+
+/// Action value in [-1, 1] -> bin in [0, 256) and back (bin centres).
+int ActionToBin(double a);
+double BinToAction(int bin);
+
+/// One observation as the policy sees it.
+struct PolicyObservation {
+  const uint8_t* agentview = nullptr;    ///< S x S x 3 RGB, row-major
+  const uint8_t* eye_in_hand = nullptr;  ///< S x S x 3 RGB
+  int image_size = 0;                    ///< S: a multiple of the policy's input size
+  std::array<float, kProprioDims> proprio{};
+  std::vector<int> tokens;               ///< instruction tokens
+};
+
+struct VlaPolicyConfig {
+  int image = 64;   ///< input size per camera after downsampling
+  int hidden = 128;
+};
+
+class VlaPolicy {
+ public:
+  using Config = VlaPolicyConfig;
+  /// A batch prepared for the network.
+  struct Batch {
+    nn::Mat images;   ///< (n, 6 * image * image), CHW, values in [-0.5, 0.5]
+    nn::Mat proprio;  ///< (n, 8)
+    nn::TokenBatch tokens;
+    int size() const { return static_cast<int>(images.rows()); }
+  };
+  /// Activations of one forward pass, reused across calls (one per thread).
+  struct Workspace {
+    nn::Mat c1, r1, c2, f2, r2, c3, r3, kp, emb, cond, z, h, hn, hr, logits;
+  };
+
+  VlaPolicy() : VlaPolicy(Config()) {}
+  explicit VlaPolicy(Config config);
+  int num_params() const { return layout_.total(); }
+  /// Architecture text stored in checkpoints; loading requires it to match.
+  std::string architecture() const;
+  /// The configuration named in an architecture text; throws std::invalid_argument.
+  static Config ConfigFromArchitecture(const std::string& architecture);
+  void Init(nn::Vec* params, uint64_t seed) const;
+
+  /// Appends `obs` to `batch` (resized by the caller or grown here). `shift` (dx, dy) in
+  /// pixels of the network input translates both images (augmentation; 0 at inference).
+  void AddToBatch(const PolicyObservation& obs, Batch* batch, int row, int shift_x = 0, int shift_y = 0) const;
+  static void ResizeBatch(int n, int image, Batch* batch);
+
+  void Forward(const float* params, const Batch& batch, Workspace* ws) const;
+  /// Backpropagates d(loss)/d(logits) (ws from the matching Forward); accumulates grads.
+  void Backward(const float* params, const Batch& batch, Workspace* ws, const nn::Mat& dlogits, float* grads) const;
+
+  const nn::Categorical& head() const { return head_; }
+  const Config& config() const { return config_; }
+
+  /// Tokens (56) -> actions (8 x 7, row-major) in [-1, 1].
+  static std::vector<double> TokensToActions(const int* tokens);
+
+ private:
+  Config config_;
+  nn::ParameterLayout layout_;
+  nn::Conv2d conv1_, conv2_, conv3_;
+  nn::Film film_;
+  nn::SpatialSoftmax keypoints_;
+  nn::Embedding embed_;
+  nn::Linear film_proj_, fc1_, fc2_;
+  nn::LayerNorm norm_;
+  nn::Categorical head_;
+};
+
+}  // namespace evolve

@@ -1,0 +1,194 @@
+// The VLA policy: action binning, end-to-end gradients, determinism, checkpoints, and an
+// SFT run that fits a small synthetic dataset.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+
+#include "actor/demo_dataset.h"
+#include "learner/instruction_tokenizer.h"
+#include "learner/nn/checkpoint.h"
+#include "learner/sft_trainer.h"
+#include "learner/vla_policy.h"
+
+namespace evolve {
+namespace {
+
+using nn::Mat;
+
+VlaPolicy::Batch RandomBatch(const VlaPolicy& policy, int n, std::mt19937_64& rng) {
+  VlaPolicy::Batch b;
+  VlaPolicy::ResizeBatch(n, policy.config().image, &b);
+  std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+  for (int i = 0; i < b.images.size(); ++i) b.images.data()[i] = u(rng);
+  for (int i = 0; i < b.proprio.size(); ++i) b.proprio.data()[i] = u(rng);
+  for (int i = 0; i < n; ++i) b.tokens[i] = InstructionTokenizer::Benchmark().Encode("turn on the stove");
+  return b;
+}
+
+TEST(ActionBins, RoundTripWithinHalfABin) {
+  for (double a = -1.0; a <= 1.0; a += 0.01) EXPECT_NEAR(BinToAction(ActionToBin(a)), a, 1.0 / 255 + 1e-9);
+  EXPECT_EQ(ActionToBin(-5), 0);
+  EXPECT_EQ(ActionToBin(5), 255);
+  EXPECT_DOUBLE_EQ(BinToAction(0), -1.0);
+  EXPECT_DOUBLE_EQ(BinToAction(255), 1.0);
+}
+
+TEST(Tokenizer, KnownWordsAndUnknown) {
+  const auto& tok = InstructionTokenizer::Benchmark();
+  const auto ids = tok.Encode("Put the BOWL on the plate, quickly");
+  ASSERT_EQ(ids.size(), 7u);
+  EXPECT_EQ(ids[1], ids[4]);  // "the" twice
+  EXPECT_GT(ids[2], 0);
+  EXPECT_EQ(ids[6], 0) << "'quickly' is not in the benchmark vocabulary";
+}
+
+TEST(VlaPolicy, OutputShapeAndParameterCount) {
+  VlaPolicy policy;
+  nn::Vec params;
+  policy.Init(&params, 1);
+  EXPECT_EQ(params.size(), policy.num_params());
+  std::mt19937_64 rng(1);
+  auto b = RandomBatch(policy, 3, rng);
+  VlaPolicy::Workspace ws;
+  policy.Forward(params.data(), b, &ws);
+  EXPECT_EQ(ws.logits.rows(), 3);
+  EXPECT_EQ(ws.logits.cols(), kTokens * kBins);
+}
+
+TEST(VlaPolicy, EndToEndGradientMatchesCentralDifferences) {
+  VlaPolicy policy(VlaPolicy::Config{16, 16});
+  nn::Vec params;
+  policy.Init(&params, 2);
+  params += nn::Vec::Random(params.size()) * 0.05f;  // break symmetries of the zero biases
+  std::mt19937_64 rng(3);
+  auto b = RandomBatch(policy, 2, rng);
+  std::uniform_int_distribution<int> bin(0, kBins - 1);
+  std::vector<int> target(2 * kTokens);
+  for (int& t : target) t = bin(rng);
+  VlaPolicy::Workspace ws;
+  auto loss = [&] {
+    Mat d;
+    policy.Forward(params.data(), b, &ws);
+    return policy.head().CrossEntropy(ws.logits, target, &d);
+  };
+  Mat dlogits;
+  policy.Forward(params.data(), b, &ws);
+  policy.head().CrossEntropy(ws.logits, target, &dlogits);
+  nn::Vec grads = nn::Vec::Zero(params.size());
+  policy.Backward(params.data(), b, &ws, dlogits, grads.data());
+  // Check a spread of parameters, from the first conv to the head.
+  std::uniform_int_distribution<int> pick(0, params.size() - 1);
+  double num_sq = 0, diff_sq = 0, ana_sq = 0;
+  for (int k = 0; k < 60; ++k) {
+    const int i = k < 20 ? k * 7 : pick(rng);  // conv1 weights first, then anywhere
+    const float keep = params[i], eps = 1e-2f;
+    params[i] = keep + eps;
+    const double up = loss();
+    params[i] = keep - eps;
+    const double down = loss();
+    params[i] = keep;
+    const double num = (up - down) / (2 * eps);
+    num_sq += num * num;
+    ana_sq += grads[i] * grads[i];
+    diff_sq += (num - grads[i]) * (num - grads[i]);
+  }
+  EXPECT_LT(std::sqrt(diff_sq) / (std::sqrt(num_sq) + std::sqrt(ana_sq)), 3e-2);
+  EXPECT_GT(ana_sq, 0.0);
+}
+
+TEST(VlaPolicy, DeterministicForAGivenSeed) {
+  VlaPolicy policy;
+  nn::Vec a, b;
+  policy.Init(&a, 7);
+  policy.Init(&b, 7);
+  EXPECT_EQ(a, b);
+  policy.Init(&b, 8);
+  EXPECT_NE(a, b);
+  std::mt19937_64 rng(4);
+  auto batch = RandomBatch(policy, 1, rng);
+  VlaPolicy::Workspace ws;
+  policy.Forward(a.data(), batch, &ws);
+  std::mt19937_64 r1(11), r2(11);
+  EXPECT_EQ(policy.head().Sample(ws.logits, 1.6f, r1), policy.head().Sample(ws.logits, 1.6f, r2));
+}
+
+TEST(VlaPolicy, ChunkLogProbIsTheSumOverItsTokens) {
+  VlaPolicy policy;
+  nn::Vec p;
+  policy.Init(&p, 5);
+  std::mt19937_64 rng(6);
+  auto batch = RandomBatch(policy, 1, rng);
+  VlaPolicy::Workspace ws;
+  policy.Forward(p.data(), batch, &ws);
+  const auto tokens = policy.head().Sample(ws.logits, 1.6f, rng);
+  const Mat lp = policy.head().LogProb(ws.logits, tokens, 1.6f);
+  EXPECT_EQ(lp.cols(), kTokens);
+  EXPECT_LT(lp.sum(), 0.0f);
+  EXPECT_GT(lp.sum(), kTokens * -std::log(1e6f));
+}
+
+TEST(VlaPolicy, ArchitectureTextRoundTripsAndRejectsOthers) {
+  VlaPolicy policy(VlaPolicy::Config{64, 96});
+  const auto c = VlaPolicy::ConfigFromArchitecture(policy.architecture());
+  EXPECT_EQ(c.image, 64);
+  EXPECT_EQ(c.hidden, 96);
+  EXPECT_THROW(VlaPolicy::ConfigFromArchitecture("evolve.critic/v1 image=64"), std::invalid_argument);
+  EXPECT_NE(VlaPolicy(VlaPolicy::Config{64, 128}).architecture(), policy.architecture());
+}
+
+TEST(Sft, FitsASmallSyntheticDataset) {
+  // Two "tasks" whose images differ in colour; the expert's action depends on the task.
+  const std::string path = (std::filesystem::temp_directory_path() / ("sft_syn_" + std::to_string(getpid()) + ".hdf5")).string();
+  std::string error;
+  {
+    auto w = DemoWriter::Create(path, "{}", "{}", &error);
+    ASSERT_NE(w, nullptr) << error;
+    for (int task = 0; task < 2; ++task) {
+      Demo d;
+      d.task_index = task;
+      d.task_name = "t" + std::to_string(task);
+      d.instruction = task ? "turn on the stove" : "open the bottom drawer of the cabinet";
+      d.image_size = 16;
+      const int n = 12;
+      for (int t = 0; t < n; ++t) {
+        for (int i = 0; i < 7; ++i) d.actions.push_back(task ? 0.8 : -0.6 + 0.1 * i);
+        for (int i = 0; i < 16 * 16 * 3; ++i) {
+          d.agentview.push_back(task ? 200 : 30);
+          d.eye_in_hand.push_back(static_cast<uint8_t>(i % 251));
+        }
+        for (int i = 0; i < 3; ++i) {
+          d.ee_pos.push_back(0.01 * t);
+          d.ee_ori.push_back(0);
+        }
+        d.gripper.insert(d.gripper.end(), {0.04, 0.04});
+        d.rewards.push_back(0);
+        d.dones.push_back(0);
+      }
+      w->Write(d);
+    }
+    ASSERT_TRUE(w->Close(&error)) << error;
+  }
+  SftDataset data;
+  data.Load({path}, 0, 16);
+  std::filesystem::remove(path);
+  EXPECT_EQ(data.num_demos(), 2);
+  EXPECT_EQ(data.frames().size(), 24u);
+  VlaPolicy policy(VlaPolicy::Config{16, 32});
+  nn::Vec params;
+  policy.Init(&params, 1);
+  SftOptions o;
+  o.steps = 150;
+  o.batch = 8;
+  o.lr = 3e-3f;
+  o.max_shift = 1;
+  float first = -1;
+  const float last = SftTrainer(policy, data, o).Train(&params, [&](int step, float loss) {
+    if (step == 0) first = loss;
+  });
+  EXPECT_GT(first, 5.0f) << "starts near ln(256)";
+  EXPECT_LT(last, 0.5f);
+}
+
+}  // namespace
+}  // namespace evolve
