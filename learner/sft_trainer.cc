@@ -63,9 +63,9 @@ float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& 
     for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
     work(0);
     for (auto& th : pool) th.join();
-    total = grads[0];
-    float loss = losses[0] * (B / threads) / B;
-    for (int t = 1; t < threads; ++t) {
+    total.setZero();
+    float loss = 0;  // each shard's mean loss, weighted by its share of the batch
+    for (int t = 0; t < threads; ++t) {
       total += grads[t];
       loss += losses[t] * (B * (t + 1) / threads - B * t / threads) / static_cast<float>(B);
     }

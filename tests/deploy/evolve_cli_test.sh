@@ -16,7 +16,7 @@ expect_fail() {
 }
 
 "$evolve" --help | grep -q "demos" && ok "evolve --help" || bad "evolve --help"
-for c in suites render demos replay; do "$evolve" $c --help | grep -q -- "--" && ok "$c --help" || bad "$c --help"; done
+for c in suites render demos replay sft eval; do "$evolve" $c --help | grep -q -- "--" && ok "$c --help" || bad "$c --help"; done
 "$evolve" suites | grep -q "open the bottom drawer of the cabinet" && ok "suites table" || bad "suites table"
 "$evolve" suites --json > "$tmp/s.json" && python3 -c "import json,sys; d=json.load(open('$tmp/s.json')); assert [s['name'] for s in d]==['spatial','object','goal','long']; assert all(len(s['tasks'])==10 for s in d); assert [s['max_steps'] for s in d]==[220,280,300,520]" && ok "suites --json" || bad "suites --json"
 
@@ -32,7 +32,7 @@ expect_fail "wrong extension" "must end with .png" "$evolve" render --suite goal
 expect_fail "unknown flag" "unknown flag --colour" "$evolve" render --suite goal --task 1 --colour red --out "$tmp/x.png"
 expect_fail "unknown command" "unknown command" "$evolve" frobnicate
 
-"$evolve" demos --suite object --tasks 1,6 --per-task 2 --size 32 --out "$tmp/d.hdf5" > "$tmp/demos.txt" 2>"$tmp/demos.err" && \
+"$evolve" demos --suite object --tasks 1,6 --per-task 2 --size 64 --out "$tmp/d.hdf5" > "$tmp/demos.txt" 2>"$tmp/demos.err" && \
   grep -q "wrote 4 demonstrations" "$tmp/demos.txt" && grep -q "expert success per task" "$tmp/demos.txt" && ok "demos" || { bad "demos"; cat "$tmp/demos.txt" "$tmp/demos.err"; }
 grep -q "demos object \[" "$tmp/demos.err" && ok "demos progress bar" || bad "demos progress bar"
 [ ! -e "$tmp/d.hdf5.partial" ] && ok "demos leaves no partial file" || bad "demos partial"
@@ -46,7 +46,19 @@ expect_fail "replay demo out of range" "must be in \[0, 3\], got 4" "$evolve" re
 expect_fail "demos bad per-task" "must be in \[1, 300\]" "$evolve" demos --suite goal --per-task 0 --out "$tmp/e.hdf5"
 expect_fail "demos bad tasks" "--tasks must be" "$evolve" demos --suite goal --tasks 3,x --out "$tmp/e.hdf5"
 
+"$evolve" sft --data "$tmp/d.hdf5" --steps 3 --batch 4 --out "$tmp/p.ckpt" > "$tmp/sft.txt" 2>&1 && grep -q "wrote" "$tmp/sft.txt" && ok "sft" || { bad "sft"; cat "$tmp/sft.txt"; }
+"$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --json "$tmp/e.json" --video "$tmp/vid" > "$tmp/eval.txt" 2>&1 && \
+  python3 -c "import json; d=json.load(open('$tmp/e.json')); assert d['suite']=='object' and d['trials_per_task']==1 and len(d['tasks'])==10 and 0<=d['success_rate']<=1 and all('instruction' in t and 'success_rate' in t for t in d['tasks'])" && ok "eval json" || { bad "eval json"; cat "$tmp/eval.txt"; }
+[ "$(ls "$tmp/vid"/*.mp4 2>/dev/null | wc -l)" -eq 10 ] && ok "eval videos" || bad "eval videos"
+expect_fail "sft missing data" "cannot open" "$evolve" sft --data "$tmp/none.hdf5" --out "$tmp/q.ckpt"
+expect_fail "sft wrong extension" "must end with .ckpt" "$evolve" sft --data "$tmp/d.hdf5" --out "$tmp/q.pt"
+head -c 200 "$tmp/p.ckpt" > "$tmp/trunc.ckpt"
+expect_fail "eval truncated policy" "truncated" "$evolve" eval --policy "$tmp/trunc.ckpt" --suite object --trials 1
+expect_fail "eval foreign policy" "bad magic" "$evolve" eval --policy "$tmp/d.hdf5" --suite object --trials 1
+expect_fail "eval trials range" "must be in \[1, 50\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 51
+
 "$evolve" bench sim --steps 100 | grep -q "physics/s" && ok "bench sim runs" || bad "bench sim"
+"$evolve" bench policy --iterations 10 | grep -q "batch  1" && ok "bench policy runs" || bad "bench policy"
 "$spy" --check >/dev/null && ok "lcm-spy class path" || bad "lcm-spy class path"
 
 echo "$pass passed, $fail failed"
