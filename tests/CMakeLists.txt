@@ -35,3 +35,6 @@ target_link_libraries(nn_test PRIVATE evolve_nn)
 
 evolve_test(policy_test learner/policy_test.cc)
 target_link_libraries(policy_test PRIVATE evolve_policy)
+
+evolve_test(progress_test critic/progress_estimator_test.cc)
+target_link_libraries(progress_test PRIVATE evolve_progress)

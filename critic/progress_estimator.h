@@ -1,0 +1,83 @@
+#pragma once
+/// @file
+/// Accumulative progress estimation (DESIGN.md section 5.3, the paper's Algorithm 1) and
+/// its baselines, as a pure library: no LCM, no MuJoCo, no critic model. A
+/// ProgressEstimator follows one rollout. At every check step it names the frame pairs the
+/// critic must score (as step indices, 0 = the first observation); the caller obtains the
+/// critic's answers (c in [-100, 100]) however it likes — a local model, a batched LCM
+/// worker pool — and feeds them back; the estimator updates its estimate, counts the calls
+/// and says whether the rollout is finished. One rollout, one thread.
+///
+/// Strategies:
+///  - kInterval: c = Critic(latest milestone, o_t); v_tent = clamp(v + (100 - v) c / 100);
+///    milestones every delta_milestone steps commit v = v_tent; every check may stop when
+///    v_tent / 100 > tau (then v = v_tent). R = v / 100.
+///  - kIntervalPaperLiteral: the same, but only the committed v decides termination, so a
+///    rollout can only stop at a milestone (the strict reading of the pseudo-code).
+///  - kVanilla: progress = clip(Critic(o_0, o_t) / 100, 0, 1) at every check (the 2-frame
+///    baseline). R = the last value.
+///  - kUniformK: k frames uniformly spaced over [0, t] (the last is o_t); the k - 1
+///    consecutive pairs are accumulated with the same formula. k - 1 calls per check.
+///  - kBinary: kInterval's tracking; R = 1 if the estimate passed tau, else 0.
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace evolve {
+
+enum class ProgressStrategy { kInterval, kIntervalPaperLiteral, kVanilla, kUniformK, kBinary };
+
+/// "interval", "interval-paper-literal", "vanilla", "uniform-4" (any k >= 2), "binary".
+/// Throws std::invalid_argument listing the accepted names.
+struct ProgressOptions {
+  ProgressStrategy strategy = ProgressStrategy::kInterval;
+  int delta_check = 16;
+  int delta_milestone = 64;
+  double tau = 0.95;
+  int k = 4;  ///< frames per check for kUniformK
+  static ProgressOptions FromName(const std::string& name);
+  std::string Name() const;
+};
+
+class ProgressEstimator {
+ public:
+  /// Throws std::invalid_argument for non-positive intervals, a milestone interval that is
+  /// not a multiple of the check interval, tau outside (0, 1], or k < 2.
+  explicit ProgressEstimator(ProgressOptions options);
+
+  /// The (earlier, later) step pairs the critic must score at step t (t >= 1); empty when
+  /// t is not a check step or the rollout is done.
+  std::vector<std::pair<int, int>> Queries(int t) const;
+  /// Feeds the critic's answers to Queries(t), in order. Returns true when the rollout is
+  /// finished (the estimate passed tau).
+  bool Update(int t, const std::vector<double>& critic);
+
+  /// The current estimate in [0, 1] (committed value for interval strategies).
+  double progress() const;
+  /// The rollout's reward R under the strategy.
+  double reward() const;
+  bool done() const { return done_; }
+  int critic_calls() const { return calls_; }
+  /// The estimate after each check (for plots), in [0, 1].
+  const std::vector<double>& trace() const { return trace_; }
+  const ProgressOptions& options() const { return options_; }
+
+ private:
+  static double Accumulate(double v, double c);
+  ProgressOptions options_;
+  std::vector<int> milestones_{0};
+  double v_ = 0;          // committed, [0, 100]
+  double latest_ = 0;     // last value seen (tentative or vanilla), [0, 100]
+  bool done_ = false;
+  int calls_ = 0;
+  std::vector<double> trace_;
+};
+
+/// Runs an estimator over a rollout of `horizon` steps with a critic function of two step
+/// indices (a test and offline-evaluation helper). Returns the number of steps taken.
+int RunProgressEstimator(ProgressEstimator* estimator, int horizon,
+                         const std::function<double(int, int)>& critic);
+
+}  // namespace evolve

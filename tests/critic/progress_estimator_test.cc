@@ -1,0 +1,143 @@
+// Accumulative progress estimation: exact recovery under a perfect critic, lower error than
+// the 2-frame baseline under a noisy critic, termination at the threshold and never before,
+// and the critic-call counts of the paper.
+#include "critic/progress_estimator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+namespace evolve {
+namespace {
+
+// The label of DESIGN.md section 5.3 for true progress p: c = 100 (p_j - p_i) / (1 - p_i).
+double PerfectCritic(const std::function<double(int)>& p, int i, int j) {
+  const double pi = p(i), pj = p(j);
+  return pi >= 1.0 ? 0.0 : 100.0 * (pj - pi) / (1.0 - pi);
+}
+
+ProgressOptions Options(const std::string& name, double tau = 0.95) {
+  ProgressOptions o = ProgressOptions::FromName(name);
+  o.tau = tau;
+  return o;
+}
+
+TEST(ProgressEstimator, PerfectCriticRecoversTheTrueProgressExactly) {
+  const int T = 512;
+  // Non-linear, with a regression in the middle, never reaching tau.
+  auto p = [](int t) { return 0.9 * std::pow(std::sin(M_PI / 2 * t / 512.0), 2) - (t > 200 && t < 260 ? 0.05 : 0.0); };
+  for (const char* name : {"interval", "interval-paper-literal", "vanilla", "uniform-4", "uniform-8", "binary"}) {
+    ProgressEstimator e(Options(name));
+    RunProgressEstimator(&e, T, [&](int i, int j) { return PerfectCritic(p, i, j); });
+    ASSERT_FALSE(e.done()) << name;
+    if (std::string(name) != "binary") EXPECT_NEAR(e.progress(), p(T), 1e-9) << name;
+    for (size_t k = 0; k < e.trace().size(); ++k) {
+      const int t = 16 * static_cast<int>(k + 1);
+      if (e.options().strategy == ProgressStrategy::kInterval || e.options().strategy == ProgressStrategy::kBinary ||
+          e.options().strategy == ProgressStrategy::kIntervalPaperLiteral) {
+        if (t % 64 == 0) EXPECT_NEAR(e.trace()[k], p(t), 1e-9) << name << " at milestone " << t;
+      } else {
+        EXPECT_NEAR(e.trace()[k], std::max(0.0, p(t)), 1e-9) << name << " at check " << t;
+      }
+    }
+  }
+}
+
+TEST(ProgressEstimator, IntervalBeatsVanillaUnderANoisyCritic) {
+  // A critic whose error grows with the distance between the frames it compares (far-apart
+  // frames are harder to judge): the regime the paper's interval estimate is built for.
+  const int T = 512;
+  auto p = [](int t) { return 0.85 * t / 512.0; };
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> n(0.0, 1.0);
+  double err_interval = 0, err_vanilla = 0;
+  const int trials = 2000;
+  for (int trial = 0; trial < trials; ++trial) {
+    auto noisy = [&](int i, int j) { return PerfectCritic(p, i, j) + 20.0 * (j - i) / T * n(rng); };
+    ProgressEstimator a(Options("interval")), b(Options("vanilla"));
+    RunProgressEstimator(&a, T, noisy);
+    RunProgressEstimator(&b, T, noisy);
+    err_interval += std::abs(a.progress() - p(T));
+    err_vanilla += std::abs(b.progress() - p(T));
+  }
+  EXPECT_LT(err_interval, 0.7 * err_vanilla) << "mean |error| interval " << err_interval / trials << " vanilla "
+                                              << err_vanilla / trials;
+}
+
+TEST(ProgressEstimator, TerminationFiresAtTheThresholdAndNeverBefore) {
+  const int T = 512;
+  for (int finish : {100, 230, 333}) {
+    auto p = [&](int t) { return std::min(1.0, static_cast<double>(t) / finish); };
+    for (const char* name : {"interval", "vanilla", "uniform-4"}) {
+      ProgressEstimator e(Options(name, 0.9));
+      const int stopped = RunProgressEstimator(&e, T, [&](int i, int j) { return PerfectCritic(p, i, j); });
+      int expected = 16;
+      while (p(expected) <= 0.9) expected += 16;  // first check step past tau
+      EXPECT_EQ(stopped, expected) << name << " finish " << finish;
+      EXPECT_TRUE(e.done());
+      EXPECT_GT(e.progress(), 0.9);
+    }
+  }
+}
+
+TEST(ProgressEstimator, PaperLiteralStopsOnlyAtMilestones) {
+  auto p = [](int t) { return std::min(1.0, t / 100.0); };
+  ProgressEstimator e(Options("interval-paper-literal", 0.9));
+  const int stopped = RunProgressEstimator(&e, 512, [&](int i, int j) { return PerfectCritic(p, i, j); });
+  EXPECT_EQ(stopped, 128);  // interval stops at 96; the literal form waits for milestone 128
+}
+
+TEST(ProgressEstimator, StrongRegressionIsClampedAtZero) {
+  ProgressEstimator e(Options("interval"));
+  for (int t = 16; t <= 128; t += 16) e.Update(t, {-100.0});
+  EXPECT_EQ(e.progress(), 0.0);
+  ProgressEstimator v(Options("vanilla"));
+  v.Update(16, {-50.0});
+  EXPECT_EQ(v.progress(), 0.0);
+}
+
+TEST(ProgressEstimator, BinaryRewardIsOneOnlyPastTau) {
+  ProgressEstimator e(Options("binary", 0.5));
+  auto slow = [](int, int) { return 5.0; };
+  RunProgressEstimator(&e, 64, slow);
+  EXPECT_EQ(e.reward(), 0.0);
+  ProgressEstimator f(Options("binary", 0.5));
+  RunProgressEstimator(&f, 512, [](int, int) { return 30.0; });
+  EXPECT_EQ(f.reward(), 1.0);
+}
+
+TEST(ProgressEstimator, CriticCallsMatchThePaperFor512Steps) {
+  auto flat = [](int, int) { return 0.0; };
+  const std::pair<const char*, int> expected[] = {{"interval", 32}, {"vanilla", 32}, {"uniform-4", 96}, {"uniform-8", 224}};
+  for (const auto& [name, calls] : expected) {
+    ProgressEstimator e(Options(name));
+    RunProgressEstimator(&e, 512, flat);
+    EXPECT_EQ(e.critic_calls(), calls) << name;
+  }
+}
+
+TEST(ProgressEstimator, QueriesNameTheLatestMilestoneBeforeT) {
+  ProgressEstimator e(Options("interval"));
+  EXPECT_TRUE(e.Queries(15).empty());
+  EXPECT_EQ(e.Queries(64), (std::vector<std::pair<int, int>>{{0, 64}}));
+  e.Update(64, {10});
+  EXPECT_EQ(e.Queries(80), (std::vector<std::pair<int, int>>{{64, 80}}));
+  EXPECT_THROW(e.Update(80, {1, 2}), std::invalid_argument);
+}
+
+TEST(ProgressOptions, NamesRoundTripAndBadInputIsRejected) {
+  for (const char* n : {"interval", "interval-paper-literal", "vanilla", "uniform-4", "binary"})
+    EXPECT_EQ(ProgressOptions::FromName(n).Name(), n);
+  EXPECT_THROW(ProgressOptions::FromName("oracle2"), std::invalid_argument);
+  EXPECT_THROW(ProgressOptions::FromName("uniform-1"), std::invalid_argument);
+  ProgressOptions o;
+  o.delta_milestone = 60;
+  EXPECT_THROW(ProgressEstimator{o}, std::invalid_argument);
+  o = ProgressOptions();
+  o.tau = 1.5;
+  EXPECT_THROW(ProgressEstimator{o}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace evolve
