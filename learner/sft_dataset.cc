@@ -29,7 +29,8 @@ void DownsampleImage(const uint8_t* in, int S, int s, uint8_t* out) {
       }
 }
 
-void SftDataset::Load(const std::vector<std::string>& paths, int demos_per_task, int image) {
+void SftDataset::Load(const std::vector<std::string>& paths, int demos_per_task, int image,
+                      const std::string& exclude_suite) {
   image_ = image;
   const auto& tok = InstructionTokenizer::Benchmark();
   std::map<std::string, int> instruction_index;
@@ -41,6 +42,7 @@ void SftDataset::Load(const std::vector<std::string>& paths, int demos_per_task,
     for (int d = 0; d < reader->num_demos(); ++d) {
       const Demo demo = reader->Read(d);
       if (demos_per_task > 0 && taken[demo.task_index] >= demos_per_task) continue;
+      if (!exclude_suite.empty() && demo.task_name.rfind(exclude_suite + "_", 0) == 0) continue;
       ++taken[demo.task_index];
       ++num_demos_;
       auto [it, fresh] = instruction_index.emplace(demo.instruction, static_cast<int>(tokens_.size()));
@@ -49,6 +51,7 @@ void SftDataset::Load(const std::vector<std::string>& paths, int demos_per_task,
         instructions_.push_back(demo.instruction);
       }
       const int n = demo.num_samples(), S = demo.image_size;
+      spans_.push_back({static_cast<int>(frames_.size()), n});
       const size_t plane = static_cast<size_t>(S) * S * 3;
       for (int t = 0; t < n; ++t) {
         Frame f;

@@ -23,16 +23,24 @@ class SftDataset {
   };
 
   /// Loads `paths`, keeping at most `demos_per_task` demonstrations of each (file, task)
-  /// (0: all). Throws std::runtime_error naming the file on a bad dataset.
-  void Load(const std::vector<std::string>& paths, int demos_per_task, int image);
+  /// (0: all) and none of suite `exclude_suite` (task names start with the suite's name).
+  /// Throws std::runtime_error naming the file on a bad dataset.
+  void Load(const std::vector<std::string>& paths, int demos_per_task, int image,
+            const std::string& exclude_suite = "");
 
+  /// Consecutive frames of one demonstration.
+  struct Span {
+    int first, length;
+  };
   const std::vector<Frame>& frames() const { return frames_; }
+  const std::vector<Span>& demos() const { return spans_; }
   const std::vector<std::vector<int>>& instruction_tokens() const { return tokens_; }
   int num_demos() const { return num_demos_; }
   int image() const { return image_; }
 
  private:
   std::vector<Frame> frames_;
+  std::vector<Span> spans_;
   std::vector<std::vector<int>> tokens_;
   std::vector<std::string> instructions_;
   int num_demos_ = 0, image_ = 0;

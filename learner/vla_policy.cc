@@ -84,16 +84,14 @@ void VlaPolicy::ResizeBatch(int n, int image, Batch* b) {
   b->tokens.assign(n, {});
 }
 
-void VlaPolicy::AddToBatch(const PolicyObservation& obs, Batch* b, int row, int sx, int sy) const {
-  const int S = obs.image_size, s = config_.image;
+void StackCameras(const uint8_t* agentview, const uint8_t* eye_in_hand, int S, int s, int sx, int sy, float* out) {
   if (S < s || S % s != 0) {
-    throw std::invalid_argument("observation image size " + std::to_string(S) + " must be a multiple of the policy's " +
+    throw std::invalid_argument("observation image size " + std::to_string(S) + " must be a multiple of the network's " +
                                 std::to_string(s));
   }
   const int f = S / s;
   const float scale = 1.0f / (255.0f * f * f);
-  float* out = b->images.data() + static_cast<size_t>(row) * b->images.cols();
-  const uint8_t* cams[2] = {obs.agentview, obs.eye_in_hand};
+  const uint8_t* cams[2] = {agentview, eye_in_hand};
   for (int cam = 0; cam < 2; ++cam) {
     const uint8_t* img = cams[cam];
     for (int y = 0; y < s; ++y) {
@@ -110,6 +108,11 @@ void VlaPolicy::AddToBatch(const PolicyObservation& obs, Batch* b, int row, int 
       }
     }
   }
+}
+
+void VlaPolicy::AddToBatch(const PolicyObservation& obs, Batch* b, int row, int sx, int sy) const {
+  StackCameras(obs.agentview, obs.eye_in_hand, obs.image_size, config_.image, sx, sy,
+               b->images.data() + static_cast<size_t>(row) * b->images.cols());
   for (int i = 0; i < kProprioDims; ++i) b->proprio(row, i) = obs.proprio[i];
   b->tokens[row] = obs.tokens;
 }

@@ -41,6 +41,12 @@ inline constexpr int kProprioDims = 8;  ///< ee_pos (3), ee_ori (3), gripper (2)
 int ActionToBin(double a);
 double BinToAction(int bin);
 
+/// Both cameras (S x S x 3 RGB each, S a multiple of s) averaged down to s x s, stacked
+/// as 6 CHW channels in [-0.5, 0.5] into `out` (6 * s * s floats), translated by
+/// (shift_x, shift_y) pixels with edge replication (augmentation; 0 at inference).
+void StackCameras(const uint8_t* agentview, const uint8_t* eye_in_hand, int S, int s, int shift_x, int shift_y,
+                  float* out);
+
 /// One observation as the policy sees it.
 struct PolicyObservation {
   const uint8_t* agentview = nullptr;    ///< S x S x 3 RGB, row-major

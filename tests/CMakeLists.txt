@@ -38,3 +38,6 @@ target_link_libraries(policy_test PRIVATE evolve_policy)
 
 evolve_test(progress_test critic/progress_estimator_test.cc)
 target_link_libraries(progress_test PRIVATE evolve_progress)
+
+evolve_test(critic_test critic/progress_critic_test.cc)
+target_link_libraries(critic_test PRIVATE evolve_critic)

@@ -13,5 +13,6 @@ int Replay(int argc, char** argv);
 int Bench(int argc, char** argv);
 int Sft(int argc, char** argv);
 int Eval(int argc, char** argv);
+int CriticTrain(int argc, char** argv);
 
 }  // namespace evolve::cli

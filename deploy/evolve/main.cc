@@ -21,13 +21,14 @@ const Command kCommands[] = {
     {"demos", evolve::cli::Demos, "record scripted-expert demonstrations (LIBERO robomimic HDF5)"},
     {"replay", evolve::cli::Replay, "turn a recorded demonstration into an MP4 video"},
     {"sft", evolve::cli::Sft, "supervised finetuning of the VLA policy on demonstrations"},
+    {"critic-train", evolve::cli::CriticTrain, "train the progress critic from demonstrations"},
     {"eval", evolve::cli::Eval, "success rates of a policy on a suite's evaluation init states"},
     {"bench", evolve::cli::Bench, "benchmarks: `evolve bench sim`, `evolve bench policy`"},
 };
 
 void Usage(FILE* out) {
   std::fprintf(out, "usage: evolve COMMAND [flags]   (evolve COMMAND --help for its flags)\n\ncommands:\n");
-  for (const auto& c : kCommands) std::fprintf(out, "  %-8s %s\n", c.name, c.help);
+  for (const auto& c : kCommands) std::fprintf(out, "  %-13s %s\n", c.name, c.help);
 }
 
 }  // namespace

@@ -1,0 +1,83 @@
+// evolve critic-train: the progress critic, from demonstrations only.
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "actor/suites.h"
+#include "critic/critic_trainer.h"
+#include "deploy/cli/progress_bar.h"
+#include "deploy/evolve/cli_common.h"
+#include "deploy/evolve/commands.h"
+#include "learner/nn/checkpoint.h"
+
+namespace evolve::cli {
+
+int CriticTrain(int argc, char** argv) {
+  const std::string prog = "evolve critic-train";
+  FlagParser flags(prog, "Train the progress critic from demonstrations (time-progress labels, reversed and equal pairs).");
+  flags.Add("data", "", "demonstration files (HDF5), comma-separated", true);
+  flags.Add("exclude-suite", "", "keep this suite's demonstrations out (cross-task experiments)");
+  flags.Add("out", "", "output critic checkpoint", true);
+  flags.Add("steps", "4000", "optimisation steps, [1, 1000000]");
+  flags.Add("batch", "64", "batch size");
+  flags.Add("lr", "0.001", "Adam learning rate (cosine decay to 10%)");
+  flags.Add("threads", "2", "worker threads");
+  flags.Add("seed", "0", "seed of initialisation and pairs");
+  if (!flags.Parse(argc, argv)) return 0;
+  const std::string out = flags.Get("out");
+  CheckOutputPath(out, ".ckpt", prog);
+  const std::string exclude = flags.Get("exclude-suite");
+  if (!exclude.empty()) {
+    try {
+      FindSuite(exclude);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(prog + ": --exclude-suite: " + e.what());
+    }
+  }
+  CriticTrainOptions o;
+  o.steps = static_cast<int>(flags.GetInt("steps", 1, 1000000));
+  o.batch = static_cast<int>(flags.GetInt("batch", 1, 4096));
+  o.lr = static_cast<float>(flags.GetDouble("lr", 1e-6, 1.0));
+  o.threads = static_cast<int>(flags.GetInt("threads", 1, 64));
+  o.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1LL << 62));
+  ProgressCritic critic;
+  std::vector<std::string> paths;
+  {
+    const std::string s = flags.Get("data");
+    size_t pos = 0;
+    while (true) {
+      const size_t c = s.find(',', pos);
+      paths.push_back(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
+      if (c == std::string::npos) break;
+      pos = c + 1;
+    }
+  }
+  SftDataset data;
+  try {
+    data.Load(paths, 0, critic.config().image, exclude);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(prog + ": --data: " + e.what());
+  }
+  std::printf("critic-train: %d demonstrations, %zu frames%s, critic %d parameters\n", data.num_demos(),
+              data.frames().size(), exclude.empty() ? "" : (" (without " + exclude + ")").c_str(), critic.num_params());
+  nn::Vec params;
+  critic.Init(&params, o.seed);
+  CriticTrainer trainer(critic, data, o);
+  ProgressBar bar("critic-train", o.steps);
+  float ema = -1;
+  const float final_loss = trainer.Train(&params, [&](int, float loss) {
+    ema = ema < 0 ? loss : 0.98f * ema + 0.02f * loss;
+    char note[48];
+    std::snprintf(note, sizeof(note), "mse %.4f", ema);
+    bar.Add(1, note);
+  });
+  bar.Finish();
+  nlohmann::json meta = {{"kind", "critic"}, {"data", paths}, {"exclude_suite", exclude}, {"demos", data.num_demos()},
+                         {"steps", o.steps}, {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_mse", final_loss}};
+  std::string error;
+  if (!nn::SaveCheckpoint(out, {critic.architecture(), params, {}, meta.dump()}, &error)) throw std::runtime_error(error);
+  std::printf("critic-train: final mse %.4f (of c/100), %.0f pairs/s on %d threads; wrote %s\n", final_loss,
+              trainer.samples_per_second(), o.threads, out.c_str());
+  return 0;
+}
+
+}  // namespace evolve::cli
