@@ -10,7 +10,7 @@ namespace evolve {
 ScriptedExpert::ScriptedExpert(const SimEnv& env, uint64_t seed) : ScriptedExpert(env, seed, Options()) {}
 
 ScriptedExpert::ScriptedExpert(const SimEnv& env, uint64_t seed, Options options)
-    : env_(env), options_(options), rng_(seed) {}
+    : env_(env), options_(options), plan_(options_.plan.empty() ? env.task().plan : options_.plan), rng_(seed) {}
 
 ScriptedExpert::Vec3 ScriptedExpert::Ee() const { return env_.GetProprio().ee_pos; }
 
@@ -147,7 +147,7 @@ void ScriptedExpert::PlanSkill() {
   phases_.clear();
   phase_ = 0;
   phase_started_ = false;
-  const Skill& s = env_.task().plan[skill_];
+  const Skill& s = plan_[skill_];
   switch (s.kind) {
     case SkillKind::kPickPlace: PlanPickPlace(s); break;
     case SkillKind::kOpenDrawer: PlanDrawer(s, true); break;

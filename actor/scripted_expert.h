@@ -23,6 +23,8 @@ class ScriptedExpert {
   struct Options {
     double action_noise = 0.08;    ///< std of Gaussian noise on each position action
     double waypoint_noise = 0.003; ///< std of per-waypoint target offsets, metres
+    /// Replaces the task's plan when not empty (perturbed experts for validation sets).
+    std::vector<Skill> plan;
   };
 
   ScriptedExpert(const SimEnv& env, uint64_t seed);
@@ -31,7 +33,7 @@ class ScriptedExpert {
   /// The next action for the current state.
   Action Act();
   /// True once every skill of the plan has run.
-  bool done() const { return skill_ >= env_.task().plan.size(); }
+  bool done() const { return skill_ >= plan_.size(); }
   /// Name of the current phase, for debugging ("pick_place:descend").
   std::string phase_name() const;
 
@@ -54,6 +56,7 @@ class ScriptedExpert {
 
   const SimEnv& env_;
   Options options_;
+  std::vector<Skill> plan_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   size_t skill_ = 0;

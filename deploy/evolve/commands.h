@@ -14,5 +14,6 @@ int Bench(int argc, char** argv);
 int Sft(int argc, char** argv);
 int Eval(int argc, char** argv);
 int CriticTrain(int argc, char** argv);
+int CriticEval(int argc, char** argv);
 
 }  // namespace evolve::cli

@@ -22,6 +22,7 @@ const Command kCommands[] = {
     {"replay", evolve::cli::Replay, "turn a recorded demonstration into an MP4 video"},
     {"sft", evolve::cli::Sft, "supervised finetuning of the VLA policy on demonstrations"},
     {"critic-train", evolve::cli::CriticTrain, "train the progress critic from demonstrations"},
+    {"critic-eval", evolve::cli::CriticEval, "F1 / calls / correlation of progress-estimation strategies, and a plot"},
     {"eval", evolve::cli::Eval, "success rates of a policy on a suite's evaluation init states"},
     {"bench", evolve::cli::Bench, "benchmarks: `evolve bench sim`, `evolve bench policy`"},
 };

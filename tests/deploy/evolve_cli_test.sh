@@ -16,7 +16,7 @@ expect_fail() {
 }
 
 "$evolve" --help | grep -q "demos" && ok "evolve --help" || bad "evolve --help"
-for c in suites render demos replay sft eval; do "$evolve" $c --help | grep -q -- "--" && ok "$c --help" || bad "$c --help"; done
+for c in suites render demos replay sft eval critic-train critic-eval; do "$evolve" $c --help | grep -q -- "--" && ok "$c --help" || bad "$c --help"; done
 "$evolve" suites | grep -q "open the bottom drawer of the cabinet" && ok "suites table" || bad "suites table"
 "$evolve" suites --json > "$tmp/s.json" && python3 -c "import json,sys; d=json.load(open('$tmp/s.json')); assert [s['name'] for s in d]==['spatial','object','goal','long']; assert all(len(s['tasks'])==10 for s in d); assert [s['max_steps'] for s in d]==[220,280,300,520]" && ok "suites --json" || bad "suites --json"
 
@@ -56,6 +56,14 @@ head -c 200 "$tmp/p.ckpt" > "$tmp/trunc.ckpt"
 expect_fail "eval truncated policy" "truncated" "$evolve" eval --policy "$tmp/trunc.ckpt" --suite object --trials 1
 expect_fail "eval foreign policy" "bad magic" "$evolve" eval --policy "$tmp/d.hdf5" --suite object --trials 1
 expect_fail "eval trials range" "must be in \[1, 50\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 51
+
+"$evolve" critic-train --data "$tmp/d.hdf5" --steps 3 --batch 4 --out "$tmp/c.ckpt" > "$tmp/ct.txt" 2>&1 && grep -q "wrote" "$tmp/ct.txt" && ok "critic-train" || { bad "critic-train"; cat "$tmp/ct.txt"; }
+"$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --successes 2 --failures 2 --json "$tmp/ce.json" --plot "$tmp/ce.png" > "$tmp/ce.txt" 2>&1 && \
+  python3 -c "import json; d=json.load(open('$tmp/ce.json')); n=[s['name'] for s in d['strategies']]; assert n==['interval','vanilla','uniform-4','uniform-8'], n; assert all(0<=s['f1']<=1 and s['critic_calls_per_rollout']>0 for s in d['strategies'])" && \
+  python3 -c "d=open('$tmp/ce.png','rb').read(8); assert d==b'\x89PNG\r\n\x1a\n'" && ok "critic-eval json and plot" || { bad "critic-eval"; cat "$tmp/ce.txt"; }
+expect_fail "critic-eval with a policy checkpoint" "not a progress critic" "$evolve" critic-eval --critic "$tmp/p.ckpt" --suite object
+expect_fail "critic-train bad exclude" "unknown suite" "$evolve" critic-train --data "$tmp/d.hdf5" --exclude-suite moon --out "$tmp/c2.ckpt"
+expect_fail "critic-eval bad strategy" "unknown progress strategy" "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --strategies interval,magic
 
 "$evolve" bench sim --steps 100 | grep -q "physics/s" && ok "bench sim runs" || bad "bench sim"
 "$evolve" bench policy --iterations 10 | grep -q "batch  1" && ok "bench policy runs" || bad "bench policy"

@@ -1,0 +1,228 @@
+// evolve critic-eval: how good the progress estimate is (the paper's Table 3 for this
+// benchmark): F1, precision, recall, critic calls and correlation per strategy on a
+// balanced set of successful and failed rollouts, and a picture of the estimates.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "actor/suites.h"
+#include "critic/progress_critic.h"
+#include "critic/progress_estimator.h"
+#include "critic/validation_set.h"
+#include "deploy/cli/progress_bar.h"
+#include "deploy/evolve/cli_common.h"
+#include "deploy/evolve/commands.h"
+#include "learner/instruction_tokenizer.h"
+#include "learner/nn/checkpoint.h"
+
+namespace evolve::cli {
+
+namespace {
+
+struct Scored {
+  bool predicted;
+  double estimate;
+  int calls;
+  std::vector<double> trace;
+};
+
+void DrawPlot(const std::string& path, const std::vector<const ValidationRollout*>& shown,
+              const std::vector<std::string>& strategies, const std::vector<std::vector<Scored>>& scores_of_shown) {
+  const int w = 360, h = 240, cols = 2, rows = (static_cast<int>(shown.size()) + 1) / 2;
+  cv::Mat img(rows * h, cols * w, CV_8UC3, cv::Scalar(255, 255, 255));
+  const cv::Scalar colours[] = {{200, 60, 30}, {40, 40, 220}, {40, 160, 40}, {160, 40, 160}, {0, 140, 220}};
+  for (size_t k = 0; k < shown.size(); ++k) {
+    const int ox = (k % cols) * w, oy = (k / cols) * h;
+    const int left = ox + 40, right = ox + w - 10, top = oy + 30, bottom = oy + h - 30;
+    cv::rectangle(img, {left, top}, {right, bottom}, cv::Scalar(180, 180, 180));
+    const auto* r = shown[k];
+    const std::string title = std::string(r->success ? "success" : "failure (" + r->kind + ")") + ", task " + std::to_string(r->task);
+    cv::putText(img, title, {left, oy + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    const int steps = std::max(1, r->steps());
+    for (double level : {0.5, 0.95}) {
+      const int y = bottom - static_cast<int>(level * (bottom - top));
+      cv::line(img, {left, y}, {right, y}, cv::Scalar(225, 225, 225));
+    }
+    cv::putText(img, "1", {ox + 25, top + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(0, 0, 0));
+    cv::putText(img, "0", {ox + 25, bottom}, cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(0, 0, 0));
+    cv::putText(img, "step " + std::to_string(steps), {right - 70, bottom + 15}, cv::FONT_HERSHEY_SIMPLEX, 0.35, cv::Scalar(0, 0, 0));
+    for (size_t s = 0; s < strategies.size(); ++s) {
+      const auto& trace = scores_of_shown[k][s].trace;
+      cv::Point prev(left, bottom);
+      for (size_t i = 0; i < trace.size(); ++i) {
+        const int t = 16 * static_cast<int>(i + 1);
+        cv::Point pt(left + (right - left) * std::min(t, steps) / steps, bottom - static_cast<int>(trace[i] * (bottom - top)));
+        cv::line(img, prev, pt, colours[s % 5], 2, cv::LINE_AA);
+        prev = pt;
+      }
+    }
+  }
+  for (size_t s = 0; s < strategies.size(); ++s)
+    cv::putText(img, strategies[s], {10 + 130 * static_cast<int>(s), rows * h - 6}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                colours[s % 5], 1, cv::LINE_AA);
+  const std::string partial = PartialPath(path);
+  if (!cv::imwrite(partial, img)) throw std::runtime_error("could not write " + partial);
+  MoveIntoPlace(partial, path);
+}
+
+double Pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const double n = a.size();
+  double ma = 0, mb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ma += a[i] / n;
+    mb += b[i] / n;
+  }
+  double cov = 0, va = 0, vb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    cov += (a[i] - ma) * (b[i] - mb);
+    va += (a[i] - ma) * (a[i] - ma);
+    vb += (b[i] - mb) * (b[i] - mb);
+  }
+  return va > 0 && vb > 0 ? cov / std::sqrt(va * vb) : 0.0;
+}
+
+}  // namespace
+
+int CriticEval(int argc, char** argv) {
+  const std::string prog = "evolve critic-eval";
+  FlagParser flags(prog, "Score progress-estimation strategies on a balanced set of successful and failed rollouts.");
+  flags.Add("critic", "", "critic checkpoint", true);
+  flags.Add("suite", "", "suite: spatial, object, goal, long", true);
+  flags.Add("successes", "100", "successful rollouts in the set");
+  flags.Add("failures", "100", "failed rollouts in the set");
+  flags.Add("strategies", "interval,vanilla,uniform-4,uniform-8", "strategies to score, comma-separated");
+  flags.Add("tau", "0.95", "success threshold on the estimate, (0, 1]");
+  flags.Add("json", "", "write the table as JSON");
+  flags.Add("plot", "", "write a PNG of the estimates over time for a few rollouts");
+  flags.Add("seed", "0", "selects the critic-range init states");
+  if (!flags.Parse(argc, argv)) return 0;
+  const SuiteSpec& suite = SuiteFlag(flags, prog);
+  const std::string json_path = flags.Get("json"), plot_path = flags.Get("plot");
+  if (!json_path.empty()) CheckOutputPath(json_path, ".json", prog);
+  if (!plot_path.empty()) CheckOutputPath(plot_path, ".png", prog);
+  std::vector<std::string> strategies;
+  std::vector<ProgressOptions> options;
+  {
+    const std::string s = flags.Get("strategies");
+    size_t pos = 0;
+    while (true) {
+      const size_t c = s.find(',', pos);
+      strategies.push_back(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
+      if (c == std::string::npos) break;
+      pos = c + 1;
+    }
+    for (const auto& name : strategies) {
+      try {
+        options.push_back(ProgressOptions::FromName(name));
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(prog + ": --strategies: " + e.what());
+      }
+      options.back().tau = flags.GetDouble("tau", 1e-6, 1.0);
+    }
+  }
+  nn::Checkpoint ckpt;
+  std::string error;
+  if (!nn::LoadCheckpoint(flags.Get("critic"), "", &ckpt, &error)) throw UsageError(prog + ": --critic: " + error);
+  ProgressCritic::Config config;
+  try {
+    config = ProgressCritic::ConfigFromArchitecture(ckpt.architecture);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(prog + ": --critic: " + e.what());
+  }
+  ProgressCritic critic(config);
+  if (ckpt.architecture != critic.architecture()) {
+    throw UsageError(prog + ": --critic: architecture '" + ckpt.architecture + "' does not match '" + critic.architecture() + "'");
+  }
+  ValidationOptions vo;
+  vo.successes = static_cast<int>(flags.GetInt("successes", 1, 10000));
+  vo.failures = static_cast<int>(flags.GetInt("failures", 1, 10000));
+  vo.image = config.image;
+  vo.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1000));
+  std::vector<ValidationRollout> set;
+  {
+    ProgressBar bar("rollouts " + suite.name, vo.successes + vo.failures);
+    set = BuildValidationSet(suite, vo, [&](int, int) { bar.Add(1); });
+  }
+  // Score every strategy on every rollout; critic answers are cached per rollout.
+  std::vector<std::vector<Scored>> scores(set.size(), std::vector<Scored>(strategies.size()));
+  ProgressCritic::Workspace ws;
+  ProgressCritic::Batch batch;
+  ProgressBar bar("critic " + suite.name, static_cast<long>(set.size()));
+  for (size_t r = 0; r < set.size(); ++r) {
+    const ValidationRollout& ro = set[r];
+    std::map<std::pair<int, int>, double> cache;
+    const auto tokens = InstructionTokenizer::Benchmark().Encode(ro.instruction);
+    auto score = [&](int i, int j) {
+      auto it = cache.find({i, j});
+      if (it != cache.end()) return it->second;
+      ProgressCritic::ResizeBatch(1, config.image, &batch);
+      critic.SetFrame(ro.agentview[i].data(), ro.eye_in_hand[i].data(), ro.image, &batch, 0, 0);
+      critic.SetFrame(ro.agentview[j].data(), ro.eye_in_hand[j].data(), ro.image, &batch, 0, 1);
+      batch.tokens[0] = tokens;
+      critic.Forward(ckpt.params.data(), batch, &ws);
+      return cache[{i, j}] = ws.value(0, 0);
+    };
+    for (size_t s = 0; s < strategies.size(); ++s) {
+      ProgressEstimator e(options[s]);
+      RunProgressEstimator(&e, ro.steps(), score);
+      scores[r][s] = {e.done(), e.progress(), e.critic_calls(), e.trace()};
+    }
+    bar.Add(1);
+  }
+  bar.Finish();
+  nlohmann::json out = {{"suite", suite.name}, {"successes", vo.successes}, {"failures", vo.failures},
+                        {"tau", options[0].tau}, {"critic", flags.Get("critic")}};
+  out["strategies"] = nlohmann::json::array();
+  std::printf("\n%s: progress estimation on %d successful + %d failed rollouts (tau %.2f)\n", suite.name.c_str(),
+              vo.successes, vo.failures, options[0].tau);
+  std::printf("  %-24s %10s %8s %10s %8s %12s\n", "strategy", "calls/roll", "F1", "precision", "recall", "correlation");
+  for (size_t s = 0; s < strategies.size(); ++s) {
+    int tp = 0, fp = 0, fn = 0;
+    double calls = 0;
+    std::vector<double> est, truth;
+    for (size_t r = 0; r < set.size(); ++r) {
+      const Scored& sc = scores[r][s];
+      tp += sc.predicted && set[r].success;
+      fp += sc.predicted && !set[r].success;
+      fn += !sc.predicted && set[r].success;
+      calls += sc.calls;
+      est.push_back(sc.estimate);
+      truth.push_back(set[r].final_progress);
+    }
+    const double precision = tp + fp ? static_cast<double>(tp) / (tp + fp) : 0.0;
+    const double recall = tp + fn ? static_cast<double>(tp) / (tp + fn) : 0.0;
+    const double f1 = precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0.0;
+    const double corr = Pearson(est, truth);
+    calls /= set.size();
+    std::printf("  %-24s %10.1f %8.3f %10.3f %8.3f %12.3f\n", strategies[s].c_str(), calls, f1, precision, recall, corr);
+    out["strategies"].push_back({{"name", strategies[s]}, {"critic_calls_per_rollout", calls}, {"f1", f1},
+                                 {"precision", precision}, {"recall", recall}, {"correlation", corr}});
+  }
+  if (!json_path.empty()) {
+    const std::string partial = PartialPath(json_path);
+    std::ofstream(partial) << out.dump(2) << "\n";
+    MoveIntoPlace(partial, json_path);
+    std::printf("wrote %s\n", json_path.c_str());
+  }
+  if (!plot_path.empty()) {
+    std::vector<const ValidationRollout*> shown;
+    std::vector<std::vector<Scored>> shown_scores;
+    int s_count = 0, f_count = 0;
+    for (size_t r = 0; r < set.size() && shown.size() < 4; ++r) {
+      if ((set[r].success && s_count < 2) || (!set[r].success && f_count < 2 && set[r].kind != "stall")) {
+        (set[r].success ? s_count : f_count)++;
+        shown.push_back(&set[r]);
+        shown_scores.push_back(scores[r]);
+      }
+    }
+    DrawPlot(plot_path, shown, strategies, shown_scores);
+    std::printf("wrote %s\n", plot_path.c_str());
+  }
+  return 0;
+}
+
+}  // namespace evolve::cli
