@@ -6,6 +6,7 @@
 
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/activations.h"
+#include "learner/nn/checkpoint.h"
 
 namespace evolve {
 
@@ -36,15 +37,8 @@ std::string ProgressCritic::architecture() const {
 }
 
 ProgressCritic::Config ProgressCritic::ConfigFromArchitecture(const std::string& arch) {
-  if (arch.rfind("evolve.progress_critic/v1 ", 0) != 0) {
-    throw std::invalid_argument("not a progress critic checkpoint (architecture '" + arch + "')");
-  }
-  auto field = [&](const std::string& key) {
-    const auto pos = arch.find(" " + key + "=");
-    if (pos == std::string::npos) throw std::invalid_argument("architecture lacks " + key + ": '" + arch + "'");
-    return std::stoi(arch.substr(pos + key.size() + 2));
-  };
-  return Config{field("image"), field("hidden")};
+  return Config{nn::ArchitectureField(arch, "evolve.progress_critic/v1", "image"),
+                nn::ArchitectureField(arch, "evolve.progress_critic/v1", "hidden")};
 }
 
 void ProgressCritic::Init(nn::Vec* params, uint64_t seed) const {

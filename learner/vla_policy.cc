@@ -7,6 +7,7 @@
 
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/activations.h"
+#include "learner/nn/checkpoint.h"
 
 namespace evolve {
 
@@ -50,17 +51,9 @@ std::string VlaPolicy::architecture() const {
 }
 
 VlaPolicy::Config VlaPolicy::ConfigFromArchitecture(const std::string& arch) {
-  if (arch.rfind("evolve.vla_policy/v1 ", 0) != 0) {
-    throw std::invalid_argument("not a VLA policy checkpoint (architecture '" + arch + "')");
-  }
-  auto field = [&](const std::string& key) {
-    const auto pos = arch.find(" " + key + "=");
-    if (pos == std::string::npos) throw std::invalid_argument("architecture lacks " + key + ": '" + arch + "'");
-    return std::stoi(arch.substr(pos + key.size() + 2));
-  };
   Config c;
-  c.image = field("image");
-  c.hidden = field("hidden");
+  c.image = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "image");
+  c.hidden = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "hidden");
   return c;
 }
 

@@ -24,6 +24,9 @@ void CheckOutputPath(const std::string& path, const std::string& extension, cons
 /// A temporary name beside `path` keeping its extension ("a/b.png" -> "a/b.partial.png").
 std::string PartialPath(const std::string& path);
 
+/// Splits a comma-separated flag value ("a.hdf5,b.hdf5") into its items.
+std::vector<std::string> SplitList(const std::string& text);
+
 /// Renames `from` onto `to`; throws std::runtime_error on failure.
 void MoveIntoPlace(const std::string& from, const std::string& to);
 

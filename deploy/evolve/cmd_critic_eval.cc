@@ -104,17 +104,9 @@ int CriticEval(int argc, char** argv) {
   const std::string json_path = flags.Get("json"), plot_path = flags.Get("plot");
   if (!json_path.empty()) CheckOutputPath(json_path, ".json", prog);
   if (!plot_path.empty()) CheckOutputPath(plot_path, ".png", prog);
-  std::vector<std::string> strategies;
+  const std::vector<std::string> strategies = SplitList(flags.Get("strategies"));
   std::vector<ProgressOptions> options;
   {
-    const std::string s = flags.Get("strategies");
-    size_t pos = 0;
-    while (true) {
-      const size_t c = s.find(',', pos);
-      strategies.push_back(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
-      if (c == std::string::npos) break;
-      pos = c + 1;
-    }
     for (const auto& name : strategies) {
       try {
         options.push_back(ProgressOptions::FromName(name));

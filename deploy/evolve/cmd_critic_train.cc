@@ -40,17 +40,7 @@ int CriticTrain(int argc, char** argv) {
   o.threads = static_cast<int>(flags.GetInt("threads", 1, 64));
   o.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1LL << 62));
   ProgressCritic critic;
-  std::vector<std::string> paths;
-  {
-    const std::string s = flags.Get("data");
-    size_t pos = 0;
-    while (true) {
-      const size_t c = s.find(',', pos);
-      paths.push_back(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
-      if (c == std::string::npos) break;
-      pos = c + 1;
-    }
-  }
+  const std::vector<std::string> paths = SplitList(flags.Get("data"));
   SftDataset data;
   try {
     data.Load(paths, 0, critic.config().image, exclude);

@@ -10,20 +10,6 @@
 
 namespace evolve::cli {
 
-namespace {
-std::vector<std::string> SplitComma(const std::string& s) {
-  std::vector<std::string> out;
-  size_t pos = 0;
-  while (pos <= s.size()) {
-    const size_t c = s.find(',', pos);
-    out.push_back(s.substr(pos, c == std::string::npos ? std::string::npos : c - pos));
-    if (c == std::string::npos) break;
-    pos = c + 1;
-  }
-  return out;
-}
-}  // namespace
-
 int Sft(int argc, char** argv) {
   const std::string prog = "evolve sft";
   FlagParser flags(prog, "Supervised finetuning of the VLA policy on demonstrations (cross-entropy on action tokens).");
@@ -50,7 +36,7 @@ int Sft(int argc, char** argv) {
   pc.hidden = static_cast<int>(flags.GetInt("hidden", 8, 4096));
   VlaPolicy policy(pc);
 
-  const auto paths = SplitComma(flags.Get("data"));
+  const auto paths = SplitList(flags.Get("data"));
   SftDataset data;
   try {
     data.Load(paths, demos_per_task, policy.config().image);

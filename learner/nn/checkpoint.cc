@@ -52,6 +52,15 @@ struct Reader {
 
 }  // namespace
 
+int ArchitectureField(const std::string& arch, const std::string& kind, const std::string& key) {
+  if (arch.rfind(kind + " ", 0) != 0) {
+    throw std::invalid_argument("expected a " + kind + " checkpoint, got architecture '" + arch + "'");
+  }
+  const auto pos = arch.find(" " + key + "=");
+  if (pos == std::string::npos) throw std::invalid_argument("architecture lacks " + key + ": '" + arch + "'");
+  return std::stoi(arch.substr(pos + key.size() + 2));
+}
+
 uint64_t Fnv1a64(const void* data, size_t size, uint64_t h) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 1099511628211ull;

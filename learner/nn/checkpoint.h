@@ -28,6 +28,10 @@ bool SaveCheckpoint(const std::string& path, const Checkpoint& ckpt, std::string
 bool LoadCheckpoint(const std::string& path, const std::string& expected_architecture, Checkpoint* ckpt,
                     std::string* error);
 
+/// The integer `key=N` field of an architecture text whose first word must be `kind`
+/// ("evolve.vla_policy/v1"); throws std::invalid_argument naming what is missing.
+int ArchitectureField(const std::string& architecture, const std::string& kind, const std::string& key);
+
 /// FNV-1a 64 of a byte range.
 uint64_t Fnv1a64(const void* data, size_t size, uint64_t seed = 1469598103934665603ull);
 

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <random>
 
+#include "tests/learner/grad_check.h"
+
 #include "actor/demo_dataset.h"
 #include "critic/critic_trainer.h"
 #include "critic/progress_estimator.h"
@@ -64,21 +66,9 @@ TEST(ProgressCritic, OutputIsBoundedAndGradientsMatchCentralDifferences) {
   nn::Vec g = nn::Vec::Zero(p.size());
   critic.Backward(p.data(), b, &ws, dvalue, g.data());
   std::uniform_int_distribution<int> pick(0, p.size() - 1);
-  double num_sq = 0, ana_sq = 0, diff_sq = 0;
-  for (int k = 0; k < 60; ++k) {
-    const int i = k < 20 ? k * 11 : pick(rng);
-    const float keep = p[i], eps = 1e-2f;
-    p[i] = keep + eps;
-    const double up = loss();
-    p[i] = keep - eps;
-    const double down = loss();
-    p[i] = keep;
-    const double num = (up - down) / (2 * eps);
-    num_sq += num * num;
-    ana_sq += g[i] * g[i];
-    diff_sq += (num - g[i]) * (num - g[i]);
-  }
-  EXPECT_LT(std::sqrt(diff_sq) / (std::sqrt(num_sq) + std::sqrt(ana_sq)), 3e-2);
+  std::vector<int> which;
+  for (int k = 0; k < 60; ++k) which.push_back(k < 20 ? k * 11 : pick(rng));  // first conv, then anywhere
+  EXPECT_LT(nn::testing::GradError(loss, p.data(), p.size(), g.data(), 1e-2f, which), 3e-2);
 }
 
 TEST(ProgressCritic, CheckpointRoundTripAndArchitecture) {

@@ -19,6 +19,7 @@
 #include "learner/nn/layer_norm.h"
 #include "learner/nn/linear.h"
 #include "learner/nn/spatial_softmax.h"
+#include "tests/learner/grad_check.h"
 
 namespace evolve::nn {
 namespace {
@@ -30,23 +31,7 @@ Mat Random(int r, int c, std::mt19937_64& rng, float scale = 1.0f) {
   return m;
 }
 
-// Relative error between a numerical and an analytic gradient of loss(v) w.r.t. v.
-float GradError(std::function<float()> loss, float* v, int n, const float* analytic, float eps = 1e-2f) {
-  double num_sq = 0, ana_sq = 0, diff_sq = 0;
-  for (int i = 0; i < n; ++i) {
-    const float keep = v[i];
-    v[i] = keep + eps;
-    const double up = loss();
-    v[i] = keep - eps;
-    const double down = loss();
-    v[i] = keep;
-    const double num = (up - down) / (2 * eps);
-    num_sq += num * num;
-    ana_sq += analytic[i] * analytic[i];
-    diff_sq += (num - analytic[i]) * (num - analytic[i]);
-  }
-  return static_cast<float>(std::sqrt(diff_sq) / (std::sqrt(num_sq) + std::sqrt(ana_sq) + 1e-12));
-}
+using testing::GradError;
 
 float Dot(const Mat& a, const Mat& b) { return (a.array() * b.array()).sum(); }
 

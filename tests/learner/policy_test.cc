@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <random>
 
+#include "tests/learner/grad_check.h"
+
 #include "actor/demo_dataset.h"
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/checkpoint.h"
@@ -79,22 +81,10 @@ TEST(VlaPolicy, EndToEndGradientMatchesCentralDifferences) {
   policy.Backward(params.data(), b, &ws, dlogits, grads.data());
   // Check a spread of parameters, from the first conv to the head.
   std::uniform_int_distribution<int> pick(0, params.size() - 1);
-  double num_sq = 0, diff_sq = 0, ana_sq = 0;
-  for (int k = 0; k < 60; ++k) {
-    const int i = k < 20 ? k * 7 : pick(rng);  // conv1 weights first, then anywhere
-    const float keep = params[i], eps = 1e-2f;
-    params[i] = keep + eps;
-    const double up = loss();
-    params[i] = keep - eps;
-    const double down = loss();
-    params[i] = keep;
-    const double num = (up - down) / (2 * eps);
-    num_sq += num * num;
-    ana_sq += grads[i] * grads[i];
-    diff_sq += (num - grads[i]) * (num - grads[i]);
-  }
-  EXPECT_LT(std::sqrt(diff_sq) / (std::sqrt(num_sq) + std::sqrt(ana_sq)), 3e-2);
-  EXPECT_GT(ana_sq, 0.0);
+  std::vector<int> which;
+  for (int k = 0; k < 60; ++k) which.push_back(k < 20 ? k * 7 : pick(rng));  // first conv, then anywhere
+  EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 1e-2f, which), 3e-2);
+  EXPECT_GT(grads.norm(), 0.0f);
 }
 
 TEST(VlaPolicy, DeterministicForAGivenSeed) {
