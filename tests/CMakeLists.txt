@@ -41,3 +41,6 @@ target_link_libraries(progress_test PRIVATE evolve_progress)
 
 evolve_test(critic_test critic/progress_critic_test.cc)
 target_link_libraries(critic_test PRIVATE evolve_critic)
+
+evolve_test(grpo_test learner/grpo_test.cc)
+target_link_libraries(grpo_test PRIVATE evolve_policy)

@@ -1,0 +1,29 @@
+#pragma once
+/// @file
+/// GRPO (DESIGN.md section 5.2) as pure functions: group-normalised advantages with
+/// dynamic sampling, and the clipped per-token surrogate with its gradient with respect to
+/// the current log-probabilities. No KL term, no entropy bonus (SimpleVLA-RL, RLinf
+/// defaults). Stateless; thread-safe.
+
+#include <optional>
+#include <vector>
+
+namespace evolve {
+
+struct GrpoOptions {
+  double clip_low = 0.2;    ///< rho is clipped to [1 - clip_low, 1 + clip_high]
+  double clip_high = 0.28;
+  double std_eps = 1e-6;
+};
+
+/// A_i = (R_i - mean(R)) / (std(R) + eps), population std. Returns nothing when every
+/// reward of the group is equal (dynamic sampling drops such groups and refills them).
+std::optional<std::vector<double>> GroupAdvantages(const std::vector<double>& rewards, const GrpoOptions& options = {});
+
+/// Per-token loss -min(rho A, clip(rho) A) with rho = exp(logp - logp_old), averaged over
+/// the tokens; writes d(loss)/d(logp) for every token into `dlogp` (same length).
+double ClippedSurrogate(const std::vector<double>& logp, const std::vector<double>& logp_old,
+                        const std::vector<double>& advantage, std::vector<double>* dlogp,
+                        const GrpoOptions& options = {});
+
+}  // namespace evolve
