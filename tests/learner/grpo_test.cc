@@ -74,3 +74,64 @@ TEST(Grpo, SurrogateGradientMatchesCentralDifferences) {
 
 }  // namespace
 }  // namespace evolve
+
+#include "learner/grpo_loss.h"
+#include "learner/instruction_tokenizer.h"
+#include "tests/learner/grad_check.h"
+
+namespace evolve {
+namespace {
+
+GrpoBatch MakeGrpoBatch(const VlaPolicy& policy, const nn::Vec& params, std::mt19937_64& rng) {
+  GrpoBatch b;
+  VlaPolicy::ResizeBatch(2, policy.config().image, &b.observations);
+  std::uniform_real_distribution<float> u(-0.5f, 0.5f);
+  for (int i = 0; i < b.observations.images.size(); ++i) b.observations.images.data()[i] = u(rng);
+  b.observations.proprio.setZero();
+  for (auto& t : b.observations.tokens) t = InstructionTokenizer::Benchmark().Encode("turn on the stove");
+  VlaPolicy::Workspace ws;
+  policy.Forward(params.data(), b.observations, &ws);
+  b.tokens = policy.head().Sample(ws.logits, 1.6f, rng);
+  const nn::Mat lp = policy.head().LogProb(ws.logits, b.tokens, 1.6f);
+  for (int i = 0; i < lp.size(); ++i) b.logp_old.push_back(lp.data()[i] - 0.05);  // slightly off-policy
+  b.advantage = {1.0, -0.7};
+  return b;
+}
+
+TEST(GrpoLoss, ParameterGradientMatchesCentralDifferences) {
+  VlaPolicy policy(VlaPolicy::Config{16, 16});
+  nn::Vec params;
+  policy.Init(&params, 3);
+  params += nn::Vec::Random(params.size()) * 0.05f;
+  std::mt19937_64 rng(4);
+  const GrpoBatch b = MakeGrpoBatch(policy, params, rng);
+  VlaPolicy::Workspace ws;
+  nn::Vec grads = nn::Vec::Zero(params.size()), scratch(params.size());
+  GrpoLossAndGradient(policy, params.data(), b, 1.6f, {}, &ws, grads.data());
+  auto loss = [&] { scratch.setZero(); return GrpoLossAndGradient(policy, params.data(), b, 1.6f, {}, &ws, scratch.data()); };
+  std::uniform_int_distribution<int> pick(0, params.size() - 1);
+  std::vector<int> which;
+  for (int k = 0; k < 60; ++k) which.push_back(pick(rng));
+  EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 1e-3f, which), 5e-2);
+}
+
+TEST(GrpoLoss, AStepAlongMinusTheGradientRaisesPositiveAdvantageChunks) {
+  VlaPolicy policy(VlaPolicy::Config{16, 16});
+  nn::Vec params;
+  policy.Init(&params, 5);
+  std::mt19937_64 rng(6);
+  const GrpoBatch b = MakeGrpoBatch(policy, params, rng);
+  VlaPolicy::Workspace ws;
+  nn::Vec grads = nn::Vec::Zero(params.size());
+  GrpoLossAndGradient(policy, params.data(), b, 1.6f, {}, &ws, grads.data());
+  auto chunk_logp = [&](const nn::Vec& p, int row) {
+    policy.Forward(p.data(), b.observations, &ws);
+    return policy.head().LogProb(ws.logits, b.tokens, 1.6f).row(row).sum();
+  };
+  const nn::Vec stepped = params - 0.01f * grads / grads.norm();
+  EXPECT_GT(chunk_logp(stepped, 0), chunk_logp(params, 0)) << "advantage +1: more likely";
+  EXPECT_LT(chunk_logp(stepped, 1), chunk_logp(params, 1)) << "advantage -0.7: less likely";
+}
+
+}  // namespace
+}  // namespace evolve
