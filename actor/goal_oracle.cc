@@ -1,11 +1,18 @@
 #include "actor/goal_oracle.h"
 
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 
 namespace evolve {
+namespace {
+std::atomic<long> g_oracle_calls{0};
+}  // namespace
+
+long OracleCalls() { return g_oracle_calls.load(); }
 
 bool PredicateHolds(const Predicate& p, const SimEnv& env) {
+  g_oracle_calls.fetch_add(1, std::memory_order_relaxed);
   switch (p.kind) {
     case PredicateKind::kOn: {
       const auto a = env.BodyPos(p.a), h = env.ObjectHalf(p.a);

@@ -61,7 +61,10 @@ std::vector<std::pair<int, int>> ProgressEstimator::Queries(int t) const {
       std::vector<std::pair<int, int>> q;
       int prev = 0;
       for (int i = 1; i < options_.k; ++i) {
-        const int f = static_cast<int>(std::lround(static_cast<double>(i) * t / (options_.k - 1)));
+        const int stride = std::max(1, options_.frame_stride);
+        const int f = i == options_.k - 1 ? t
+                                          : stride * static_cast<int>(std::lround(static_cast<double>(i) * t /
+                                                                                  (options_.k - 1) / stride));
         q.push_back({prev, f});
         prev = f;
       }

@@ -37,6 +37,9 @@ struct ProgressOptions {
   int delta_milestone = 64;
   double tau = 0.95;
   int k = 4;  ///< frames per check for kUniformK
+  /// kUniformK picks frames on multiples of this stride (steps at which frames exist: a
+  /// policy acting in 8-step chunks renders every 8th step).
+  int frame_stride = 1;
   static ProgressOptions FromName(const std::string& name);
   std::string Name() const;
 };

@@ -16,9 +16,15 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
   RolloutResult r;
   std::mt19937_64 rng(o.seed);
   const int S = renderer_.size();
+  const int image = policy_.config().image;
+  if (o.record_chunks) VlaPolicy::ResizeBatch(0, image, &r.chunks);
   while (r.steps < o.max_steps) {
     renderer_.Render(env_.data(), "agentview", &agentview_);
     renderer_.Render(env_.data(), "eye_in_hand", &eye_);
+    if (o.on_chunk && o.on_chunk(r.steps, agentview_.data(), eye_.data(), S)) {
+      r.stopped = true;
+      return r;
+    }
     const Proprio pr = env_.GetProprio();
     PolicyObservation obs;
     obs.agentview = agentview_.data();
@@ -31,6 +37,16 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
     const std::vector<int> tokens =
         o.greedy ? policy_.head().Argmax(ws_.logits) : policy_.head().Sample(ws_.logits, o.temperature, rng);
     r.chunk_tokens.insert(r.chunk_tokens.end(), tokens.begin(), tokens.end());
+    if (o.record_chunks) {
+      const int row = r.chunks.size();
+      r.chunks.images.conservativeResize(row + 1, Eigen::NoChange);
+      r.chunks.images.row(row) = batch_.images.row(0);
+      r.chunks.proprio.conservativeResize(row + 1, Eigen::NoChange);
+      r.chunks.proprio.row(row) = batch_.proprio.row(0);
+      r.chunks.tokens.push_back(tokens_);
+      const nn::Mat lp = policy_.head().LogProb(ws_.logits, tokens, o.temperature);
+      for (int j = 0; j < kTokens; ++j) r.chunk_logp.push_back(lp(0, j));
+    }
     const std::vector<double> actions = VlaPolicy::TokensToActions(tokens.data());
     for (int k = 0; k < kChunk && r.steps < o.max_steps; ++k) {
       if (o.record_frames) {
@@ -50,6 +66,12 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
         return r;
       }
     }
+  }
+  // The horizon is reached: the hook sees the last frame too (the estimate at H_max).
+  if (o.on_chunk) {
+    renderer_.Render(env_.data(), "agentview", &agentview_);
+    renderer_.Render(env_.data(), "eye_in_hand", &eye_);
+    r.stopped = o.on_chunk(r.steps, agentview_.data(), eye_.data(), S);
   }
   return r;
 }

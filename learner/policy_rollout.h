@@ -24,6 +24,10 @@ struct RolloutOptions {
   float temperature = 1.6f;
   uint64_t seed = 0;
   bool record_frames = false;  ///< keep every agentview frame (for videos)
+  bool record_chunks = false;  ///< keep each chunk's network input, tokens and log-probabilities
+  /// Called at every chunk boundary, before the policy acts, with the step count so far and
+  /// the frames just rendered (S x S x 3 each); returning true ends the rollout there.
+  std::function<bool(int, const uint8_t*, const uint8_t*, int)> on_chunk;
 };
 
 struct RolloutResult {
@@ -32,6 +36,8 @@ struct RolloutResult {
   bool stopped = false;  ///< `stop` returned true
   std::vector<std::vector<uint8_t>> frames;  ///< agentview at every step when recorded
   std::vector<int> chunk_tokens;  ///< 56 tokens per chunk executed
+  VlaPolicy::Batch chunks;          ///< one row per chunk when record_chunks
+  std::vector<double> chunk_logp;   ///< 56 per chunk, at the sampling temperature
 };
 
 class PolicyRollout {

@@ -44,3 +44,6 @@ target_link_libraries(critic_test PRIVATE evolve_critic)
 
 evolve_test(grpo_test learner/grpo_test.cc)
 target_link_libraries(grpo_test PRIVATE evolve_policy)
+
+evolve_test(ttt_test coordinator/local_ttt_test.cc)
+target_link_libraries(ttt_test PRIVATE evolve_ttt)

@@ -15,5 +15,6 @@ int Sft(int argc, char** argv);
 int Eval(int argc, char** argv);
 int CriticTrain(int argc, char** argv);
 int CriticEval(int argc, char** argv);
+int TttLocal(int argc, char** argv);
 
 }  // namespace evolve::cli

@@ -24,6 +24,7 @@ const Command kCommands[] = {
     {"critic-train", evolve::cli::CriticTrain, "train the progress critic from demonstrations"},
     {"critic-eval", evolve::cli::CriticEval, "F1 / calls / correlation of progress-estimation strategies, and a plot"},
     {"eval", evolve::cli::Eval, "success rates of a policy on a suite's evaluation init states"},
+    {"ttt-local", evolve::cli::TttLocal, "test-time training in one process (the reference loop)"},
     {"bench", evolve::cli::Bench, "benchmarks: `evolve bench sim`, `evolve bench policy`"},
 };
 

@@ -141,3 +141,20 @@ TEST(ProgressOptions, NamesRoundTripAndBadInputIsRejected) {
 
 }  // namespace
 }  // namespace evolve
+
+namespace evolve {
+namespace {
+TEST(ProgressEstimator, UniformKFramesFollowTheFrameStride) {
+  ProgressOptions o = ProgressOptions::FromName("uniform-4");
+  o.frame_stride = 8;
+  ProgressEstimator e(o);
+  const auto q = e.Queries(48);
+  ASSERT_EQ(q.size(), 3u);
+  for (const auto& [a, b] : q) {
+    EXPECT_EQ(a % 8, 0);
+    EXPECT_EQ(b % 8, 0);
+  }
+  EXPECT_EQ(q.back().second, 48);
+}
+}  // namespace
+}  // namespace evolve

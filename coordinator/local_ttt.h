@@ -1,0 +1,70 @@
+#pragma once
+/// @file
+/// LocalTtt: test-time training in one process — the work the distributed system spreads
+/// over actors, critic workers, learner and coordinator, done in a loop: for every task,
+/// a group of G rollouts from one test-time init state at temperature 1.6, each scored by
+/// the progress critic through accumulative progress estimation (which also ends the
+/// rollout), GRPO advantages with dynamic sampling, one policy update per group, and the
+/// horizon stages of section 5.5. It is the baseline `evolve bench ttt` compares the
+/// distributed system against, and a reference implementation of the method.
+///
+/// In every reward mode but kOracle, no code path reaches the simulator's success: the
+/// oracle is constructed only for kOracle. One thread (it renders).
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "actor/task_spec.h"
+#include "coordinator/horizon_schedule.h"
+#include "critic/progress_critic.h"
+#include "critic/progress_estimator.h"
+#include "learner/grpo.h"
+#include "learner/nn/adam.h"
+#include "learner/vla_policy.h"
+
+namespace evolve {
+
+struct LocalTttOptions {
+  int iterations = 12;
+  int group = 8;
+  float temperature = 1.6f;
+  std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
+  double tau = 0.95;
+  HorizonSchedule horizon;
+  float lr = 1e-4f;
+  int refills = 2;       ///< dynamic sampling: new groups tried when all rewards are equal
+  uint64_t seed = 0;
+  std::vector<int> tasks;  ///< empty: all tasks of the suite
+};
+
+struct TttIterationMetrics {
+  int iteration, stage, horizon;
+  int64_t weight_version;
+  double mean_reward;
+  long critic_calls;
+  int rollouts, groups_used, groups_dropped;
+  double seconds;
+};
+
+class LocalTtt {
+ public:
+  LocalTtt(const SuiteSpec& suite, const VlaPolicy& policy, nn::Vec* policy_params, const ProgressCritic* critic,
+           const nn::Vec* critic_params, LocalTttOptions options);
+  /// Runs every iteration, calling `report` after each.
+  void Run(const std::function<void(const TttIterationMetrics&)>& report);
+  int64_t weight_version() const { return version_; }
+
+ private:
+  const SuiteSpec& suite_;
+  const VlaPolicy& policy_;
+  nn::Vec* params_;
+  const ProgressCritic* critic_;
+  const nn::Vec* critic_params_;
+  LocalTttOptions options_;
+  nn::Adam adam_;
+  int64_t version_ = 0;
+};
+
+}  // namespace evolve

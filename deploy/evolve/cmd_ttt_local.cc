@@ -1,0 +1,104 @@
+// evolve ttt-local: test-time training in one process (the single-process reference loop).
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "coordinator/local_ttt.h"
+#include "deploy/evolve/cli_common.h"
+#include "deploy/evolve/commands.h"
+#include "learner/nn/checkpoint.h"
+#include "actor/suites.h"
+
+namespace evolve::cli {
+
+int TttLocal(int argc, char** argv) {
+  const std::string prog = "evolve ttt-local";
+  FlagParser flags(prog, "Test-time training in one process: groups of sampled rollouts scored by the progress critic, GRPO, horizon stages.");
+  flags.Add("suite", "", "suite: spatial, object, goal, long", true);
+  flags.Add("policy", "", "policy checkpoint to start from (SFT)", true);
+  flags.Add("critic", "", "progress critic checkpoint (not needed with --reward oracle)");
+  flags.Add("iterations", "12", "TTT iterations (each: one group per task), [1, 100000]");
+  flags.Add("group", "8", "rollouts per group (G), [2, 64]");
+  flags.Add("reward", "interval", "interval, vanilla, uniform-K, binary, or oracle (a baseline only)");
+  flags.Add("tau", "0.95", "progress threshold that ends a rollout");
+  flags.Add("lr", "0.0001", "Adam learning rate");
+  flags.Add("stage-iterations", "4", "iterations per horizon stage (fractions 0.4, 0.7, 1.0)");
+  flags.AddSwitch("no-horizon-stages", "every rollout may run to the suite's max steps");
+  flags.Add("tasks", "all", "task indices, 'all' or e.g. 0,3,7");
+  flags.Add("seed", "0", "seed of init states and sampling");
+  flags.Add("out", "", "run directory (metrics.jsonl, checkpoints)", true);
+  if (!flags.Parse(argc, argv)) return 0;
+  const SuiteSpec& suite = SuiteFlag(flags, prog);
+  LocalTttOptions o;
+  o.iterations = static_cast<int>(flags.GetInt("iterations", 1, 100000));
+  o.group = static_cast<int>(flags.GetInt("group", 2, 64));
+  o.reward = flags.Get("reward");
+  o.tau = flags.GetDouble("tau", 1e-6, 1.0);
+  o.lr = static_cast<float>(flags.GetDouble("lr", 1e-8, 1.0));
+  o.horizon.iterations_per_stage = static_cast<int>(flags.GetInt("stage-iterations", 1, 100000));
+  o.horizon.enabled = !flags.Switch("no-horizon-stages");
+  o.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1LL << 40));
+  o.tasks = TaskList(flags.Get("tasks"), suite, prog);
+  if (o.reward != "oracle") {
+    try {
+      ProgressOptions::FromName(o.reward);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(prog + ": --reward: " + e.what() + ", or oracle");
+    }
+    if (flags.Get("critic").empty()) throw UsageError(prog + ": --critic is required with --reward " + o.reward);
+  }
+  const std::string out = flags.Get("out");
+  if (mkdir(out.c_str(), 0755) != 0 && errno != EEXIST) throw UsageError(prog + ": cannot create run directory " + out);
+  CheckOutputPath(out + "/metrics.jsonl", ".jsonl", prog);
+
+  std::string error;
+  nn::Checkpoint pck, cck;
+  if (!nn::LoadCheckpoint(flags.Get("policy"), "", &pck, &error)) throw UsageError(prog + ": --policy: " + error);
+  VlaPolicy::Config pconf;
+  try {
+    pconf = VlaPolicy::ConfigFromArchitecture(pck.architecture);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(prog + ": --policy: " + e.what());
+  }
+  VlaPolicy policy(pconf);
+  if (policy.architecture() != pck.architecture) throw UsageError(prog + ": --policy: architecture mismatch");
+  std::unique_ptr<ProgressCritic> critic;
+  if (o.reward != "oracle") {
+    if (!nn::LoadCheckpoint(flags.Get("critic"), "", &cck, &error)) throw UsageError(prog + ": --critic: " + error);
+    try {
+      critic = std::make_unique<ProgressCritic>(ProgressCritic::ConfigFromArchitecture(cck.architecture));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(prog + ": --critic: " + e.what());
+    }
+    if (critic->architecture() != cck.architecture) throw UsageError(prog + ": --critic: architecture mismatch");
+  }
+  nn::Vec params = pck.params;
+  LocalTtt ttt(suite, policy, &params, critic.get(), critic ? &cck.params : nullptr, o);
+  std::ofstream metrics(out + "/metrics.jsonl", std::ios::trunc);
+  std::printf("ttt-local %s: reward %s, G %d, %d tasks, %d iterations\n", suite.name.c_str(), o.reward.c_str(), o.group,
+              static_cast<int>(o.tasks.size()), o.iterations);
+  std::printf("  %4s %5s %7s %8s %11s %8s %6s %10s %9s\n", "iter", "stage", "horizon", "version", "mean reward",
+              "rollouts", "groups", "critic", "rollout/s");
+  ttt.Run([&](const TttIterationMetrics& m) {
+    nlohmann::json line = {{"iteration", m.iteration}, {"stage", m.stage}, {"horizon", m.horizon},
+                           {"weight_version", m.weight_version}, {"mean_reward", m.mean_reward},
+                           {"critic_calls", m.critic_calls}, {"rollouts", m.rollouts}, {"groups_used", m.groups_used},
+                           {"groups_dropped", m.groups_dropped}, {"seconds", m.seconds}};
+    metrics << line.dump() << "\n" << std::flush;
+    std::printf("  %4d %5d %7d %8lld %11.3f %8d %6d %10ld %9.2f\n", m.iteration, m.stage, m.horizon,
+                static_cast<long long>(m.weight_version), m.mean_reward, m.rollouts, m.groups_used, m.critic_calls,
+                m.rollouts / m.seconds);
+    std::fflush(stdout);
+    nlohmann::json meta = {{"kind", "policy"}, {"ttt_iteration", m.iteration}, {"weight_version", m.weight_version},
+                           {"reward", o.reward}, {"start", flags.Get("policy")}};
+    if (!nn::SaveCheckpoint(out + "/policy_latest.ckpt", {pck.architecture, params, {}, meta.dump()}, &error))
+      throw std::runtime_error(error);
+  });
+  std::printf("wrote %s/metrics.jsonl and %s/policy_latest.ckpt (weight version %lld)\n", out.c_str(), out.c_str(),
+              static_cast<long long>(ttt.weight_version()));
+  return 0;
+}
+
+}  // namespace evolve::cli

@@ -1,0 +1,105 @@
+// The single-process TTT loop: horizon stages, updates and metrics, and the proof that no
+// reward mode but oracle reads the simulator's success.
+#include "coordinator/local_ttt.h"
+
+#include <gtest/gtest.h>
+
+#include "actor/goal_oracle.h"
+#include "actor/suites.h"
+
+namespace evolve {
+namespace {
+
+TEST(HorizonSchedule, StagesGrowToTheSuiteMaximum) {
+  HorizonSchedule h;
+  h.iterations_per_stage = 2;
+  EXPECT_EQ(h.Stage(0), 0);
+  EXPECT_EQ(h.Stage(3), 1);
+  EXPECT_EQ(h.Stage(100), 2);
+  EXPECT_EQ(h.Horizon(0, 520), 208);
+  EXPECT_EQ(h.Horizon(2, 520), 368);
+  EXPECT_EQ(h.Horizon(5, 520), 520);
+  h.enabled = false;
+  EXPECT_EQ(h.Horizon(0, 220), 220) << "never past the suite maximum";
+  h.fractions = {0.5, 0.4, 1.0};
+  EXPECT_THROW(h.Validate(), std::invalid_argument);
+  h.fractions = {0.5, 0.9};
+  EXPECT_THROW(h.Validate(), std::invalid_argument);
+}
+
+struct TttRun {
+  std::vector<TttIterationMetrics> metrics;
+  long oracle_calls;
+  int64_t version;
+  nn::Vec before, after;
+};
+
+TttRun RunTtt(const std::string& reward) {
+  const SuiteSpec& suite = FindSuite("goal");
+  VlaPolicy policy(VlaPolicy::Config{64, 32});
+  ProgressCritic critic(ProgressCritic::Config{64, 16});
+  TttRun run;
+  nn::Vec params, cparams;
+  policy.Init(&params, 1);
+  critic.Init(&cparams, 2);
+  cparams += nn::Vec::Random(cparams.size()) * 0.5f;  // an untrained but opinionated critic
+  run.before = params;
+  LocalTttOptions o;
+  o.iterations = 2;
+  o.group = 3;
+  o.reward = reward;
+  o.tasks = {7};
+  o.tau = 0.5;
+  o.horizon.iterations_per_stage = 1;
+  o.horizon.fractions = {0.1, 1.0};
+  const long oracle_before = OracleCalls();
+  LocalTtt ttt(suite, policy, &params, &critic, &cparams, o);
+  ttt.Run([&](const TttIterationMetrics& m) { run.metrics.push_back(m); });
+  run.oracle_calls = OracleCalls() - oracle_before;
+  run.version = ttt.weight_version();
+  run.after = params;
+  return run;
+}
+
+TEST(LocalTtt, CriticRewardsNeverReadTheSimulatorsSuccess) {
+  for (const char* reward : {"interval", "vanilla", "uniform-4", "binary"}) {
+    const TttRun run = RunTtt(reward);
+    EXPECT_EQ(run.oracle_calls, 0) << reward << " consulted the oracle";
+    ASSERT_EQ(run.metrics.size(), 2u) << reward;
+    EXPECT_EQ(run.metrics[0].horizon, 32) << "stage 0 caps at 0.1 of 300 steps, whole chunks";
+    EXPECT_EQ(run.metrics[1].horizon, 300);
+    EXPECT_GT(run.metrics[0].critic_calls, 0) << reward;
+    EXPECT_GE(run.metrics[0].rollouts, 3);
+  }
+}
+
+TEST(LocalTtt, OracleBaselineDoesReadIt) {
+  const TttRun run = RunTtt("oracle");
+  EXPECT_GT(run.oracle_calls, 0);
+  EXPECT_EQ(run.metrics[0].critic_calls, 0);
+}
+
+TEST(LocalTtt, GroupsWithDifferentRewardsUpdateTheWeights) {
+  const TttRun run = RunTtt("interval");
+  int used = 0;
+  for (const auto& m : run.metrics) used += m.groups_used;
+  EXPECT_EQ(run.version, used);
+  if (used > 0) EXPECT_NE(run.before, run.after);
+}
+
+TEST(LocalTtt, BadOptionsAreRejected) {
+  const SuiteSpec& suite = FindSuite("goal");
+  VlaPolicy policy;
+  nn::Vec params;
+  policy.Init(&params, 1);
+  LocalTttOptions o;
+  EXPECT_THROW(LocalTtt(suite, policy, &params, nullptr, nullptr, o), std::invalid_argument) << "interval needs a critic";
+  o.reward = "magic";
+  EXPECT_THROW(LocalTtt(suite, policy, &params, nullptr, nullptr, o), std::invalid_argument);
+  o.reward = "oracle";
+  o.group = 1;
+  EXPECT_THROW(LocalTtt(suite, policy, &params, nullptr, nullptr, o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace evolve
