@@ -41,3 +41,8 @@ add_library(evolve_lcmtypes INTERFACE)
 add_dependencies(evolve_lcmtypes evolve_lcmtypes_gen)
 target_include_directories(evolve_lcmtypes INTERFACE ${cpp_out})
 target_link_libraries(evolve_lcmtypes INTERFACE PkgConfig::LCM)
+
+# LCM naming (URL resolution, run-scoped channels); delivery will join it here.
+add_library(evolve_lcm lcm_names.cc)
+target_include_directories(evolve_lcm PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_lcm PUBLIC evolve_lcmtypes)

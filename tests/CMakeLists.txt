@@ -47,3 +47,6 @@ target_link_libraries(grpo_test PRIVATE evolve_policy)
 
 evolve_test(ttt_test coordinator/local_ttt_test.cc)
 target_link_libraries(ttt_test PRIVATE evolve_ttt)
+
+evolve_test(lcm_names_test lcmtypes/lcm_names_test.cc)
+target_link_libraries(lcm_names_test PRIVATE evolve_lcm)
