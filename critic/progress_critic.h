@@ -10,11 +10,8 @@
 
 #include <string>
 
-#include "learner/nn/conv2d.h"
-#include "learner/nn/embedding.h"
-#include "learner/nn/film.h"
 #include "learner/nn/linear.h"
-#include "learner/nn/spatial_softmax.h"
+#include "learner/vision_language_encoder.h"
 #include "learner/vla_policy.h"
 
 namespace evolve {
@@ -33,8 +30,7 @@ class ProgressCritic {
     int size() const { return static_cast<int>(a.rows()); }
   };
   struct Workspace {
-    // Per frame (index 0: a, 1: b) encoder activations.
-    nn::Mat c1[2], r1[2], c2[2], f2[2], r2[2], c3[2], r3[2], kp[2];
+    VisionLanguageEncoder::Workspace enc[2];  ///< frame a, frame b
     nn::Mat emb, cond, z, h, hr, out, value;
   };
 
@@ -58,16 +54,10 @@ class ProgressCritic {
   const Config& config() const { return config_; }
 
  private:
-  void Encode(const float* params, const nn::Mat& x, int i, Workspace* ws) const;
-  void EncodeBackward(const float* params, const nn::Mat& x, int i, Workspace* ws, const nn::Mat& dkp, nn::Mat* dcond,
-                      float* grads) const;
   Config config_;
   nn::ParameterLayout layout_;
-  nn::Conv2d conv1_, conv2_, conv3_;
-  nn::Film film_;
-  nn::SpatialSoftmax keypoints_;
-  nn::Embedding embed_;
-  nn::Linear film_proj_, fc1_, fc2_;
+  VisionLanguageEncoder encoder_;
+  nn::Linear fc1_, fc2_;
 };
 
 }  // namespace evolve

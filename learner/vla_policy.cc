@@ -21,19 +21,13 @@ int ActionToBin(double a) {
 double BinToAction(int bin) { return -1.0 + 2.0 * bin / (kBins - 1); }
 
 namespace {
-constexpr int kConv1 = 16, kConv2 = 32, kConv3 = 32, kEmbed = 32;
+constexpr int kEmbed = VisionLanguageEncoder::kEmbed;
 }
 
 VlaPolicy::VlaPolicy(Config c)
     : config_(c),
-      conv1_(&layout_, "conv1", 6, kConv1, c.image, c.image, 5, 2, 2),
-      conv2_(&layout_, "conv2", kConv1, kConv2, conv1_.out_h(), conv1_.out_w(), 3, 2, 1),
-      conv3_(&layout_, "conv3", kConv2, kConv3, conv2_.out_h(), conv2_.out_w(), 3, 2, 1),
-      film_(kConv2, conv2_.out_h() * conv2_.out_w()),
-      keypoints_(kConv3, conv3_.out_h(), conv3_.out_w()),
-      embed_(&layout_, "embed", InstructionTokenizer::Benchmark().vocab_size(), kEmbed),
-      film_proj_(&layout_, "film", kEmbed, 2 * kConv2),
-      fc1_(&layout_, "fc1", keypoints_.out_size() + kEmbed + kProprioDims, c.hidden),
+      encoder_(&layout_, c.image),
+      fc1_(&layout_, "fc1", encoder_.keypoint_size() + kEmbed + kProprioDims, c.hidden),
       fc2_(&layout_, "fc2", c.hidden, kTokens * kBins),
       norm_(&layout_, "norm", c.hidden),
       head_(kTokens, kBins) {
@@ -61,11 +55,7 @@ void VlaPolicy::Init(nn::Vec* params, uint64_t seed) const {
   std::mt19937_64 rng(seed);
   params->setZero(num_params());
   float* p = params->data();
-  conv1_.Init(p, rng);
-  conv2_.Init(p, rng);
-  conv3_.Init(p, rng);
-  embed_.Init(p, rng);
-  film_proj_.Init(p, rng, 0.1f);  // start near the identity modulation
+  encoder_.Init(p, rng);
   fc1_.Init(p, rng);
   norm_.Init(p);
   fc2_.Init(p, rng, 0.1f);  // near-uniform action distributions at first
@@ -111,19 +101,10 @@ void VlaPolicy::AddToBatch(const PolicyObservation& obs, Batch* b, int row, int 
 }
 
 void VlaPolicy::Forward(const float* p, const Batch& b, Workspace* w) const {
-  conv1_.Forward(p, b.images, &w->c1);
-  nn::Relu::Forward(w->c1, &w->r1);
-  conv2_.Forward(p, w->r1, &w->c2);
-  embed_.Forward(p, b.tokens, &w->emb);
-  film_proj_.Forward(p, w->emb, &w->cond);
-  film_.Forward(w->c2, w->cond, &w->f2);
-  nn::Relu::Forward(w->f2, &w->r2);
-  conv3_.Forward(p, w->r2, &w->c3);
-  nn::Relu::Forward(w->c3, &w->r3);
-  keypoints_.Forward(w->r3, &w->kp);
-  const int n = b.size(), nk = keypoints_.out_size();
-  w->z.resize(n, nk + kEmbed + kProprioDims);
-  w->z << w->kp, w->emb, b.proprio;
+  encoder_.EncodeLanguage(p, b.tokens, &w->emb, &w->cond);
+  encoder_.EncodeImages(p, b.images, w->cond, &w->enc);
+  w->z.resize(b.size(), encoder_.keypoint_size() + kEmbed + kProprioDims);
+  w->z << w->enc.kp, w->emb, b.proprio;
   fc1_.Forward(p, w->z, &w->h);
   norm_.Forward(p, w->h, &w->hn);
   nn::Relu::Forward(w->hn, &w->hr);
@@ -131,25 +112,14 @@ void VlaPolicy::Forward(const float* p, const Batch& b, Workspace* w) const {
 }
 
 void VlaPolicy::Backward(const float* p, const Batch& b, Workspace* w, const Mat& dlogits, float* g) const {
-  Mat dhr, dhn, dh, dz, dr3, dc3, dr2, df2, dc2, dcond, demb, dr1, dc1;
+  Mat dhr, dhn, dh, dz, dcond;
   fc2_.Backward(p, w->hr, dlogits, &dhr, g);
   nn::Relu::Backward(w->hr, dhr, &dhn);
   norm_.Backward(p, w->h, dhn, &dh, g);
   fc1_.Backward(p, w->z, dh, &dz, g);
-  const int nk = keypoints_.out_size();
-  const Mat dkp = dz.leftCols(nk);
-  Mat demb_direct = dz.middleCols(nk, kEmbed);
-  keypoints_.Backward(w->r3, dkp, &dr3);
-  nn::Relu::Backward(w->r3, dr3, &dc3);
-  conv3_.Backward(p, w->r2, dc3, &dr2, g);
-  nn::Relu::Backward(w->r2, dr2, &df2);
-  film_.Backward(w->c2, w->cond, df2, &dc2, &dcond);
-  film_proj_.Backward(p, w->emb, dcond, &demb, g);
-  demb += demb_direct;
-  embed_.Backward(b.tokens, demb, g);
-  conv2_.Backward(p, w->r1, dc2, &dr1, g);
-  nn::Relu::Backward(w->r1, dr1, &dc1);
-  conv1_.Backward(p, b.images, dc1, nullptr, g);
+  const int nk = encoder_.keypoint_size();
+  encoder_.BackwardImages(p, b.images, w->cond, w->enc, dz.leftCols(nk), &dcond, g);
+  encoder_.BackwardLanguage(p, b.tokens, w->emb, dcond, dz.middleCols(nk, kEmbed), g);
 }
 
 std::vector<double> VlaPolicy::TokensToActions(const int* tokens) {

@@ -22,12 +22,9 @@
 #include <vector>
 
 #include "learner/nn/categorical.h"
-#include "learner/nn/conv2d.h"
-#include "learner/nn/embedding.h"
-#include "learner/nn/film.h"
 #include "learner/nn/layer_norm.h"
 #include "learner/nn/linear.h"
-#include "learner/nn/spatial_softmax.h"
+#include "learner/vision_language_encoder.h"
 
 namespace evolve {
 
@@ -73,7 +70,8 @@ class VlaPolicy {
   };
   /// Activations of one forward pass, reused across calls (one per thread).
   struct Workspace {
-    nn::Mat c1, r1, c2, f2, r2, c3, r3, kp, emb, cond, z, h, hn, hr, logits;
+    VisionLanguageEncoder::Workspace enc;
+    nn::Mat emb, cond, z, h, hn, hr, logits;
   };
 
   VlaPolicy() : VlaPolicy(Config()) {}
@@ -103,11 +101,8 @@ class VlaPolicy {
  private:
   Config config_;
   nn::ParameterLayout layout_;
-  nn::Conv2d conv1_, conv2_, conv3_;
-  nn::Film film_;
-  nn::SpatialSoftmax keypoints_;
-  nn::Embedding embed_;
-  nn::Linear film_proj_, fc1_, fc2_;
+  VisionLanguageEncoder encoder_;
+  nn::Linear fc1_, fc2_;
   nn::LayerNorm norm_;
   nn::Categorical head_;
 };
