@@ -27,8 +27,9 @@ target_link_libraries(cli_test PRIVATE evolve_cli)
 
 # The front door's error paths and outputs, through the real binary.
 set(EVOLVE_BIN $<TARGET_FILE:evolve>)
-add_test(NAME evolve_cli.commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/evolve_cli_test.sh ${EVOLVE_BIN} ${CMAKE_BINARY_DIR}/lcm-spy)
-set_tests_properties(evolve_cli.commands PROPERTIES TIMEOUT 600)
+add_test(NAME evolve_cli.commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/evolve_cli_test.sh ${EVOLVE_BIN} ${CMAKE_SOURCE_DIR}/deploy/lcm-spy)
+set_tests_properties(evolve_cli.commands PROPERTIES TIMEOUT 600
+  ENVIRONMENT EVOLVE_TYPES_JAR=${CMAKE_BINARY_DIR}/evolve_lcmtypes.jar)
 
 evolve_test(nn_test learner/nn_test.cc)
 target_link_libraries(nn_test PRIVATE evolve_nn)
