@@ -5,3 +5,11 @@ target_include_directories(evolve_progress PUBLIC ${CMAKE_SOURCE_DIR})
 add_library(evolve_critic progress_critic.cc critic_trainer.cc validation_set.cc)
 target_include_directories(evolve_critic PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_critic PUBLIC evolve_policy evolve_progress)
+
+# The critic pool over LCM: worker, client, and the evolve-critic process.
+add_library(evolve_critic_pool critic_worker.cc critic_client.cc)
+target_include_directories(evolve_critic_pool PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_critic_pool PUBLIC evolve_critic evolve_lcm)
+add_executable(evolve-critic critic_main.cc)
+target_link_libraries(evolve-critic PRIVATE evolve_critic_pool evolve_cli)
+set_target_properties(evolve-critic PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -51,3 +51,8 @@ target_link_libraries(ttt_test PRIVATE evolve_ttt)
 
 evolve_test(lcm_names_test lcmtypes/lcm_names_test.cc)
 target_link_libraries(lcm_names_test PRIVATE evolve_lcm)
+
+evolve_test(critic_pool_test critic/critic_pool_test.cc)
+target_link_libraries(critic_pool_test PRIVATE evolve_critic_pool)
+target_compile_definitions(critic_pool_test PRIVATE EVOLVE_CRITIC_BIN="$<TARGET_FILE:evolve-critic>")
+add_dependencies(critic_pool_test evolve-critic)

@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// CriticClient: how an actor asks the critic pool. It learns the live workers from their
+/// heartbeats, spreads requests over them round-robin, and when a worker does not answer
+/// within the timeout it sends the request again to another live worker, so a request to a
+/// dead worker is answered by another. Driven from one thread; the lcm::LCM it is given
+/// must outlive it and must not be handled by another thread meanwhile.
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "evolve/critic_reply_t.hpp"
+#include "evolve/heartbeat_t.hpp"
+
+namespace evolve {
+
+struct CriticClientOptions {
+  double timeout_ms = 150;        ///< per attempt, before another worker is asked
+  int max_attempts = 6;
+  double liveness_s = 2.0;        ///< a worker unheard of for this long is dead
+  double wait_for_workers_s = 5;  ///< how long Score waits for a first heartbeat
+};
+
+class CriticClient {
+ public:
+  CriticClient(lcm::LCM* lcm, std::string run_id, std::string sender, CriticClientOptions options = {});
+
+  /// One pair of frames: each points at agentview (s x s x 3) then eye_in_hand
+  /// (s x s x 3), contiguous (6 s s bytes).
+  struct Pair {
+    const uint8_t* a;
+    const uint8_t* b;
+  };
+  /// Scores every pair; blocks until all are answered. Throws std::runtime_error when no
+  /// worker is alive or a request stays unanswered after max_attempts.
+  std::vector<double> Score(const std::vector<Pair>& pairs, int image, const std::string& instruction);
+
+  /// Workers heard from within liveness_s.
+  std::vector<std::string> LiveWorkers() const;
+  /// Worker that answered each request of the last Score call.
+  const std::vector<std::string>& last_answered_by() const { return answered_by_; }
+  long resends() const { return resends_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  void OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* msg);
+  void OnReply(const lcm::ReceiveBuffer*, const std::string&, const critic_reply_t* msg);
+
+  lcm::LCM* lcm_;
+  std::string run_id_, sender_, request_channel_;
+  CriticClientOptions options_;
+  std::map<std::string, Clock::time_point> workers_;
+  std::map<int64_t, std::pair<double, std::string>> replies_;
+  int64_t next_id_ = 0;
+  size_t round_robin_ = 0;
+  long resends_ = 0;
+  std::vector<std::string> answered_by_;
+};
+
+}  // namespace evolve

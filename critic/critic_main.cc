@@ -1,0 +1,60 @@
+// evolve-critic: one worker of the critic pool. Thin main: parse flags, load the critic,
+// serve until SIGINT/SIGTERM.
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+
+#include "critic/critic_worker.h"
+#include "deploy/cli/flag_parser.h"
+#include "lcmtypes/lcm_names.h"
+#include "learner/nn/checkpoint.h"
+
+namespace {
+std::atomic<bool> g_stop{false};
+void OnSignal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace evolve;
+  FlagParser flags("evolve-critic", "A critic worker: batches the run's critic requests and answers them.");
+  flags.Add("lcm-url", "", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");
+  flags.Add("run-id", "", "run id", true);
+  flags.Add("critic", "", "critic checkpoint", true);
+  flags.Add("id", "", "worker id (default critic-<host>-<pid>)");
+  flags.Add("max-batch", "32", "largest batch, [1, 1024]");
+  flags.Add("max-wait-ms", "2", "longest wait for a batch to fill, milliseconds");
+  try {
+    if (!flags.Parse(argc, argv)) return 0;
+    ValidateRunId(flags.Get("run-id"));
+    nn::Checkpoint ckpt;
+    std::string error;
+    if (!nn::LoadCheckpoint(flags.Get("critic"), "", &ckpt, &error)) throw UsageError("evolve-critic: --critic: " + error);
+    ProgressCritic critic(ProgressCritic::ConfigFromArchitecture(ckpt.architecture));
+    if (critic.architecture() != ckpt.architecture) throw UsageError("evolve-critic: --critic: architecture mismatch");
+    lcm::LCM lcm(ResolveLcmUrl(flags.Get("lcm-url")));
+    if (!lcm.good()) throw std::runtime_error("LCM did not start on '" + ResolveLcmUrl(flags.Get("lcm-url")) + "'");
+    char host[128] = "";
+    gethostname(host, sizeof(host) - 1);
+    const std::string id = flags.Get("id").empty() ? "critic-" + std::string(host) + "-" + std::to_string(getpid()) : flags.Get("id");
+    CriticWorkerOptions o;
+    o.max_batch = static_cast<int>(flags.GetInt("max-batch", 1, 1024));
+    o.max_wait_ms = flags.GetDouble("max-wait-ms", 0, 1000);
+    CriticWorker worker(&lcm, flags.Get("run-id"), id, critic, ckpt.params, o);
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    std::fprintf(stderr, "evolve-critic %s: serving run %s\n", id.c_str(), flags.Get("run-id").c_str());
+    while (!g_stop) worker.Poll(100);
+    worker.PublishHeartbeat("stopping");
+    std::fprintf(stderr, "evolve-critic %s: stopped after %ld requests in %ld batches\n", id.c_str(), worker.requests(),
+                 worker.batches());
+    return 0;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "evolve-critic: error: %s\n", e.what());
+    return 1;
+  }
+}

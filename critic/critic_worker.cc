@@ -1,0 +1,143 @@
+#include "critic/critic_worker.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+
+#include "evolve/critic_reply_t.hpp"
+#include "evolve/heartbeat_t.hpp"
+#include "lcmtypes/lcm_names.h"
+#include "learner/instruction_tokenizer.h"
+
+namespace evolve {
+namespace {
+int64_t NowMicros() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+constexpr size_t kLatencyWindow = 4096;
+}  // namespace
+
+CriticWorker::CriticWorker(lcm::LCM* lcm, std::string run_id, std::string worker_id, const ProgressCritic& critic,
+                           const nn::Vec& params, CriticWorkerOptions options)
+    : lcm_(lcm), run_id_(std::move(run_id)), id_(std::move(worker_id)), critic_(critic), params_(params),
+      options_(options) {
+  reply_channel_ = RunChannel(run_id_, "CRITIC_REP");
+  heartbeat_channel_ = RunChannel(run_id_, "HEARTBEAT");
+  lcm_->subscribe(RunChannel(run_id_, "CRITIC_REQ"), &CriticWorker::OnRequest, this);
+  last_heartbeat_ = Clock::now() - std::chrono::hours(1);
+}
+
+void CriticWorker::OnRequest(const lcm::ReceiveBuffer*, const std::string&, const critic_request_t* msg) {
+  if (msg->worker != id_) return;  // addressed to another worker of the pool
+  const int s = critic_.config().image;
+  if (msg->run_id != run_id_ || msg->height != s || msg->width != s || msg->channels != 6 ||
+      msg->frame_size != s * s * 6 || static_cast<int>(msg->frame_a.size()) != msg->frame_size ||
+      static_cast<int>(msg->frame_b.size()) != msg->frame_size) {
+    ++dropped_;
+    return;
+  }
+  queue_.push_back({*msg, Clock::now()});
+}
+
+void CriticWorker::Flush() {
+  const int n = std::min<int>(options_.max_batch, static_cast<int>(queue_.size()));
+  if (n == 0) return;
+  const auto start = Clock::now();
+  const int s = critic_.config().image, plane = s * s * 3;
+  ProgressCritic::ResizeBatch(n, s, &batch_);
+  for (int i = 0; i < n; ++i) {
+    const critic_request_t& m = queue_[i].msg;
+    critic_.SetFrame(m.frame_a.data(), m.frame_a.data() + plane, s, &batch_, i, 0);
+    critic_.SetFrame(m.frame_b.data(), m.frame_b.data() + plane, s, &batch_, i, 1);
+    batch_.tokens[i] = InstructionTokenizer::Benchmark().Encode(m.instruction);
+  }
+  critic_.Forward(params_.data(), batch_, &ws_);
+  for (int i = 0; i < n; ++i) {
+    const critic_request_t& m = queue_[i].msg;
+    critic_reply_t r;
+    r.utime = NowMicros();
+    r.run_id = run_id_;
+    r.worker = id_;
+    r.target = m.sender;
+    r.request_id = m.request_id;
+    r.progress = ws_.value(i, 0);
+    r.batch_size = n;
+    lcm_->publish(reply_channel_, &r);
+    latencies_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - queue_[i].arrived).count());
+  }
+  if (latencies_ms_.size() > kLatencyWindow) latencies_ms_.erase(latencies_ms_.begin(), latencies_ms_.end() - kLatencyWindow);
+  queue_.erase(queue_.begin(), queue_.begin() + n);
+  requests_ += n;
+  ++batches_;
+  busy_s_ += std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+double CriticWorker::Percentile(double q) const {
+  if (latencies_ms_.empty()) return 0.0;
+  std::vector<double> v = latencies_ms_;
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+void CriticWorker::PublishHeartbeat(const std::string& state) {
+  heartbeat_t h;
+  h.utime = NowMicros();
+  h.run_id = run_id_;
+  h.role = "critic";
+  h.sender = id_;
+  char host[256] = "";
+  gethostname(host, sizeof(host) - 1);
+  h.host = host;
+  h.pid = getpid();
+  h.state = state;
+  h.seq = heartbeats_++;
+  h.weight_version = -1;
+  const double period = options_.heartbeat_s;
+  h.load = static_cast<float>(std::min(1.0, busy_s_ / std::max(1e-3, period)));
+  busy_s_ = 0;
+  const std::pair<const char*, double> counters[] = {
+      {"requests", static_cast<double>(requests_)},
+      {"batches", static_cast<double>(batches_)},
+      {"mean_batch_size", batches_ ? static_cast<double>(requests_) / batches_ : 0.0},
+      {"latency_p50_ms", Percentile(0.5)},
+      {"latency_p99_ms", Percentile(0.99)},
+      {"dropped_malformed", static_cast<double>(dropped_)},
+      {"queue", static_cast<double>(queue_.size())}};
+  for (const auto& [name, value] : counters) {
+    h.counter_names.push_back(name);
+    h.counter_values.push_back(value);
+  }
+  h.num_counters = static_cast<int32_t>(h.counter_names.size());
+  lcm_->publish(heartbeat_channel_, &h);
+  last_heartbeat_ = Clock::now();
+}
+
+void CriticWorker::Poll(int timeout_ms) {
+  const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (true) {
+    const auto now = Clock::now();
+    if (now - last_heartbeat_ > std::chrono::duration<double>(options_.heartbeat_s))
+      PublishHeartbeat(queue_.empty() ? "idle" : "busy");
+    // A batch is due when full, or when its oldest request has waited max_wait.
+    const bool due = !queue_.empty() &&
+                     (static_cast<int>(queue_.size()) >= options_.max_batch ||
+                      std::chrono::duration<double, std::milli>(now - queue_.front().arrived).count() >= options_.max_wait_ms);
+    if (due) {
+      Flush();
+      continue;
+    }
+    if (now >= deadline) return;
+    double wait_ms = std::chrono::duration<double, std::milli>(deadline - now).count();
+    if (!queue_.empty()) {
+      wait_ms = std::min(wait_ms, options_.max_wait_ms -
+                                      std::chrono::duration<double, std::milli>(now - queue_.front().arrived).count());
+    }
+    lcm_->handleTimeout(std::max(0, static_cast<int>(wait_ms)));
+    // Drain whatever else is already waiting without blocking.
+    while (lcm_->handleTimeout(0) > 0) {
+    }
+  }
+}
+
+}  // namespace evolve

@@ -1,0 +1,67 @@
+#pragma once
+/// @file
+/// CriticWorker: one member of the critic pool. It takes the run's critic requests that
+/// name it, gathers them into batches (up to max_batch, or whatever arrived within
+/// max_wait of the oldest), scores each batch in one forward pass and answers each request
+/// on the run's reply channel. Malformed requests (wrong frame size or shape) are dropped
+/// and counted. It publishes heartbeats with its load and counters (requests, batches,
+/// mean batch size, latency p50/p99 in ms from arrival to answer). Driven by Poll() from
+/// one thread; the lcm::LCM it is given must outlive it.
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "critic/progress_critic.h"
+#include "evolve/critic_request_t.hpp"
+
+namespace evolve {
+
+struct CriticWorkerOptions {
+  int max_batch = 32;
+  double max_wait_ms = 2.0;
+  double heartbeat_s = 0.5;
+};
+
+class CriticWorker {
+ public:
+  CriticWorker(lcm::LCM* lcm, std::string run_id, std::string worker_id, const ProgressCritic& critic,
+               const nn::Vec& params, CriticWorkerOptions options);
+  /// Handles traffic for up to `timeout_ms`, answering every batch that is due.
+  void Poll(int timeout_ms);
+  /// Publishes a heartbeat now (Poll does so every heartbeat_s).
+  void PublishHeartbeat(const std::string& state = "idle");
+
+  long requests() const { return requests_; }
+  long batches() const { return batches_; }
+  long dropped() const { return dropped_; }
+  const std::string& id() const { return id_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  struct Pending {
+    critic_request_t msg;
+    Clock::time_point arrived;
+  };
+  void OnRequest(const lcm::ReceiveBuffer*, const std::string&, const critic_request_t* msg);
+  void Flush();
+  double Percentile(double q) const;
+
+  lcm::LCM* lcm_;
+  std::string run_id_, id_, reply_channel_, heartbeat_channel_;
+  const ProgressCritic& critic_;
+  const nn::Vec& params_;
+  CriticWorkerOptions options_;
+  std::deque<Pending> queue_;
+  ProgressCritic::Workspace ws_;
+  ProgressCritic::Batch batch_;
+  long requests_ = 0, batches_ = 0, dropped_ = 0, heartbeats_ = 0;
+  std::vector<double> latencies_ms_;  // recent, bounded
+  Clock::time_point last_heartbeat_;
+  double busy_s_ = 0, window_start_s_ = 0;
+};
+
+}  // namespace evolve

@@ -1,0 +1,124 @@
+// The critic pool over real LCM (udpm on a non-default port, loopback) between separate
+// processes: requests spread over two evolve-critic workers, the answers are the critic's,
+// a request to a worker killed with SIGKILL is answered by the other, and SIGTERM stops a
+// worker cleanly.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <random>
+#include <set>
+
+#include "critic/critic_client.h"
+#include "critic/progress_critic.h"
+#include "learner/instruction_tokenizer.h"
+#include "learner/nn/checkpoint.h"
+
+namespace evolve {
+namespace {
+
+// A receive buffer large enough for a burst of requests (deploy/setup.sh raises rmem_max).
+constexpr const char* kUrl = "udpm://239.255.76.91:7791?ttl=0&recv_buf_size=8388608";
+
+pid_t StartWorker(const std::string& ckpt, const std::string& id) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(EVOLVE_CRITIC_BIN, EVOLVE_CRITIC_BIN, "--lcm-url", kUrl, "--run-id", "pooltest", "--critic", ckpt.c_str(),
+          "--id", id.c_str(), "--max-wait-ms", "2", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+class CriticPoolTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    critic_.Init(&params_, 7);
+    params_ += nn::Vec::Random(params_.size()) * 0.3f;
+    ckpt_ = (std::filesystem::temp_directory_path() / ("pool_critic_" + std::to_string(getpid()) + ".ckpt")).string();
+    std::string error;
+    ASSERT_TRUE(nn::SaveCheckpoint(ckpt_, {critic_.architecture(), params_, {}, "{}"}, &error)) << error;
+    workers_ = {StartWorker(ckpt_, "critic-a"), StartWorker(ckpt_, "critic-b")};
+    std::mt19937_64 rng(1);
+    std::uniform_int_distribution<int> byte(0, 255);
+    frames_.assign(8, std::vector<uint8_t>(64 * 64 * 6));
+    for (auto& f : frames_)
+      for (auto& v : f) v = static_cast<uint8_t>(byte(rng));
+  }
+  void TearDown() override {
+    for (pid_t p : workers_)
+      if (p > 0) {
+        kill(p, SIGKILL);
+        waitpid(p, nullptr, 0);
+      }
+    std::filesystem::remove(ckpt_);
+  }
+  double Local(int a, int b) {
+    ProgressCritic::Batch batch;
+    ProgressCritic::Workspace ws;
+    ProgressCritic::ResizeBatch(1, 64, &batch);
+    critic_.SetFrame(frames_[a].data(), frames_[a].data() + 64 * 64 * 3, 64, &batch, 0, 0);
+    critic_.SetFrame(frames_[b].data(), frames_[b].data() + 64 * 64 * 3, 64, &batch, 0, 1);
+    batch.tokens[0] = InstructionTokenizer::Benchmark().Encode("turn on the stove");
+    critic_.Forward(params_.data(), batch, &ws);
+    return ws.value(0, 0);
+  }
+  std::vector<CriticClient::Pair> Pairs(int n) {
+    std::vector<CriticClient::Pair> p;
+    for (int i = 0; i < n; ++i) p.push_back({frames_[i % 8].data(), frames_[(i * 3 + 1) % 8].data()});
+    return p;
+  }
+  ProgressCritic critic_;
+  nn::Vec params_;
+  std::string ckpt_;
+  std::vector<pid_t> workers_;
+  std::vector<std::vector<uint8_t>> frames_;
+};
+
+TEST_F(CriticPoolTest, SpreadsOverWorkersAndFailsOverWhenOneDies) {
+  lcm::LCM lcm(kUrl);
+  ASSERT_TRUE(lcm.good());
+  CriticClientOptions o;
+  o.timeout_ms = 200;
+  CriticClient client(&lcm, "pooltest", "actor-test", o);
+  // Both workers announce themselves by heartbeat.
+  for (int i = 0; i < 100 && client.LiveWorkers().size() < 2; ++i) lcm.handleTimeout(50);
+  ASSERT_EQ(client.LiveWorkers().size(), 2u);
+
+  const auto pairs = Pairs(16);
+  const auto values = client.Score(pairs, 64, "turn on the stove");
+  ASSERT_EQ(values.size(), 16u);
+  for (int i = 0; i < 16; ++i) EXPECT_NEAR(values[i], Local(i % 8, (i * 3 + 1) % 8), 1e-3) << i;
+  const std::set<std::string> by(client.last_answered_by().begin(), client.last_answered_by().end());
+  EXPECT_EQ(by.size(), 2u) << "requests spread over both workers";
+
+  kill(workers_[0], SIGKILL);  // critic-a dies without a word
+  waitpid(workers_[0], nullptr, 0);
+  workers_[0] = -1;
+  const auto again = client.Score(Pairs(16), 64, "turn on the stove");
+  for (int i = 0; i < 16; ++i) EXPECT_NEAR(again[i], Local(i % 8, (i * 3 + 1) % 8), 1e-3) << i;
+  for (const auto& w : client.last_answered_by()) EXPECT_EQ(w, "critic-b");
+  EXPECT_GT(client.resends(), 0) << "requests to the dead worker were sent again";
+
+  kill(workers_[1], SIGTERM);  // clean shutdown
+  int status = 0;
+  waitpid(workers_[1], &status, 0);
+  workers_[1] = -1;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "evolve-critic exits 0 on SIGTERM";
+}
+
+TEST_F(CriticPoolTest, MalformedRequestsAreDroppedNotAnswered) {
+  lcm::LCM lcm(kUrl);
+  CriticClientOptions o;
+  o.timeout_ms = 100;
+  o.max_attempts = 2;
+  CriticClient client(&lcm, "pooltest", "actor-bad", o);
+  for (int i = 0; i < 100 && client.LiveWorkers().size() < 2; ++i) lcm.handleTimeout(50);
+  // 32x32 frames do not fit the 64x64 critic: workers drop them, the client gives up.
+  EXPECT_THROW(client.Score({{frames_[0].data(), frames_[1].data()}}, 32, "x"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace evolve
