@@ -9,6 +9,18 @@
 #include "deploy/evolve/commands.h"
 #include "deploy/cli/flag_parser.h"
 #include "learner/vla_policy.h"
+#include "critic/critic_client.h"
+#include "critic/progress_critic.h"
+#include "learner/instruction_tokenizer.h"
+#include "learner/nn/checkpoint.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <thread>
 
 namespace evolve::cli {
 
@@ -94,16 +106,95 @@ int BenchPolicy(int argc, char** argv) {
   return 0;
 }
 
+int BenchCritic(int argc, char** argv) {
+  FlagParser flags("evolve bench critic",
+                   "Critic throughput per sample at batch 32 vs batch 1 (one thread), and request-to-answer latency "
+                   "through an evolve-critic worker on loopback under the load of 4 actors.");
+  flags.Add("iterations", "60", "forward passes per batch size");
+  flags.Add("requests", "200", "requests per simulated actor");
+  flags.Add("interval-ms", "10", "each actor sends one request every this many milliseconds");
+  flags.Add("lcm-url", "udpm://239.255.76.92:7792?ttl=0&recv_buf_size=8388608", "LCM URL of the benchmark");
+  if (!flags.Parse(argc, argv)) return 0;
+  const int iters = static_cast<int>(flags.GetInt("iterations", 5, 100000));
+  ProgressCritic critic;
+  nn::Vec params;
+  critic.Init(&params, 1);
+  std::vector<uint8_t> frame(64 * 64 * 6, 90);
+  double per_sample[2] = {0, 0};
+  const int sizes[2] = {1, 32};
+  for (int k = 0; k < 2; ++k) {
+    ProgressCritic::Batch b;
+    ProgressCritic::Workspace ws;
+    ProgressCritic::ResizeBatch(sizes[k], 64, &b);
+    for (int i = 0; i < sizes[k]; ++i) {
+      critic.SetFrame(frame.data(), frame.data() + 64 * 64 * 3, 64, &b, i, 0);
+      critic.SetFrame(frame.data(), frame.data() + 64 * 64 * 3, 64, &b, i, 1);
+      b.tokens[i] = {1, 2, 3};
+    }
+    critic.Forward(params.data(), b, &ws);
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < iters; ++i) critic.Forward(params.data(), b, &ws);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    per_sample[k] = sizes[k] * iters / secs;
+    std::printf("critic forward, batch %2d: %.0f pairs/s (%.3f ms per batch)\n", sizes[k], per_sample[k], 1e3 * secs / iters);
+  }
+  std::printf("throughput ratio batch 32 / batch 1: %.2fx (target >= 5x)\n", per_sample[1] / per_sample[0]);
+
+  // Latency through a real worker process.
+  const std::string ckpt = (std::filesystem::temp_directory_path() / ("bench_critic_" + std::to_string(getpid()) + ".ckpt")).string();
+  std::string error;
+  if (!nn::SaveCheckpoint(ckpt, {critic.architecture(), params, {}, "{}"}, &error)) throw std::runtime_error(error);
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  const std::string worker_bin = (std::filesystem::path(self).parent_path() / "evolve-critic").string();
+  const std::string url = flags.Get("lcm-url");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(worker_bin.c_str(), worker_bin.c_str(), "--lcm-url", url.c_str(), "--run-id", "bench", "--critic", ckpt.c_str(),
+          "--id", "critic-bench", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const int requests = static_cast<int>(flags.GetInt("requests", 10, 100000));
+  const double interval = flags.GetDouble("interval-ms", 0, 10000);
+  std::vector<std::vector<double>> rtts(4);
+  std::vector<std::thread> actors;
+  for (int a = 0; a < 4; ++a) {
+    actors.emplace_back([&, a] {
+      lcm::LCM lcm(url);
+      CriticClient client(&lcm, "bench", "actor-bench-" + std::to_string(a));
+      for (int i = 0; i < requests; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        client.Score({{frame.data(), frame.data()}}, 64, "turn on the stove");
+        const auto t1 = std::chrono::steady_clock::now();
+        rtts[a].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::duration<double, std::milli>(interval)));
+      }
+    });
+  }
+  for (auto& t : actors) t.join();
+  kill(pid, SIGTERM);
+  waitpid(pid, nullptr, 0);
+  std::filesystem::remove(ckpt);
+  std::vector<double> all;
+  for (auto& v : rtts) all.insert(all.end(), v.begin(), v.end());
+  std::sort(all.begin(), all.end());
+  auto pct = [&](double q) { return all[std::min(all.size() - 1, static_cast<size_t>(q * (all.size() - 1)))]; };
+  std::printf("request-to-answer latency, 4 actors x %d requests every %.0f ms, 1 worker on loopback: p50 %.2f ms, "
+              "p99 %.2f ms, max %.2f ms (target p99 <= 10 ms)\n", requests, interval, pct(0.5), pct(0.99), all.back());
+  return 0;
+}
+
 }  // namespace
 
 int Bench(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "sim") return BenchSim(argc - 1, argv + 1);
   if (argc >= 2 && std::string(argv[1]) == "policy") return BenchPolicy(argc - 1, argv + 1);
+  if (argc >= 2 && std::string(argv[1]) == "critic") return BenchCritic(argc - 1, argv + 1);
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::printf("usage: evolve bench sim|policy [flags]\n  sim      control steps/s of one scene per suite\n  policy   policy forward latency and throughput\n");
+    std::printf("usage: evolve bench sim|policy|critic [flags]\n  sim      control steps/s of one scene per suite\n  policy   policy forward latency and throughput\n  critic   critic batching gain and pool latency\n");
     return 0;
   }
-  throw UsageError("evolve bench: expected a benchmark name; accepted: sim, policy");
+  throw UsageError("evolve bench: expected a benchmark name; accepted: sim, policy, critic");
 }
 
 }  // namespace evolve::cli
