@@ -114,6 +114,7 @@ int BenchCritic(int argc, char** argv) {
   flags.Add("requests", "200", "requests per simulated actor");
   flags.Add("interval-ms", "10", "each actor sends one request every this many milliseconds");
   flags.Add("lcm-url", "udpm://239.255.76.92:7792?ttl=0&recv_buf_size=8388608", "LCM URL of the benchmark");
+  flags.Add("max-wait-ms", "2", "the worker's batching wait, milliseconds");
   if (!flags.Parse(argc, argv)) return 0;
   const int iters = static_cast<int>(flags.GetInt("iterations", 5, 100000));
   ProgressCritic critic;
@@ -150,10 +151,10 @@ int BenchCritic(int argc, char** argv) {
   const pid_t pid = fork();
   if (pid == 0) {
     execl(worker_bin.c_str(), worker_bin.c_str(), "--lcm-url", url.c_str(), "--run-id", "bench", "--critic", ckpt.c_str(),
-          "--id", "critic-bench", static_cast<char*>(nullptr));
+          "--id", "critic-bench", "--max-wait-ms", flags.Get("max-wait-ms").c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  const int requests = static_cast<int>(flags.GetInt("requests", 10, 100000));
+  const int requests = static_cast<int>(flags.GetInt("requests", 20, 100000));
   const double interval = flags.GetDouble("interval-ms", 0, 10000);
   std::vector<std::vector<double>> rtts(4);
   std::vector<std::thread> actors;
@@ -165,7 +166,7 @@ int BenchCritic(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         client.Score({{frame.data(), frame.data()}}, 64, "turn on the stove");
         const auto t1 = std::chrono::steady_clock::now();
-        rtts[a].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        if (i >= 10) rtts[a].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());  // after warm-up
         std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                std::chrono::duration<double, std::milli>(interval)));
       }
@@ -179,7 +180,7 @@ int BenchCritic(int argc, char** argv) {
   for (auto& v : rtts) all.insert(all.end(), v.begin(), v.end());
   std::sort(all.begin(), all.end());
   auto pct = [&](double q) { return all[std::min(all.size() - 1, static_cast<size_t>(q * (all.size() - 1)))]; };
-  std::printf("request-to-answer latency, 4 actors x %d requests every %.0f ms, 1 worker on loopback: p50 %.2f ms, "
+  std::printf("request-to-answer latency, 4 actors x %d requests every %.0f ms (the first 10 each are warm-up), 1 worker on loopback: p50 %.2f ms, "
               "p99 %.2f ms, max %.2f ms (target p99 <= 10 ms)\n", requests, interval, pct(0.5), pct(0.99), all.back());
   return 0;
 }

@@ -67,7 +67,7 @@ expect_fail "critic-eval bad strategy" "unknown progress strategy" "$evolve" cri
 
 "$evolve" bench sim --steps 100 | grep -q "physics/s" && ok "bench sim runs" || bad "bench sim"
 "$evolve" bench policy --iterations 10 | grep -q "batch  1" && ok "bench policy runs" || bad "bench policy"
-"$evolve" bench critic --iterations 5 --requests 10 --lcm-url "udpm://239.255.76.93:7793?ttl=0&recv_buf_size=8388608" 2>/dev/null | grep -q "p99" && ok "bench critic runs" || bad "bench critic"
+"$evolve" bench critic --iterations 5 --requests 20 --lcm-url "udpm://239.255.76.93:7793?ttl=0&recv_buf_size=8388608" 2>/dev/null | grep -q "p99" && ok "bench critic runs" || bad "bench critic"
 "$spy" --check >/dev/null && ok "lcm-spy class path" || bad "lcm-spy class path"
 
 echo "$pass passed, $fail failed"
