@@ -72,6 +72,57 @@ std::vector<std::string> SplitList(const std::string& text) {
   }
 }
 
+void AddTrainingFlags(FlagParser* flags, const std::string& default_steps) {
+  flags->Add("steps", default_steps, "optimisation steps, [1, 1000000]");
+  flags->Add("batch", "64", "batch size, [1, 4096]");
+  flags->Add("lr", "0.001", "Adam learning rate (cosine decay to 10%)");
+  flags->Add("threads", "2", "worker threads, [1, 64]");
+  flags->Add("seed", "0", "seed of initialisation and sampling");
+}
+
+TrainingFlags ReadTrainingFlags(const FlagParser& flags) {
+  TrainingFlags t;
+  t.steps = static_cast<int>(flags.GetInt("steps", 1, 1000000));
+  t.batch = static_cast<int>(flags.GetInt("batch", 1, 4096));
+  t.lr = static_cast<float>(flags.GetDouble("lr", 1e-6, 1.0));
+  t.threads = static_cast<int>(flags.GetInt("threads", 1, 64));
+  t.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1LL << 62));
+  return t;
+}
+
+namespace {
+// Loads `path` and builds the model named by its architecture, which must match exactly.
+template <typename Model>
+std::unique_ptr<Model> LoadModel(const std::string& path, const std::string& program, const std::string& flag,
+                                 nn::Checkpoint* ckpt) {
+  std::string error;
+  if (!nn::LoadCheckpoint(path, "", ckpt, &error)) throw UsageError(program + ": --" + flag + ": " + error);
+  std::unique_ptr<Model> model;
+  try {
+    model = std::make_unique<Model>(Model::ConfigFromArchitecture(ckpt->architecture));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(program + ": --" + flag + ": " + e.what());
+  }
+  if (model->architecture() != ckpt->architecture || model->num_params() != ckpt->params.size()) {
+    throw UsageError(program + ": --" + flag + ": architecture '" + ckpt->architecture + "' does not match this build's '" +
+                     model->architecture() + "'");
+  }
+  return model;
+}
+}  // namespace
+
+LoadedPolicy LoadPolicyFlag(const std::string& path, const std::string& program, const std::string& flag) {
+  LoadedPolicy out;
+  out.policy = LoadModel<VlaPolicy>(path, program, flag, &out.checkpoint);
+  return out;
+}
+
+LoadedCritic LoadCriticFlag(const std::string& path, const std::string& program, const std::string& flag) {
+  LoadedCritic out;
+  out.critic = LoadModel<ProgressCritic>(path, program, flag, &out.checkpoint);
+  return out;
+}
+
 void MoveIntoPlace(const std::string& from, const std::string& to) {
   if (std::rename(from.c_str(), to.c_str()) != 0) {
     std::remove(from.c_str());

@@ -3,11 +3,15 @@
 /// Helpers shared by the `evolve` sub-commands: suite/task flag validation, output-path
 /// checks and atomic file placement. Stateless.
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "actor/task_spec.h"
+#include "critic/progress_critic.h"
 #include "deploy/cli/flag_parser.h"
+#include "learner/nn/checkpoint.h"
+#include "learner/vla_policy.h"
 
 namespace evolve::cli {
 
@@ -26,6 +30,31 @@ std::string PartialPath(const std::string& path);
 
 /// Splits a comma-separated flag value ("a.hdf5,b.hdf5") into its items.
 std::vector<std::string> SplitList(const std::string& text);
+
+/// Optimisation flags shared by the training commands.
+struct TrainingFlags {
+  int steps, batch, threads;
+  float lr;
+  uint64_t seed;
+};
+/// Declares --steps (default `default_steps`), --batch, --lr, --threads and --seed.
+void AddTrainingFlags(FlagParser* flags, const std::string& default_steps);
+/// Reads them back, range-checked (UsageError otherwise).
+TrainingFlags ReadTrainingFlags(const FlagParser& flags);
+
+/// A policy checkpoint with its network; UsageError naming `flag` when the file is not a
+/// policy of this build's architecture.
+struct LoadedPolicy {
+  std::unique_ptr<VlaPolicy> policy;
+  nn::Checkpoint checkpoint;
+};
+LoadedPolicy LoadPolicyFlag(const std::string& path, const std::string& program, const std::string& flag);
+/// The same for a progress-critic checkpoint.
+struct LoadedCritic {
+  std::unique_ptr<ProgressCritic> critic;
+  nn::Checkpoint checkpoint;
+};
+LoadedCritic LoadCriticFlag(const std::string& path, const std::string& program, const std::string& flag);
 
 /// Renames `from` onto `to`; throws std::runtime_error on failure.
 void MoveIntoPlace(const std::string& from, const std::string& to);

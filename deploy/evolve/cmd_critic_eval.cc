@@ -116,19 +116,10 @@ int CriticEval(int argc, char** argv) {
       options.back().tau = flags.GetDouble("tau", 1e-6, 1.0);
     }
   }
-  nn::Checkpoint ckpt;
-  std::string error;
-  if (!nn::LoadCheckpoint(flags.Get("critic"), "", &ckpt, &error)) throw UsageError(prog + ": --critic: " + error);
-  ProgressCritic::Config config;
-  try {
-    config = ProgressCritic::ConfigFromArchitecture(ckpt.architecture);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(prog + ": --critic: " + e.what());
-  }
-  ProgressCritic critic(config);
-  if (ckpt.architecture != critic.architecture()) {
-    throw UsageError(prog + ": --critic: architecture '" + ckpt.architecture + "' does not match '" + critic.architecture() + "'");
-  }
+  const LoadedCritic loaded = LoadCriticFlag(flags.Get("critic"), prog, "critic");
+  const ProgressCritic& critic = *loaded.critic;
+  const nn::Checkpoint& ckpt = loaded.checkpoint;
+  const ProgressCritic::Config config = critic.config();
   ValidationOptions vo;
   vo.successes = static_cast<int>(flags.GetInt("successes", 1, 10000));
   vo.failures = static_cast<int>(flags.GetInt("failures", 1, 10000));

@@ -17,11 +17,7 @@ int CriticTrain(int argc, char** argv) {
   flags.Add("data", "", "demonstration files (HDF5), comma-separated", true);
   flags.Add("exclude-suite", "", "keep this suite's demonstrations out (cross-task experiments)");
   flags.Add("out", "", "output critic checkpoint", true);
-  flags.Add("steps", "4000", "optimisation steps, [1, 1000000]");
-  flags.Add("batch", "64", "batch size");
-  flags.Add("lr", "0.001", "Adam learning rate (cosine decay to 10%)");
-  flags.Add("threads", "2", "worker threads");
-  flags.Add("seed", "0", "seed of initialisation and pairs");
+  AddTrainingFlags(&flags, "4000");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string out = flags.Get("out");
   CheckOutputPath(out, ".ckpt", prog);
@@ -33,12 +29,13 @@ int CriticTrain(int argc, char** argv) {
       throw UsageError(prog + ": --exclude-suite: " + e.what());
     }
   }
+  const TrainingFlags t = ReadTrainingFlags(flags);
   CriticTrainOptions o;
-  o.steps = static_cast<int>(flags.GetInt("steps", 1, 1000000));
-  o.batch = static_cast<int>(flags.GetInt("batch", 1, 4096));
-  o.lr = static_cast<float>(flags.GetDouble("lr", 1e-6, 1.0));
-  o.threads = static_cast<int>(flags.GetInt("threads", 1, 64));
-  o.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1LL << 62));
+  o.steps = t.steps;
+  o.batch = t.batch;
+  o.lr = t.lr;
+  o.threads = t.threads;
+  o.seed = t.seed;
   ProgressCritic critic;
   const std::vector<std::string> paths = SplitList(flags.Get("data"));
   SftDataset data;

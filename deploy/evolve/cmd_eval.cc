@@ -103,20 +103,9 @@ int Eval(int argc, char** argv) {
     std::filesystem::create_directories(video_dir, ec);
     if (ec || access(video_dir.c_str(), W_OK) != 0) throw UsageError(prog + ": --video folder '" + video_dir + "' is not writable");
   }
-  nn::Checkpoint ckpt;
-  std::string error;
-  if (!nn::LoadCheckpoint(flags.Get("policy"), "", &ckpt, &error)) throw UsageError(prog + ": --policy: " + error);
-  VlaPolicy::Config config;
-  try {
-    config = VlaPolicy::ConfigFromArchitecture(ckpt.architecture);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(prog + ": --policy: " + e.what());
-  }
-  VlaPolicy policy(config);
-  if (ckpt.architecture != policy.architecture() || ckpt.params.size() != policy.num_params()) {
-    throw UsageError(prog + ": --policy: architecture '" + ckpt.architecture + "' does not match this build's '" +
-                     policy.architecture() + "'");
-  }
+  const LoadedPolicy loaded = LoadPolicyFlag(flags.Get("policy"), prog, "policy");
+  const VlaPolicy& policy = *loaded.policy;
+  const nn::Checkpoint& ckpt = loaded.checkpoint;
 
   // Workers are separate processes: each owns its EGL context and scenes.
   int fds[2];

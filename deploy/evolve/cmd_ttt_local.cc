@@ -54,28 +54,15 @@ int TttLocal(int argc, char** argv) {
   CheckOutputPath(out + "/metrics.jsonl", ".jsonl", prog);
 
   std::string error;
-  nn::Checkpoint pck, cck;
-  if (!nn::LoadCheckpoint(flags.Get("policy"), "", &pck, &error)) throw UsageError(prog + ": --policy: " + error);
-  VlaPolicy::Config pconf;
-  try {
-    pconf = VlaPolicy::ConfigFromArchitecture(pck.architecture);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(prog + ": --policy: " + e.what());
-  }
-  VlaPolicy policy(pconf);
-  if (policy.architecture() != pck.architecture) throw UsageError(prog + ": --policy: architecture mismatch");
-  std::unique_ptr<ProgressCritic> critic;
-  if (o.reward != "oracle") {
-    if (!nn::LoadCheckpoint(flags.Get("critic"), "", &cck, &error)) throw UsageError(prog + ": --critic: " + error);
-    try {
-      critic = std::make_unique<ProgressCritic>(ProgressCritic::ConfigFromArchitecture(cck.architecture));
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(prog + ": --critic: " + e.what());
-    }
-    if (critic->architecture() != cck.architecture) throw UsageError(prog + ": --critic: architecture mismatch");
-  }
+  LoadedPolicy loaded = LoadPolicyFlag(flags.Get("policy"), prog, "policy");
+  const VlaPolicy& policy = *loaded.policy;
+  const nn::Checkpoint& pck = loaded.checkpoint;
+  LoadedCritic critic_loaded;
+  if (o.reward != "oracle") critic_loaded = LoadCriticFlag(flags.Get("critic"), prog, "critic");
+  const ProgressCritic* critic = critic_loaded.critic.get();
+  const nn::Checkpoint& cck = critic_loaded.checkpoint;
   nn::Vec params = pck.params;
-  LocalTtt ttt(suite, policy, &params, critic.get(), critic ? &cck.params : nullptr, o);
+  LocalTtt ttt(suite, policy, &params, critic, critic ? &cck.params : nullptr, o);
   std::ofstream metrics(out + "/metrics.jsonl", std::ios::trunc);
   std::printf("ttt-local %s: reward %s, G %d, %d tasks, %d iterations\n", suite.name.c_str(), o.reward.c_str(), o.group,
               static_cast<int>(o.tasks.size()), o.iterations);

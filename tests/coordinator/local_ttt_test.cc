@@ -84,7 +84,9 @@ TEST(LocalTtt, GroupsWithDifferentRewardsUpdateTheWeights) {
   int used = 0;
   for (const auto& m : run.metrics) used += m.groups_used;
   EXPECT_EQ(run.version, used);
-  if (used > 0) EXPECT_NE(run.before, run.after);
+  if (used > 0) {
+    EXPECT_NE(run.before, run.after);
+  }
 }
 
 TEST(LocalTtt, BadOptionsAreRejected) {

@@ -31,12 +31,16 @@ TEST(ProgressEstimator, PerfectCriticRecoversTheTrueProgressExactly) {
     ProgressEstimator e(Options(name));
     RunProgressEstimator(&e, T, [&](int i, int j) { return PerfectCritic(p, i, j); });
     ASSERT_FALSE(e.done()) << name;
-    if (std::string(name) != "binary") EXPECT_NEAR(e.progress(), p(T), 1e-9) << name;
+    if (std::string(name) != "binary") {
+      EXPECT_NEAR(e.progress(), p(T), 1e-9) << name;
+    }
     for (size_t k = 0; k < e.trace().size(); ++k) {
       const int t = 16 * static_cast<int>(k + 1);
       if (e.options().strategy == ProgressStrategy::kInterval || e.options().strategy == ProgressStrategy::kBinary ||
           e.options().strategy == ProgressStrategy::kIntervalPaperLiteral) {
-        if (t % 64 == 0) EXPECT_NEAR(e.trace()[k], p(t), 1e-9) << name << " at milestone " << t;
+        if (t % 64 == 0) {
+          EXPECT_NEAR(e.trace()[k], p(t), 1e-9) << name << " at milestone " << t;
+        }
       } else {
         EXPECT_NEAR(e.trace()[k], std::max(0.0, p(t)), 1e-9) << name << " at check " << t;
       }
