@@ -33,7 +33,7 @@ struct LocalTttOptions {
   std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
   double tau = 0.95;
   HorizonSchedule horizon;
-  float lr = 1e-4f;
+  float lr = 1e-5f;  ///< 1e-4 degraded the policy in the first runs, even with the oracle reward
   int refills = 2;       ///< dynamic sampling: new groups tried when all rewards are equal
   uint64_t seed = 0;
   std::vector<int> tasks;  ///< empty: all tasks of the suite
