@@ -22,10 +22,18 @@ namespace {
 // A receive buffer large enough for a burst of requests (deploy/setup.sh raises rmem_max).
 constexpr const char* kUrl = "udpm://239.255.76.91:7791?ttl=0&recv_buf_size=8388608";
 
+// One run id per test process: ctest runs these tests in parallel on the same LCM URL, and
+// run-scoped channels keep them apart (as they keep real runs apart).
+const std::string& RunId() {
+  static const std::string id = "pooltest_" + std::to_string(getpid());
+  return id;
+}
+
 pid_t StartWorker(const std::string& ckpt, const std::string& id) {
+  const std::string run = RunId();  // in the parent: the child's pid would differ
   const pid_t pid = fork();
   if (pid == 0) {
-    execl(EVOLVE_CRITIC_BIN, EVOLVE_CRITIC_BIN, "--lcm-url", kUrl, "--run-id", "pooltest", "--critic", ckpt.c_str(),
+    execl(EVOLVE_CRITIC_BIN, EVOLVE_CRITIC_BIN, "--lcm-url", kUrl, "--run-id", run.c_str(), "--critic", ckpt.c_str(),
           "--id", id.c_str(), "--max-wait-ms", "2", static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -82,7 +90,7 @@ TEST_F(CriticPoolTest, SpreadsOverWorkersAndFailsOverWhenOneDies) {
   ASSERT_TRUE(lcm.good());
   CriticClientOptions o;
   o.timeout_ms = 200;
-  CriticClient client(&lcm, "pooltest", "actor-test", o);
+  CriticClient client(&lcm, RunId(), "actor-test", o);
   // Both workers announce themselves by heartbeat.
   for (int i = 0; i < 100 && client.LiveWorkers().size() < 2; ++i) lcm.handleTimeout(50);
   ASSERT_EQ(client.LiveWorkers().size(), 2u);
@@ -114,7 +122,7 @@ TEST_F(CriticPoolTest, MalformedRequestsAreDroppedNotAnswered) {
   CriticClientOptions o;
   o.timeout_ms = 100;
   o.max_attempts = 2;
-  CriticClient client(&lcm, "pooltest", "actor-bad", o);
+  CriticClient client(&lcm, RunId(), "actor-bad", o);
   for (int i = 0; i < 100 && client.LiveWorkers().size() < 2; ++i) lcm.handleTimeout(50);
   // 32x32 frames do not fit the 64x64 critic: workers drop them, the client gives up.
   EXPECT_THROW(client.Score({{frames_[0].data(), frames_[1].data()}}, 32, "x"), std::runtime_error);
