@@ -90,6 +90,15 @@ TrainingFlags ReadTrainingFlags(const FlagParser& flags) {
   return t;
 }
 
+std::function<void(int, float)> SmoothedLossProgress(ProgressBar* bar, const std::string& label) {
+  return [bar, label, ema = -1.0f](int, float loss) mutable {
+    ema = ema < 0 ? loss : 0.98f * ema + 0.02f * loss;
+    char note[64];
+    std::snprintf(note, sizeof(note), "%s %.4g", label.c_str(), ema);
+    bar->Add(1, note);
+  };
+}
+
 namespace {
 // Loads `path` and builds the model named by its architecture, which must match exactly.
 template <typename Model>

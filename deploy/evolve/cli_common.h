@@ -3,6 +3,7 @@
 /// Helpers shared by the `evolve` sub-commands: suite/task flag validation, output-path
 /// checks and atomic file placement. Stateless.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "actor/task_spec.h"
 #include "critic/progress_critic.h"
 #include "deploy/cli/flag_parser.h"
+#include "deploy/cli/progress_bar.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/vla_policy.h"
 
@@ -41,6 +43,10 @@ struct TrainingFlags {
 void AddTrainingFlags(FlagParser* flags, const std::string& default_steps);
 /// Reads them back, range-checked (UsageError otherwise).
 TrainingFlags ReadTrainingFlags(const FlagParser& flags);
+
+/// A training-progress callback for `bar`: advances it by one step and shows the loss,
+/// smoothed (exponential moving average, 0.98), as "<label> <value>".
+std::function<void(int, float)> SmoothedLossProgress(ProgressBar* bar, const std::string& label);
 
 /// A policy checkpoint with its network; UsageError naming `flag` when the file is not a
 /// policy of this build's architecture.

@@ -50,13 +50,7 @@ int CriticTrain(int argc, char** argv) {
   critic.Init(&params, o.seed);
   CriticTrainer trainer(critic, data, o);
   ProgressBar bar("critic-train", o.steps);
-  float ema = -1;
-  const float final_loss = trainer.Train(&params, [&](int, float loss) {
-    ema = ema < 0 ? loss : 0.98f * ema + 0.02f * loss;
-    char note[48];
-    std::snprintf(note, sizeof(note), "mse %.4f", ema);
-    bar.Add(1, note);
-  });
+  const float final_loss = trainer.Train(&params, SmoothedLossProgress(&bar, "mse"));
   bar.Finish();
   nlohmann::json meta = {{"kind", "critic"}, {"data", paths}, {"exclude_suite", exclude}, {"demos", data.num_demos()},
                          {"steps", o.steps}, {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_mse", final_loss}};

@@ -46,13 +46,7 @@ int Sft(int argc, char** argv) {
   policy.Init(&params, o.seed);
   SftTrainer trainer(policy, data, o);
   ProgressBar bar("sft", o.steps);
-  float ema = -1;
-  const float final_loss = trainer.Train(&params, [&](int, float loss) {
-    ema = ema < 0 ? loss : 0.98f * ema + 0.02f * loss;
-    char note[48];
-    std::snprintf(note, sizeof(note), "loss %.3f", ema);
-    bar.Add(1, note);
-  });
+  const float final_loss = trainer.Train(&params, SmoothedLossProgress(&bar, "loss"));
   bar.Finish();
   nlohmann::json meta = {{"kind", "policy"}, {"data", paths}, {"demos_per_task", demos_per_task},
                          {"demos", data.num_demos()}, {"frames", data.frames().size()}, {"steps", o.steps},
