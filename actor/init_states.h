@@ -39,6 +39,20 @@ inline uint64_t InitSeed(SeedUse use, uint64_t index) {
   return SeedRangeBase(use) + index;
 }
 
+/// The test-time init state of a group: run seed, TTT iteration, task index and refill
+/// attempt (dynamic sampling) pick a state of the TTT range, never an evaluation state.
+/// The single-process loop and the coordinator use the same one, so their runs compare.
+inline uint64_t TttInitSeed(uint64_t run_seed, int iteration, int task, int attempt) {
+  return InitSeed(SeedUse::kTtt, (run_seed * 100003 + static_cast<uint64_t>(iteration) * 1000 +
+                                  static_cast<uint64_t>(task) * 10 + static_cast<uint64_t>(attempt)) %
+                                     kSeedRangeSize);
+}
+
+/// The sampling seed of member `member` of a group started from `init_seed`.
+inline uint64_t TttRolloutSeed(uint64_t run_seed, uint64_t init_seed, int member) {
+  return init_seed * 31 + static_cast<uint64_t>(member) + 7919 * run_seed;
+}
+
 /// SplitMix64-style mix of the task name and the init seed: the RNG seed of the placement.
 inline uint64_t InitStateRngSeed(const std::string& task_name, uint64_t init_seed) {
   uint64_t h = 1469598103934665603ull;

@@ -1,4 +1,17 @@
 # coordinator/: the run's plan (horizon stages) and the single-process TTT loop.
 add_library(evolve_ttt local_ttt.cc)
 target_include_directories(evolve_ttt PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(evolve_ttt PUBLIC evolve_critic evolve_policy evolve_sim)
+target_link_libraries(evolve_ttt PUBLIC evolve_critic evolve_rollout)
+
+# The run's configuration (read by every process of a distributed run).
+add_library(evolve_run_config ttt_config.cc)
+target_include_directories(evolve_run_config PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_run_config PUBLIC evolve_sim evolve_progress)
+
+# evolve-coordinator: the plan of a distributed run.
+add_library(evolve_coordinator coordinator_node.cc)
+target_include_directories(evolve_coordinator PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_coordinator PUBLIC evolve_run_config evolve_lcm)
+add_executable(evolve-coordinator coordinator_main.cc)
+target_link_libraries(evolve-coordinator PRIVATE evolve_coordinator evolve_role)
+set_target_properties(evolve-coordinator PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -42,7 +42,8 @@ add_dependencies(evolve_lcmtypes evolve_lcmtypes_gen)
 target_include_directories(evolve_lcmtypes INTERFACE ${cpp_out})
 target_link_libraries(evolve_lcmtypes INTERFACE PkgConfig::LCM)
 
-# LCM naming (URL resolution, run-scoped channels); delivery will join it here.
-add_library(evolve_lcm lcm_names.cc)
+# LCM naming (URL resolution, run-scoped channels) and delivery (chunking, retransmission,
+# de-duplication): the one library every role uses to talk.
+add_library(evolve_lcm lcm_names.cc chunking.cc retransmit_queue.cc heartbeat_publisher.cc)
 target_include_directories(evolve_lcm PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_lcm PUBLIC evolve_lcmtypes)

@@ -1,5 +1,18 @@
 # learner/: the network library, the policy, SFT and (later) GRPO.
 add_subdirectory(nn)
-add_library(evolve_policy instruction_tokenizer.cc vision_language_encoder.cc vla_policy.cc sft_dataset.cc sft_trainer.cc policy_rollout.cc grpo.cc grpo_loss.cc)
+add_library(evolve_policy instruction_tokenizer.cc vision_language_encoder.cc vla_policy.cc sft_dataset.cc sft_trainer.cc policy_rollout.cc grpo.cc grpo_loss.cc grpo_update.cc)
 target_include_directories(evolve_policy PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_policy PUBLIC evolve_nn evolve_sim)
+
+# What travels between learner and actors: rollouts (rollout_t) and weight broadcasts.
+add_library(evolve_wire rollout_codec.cc weights_payload.cc)
+target_include_directories(evolve_wire PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_wire PUBLIC evolve_policy evolve_lcmtypes)
+
+# evolve-learner: the GRPO learner process of a distributed run.
+add_library(evolve_learner learner_node.cc)
+target_include_directories(evolve_learner PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_learner PUBLIC evolve_wire evolve_lcm)
+add_executable(evolve-learner learner_main.cc)
+target_link_libraries(evolve-learner PRIVATE evolve_learner evolve_role)
+set_target_properties(evolve-learner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -93,6 +93,17 @@ void StackCameras(const uint8_t* agentview, const uint8_t* eye_in_hand, int S, i
   }
 }
 
+int StackLevels(int S, int s) { return 255 * (S / s) * (S / s); }
+
+int16_t QuantizeStacked(float value, int levels) {
+  return static_cast<int16_t>(std::lround((static_cast<double>(value) + 0.5) * levels));
+}
+
+float DequantizeStacked(int16_t q, int levels) {
+  const float scale = 1.0f / static_cast<float>(levels);  // as StackCameras computes it
+  return static_cast<float>(q) * scale - 0.5f;
+}
+
 void VlaPolicy::AddToBatch(const PolicyObservation& obs, Batch* b, int row, int sx, int sy) const {
   StackCameras(obs.agentview, obs.eye_in_hand, obs.image_size, config_.image, sx, sy,
                b->images.data() + static_cast<size_t>(row) * b->images.cols());

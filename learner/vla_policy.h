@@ -44,6 +44,12 @@ double BinToAction(int bin);
 void StackCameras(const uint8_t* agentview, const uint8_t* eye_in_hand, int S, int s, int shift_x, int shift_y,
                   float* out);
 
+/// StackCameras' values are q * (1 / levels) - 0.5 for integers q in [0, levels], with
+/// levels = 255 (S / s)^2: this codes them exactly as integers (rollouts travel so).
+int StackLevels(int S, int s);
+int16_t QuantizeStacked(float value, int levels);
+float DequantizeStacked(int16_t q, int levels);
+
 /// One observation as the policy sees it.
 struct PolicyObservation {
   const uint8_t* agentview = nullptr;    ///< S x S x 3 RGB, row-major

@@ -1,3 +1,8 @@
 # Leaf library of command-line helpers shared by every process main.
-add_library(evolve_cli flag_parser.cc progress_bar.cc)
+add_library(evolve_cli flag_parser.cc progress_bar.cc stop_signal.cc process_summary.cc)
 target_include_directories(evolve_cli PUBLIC ${CMAKE_SOURCE_DIR})
+
+# The flags and set-up shared by the mains of a distributed run's processes.
+add_library(evolve_role role_flags.cc)
+target_include_directories(evolve_role PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_role PUBLIC evolve_cli evolve_run_config evolve_lcm)

@@ -9,6 +9,9 @@
 #include "evolve/critic_request_t.hpp"
 #include "evolve/heartbeat_t.hpp"
 #include "evolve/job_t.hpp"
+#include "evolve/learner_status_t.hpp"
+#include "evolve/resend_t.hpp"
+#include "evolve/rollout_t.hpp"
 #include "evolve/stage_t.hpp"
 
 namespace evolve {
@@ -104,10 +107,93 @@ TEST(LcmTypes, Job) {
   m.group_id = 125;
   m.horizon = 364;
   m.weight_version = 4;
+  m.group_size = 8;
+  m.member = 5;
   m.reward_mode = "interval";
+  m.temperature = 1.6f;
+  m.tau = 0.95f;
   const job_t b = RoundTrip(m);
+  EXPECT_EQ(b.member, 5);
+  EXPECT_FLOAT_EQ(b.temperature, 1.6f);
   EXPECT_EQ(b.horizon, 364);
   EXPECT_EQ(b.reward_mode, "interval");
+}
+
+TEST(LcmTypes, Rollout) {
+  rollout_t m;
+  m.utime = 9;
+  m.run_id = "r";
+  m.sender = "actor-h-2";
+  m.job_id = 17;
+  m.group_id = 3;
+  m.group_size = 8;
+  m.member = 2;
+  m.suite = "object";
+  m.task = 4;
+  m.init_seed = 3000001;
+  m.weight_version = 6;
+  m.temperature = 1.6f;
+  m.reward = 0.75;
+  m.critic_calls = 12;
+  m.steps = 96;
+  m.unstable = false;
+  m.num_chunks = 2;
+  m.image = 2;
+  m.image_levels = 1020;
+  m.num_image_values = 2 * 6 * 2 * 2;
+  for (int i = 0; i < m.num_image_values; ++i) m.images.push_back(static_cast<int16_t>(i * 40));
+  m.num_proprio = 16;
+  m.proprio.assign(16, 0.25f);
+  m.num_instruction_tokens = 3;
+  m.instruction_tokens = {4, 5, 6};
+  m.num_action_tokens = 112;
+  for (int i = 0; i < 112; ++i) m.action_tokens.push_back(static_cast<int16_t>(i * 2));
+  m.logp_old.assign(112, -5.5f);
+  const rollout_t b = RoundTrip(m);
+  EXPECT_EQ(b.images, m.images);
+  EXPECT_EQ(b.action_tokens, m.action_tokens);
+  EXPECT_EQ(b.logp_old, m.logp_old);
+}
+
+TEST(LcmTypes, LearnerStatus) {
+  learner_status_t m;
+  m.utime = 10;
+  m.run_id = "r";
+  m.sender = "learner-h-1";
+  m.weight_version = 4;
+  m.weight_checksum = 0x1234567890abcdefLL;
+  m.weight_chunks = 126;
+  m.updates = 4;
+  m.rollouts_accepted = 40;
+  m.rollouts_duplicate = 1;
+  m.rollouts_stale = 0;
+  m.rollouts_invalid = 0;
+  m.num_open = 2;
+  m.open_jobs = {41, 42};
+  m.num_done = 1;
+  m.done_group = {5};
+  m.done_used = {true};
+  m.done_reward_sum = {3.5};
+  m.done_rollouts = {8};
+  m.done_critic_calls = {96};
+  m.done_version = {4};
+  m.num_rejected = 0;
+  const learner_status_t b = RoundTrip(m);
+  EXPECT_EQ(b.open_jobs, m.open_jobs);
+  EXPECT_EQ(b.done_reward_sum, m.done_reward_sum);
+}
+
+TEST(LcmTypes, Resend) {
+  resend_t m;
+  m.utime = 11;
+  m.run_id = "r";
+  m.sender = "actor-h-2";
+  m.target = "learner-h-1";
+  m.kind = "weights";
+  m.object_id = 4;
+  m.num_missing = 3;
+  m.missing = {0, 7, 125};
+  EXPECT_EQ(RoundTrip(m).missing, m.missing);
 }
 
 TEST(LcmTypes, Stage) {
@@ -153,7 +239,8 @@ TEST(LcmTypes, CriticRequestAndReply) {
 TEST(LcmTypes, EveryGeneratedTypeIsCovered) {
   // Fingerprints differ per type: a type added to lcmtypes/ must get a test above.
   const int64_t hashes[] = {heartbeat_t::getHash(), ack_t::getHash(), chunk_t::getHash(), job_t::getHash(),
-                            stage_t::getHash(), critic_request_t::getHash(), critic_reply_t::getHash()};
+                            stage_t::getHash(), critic_request_t::getHash(), critic_reply_t::getHash(),
+                            rollout_t::getHash(), learner_status_t::getHash(), resend_t::getHash()};
   for (size_t i = 0; i < std::size(hashes); ++i)
     for (size_t j = i + 1; j < std::size(hashes); ++j) EXPECT_NE(hashes[i], hashes[j]);
   EXPECT_EQ(std::size(hashes), static_cast<size_t>(EVOLVE_NUM_LCM_TYPES));

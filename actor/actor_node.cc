@@ -1,0 +1,261 @@
+#include "actor/actor_node.h"
+
+#include <stdexcept>
+#include <thread>
+
+#include "actor/goal_oracle.h"
+#include "actor/scored_rollout.h"
+#include "actor/suites.h"
+#include "evolve/resend_t.hpp"
+#include "evolve/rollout_t.hpp"
+#include "lcmtypes/lcm_names.h"
+#include "learner/rollout_codec.h"
+#include "learner/weights_payload.h"
+
+namespace evolve {
+namespace {
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+}  // namespace
+
+ActorNode::ActorNode(lcm::LCM* lcm, ActorNodeOptions options)
+    : lcm_(lcm),
+      options_(std::move(options)),
+      ack_channel_(RunChannel(options_.run_id, "ACK")),
+      rollout_channel_(RunChannel(options_.run_id, "ROLLOUT")),
+      resend_channel_(RunChannel(options_.run_id, "RESEND")),
+      heartbeat_(lcm, options_.run_id, "actor", options_.sender, options_.heartbeat_period_s),
+      critic_(lcm, options_.run_id, options_.sender),
+      retransmit_(options_.retransmit) {
+  lcm_->subscribe(RunChannel(options_.run_id, "JOB"), &ActorNode::OnJob, this);
+  lcm_->subscribe(ack_channel_, &ActorNode::OnAck, this);
+  lcm_->subscribe(RunChannel(options_.run_id, "WEIGHTS"), &ActorNode::OnWeights, this);
+  lcm_->subscribe(RunChannel(options_.run_id, "STATUS"), &ActorNode::OnStatus, this);
+  lcm_->subscribe(RunChannel(options_.run_id, "STAGE"), &ActorNode::OnStage, this);
+}
+
+std::map<std::string, double> ActorNode::Counters() const {
+  return {{"jobs_done", double(jobs_done_)},
+          {"jobs_queued", double(jobs_.size())},
+          {"jobs_duplicate", double(jobs_duplicate_)},
+          {"rollouts_sent", double(rollouts_sent_)},
+          {"rollouts_unacked", double(retransmit_.pending())},
+          {"retransmissions", double(retransmit_.retransmissions())},
+          {"weight_fetches", double(fetches_)},
+          {"weights_rejected", double(weights_rejected_ + weight_chunks_.rejected())},
+          {"critic_resends", double(critic_.resends())},
+          {"dropped_foreign_run", double(foreign_)},
+          {"oracle_calls", double(OracleCalls())}};
+}
+
+void ActorNode::OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t* m) {
+  if (m->run_id != options_.run_id) {
+    ++foreign_;
+    return;
+  }
+  if (m->target != options_.sender) return;
+  ack_t a;
+  a.utime = NowMicros();
+  a.run_id = options_.run_id;
+  a.sender = options_.sender;
+  a.target = m->sender;
+  a.seq = m->seq;
+  lcm_->publish(ack_channel_, &a);  // every copy is acknowledged: the first ack may be lost
+  if (!seen_jobs_.Insert(m->job_id)) {
+    ++jobs_duplicate_;
+    return;
+  }
+  jobs_.push_back(*m);
+}
+
+void ActorNode::OnAck(const lcm::ReceiveBuffer*, const std::string&, const ack_t* m) {
+  if (m->run_id != options_.run_id || m->target != options_.sender) return;
+  if (!retransmit_.Ack(m->seq)) ++acks_unknown_;
+}
+
+void ActorNode::OnWeights(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* m) {
+  if (m->run_id != options_.run_id) {
+    ++foreign_;
+    return;
+  }
+  if (m->kind != "weights" || m->object_id <= newest_version_) return;
+  last_weight_chunk_ = Clock::now();
+  std::vector<uint8_t> bytes;
+  if (weight_chunks_.Add(*m, &bytes) != ChunkAssembler::Result::kComplete) return;
+  newest_bytes_ = std::move(bytes);
+  newest_version_ = m->object_id;
+  newest_checksum_ = m->checksum;
+  learner_ = m->sender;
+  weight_chunks_.ForgetOlder(m->sender, "weights", newest_version_ + 1);
+  fetch_wait_s_ = 0.2;
+}
+
+void ActorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m) {
+  if (m->run_id != options_.run_id) {
+    ++foreign_;
+    return;
+  }
+  if (m->weight_version >= announced_version_) {
+    announced_version_ = m->weight_version;
+    announced_checksum_ = m->weight_checksum;
+    learner_ = m->sender;
+  }
+}
+
+void ActorNode::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
+  if (m->run_id != options_.run_id) {
+    ++foreign_;
+    return;
+  }
+  if (m->done) done_ = true;
+}
+
+void ActorNode::FetchWeights() {
+  // The learner announced weights this actor does not hold whole: after a quiet spell (the
+  // broadcast may still be arriving) ask for what is missing, backing off.
+  if (announced_version_ <= newest_version_ || learner_.empty()) return;
+  if (SecondsSince(last_weight_chunk_) < 0.1 || SecondsSince(last_fetch_) < fetch_wait_s_) return;
+  resend_t r;
+  r.utime = NowMicros();
+  r.run_id = options_.run_id;
+  r.sender = options_.sender;
+  r.target = learner_;
+  r.kind = "weights";
+  r.object_id = announced_version_;
+  r.missing = weight_chunks_.Missing(learner_, "weights", announced_version_);
+  r.num_missing = static_cast<int32_t>(r.missing.size());
+  lcm_->publish(resend_channel_, &r);
+  ++fetches_;
+  last_fetch_ = Clock::now();
+  fetch_wait_s_ = std::min(2.0, fetch_wait_s_ * 1.5);
+}
+
+bool ActorNode::AdoptNewestWeights() {
+  if (newest_version_ <= version_) return version_ >= 0;
+  std::string arch, error;
+  nn::Vec params;
+  if (!DecodeWeights(newest_bytes_, &arch, &params, &error)) {
+    ++weights_rejected_;
+    std::fprintf(stderr, "%s: weights version %lld rejected: %s\n", options_.sender.c_str(),
+                 static_cast<long long>(newest_version_), error.c_str());
+    newest_version_ = version_;
+    return version_ >= 0;
+  }
+  if (!policy_ || arch != architecture_) {
+    auto policy = std::make_unique<VlaPolicy>(VlaPolicy::ConfigFromArchitecture(arch));
+    if (policy->architecture() != arch || policy->num_params() != params.size()) {
+      ++weights_rejected_;
+      newest_version_ = version_;
+      return version_ >= 0;
+    }
+    policy_ = std::move(policy);
+    architecture_ = arch;
+  }
+  if (params.size() != policy_->num_params()) {
+    ++weights_rejected_;
+    newest_version_ = version_;
+    return version_ >= 0;
+  }
+  params_ = std::move(params);
+  version_ = newest_version_;
+  checksum_ = newest_checksum_;
+  return true;
+}
+
+void ActorNode::Service(int timeout_ms) {
+  // Handle everything that is waiting, then at most one blocking wait.
+  while (lcm_->handleTimeout(0) > 0) {
+  }
+  if (timeout_ms > 0) lcm_->handleTimeout(timeout_ms);
+  retransmit_.Poll();
+  FetchWeights();
+  heartbeat_.Maybe(busy_ ? "busy" : "idle", version_, busy_ ? 1.0f : 0.0f, Counters());
+}
+
+ActorNode::Scene& ActorNode::SceneFor(const std::string& suite, int task) {
+  auto key = std::make_pair(suite, task);
+  auto it = scenes_.find(key);
+  if (it != scenes_.end()) return it->second;
+  const TaskSpec& spec = FindTask(suite, task);
+  std::string error;
+  Scene s;
+  s.env = SimEnv::Create(spec, &error, options_.render_size);
+  if (!s.env) throw std::runtime_error(error);
+  s.renderer = SceneRenderer::Create(s.env->model(), options_.render_size, &error);
+  if (!s.renderer) throw std::runtime_error(error);
+  return scenes_.emplace(key, std::move(s)).first->second;
+}
+
+void ActorNode::RunJob(const job_t& job) {
+  busy_ = true;
+  heartbeat_.Maybe("busy", version_, 1.0f, Counters(), true);
+  Scene& scene = SceneFor(job.suite, job.task);
+  scene.env->Reset(static_cast<uint64_t>(job.init_seed));
+  ScoredRolloutOptions ro;
+  ro.horizon = job.horizon;
+  ro.temperature = job.temperature;
+  ro.seed = static_cast<uint64_t>(job.rollout_seed);
+  ro.reward = job.reward_mode;
+  ro.tau = job.tau;
+  const std::string instruction = scene.env->task().instruction;
+  CriticFn critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int image) {
+    std::vector<CriticClient::Pair> p;
+    for (const auto& [a, b] : pairs) p.push_back({a, b});
+    return critic_.Score(p, image, instruction);
+  };
+  const ScoredRollout r = RunScoredRollout(*policy_, params_.data(), *scene.env, *scene.renderer, ro,
+                                           job.reward_mode == "oracle" ? CriticFn() : critic, [&] { Service(0); });
+  rollout_t m;
+  m.utime = NowMicros();
+  m.run_id = options_.run_id;
+  m.sender = options_.sender;
+  m.job_id = job.job_id;
+  m.group_id = job.group_id;
+  m.group_size = job.group_size;
+  m.member = job.member;
+  m.suite = job.suite;
+  m.task = job.task;
+  m.init_seed = job.init_seed;
+  m.weight_version = version_;
+  m.temperature = job.temperature;
+  m.reward = r.reward;
+  m.critic_calls = r.critic_calls;
+  EncodeRolloutChunks(r.result, policy_->config().image, options_.render_size, &m);
+  std::vector<uint8_t> bytes(m.getEncodedSize());
+  m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  const int64_t seq = next_seq_++;
+  auto chunks = std::make_shared<std::vector<chunk_t>>(
+      SplitIntoChunks({options_.run_id, options_.sender, seq, "rollout", job.job_id}, bytes, options_.chunk_bytes));
+  retransmit_.Add(seq, [this, chunks] { PublishChunks(lcm_, rollout_channel_, *chunks, {}, options_.pace_bytes_per_s); });
+  ++rollouts_sent_;
+  ++jobs_done_;
+  busy_ = false;
+  heartbeat_.Maybe("idle", version_, 0.0f, Counters(), true);
+}
+
+bool ActorNode::Run(const std::function<bool()>& stop) {
+  heartbeat_.Maybe("starting", version_, 0.0f, Counters(), true);
+  while (!stop()) {
+    Service(jobs_.empty() ? 20 : 0);
+    if (done_) break;
+    if (jobs_.empty()) continue;
+    const job_t& job = jobs_.front();
+    AdoptNewestWeights();
+    if (version_ < job.weight_version) continue;  // wait for the weights the job asks for
+    const job_t j = job;
+    jobs_.pop_front();
+    RunJob(j);
+  }
+  if (!done_) return false;
+  // The run is over: deliver what is unacknowledged and hold the final weights.
+  const auto start = Clock::now();
+  while (!stop() && SecondsSince(start) < options_.finish_timeout_s) {
+    AdoptNewestWeights();
+    if (retransmit_.pending() == 0 && version_ >= announced_version_) break;
+    Service(20);
+  }
+  heartbeat_.Maybe("stopping", version_, 0.0f, Counters(), true);
+  return true;
+}
+
+}  // namespace evolve

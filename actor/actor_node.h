@@ -1,0 +1,111 @@
+#pragma once
+/// @file
+/// ActorNode: the body of evolve-actor (DESIGN.md section 2). It takes the rollout jobs the
+/// coordinator addresses to it (acknowledging each; duplicates are re-acknowledged and
+/// ignored), runs each with the newest whole, checksum-verified weights it holds (never a
+/// partial set: weights arrive as chunks and are adopted only between rollouts), asks the
+/// critic pool every Δ_check steps through CriticClient, and sends the finished rollout to
+/// the learner in paced chunks, retransmitted until the learner acknowledges it. It
+/// publishes heartbeats with its state, weight version and counters, and fetches missing
+/// weight chunks when the learner announces a version it lacks.
+///
+/// The simulator's success is read only for jobs whose reward mode is "oracle" (see
+/// scored_rollout.h). One thread: every LCM handler runs inside Run().
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "actor/scene_renderer.h"
+#include "actor/sim_env.h"
+#include "critic/critic_client.h"
+#include "evolve/ack_t.hpp"
+#include "evolve/chunk_t.hpp"
+#include "evolve/job_t.hpp"
+#include "evolve/learner_status_t.hpp"
+#include "evolve/stage_t.hpp"
+#include "lcmtypes/chunking.h"
+#include "lcmtypes/dedup_window.h"
+#include "lcmtypes/heartbeat_publisher.h"
+#include "lcmtypes/retransmit_queue.h"
+#include "learner/vla_policy.h"
+
+namespace evolve {
+
+struct ActorNodeOptions {
+  std::string run_id;
+  std::string sender;          ///< this process's id
+  int render_size = 128;       ///< camera resolution (a multiple of the policy's input)
+  int chunk_bytes = 60000;
+  double pace_bytes_per_s = 200e6;
+  RetransmitOptions retransmit;
+  double heartbeat_period_s = 0.5;
+  double finish_timeout_s = 15;  ///< at the end: how long to wait for acks and the final weights
+};
+
+class ActorNode {
+ public:
+  /// `lcm` must outlive the node and be handled by no other thread.
+  ActorNode(lcm::LCM* lcm, ActorNodeOptions options);
+  /// Serves until the coordinator declares the run done (then it delivers what is pending
+  /// and fetches the final weights) or `stop()` returns true. Returns true when the run
+  /// finished.
+  bool Run(const std::function<bool()>& stop);
+
+  int64_t weight_version() const { return version_; }
+  int64_t weight_checksum() const { return checksum_; }
+  long jobs_done() const { return jobs_done_; }
+  /// Counters reported in heartbeats and the summary.
+  std::map<std::string, double> Counters() const;
+
+ private:
+  struct Scene {
+    std::unique_ptr<SimEnv> env;
+    std::unique_ptr<SceneRenderer> renderer;
+  };
+  void Service(int timeout_ms);
+  void OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t* msg);
+  void OnAck(const lcm::ReceiveBuffer*, const std::string&, const ack_t* msg);
+  void OnWeights(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* msg);
+  void OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* msg);
+  void OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* msg);
+  void FetchWeights();
+  bool AdoptNewestWeights();
+  void RunJob(const job_t& job);
+  Scene& SceneFor(const std::string& suite, int task);
+
+  lcm::LCM* lcm_;
+  ActorNodeOptions options_;
+  std::string ack_channel_, rollout_channel_, resend_channel_;
+  HeartbeatPublisher heartbeat_;
+  CriticClient critic_;
+  RetransmitQueue retransmit_;
+  ChunkAssembler weight_chunks_{4};
+  DedupWindow<int64_t> seen_jobs_;
+  std::deque<job_t> jobs_;
+  std::map<std::pair<std::string, int>, Scene> scenes_;
+  // Weights in use (adopted between rollouts) and the newest whole set received.
+  std::unique_ptr<VlaPolicy> policy_;
+  std::string architecture_;
+  nn::Vec params_;
+  int64_t version_ = -1, checksum_ = 0;
+  std::vector<uint8_t> newest_bytes_;
+  int64_t newest_version_ = -1, newest_checksum_ = 0;
+  // The learner's announcement.
+  std::string learner_;
+  int64_t announced_version_ = -1, announced_checksum_ = 0;
+  std::chrono::steady_clock::time_point last_weight_chunk_{}, last_fetch_{};
+  double fetch_wait_s_ = 0.2;
+  bool done_ = false;
+  bool busy_ = false;
+  int64_t next_seq_ = 1;
+  long jobs_done_ = 0, jobs_duplicate_ = 0, rollouts_sent_ = 0, fetches_ = 0, weights_rejected_ = 0,
+       foreign_ = 0, acks_unknown_ = 0;
+};
+
+}  // namespace evolve

@@ -1,0 +1,45 @@
+// evolve-coordinator: the plan of a TTT run. Thin main: parse flags, wire the node, run
+// every iteration, stop on SIGINT/SIGTERM.
+#include <cstdio>
+
+#include "coordinator/coordinator_node.h"
+#include "deploy/cli/process_summary.h"
+#include "deploy/cli/role_flags.h"
+#include "deploy/cli/stop_signal.h"
+
+int main(int argc, char** argv) {
+  using namespace evolve;
+  FlagParser flags("evolve-coordinator",
+                   "The coordinator of a TTT run: horizon stages, rollout jobs to live actors, liveness, metrics.");
+  AddRoleFlags(&flags);
+  try {
+    if (!flags.Parse(argc, argv)) return 0;
+    RoleSetup setup;
+    if (!SetUpRole(flags, "evolve-coordinator", &setup)) return 0;
+    CoordinatorNodeOptions o;
+    o.run_id = setup.run_id;
+    o.sender = ProcessId("coordinator");
+    o.out_dir = setup.out_dir;
+    o.config = setup.config;
+    InstallStopSignals();
+    CoordinatorNode node(setup.lcm.get(), o);
+    std::fprintf(stderr, "evolve-coordinator %s: run %s, suite %s, %d iterations, G %d, reward %s\n",
+                 o.sender.c_str(), o.run_id.c_str(), o.config.suite.c_str(), o.config.iterations, o.config.group,
+                 o.config.reward.c_str());
+    const bool finished = node.Run(StopRequested, [&](const CoordinatorIteration& m) {
+      std::fprintf(stderr,
+                   "evolve-coordinator: iteration %d stage %d horizon %d version %lld mean reward %.3f rollouts %d "
+                   "(%.1f/s) groups %d used %d dropped, %ld reissued\n",
+                   m.iteration, m.stage, m.horizon, static_cast<long long>(m.weight_version), m.mean_reward, m.rollouts,
+                   m.rollouts / std::max(1e-9, m.seconds), m.groups_used, m.groups_dropped, m.jobs_reissued);
+    });
+    WriteProcessSummary(setup.out_dir, o.sender, "coordinator", finished, -1, 0, node.Counters());
+    return finished ? 0 : 0;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "evolve-coordinator: error: %s\n", e.what());
+    return 1;
+  }
+}

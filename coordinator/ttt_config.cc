@@ -1,0 +1,177 @@
+#include "coordinator/ttt_config.h"
+
+#include <fstream>
+#include <functional>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "actor/suites.h"
+#include "critic/progress_estimator.h"
+
+namespace evolve {
+namespace {
+
+using nlohmann::json;
+
+struct Field {
+  std::string accepts;
+  std::function<void(const json&, TttConfig*)> read;
+  std::function<json(const TttConfig&)> write;
+};
+
+template <typename T>
+Field Number(T TttConfig::*member, double lo, double hi) {
+  std::ostringstream accepts;
+  accepts << "a number in [" << lo << ", " << hi << "]";
+  const bool integral = std::is_integral_v<T>;
+  return {integral ? "an integer in [" + json(lo).dump() + ", " + json(hi).dump() + "]" : accepts.str(),
+          [=](const json& v, TttConfig* c) {
+            if (!v.is_number() || (integral && !v.is_number_integer())) throw std::invalid_argument("wrong type");
+            const double x = v.get<double>();
+            if (!(x >= lo && x <= hi)) throw std::invalid_argument("out of range");
+            c->*member = static_cast<T>(integral ? static_cast<T>(v.get<long long>()) : static_cast<T>(x));
+          },
+          [=](const TttConfig& c) { return json(c.*member); }};
+}
+
+const std::map<std::string, Field>& Fields() {
+  static const std::map<std::string, Field> fields = [] {
+    std::map<std::string, Field> f;
+    f["suite"] = {"one of spatial, object, goal, long",
+                  [](const json& v, TttConfig* c) {
+                    if (!v.is_string()) throw std::invalid_argument("wrong type");
+                    FindSuite(v.get<std::string>());  // throws naming the suites
+                    c->suite = v.get<std::string>();
+                  },
+                  [](const TttConfig& c) { return json(c.suite); }};
+    f["tasks"] = {"a list of task indices in [0, 10) (empty: every task)",
+                  [](const json& v, TttConfig* c) {
+                    if (!v.is_array()) throw std::invalid_argument("wrong type");
+                    c->tasks.clear();
+                    for (const auto& t : v) {
+                      if (!t.is_number_integer() || t.get<int>() < 0 || t.get<int>() >= 10)
+                        throw std::invalid_argument("out of range");
+                      c->tasks.push_back(t.get<int>());
+                    }
+                  },
+                  [](const TttConfig& c) { return json(c.tasks); }};
+    f["reward"] = {"interval, vanilla, uniform-K (K >= 2), binary or oracle",
+                   [](const json& v, TttConfig* c) {
+                     if (!v.is_string()) throw std::invalid_argument("wrong type");
+                     const std::string r = v.get<std::string>();
+                     if (r != "oracle") ProgressOptions::FromName(r);
+                     c->reward = r;
+                   },
+                   [](const TttConfig& c) { return json(c.reward); }};
+    f["iterations"] = Number(&TttConfig::iterations, 1, 100000);
+    f["group"] = Number(&TttConfig::group, 2, 64);
+    f["tau"] = Number(&TttConfig::tau, 1e-6, 1);
+    f["temperature"] = Number(&TttConfig::temperature, 1e-3, 10);
+    f["seed"] = Number(&TttConfig::seed, 0, 1e12);
+    f["refills"] = Number(&TttConfig::refills, 0, 100);
+    f["max_horizon"] = Number(&TttConfig::max_horizon, 0, 100000);
+    f["horizon_stages"] = {"true or false",
+                           [](const json& v, TttConfig* c) {
+                             if (!v.is_boolean()) throw std::invalid_argument("wrong type");
+                             c->horizon.enabled = v.get<bool>();
+                           },
+                           [](const TttConfig& c) { return json(c.horizon.enabled); }};
+    f["horizon_fractions"] = {"a list of fractions increasing strictly to 1.0",
+                              [](const json& v, TttConfig* c) {
+                                if (!v.is_array() || v.empty()) throw std::invalid_argument("wrong type");
+                                HorizonSchedule h = c->horizon;
+                                h.fractions.clear();
+                                for (const auto& x : v) {
+                                  if (!x.is_number()) throw std::invalid_argument("wrong type");
+                                  h.fractions.push_back(x.get<double>());
+                                }
+                                h.Validate();
+                                c->horizon = h;
+                              },
+                              [](const TttConfig& c) { return json(c.horizon.fractions); }};
+    f["iterations_per_stage"] = {"an integer in [1, 100000]",
+                                 [](const json& v, TttConfig* c) {
+                                   if (!v.is_number_integer()) throw std::invalid_argument("wrong type");
+                                   if (v.get<long long>() < 1 || v.get<long long>() > 100000)
+                                     throw std::invalid_argument("out of range");
+                                   c->horizon.iterations_per_stage = v.get<int>();
+                                 },
+                                 [](const TttConfig& c) { return json(c.horizon.iterations_per_stage); }};
+    f["lr"] = Number(&TttConfig::lr, 1e-9, 1);
+    f["epochs"] = Number(&TttConfig::epochs, 1, 16);
+    f["clip_norm"] = Number(&TttConfig::clip_norm, 0, 1e6);
+    f["max_staleness"] = Number(&TttConfig::max_staleness, 0, 1000);
+    f["actor_timeout_s"] = Number(&TttConfig::actor_timeout_s, 0.1, 3600);
+    f["job_timeout_s"] = Number(&TttConfig::job_timeout_s, 1, 86400);
+    f["jobs_per_actor"] = Number(&TttConfig::jobs_per_actor, 1, 16);
+    f["chunk_bytes"] = Number(&TttConfig::chunk_bytes, 1024, 65000);
+    f["pace_mb_per_s"] = Number(&TttConfig::pace_mb_per_s, 0.1, 10000);
+    f["retransmit_first_s"] = Number(&TttConfig::retransmit_first_s, 0.01, 60);
+    f["retransmit_max_s"] = Number(&TttConfig::retransmit_max_s, 0.01, 600);
+    f["heartbeat_period_s"] = Number(&TttConfig::heartbeat_period_s, 0.01, 60);
+    f["status_period_s"] = Number(&TttConfig::status_period_s, 0.01, 60);
+    return f;
+  }();
+  return fields;
+}
+
+std::string Keys() {
+  std::string out;
+  for (const auto& [k, f] : Fields()) out += (out.empty() ? "" : ", ") + k;
+  return out;
+}
+
+}  // namespace
+
+TttConfig TttConfig::FromJson(const std::string& text, const std::string& where, TttConfig base) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw std::invalid_argument(where + ": not valid JSON: " + e.what());
+  }
+  if (!j.is_object()) throw std::invalid_argument(where + ": must be a JSON object of keys " + Keys());
+  for (const auto& [key, value] : j.items()) {
+    auto it = Fields().find(key);
+    if (it == Fields().end())
+      throw std::invalid_argument(where + ": unknown key '" + key + "' (accepted: " + Keys() + ")");
+    try {
+      it->second.read(value, &base);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(where + ": key '" + key + "': " + e.what() + ", got " + value.dump() +
+                                  " (accepts " + it->second.accepts + ")");
+    }
+  }
+  base.Validate();
+  return base;
+}
+
+TttConfig TttConfig::FromFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(path + ": cannot open the configuration file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return FromJson(ss.str(), path, TttConfig());
+}
+
+std::string TttConfig::ToJson() const {
+  json j = json::object();
+  for (const auto& [k, f] : Fields()) j[k] = f.write(*this);
+  return j.dump(2);
+}
+
+void TttConfig::Validate() const {
+  const SuiteSpec* s = &FindSuite(suite);
+  for (int t : tasks)
+    if (t < 0 || t >= static_cast<int>(s->tasks.size()))
+      throw std::invalid_argument("task index must be in [0, " + std::to_string(s->tasks.size()) + "), got " +
+                                  std::to_string(t));
+  horizon.Validate();
+  if (retransmit_max_s < retransmit_first_s)
+    throw std::invalid_argument("retransmit_max_s must be >= retransmit_first_s, got " +
+                                std::to_string(retransmit_max_s) + " < " + std::to_string(retransmit_first_s));
+}
+
+}  // namespace evolve

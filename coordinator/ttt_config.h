@@ -1,0 +1,58 @@
+#pragma once
+/// @file
+/// TttConfig: the one configuration of a distributed TTT run, shared by every process
+/// (coordinator, learner, actors) and by `evolve ttt`, which writes it into the run
+/// directory. The format is JSON; every key is optional and defaults to the value shown by
+/// `--print-config`. Reading is strict: an unknown key, a value of the wrong type or one
+/// out of range is an error naming the file, the key and what is accepted. Plain data.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "coordinator/horizon_schedule.h"
+
+namespace evolve {
+
+struct TttConfig {
+  // The run.
+  std::string suite = "object";
+  std::vector<int> tasks;       ///< empty: every task of the suite
+  int iterations = 8;           ///< TTT iterations: one group per task each
+  int group = 8;                ///< G
+  std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
+  double tau = 0.95;
+  float temperature = 1.6f;
+  uint64_t seed = 0;
+  int refills = 2;              ///< dynamic sampling: new groups tried when all rewards are equal
+  int max_horizon = 0;          ///< caps every task's max steps (0: the suite's own)
+  HorizonSchedule horizon;
+  // The learner.
+  float lr = 1e-5f;
+  int epochs = 1;               ///< Adam steps per group
+  float clip_norm = 1.0f;
+  int max_staleness = 4;        ///< rollouts more versions old than this are rejected
+  // The coordinator.
+  double actor_timeout_s = 3.0;  ///< an actor unheard of for this long is dead; its jobs go to others
+  double job_timeout_s = 120.0;  ///< a job unfinished for this long is issued again
+  int jobs_per_actor = 2;        ///< jobs an actor holds at once (one running, the rest queued)
+  // Delivery and liveness.
+  int chunk_bytes = 60000;
+  double pace_mb_per_s = 200;    ///< megabytes per second per large payload
+  double retransmit_first_s = 0.5;
+  double retransmit_max_s = 4.0;
+  double heartbeat_period_s = 0.5;
+  double status_period_s = 0.25;  ///< learner status and coordinator stage republishing
+
+  /// Reads a JSON file over the defaults. Throws std::invalid_argument naming `path`, the
+  /// key and what it accepts.
+  static TttConfig FromFile(const std::string& path);
+  /// Reads JSON text over `base`; `where` names the source in errors.
+  static TttConfig FromJson(const std::string& text, const std::string& where, TttConfig base);
+  /// Every key with its value, documented order.
+  std::string ToJson() const;
+  /// Checks ranges and names (suite, reward, horizon fractions); throws std::invalid_argument.
+  void Validate() const;
+};
+
+}  // namespace evolve

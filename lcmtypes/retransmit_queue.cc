@@ -1,0 +1,38 @@
+#include "lcmtypes/retransmit_queue.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace evolve {
+namespace {
+RetransmitQueue::Clock::duration Seconds(double s) {
+  return std::chrono::duration_cast<RetransmitQueue::Clock::duration>(std::chrono::duration<double>(s));
+}
+}  // namespace
+
+RetransmitQueue::RetransmitQueue(RetransmitOptions options) : options_(options) {
+  if (options_.first_timeout_s <= 0 || options_.backoff < 1 || options_.max_timeout_s < options_.first_timeout_s)
+    throw std::invalid_argument("retransmit timeouts must be > 0 with backoff >= 1 and max >= first, got first " +
+                                std::to_string(options_.first_timeout_s) + " backoff " +
+                                std::to_string(options_.backoff) + " max " + std::to_string(options_.max_timeout_s));
+}
+
+void RetransmitQueue::Add(int64_t seq, std::function<void()> send) {
+  send();
+  pending_[seq] = Entry{std::move(send), Clock::now() + Seconds(options_.first_timeout_s), options_.first_timeout_s};
+}
+
+bool RetransmitQueue::Ack(int64_t seq) { return pending_.erase(seq) > 0; }
+
+void RetransmitQueue::Poll(Clock::time_point now) {
+  for (auto& [seq, e] : pending_) {
+    if (now < e.due) continue;
+    e.send();
+    ++retransmissions_;
+    e.wait_s = std::min(options_.max_timeout_s, e.wait_s * options_.backoff);
+    e.due = now + Seconds(e.wait_s);
+  }
+}
+
+}  // namespace evolve

@@ -1,0 +1,60 @@
+#include "learner/grpo_update.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+#include "learner/grpo_loss.h"
+
+namespace evolve {
+namespace {
+constexpr int kUpdateRows = 64;  // rows per gradient pass, bounding activation memory
+}  // namespace
+
+double GroupGradient(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& members,
+                     float temperature, VlaPolicy::Workspace* ws, float* grads) {
+  int rows = 0;
+  for (const auto& m : members) rows += m.rollout->chunks.size();
+  if (rows == 0) return 0;
+  const int image = policy.config().image;
+  GrpoBatch batch;
+  nn::Vec part(policy.num_params());
+  Eigen::Map<nn::Vec> total(grads, policy.num_params());
+  double loss = 0;
+  for (const auto& m : members) {
+    const RolloutResult& r = *m.rollout;
+    for (int lo = 0; lo < r.chunks.size(); lo += kUpdateRows) {
+      const int n = std::min(kUpdateRows, r.chunks.size() - lo);
+      VlaPolicy::ResizeBatch(n, image, &batch.observations);
+      batch.observations.images = r.chunks.images.middleRows(lo, n);
+      batch.observations.proprio = r.chunks.proprio.middleRows(lo, n);
+      batch.observations.tokens.assign(r.chunks.tokens.begin() + lo, r.chunks.tokens.begin() + lo + n);
+      batch.tokens.assign(r.chunk_tokens.begin() + lo * kTokens, r.chunk_tokens.begin() + (lo + n) * kTokens);
+      batch.logp_old.assign(r.chunk_logp.begin() + lo * kTokens, r.chunk_logp.begin() + (lo + n) * kTokens);
+      batch.advantage.assign(n, m.advantage);
+      part.setZero();
+      const double l = GrpoLossAndGradient(policy, params, batch, temperature, {}, ws, part.data());
+      const float w = static_cast<float>(n) / rows;  // the mean over all the group's tokens
+      total += part * w;
+      loss += l * w;
+    }
+  }
+  return loss;
+}
+
+double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
+                  float temperature, int epochs, VlaPolicy::Workspace* ws) {
+  if (epochs < 1) throw std::invalid_argument("epochs must be >= 1, got " + std::to_string(epochs));
+  if (members.empty()) throw std::invalid_argument("a GRPO group needs members");
+  nn::Vec grads(policy.num_params());
+  double first = 0;
+  for (int e = 0; e < epochs; ++e) {
+    grads.setZero();
+    const double loss = GroupGradient(policy, params->data(), members, temperature, ws, grads.data());
+    if (e == 0) first = loss;
+    adam->Step(params, &grads);
+  }
+  return first;
+}
+
+}  // namespace evolve

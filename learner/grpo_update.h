@@ -1,0 +1,36 @@
+#pragma once
+/// @file
+/// The GRPO update of one group (DESIGN.md section 5.2), shared by the single-process loop
+/// and the learner process: every chunk a member rollout sampled becomes a row of the
+/// clipped surrogate with that rollout's advantage and the log-probabilities its sampling
+/// policy gave (so rollouts made by older weights are importance-corrected); the loss is the
+/// mean over all tokens of the group. Stateless functions; the caller owns the workspace
+/// (one per thread) and the optimizer.
+
+#include <vector>
+
+#include "learner/grpo.h"
+#include "learner/nn/adam.h"
+#include "learner/policy_rollout.h"
+#include "learner/vla_policy.h"
+
+namespace evolve {
+
+/// One rollout of a group: its recorded chunks (record_chunks) and its advantage.
+struct GroupMember {
+  const RolloutResult* rollout = nullptr;
+  double advantage = 0;
+};
+
+/// Adds d(loss)/d(params) of the group's loss to `grads` (num_params floats) and returns
+/// the loss. Rows are processed in slices of at most 64 to bound activation memory.
+double GroupGradient(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& members,
+                     float temperature, VlaPolicy::Workspace* ws, float* grads);
+
+/// `epochs` Adam steps on the group's loss (epoch e > 0 recomputes the gradient at the
+/// updated parameters; the ratio clip bounds how far they move). Returns the first loss.
+/// Throws std::invalid_argument for epochs < 1 or an empty group.
+double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
+                  float temperature, int epochs, VlaPolicy::Workspace* ws);
+
+}  // namespace evolve

@@ -1,0 +1,60 @@
+// evolve-learner: the GRPO learner of a TTT run. Thin main: parse flags, load the start
+// policy, wire the node, serve until the run ends or SIGINT/SIGTERM.
+#include <cstdio>
+
+#include "deploy/cli/process_summary.h"
+#include "deploy/cli/role_flags.h"
+#include "deploy/cli/stop_signal.h"
+#include "lcmtypes/heartbeat_publisher.h"
+#include "learner/learner_node.h"
+#include "learner/nn/checkpoint.h"
+
+int main(int argc, char** argv) {
+  using namespace evolve;
+  FlagParser flags("evolve-learner",
+                   "The learner of a TTT run: gathers rollouts into groups, GRPO updates, broadcasts the weights, "
+                   "checkpoints.");
+  AddRoleFlags(&flags);
+  flags.Add("policy", "", "policy checkpoint to start from (required unless --print-config)");
+  try {
+    if (!flags.Parse(argc, argv)) return 0;
+    RoleSetup setup;
+    if (!SetUpRole(flags, "evolve-learner", &setup)) return 0;
+    if (flags.Get("policy").empty()) throw UsageError("evolve-learner: --policy is required");
+    nn::Checkpoint ckpt;
+    std::string error;
+    if (!nn::LoadCheckpoint(flags.Get("policy"), "", &ckpt, &error)) throw UsageError("evolve-learner: --policy: " + error);
+    VlaPolicy policy(VlaPolicy::ConfigFromArchitecture(ckpt.architecture));
+    if (policy.architecture() != ckpt.architecture || policy.num_params() != ckpt.params.size())
+      throw UsageError("evolve-learner: --policy: architecture '" + ckpt.architecture + "' does not match this build");
+    const TttConfig& c = setup.config;
+    LearnerNodeOptions o;
+    o.run_id = setup.run_id;
+    o.sender = ProcessId("learner");
+    o.out_dir = setup.out_dir;
+    o.lr = c.lr;
+    o.clip_norm = c.clip_norm;
+    o.epochs = c.epochs;
+    o.max_staleness = c.max_staleness;
+    o.chunk_bytes = c.chunk_bytes;
+    o.pace_bytes_per_s = c.pace_mb_per_s * 1e6;
+    o.heartbeat_period_s = c.heartbeat_period_s;
+    o.status_period_s = c.status_period_s;
+    InstallStopSignals();
+    LearnerNode node(setup.lcm.get(), policy, ckpt.params, o);
+    std::fprintf(stderr, "evolve-learner %s: serving run %s from %s\n", o.sender.c_str(), o.run_id.c_str(),
+                 flags.Get("policy").c_str());
+    const bool finished = node.Run(StopRequested);
+    WriteProcessSummary(setup.out_dir, o.sender, "learner", finished, node.weight_version(), node.weight_checksum(),
+                        node.Counters());
+    std::fprintf(stderr, "evolve-learner %s: %s at weight version %lld\n", o.sender.c_str(),
+                 finished ? "run finished" : "stopped", static_cast<long long>(node.weight_version()));
+    return 0;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "evolve-learner: error: %s\n", e.what());
+    return 1;
+  }
+}

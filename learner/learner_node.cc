@@ -1,0 +1,283 @@
+#include "learner/learner_node.h"
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "evolve/ack_t.hpp"
+#include "evolve/rollout_t.hpp"
+#include "lcmtypes/lcm_names.h"
+#include "learner/grpo_update.h"
+#include "learner/nn/checkpoint.h"
+#include "learner/rollout_codec.h"
+#include "learner/weights_payload.h"
+
+namespace evolve {
+namespace {
+using Clock = std::chrono::steady_clock;
+constexpr size_t kDoneKept = 256;
+constexpr size_t kRejectedKept = 256;
+}  // namespace
+
+LearnerNode::LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params, LearnerNodeOptions options)
+    : lcm_(lcm),
+      policy_(policy),
+      params_(std::move(params)),
+      options_(std::move(options)),
+      adam_(policy.num_params(), {.lr = options_.lr, .clip_norm = options_.clip_norm}),
+      weights_channel_(RunChannel(options_.run_id, "WEIGHTS")),
+      status_channel_(RunChannel(options_.run_id, "STATUS")),
+      ack_channel_(RunChannel(options_.run_id, "ACK")),
+      heartbeat_(lcm, options_.run_id, "learner", options_.sender, options_.heartbeat_period_s) {
+  if (params_.size() != policy.num_params())
+    throw std::invalid_argument("learner parameters: " + std::to_string(params_.size()) + " != the policy's " +
+                                std::to_string(policy.num_params()));
+  lcm_->subscribe(RunChannel(options_.run_id, "ROLLOUT"), &LearnerNode::OnChunk, this);
+  lcm_->subscribe(RunChannel(options_.run_id, "RESEND"), &LearnerNode::OnResend, this);
+  lcm_->subscribe(RunChannel(options_.run_id, "STAGE"), &LearnerNode::OnStage, this);
+  lcm_->subscribe(RunChannel(options_.run_id, "HEARTBEAT"), &LearnerNode::OnHeartbeat, this);
+}
+
+std::map<std::string, double> LearnerNode::Counters() const {
+  return {{"updates", double(adam_.steps())},
+          {"rollouts_accepted", double(accepted_)},
+          {"rollouts_duplicate", double(duplicate_)},
+          {"rollouts_stale", double(stale_)},
+          {"rollouts_invalid", double(invalid_ + rollouts_.rejected())},
+          {"dropped_foreign_run", double(foreign_)},
+          {"resends_served", double(resends_served_)},
+          {"groups_open", double(groups_.size())}};
+}
+
+void LearnerNode::OnChunk(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* m) {
+  if (m->run_id != options_.run_id) {
+    ++foreign_;
+    return;
+  }
+  if (m->kind != "rollout") return;
+  std::vector<uint8_t> bytes;
+  if (rollouts_.Add(*m, &bytes) != ChunkAssembler::Result::kComplete) return;
+  AcceptRollout(bytes, m->sender, m->seq);
+}
+
+void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::string& sender, int64_t seq) {
+  ack_t a;
+  a.utime = NowMicros();
+  a.run_id = options_.run_id;
+  a.sender = options_.sender;
+  a.target = sender;
+  a.seq = seq;
+  lcm_->publish(ack_channel_, &a);  // acknowledged whatever it holds: the sender stops resending
+  rollout_t m;
+  if (m.decode(bytes.data(), 0, static_cast<int>(bytes.size())) < 0 || m.run_id != options_.run_id ||
+      m.sender != sender) {
+    ++invalid_;
+    return;
+  }
+  if (accepted_jobs_.Contains(m.job_id)) {
+    ++duplicate_;
+    return;
+  }
+  if (m.weight_version > version_ || m.weight_version < version_ - options_.max_staleness) {
+    // From the future (a stranger or a bug) or too old: the coordinator issues the job again.
+    ++stale_;
+    rejected_.push_back(m.job_id);
+    if (rejected_.size() > kRejectedKept) rejected_.pop_front();
+    PublishStatus();
+    return;
+  }
+  if (m.group_size < 2 || m.group_size > 64 || m.member < 0 || m.member >= m.group_size) {
+    ++invalid_;
+    return;
+  }
+  Group& g = groups_[m.group_id];
+  if (g.size == 0) {
+    g.size = m.group_size;
+    g.temperature = m.temperature;
+  }
+  if (g.size != m.group_size || g.temperature != m.temperature || g.members.count(m.member) ||
+      !(m.temperature > 0 && m.temperature <= 10)) {
+    ++invalid_;
+    return;
+  }
+  Member member;
+  std::string error;
+  if (!DecodeRolloutChunks(m, policy_.config().image, &member.rollout, &error)) {
+    ++invalid_;
+    std::fprintf(stderr, "%s: %s\n", options_.sender.c_str(), error.c_str());
+    if (g.members.empty()) groups_.erase(m.group_id);
+    return;
+  }
+  member.job_id = m.job_id;
+  member.reward = m.reward;
+  member.critic_calls = m.critic_calls;
+  accepted_jobs_.Insert(m.job_id);
+  ++accepted_;
+  g.members.emplace(m.member, std::move(member));
+  if (static_cast<int>(g.members.size()) == g.size) ready_.push_back(m.group_id);
+  PublishStatus();
+}
+
+void LearnerNode::StartUpdateIfReady() {
+  while (!update_.valid() && !ready_.empty()) {
+    const int64_t id = ready_.front();
+    ready_.pop_front();
+    Group& g = groups_.at(id);
+    std::vector<double> rewards;
+    double sum = 0;
+    int calls = 0;
+    for (const auto& [i, m] : g.members) {
+      rewards.push_back(m.reward);
+      sum += m.reward;
+      calls += m.critic_calls;
+    }
+    const auto adv = GroupAdvantages(rewards);
+    if (!adv) {  // dynamic sampling: nothing to learn from, the coordinator refills
+      done_.push_back({id, false, sum, static_cast<int>(rewards.size()), calls, version_});
+      if (done_.size() > kDoneKept) done_.pop_front();
+      groups_.erase(id);
+      PublishStatus();
+      continue;
+    }
+    std::vector<GroupMember> members;
+    size_t k = 0;
+    for (const auto& [i, m] : g.members) members.push_back({&m.rollout, (*adv)[k++]});
+    updating_group_ = id;
+    const float temperature = g.temperature;
+    update_ = std::async(std::launch::async, [this, members, temperature] {
+      GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_);
+    });
+  }
+}
+
+void LearnerNode::FinishUpdate() {
+  if (!update_.valid() || update_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
+  update_.get();  // rethrows a failure of the update
+  Group& g = groups_.at(updating_group_);
+  double sum = 0;
+  int calls = 0;
+  for (const auto& [i, m] : g.members) {
+    sum += m.reward;
+    calls += m.critic_calls;
+  }
+  ++version_;
+  done_.push_back({updating_group_, true, sum, static_cast<int>(g.members.size()), calls, version_});
+  if (done_.size() > kDoneKept) done_.pop_front();
+  groups_.erase(updating_group_);
+  updating_group_ = -1;
+  Broadcast();
+  WriteCheckpoint();
+  PublishStatus();
+}
+
+void LearnerNode::Broadcast() {
+  const std::vector<uint8_t> bytes = EncodeWeights(policy_.architecture(), params_);
+  weight_chunks_ = SplitIntoChunks({options_.run_id, options_.sender, next_seq_++, "weights", version_}, bytes,
+                                   options_.chunk_bytes);
+  checksum_ = weight_chunks_.front().checksum;
+  PublishChunks(lcm_, weights_channel_, weight_chunks_, {}, options_.pace_bytes_per_s);
+}
+
+void LearnerNode::OnResend(const lcm::ReceiveBuffer*, const std::string&, const resend_t* m) {
+  if (m->run_id != options_.run_id) {
+    ++foreign_;
+    return;
+  }
+  if (m->target != options_.sender || m->kind != "weights" || weight_chunks_.empty()) return;
+  ++resends_served_;
+  // Only the newest version is kept: an actor asking for an older one gets the newest whole.
+  std::vector<int> indices;
+  if (m->object_id == version_)
+    for (int i : m->missing)
+      if (i >= 0 && i < static_cast<int>(weight_chunks_.size())) indices.push_back(i);
+  PublishChunks(lcm_, weights_channel_, weight_chunks_, indices, options_.pace_bytes_per_s);
+}
+
+void LearnerNode::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
+  if (m->run_id != options_.run_id) {
+    ++foreign_;
+    return;
+  }
+  if (m->done) run_done_ = true;
+}
+
+void LearnerNode::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* m) {
+  if (m->run_id != options_.run_id || m->role != "actor") return;
+  if (m->state == "stopping") {
+    actor_seen_.erase(m->sender);
+    return;
+  }
+  actor_versions_[m->sender] = m->weight_version;
+  actor_seen_[m->sender] = Clock::now();
+}
+
+void LearnerNode::PublishStatus() {
+  learner_status_t s;
+  s.utime = NowMicros();
+  s.run_id = options_.run_id;
+  s.sender = options_.sender;
+  s.weight_version = version_;
+  s.weight_checksum = checksum_;
+  s.weight_chunks = static_cast<int32_t>(weight_chunks_.size());
+  s.updates = adam_.steps();
+  s.rollouts_accepted = accepted_;
+  s.rollouts_duplicate = duplicate_;
+  s.rollouts_stale = stale_;
+  s.rollouts_invalid = invalid_ + rollouts_.rejected();
+  for (const auto& [id, g] : groups_)
+    for (const auto& [i, m] : g.members) s.open_jobs.push_back(m.job_id);
+  s.num_open = static_cast<int32_t>(s.open_jobs.size());
+  for (const Done& d : done_) {
+    s.done_group.push_back(d.group);
+    s.done_used.push_back(d.used);
+    s.done_reward_sum.push_back(d.reward_sum);
+    s.done_rollouts.push_back(d.rollouts);
+    s.done_critic_calls.push_back(d.critic_calls);
+    s.done_version.push_back(d.version);
+  }
+  s.num_done = static_cast<int32_t>(s.done_group.size());
+  s.rejected_jobs.assign(rejected_.begin(), rejected_.end());
+  s.num_rejected = static_cast<int32_t>(s.rejected_jobs.size());
+  lcm_->publish(status_channel_, &s);
+  last_status_ = Clock::now();
+}
+
+void LearnerNode::WriteCheckpoint() {
+  if (options_.out_dir.empty()) return;
+  nlohmann::json meta = {{"kind", "policy"}, {"weight_version", version_}, {"updates", adam_.steps()}};
+  std::string error;
+  // SaveCheckpoint writes a temporary file and renames it: a reader never sees half a file.
+  if (!nn::SaveCheckpoint(options_.out_dir + "/policy_latest.ckpt",
+                          {policy_.architecture(), params_, {adam_.State()}, meta.dump()}, &error))
+    std::fprintf(stderr, "%s: checkpoint not written: %s\n", options_.sender.c_str(), error.c_str());
+}
+
+bool LearnerNode::Run(const std::function<bool()>& stop) {
+  Broadcast();  // version 0: the actors' starting weights
+  PublishStatus();
+  auto service = [&](int timeout_ms) {
+    lcm_->handleTimeout(timeout_ms);
+    FinishUpdate();
+    StartUpdateIfReady();
+    if (std::chrono::duration<double>(Clock::now() - last_status_).count() >= options_.status_period_s) PublishStatus();
+    heartbeat_.Maybe(update_.valid() ? "busy" : "idle", version_, update_.valid() ? 1.0f : 0.0f, Counters());
+  };
+  while (!stop() && !run_done_) service(10);
+  if (update_.valid()) update_.wait();
+  FinishUpdate();
+  if (!run_done_) return false;
+  WriteCheckpoint();
+  // Serve the final weights until every live actor holds them.
+  const auto start = Clock::now();
+  while (!stop() && std::chrono::duration<double>(Clock::now() - start).count() < options_.finish_timeout_s) {
+    bool all = true;
+    for (const auto& [a, seen] : actor_seen_)
+      if (std::chrono::duration<double>(Clock::now() - seen).count() < 3.0 && actor_versions_[a] < version_) all = false;
+    if (all && std::chrono::duration<double>(Clock::now() - start).count() > 0.5) break;
+    service(10);
+  }
+  heartbeat_.Maybe("stopping", version_, 0.0f, Counters(), true);
+  return true;
+}
+
+}  // namespace evolve

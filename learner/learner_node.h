@@ -1,0 +1,126 @@
+#pragma once
+/// @file
+/// LearnerNode: the body of evolve-learner (DESIGN.md section 2). It reassembles the
+/// rollouts actors send (acknowledging each, de-duplicating by job id, rejecting those more
+/// than max_staleness weight versions old and those that fail validation), gathers them
+/// into groups of G, computes GRPO advantages with dynamic sampling (a group of equal
+/// rewards is reported dropped, and the coordinator refills it), applies the update on a
+/// worker thread while it keeps serving LCM, then broadcasts the new weights in paced
+/// chunks, announces version and checksum in its status, answers resend requests, and
+/// writes the checkpoint atomically. Its status (republished periodically; lossy) tells the
+/// coordinator which jobs arrived and which groups finished.
+///
+/// The LCM handlers and all bookkeeping run on the thread that calls Run(); the update
+/// worker touches only the parameters and the optimizer, and only while an update is in
+/// flight.
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <deque>
+#include <functional>
+#include <future>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "evolve/chunk_t.hpp"
+#include "evolve/heartbeat_t.hpp"
+#include "evolve/learner_status_t.hpp"
+#include "evolve/resend_t.hpp"
+#include "evolve/stage_t.hpp"
+#include "lcmtypes/chunking.h"
+#include "lcmtypes/dedup_window.h"
+#include "lcmtypes/heartbeat_publisher.h"
+#include "learner/nn/adam.h"
+#include "learner/policy_rollout.h"
+#include "learner/vla_policy.h"
+
+namespace evolve {
+
+struct LearnerNodeOptions {
+  std::string run_id;
+  std::string sender;
+  std::string out_dir;          ///< checkpoints and learner_state.json ("" : none)
+  float lr = 1e-5f;
+  float clip_norm = 1.0f;
+  int epochs = 1;
+  int max_staleness = 4;
+  int chunk_bytes = 60000;
+  double pace_bytes_per_s = 200e6;
+  double heartbeat_period_s = 0.5;
+  double status_period_s = 0.25;
+  double finish_timeout_s = 15;  ///< at the end: how long to serve actors still fetching weights
+};
+
+class LearnerNode {
+ public:
+  /// Starts from `params` (version 0). `lcm` must outlive the node, handled by no other
+  /// thread.
+  LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params, LearnerNodeOptions options);
+  /// Serves until the coordinator declares the run done (then it writes the final
+  /// checkpoint and serves actors fetching the final weights) or stop() returns true.
+  /// Returns true when the run finished.
+  bool Run(const std::function<bool()>& stop);
+
+  int64_t weight_version() const { return version_; }
+  int64_t weight_checksum() const { return checksum_; }
+  const nn::Vec& params() const { return params_; }
+  std::map<std::string, double> Counters() const;
+
+ private:
+  struct Member {
+    int64_t job_id = 0;
+    double reward = 0;
+    int critic_calls = 0;
+    RolloutResult rollout;
+  };
+  struct Group {
+    int size = 0;
+    float temperature = 0;  // the members' sampling temperature
+    std::map<int, Member> members;  // by member index
+  };
+  struct Done {
+    int64_t group;
+    bool used;
+    double reward_sum;
+    int rollouts, critic_calls;
+    int64_t version;
+  };
+  void OnChunk(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* msg);
+  void OnResend(const lcm::ReceiveBuffer*, const std::string&, const resend_t* msg);
+  void OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* msg);
+  void OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* msg);
+  void AcceptRollout(const std::vector<uint8_t>& bytes, const std::string& sender, int64_t seq);
+  void StartUpdateIfReady();
+  void FinishUpdate();
+  void Broadcast();
+  void PublishStatus();
+  void WriteCheckpoint();
+
+  lcm::LCM* lcm_;
+  const VlaPolicy& policy_;
+  nn::Vec params_;
+  LearnerNodeOptions options_;
+  nn::Adam adam_;
+  VlaPolicy::Workspace ws_;
+  std::string weights_channel_, status_channel_, ack_channel_;
+  HeartbeatPublisher heartbeat_;
+  ChunkAssembler rollouts_{64};
+  DedupWindow<int64_t> accepted_jobs_{1 << 20};
+  std::map<int64_t, Group> groups_;
+  std::deque<int64_t> ready_;          // complete groups waiting for the update worker
+  std::future<void> update_;           // the update in flight
+  int64_t updating_group_ = -1;
+  std::deque<Done> done_;
+  std::deque<int64_t> rejected_;
+  std::map<std::string, int64_t> actor_versions_;  // from heartbeats, for the end of the run
+  std::map<std::string, std::chrono::steady_clock::time_point> actor_seen_;
+  std::vector<chunk_t> weight_chunks_;
+  int64_t version_ = 0, checksum_ = 0, next_seq_ = 1;
+  bool run_done_ = false;
+  long accepted_ = 0, duplicate_ = 0, stale_ = 0, invalid_ = 0, foreign_ = 0, resends_served_ = 0;
+  std::chrono::steady_clock::time_point last_status_{};
+};
+
+}  // namespace evolve
