@@ -29,11 +29,11 @@ namespace evolve {
 struct LocalTttOptions {
   int iterations = 12;
   int group = 8;
-  float temperature = 1.6f;
+  float temperature = 1.0f;  ///< see TttConfig::temperature
   std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
   double tau = 0.95;
   HorizonSchedule horizon;
-  float lr = 1e-5f;  ///< 1e-4 degraded the policy in the first runs, even with the oracle reward
+  float lr = 3e-5f;  ///< 1e-4 degraded the policy in the first runs, even with the oracle reward
   int epochs = 1;        ///< Adam steps per group (PPO-style epochs, the ratio clip bounds them)
   int refills = 2;       ///< dynamic sampling: new groups tried when all rewards are equal
   uint64_t seed = 0;

@@ -22,13 +22,15 @@ struct TttConfig {
   int group = 8;                ///< G
   std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
   double tau = 0.95;
-  float temperature = 1.6f;
+  /// 1.0, not the 1.6 of 7B VLAs: at 1.6 this small policy's samples succeed far less often
+  /// than its argmax, and TTT from them degraded it (see README, measured figures).
+  float temperature = 1.0f;
   uint64_t seed = 0;
   int refills = 2;              ///< dynamic sampling: new groups tried when all rewards are equal
   int max_horizon = 0;          ///< caps every task's max steps (0: the suite's own)
   HorizonSchedule horizon;
   // The learner.
-  float lr = 1e-5f;
+  float lr = 3e-5f;
   int epochs = 1;               ///< Adam steps per group
   float clip_norm = 1.0f;
   int max_staleness = 4;        ///< rollouts more versions old than this are rejected

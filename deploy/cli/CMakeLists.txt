@@ -1,5 +1,5 @@
 # Leaf library of command-line helpers shared by every process main.
-add_library(evolve_cli flag_parser.cc progress_bar.cc stop_signal.cc process_summary.cc)
+add_library(evolve_cli flag_parser.cc progress_bar.cc stop_signal.cc process_summary.cc process_group.cc)
 target_include_directories(evolve_cli PUBLIC ${CMAKE_SOURCE_DIR})
 
 # The flags and set-up shared by the mains of a distributed run's processes.

@@ -23,8 +23,8 @@ int TttLocal(int argc, char** argv) {
   flags.Add("group", "8", "rollouts per group (G), [2, 64]");
   flags.Add("reward", "interval", "interval, vanilla, uniform-K, binary, or oracle (a baseline only)");
   flags.Add("tau", "0.95", "progress threshold that ends a rollout");
-  flags.Add("lr", "0.00001", "Adam learning rate (1e-4 degraded the policy in first runs)");
-  flags.Add("temperature", "1.6", "sampling temperature of the rollouts, (0, 10]");
+  flags.Add("lr", "0.00003", "Adam learning rate (1e-4 degraded the policy in first runs)");
+  flags.Add("temperature", "1.0", "sampling temperature of the rollouts, (0, 10] (1.6, the 7B-VLA default, degraded this policy)");
   flags.Add("epochs", "1", "Adam steps per group, [1, 16]");
   flags.Add("stage-iterations", "4", "iterations per horizon stage (fractions 0.4, 0.7, 1.0)");
   flags.AddSwitch("no-horizon-stages", "every rollout may run to the suite's max steps");

@@ -16,5 +16,6 @@ int Eval(int argc, char** argv);
 int CriticTrain(int argc, char** argv);
 int CriticEval(int argc, char** argv);
 int TttLocal(int argc, char** argv);
+int Ttt(int argc, char** argv);
 
 }  // namespace evolve::cli

@@ -1,0 +1,166 @@
+#include "deploy/evolve/ttt_launch.h"
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "deploy/cli/flag_parser.h"
+#include "deploy/cli/progress_bar.h"
+#include "deploy/cli/stop_signal.h"
+#include "evolve/learner_status_t.hpp"
+#include "lcmtypes/lcm_names.h"
+
+namespace evolve::cli {
+namespace {
+
+struct StatusWatch {
+  long long accepted = 0;
+  int64_t version = 0;
+  void On(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m) {
+    accepted = std::max<long long>(accepted, m->rollouts_accepted);
+    version = std::max(version, m->weight_version);
+  }
+};
+
+std::vector<nlohmann::json> ReadMetrics(const std::string& path) {
+  std::vector<nlohmann::json> out;
+  std::ifstream f(path);
+  std::string line;
+  while (std::getline(f, line)) {
+    try {
+      out.push_back(nlohmann::json::parse(line));
+    } catch (const nlohmann::json::exception&) {
+      break;  // a line being written
+    }
+  }
+  return out;
+}
+
+// The coordinator's run_state.json says the run is over (its processes may exit first).
+bool RunStateDone(const std::string& out) {
+  std::ifstream f(out + "/run_state.json");
+  if (!f) return false;
+  try {
+    return nlohmann::json::parse(f).value("done", false);
+  } catch (const nlohmann::json::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
+  mkdir(l.out.c_str(), 0755);
+  mkdir((l.out + "/logs").c_str(), 0755);
+  struct stat st {};
+  if (stat(l.out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(l.out.c_str(), W_OK) != 0)
+    throw UsageError(program + ": --out: cannot write the run directory " + l.out);
+  std::ofstream f(l.out + "/config.json", std::ios::trunc);
+  f << l.config.ToJson() << "\n";
+  if (!f) throw UsageError(program + ": --out: cannot write " + l.out + "/config.json");
+}
+
+TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
+  TttRunResult result;
+  const std::string bin = ExecutableDir();
+  const std::vector<std::string> common = {"--lcm-url", l.lcm_url, "--run-id", l.run_id};
+  auto args = [&](const std::string& exe, std::vector<std::string> extra) {
+    std::vector<std::string> a = {bin + "/" + exe};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const std::string config = l.out + "/config.json";
+  std::remove((l.out + "/metrics.jsonl").c_str());
+  ProcessGroup g;
+  std::vector<size_t> critics, actors;
+  for (int i = 0; i < l.critics; ++i)
+    critics.push_back(g.Spawn("critic-" + std::to_string(i), args("evolve-critic", {"--critic", l.critic}),
+                              l.out + "/logs/critic-" + std::to_string(i) + ".log"));
+  const size_t learner =
+      g.Spawn("learner", args("evolve-learner", {"--config", config, "--out", l.out, "--policy", l.policy}),
+              l.out + "/logs/learner.log");
+  for (int i = 0; i < l.actors; ++i)
+    actors.push_back(g.Spawn("actor-" + std::to_string(i), args("evolve-actor", {"--config", config, "--out", l.out}),
+                             l.out + "/logs/actor-" + std::to_string(i) + ".log"));
+  const size_t coordinator =
+      g.Spawn("coordinator", args("evolve-coordinator", {"--config", config, "--out", l.out}),
+              l.out + "/logs/coordinator.log");
+
+  lcm::LCM lcm(l.lcm_url);
+  StatusWatch watch;
+  if (lcm.good()) lcm.subscribe(RunChannel(l.run_id, "STATUS"), &StatusWatch::On, &watch);
+  std::unique_ptr<ProgressBar> bar;
+  if (verbose) bar = std::make_unique<ProgressBar>("ttt " + l.config.suite, l.config.iterations);
+  size_t shown = 0;
+  const auto start = std::chrono::steady_clock::now();
+  auto fail = [&](const std::string& why) {
+    result.error = why;
+    g.StopAll();
+    result.processes = g.processes();
+    return result;
+  };
+  while (true) {
+    if (lcm.good()) lcm.handleTimeout(100);
+    else std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    g.Reap();
+    if (StopRequested()) return fail("interrupted (Ctrl-C): every process was stopped");
+    const auto metrics = ReadMetrics(l.out + "/metrics.jsonl");
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (bar) {
+      std::ostringstream note;
+      if (!metrics.empty()) {
+        const auto& m = metrics.back();
+        note << "stage " << m["stage"].get<int>() << " horizon " << m["horizon"].get<int>() << " reward "
+             << std::fixed;
+        note.precision(3);
+        note << m["mean_reward"].get<double>() << " ";
+      }
+      note.precision(2);
+      note << "version " << watch.version << " rollouts " << watch.accepted << " ("
+           << watch.accepted / std::max(1.0, elapsed) << "/s)";
+      bar->Add(static_cast<long>(metrics.size() - shown), note.str());
+      shown = metrics.size();
+    }
+    const auto& ps = g.processes();
+    if (!ps[coordinator].running || RunStateDone(l.out)) break;
+    if (!ps[learner].running) return fail("the learner exited (" + ProcessGroup::Describe(ps[learner]) + ")");
+    bool any_actor = false;
+    for (size_t a : actors) any_actor |= ps[a].running;
+    if (!any_actor) return fail("every actor exited");
+  }
+  if (bar) bar->Finish();
+  g.Wait(coordinator, 30);
+  const auto& cp = g.processes()[coordinator];
+  if (!WIFEXITED(cp.status) || WEXITSTATUS(cp.status) != 0)
+    return fail("the coordinator failed (" + ProcessGroup::Describe(cp) + ")");
+  // The learner and the actors finish by themselves once they see the run's end.
+  g.Wait(learner, 30);
+  for (size_t a : actors) g.Wait(a, 20);
+  g.StopAll();
+  result.processes = g.processes();
+  for (const auto& m : ReadMetrics(l.out + "/metrics.jsonl")) {
+    result.rollouts += m["rollouts"].get<long long>();
+    result.seconds += m["seconds"].get<double>();
+    result.weight_version = m["weight_version"].get<int64_t>();
+  }
+  nlohmann::json procs = nlohmann::json::array();
+  for (const auto& p : result.processes)
+    procs.push_back({{"name", p.name}, {"pid", p.pid}, {"exit", ProcessGroup::Describe(p)},
+                     {"peak_rss_mb", p.peak_rss_kb / 1024.0}, {"log", p.log}});
+  std::ofstream(l.out + "/processes.json", std::ios::trunc) << procs.dump(2) << "\n";
+  const auto& lp = g.processes()[learner];
+  if (!WIFEXITED(lp.status) || WEXITSTATUS(lp.status) != 0)
+    return fail("the learner did not finish cleanly (" + ProcessGroup::Describe(lp) + ")");
+  result.finished = true;
+  return result;
+}
+
+}  // namespace evolve::cli

@@ -1,0 +1,43 @@
+#pragma once
+/// @file
+/// Launching a distributed TTT run on this machine (`evolve ttt`, `evolve bench ttt`):
+/// the run directory (config.json, logs/), every role as its own process with the same
+/// configuration, LCM URL and run id, live progress from metrics.jsonl and the learner's
+/// status, and an orderly end: the coordinator finishes, the learner and actors follow,
+/// the critic workers are stopped; processes.json records each exit and peak memory.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "coordinator/ttt_config.h"
+#include "deploy/cli/process_group.h"
+
+namespace evolve::cli {
+
+/// LCM's default group and port, with the receive buffer large payloads need.
+inline constexpr char kDefaultRunLcmUrl[] = "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=16777216";
+
+struct TttLaunch {
+  TttConfig config;
+  int actors = 3, critics = 2;
+  std::string policy, critic, out, run_id, lcm_url;
+};
+
+struct TttRunResult {
+  bool finished = false;
+  std::string error;
+  long long rollouts = 0;
+  double seconds = 0;  ///< sum of the iterations' wall times (metrics.jsonl)
+  int64_t weight_version = -1;
+  std::vector<ProcessGroup::Process> processes;
+};
+
+/// Creates the run directory and logs/, writes config.json; throws UsageError when the
+/// directory cannot be written.
+void PrepareRunDirectory(const TttLaunch& launch, const std::string& program);
+
+/// Runs the processes to the end (or Ctrl-C). `verbose` draws a progress bar.
+TttRunResult RunDistributed(const TttLaunch& launch, bool verbose);
+
+}  // namespace evolve::cli
