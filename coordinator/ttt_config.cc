@@ -26,7 +26,9 @@ Field Number(T TttConfig::*member, double lo, double hi) {
   std::ostringstream accepts;
   accepts << "a number in [" << lo << ", " << hi << "]";
   const bool integral = std::is_integral_v<T>;
-  return {integral ? "an integer in [" + json(lo).dump() + ", " + json(hi).dump() + "]" : accepts.str(),
+  return {integral ? "an integer in [" + std::to_string(static_cast<long long>(lo)) + ", " +
+                        std::to_string(static_cast<long long>(hi)) + "]"
+                  : accepts.str(),
           [=](const json& v, TttConfig* c) {
             if (!v.is_number() || (integral && !v.is_number_integer())) throw std::invalid_argument("wrong type");
             const double x = v.get<double>();

@@ -12,7 +12,8 @@ packages=(build-essential cmake pkg-config
   libmujoco-dev libeigen3-dev libopencv-dev
   libegl-dev libegl-mesa0 libgl-dev libgl1-mesa-dri
   libhdf5-dev nlohmann-json3-dev
-  libgtest-dev libbenchmark-dev default-jdk-headless)
+  libgtest-dev libbenchmark-dev default-jdk-headless
+  iproute2 iptables)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -56,3 +56,18 @@ evolve_test(critic_pool_test critic/critic_pool_test.cc)
 target_link_libraries(critic_pool_test PRIVATE evolve_critic_pool)
 target_compile_definitions(critic_pool_test PRIVATE EVOLVE_CRITIC_BIN="$<TARGET_FILE:evolve-critic>")
 add_dependencies(critic_pool_test evolve-critic)
+
+evolve_test(delivery_test lcmtypes/delivery_test.cc)
+target_link_libraries(delivery_test PRIVATE evolve_lcm)
+
+evolve_test(ttt_config_test coordinator/ttt_config_test.cc)
+target_link_libraries(ttt_config_test PRIVATE evolve_run_config)
+
+evolve_test(wire_test learner/wire_test.cc)
+target_link_libraries(wire_test PRIVATE evolve_wire)
+
+# The distributed system through `evolve ttt`: real processes over udpm://.
+evolve_test(distributed_test coordinator/distributed_test.cc)
+target_link_libraries(distributed_test PRIVATE evolve_cli evolve_critic evolve_policy nlohmann_json::nlohmann_json)
+target_compile_definitions(distributed_test PRIVATE EVOLVE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+add_dependencies(distributed_test evolve evolve-critic evolve-actor evolve-learner evolve-coordinator)

@@ -1,0 +1,222 @@
+// The distributed system end to end (DESIGN.md sections 2 and 3): `evolve ttt` starts a
+// coordinator, a learner, critic workers and actors as separate processes over udpm:// on
+// a port of the test's own, and the tests check what the run left: every iteration's
+// metrics, no job or group lost, every actor on the learner's final weights (same version
+// and checksum), the oracle never consulted. Then the same with an actor killed with
+// SIGKILL mid-iteration, and with 10% of the datagrams dropped inside a network
+// namespace (iptables' statistic match; skipped where the test cannot create one).
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "critic/progress_critic.h"
+#include "deploy/cli/process_group.h"
+#include "learner/nn/checkpoint.h"
+#include "learner/vla_policy.h"
+
+namespace evolve {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+class DistributedTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("evolve_dist_" + std::to_string(getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::string error;
+    VlaPolicy policy;
+    nn::Vec p(policy.num_params());
+    policy.Init(&p, 3);
+    ASSERT_TRUE(nn::SaveCheckpoint(dir_ / "policy.ckpt", {policy.architecture(), p, {}, "{}"}, &error)) << error;
+    ProgressCritic critic;
+    nn::Vec c(critic.num_params());
+    critic.Init(&c, 5);
+    // The output bias (the last parameter) made positive: an untrained critic that sees some
+    // progress in every pair, varying with the frames, so groups get unequal rewards and
+    // the learner updates.
+    c[c.size() - 1] = 0.3f;
+    ASSERT_TRUE(nn::SaveCheckpoint(dir_ / "critic.ckpt", {critic.architecture(), c, {}, "{}"}, &error)) << error;
+    // A port per test process and test, so ctest's parallel runs never meet.
+    port_ = 7800 + (getpid() % 150) * 2 + (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name())
+                                                   .size() % 2);
+    run_id_ = "dist" + std::to_string(getpid());
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+
+  void WriteConfig(const json& config) { std::ofstream(dir_ / "config.json") << config.dump(); }
+
+  std::vector<std::string> TttArgs(int actors, int critics) const {
+    return {EVOLVE_BIN_DIR "/evolve", "ttt", "--policy", dir_ / "policy.ckpt", "--critic", dir_ / "critic.ckpt",
+            "--config", dir_ / "config.json", "--out", dir_ / "run", "--no-eval", "--actors", std::to_string(actors),
+            "--critics", std::to_string(critics), "--run-id", run_id_, "--lcm-url",
+            "udpm://239.255.76.97:" + std::to_string(port_) + "?ttl=0&recv_buf_size=8388608"};
+  }
+
+  static json Read(const fs::path& p) {
+    std::ifstream f(p);
+    EXPECT_TRUE(f) << p;
+    return f ? json::parse(f) : json();
+  }
+
+  // Everything a finished run must show; `actors` that finished must hold the final weights.
+  void CheckRun(int iterations, int tasks, int min_finished_actors) {
+    const fs::path run = dir_ / "run";
+    std::ifstream metrics(run / "metrics.jsonl");
+    int lines = 0;
+    for (std::string line; std::getline(metrics, line);) {
+      const json m = json::parse(line);
+      EXPECT_EQ(m["iteration"].get<int>(), lines);
+      EXPECT_GE(m["rollouts"].get<int>(), tasks * 8);  // every group of the iteration, refills included
+      ++lines;
+    }
+    EXPECT_EQ(lines, iterations);
+    const json state = Read(run / "run_state.json");
+    EXPECT_TRUE(state["done"].get<bool>());
+    EXPECT_EQ(state["iterations_done"].get<int>(), iterations);
+    EXPECT_EQ(state["groups_unfinished"].get<int>(), 0) << state.dump();  // no group lost
+    const int64_t version = state["weight_version"].get<int64_t>();
+    EXPECT_EQ(version, state["groups_used"].get<int64_t>());  // one update per used group, none twice
+    EXPECT_GT(version, 0) << "no group was used: the weights never changed";
+    json learner;
+    std::vector<json> actors;
+    for (const auto& e : fs::directory_iterator(run / "processes")) {
+      const json s = Read(e.path());
+      if (s["role"] == "learner") learner = s;
+      if (s["role"] == "actor") actors.push_back(s);
+    }
+    ASSERT_FALSE(learner.is_null());
+    EXPECT_EQ(learner["weight_version"].get<int64_t>(), version);
+    int finished = 0;
+    for (const json& a : actors) {
+      EXPECT_EQ(a["counters"]["oracle_calls"].get<double>(), 0) << a.dump();  // no oracle in a TTT reward
+      if (!a["finished"].get<bool>()) continue;
+      ++finished;
+      EXPECT_EQ(a["weight_version"], learner["weight_version"]) << a.dump();
+      EXPECT_EQ(a["weight_checksum"], learner["weight_checksum"]) << a.dump();
+    }
+    EXPECT_GE(finished, min_finished_actors);
+    const json procs = Read(run / "processes.json");
+    for (const auto& p : procs) EXPECT_EQ(p["exit"], "exit 0") << p.dump();
+  }
+
+  // Retransmissions, weight fetches and critic resends summed over every process.
+  double Recoveries() const {
+    double total = 0;
+    for (const auto& e : fs::directory_iterator(dir_ / "run" / "processes")) {
+      const json s = Read(e.path());
+      for (const char* k : {"retransmissions", "weight_fetches", "critic_resends", "resends_served"})
+        if (s["counters"].contains(k)) total += s["counters"][k].get<double>();
+    }
+    return total;
+  }
+
+  fs::path dir_;
+  int port_ = 0;
+  std::string run_id_;
+};
+
+// Finds the pids of this run's actors from /proc.
+std::vector<pid_t> ActorPids(const std::string& run_id) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream f(e.path() / "cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+    if (cmd.find("evolve-actor") != std::string::npos && cmd.find(" " + run_id + " ") != std::string::npos)
+      out.push_back(std::stoi(name));
+  }
+  return out;
+}
+
+int LinesOf(const fs::path& p) {
+  std::ifstream f(p);
+  int n = 0;
+  for (std::string line; std::getline(f, line);) ++n;
+  return n;
+}
+
+TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWeightSet) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  ProcessGroup g;
+  const size_t ttt = g.Spawn("ttt", TttArgs(3, 2), dir_ / "ttt.log");
+  ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish in 240 s";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  CheckRun(2, 2, 3);
+}
+
+TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1, 2}}, {"iterations", 4}, {"max_horizon", 64},
+               {"horizon_stages", false}, {"actor_timeout_s", 1.5}});
+  ProcessGroup g;
+  const size_t ttt = g.Spawn("ttt", TttArgs(3, 2), dir_ / "ttt.log");
+  // Wait for the first iteration to end, then kill an actor while the second runs.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(180);
+  while (LinesOf(dir_ / "run" / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline) {
+    ASSERT_FALSE(g.Wait(ttt, 0.05)) << "the run ended early, see " << dir_ / "ttt.log";
+  }
+  const auto pids = ActorPids(run_id_);
+  ASSERT_EQ(pids.size(), 3u);
+  ASSERT_EQ(kill(pids[1], SIGKILL), 0);
+  ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish in 240 s";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  const json state = Read(dir_ / "run" / "run_state.json");
+  EXPECT_GE(state["actors_lost"].get<int>(), 1);
+  EXPECT_GE(state["jobs_reissued"].get<int>(), 1);  // the killed actor's jobs went to others
+  // The killed actor left no summary and processes.json lists it as killed.
+  const json procs = Read(dir_ / "run" / "processes.json");
+  int killed = 0;
+  for (const auto& p : procs) killed += p["exit"] == "signal 9";
+  EXPECT_EQ(killed, 1);
+  fs::path run = dir_ / "run";
+  // CheckRun expects every process to exit 0; relax that for the killed one.
+  std::ofstream(run / "processes.json") << json::array().dump();
+  CheckRun(4, 3, 2);
+}
+
+bool Sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()) == 0; }
+
+TEST_F(DistributedTest, TenPercentOfDatagramsDroppedStillFinishesOnOneWeightSet) {
+  const std::string ns = "evdrop" + std::to_string(getpid());
+  if (geteuid() != 0 || !Sh("command -v ip") || !Sh("command -v iptables") || !Sh("ip netns add " + ns))
+    GTEST_SKIP() << "needs root, ip and iptables to make a lossy network namespace";
+  struct Cleanup {
+    std::string ns;
+    ~Cleanup() { Sh("ip netns del " + ns); }
+  } cleanup{ns};
+  ASSERT_TRUE(Sh("ip netns exec " + ns + " ip link set lo up"));
+  ASSERT_TRUE(Sh("ip netns exec " + ns + " ip route add 224.0.0.0/4 dev lo"));
+  ASSERT_TRUE(Sh("ip netns exec " + ns +
+                 " iptables -A INPUT -p udp -m statistic --mode random --probability 0.10 -j DROP"));
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
+               {"horizon_stages", false}, {"retransmit_first_s", 0.3}});
+  std::vector<std::string> args = {"/usr/sbin/ip", "netns", "exec", ns};
+  for (const auto& a : TttArgs(3, 2)) args.push_back(a);
+  if (access(args[0].c_str(), X_OK) != 0) args[0] = "/sbin/ip";
+  ProcessGroup g;
+  const size_t ttt = g.Spawn("ttt", args, dir_ / "ttt.log");
+  ASSERT_TRUE(g.Wait(ttt, 300)) << "the run did not finish in 300 s";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  CheckRun(2, 2, 3);
+  EXPECT_GT(Recoveries(), 0) << "with 10% loss something must have been sent again";
+  std::string counters;
+  for (const auto& e : fs::directory_iterator(dir_ / "run" / "processes")) counters += Read(e.path()).dump() + "\n";
+  RecordProperty("processes", counters);
+}
+
+}  // namespace
+}  // namespace evolve

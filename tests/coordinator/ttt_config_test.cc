@@ -1,0 +1,82 @@
+// The run configuration: defaults round-trip through --print-config's JSON, and a file
+// with an unknown key, a wrong type or an out-of-range value is refused with the file,
+// the key and what is accepted.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "coordinator/ttt_config.h"
+
+namespace evolve {
+namespace {
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    TttConfig::FromJson(text, "run.json", TttConfig());
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TttConfig, DefaultsRoundTripThroughTheirJson) {
+  const TttConfig d;
+  const TttConfig back = TttConfig::FromJson(d.ToJson(), "defaults", TttConfig());
+  EXPECT_EQ(back.ToJson(), d.ToJson());
+  EXPECT_EQ(back.group, 8);
+  EXPECT_EQ(back.reward, "interval");
+}
+
+TEST(TttConfig, ValuesOverrideTheDefaults) {
+  const TttConfig c = TttConfig::FromJson(
+      R"({"suite": "long", "tasks": [1, 3], "iterations": 5, "lr": 0.0001, "horizon_fractions": [0.5, 1.0],
+          "horizon_stages": false, "reward": "uniform-4"})",
+      "x", TttConfig());
+  EXPECT_EQ(c.suite, "long");
+  EXPECT_EQ(c.tasks, (std::vector<int>{1, 3}));
+  EXPECT_EQ(c.iterations, 5);
+  EXPECT_FLOAT_EQ(c.lr, 1e-4f);
+  EXPECT_EQ(c.horizon.fractions, (std::vector<double>{0.5, 1.0}));
+  EXPECT_FALSE(c.horizon.enabled);
+  EXPECT_EQ(c.reward, "uniform-4");
+}
+
+TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) {
+  std::string e = ErrorOf(R"({"itertions": 3})");
+  EXPECT_NE(e.find("run.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'itertions'"), std::string::npos) << e;
+  EXPECT_NE(e.find("iterations"), std::string::npos) << e;  // the accepted keys are listed
+  e = ErrorOf(R"({"group": "eight"})");
+  EXPECT_NE(e.find("'group'"), std::string::npos) << e;
+  EXPECT_NE(e.find("wrong type"), std::string::npos) << e;
+  EXPECT_NE(e.find("[2, 64]"), std::string::npos) << e;
+  e = ErrorOf(R"({"group": 1})");
+  EXPECT_NE(e.find("out of range"), std::string::npos) << e;
+  e = ErrorOf(R"({"iterations": 2.5})");
+  EXPECT_NE(e.find("'iterations'"), std::string::npos) << e;
+  e = ErrorOf(R"({"suite": "kitchen"})");
+  EXPECT_NE(e.find("'suite'"), std::string::npos) << e;
+  e = ErrorOf(R"({"reward": "magic"})");
+  EXPECT_NE(e.find("'reward'"), std::string::npos) << e;
+  e = ErrorOf(R"({"horizon_fractions": [0.7, 0.4, 1.0]})");
+  EXPECT_NE(e.find("'horizon_fractions'"), std::string::npos) << e;
+  e = ErrorOf(R"({"tasks": [11]})");
+  EXPECT_NE(e.find("'tasks'"), std::string::npos) << e;
+  e = ErrorOf(R"({"retransmit_first_s": 2, "retransmit_max_s": 1})");
+  EXPECT_NE(e.find("retransmit_max_s"), std::string::npos) << e;
+  EXPECT_NE(ErrorOf("[1, 2]").find("JSON object"), std::string::npos);
+  EXPECT_NE(ErrorOf("{oops").find("not valid JSON"), std::string::npos);
+}
+
+TEST(TttConfig, AMissingFileIsAClearError) {
+  try {
+    TttConfig::FromFile("/nonexistent/run.json");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/run.json"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace evolve
