@@ -1,7 +1,7 @@
 # coordinator/: the run's plan (horizon stages) and the single-process TTT loop.
 add_library(evolve_ttt local_ttt.cc)
 target_include_directories(evolve_ttt PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(evolve_ttt PUBLIC evolve_critic evolve_rollout)
+target_link_libraries(evolve_ttt PUBLIC evolve_critic evolve_rollout evolve_run_config)
 
 # The run's configuration (read by every process of a distributed run).
 add_library(evolve_run_config ttt_config.cc)

@@ -108,22 +108,24 @@ void CoordinatorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, co
       j.done = true;
       if (!j.actor.empty()) retransmit_.Drop(j.msg.seq);
     }
-    if (g->second.iteration != iteration_) continue;
-    current_.rollouts += s->done_rollouts[i];
-    current_.critic_calls += s->done_critic_calls[i];
-    current_.mean_reward += s->done_reward_sum[i];  // a sum until the iteration ends
-    current_.weight_version = std::max(current_.weight_version, s->done_version[i]);
-    Slot& slot = slots_.at(g->second.slot);
+    auto it = open_.find(g->second.iteration);
+    if (it == open_.end()) continue;
+    Iteration& iter = it->second;
+    iter.metrics.rollouts += s->done_rollouts[i];
+    iter.metrics.critic_calls += s->done_critic_calls[i];
+    iter.reward_sum += s->done_reward_sum[i];
+    iter.metrics.weight_version = std::max(iter.metrics.weight_version, s->done_version[i]);
+    Slot& slot = iter.slots.at(g->second.slot);
     if (s->done_used[i]) {
-      ++current_.groups_used;
+      ++iter.metrics.groups_used;
       ++groups_used_;
       slot.resolved = true;
     } else {
-      ++current_.groups_dropped;
+      ++iter.metrics.groups_dropped;
       ++groups_dropped_;
       if (slot.attempt < config_.refills) {
         ++slot.attempt;
-        NewGroup(g->second.slot);
+        NewGroup(g->second.iteration, g->second.slot);
       } else {
         slot.resolved = true;
       }
@@ -134,27 +136,29 @@ void CoordinatorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, co
                queue_.end());
 }
 
-void CoordinatorNode::StartIteration(int iteration) {
-  iteration_ = iteration;
-  current_ = CoordinatorIteration();
-  current_.iteration = iteration;
-  current_.stage = config_.horizon.Stage(iteration);
-  current_.weight_version = learner_version_;
-  for (int t : tasks_) current_.horizon = std::max(current_.horizon, HorizonOf(t, iteration));
-  iteration_start_ = Clock::now();
-  slots_.clear();
-  for (int t : tasks_) slots_.push_back({t, 0, -1, false});
-  for (size_t i = 0; i < slots_.size(); ++i) NewGroup(i);
-  PublishStage(false);
+bool CoordinatorNode::Iteration::Complete() const {
+  return std::all_of(slots.begin(), slots.end(), [](const Slot& s) { return s.resolved; });
 }
 
-void CoordinatorNode::NewGroup(size_t slot_index) {
-  Slot& slot = slots_[slot_index];
+void CoordinatorNode::StartIteration(int iteration) {
+  Iteration& it = open_[iteration];
+  it.metrics.iteration = iteration;
+  it.metrics.stage = config_.horizon.Stage(iteration);
+  it.metrics.weight_version = learner_version_;
+  for (int t : tasks_) it.metrics.horizon = std::max(it.metrics.horizon, HorizonOf(t, iteration));
+  it.start = Clock::now();
+  for (int t : tasks_) it.slots.push_back({t, 0, -1, false});
+  for (size_t i = 0; i < it.slots.size(); ++i) NewGroup(iteration, i);
+  next_iteration_ = iteration + 1;
+}
+
+void CoordinatorNode::NewGroup(int iteration, size_t slot_index) {
+  Slot& slot = open_.at(iteration).slots[slot_index];
   slot.group_id = next_group_++;
   GroupInfo info;
-  info.iteration = iteration_;
+  info.iteration = iteration;
   info.slot = slot_index;
-  const uint64_t init = TttInitSeed(config_.seed, iteration_, slot.task, slot.attempt);
+  const uint64_t init = TttInitSeed(config_.seed, iteration, slot.task, slot.attempt);
   for (int g = 0; g < config_.group; ++g) {
     Job j;
     j.msg.run_id = options_.run_id;
@@ -167,7 +171,7 @@ void CoordinatorNode::NewGroup(size_t slot_index) {
     j.msg.group_id = slot.group_id;
     j.msg.group_size = config_.group;
     j.msg.member = g;
-    j.msg.horizon = HorizonOf(slot.task, iteration_);
+    j.msg.horizon = HorizonOf(slot.task, iteration);
     j.msg.reward_mode = config_.reward;
     j.msg.temperature = config_.temperature;
     j.msg.tau = static_cast<float>(config_.tau);
@@ -185,7 +189,8 @@ void CoordinatorNode::Requeue(int64_t job_id) {
   j.actor.clear();
   if (std::find(queue_.begin(), queue_.end(), job_id) == queue_.end()) queue_.push_front(job_id);
   ++jobs_reissued_;
-  ++current_.jobs_reissued;
+  auto it = open_.find(groups_.at(j.msg.group_id).iteration);
+  if (it != open_.end()) ++it->second.metrics.jobs_reissued;
 }
 
 void CoordinatorNode::Dispatch() {
@@ -207,9 +212,12 @@ void CoordinatorNode::Dispatch() {
       j.assigned_at = Clock::now();
       j.msg.target = actor;
       j.msg.seq = next_seq_++;
-      j.msg.weight_version = learner_version_;
+      // The newest weights but one: an actor need not wait for a broadcast still arriving,
+      // and its rollout stays well inside max_staleness.
+      j.msg.weight_version = std::max<int64_t>(0, learner_version_ - 1);
       j.msg.utime = NowMicros();
       seq_to_job_[j.msg.seq] = id;
+      if (jobs_issued_ == 0) first_dispatch_ = Clock::now();
       const job_t msg = j.msg;
       retransmit_.Add(msg.seq, [this, msg] { lcm_->publish(job_channel_, &msg); });
       ++outstanding[actor];
@@ -238,8 +246,9 @@ void CoordinatorNode::PublishStage(bool done) {
   s.utime = NowMicros();
   s.run_id = options_.run_id;
   s.iteration = iteration_;
-  s.stage = current_.stage;
-  s.horizon = current_.horizon;
+  auto it = open_.find(iteration_);
+  s.stage = it != open_.end() ? it->second.metrics.stage : config_.horizon.Stage(iteration_);
+  s.horizon = it != open_.end() ? it->second.metrics.horizon : 0;
   s.weight_version = learner_version_;
   s.done = done;
   lcm_->publish(stage_channel_, &s);
@@ -275,30 +284,36 @@ void CoordinatorNode::WriteRunState(bool done) const {
 bool CoordinatorNode::Run(const std::function<bool()>& stop,
                           const std::function<void(const CoordinatorIteration&)>& report) {
   StartIteration(0);
+  PublishStage(false);
   while (!stop()) {
     lcm_->handleTimeout(10);
     CheckLiveness();
+    // Nothing left to hand out: start the next iteration (at most one ahead).
+    if (queue_.empty() && next_iteration_ < config_.iterations && next_iteration_ <= iteration_ + 1)
+      StartIteration(next_iteration_);
     Dispatch();
     retransmit_.Poll();
     heartbeat_.Maybe("busy", learner_version_, 0.0f, Counters());
     if (Since(last_stage_) >= config_.status_period_s) PublishStage(false);
-    const bool complete = std::all_of(slots_.begin(), slots_.end(), [](const Slot& s) { return s.resolved; });
-    if (!complete) continue;
-    current_.seconds = Since(iteration_start_);
-    const double sum = current_.mean_reward;
-    current_.mean_reward = current_.rollouts ? sum / current_.rollouts : 0.0;
+    auto it = open_.find(iteration_);
+    if (it == open_.end() || !it->second.Complete()) continue;
+    CoordinatorIteration m = it->second.metrics;
+    m.seconds = Since(it->second.start);
+    m.mean_reward = m.rollouts ? it->second.reward_sum / m.rollouts : 0.0;
     if (metrics_.is_open()) {
-      nlohmann::json line = {{"iteration", current_.iteration},   {"stage", current_.stage},
-                             {"horizon", current_.horizon},       {"weight_version", current_.weight_version},
-                             {"mean_reward", current_.mean_reward}, {"critic_calls", current_.critic_calls},
-                             {"rollouts", current_.rollouts},     {"groups_used", current_.groups_used},
-                             {"groups_dropped", current_.groups_dropped}, {"jobs_reissued", current_.jobs_reissued},
-                             {"seconds", current_.seconds}};
+      nlohmann::json line = {{"iteration", m.iteration},   {"stage", m.stage},
+                             {"horizon", m.horizon},       {"weight_version", m.weight_version},
+                             {"mean_reward", m.mean_reward}, {"critic_calls", m.critic_calls},
+                             {"rollouts", m.rollouts},     {"groups_used", m.groups_used},
+                             {"groups_dropped", m.groups_dropped}, {"jobs_reissued", m.jobs_reissued},
+                             {"seconds", m.seconds}, {"elapsed_s", Since(first_dispatch_)}};
       metrics_ << line.dump() << "\n" << std::flush;
     }
-    if (report) report(current_);
+    if (report) report(m);
+    open_.erase(it);
+    ++iteration_;
     WriteRunState(false);
-    if (iteration_ + 1 >= config_.iterations) {
+    if (iteration_ >= config_.iterations) {
       WriteRunState(true);
       const auto end = Clock::now();
       while (Since(end) < options_.done_publish_s && !stop()) {
@@ -308,7 +323,7 @@ bool CoordinatorNode::Run(const std::function<bool()>& stop,
       }
       return true;
     }
-    StartIteration(iteration_ + 1);
+    PublishStage(false);
   }
   WriteRunState(false);
   return false;

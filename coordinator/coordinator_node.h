@@ -86,12 +86,20 @@ class CoordinatorNode {
     bool finished = false;
     std::vector<int64_t> jobs;
   };
+  // An iteration in flight: its slots (one per task) and what its finished groups reported.
+  struct Iteration {
+    std::vector<Slot> slots;
+    CoordinatorIteration metrics;
+    double reward_sum = 0;
+    Clock::time_point start;
+    bool Complete() const;
+  };
 
   void OnAck(const lcm::ReceiveBuffer*, const std::string&, const ack_t* msg);
   void OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* msg);
   void OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* msg);
   void StartIteration(int iteration);
-  void NewGroup(size_t slot);
+  void NewGroup(int iteration, size_t slot);
   void Requeue(int64_t job_id);
   void Dispatch();
   void CheckLiveness();
@@ -111,10 +119,12 @@ class CoordinatorNode {
   std::deque<int64_t> queue_;
   std::map<std::string, Actor> actors_;
   std::map<int64_t, GroupInfo> groups_;
-  std::vector<Slot> slots_;
-  int iteration_ = 0;
-  CoordinatorIteration current_;
-  Clock::time_point iteration_start_, last_stage_{};
+  // Iterations started and not yet reported, oldest first. The next one starts as soon as
+  // the current one has nothing left to hand out, so actors never wait at the boundary.
+  std::map<int, Iteration> open_;
+  int iteration_ = 0;       // oldest unreported iteration
+  int next_iteration_ = 0;  // next to start
+  Clock::time_point last_stage_{}, first_dispatch_ = Clock::now();
   int64_t learner_version_ = 0;
   bool learner_seen_ = false;
   int64_t next_job_ = 0, next_group_ = 0, next_seq_ = 1;

@@ -18,6 +18,23 @@ namespace {
 constexpr int kRenderSize = 128;
 }  // namespace
 
+LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
+  LocalTttOptions o;
+  o.iterations = c.iterations;
+  o.group = c.group;
+  o.temperature = c.temperature;
+  o.reward = c.reward;
+  o.tau = c.tau;
+  o.horizon = c.horizon;
+  o.lr = c.lr;
+  o.epochs = c.epochs;
+  o.refills = c.refills;
+  o.seed = c.seed;
+  o.tasks = c.tasks;
+  o.max_horizon = c.max_horizon;
+  return o;
+}
+
 LocalTtt::LocalTtt(const SuiteSpec& suite, const VlaPolicy& policy, nn::Vec* params, const ProgressCritic* critic,
                    const nn::Vec* critic_params, LocalTttOptions options)
     : suite_(suite),
@@ -62,7 +79,8 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
     for (int task : options_.tasks) {
       Scene& scene = scenes[task];
       const TaskSpec& spec = suite_.tasks[task];
-      const int horizon = options_.horizon.Horizon(it, spec.max_steps);
+      const int max_steps = options_.max_horizon > 0 ? std::min(spec.max_steps, options_.max_horizon) : spec.max_steps;
+      const int horizon = options_.horizon.Horizon(it, max_steps);
       m.horizon = std::max(m.horizon, horizon);
       const auto tokens = InstructionTokenizer::Benchmark().Encode(spec.instruction);
       CriticFn critic;

@@ -18,6 +18,7 @@
 
 #include "actor/task_spec.h"
 #include "coordinator/horizon_schedule.h"
+#include "coordinator/ttt_config.h"
 #include "critic/progress_critic.h"
 #include "critic/progress_estimator.h"
 #include "learner/grpo.h"
@@ -38,6 +39,10 @@ struct LocalTttOptions {
   int refills = 2;       ///< dynamic sampling: new groups tried when all rewards are equal
   uint64_t seed = 0;
   std::vector<int> tasks;  ///< empty: all tasks of the suite
+  int max_horizon = 0;     ///< caps every task's max steps (0: the suite's own)
+
+  /// The options a distributed run of `config` uses, for the same work in one process.
+  static LocalTttOptions FromConfig(const TttConfig& config);
 };
 
 struct TttIterationMetrics {

@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
@@ -40,17 +42,32 @@ size_t ProcessGroup::Spawn(const std::string& name, const std::vector<std::strin
   return processes_.size() - 1;
 }
 
+namespace {
+// Peak resident memory of a running process (VmHWM) in kB, 0 when unknown. wait4's
+// ru_maxrss would count the launcher's pages the child had between fork and exec.
+long PeakRssKb(pid_t pid) {
+  FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/status").c_str(), "r");
+  if (!f) return 0;
+  char line[256];
+  long kb = 0;
+  while (std::fgets(line, sizeof(line), f))
+    if (std::sscanf(line, "VmHWM: %ld kB", &kb) == 1) break;
+  std::fclose(f);
+  return kb;
+}
+}  // namespace
+
 int ProcessGroup::Reap() {
   int running = 0;
   for (auto& p : processes_) {
     if (!p.running) continue;
+    p.peak_rss_kb = std::max(p.peak_rss_kb, PeakRssKb(p.pid));
     int status = 0;
     struct rusage ru {};
     const pid_t r = wait4(p.pid, &status, WNOHANG, &ru);
     if (r == p.pid) {
       p.running = false;
       p.status = status;
-      p.peak_rss_kb = ru.ru_maxrss;
     } else {
       ++running;
     }

@@ -2,8 +2,8 @@
 /// @file
 /// ProcessGroup: the processes a launcher started (`evolve ttt`, `evolve bench ttt`, the
 /// distributed tests). Each is spawned with its stdout and stderr in a log file; the group
-/// reaps them without blocking, records each exit status and peak resident memory (from
-/// wait4's rusage), and stops what is left with SIGTERM, then SIGKILL after a grace
+/// reaps them without blocking, records each exit status and peak resident memory (VmHWM,
+/// sampled whenever it reaps), and stops what is left with SIGTERM, then SIGKILL after a grace
 /// period. The destructor stops everything still running, so nothing outlives the
 /// launcher. One thread.
 
@@ -22,7 +22,7 @@ class ProcessGroup {
     pid_t pid = -1;
     bool running = false;
     int status = 0;          ///< wait status once exited
-    long peak_rss_kb = 0;    ///< once exited
+    long peak_rss_kb = 0;    ///< the largest VmHWM seen while it ran
     std::string log;
   };
   ProcessGroup() = default;

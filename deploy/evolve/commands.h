@@ -11,6 +11,7 @@ int Render(int argc, char** argv);
 int Demos(int argc, char** argv);
 int Replay(int argc, char** argv);
 int Bench(int argc, char** argv);
+int BenchTtt(int argc, char** argv);  ///< `evolve bench ttt`
 int Sft(int argc, char** argv);
 int Eval(int argc, char** argv);
 int CriticTrain(int argc, char** argv);

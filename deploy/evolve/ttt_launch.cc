@@ -148,7 +148,7 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
   result.processes = g.processes();
   for (const auto& m : ReadMetrics(l.out + "/metrics.jsonl")) {
     result.rollouts += m["rollouts"].get<long long>();
-    result.seconds += m["seconds"].get<double>();
+    result.seconds = m.value("elapsed_s", result.seconds + m["seconds"].get<double>());
     result.weight_version = m["weight_version"].get<int64_t>();
   }
   nlohmann::json procs = nlohmann::json::array();

@@ -28,7 +28,7 @@ struct TttRunResult {
   bool finished = false;
   std::string error;
   long long rollouts = 0;
-  double seconds = 0;  ///< sum of the iterations' wall times (metrics.jsonl)
+  double seconds = 0;  ///< from the first job handed out to the last iteration's end (metrics.jsonl)
   int64_t weight_version = -1;
   std::vector<ProcessGroup::Process> processes;
 };

@@ -1,0 +1,117 @@
+// evolve bench ttt: rollout throughput of the distributed system against the single-process
+// loop doing the same work (same configuration, seeds, tasks and iterations), as a ratio,
+// and each process's peak memory.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "actor/suites.h"
+#include "coordinator/local_ttt.h"
+#include "deploy/cli/stop_signal.h"
+#include "deploy/evolve/cli_common.h"
+#include "deploy/evolve/commands.h"
+#include "deploy/evolve/ttt_launch.h"
+#include "learner/nn/checkpoint.h"
+
+namespace evolve::cli {
+
+int BenchTtt(int argc, char** argv) {
+  const std::string prog = "evolve bench ttt";
+  FlagParser flags(prog,
+                   "Rollouts per second of distributed TTT (separate processes over LCM) against the single-process "
+                   "loop doing the same work, as a ratio; peak memory of every process.");
+  flags.Add("suite", "object", "suite: spatial, object, goal, long");
+  flags.Add("policy", "", "policy checkpoint (default: a randomly initialised policy)");
+  flags.Add("critic", "", "critic checkpoint (default: a randomly initialised critic)");
+  flags.Add("tasks", "0,1,2", "task indices, 'all' or e.g. 0,3,7");
+  flags.Add("iterations", "2", "TTT iterations of each run, [1, 1000]");
+  flags.Add("actors", "3", "actor processes of the distributed run, [1, 64]");
+  flags.Add("critics", "2", "critic worker processes of the distributed run, [1, 16]");
+  flags.Add("lcm-url", "udpm://239.255.76.95:7795?ttl=0&recv_buf_size=16777216", "LCM URL of the benchmark");
+  flags.Add("out", "", "folder for the runs (default: a temporary folder, removed)");
+  if (!flags.Parse(argc, argv)) return 0;
+  TttConfig c;
+  c.suite = SuiteFlag(flags, prog).name;
+  c.tasks = TaskList(flags.Get("tasks"), FindSuite(c.suite), prog);
+  c.iterations = static_cast<int>(flags.GetInt("iterations", 1, 1000));
+  const bool keep = !flags.Get("out").empty();
+  const std::string dir =
+      keep ? flags.Get("out") : (std::filesystem::temp_directory_path() / ("bench_ttt_" + std::to_string(getpid()))).string();
+  std::filesystem::create_directories(dir);
+
+  // The networks: given checkpoints, or random ones (the output bias of a random critic made
+  // positive so that rewards vary and groups are used, as with a trained one).
+  std::string policy_path = flags.Get("policy"), critic_path = flags.Get("critic"), error;
+  if (policy_path.empty()) {
+    VlaPolicy p;
+    nn::Vec w(p.num_params());
+    p.Init(&w, 1);
+    policy_path = dir + "/random_policy.ckpt";
+    if (!nn::SaveCheckpoint(policy_path, {p.architecture(), w, {}, "{}"}, &error)) throw std::runtime_error(error);
+  }
+  if (critic_path.empty()) {
+    ProgressCritic q;
+    nn::Vec w(q.num_params());
+    q.Init(&w, 2);
+    w[w.size() - 1] = 0.3f;
+    critic_path = dir + "/random_critic.ckpt";
+    if (!nn::SaveCheckpoint(critic_path, {q.architecture(), w, {}, "{}"}, &error)) throw std::runtime_error(error);
+  }
+  LoadedPolicy policy = LoadPolicyFlag(policy_path, prog, "policy");
+  LoadedCritic critic = LoadCriticFlag(critic_path, prog, "critic");
+  InstallStopSignals();
+
+  // 1. The single-process loop.
+  std::printf("single process: %s, tasks %s, %d iterations, G %d...\n", c.suite.c_str(), flags.Get("tasks").c_str(),
+              c.iterations, c.group);
+  std::fflush(stdout);
+  nn::Vec params = policy.checkpoint.params;
+  LocalTtt local(FindSuite(c.suite), *policy.policy, &params, critic.critic.get(), &critic.checkpoint.params,
+                 LocalTttOptions::FromConfig(c));
+  long local_rollouts = 0;
+  double local_seconds = 0;
+  local.Run([&](const TttIterationMetrics& m) {
+    local_rollouts += m.rollouts;
+    local_seconds += m.seconds;
+  });
+  struct rusage ru {};
+  getrusage(RUSAGE_SELF, &ru);
+  const double local_rate = local_rollouts / local_seconds;
+  std::printf("  %ld rollouts in %.1f s: %.2f rollouts/s, peak memory %.0f MB (one process)\n", local_rollouts,
+              local_seconds, local_rate, ru.ru_maxrss / 1024.0);
+
+  // 2. The distributed system, same configuration.
+  TttLaunch l;
+  l.config = c;
+  l.actors = static_cast<int>(flags.GetInt("actors", 1, 64));
+  l.critics = static_cast<int>(flags.GetInt("critics", 1, 16));
+  l.policy = policy_path;
+  l.critic = critic_path;
+  l.out = dir + "/distributed";
+  l.run_id = "bench_" + std::to_string(getpid());
+  l.lcm_url = flags.Get("lcm-url");
+  PrepareRunDirectory(l, prog);
+  std::printf("distributed: %d actors, %d critic workers, a learner and a coordinator...\n", l.actors, l.critics);
+  std::fflush(stdout);
+  const TttRunResult r = RunDistributed(l, false);
+  if (!r.finished) throw std::runtime_error("the distributed run failed: " + r.error + " (logs in " + l.out + "/logs)");
+  const double dist_rate = r.rollouts / r.seconds;
+  std::printf("  %lld rollouts in %.1f s: %.2f rollouts/s\n", r.rollouts, r.seconds, dist_rate);
+  std::printf("  peak memory per process:");
+  double total = 0;
+  for (const auto& p : r.processes) {
+    std::printf(" %s %.0f MB,", p.name.c_str(), p.peak_rss_kb / 1024.0);
+    total += p.peak_rss_kb / 1024.0;
+  }
+  std::printf(" all %.0f MB\n", total);
+  std::printf("rollout throughput distributed / single process: %.2fx (target >= 0.8) on %ld cores\n",
+              dist_rate / local_rate, sysconf(_SC_NPROCESSORS_ONLN));
+  if (!keep) std::filesystem::remove_all(dir);
+  return 0;
+}
+
+}  // namespace evolve::cli
