@@ -18,7 +18,7 @@ struct TttConfig {
   // The run.
   std::string suite = "object";
   std::vector<int> tasks;       ///< empty: every task of the suite
-  int iterations = 8;           ///< TTT iterations: one group per task each
+  int iterations = 16;          ///< TTT iterations: one group per task each
   int group = 8;                ///< G
   std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
   double tau = 0.95;

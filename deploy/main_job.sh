@@ -3,7 +3,8 @@
 # pipeline as far as it is built: scripted-expert demonstrations of one suite, pictures of
 # its scenes and a demonstration video, SFT in the 1-demonstration setting, evaluation on
 # the fixed 50 init states per task, the progress critic trained from the demonstrations
-# and its validation (F1 per strategy, and a plot), and the benchmarks.
+# and its validation (F1 per strategy, and a plot), distributed test-time training with
+# evaluation after it and the SFT-against-TTT table, and the benchmarks.
 # Outputs go to ${EVOLVE_OUT:-out/}; EVOLVE_SUITE picks the suite (default object).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -31,20 +32,12 @@ step "progress critic from the demonstrations, and its validation"
 "$evolve" critic-train --data "$out/demos_${suite}.hdf5" --steps 2000 --out "$out/critic_${suite}.ckpt"
 "$evolve" critic-eval --critic "$out/critic_${suite}.ckpt" --suite "$suite" --successes 50 --failures 50 \
   --json "$out/critic_eval_${suite}.json" --plot "$out/critic_eval_${suite}.png"
-step "test-time training in one process (interval reward from the critic; no oracle)"
-"$evolve" ttt-local --suite "$suite" --policy "$out/policy_${suite}_1demo.ckpt" --critic "$out/critic_${suite}.ckpt" \
-  --iterations 8 --stage-iterations 3 --out "$out/ttt_${suite}"
-"$evolve" eval --policy "$out/ttt_${suite}/policy_latest.ckpt" --suite "$suite" --json "$out/eval_${suite}_ttt.json"
-python3 - "$out/eval_${suite}_sft_1demo.json" "$out/eval_${suite}_ttt.json" <<'PY' || true
-import json, sys
-a, b = (json.load(open(f)) for f in sys.argv[1:3])
-print(f"\n{'task':<72} {'SFT 1-demo':>10} {'after TTT':>10}")
-for x, y in zip(a["tasks"], b["tasks"]):
-    print(f"{x['instruction'][:72]:<72} {100 * x['success_rate']:>9.1f}% {100 * y['success_rate']:>9.1f}%")
-print(f"{'suite ' + a['suite']:<72} {100 * a['success_rate']:>9.1f}% {100 * b['success_rate']:>9.1f}%")
-PY
+step "distributed test-time training: critic workers, learner, actors, coordinator over LCM (interval reward; no oracle)"
+"$evolve" ttt --suite "$suite" --policy "$out/policy_${suite}_1demo.ckpt" --critic "$out/critic_${suite}.ckpt" \
+  --out "$out/ttt_${suite}" --eval-before "$out/eval_${suite}_sft_1demo.json"
 step "benchmarks"
 "$evolve" bench sim --steps 2000
 "$evolve" bench policy
+"$evolve" bench ttt --suite "$suite" --policy "$out/policy_${suite}_1demo.ckpt" --critic "$out/critic_${suite}.ckpt"
 step "done"
 echo "outputs in $out: scenes/, videos/, demonstrations, checkpoints, evaluation and critic JSON, critic plot"

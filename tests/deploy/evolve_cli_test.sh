@@ -70,5 +70,30 @@ expect_fail "critic-eval bad strategy" "unknown progress strategy" "$evolve" cri
 "$evolve" bench critic --iterations 5 --requests 20 --lcm-url "udpm://239.255.76.93:7793?ttl=0&recv_buf_size=8388608" 2>/dev/null | grep -q "p99" && ok "bench critic runs" || bad "bench critic"
 "$spy" --check >/dev/null && ok "lcm-spy class path" || bad "lcm-spy class path"
 
+# The processes of a distributed run: help, the configuration, bad input.
+bin="$(dirname "$evolve")"
+for p in evolve-actor evolve-learner evolve-coordinator evolve-critic; do
+  "$bin/$p" --help | grep -q -- "--run-id" && ok "$p --help" || bad "$p --help"
+done
+for p in evolve-actor evolve-learner evolve-coordinator; do
+  "$bin/$p" --print-config > "$tmp/cfg.json" && python3 -c "import json; d=json.load(open('$tmp/cfg.json')); assert d['group']==8 and d['reward']=='interval' and d['horizon_fractions']==[0.4,0.7,1.0]" \
+    && ok "$p --print-config" || bad "$p --print-config"
+done
+echo '{"iterations": 4, "grup": 8}' > "$tmp/badkey.json"
+expect_fail "config unknown key" "badkey.json: unknown key 'grup'" "$bin/evolve-coordinator" --config "$tmp/badkey.json" --run-id r
+echo '{"lr": "fast"}' > "$tmp/badtype.json"
+expect_fail "config wrong type" "key 'lr': wrong type" "$bin/evolve-learner" --config "$tmp/badtype.json" --run-id r --policy "$tmp/p.ckpt"
+echo '{"group": 1000}' > "$tmp/badrange.json"
+expect_fail "config out of range" "key 'group': out of range, got 1000 (accepts an integer in \[2, 64\])" "$bin/evolve-actor" --config "$tmp/badrange.json" --run-id r
+"$bin/evolve-coordinator" --config "$tmp/cfg.json" --print-config | grep -q '"group": 8' && ok "print-config shows a file's values" || bad "print-config with a file"
+expect_fail "run id required" "--run-id is required" "$bin/evolve-actor"
+expect_fail "bad run id" "--run-id" "$bin/evolve-coordinator" --run-id "no spaces"
+expect_fail "learner needs a policy" "--policy is required" "$bin/evolve-learner" --run-id r
+expect_fail "ttt needs a policy" "--policy" "$evolve" ttt --suite object --out "$tmp/t"
+expect_fail "ttt needs a critic" "--critic is required with --reward interval" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --out "$tmp/t"
+expect_fail "ttt bad reward" "unknown progress strategy" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --critic "$tmp/c.ckpt" --reward best --out "$tmp/t"
+expect_fail "ttt critic is a policy" "progress_critic" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --critic "$tmp/p.ckpt" --out "$tmp/t"
+"$evolve" ttt --help | grep -q -- "--actors" && ok "ttt --help" || bad "ttt --help"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
