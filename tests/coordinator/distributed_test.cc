@@ -188,6 +188,58 @@ TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {
   CheckRun(4, 3, 2);
 }
 
+TEST_F(DistributedTest, OnlyTheOracleBaselineConsultsTheSimulatorsSuccess) {
+  for (const std::string reward : {"vanilla", "binary", "uniform-3", "oracle"}) {
+    WriteConfig({{"suite", "object"}, {"tasks", {3}}, {"iterations", 1}, {"max_horizon", 72}, {"group", 2},
+                 {"horizon_stages", false}, {"reward", reward}, {"refills", 0}});
+    fs::remove_all(dir_ / "run");
+    std::vector<std::string> args = TttArgs(2, reward == "oracle" ? 0 : 1);
+    args.push_back("--reward");
+    args.push_back(reward);
+    ProcessGroup g;
+    const size_t ttt = g.Spawn("ttt", args, dir_ / ("ttt_" + reward + ".log"));
+    ASSERT_TRUE(g.Wait(ttt, 120)) << reward;
+    ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << reward << ", see " << dir_;
+    double oracle = 0;
+    int actors = 0;
+    for (const auto& e : fs::directory_iterator(dir_ / "run" / "processes")) {
+      const json s = Read(e.path());
+      if (s["role"] != "actor") continue;
+      ++actors;
+      oracle += s["counters"]["oracle_calls"].get<double>();
+    }
+    EXPECT_EQ(actors, 2) << reward;
+    if (reward == "oracle")
+      EXPECT_GT(oracle, 0) << "the oracle baseline reads the simulator's success, and the counter sees it";
+    else
+      EXPECT_EQ(oracle, 0) << reward << " must never read the simulator's success";
+  }
+}
+
+TEST_F(DistributedTest, CtrlCStopsEveryProcessItStarted) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 50}, {"horizon_stages", false}});
+  ProcessGroup g;
+  const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (LinesOf(dir_ / "run" / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline)
+    ASSERT_FALSE(g.Wait(ttt, 0.05));
+  ASSERT_EQ(ActorPids(run_id_).size(), 2u);
+  g.Signal(ttt, SIGINT);
+  ASSERT_TRUE(g.Wait(ttt, 30));
+  const auto& p = g.processes()[ttt];
+  ASSERT_TRUE(WIFEXITED(p.status));
+  EXPECT_EQ(WEXITSTATUS(p.status), 130);
+  // No process of the run is left.
+  int left = 0;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    std::ifstream f(e.path() / "cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+    left += cmd.find("evolve-") != std::string::npos && cmd.find(" " + run_id_ + " ") != std::string::npos;
+  }
+  EXPECT_EQ(left, 0);
+}
+
 bool Sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()) == 0; }
 
 TEST_F(DistributedTest, TenPercentOfDatagramsDroppedStillFinishesOnOneWeightSet) {
