@@ -244,7 +244,18 @@ bool ActorNode::Run(const std::function<bool()>& stop) {
     if (version_ < job.weight_version) continue;  // wait for the weights the job asks for
     const job_t j = job;
     jobs_.pop_front();
-    RunJob(j);
+    try {
+      RunJob(j);
+    } catch (const std::runtime_error& e) {
+      // No critic answered (the pool is restarting, the network is down): keep the job,
+      // wait, try again; the coordinator reissues it elsewhere if this takes too long.
+      std::fprintf(stderr, "%s: job %lld put back: %s\n", options_.sender.c_str(), static_cast<long long>(j.job_id),
+                   e.what());
+      busy_ = false;
+      jobs_.push_front(j);
+      const auto until = Clock::now() + std::chrono::seconds(1);
+      while (Clock::now() < until && !stop()) Service(20);
+    }
   }
   if (!done_) return false;
   // The run is over: deliver what is unacknowledged and hold the final weights.

@@ -33,10 +33,10 @@ struct TttConfig {
   float lr = 3e-5f;
   int epochs = 1;               ///< Adam steps per group
   float clip_norm = 1.0f;
-  int max_staleness = 4;        ///< rollouts more versions old than this are rejected
+  int max_staleness = 8;        ///< rollouts more versions old than this are rejected (and reissued)
   // The coordinator.
   double actor_timeout_s = 3.0;  ///< an actor unheard of for this long is dead; its jobs go to others
-  double job_timeout_s = 120.0;  ///< a job unfinished for this long is issued again
+  double job_timeout_s = 60.0;   ///< a job unfinished for this long is issued again
   int jobs_per_actor = 2;        ///< jobs an actor holds at once (one running, the rest queued)
   // Delivery and liveness.
   int chunk_bytes = 60000;

@@ -78,16 +78,22 @@ void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::st
     ++duplicate_;
     return;
   }
-  if (m.weight_version > version_ || m.weight_version < version_ - options_.max_staleness) {
-    // From the future (a stranger or a bug) or too old: the coordinator issues the job again.
-    ++stale_;
+  // A rollout that cannot be used is listed as rejected: the coordinator issues its job again.
+  auto reject = [&](long* counter, const std::string& why) {
+    ++*counter;
+    std::fprintf(stderr, "%s: rollout of job %lld from %s rejected: %s\n", options_.sender.c_str(),
+                 static_cast<long long>(m.job_id), sender.c_str(), why.c_str());
     rejected_.push_back(m.job_id);
     if (rejected_.size() > kRejectedKept) rejected_.pop_front();
     PublishStatus();
+  };
+  if (m.weight_version > version_ || m.weight_version < version_ - options_.max_staleness) {
+    reject(&stale_, "weight version " + std::to_string(m.weight_version) + " against the learner's " +
+                        std::to_string(version_) + " (max staleness " + std::to_string(options_.max_staleness) + ")");
     return;
   }
   if (m.group_size < 2 || m.group_size > 64 || m.member < 0 || m.member >= m.group_size) {
-    ++invalid_;
+    reject(&invalid_, "member " + std::to_string(m.member) + " of a group of " + std::to_string(m.group_size));
     return;
   }
   Group& g = groups_[m.group_id];
@@ -97,14 +103,14 @@ void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::st
   }
   if (g.size != m.group_size || g.temperature != m.temperature || g.members.count(m.member) ||
       !(m.temperature > 0 && m.temperature <= 10)) {
-    ++invalid_;
+    reject(&invalid_, "group size, temperature or member disagrees with the group's");
+    if (g.members.empty()) groups_.erase(m.group_id);
     return;
   }
   Member member;
   std::string error;
   if (!DecodeRolloutChunks(m, policy_.config().image, &member.rollout, &error)) {
-    ++invalid_;
-    std::fprintf(stderr, "%s: %s\n", options_.sender.c_str(), error.c_str());
+    reject(&invalid_, error);
     if (g.members.empty()) groups_.erase(m.group_id);
     return;
   }
