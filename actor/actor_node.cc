@@ -9,6 +9,7 @@
 #include "evolve/resend_t.hpp"
 #include "evolve/rollout_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/typed_subscription.h"
 #include "learner/rollout_codec.h"
 #include "learner/weights_payload.h"
 
@@ -16,6 +17,7 @@ namespace evolve {
 namespace {
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+constexpr double kLearnerSilentS = 5.0;
 }  // namespace
 
 ActorNode::ActorNode(lcm::LCM* lcm, ActorNodeOptions options)
@@ -27,11 +29,16 @@ ActorNode::ActorNode(lcm::LCM* lcm, ActorNodeOptions options)
       heartbeat_(lcm, options_.run_id, "actor", options_.sender, options_.heartbeat_period_s),
       critic_(lcm, options_.run_id, options_.sender),
       retransmit_(options_.retransmit) {
-  lcm_->subscribe(RunChannel(options_.run_id, "JOB"), &ActorNode::OnJob, this);
-  lcm_->subscribe(ack_channel_, &ActorNode::OnAck, this);
-  lcm_->subscribe(RunChannel(options_.run_id, "WEIGHTS"), &ActorNode::OnWeights, this);
-  lcm_->subscribe(RunChannel(options_.run_id, "STATUS"), &ActorNode::OnStatus, this);
-  lcm_->subscribe(RunChannel(options_.run_id, "STAGE"), &ActorNode::OnStage, this);
+  subscriptions_.push_back(std::make_shared<TypedSubscription<job_t>>(
+      lcm_, RunChannel(options_.run_id, "JOB"), [this](const job_t& m) { OnJob(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<ack_t>>(
+      lcm_, ack_channel_, [this](const ack_t& m) { OnAck(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<chunk_t>>(
+      lcm_, RunChannel(options_.run_id, "WEIGHTS"), [this](const chunk_t& m) { OnWeights(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
+      lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
+      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_));
 }
 
 std::map<std::string, double> ActorNode::Counters() const {
@@ -45,6 +52,8 @@ std::map<std::string, double> ActorNode::Counters() const {
           {"weights_rejected", double(weights_rejected_ + weight_chunks_.rejected())},
           {"critic_resends", double(critic_.resends())},
           {"dropped_foreign_run", double(foreign_)},
+          {"dropped_malformed", double(malformed_)},
+          {"dropped_foreign_sender", double(foreign_sender_)},
           {"oracle_calls", double(OracleCalls())}};
 }
 
@@ -79,6 +88,10 @@ void ActorNode::OnWeights(const lcm::ReceiveBuffer*, const std::string&, const c
     return;
   }
   if (m->kind != "weights" || m->object_id <= newest_version_) return;
+  if (!learner_.empty() && m->sender != learner_) {
+    ++foreign_sender_;  // only the learner this actor follows may send it weights
+    return;
+  }
   last_weight_chunk_ = Clock::now();
   std::vector<uint8_t> bytes;
   if (weight_chunks_.Add(*m, &bytes) != ChunkAssembler::Result::kComplete) return;
@@ -95,10 +108,20 @@ void ActorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const le
     ++foreign_;
     return;
   }
+  // Follow one learner; another sender is taken only when that one has been silent for
+  // a while (a restarted learner), never alongside it.
+  if (!learner_.empty() && m->sender != learner_ && SecondsSince(last_status_) < kLearnerSilentS) {
+    ++foreign_sender_;
+    return;
+  }
+  if (m->sender != learner_) {
+    learner_ = m->sender;
+    announced_version_ = -1;
+  }
+  last_status_ = Clock::now();
   if (m->weight_version >= announced_version_) {
     announced_version_ = m->weight_version;
     announced_checksum_ = m->weight_checksum;
-    learner_ = m->sender;
   }
 }
 

@@ -14,6 +14,8 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <memory>
+
 #include <deque>
 #include <functional>
 #include <map>
@@ -99,13 +101,16 @@ class ActorNode {
   // The learner's announcement.
   std::string learner_;
   int64_t announced_version_ = -1, announced_checksum_ = 0;
-  std::chrono::steady_clock::time_point last_weight_chunk_{}, last_fetch_{};
+  std::chrono::steady_clock::time_point last_weight_chunk_{}, last_fetch_{}, last_status_{};
+  long foreign_sender_ = 0;
   double fetch_wait_s_ = 0.2;
   bool done_ = false;
   bool busy_ = false;
   int64_t next_seq_ = 1;
   long jobs_done_ = 0, jobs_duplicate_ = 0, rollouts_sent_ = 0, fetches_ = 0, weights_rejected_ = 0,
        foreign_ = 0, acks_unknown_ = 0;
+  std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
+  long malformed_ = 0;
 };
 
 }  // namespace evolve

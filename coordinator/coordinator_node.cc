@@ -10,6 +10,7 @@
 #include "actor/suites.h"
 #include "evolve/stage_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/typed_subscription.h"
 
 namespace evolve {
 namespace {
@@ -30,9 +31,12 @@ CoordinatorNode::CoordinatorNode(lcm::LCM* lcm, CoordinatorNodeOptions options)
   tasks_ = config_.tasks;
   if (tasks_.empty())
     for (size_t t = 0; t < FindSuite(config_.suite).tasks.size(); ++t) tasks_.push_back(static_cast<int>(t));
-  lcm_->subscribe(RunChannel(options_.run_id, "ACK"), &CoordinatorNode::OnAck, this);
-  lcm_->subscribe(RunChannel(options_.run_id, "HEARTBEAT"), &CoordinatorNode::OnHeartbeat, this);
-  lcm_->subscribe(RunChannel(options_.run_id, "STATUS"), &CoordinatorNode::OnStatus, this);
+  subscriptions_.push_back(std::make_shared<TypedSubscription<ack_t>>(
+      lcm_, RunChannel(options_.run_id, "ACK"), [this](const ack_t& m) { OnAck(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
+      lcm_, RunChannel(options_.run_id, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
+      lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_));
   if (!options_.out_dir.empty()) {
     metrics_.open(options_.out_dir + "/metrics.jsonl", std::ios::trunc);
     if (!metrics_) throw std::runtime_error("cannot write " + options_.out_dir + "/metrics.jsonl");
@@ -47,7 +51,9 @@ std::map<std::string, double> CoordinatorNode::Counters() const {
           {"actors_live", double(live)},          {"actors_lost", double(actors_lost_)},
           {"groups_used", double(groups_used_)},  {"groups_dropped", double(groups_dropped_)},
           {"retransmissions", double(retransmit_.retransmissions())},
-          {"dropped_foreign_run", double(foreign_)}};
+          {"dropped_foreign_run", double(foreign_)},
+          {"dropped_malformed", double(malformed_)},
+          {"dropped_foreign_sender", double(foreign_sender_)}};
 }
 
 int CoordinatorNode::HorizonOf(int task, int iteration) const {
@@ -85,6 +91,15 @@ void CoordinatorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, co
     ++foreign_;
     return;
   }
+  // Follow one learner; another sender is taken only when that one has been silent for a
+  // while (a restarted learner), never alongside it.
+  if (!learner_.empty() && s->sender != learner_ && Since(last_learner_status_) < 5.0) {
+    ++foreign_sender_;
+    return;
+  }
+  if (s->sender != learner_) learner_version_ = 0;
+  learner_ = s->sender;
+  last_learner_status_ = Clock::now();
   learner_seen_ = true;
   learner_version_ = std::max(learner_version_, s->weight_version);
   for (int64_t id : s->open_jobs) {

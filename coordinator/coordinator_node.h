@@ -15,6 +15,8 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <memory>
+
 #include <chrono>
 #include <deque>
 #include <fstream>
@@ -127,10 +129,15 @@ class CoordinatorNode {
   Clock::time_point last_stage_{}, first_dispatch_ = Clock::now();
   int64_t learner_version_ = 0;
   bool learner_seen_ = false;
+  std::string learner_;  // the learner followed
+  Clock::time_point last_learner_status_{};
+  long foreign_sender_ = 0;
   int64_t next_job_ = 0, next_group_ = 0, next_seq_ = 1;
   size_t round_robin_ = 0;
   long jobs_issued_ = 0, jobs_reissued_ = 0, actors_lost_ = 0, groups_used_ = 0, groups_dropped_ = 0, foreign_ = 0;
   std::ofstream metrics_;
+  std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
+  long malformed_ = 0;
 };
 
 }  // namespace evolve

@@ -7,6 +7,7 @@
 #include "evolve/ack_t.hpp"
 #include "evolve/rollout_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/typed_subscription.h"
 #include "learner/grpo_update.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/rollout_codec.h"
@@ -32,10 +33,14 @@ LearnerNode::LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params,
   if (params_.size() != policy.num_params())
     throw std::invalid_argument("learner parameters: " + std::to_string(params_.size()) + " != the policy's " +
                                 std::to_string(policy.num_params()));
-  lcm_->subscribe(RunChannel(options_.run_id, "ROLLOUT"), &LearnerNode::OnChunk, this);
-  lcm_->subscribe(RunChannel(options_.run_id, "RESEND"), &LearnerNode::OnResend, this);
-  lcm_->subscribe(RunChannel(options_.run_id, "STAGE"), &LearnerNode::OnStage, this);
-  lcm_->subscribe(RunChannel(options_.run_id, "HEARTBEAT"), &LearnerNode::OnHeartbeat, this);
+  subscriptions_.push_back(std::make_shared<TypedSubscription<chunk_t>>(
+      lcm_, RunChannel(options_.run_id, "ROLLOUT"), [this](const chunk_t& m) { OnChunk(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<resend_t>>(
+      lcm_, RunChannel(options_.run_id, "RESEND"), [this](const resend_t& m) { OnResend(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
+      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
+      lcm_, RunChannel(options_.run_id, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_));
 }
 
 std::map<std::string, double> LearnerNode::Counters() const {
@@ -45,6 +50,7 @@ std::map<std::string, double> LearnerNode::Counters() const {
           {"rollouts_stale", double(stale_)},
           {"rollouts_invalid", double(invalid_ + rollouts_.rejected())},
           {"dropped_foreign_run", double(foreign_)},
+          {"dropped_malformed", double(malformed_)},
           {"resends_served", double(resends_served_)},
           {"groups_open", double(groups_.size())}};
 }

@@ -16,6 +16,8 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <memory>
+
 #include <deque>
 #include <functional>
 #include <future>
@@ -121,6 +123,8 @@ class LearnerNode {
   bool run_done_ = false;
   long accepted_ = 0, duplicate_ = 0, stale_ = 0, invalid_ = 0, foreign_ = 0, resends_served_ = 0;
   std::chrono::steady_clock::time_point last_status_{};
+  std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
+  long malformed_ = 0;
 };
 
 }  // namespace evolve

@@ -16,9 +16,15 @@
 #include <thread>
 
 #include "critic/progress_critic.h"
+#include "evolve/job_t.hpp"
+#include "evolve/learner_status_t.hpp"
+#include "evolve/rollout_t.hpp"
+#include "lcmtypes/chunking.h"
+#include "lcmtypes/lcm_names.h"
 #include "deploy/cli/process_group.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/vla_policy.h"
+#include "lcmtypes/heartbeat_publisher.h"
 
 namespace evolve {
 namespace {
@@ -56,6 +62,8 @@ class DistributedTest : public ::testing::Test {
   }
 
   void WriteConfig(const json& config) { std::ofstream(dir_ / "config.json") << config.dump(); }
+
+  std::string Url() const { return "udpm://239.255.76.97:" + std::to_string(port_) + "?ttl=0&recv_buf_size=8388608"; }
 
   std::vector<std::string> TttArgs(int actors, int critics) const {
     return {EVOLVE_BIN_DIR "/evolve", "ttt", "--policy", dir_ / "policy.ckpt", "--critic", dir_ / "critic.ckpt",
@@ -238,6 +246,76 @@ TEST_F(DistributedTest, CtrlCStopsEveryProcessItStarted) {
     left += cmd.find("evolve-") != std::string::npos && cmd.find(" " + run_id_ + " ") != std::string::npos;
   }
   EXPECT_EQ(left, 0);
+}
+
+TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheOptimizer) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 3}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  ProcessGroup g;
+  const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (LinesOf(dir_ / "run" / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline)
+    ASSERT_FALSE(g.Wait(ttt, 0.05)) << "the run ended early, see " << dir_ / "ttt.log";
+  lcm::LCM rogue(Url());
+  ASSERT_TRUE(rogue.good());
+  const std::vector<uint8_t> junk = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13};
+  for (const char* noun : {"JOB", "ACK", "ROLLOUT", "WEIGHTS", "RESEND", "STATUS", "STAGE", "HEARTBEAT"})
+    for (int k = 0; k < 3; ++k) rogue.publish(RunChannel(run_id_, noun), junk.data(), junk.size());
+  // A job of another run on this run's channel, for every actor.
+  for (pid_t pid : ActorPids(run_id_)) {
+    job_t j{};
+    j.run_id = "someone_else";
+    j.sender = "coordinator-x-1";
+    j.target = "actor-" + HostName() + "-" + std::to_string(pid);
+    j.suite = "object";
+    j.reward_mode = "interval";
+    rogue.publish(RunChannel(run_id_, "JOB"), &j);
+  }
+  // A stranger claiming to be the learner with weights from the future.
+  learner_status_t st{};
+  st.run_id = run_id_;
+  st.sender = "learner-rogue-1";
+  st.weight_version = 1000000;
+  for (int k = 0; k < 3; ++k) rogue.publish(RunChannel(run_id_, "STATUS"), &st);
+  // A well-formed rollout with NaN inside, from a stranger: validated and rejected.
+  rollout_t r{};
+  r.run_id = run_id_;
+  r.sender = "actor-rogue-1";
+  r.job_id = 999999;
+  r.group_id = 999999;
+  r.group_size = 8;
+  r.temperature = 1.0f;
+  r.num_chunks = 1;
+  r.image = 64;
+  r.image_levels = 1020;
+  r.num_image_values = 6 * 64 * 64;
+  r.images.assign(r.num_image_values, 500);
+  r.num_proprio = 8;
+  r.proprio.assign(8, std::nanf(""));
+  r.num_instruction_tokens = 1;
+  r.instruction_tokens = {1};
+  r.num_action_tokens = 56;
+  r.action_tokens.assign(56, 3);
+  r.logp_old.assign(56, -1.0f);
+  std::vector<uint8_t> bytes(r.getEncodedSize());
+  r.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  PublishChunks(&rogue, RunChannel(run_id_, "ROLLOUT"),
+                SplitIntoChunks({run_id_, "actor-rogue-1", 1, "rollout", 999999}, bytes, 60000), {}, 0);
+  ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  CheckRun(3, 2, 2);
+  std::map<std::string, double> sum;
+  for (const auto& e : fs::directory_iterator(dir_ / "run" / "processes")) {
+    const json s = Read(e.path());
+    for (const auto& [k, v] : s["counters"].items()) sum[s["role"].get<std::string>() + "." + k] += v.get<double>();
+  }
+  EXPECT_GT(sum["actor.dropped_malformed"], 0);
+  EXPECT_GT(sum["learner.dropped_malformed"], 0);
+  EXPECT_GT(sum["coordinator.dropped_malformed"], 0);
+  EXPECT_GT(sum["actor.dropped_foreign_run"], 0);
+  EXPECT_GT(sum["actor.dropped_foreign_sender"], 0);
+  EXPECT_GT(sum["coordinator.dropped_foreign_sender"], 0);
+  EXPECT_GE(sum["learner.rollouts_invalid"], 1);
 }
 
 bool Sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()) == 0; }

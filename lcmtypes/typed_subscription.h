@@ -1,0 +1,45 @@
+#pragma once
+/// @file
+/// TypedSubscription: an LCM subscription that decodes the message itself, so that a
+/// datagram that does not decode (garbage, a wrong fingerprint, a wrong length) is counted
+/// instead of only printed by lcm-cpp, and never reaches the handler. Handlers run on the
+/// thread that calls lcm.handle(); the subscription must outlive it and is unsubscribed on
+/// destruction.
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <functional>
+#include <string>
+
+namespace evolve {
+
+template <typename T>
+class TypedSubscription {
+ public:
+  using Handler = std::function<void(const T&)>;
+  /// `malformed` (may be null) counts the messages that failed to decode; it must outlive
+  /// the subscription.
+  TypedSubscription(lcm::LCM* lcm, const std::string& channel, Handler handler, long* malformed)
+      : lcm_(lcm), handler_(std::move(handler)), malformed_(malformed) {
+    sub_ = lcm_->subscribe(channel, &TypedSubscription::On, this);
+  }
+  ~TypedSubscription() { lcm_->unsubscribe(sub_); }
+  TypedSubscription(const TypedSubscription&) = delete;
+  TypedSubscription& operator=(const TypedSubscription&) = delete;
+
+ private:
+  void On(const lcm::ReceiveBuffer* rb, const std::string&) {
+    T msg;
+    if (msg.decode(rb->data, 0, rb->data_size) != static_cast<int>(rb->data_size)) {
+      if (malformed_) ++*malformed_;
+      return;
+    }
+    handler_(msg);
+  }
+  lcm::LCM* lcm_;
+  Handler handler_;
+  long* malformed_;
+  lcm::Subscription* sub_ = nullptr;
+};
+
+}  // namespace evolve
