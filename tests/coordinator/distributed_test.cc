@@ -65,11 +65,11 @@ class DistributedTest : public ::testing::Test {
 
   std::string Url() const { return "udpm://239.255.76.97:" + std::to_string(port_) + "?ttl=0&recv_buf_size=8388608"; }
 
-  std::vector<std::string> TttArgs(int actors, int critics) const {
+  std::vector<std::string> TttArgs(int actors, int critics, const std::string& run_id = "",
+                                   const std::string& out = "run") const {
     return {EVOLVE_BIN_DIR "/evolve", "ttt", "--policy", dir_ / "policy.ckpt", "--critic", dir_ / "critic.ckpt",
-            "--config", dir_ / "config.json", "--out", dir_ / "run", "--no-eval", "--actors", std::to_string(actors),
-            "--critics", std::to_string(critics), "--run-id", run_id_, "--lcm-url",
-            "udpm://239.255.76.97:" + std::to_string(port_) + "?ttl=0&recv_buf_size=8388608"};
+            "--config", dir_ / "config.json", "--out", dir_ / out, "--no-eval", "--actors", std::to_string(actors),
+            "--critics", std::to_string(critics), "--run-id", run_id.empty() ? run_id_ : run_id, "--lcm-url", Url()};
   }
 
   static json Read(const fs::path& p) {
@@ -79,8 +79,8 @@ class DistributedTest : public ::testing::Test {
   }
 
   // Everything a finished run must show; `actors` that finished must hold the final weights.
-  void CheckRun(int iterations, int tasks, int min_finished_actors) {
-    const fs::path run = dir_ / "run";
+  void CheckRun(int iterations, int tasks, int min_finished_actors, const std::string& out = "run") {
+    const fs::path run = dir_ / out;
     std::ifstream metrics(run / "metrics.jsonl");
     int lines = 0;
     for (std::string line; std::getline(metrics, line);) {
@@ -194,6 +194,30 @@ TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {
   // CheckRun expects every process to exit 0; relax that for the killed one.
   std::ofstream(run / "processes.json") << json::array().dump();
   CheckRun(4, 3, 2);
+}
+
+TEST_F(DistributedTest, TwoRunsOnOneNetworkNeverSeeEachOther) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  ProcessGroup g;
+  const size_t a = g.Spawn("ttt-a", TttArgs(2, 1, run_id_ + "a", "run_a"), dir_ / "ttt_a.log");
+  const size_t b = g.Spawn("ttt-b", TttArgs(2, 1, run_id_ + "b", "run_b"), dir_ / "ttt_b.log");
+  ASSERT_TRUE(g.Wait(a, 240) && g.Wait(b, 240));
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[a]), "exit 0");
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[b]), "exit 0");
+  for (const std::string out : {"run_a", "run_b"}) {
+    CheckRun(2, 2, 2, out);
+    // The learner took exactly its own coordinator's rollouts, and nobody saw a stranger.
+    long rollouts = 0;
+    std::ifstream metrics(dir_ / out / "metrics.jsonl");
+    for (std::string line; std::getline(metrics, line);) rollouts += json::parse(line)["rollouts"].get<long>();
+    for (const auto& e : fs::directory_iterator(dir_ / out / "processes")) {
+      const json s = Read(e.path());
+      if (s["role"] == "learner") EXPECT_EQ(s["counters"]["rollouts_accepted"].get<long>(), rollouts) << out;
+      for (const char* k : {"dropped_foreign_run", "dropped_foreign_sender", "dropped_malformed"})
+        if (s["counters"].contains(k)) EXPECT_EQ(s["counters"][k].get<double>(), 0) << out << " " << k;
+    }
+  }
 }
 
 TEST_F(DistributedTest, OnlyTheOracleBaselineConsultsTheSimulatorsSuccess) {
