@@ -70,7 +70,9 @@ void ActorNode::OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t
   a.target = m->sender;
   a.seq = m->seq;
   lcm_->publish(ack_channel_, &a);  // every copy is acknowledged: the first ack may be lost
-  if (!seen_jobs_.Insert(m->job_id)) {
+  // A retransmission of one dispatch carries its sequence number; a job issued again (its
+  // first rollout was lost, rejected, or died with a learner) carries a new one and runs again.
+  if (!seen_jobs_.Insert({m->sender, m->seq})) {
     ++jobs_duplicate_;
     return;
   }

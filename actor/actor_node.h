@@ -1,8 +1,8 @@
 #pragma once
 /// @file
 /// ActorNode: the body of evolve-actor (DESIGN.md section 2). It takes the rollout jobs the
-/// coordinator addresses to it (acknowledging each; duplicates are re-acknowledged and
-/// ignored), runs each with the newest whole, checksum-verified weights it holds (never a
+/// coordinator addresses to it (acknowledging each; retransmitted copies are
+/// re-acknowledged and ignored), runs each with the newest whole, checksum-verified weights it holds (never a
 /// partial set: weights arrive as chunks and are adopted only between rollouts), asks the
 /// critic pool every Δ_check steps through CriticClient, and sends the finished rollout to
 /// the learner in paced chunks, retransmitted until the learner acknowledges it. It
@@ -88,7 +88,7 @@ class ActorNode {
   CriticClient critic_;
   RetransmitQueue retransmit_;
   ChunkAssembler weight_chunks_{4};
-  DedupWindow<int64_t> seen_jobs_;
+  DedupWindow<std::pair<std::string, int64_t>> seen_jobs_;  // (coordinator, dispatch seq)
   std::deque<job_t> jobs_;
   std::map<std::pair<std::string, int>, Scene> scenes_;
   // Weights in use (adopted between rollouts) and the newest whole set received.

@@ -97,7 +97,17 @@ void CoordinatorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, co
     ++foreign_sender_;
     return;
   }
-  if (s->sender != learner_) learner_version_ = 0;
+  if (!learner_.empty() && s->sender != learner_) {
+    // A restarted learner: rollouts of groups it never finished died with the old one, so
+    // their jobs run again (it refuses the ones its checkpoint already holds).
+    std::fprintf(stderr, "%s: learner %s replaces %s\n", options_.sender.c_str(), s->sender.c_str(), learner_.c_str());
+    for (auto& [id, j] : jobs_) {
+      if (!j.done || groups_.at(j.msg.group_id).finished) continue;
+      j.done = false;
+      if (j.actor.empty()) continue;
+      Requeue(id);
+    }
+  }
   learner_ = s->sender;
   last_learner_status_ = Clock::now();
   learner_seen_ = true;

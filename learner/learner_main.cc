@@ -1,5 +1,7 @@
 // evolve-learner: the GRPO learner of a TTT run. Thin main: parse flags, load the start
 // policy, wire the node, serve until the run ends or SIGINT/SIGTERM.
+#include <unistd.h>
+
 #include <cstdio>
 
 #include "deploy/cli/process_summary.h"
@@ -42,6 +44,12 @@ int main(int argc, char** argv) {
     o.status_period_s = c.status_period_s;
     InstallStopSignals();
     LearnerNode node(setup.lcm.get(), policy, ckpt.params, o);
+    // A run directory with a learner checkpoint: this is a restart, continue from it.
+    if (!o.out_dir.empty() && access((o.out_dir + "/policy_latest.ckpt").c_str(), R_OK) == 0) {
+      if (!node.Resume(&error)) throw std::runtime_error("cannot resume: " + error);
+      std::fprintf(stderr, "evolve-learner %s: resuming at weight version %lld\n", o.sender.c_str(),
+                   static_cast<long long>(node.weight_version()));
+    }
     std::fprintf(stderr, "evolve-learner %s: serving run %s from %s\n", o.sender.c_str(), o.run_id.c_str(),
                  flags.Get("policy").c_str());
     const bool finished = node.Run(StopRequested);

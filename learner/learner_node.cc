@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "evolve/ack_t.hpp"
 #include "evolve/rollout_t.hpp"
@@ -124,6 +125,7 @@ void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::st
   member.reward = m.reward;
   member.critic_calls = m.critic_calls;
   accepted_jobs_.Insert(m.job_id);
+  accepted_order_.push_back(m.job_id);
   ++accepted_;
   g.members.emplace(m.member, std::move(member));
   if (static_cast<int>(g.members.size()) == g.size) ready_.push_back(m.group_id);
@@ -177,8 +179,8 @@ void LearnerNode::FinishUpdate() {
   if (done_.size() > kDoneKept) done_.pop_front();
   groups_.erase(updating_group_);
   updating_group_ = -1;
+  WriteCheckpoint();  // before anyone sees the version: a restart resumes exactly here
   Broadcast();
-  WriteCheckpoint();
   PublishStatus();
 }
 
@@ -256,16 +258,60 @@ void LearnerNode::PublishStatus() {
 
 void LearnerNode::WriteCheckpoint() {
   if (options_.out_dir.empty()) return;
-  nlohmann::json meta = {{"kind", "policy"}, {"weight_version", version_}, {"updates", adam_.steps()}};
+  nlohmann::json done = nlohmann::json::array();
+  for (const Done& d : done_)
+    done.push_back({d.group, d.used, d.reward_sum, d.rollouts, d.critic_calls, d.version});
+  // Jobs of groups still open are left out: their rollouts die with this process, and a
+  // restarted learner must take them again.
+  std::set<int64_t> open;
+  for (const auto& [id, g] : groups_)
+    for (const auto& [i, m] : g.members) open.insert(m.job_id);
+  std::vector<int64_t> accepted;
+  for (int64_t id : accepted_order_)
+    if (!open.count(id)) accepted.push_back(id);
+  nlohmann::json meta = {{"kind", "policy"},
+                         {"weight_version", version_},
+                         {"updates", adam_.steps()},
+                         {"learner_state", {{"done", done}, {"accepted_jobs", accepted}, {"rollouts_accepted", static_cast<long>(accepted.size())}}}};
   std::string error;
-  // SaveCheckpoint writes a temporary file and renames it: a reader never sees half a file.
+  // One file, written to a temporary name and renamed: a reader (or a restarted learner)
+  // never sees half of it, nor weights without the state that produced them.
   if (!nn::SaveCheckpoint(options_.out_dir + "/policy_latest.ckpt",
                           {policy_.architecture(), params_, {adam_.State()}, meta.dump()}, &error))
     std::fprintf(stderr, "%s: checkpoint not written: %s\n", options_.sender.c_str(), error.c_str());
 }
 
+bool LearnerNode::Resume(std::string* error) {
+  const std::string path = options_.out_dir + "/policy_latest.ckpt";
+  nn::Checkpoint ckpt;
+  if (options_.out_dir.empty() || !nn::LoadCheckpoint(path, policy_.architecture(), &ckpt, error)) return false;
+  nlohmann::json meta;
+  try {
+    meta = nlohmann::json::parse(ckpt.metadata);
+  } catch (const nlohmann::json::exception& e) {
+    *error = path + ": metadata is not JSON";
+    return false;
+  }
+  if (!meta.contains("learner_state") || ckpt.extra.size() != 1 || ckpt.params.size() != params_.size()) {
+    *error = path + ": not a learner checkpoint (no learner state or optimizer state)";
+    return false;
+  }
+  params_ = ckpt.params;
+  adam_.SetState(ckpt.extra[0]);
+  version_ = meta["weight_version"].get<int64_t>();
+  const auto& st = meta["learner_state"];
+  done_.clear();
+  for (const auto& d : st["done"])
+    done_.push_back({d[0].get<int64_t>(), d[1].get<bool>(), d[2].get<double>(), d[3].get<int>(), d[4].get<int>(),
+                     d[5].get<int64_t>()});
+  accepted_order_ = st["accepted_jobs"].get<std::vector<int64_t>>();
+  for (int64_t id : accepted_order_) accepted_jobs_.Insert(id);
+  accepted_ = st["rollouts_accepted"].get<long>();
+  return true;
+}
+
 bool LearnerNode::Run(const std::function<bool()>& stop) {
-  Broadcast();  // version 0: the actors' starting weights
+  Broadcast();  // the actors' starting weights (version 0, or the resumed one)
   PublishStatus();
   auto service = [&](int timeout_ms) {
     lcm_->handleTimeout(timeout_ms);

@@ -65,6 +65,12 @@ class LearnerNode {
   /// Returns true when the run finished.
   bool Run(const std::function<bool()>& stop);
 
+  /// Continues a run from the checkpoint this node's WriteCheckpoint left in out_dir
+  /// (parameters, optimizer state, weight version, finished groups, accepted jobs): no
+  /// update is lost or applied twice, no group counted twice. Returns false with `*error`
+  /// when there is none or it does not fit this policy. Call before Run().
+  bool Resume(std::string* error);
+
   int64_t weight_version() const { return version_; }
   int64_t weight_checksum() const { return checksum_; }
   const nn::Vec& params() const { return params_; }
@@ -110,6 +116,7 @@ class LearnerNode {
   HeartbeatPublisher heartbeat_;
   ChunkAssembler rollouts_{64};
   DedupWindow<int64_t> accepted_jobs_{1 << 20};
+  std::vector<int64_t> accepted_order_;  // every accepted job id, for the checkpoint
   std::map<int64_t, Group> groups_;
   std::deque<int64_t> ready_;          // complete groups waiting for the update worker
   std::future<void> update_;           // the update in flight
