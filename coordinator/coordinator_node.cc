@@ -271,9 +271,11 @@ void CoordinatorNode::PublishStage(bool done) {
   s.utime = NowMicros();
   s.run_id = options_.run_id;
   s.iteration = iteration_;
-  auto it = open_.find(iteration_);
-  s.stage = it != open_.end() ? it->second.metrics.stage : config_.horizon.Stage(iteration_);
-  s.horizon = it != open_.end() ? it->second.metrics.horizon : 0;
+  // After the last iteration, the stage of the last one.
+  const int shown = std::min(iteration_, config_.iterations - 1);
+  s.stage = config_.horizon.Stage(shown);
+  s.horizon = 0;
+  for (int t : tasks_) s.horizon = std::max(s.horizon, HorizonOf(t, shown));
   s.weight_version = learner_version_;
   s.done = done;
   lcm_->publish(stage_channel_, &s);

@@ -72,6 +72,8 @@ int Ttt(int argc, char** argv) {
   flags.Add("trials", "50", "evaluation trials per task, [1, 50]");
   flags.Add("eval-before", "", "evaluation JSON of the start policy to reuse instead of evaluating it again");
   flags.AddSwitch("no-eval", "skip the evaluations before and after");
+  flags.AddSwitch("log", "record the run's control and status traffic with lcm-logger into RUN_DIR/lcm.log");
+  flags.AddSwitch("log-all", "record every channel of the run (weights and rollouts too: large)");
   if (!flags.Parse(argc, argv)) return 0;
 
   TttLaunch launch;
@@ -110,6 +112,8 @@ int Ttt(int argc, char** argv) {
   }
   launch.lcm_url = ResolveLcmUrl(flags.Get("lcm-url"));
   if (launch.lcm_url.empty()) launch.lcm_url = kDefaultRunLcmUrl;
+  launch.log = flags.Switch("log");
+  launch.log_all = flags.Switch("log-all");
   const int trials = static_cast<int>(flags.GetInt("trials", 1, 50));
   const bool eval = !flags.Switch("no-eval");
   PrepareRunDirectory(launch, prog);

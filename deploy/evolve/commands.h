@@ -18,5 +18,6 @@ int CriticTrain(int argc, char** argv);
 int CriticEval(int argc, char** argv);
 int TttLocal(int argc, char** argv);
 int Ttt(int argc, char** argv);
+int Monitor(int argc, char** argv);
 
 }  // namespace evolve::cli

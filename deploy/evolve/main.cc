@@ -25,6 +25,7 @@ const Command kCommands[] = {
     {"critic-eval", evolve::cli::CriticEval, "F1 / calls / correlation of progress-estimation strategies, and a plot"},
     {"eval", evolve::cli::Eval, "success rates of a policy on a suite's evaluation init states"},
     {"ttt-local", evolve::cli::TttLocal, "test-time training in one process (the reference loop)"},
+    {"monitor", evolve::cli::Monitor, "live dashboard of a run from its LCM traffic (or a played-back log)"},
     {"ttt", evolve::cli::Ttt, "distributed test-time training: every role its own process over LCM, evaluation before and after"},
     {"bench", evolve::cli::Bench, "benchmarks: `evolve bench sim`, `evolve bench policy`"},
 };

@@ -1,9 +1,11 @@
 #include "deploy/evolve/ttt_launch.h"
 
 #include <sys/stat.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
@@ -54,6 +56,12 @@ bool RunStateDone(const std::string& out) {
   }
 }
 
+std::string LcmLoggerPath() {
+  for (const char* p : {"/usr/bin/lcm-logger", "/usr/local/bin/lcm-logger"})
+    if (access(p, X_OK) == 0) return p;
+  throw std::runtime_error("--log needs lcm-logger (Debian package liblcm-bin)");
+}
+
 }  // namespace
 
 void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
@@ -81,6 +89,14 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
   std::remove((l.out + "/metrics.jsonl").c_str());
   ProcessGroup g;
   std::vector<size_t> critics, actors;
+  if (l.log || l.log_all) {
+    std::string run = l.run_id;
+    for (auto& ch : run) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
+    const std::string channels = l.log_all ? "EVOLVE_" + run + "_.*"
+                                           : "EVOLVE_" + run + "_(HEARTBEAT|STAGE|STATUS|JOB|ACK|RESEND|CRITIC_REP)";
+    g.Spawn("lcm-logger", {LcmLoggerPath(), "-q", "-f", "--lcm-url=" + l.lcm_url, "--channel=" + channels, l.out + "/lcm.log"},
+            l.out + "/logs/lcm-logger.log");
+  }
   for (int i = 0; i < l.critics; ++i)
     critics.push_back(g.Spawn("critic-" + std::to_string(i), args("evolve-critic", {"--critic", l.critic}),
                               l.out + "/logs/critic-" + std::to_string(i) + ".log"));
@@ -144,6 +160,9 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
   // The learner and the actors finish by themselves once they see the run's end.
   g.Wait(learner, 30);
   for (size_t a : actors) g.Wait(a, 20);
+  for (size_t c : critics) g.Signal(c, SIGTERM);
+  for (size_t c : critics) g.Wait(c, 5);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the logger records the last heartbeats
   g.StopAll();
   result.processes = g.processes();
   for (const auto& m : ReadMetrics(l.out + "/metrics.jsonl")) {

@@ -22,6 +22,9 @@ struct TttLaunch {
   TttConfig config;
   int actors = 3, critics = 2;
   std::string policy, critic, out, run_id, lcm_url;
+  /// Record the run's LCM traffic into out/lcm.log with lcm-logger: the control and status
+  /// channels (what `evolve monitor` needs), or every channel of the run with log_all.
+  bool log = false, log_all = false;
 };
 
 struct TttRunResult {

@@ -389,6 +389,50 @@ TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheO
   EXPECT_GE(sum["learner.rollouts_invalid"], 1);
 }
 
+TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  const std::string replay_url = "udpm://239.255.76.98:" + std::to_string(port_) + "?ttl=0&recv_buf_size=8388608";
+  ProcessGroup g;
+  const size_t live = g.Spawn("monitor-live",
+                              {EVOLVE_BIN_DIR "/evolve", "monitor", "--lcm-url", Url(), "--run-id", run_id_,
+                               "--json", dir_ / "live.json"},
+                              dir_ / "live.txt");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  std::vector<std::string> args = TttArgs(2, 1);
+  args.push_back("--log");
+  const size_t ttt = g.Spawn("ttt", args, dir_ / "ttt.log");
+  ASSERT_TRUE(g.Wait(ttt, 240));
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  g.Signal(live, SIGINT);
+  ASSERT_TRUE(g.Wait(live, 10));
+  ASSERT_TRUE(fs::exists(dir_ / "run" / "lcm.log"));
+  const size_t replayed = g.Spawn("monitor-replay",
+                                  {EVOLVE_BIN_DIR "/evolve", "monitor", "--lcm-url", replay_url, "--run-id", run_id_,
+                                   "--json", dir_ / "replay.json"},
+                                  dir_ / "replay.txt");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const size_t player = g.Spawn("lcm-logplayer",
+                                {"/usr/bin/lcm-logplayer", "--lcm-url=" + replay_url, dir_ / "run" / "lcm.log"},
+                                dir_ / "player.txt");
+  ASSERT_TRUE(g.Wait(player, 120));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  g.Signal(replayed, SIGINT);
+  ASSERT_TRUE(g.Wait(replayed, 10));
+  const json a = Read(dir_ / "live.json")["runs"][run_id_], b = Read(dir_ / "replay.json")["runs"][run_id_];
+  ASSERT_FALSE(a.is_null());
+  ASSERT_FALSE(b.is_null()) << "the replay showed nothing";
+  for (const char* k : {"iteration", "stage", "horizon", "weight_version", "done", "critic_calls", "rollouts_accepted"})
+    EXPECT_EQ(a[k], b[k]) << k;
+  EXPECT_NEAR(a["mean_reward"].get<double>(), b["mean_reward"].get<double>(), 1e-9);
+  ASSERT_EQ(a["processes"].size(), b["processes"].size());
+  EXPECT_EQ(a["processes"].size(), 2u + 1u + 1u + 1u);  // actors, critic, learner, coordinator
+  for (size_t i = 0; i < a["processes"].size(); ++i)
+    for (const char* k : {"sender", "role", "host", "pid", "state", "weight_version", "silent"})
+      EXPECT_EQ(a["processes"][i][k], b["processes"][i][k]) << a["processes"][i]["sender"] << " " << k;
+}
+
 bool Sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()) == 0; }
 
 TEST_F(DistributedTest, TenPercentOfDatagramsDroppedStillFinishesOnOneWeightSet) {

@@ -1,0 +1,67 @@
+// evolve monitor: a live terminal dashboard of a run, from its LCM traffic alone.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+#include "deploy/cli/stop_signal.h"
+#include "deploy/evolve/cli_common.h"
+#include "deploy/evolve/commands.h"
+#include "deploy/evolve/run_monitor.h"
+#include "lcmtypes/lcm_names.h"
+
+namespace evolve::cli {
+
+int Monitor(int argc, char** argv) {
+  const std::string prog = "evolve monitor";
+  FlagParser flags(prog,
+                   "A live dashboard of a run from its LCM traffic: every process (role, host, pid, state, last "
+                   "heartbeat, throughput), iteration, stage, horizon, weight version, reward; silent processes "
+                   "marked. Works from any machine on the network, or on a log played back with lcm-logplayer.");
+  flags.Add("run-id", "", "run to watch (default: every run heard)");
+  flags.Add("lcm-url", "", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");
+  flags.Add("silent-after", "3", "seconds without a heartbeat after which a process is marked silent");
+  flags.Add("refresh", "1", "seconds between redraws, [0.1, 60]");
+  flags.Add("duration", "0", "stop after this many seconds and print the last view (0: until Ctrl-C)");
+  flags.Add("json", "", "write the last view as JSON to this file when stopping");
+  if (!flags.Parse(argc, argv)) return 0;
+  const std::string run_id = flags.Get("run-id");
+  if (!run_id.empty()) {
+    try {
+      ValidateRunId(run_id);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(prog + ": --run-id: " + e.what());
+    }
+  }
+  const double refresh = flags.GetDouble("refresh", 0.1, 60);
+  const double duration = flags.GetDouble("duration", 0, 1e7);
+  const std::string json_path = flags.Get("json");
+  if (!json_path.empty()) CheckOutputPath(json_path, ".json", prog);
+  const std::string url = ResolveLcmUrl(flags.Get("lcm-url"));
+  lcm::LCM lcm(url);
+  if (!lcm.good()) throw std::runtime_error("LCM did not start on '" + url + "'");
+  RunMonitor monitor(&lcm, run_id, flags.GetDouble("silent-after", 0.1, 3600));
+  InstallStopSignals();
+  const bool tty = isatty(1);
+  const auto start = std::chrono::steady_clock::now();
+  auto last_draw = start;
+  while (!StopRequested()) {
+    lcm.handleTimeout(50);
+    const auto now = std::chrono::steady_clock::now();
+    if (duration > 0 && std::chrono::duration<double>(now - start).count() >= duration) break;
+    if (tty && std::chrono::duration<double>(now - last_draw).count() >= refresh) {
+      std::printf("\033[H\033[2J%s", monitor.Render().c_str());
+      std::fflush(stdout);
+      last_draw = now;
+    }
+  }
+  std::printf("%s", monitor.Render().c_str());
+  if (!json_path.empty()) {
+    std::ofstream f(json_path, std::ios::trunc);
+    f << monitor.Snapshot().dump(2) << "\n";
+  }
+  return 0;
+}
+
+}  // namespace evolve::cli

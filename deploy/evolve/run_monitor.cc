@@ -1,0 +1,149 @@
+#include "deploy/evolve/run_monitor.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+#include "lcmtypes/lcm_names.h"
+
+namespace evolve::cli {
+namespace {
+double CounterOf(const heartbeat_t& h, const std::string& name) {
+  for (int i = 0; i < h.num_counters; ++i)
+    if (h.counter_names[i] == name) return h.counter_values[i];
+  return 0;
+}
+// "EVOLVE_<RUN>_<NOUN>" -> the run as it appears in channels (upper case).
+std::string RunOfChannel(const std::string& channel, const std::string& noun) {
+  const size_t pre = std::string("EVOLVE_").size();
+  return channel.substr(pre, channel.size() - pre - noun.size() - 1);
+}
+}  // namespace
+
+std::string RateCounter(const std::string& role) {
+  if (role == "actor") return "jobs_done";
+  if (role == "critic") return "requests";
+  if (role == "learner") return "rollouts_accepted";
+  if (role == "coordinator") return "jobs_issued";
+  return "";
+}
+
+RunMonitor::RunMonitor(lcm::LCM* lcm, std::string run_id, double silent_after_s)
+    : run_id_(std::move(run_id)), silent_after_s_(silent_after_s) {
+  if (run_id_.empty()) {
+    lcm->subscribe("EVOLVE_.*_HEARTBEAT", &RunMonitor::OnHeartbeat, this);
+    lcm->subscribe("EVOLVE_.*_STAGE", &RunMonitor::OnStage, this);
+    lcm->subscribe("EVOLVE_.*_STATUS", &RunMonitor::OnStatus, this);
+  } else {
+    lcm->subscribe(RunChannel(run_id_, "HEARTBEAT"), &RunMonitor::OnHeartbeat, this);
+    lcm->subscribe(RunChannel(run_id_, "STAGE"), &RunMonitor::OnStage, this);
+    lcm->subscribe(RunChannel(run_id_, "STATUS"), &RunMonitor::OnStatus, this);
+  }
+}
+
+void RunMonitor::Seen(int64_t utime) {
+  ++messages_;
+  now_utime_ = std::max(now_utime_, utime);
+}
+
+void RunMonitor::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* m) {
+  if (!run_id_.empty() && m->run_id != run_id_) return;
+  Seen(m->utime);
+  Process& p = runs_[m->run_id].processes[m->sender];
+  if (p.first_utime == 0) {
+    p.first_utime = m->utime;
+    p.first_value = CounterOf(*m, RateCounter(m->role));
+  }
+  if (m->utime >= p.last.utime) p.last = *m;
+}
+
+void RunMonitor::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
+  if (!run_id_.empty() && m->run_id != run_id_) return;
+  Seen(m->utime);
+  Run& r = runs_[m->run_id];
+  if (!r.has_stage || m->utime >= r.stage.utime) r.stage = *m;
+  r.has_stage = true;
+}
+
+void RunMonitor::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m) {
+  if (!run_id_.empty() && m->run_id != run_id_) return;
+  Seen(m->utime);
+  Run& r = runs_[m->run_id];
+  if (!r.has_status || m->utime >= r.status.utime) r.status = *m;
+  r.has_status = true;
+}
+
+nlohmann::json RunMonitor::Snapshot() const {
+  nlohmann::json out = {{"runs", nlohmann::json::object()}};
+  for (const auto& [id, r] : runs_) {
+    nlohmann::json run = {{"iteration", r.has_stage ? r.stage.iteration : -1},
+                          {"stage", r.has_stage ? r.stage.stage : -1},
+                          {"horizon", r.has_stage ? r.stage.horizon : 0},
+                          {"done", r.has_stage && r.stage.done},
+                          {"weight_version", r.has_status ? r.status.weight_version : -1}};
+    // Recent mean reward and critic calls: the learner's last ten finished groups.
+    double reward = 0;
+    long rollouts = 0, calls = 0;
+    if (r.has_status) {
+      for (int i = std::max(0, r.status.num_done - 10); i < r.status.num_done; ++i) {
+        reward += r.status.done_reward_sum[i];
+        rollouts += r.status.done_rollouts[i];
+      }
+      for (int i = 0; i < r.status.num_done; ++i) calls += r.status.done_critic_calls[i];
+    }
+    run["mean_reward"] = rollouts ? reward / rollouts : 0.0;
+    run["critic_calls"] = calls;
+    run["rollouts_accepted"] = r.has_status ? r.status.rollouts_accepted : 0;
+    run["processes"] = nlohmann::json::array();
+    for (const auto& [sender, p] : r.processes) {
+      const double age = (now_utime_ - p.last.utime) * 1e-6;
+      const std::string counter = RateCounter(p.last.role);
+      const double span = (p.last.utime - p.first_utime) * 1e-6;
+      const double rate = span > 0 ? (CounterOf(p.last, counter) - p.first_value) / span : 0.0;
+      run["processes"].push_back({{"sender", sender},
+                                  {"role", p.last.role},
+                                  {"host", p.last.host},
+                                  {"pid", p.last.pid},
+                                  {"state", p.last.state},
+                                  {"silent", p.last.state != "stopping" && age > silent_after_s_},
+                                  {"last_heartbeat_age_s", age},
+                                  {"weight_version", p.last.weight_version},
+                                  {"rate", rate},
+                                  {"rate_counter", counter}});
+    }
+    out["runs"][id] = run;
+  }
+  return out;
+}
+
+std::string RunMonitor::Render() const {
+  const nlohmann::json s = Snapshot();
+  std::ostringstream o;
+  if (s["runs"].empty()) o << "no run heard yet (" << messages_ << " messages)\n";
+  char line[256];
+  for (const auto& [id, r] : s["runs"].items()) {
+    std::snprintf(line, sizeof(line),
+                  "run %s  iteration %d  stage %d  horizon %d  weight version %lld  mean reward %.3f  critic calls %ld  "
+                  "rollouts %lld%s\n",
+                  id.c_str(), r["iteration"].get<int>(), r["stage"].get<int>(), r["horizon"].get<int>(),
+                  static_cast<long long>(r["weight_version"].get<int64_t>()), r["mean_reward"].get<double>(),
+                  r["critic_calls"].get<long>(), static_cast<long long>(r["rollouts_accepted"].get<int64_t>()),
+                  r["done"].get<bool>() ? "  (done)" : "");
+    o << line;
+    std::snprintf(line, sizeof(line), "  %-32s %-12s %-10s %8s %-9s %9s %7s  %s\n", "process", "role", "host", "pid",
+                  "state", "heard", "version", "throughput");
+    o << line;
+    for (const auto& p : r["processes"]) {
+      std::snprintf(line, sizeof(line), "  %-32.32s %-12s %-10.10s %8d %-9s %7.1f s %7lld  %.2f %s/s%s\n",
+                    p["sender"].get<std::string>().c_str(), p["role"].get<std::string>().c_str(),
+                    p["host"].get<std::string>().c_str(), p["pid"].get<int>(), p["state"].get<std::string>().c_str(),
+                    p["last_heartbeat_age_s"].get<double>(), static_cast<long long>(p["weight_version"].get<int64_t>()),
+                    p["rate"].get<double>(), p["rate_counter"].get<std::string>().c_str(),
+                    p["silent"].get<bool>() ? "   << SILENT" : "");
+      o << line;
+    }
+  }
+  return o.str();
+}
+
+}  // namespace evolve::cli
