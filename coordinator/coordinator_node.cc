@@ -343,10 +343,16 @@ bool CoordinatorNode::Run(const std::function<bool()>& stop,
     if (iteration_ >= config_.iterations) {
       WriteRunState(true);
       const auto end = Clock::now();
+      // Announce the end for a while, ten times a second (handleTimeout returns at every
+      // datagram, this process's own included, so the pace is kept by the clock).
+      auto next = Clock::now();
       while (Since(end) < options_.done_publish_s && !stop()) {
-        PublishStage(true);
-        heartbeat_.Maybe("stopping", learner_version_, 0.0f, Counters(), true);
-        lcm_->handleTimeout(100);
+        if (Clock::now() >= next) {
+          PublishStage(true);
+          heartbeat_.Maybe("stopping", learner_version_, 0.0f, Counters(), true);
+          next = Clock::now() + std::chrono::milliseconds(100);
+        }
+        lcm_->handleTimeout(20);
       }
       return true;
     }

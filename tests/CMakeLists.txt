@@ -71,3 +71,18 @@ evolve_test(distributed_test coordinator/distributed_test.cc)
 target_link_libraries(distributed_test PRIVATE evolve_cli evolve_critic evolve_policy evolve_lcm nlohmann_json::nlohmann_json)
 target_compile_definitions(distributed_test PRIVATE EVOLVE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(distributed_test evolve evolve-critic evolve-actor evolve-learner evolve-coordinator)
+
+# A Java subscriber that decodes a live run with Debian's lcm.jar and the types jar.
+set(decode_run_classes ${CMAKE_CURRENT_BINARY_DIR}/java)
+add_custom_command(
+  OUTPUT ${decode_run_classes}/DecodeRun.class
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${decode_run_classes}
+  COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -source 8 -target 8 -cp ${LCM_JAR}:${CMAKE_BINARY_DIR}/evolve_lcmtypes.jar
+          -d ${decode_run_classes} ${CMAKE_CURRENT_SOURCE_DIR}/java/DecodeRun.java
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/java/DecodeRun.java evolve_lcmtypes_gen
+  COMMENT "DecodeRun.class")
+add_custom_target(decode_run_java ALL DEPENDS ${decode_run_classes}/DecodeRun.class)
+add_dependencies(distributed_test decode_run_java)
+target_compile_definitions(distributed_test PRIVATE
+  EVOLVE_JAVA_CLASSPATH="${LCM_JAR}:${CMAKE_BINARY_DIR}/evolve_lcmtypes.jar:${decode_run_classes}"
+  EVOLVE_JAVA="${Java_JAVA_EXECUTABLE}")

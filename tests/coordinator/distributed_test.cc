@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -431,6 +432,37 @@ TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
   for (size_t i = 0; i < a["processes"].size(); ++i)
     for (const char* k : {"sender", "role", "host", "pid", "state", "weight_version", "silent"})
       EXPECT_EQ(a["processes"][i][k], b["processes"][i][k]) << a["processes"][i]["sender"] << " " << k;
+}
+
+TEST_F(DistributedTest, JavaTypesDecodeEveryChannelOfALiveRun) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0}}, {"iterations", 2}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  ProcessGroup g;
+  const size_t java = g.Spawn("java", {EVOLVE_JAVA, "-cp", EVOLVE_JAVA_CLASSPATH, "DecodeRun", Url(), run_id_, "120"},
+                              dir_ / "java.txt");
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // the JVM starts
+  const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
+  ASSERT_TRUE(g.Wait(ttt, 240));
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  ASSERT_TRUE(g.Wait(java, 60));
+  std::ifstream f(dir_ / "java.txt");
+  std::map<std::string, std::pair<int, int>> counts;
+  for (std::string line; std::getline(f, line);) {
+    std::istringstream in(line);
+    std::string channel;
+    int seen = 0, decoded = 0;
+    if (line.rfind("EVOLVE_", 0) == 0 && in >> channel >> seen >> decoded) counts[channel] = {seen, decoded};
+  }
+  std::string run = run_id_;
+  for (auto& c : run) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  for (const char* noun : {"JOB", "ACK", "ROLLOUT", "WEIGHTS", "STATUS", "STAGE", "HEARTBEAT", "CRITIC_REQ",
+                           "CRITIC_REP"}) {
+    const std::string ch = "EVOLVE_" + run + "_" + noun;
+    ASSERT_TRUE(counts.count(ch)) << ch << " never heard by the Java subscriber";
+    EXPECT_GT(counts[ch].second, 0) << ch;
+    EXPECT_EQ(counts[ch].first, counts[ch].second) << ch << ": some messages did not decode in Java";
+  }
+  for (const auto& [ch, c] : counts) EXPECT_EQ(c.first, c.second) << ch;
 }
 
 bool Sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()) == 0; }
