@@ -369,10 +369,19 @@ TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheO
   r.num_action_tokens = 56;
   r.action_tokens.assign(56, 3);
   r.logp_old.assign(56, -1.0f);
-  std::vector<uint8_t> bytes(r.getEncodedSize());
-  r.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
-  PublishChunks(&rogue, RunChannel(run_id_, "ROLLOUT"),
-                SplitIntoChunks({run_id_, "actor-rogue-1", 1, "rollout", 999999}, bytes, 60000), {}, 0);
+  // Sent three times each (datagrams may be lost); the second claims weights from the future.
+  for (int copy = 0; copy < 3; ++copy) {
+    for (int64_t version : {int64_t{0}, int64_t{1000000}}) {
+      r.weight_version = version;
+      r.job_id = 999999 - (version > 0);
+      std::vector<uint8_t> bytes(r.getEncodedSize());
+      r.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+      PublishChunks(&rogue, RunChannel(run_id_, "ROLLOUT"),
+                    SplitIntoChunks({run_id_, "actor-rogue-1", copy * 2 + (version > 0), "rollout", r.job_id}, bytes,
+                                    60000),
+                    {}, 20e6);
+    }
+  }
   ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish";
   ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
   CheckRun(3, 2, 2);
@@ -387,7 +396,10 @@ TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheO
   EXPECT_GT(sum["actor.dropped_foreign_run"], 0);
   EXPECT_GT(sum["actor.dropped_foreign_sender"], 0);
   EXPECT_GT(sum["coordinator.dropped_foreign_sender"], 0);
-  EXPECT_GE(sum["learner.rollouts_invalid"], 1);
+  // The NaN rollout is invalid (or stale, if the learner is far along); the one from the
+  // future is stale. Neither reached a group: the weight version equals the groups used.
+  EXPECT_GE(sum["learner.rollouts_invalid"] + sum["learner.rollouts_stale"], 2);
+  EXPECT_GE(sum["learner.rollouts_stale"], 1);
 }
 
 TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
