@@ -63,13 +63,8 @@ void ActorNode::OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t
     return;
   }
   if (m->target != options_.sender) return;
-  ack_t a;
-  a.utime = NowMicros();
-  a.run_id = options_.run_id;
-  a.sender = options_.sender;
-  a.target = m->sender;
-  a.seq = m->seq;
-  lcm_->publish(ack_channel_, &a);  // every copy is acknowledged: the first ack may be lost
+  // Every copy is acknowledged: the first ack may be lost.
+  PublishAck(lcm_, ack_channel_, options_.run_id, options_.sender, m->sender, m->seq);
   // A retransmission of one dispatch carries its sequence number; a job issued again (its
   // first rollout was lost, rejected, or died with a learner) carries a new one and runs again.
   if (!seen_jobs_.Insert({m->sender, m->seq})) {

@@ -4,6 +4,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "evolve/ack_t.hpp"
+#include "lcmtypes/heartbeat_publisher.h"
+
 namespace evolve {
 namespace {
 RetransmitQueue::Clock::duration Seconds(double s) {
@@ -33,6 +36,17 @@ void RetransmitQueue::Poll(Clock::time_point now) {
     e.wait_s = std::min(options_.max_timeout_s, e.wait_s * options_.backoff);
     e.due = now + Seconds(e.wait_s);
   }
+}
+
+void PublishAck(lcm::LCM* lcm, const std::string& channel, const std::string& run_id, const std::string& sender,
+                const std::string& target, int64_t seq) {
+  ack_t a;
+  a.utime = NowMicros();
+  a.run_id = run_id;
+  a.sender = sender;
+  a.target = target;
+  a.seq = seq;
+  lcm->publish(channel, &a);
 }
 
 }  // namespace evolve

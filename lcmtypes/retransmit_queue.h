@@ -5,10 +5,13 @@
 /// (DESIGN.md section 3). The caller supplies how to send; the queue decides when. Not
 /// thread-safe: one owner thread, which calls Poll() regularly.
 
+#include <lcm/lcm-cpp.hpp>
+
 #include <chrono>
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <string>
 
 namespace evolve {
 
@@ -47,5 +50,9 @@ class RetransmitQueue {
   std::map<int64_t, Entry> pending_;
   long retransmissions_ = 0;
 };
+
+/// The receiver's half: acknowledges message `seq` of `target` on `channel` (ack_t).
+void PublishAck(lcm::LCM* lcm, const std::string& channel, const std::string& run_id, const std::string& sender,
+                const std::string& target, int64_t seq);
 
 }  // namespace evolve

@@ -8,6 +8,7 @@
 #include "evolve/ack_t.hpp"
 #include "evolve/rollout_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/retransmit_queue.h"
 #include "lcmtypes/typed_subscription.h"
 #include "learner/grpo_update.h"
 #include "learner/nn/checkpoint.h"
@@ -68,13 +69,8 @@ void LearnerNode::OnChunk(const lcm::ReceiveBuffer*, const std::string&, const c
 }
 
 void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::string& sender, int64_t seq) {
-  ack_t a;
-  a.utime = NowMicros();
-  a.run_id = options_.run_id;
-  a.sender = options_.sender;
-  a.target = sender;
-  a.seq = seq;
-  lcm_->publish(ack_channel_, &a);  // acknowledged whatever it holds: the sender stops resending
+  // Acknowledged whatever it holds: the sender stops resending.
+  PublishAck(lcm_, ack_channel_, options_.run_id, options_.sender, sender, seq);
   rollout_t m;
   if (m.decode(bytes.data(), 0, static_cast<int>(bytes.size())) < 0 || m.run_id != options_.run_id ||
       m.sender != sender) {
