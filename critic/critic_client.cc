@@ -5,14 +5,19 @@
 
 #include "evolve/critic_request_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/typed_subscription.h"
 
 namespace evolve {
 
 CriticClient::CriticClient(lcm::LCM* lcm, std::string run_id, std::string sender, CriticClientOptions options)
     : lcm_(lcm), run_id_(std::move(run_id)), sender_(std::move(sender)), options_(options) {
   request_channel_ = RunChannel(run_id_, "CRITIC_REQ");
-  lcm_->subscribe(RunChannel(run_id_, "HEARTBEAT"), &CriticClient::OnHeartbeat, this);
-  lcm_->subscribe(RunChannel(run_id_, "CRITIC_REP"), &CriticClient::OnReply, this);
+  subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
+      lcm_, RunChannel(run_id_, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); },
+      &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<critic_reply_t>>(
+      lcm_, RunChannel(run_id_, "CRITIC_REP"), [this](const critic_reply_t& m) { OnReply(nullptr, "", &m); },
+      &malformed_));
 }
 
 void CriticClient::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* msg) {

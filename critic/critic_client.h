@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,8 @@ class CriticClient {
   size_t round_robin_ = 0;
   long resends_ = 0;
   std::vector<std::string> answered_by_;
+  std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
+  long malformed_ = 0;
 };
 
 }  // namespace evolve

@@ -7,6 +7,7 @@
 #include "evolve/critic_reply_t.hpp"
 #include "evolve/heartbeat_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/typed_subscription.h"
 #include "learner/instruction_tokenizer.h"
 
 namespace evolve {
@@ -23,7 +24,9 @@ CriticWorker::CriticWorker(lcm::LCM* lcm, std::string run_id, std::string worker
       options_(options) {
   reply_channel_ = RunChannel(run_id_, "CRITIC_REP");
   heartbeat_channel_ = RunChannel(run_id_, "HEARTBEAT");
-  lcm_->subscribe(RunChannel(run_id_, "CRITIC_REQ"), &CriticWorker::OnRequest, this);
+  subscription_ = std::make_unique<TypedSubscription<critic_request_t>>(
+      lcm_, RunChannel(run_id_, "CRITIC_REQ"), [this](const critic_request_t& m) { OnRequest(nullptr, "", &m); },
+      &dropped_);
   last_heartbeat_ = Clock::now() - std::chrono::hours(1);
 }
 

@@ -10,6 +10,8 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <memory>
+
 #include <chrono>
 #include <deque>
 #include <string>
@@ -59,6 +61,7 @@ class CriticWorker {
   ProgressCritic::Workspace ws_;
   ProgressCritic::Batch batch_;
   long requests_ = 0, batches_ = 0, dropped_ = 0, heartbeats_ = 0;
+  std::shared_ptr<void> subscription_;  // decodes itself: undecodable requests count as dropped
   std::vector<double> latencies_ms_;  // recent, bounded
   Clock::time_point last_heartbeat_;
   double busy_s_ = 0, window_start_s_ = 0;

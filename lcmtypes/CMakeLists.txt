@@ -16,7 +16,8 @@ set(EVOLVE_LCM_TYPES ${type_names} CACHE INTERNAL "lcm type names")
 add_custom_command(
   OUTPUT ${hpps}
   COMMAND lcm-gen --cpp --cpp-std=c++11 --cpp-hpath ${cpp_out} ${lcm_files}
-  DEPENDS ${lcm_files}
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/harden_decoders.sh ${hpps}
+  DEPENDS ${lcm_files} ${CMAKE_CURRENT_SOURCE_DIR}/harden_decoders.sh
   COMMENT "lcm-gen C++")
 add_custom_command(
   OUTPUT ${javas}

@@ -8,10 +8,24 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <exception>
 #include <functional>
 #include <string>
 
 namespace evolve {
+
+/// Decodes `size` bytes into `msg`; false for anything that is not exactly one whole
+/// message. lcm-gen 1.3.1's C++ decoders throw std::length_error for a string whose length
+/// field is zero or negative (found by the fuzzer); an exception escaping an LCM handler
+/// would end the process, so it is caught here and counts as malformed.
+template <typename T>
+bool SafeDecode(const void* data, size_t size, T* msg) {
+  try {
+    return msg->decode(data, 0, static_cast<int>(size)) == static_cast<int>(size);
+  } catch (const std::exception&) {
+    return false;
+  }
+}
 
 template <typename T>
 class TypedSubscription {
@@ -30,7 +44,7 @@ class TypedSubscription {
  private:
   void On(const lcm::ReceiveBuffer* rb, const std::string&) {
     T msg;
-    if (msg.decode(rb->data, 0, rb->data_size) != static_cast<int>(rb->data_size)) {
+    if (!SafeDecode(rb->data, rb->data_size, &msg)) {
       if (malformed_) ++*malformed_;
       return;
     }

@@ -72,7 +72,7 @@ void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::st
   // Acknowledged whatever it holds: the sender stops resending.
   PublishAck(lcm_, ack_channel_, options_.run_id, options_.sender, sender, seq);
   rollout_t m;
-  if (m.decode(bytes.data(), 0, static_cast<int>(bytes.size())) < 0 || m.run_id != options_.run_id ||
+  if (!SafeDecode(bytes.data(), bytes.size(), &m) || m.run_id != options_.run_id ||
       m.sender != sender) {
     ++invalid_;
     return;

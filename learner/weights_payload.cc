@@ -13,8 +13,8 @@ std::vector<uint8_t> EncodeWeights(const std::string& architecture, const nn::Ve
   std::vector<uint8_t> out(4 + 4 + n + params.size() * sizeof(float));
   std::memcpy(out.data(), kMagic, 4);
   std::memcpy(out.data() + 4, &n, 4);
-  std::memcpy(out.data() + 8, architecture.data(), n);
-  std::memcpy(out.data() + 8 + n, params.data(), params.size() * sizeof(float));
+  if (n) std::memcpy(out.data() + 8, architecture.data(), n);
+  if (params.size()) std::memcpy(out.data() + 8 + n, params.data(), params.size() * sizeof(float));
   return out;
 }
 
@@ -32,7 +32,8 @@ bool DecodeWeights(const std::vector<uint8_t>& b, std::string* architecture, nn:
   }
   architecture->assign(reinterpret_cast<const char*>(b.data() + 8), n);
   params->resize(static_cast<Eigen::Index>((b.size() - 8 - n) / sizeof(float)));
-  std::memcpy(params->data(), b.data() + 8 + n, params->size() * sizeof(float));
+  // (an empty vector's data() may be null, which memcpy must not see, even for 0 bytes)
+  if (params->size()) std::memcpy(params->data(), b.data() + 8 + n, params->size() * sizeof(float));
   for (Eigen::Index i = 0; i < params->size(); ++i) {
     if (!std::isfinite((*params)[i])) {
       *error = "weights payload: parameter " + std::to_string(i) + " is not finite";

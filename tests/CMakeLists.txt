@@ -18,7 +18,7 @@ evolve_test(dataset_test actor/demo_dataset_test.cc)
 target_link_libraries(dataset_test PRIVATE evolve_sim)
 
 evolve_test(lcmtypes_test lcmtypes/lcmtypes_test.cc)
-target_link_libraries(lcmtypes_test PRIVATE evolve_lcmtypes)
+target_link_libraries(lcmtypes_test PRIVATE evolve_lcm)
 list(LENGTH EVOLVE_LCM_TYPES num_lcm_types)
 target_compile_definitions(lcmtypes_test PRIVATE EVOLVE_NUM_LCM_TYPES=${num_lcm_types})
 
@@ -86,3 +86,11 @@ add_dependencies(distributed_test decode_run_java)
 target_compile_definitions(distributed_test PRIVATE
   EVOLVE_JAVA_CLASSPATH="${LCM_JAR}:${CMAKE_BINARY_DIR}/evolve_lcmtypes.jar:${decode_run_classes}"
   EVOLVE_JAVA="${Java_JAVA_EXECUTABLE}")
+
+# The lcmtypes decoders under libFuzzer (clang) for a bounded time.
+find_program(CLANGXX clang++)
+if(CLANGXX)
+  add_test(NAME fuzz.lcm_decoders COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzz.sh ${CMAKE_SOURCE_DIR}
+           ${CMAKE_BINARY_DIR}/lcmtypes/cpp 20)
+  set_tests_properties(fuzz.lcm_decoders PROPERTIES TIMEOUT 300)
+endif()

@@ -13,6 +13,7 @@
 #include "evolve/resend_t.hpp"
 #include "evolve/rollout_t.hpp"
 #include "evolve/stage_t.hpp"
+#include "lcmtypes/typed_subscription.h"
 
 namespace evolve {
 namespace {
@@ -234,6 +235,29 @@ TEST(LcmTypes, CriticRequestAndReply) {
   r.progress = -12.5f;
   r.batch_size = 8;
   EXPECT_FLOAT_EQ(RoundTrip(r).progress, -12.5f);
+}
+
+TEST(LcmTypes, HostileLengthsAreRefusedWithoutAllocatingOrThrowing) {
+  // Found by the fuzzer. A count field far beyond the bytes present: refused before any
+  // allocation (harden_decoders.sh) instead of sizing a vector of 2^31 elements.
+  resend_t m;
+  m.run_id = "r";
+  m.sender = m.target = m.kind = "x";
+  m.num_missing = 1;
+  m.missing = {5};
+  std::vector<uint8_t> bytes = Encode(m);
+  const size_t count_at = bytes.size() - 8;  // num_missing, then one int32
+  bytes[count_at] = 0x7f;
+  resend_t out;
+  EXPECT_LT(out.decode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);
+  EXPECT_TRUE(out.missing.empty());
+  // A string whose length field is zero: lcm-gen's decoder throws; SafeDecode refuses it.
+  stage_t s;
+  s.run_id = "r";
+  std::vector<uint8_t> sb = Encode(s);
+  sb[8 + 8 + 3] = 0;  // the run_id length (after the hash and utime) 2 -> 0
+  stage_t back;
+  EXPECT_FALSE(SafeDecode(sb.data(), sb.size(), &back));
 }
 
 TEST(LcmTypes, EveryGeneratedTypeIsCovered) {

@@ -126,6 +126,9 @@ TEST(Wire, WeightsRoundTripAndDamageIsRefused) {
   bad = bytes;
   bad.pop_back();
   EXPECT_FALSE(DecodeWeights(bad, &arch, &back, &error));
+  // A payload with no parameters (found by the fuzzer: memcpy from a null pointer).
+  ASSERT_TRUE(DecodeWeights(EncodeWeights("", nn::Vec()), &arch, &back, &error)) << error;
+  EXPECT_EQ(back.size(), 0);
   nn::Vec nan = p;
   nan[2] = std::numeric_limits<float>::quiet_NaN();
   EXPECT_FALSE(DecodeWeights(EncodeWeights("a", nan), &arch, &back, &error));

@@ -1,0 +1,76 @@
+// libFuzzer target: every EVOLVE lcmtype's decoder, the chunk assembler fed with what
+// decodes as chunks, and the weights payload decoder. The first byte picks the decoder;
+// the rest is the message. A decoder may refuse the input; it must never crash, read out of
+// bounds (AddressSanitizer) or hand out a payload that fails its checksum.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "evolve/ack_t.hpp"
+#include "evolve/chunk_t.hpp"
+#include "evolve/critic_reply_t.hpp"
+#include "evolve/critic_request_t.hpp"
+#include "evolve/heartbeat_t.hpp"
+#include "evolve/job_t.hpp"
+#include "evolve/learner_status_t.hpp"
+#include "evolve/resend_t.hpp"
+#include "evolve/rollout_t.hpp"
+#include "evolve/stage_t.hpp"
+#include "lcmtypes/chunking.h"
+#include "lcmtypes/typed_subscription.h"
+#include "learner/weights_payload.h"
+
+namespace {
+
+template <typename T>
+void Decode(const uint8_t* data, size_t size) {
+  T msg;
+  // As every EVOLVE process decodes: SafeDecode (lcm-gen's decoders throw on some strings).
+  if (evolve::SafeDecode(data, size, &msg)) {
+    // What decodes must encode again (the bytes may differ: LCM strings end at a NUL).
+    std::vector<uint8_t> again(msg.getEncodedSize());
+    if (msg.encode(again.data(), 0, static_cast<int>(again.size())) < 0) __builtin_trap();
+  }
+}
+
+evolve::ChunkAssembler& Assembler() {
+  static evolve::ChunkAssembler a(8, 1 << 20);
+  return a;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size < 1) return 0;
+  const uint8_t which = data[0] % 12;
+  const uint8_t* msg = data + 1;
+  const size_t n = size - 1;
+  switch (which) {
+    case 0: Decode<evolve::ack_t>(msg, n); break;
+    case 1: Decode<evolve::chunk_t>(msg, n); break;
+    case 2: Decode<evolve::critic_reply_t>(msg, n); break;
+    case 3: Decode<evolve::critic_request_t>(msg, n); break;
+    case 4: Decode<evolve::heartbeat_t>(msg, n); break;
+    case 5: Decode<evolve::job_t>(msg, n); break;
+    case 6: Decode<evolve::learner_status_t>(msg, n); break;
+    case 7: Decode<evolve::resend_t>(msg, n); break;
+    case 8: Decode<evolve::rollout_t>(msg, n); break;
+    case 9: Decode<evolve::stage_t>(msg, n); break;
+    case 10: {
+      evolve::chunk_t c;
+      if (!evolve::SafeDecode(msg, n, &c)) break;
+      std::vector<uint8_t> payload;
+      if (Assembler().Add(c, &payload) == evolve::ChunkAssembler::Result::kComplete &&
+          static_cast<int64_t>(evolve::Fnv1a64(payload.data(), payload.size())) != c.checksum)
+        __builtin_trap();
+      break;
+    }
+    case 11: {
+      std::string arch, error;
+      evolve::nn::Vec params;
+      evolve::DecodeWeights(std::vector<uint8_t>(msg, msg + n), &arch, &params, &error);
+      break;
+    }
+  }
+  return 0;
+}
