@@ -9,6 +9,7 @@
 #include "evolve/resend_t.hpp"
 #include "evolve/rollout_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/message_auth.h"
 #include "lcmtypes/typed_subscription.h"
 #include "learner/rollout_codec.h"
 #include "learner/weights_payload.h"
@@ -53,6 +54,7 @@ std::map<std::string, double> ActorNode::Counters() const {
           {"critic_resends", double(critic_.resends())},
           {"dropped_foreign_run", double(foreign_)},
           {"dropped_malformed", double(malformed_)},
+          {"dropped_unauthenticated", double(MessageAuth::rejected())},
           {"dropped_foreign_sender", double(foreign_sender_)},
           {"oracle_calls", double(OracleCalls())}};
 }
@@ -135,7 +137,7 @@ void ActorNode::FetchWeights() {
   // broadcast may still be arriving) ask for what is missing, backing off.
   if (announced_version_ <= newest_version_ || learner_.empty()) return;
   if (SecondsSince(last_weight_chunk_) < 0.1 || SecondsSince(last_fetch_) < fetch_wait_s_) return;
-  resend_t r;
+  resend_t r{};
   r.utime = NowMicros();
   r.run_id = options_.run_id;
   r.sender = options_.sender;
@@ -144,7 +146,7 @@ void ActorNode::FetchWeights() {
   r.object_id = announced_version_;
   r.missing = weight_chunks_.Missing(learner_, "weights", announced_version_);
   r.num_missing = static_cast<int32_t>(r.missing.size());
-  lcm_->publish(resend_channel_, &r);
+  PublishSigned(lcm_, resend_channel_, r);
   ++fetches_;
   last_fetch_ = Clock::now();
   fetch_wait_s_ = std::min(2.0, fetch_wait_s_ * 1.5);
@@ -225,7 +227,7 @@ void ActorNode::RunJob(const job_t& job) {
   };
   const ScoredRollout r = RunScoredRollout(*policy_, params_.data(), *scene.env, *scene.renderer, ro,
                                            job.reward_mode == "oracle" ? CriticFn() : critic, [&] { Service(0); });
-  rollout_t m;
+  rollout_t m{};
   m.utime = NowMicros();
   m.run_id = options_.run_id;
   m.sender = options_.sender;

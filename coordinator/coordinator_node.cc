@@ -10,6 +10,7 @@
 #include "actor/suites.h"
 #include "evolve/stage_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/message_auth.h"
 #include "lcmtypes/typed_subscription.h"
 
 namespace evolve {
@@ -53,6 +54,7 @@ std::map<std::string, double> CoordinatorNode::Counters() const {
           {"retransmissions", double(retransmit_.retransmissions())},
           {"dropped_foreign_run", double(foreign_)},
           {"dropped_malformed", double(malformed_)},
+          {"dropped_unauthenticated", double(MessageAuth::rejected())},
           {"dropped_foreign_sender", double(foreign_sender_)}};
 }
 
@@ -244,7 +246,9 @@ void CoordinatorNode::Dispatch() {
       seq_to_job_[j.msg.seq] = id;
       if (jobs_issued_ == 0) first_dispatch_ = Clock::now();
       const job_t msg = j.msg;
-      retransmit_.Add(msg.seq, [this, msg] { lcm_->publish(job_channel_, &msg); });
+      job_t signed_msg = msg;
+      MessageAuth::Get().Sign(&signed_msg);
+      retransmit_.Add(msg.seq, [this, signed_msg] { lcm_->publish(job_channel_, &signed_msg); });
       ++outstanding[actor];
       ++jobs_issued_;
     }
@@ -267,7 +271,7 @@ void CoordinatorNode::CheckLiveness() {
 }
 
 void CoordinatorNode::PublishStage(bool done) {
-  stage_t s;
+  stage_t s{};
   s.utime = NowMicros();
   s.run_id = options_.run_id;
   s.iteration = iteration_;
@@ -278,7 +282,7 @@ void CoordinatorNode::PublishStage(bool done) {
   for (int t : tasks_) s.horizon = std::max(s.horizon, HorizonOf(t, shown));
   s.weight_version = learner_version_;
   s.done = done;
-  lcm_->publish(stage_channel_, &s);
+  PublishSigned(lcm_, stage_channel_, s);
   last_stage_ = Clock::now();
 }
 

@@ -72,7 +72,7 @@ class CoordinatorNode {
     bool resolved = false;
   };
   struct Job {
-    job_t msg;
+    job_t msg{};
     std::string actor;  // "" while queued
     bool done = false;
     Clock::time_point assigned_at;

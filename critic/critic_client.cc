@@ -5,6 +5,7 @@
 
 #include "evolve/critic_request_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/message_auth.h"
 #include "lcmtypes/typed_subscription.h"
 
 namespace evolve {
@@ -62,7 +63,7 @@ std::vector<double> CriticClient::Score(const std::vector<Pair>& pairs, int imag
       if (!suspects.count(w)) live.push_back(w);
     if (live.empty()) live = LiveWorkers();
     if (live.empty()) throw std::runtime_error("every critic worker of run " + run_id_ + " went silent");
-    critic_request_t m;
+    critic_request_t m{};
     m.utime = std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
     m.run_id = run_id_;
     m.sender = sender_;
@@ -74,7 +75,7 @@ std::vector<double> CriticClient::Score(const std::vector<Pair>& pairs, int imag
     m.frame_size = frame;
     m.frame_a.assign(pairs[k].a, pairs[k].a + frame);
     m.frame_b.assign(pairs[k].b, pairs[k].b + frame);
-    lcm_->publish(request_channel_, &m);
+    PublishSigned(lcm_, request_channel_, m);
     outstanding[k].id = m.request_id;
     outstanding[k].worker = m.worker;
     outstanding[k].deadline =

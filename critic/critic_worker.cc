@@ -7,6 +7,7 @@
 #include "evolve/critic_reply_t.hpp"
 #include "evolve/heartbeat_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/message_auth.h"
 #include "lcmtypes/typed_subscription.h"
 #include "learner/instruction_tokenizer.h"
 
@@ -57,7 +58,7 @@ void CriticWorker::Flush() {
   critic_.Forward(params_.data(), batch_, &ws_);
   for (int i = 0; i < n; ++i) {
     const critic_request_t& m = queue_[i].msg;
-    critic_reply_t r;
+    critic_reply_t r{};
     r.utime = NowMicros();
     r.run_id = run_id_;
     r.worker = id_;
@@ -65,7 +66,7 @@ void CriticWorker::Flush() {
     r.request_id = m.request_id;
     r.progress = ws_.value(i, 0);
     r.batch_size = n;
-    lcm_->publish(reply_channel_, &r);
+    PublishSigned(lcm_, reply_channel_, r);
     latencies_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - queue_[i].arrived).count());
   }
   if (latencies_ms_.size() > kLatencyWindow) latencies_ms_.erase(latencies_ms_.begin(), latencies_ms_.end() - kLatencyWindow);
@@ -84,7 +85,7 @@ double CriticWorker::Percentile(double q) const {
 }
 
 void CriticWorker::PublishHeartbeat(const std::string& state) {
-  heartbeat_t h;
+  heartbeat_t h{};
   h.utime = NowMicros();
   h.run_id = run_id_;
   h.role = "critic";
@@ -112,7 +113,7 @@ void CriticWorker::PublishHeartbeat(const std::string& state) {
     h.counter_values.push_back(value);
   }
   h.num_counters = static_cast<int32_t>(h.counter_names.size());
-  lcm_->publish(heartbeat_channel_, &h);
+  PublishSigned(lcm_, heartbeat_channel_, h);
   last_heartbeat_ = Clock::now();
 }
 

@@ -45,7 +45,7 @@ class CriticWorker {
  private:
   using Clock = std::chrono::steady_clock;
   struct Pending {
-    critic_request_t msg;
+    critic_request_t msg{};
     Clock::time_point arrived;
   };
   void OnRequest(const lcm::ReceiveBuffer*, const std::string&, const critic_request_t* msg);

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "lcmtypes/message_auth.h"
+
 namespace evolve {
 
 uint64_t Fnv1a64(const uint8_t* data, size_t n) {
@@ -38,6 +40,7 @@ std::vector<chunk_t> SplitIntoChunks(const ChunkHeader& header, const std::vecto
     const int64_t hi = std::min<int64_t>(total, lo + chunk_bytes);
     c.size = static_cast<int32_t>(hi - lo);
     c.data.assign(payload.begin() + lo, payload.begin() + hi);
+    MessageAuth::Get().Sign(&c);  // once here, so resends cost nothing more
   }
   return out;
 }
@@ -67,8 +70,12 @@ size_t PublishChunks(lcm::LCM* lcm, const std::string& channel, const std::vecto
 ChunkAssembler::ChunkAssembler(size_t max_partial, int64_t max_bytes) : max_partial_(max_partial), max_bytes_(max_bytes) {}
 
 ChunkAssembler::Result ChunkAssembler::Add(const chunk_t& c, std::vector<uint8_t>* payload) {
+  // Every chunk but a lone empty one carries at least a byte, so count <= total_size; and
+  // what is kept is what arrived, never what a header claims (a stranger's chunk cannot
+  // make this process allocate).
   if (c.count < 1 || c.index < 0 || c.index >= c.count || c.total_size < 0 || c.total_size > max_bytes_ ||
-      c.size != static_cast<int32_t>(c.data.size())) {
+      c.count > std::max<int64_t>(1, c.total_size) || c.size != static_cast<int32_t>(c.data.size()) ||
+      c.size > c.total_size) {
     ++rejected_;
     return Result::kRejected;
   }
@@ -76,34 +83,21 @@ ChunkAssembler::Result ChunkAssembler::Add(const chunk_t& c, std::vector<uint8_t
   auto it = partial_.find(key);
   if (it != partial_.end() && (it->second.count != c.count || it->second.total_size != c.total_size ||
                                it->second.checksum != c.checksum)) {
+    bytes_held_ -= it->second.bytes;
     partial_.erase(it);  // a different payload under the same name: start over
     it = partial_.end();
   }
   if (it == partial_.end()) {
-    if (partial_.size() >= max_partial_) {
-      auto oldest = std::min_element(partial_.begin(), partial_.end(),
-                                     [](const auto& a, const auto& b) { return a.second.stamp < b.second.stamp; });
-      partial_.erase(oldest);
-    }
     Partial p;
     p.count = c.count;
     p.total_size = c.total_size;
     p.checksum = c.checksum;
     p.stamp = clock_++;
-    p.have.assign(c.count, false);
-    p.data.assign(static_cast<size_t>(c.total_size), 0);
     it = partial_.emplace(key, std::move(p)).first;
   }
   Partial& p = it->second;
   // Every chunk but the last has one size, the stride; the last holds what remains.
-  int64_t offset;
-  if (c.index == c.count - 1) {
-    offset = p.total_size - c.size;
-    if (offset < 0 || (p.stride > 0 && offset != static_cast<int64_t>(p.count - 1) * p.stride)) {
-      ++rejected_;
-      return Result::kRejected;
-    }
-  } else {
+  if (c.index < c.count - 1) {
     const int64_t stride = c.size;
     const bool tiles = stride > 0 && static_cast<int64_t>(p.count - 1) * stride < p.total_size &&
                        p.total_size <= static_cast<int64_t>(p.count) * stride;
@@ -112,25 +106,41 @@ ChunkAssembler::Result ChunkAssembler::Add(const chunk_t& c, std::vector<uint8_t
       return Result::kRejected;
     }
     p.stride = stride;
-    offset = static_cast<int64_t>(c.index) * stride;
   }
-  if (offset + c.size > p.total_size) {
-    ++rejected_;
-    return Result::kRejected;
+  if (!p.pieces.count(c.index)) {
+    p.pieces.emplace(c.index, c.data);
+    p.bytes += c.size;
+    bytes_held_ += c.size;
   }
-  if (!p.have[c.index]) {
-    if (c.size) std::memcpy(p.data.data() + offset, c.data.data(), c.size);
-    p.have[c.index] = true;
-    ++p.received;
+  // Bounded memory: the oldest partial payloads go first.
+  while ((partial_.size() > max_partial_ || bytes_held_ > max_bytes_) && partial_.size() > 1) {
+    auto oldest = std::min_element(partial_.begin(), partial_.end(),
+                                   [](const auto& a, const auto& b) { return a.second.stamp < b.second.stamp; });
+    if (oldest == it) break;
+    bytes_held_ -= oldest->second.bytes;
+    partial_.erase(oldest);
   }
-  if (p.received < p.count) return Result::kIncomplete;
-  const bool ok = static_cast<int64_t>(Fnv1a64(p.data.data(), p.data.size())) == p.checksum;
-  if (ok) *payload = std::move(p.data);
+  if (static_cast<int32_t>(p.pieces.size()) < p.count) return Result::kIncomplete;
+  // Whole: lay the pieces out and check that they tile the payload exactly.
+  std::vector<uint8_t> out(static_cast<size_t>(p.total_size));
+  int64_t offset = 0;
+  bool ok = true;
+  for (const auto& [index, piece] : p.pieces) {
+    if (offset + static_cast<int64_t>(piece.size()) > p.total_size) {
+      ok = false;
+      break;
+    }
+    if (!piece.empty()) std::memcpy(out.data() + offset, piece.data(), piece.size());
+    offset += static_cast<int64_t>(piece.size());
+  }
+  ok = ok && offset == p.total_size && static_cast<int64_t>(Fnv1a64(out.data(), out.size())) == p.checksum;
+  bytes_held_ -= p.bytes;
   partial_.erase(it);
   if (!ok) {
     ++rejected_;
     return Result::kRejected;
   }
+  *payload = std::move(out);
   return Result::kComplete;
 }
 
@@ -138,8 +148,8 @@ std::vector<int> ChunkAssembler::Missing(const std::string& sender, const std::s
   std::vector<int> out;
   auto it = partial_.find(Key{sender, kind, object_id});
   if (it == partial_.end()) return out;
-  for (int i = 0; i < it->second.count; ++i)
-    if (!it->second.have[i]) out.push_back(i);
+  for (int i = 0; i < it->second.count && out.size() < 4096; ++i)
+    if (!it->second.pieces.count(i)) out.push_back(i);
   return out;
 }
 
@@ -150,10 +160,13 @@ bool ChunkAssembler::InProgress(const std::string& sender, const std::string& ki
 void ChunkAssembler::ForgetOlder(const std::string& sender, const std::string& kind, int64_t object_id) {
   for (auto it = partial_.begin(); it != partial_.end();) {
     const auto& [s, k, id] = it->first;
-    if (s == sender && k == kind && id < object_id)
+    if (s == sender && k == kind && id < object_id) {
+      bytes_held_ -= it->second.bytes;
       it = partial_.erase(it);
-    else
+    }
+    else {
       ++it;
+    }
   }
 }
 

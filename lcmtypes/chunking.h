@@ -42,8 +42,9 @@ size_t PublishChunks(lcm::LCM* lcm, const std::string& channel, const std::vecto
 
 class ChunkAssembler {
  public:
-  /// At most `max_partial` payloads in progress (the oldest is evicted) and none larger
-  /// than `max_bytes`.
+  /// At most `max_partial` payloads in progress and `max_bytes` held in all (the oldest is
+  /// evicted), none larger than `max_bytes`. Memory grows with the bytes that arrive, never
+  /// with what a chunk header claims.
   explicit ChunkAssembler(size_t max_partial = 32, int64_t max_bytes = 256ll << 20);
 
   enum class Result { kIncomplete, kComplete, kRejected };
@@ -69,16 +70,16 @@ class ChunkAssembler {
     int32_t count = 0;
     int64_t total_size = 0;
     int64_t checksum = 0;
-    int64_t stamp = 0;  // arrival order of its first chunk, for eviction
-    int received = 0;
+    int64_t stamp = 0;   // arrival order of its first chunk, for eviction
     int64_t stride = 0;  // size of every chunk but the last, once one is seen
-    std::vector<bool> have;
-    std::vector<uint8_t> data;
+    int64_t bytes = 0;   // held in pieces
+    std::map<int32_t, std::vector<uint8_t>> pieces;  // what arrived, by index
   };
   size_t max_partial_;
   int64_t max_bytes_;
   std::map<Key, Partial> partial_;
   int64_t clock_ = 0;
+  int64_t bytes_held_ = 0;
   long rejected_ = 0;
 };
 

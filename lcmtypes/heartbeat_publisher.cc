@@ -4,6 +4,7 @@
 
 #include "evolve/heartbeat_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/message_auth.h"
 
 namespace evolve {
 
@@ -35,7 +36,7 @@ void HeartbeatPublisher::Maybe(const std::string& state, int64_t weight_version,
   const auto now = std::chrono::steady_clock::now();
   if (!force && now - last_ < period_) return;
   last_ = now;
-  heartbeat_t m;
+  heartbeat_t m{};
   m.utime = NowMicros();
   m.run_id = run_id_;
   m.role = role_;
@@ -51,7 +52,7 @@ void HeartbeatPublisher::Maybe(const std::string& state, int64_t weight_version,
     m.counter_names.push_back(k);
     m.counter_values.push_back(v);
   }
-  lcm_->publish(channel_, &m);
+  PublishSigned(lcm_, channel_, m);
 }
 
 }  // namespace evolve

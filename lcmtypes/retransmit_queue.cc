@@ -6,6 +6,7 @@
 
 #include "evolve/ack_t.hpp"
 #include "lcmtypes/heartbeat_publisher.h"
+#include "lcmtypes/message_auth.h"
 
 namespace evolve {
 namespace {
@@ -40,13 +41,13 @@ void RetransmitQueue::Poll(Clock::time_point now) {
 
 void PublishAck(lcm::LCM* lcm, const std::string& channel, const std::string& run_id, const std::string& sender,
                 const std::string& target, int64_t seq) {
-  ack_t a;
+  ack_t a{};
   a.utime = NowMicros();
   a.run_id = run_id;
   a.sender = sender;
   a.target = target;
   a.seq = seq;
-  lcm->publish(channel, &a);
+  PublishSigned(lcm, channel, a);
 }
 
 }  // namespace evolve

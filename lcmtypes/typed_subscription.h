@@ -2,13 +2,16 @@
 /// @file
 /// TypedSubscription: an LCM subscription that decodes the message itself, so that a
 /// datagram that does not decode (garbage, a wrong fingerprint, a wrong length) is counted
-/// instead of only printed by lcm-cpp, and never reaches the handler. Handlers run on the
+/// instead of only printed by lcm-cpp, and never reaches the handler; with a run key
+/// (message_auth.h) a message without a valid MAC is dropped and counted too. Handlers run on the
 /// thread that calls lcm.handle(); the subscription must outlive it and is unsubscribed on
 /// destruction.
 
 #include <lcm/lcm-cpp.hpp>
 
 #include <exception>
+
+#include "lcmtypes/message_auth.h"
 #include <functional>
 #include <string>
 
@@ -47,6 +50,12 @@ class TypedSubscription {
     if (!SafeDecode(rb->data, rb->data_size, &msg)) {
       if (malformed_) ++*malformed_;
       return;
+    }
+    if constexpr (requires { msg.mac; }) {
+      if (!MessageAuth::Get().Verify(msg)) {  // a run with a key: unsigned or forged
+        MessageAuth::CountRejected();
+        return;
+      }
     }
     handler_(msg);
   }

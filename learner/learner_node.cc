@@ -8,6 +8,7 @@
 #include "evolve/ack_t.hpp"
 #include "evolve/rollout_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/message_auth.h"
 #include "lcmtypes/retransmit_queue.h"
 #include "lcmtypes/typed_subscription.h"
 #include "learner/grpo_update.h"
@@ -53,6 +54,7 @@ std::map<std::string, double> LearnerNode::Counters() const {
           {"rollouts_invalid", double(invalid_ + rollouts_.rejected())},
           {"dropped_foreign_run", double(foreign_)},
           {"dropped_malformed", double(malformed_)},
+          {"dropped_unauthenticated", double(MessageAuth::rejected())},
           {"resends_served", double(resends_served_)},
           {"groups_open", double(groups_.size())}};
 }
@@ -71,7 +73,7 @@ void LearnerNode::OnChunk(const lcm::ReceiveBuffer*, const std::string&, const c
 void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::string& sender, int64_t seq) {
   // Acknowledged whatever it holds: the sender stops resending.
   PublishAck(lcm_, ack_channel_, options_.run_id, options_.sender, sender, seq);
-  rollout_t m;
+  rollout_t m{};
   if (!SafeDecode(bytes.data(), bytes.size(), &m) || m.run_id != options_.run_id ||
       m.sender != sender) {
     ++invalid_;
@@ -222,7 +224,7 @@ void LearnerNode::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, con
 }
 
 void LearnerNode::PublishStatus() {
-  learner_status_t s;
+  learner_status_t s{};
   s.utime = NowMicros();
   s.run_id = options_.run_id;
   s.sender = options_.sender;
@@ -248,7 +250,7 @@ void LearnerNode::PublishStatus() {
   s.num_done = static_cast<int32_t>(s.done_group.size());
   s.rejected_jobs.assign(rejected_.begin(), rejected_.end());
   s.num_rejected = static_cast<int32_t>(s.rejected_jobs.size());
-  lcm_->publish(status_channel_, &s);
+  PublishSigned(lcm_, status_channel_, s);
   last_status_ = Clock::now();
 }
 

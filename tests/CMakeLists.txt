@@ -68,7 +68,7 @@ target_link_libraries(wire_test PRIVATE evolve_wire)
 
 # The distributed system through `evolve ttt`: real processes over udpm://.
 evolve_test(distributed_test coordinator/distributed_test.cc)
-target_link_libraries(distributed_test PRIVATE evolve_cli evolve_critic evolve_policy evolve_lcm nlohmann_json::nlohmann_json)
+target_link_libraries(distributed_test PRIVATE evolve_cli evolve_critic evolve_policy evolve_lcm evolve_wire nlohmann_json::nlohmann_json)
 target_compile_definitions(distributed_test PRIVATE EVOLVE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
 add_dependencies(distributed_test evolve evolve-critic evolve-actor evolve-learner evolve-coordinator)
 
@@ -94,3 +94,6 @@ if(CLANGXX)
            ${CMAKE_BINARY_DIR}/lcmtypes/cpp 20)
   set_tests_properties(fuzz.lcm_decoders PROPERTIES TIMEOUT 300)
 endif()
+
+evolve_test(auth_test lcmtypes/auth_test.cc)
+target_link_libraries(auth_test PRIVATE evolve_lcm)

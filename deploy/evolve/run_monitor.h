@@ -39,7 +39,7 @@ class RunMonitor {
 
  private:
   struct Process {
-    heartbeat_t last;
+    heartbeat_t last{};
     int64_t first_utime = 0;
     double first_value = 0;  // of the rate counter, at the first heartbeat
   };

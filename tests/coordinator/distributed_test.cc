@@ -26,6 +26,8 @@
 #include "learner/nn/checkpoint.h"
 #include "learner/vla_policy.h"
 #include "lcmtypes/heartbeat_publisher.h"
+#include "evolve/critic_reply_t.hpp"
+#include "learner/weights_payload.h"
 
 namespace evolve {
 namespace {
@@ -475,6 +477,73 @@ TEST_F(DistributedTest, JavaTypesDecodeEveryChannelOfALiveRun) {
     EXPECT_EQ(counts[ch].first, counts[ch].second) << ch << ": some messages did not decode in Java";
   }
   for (const auto& [ch, c] : counts) EXPECT_EQ(c.first, c.second) << ch;
+}
+
+TEST_F(DistributedTest, WithASharedKeyAStrangerCannotInjectWeightsJobsOrRewards) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 3}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  const std::string key_file = dir_ / "run.key";
+  std::ofstream(key_file) << "correct horse battery staple\n";
+  setenv("EVOLVE_AUTH_KEY_FILE", key_file.c_str(), 1);  // inherited by evolve ttt and its processes
+  ProcessGroup g;
+  const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
+  unsetenv("EVOLVE_AUTH_KEY_FILE");  // this test process is the stranger: it has no key
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (LinesOf(dir_ / "run" / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline)
+    ASSERT_FALSE(g.Wait(ttt, 0.05)) << "the run ended early, see " << dir_ / "ttt.log";
+  // The stranger knows the formats and the learner's name (both are on the wire), not the key.
+  std::string learner;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    std::ifstream f(e.path() / "cmdline");
+    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+    if (cmd.find("evolve-learner") != std::string::npos && cmd.find(" " + run_id_ + " ") != std::string::npos)
+      learner = "learner-" + HostName() + "-" + e.path().filename().string();
+  }
+  ASSERT_FALSE(learner.empty());
+  lcm::LCM rogue(Url());
+  VlaPolicy policy;
+  nn::Vec zeros = nn::Vec::Zero(policy.num_params());
+  const auto payload = EncodeWeights(policy.architecture(), zeros);
+  for (int64_t version = 1; version < 40; version += 3) {  // whatever version is next
+    PublishChunks(&rogue, RunChannel(run_id_, "WEIGHTS"),
+                  SplitIntoChunks({run_id_, learner, 1, "weights", version}, payload, 60000), {}, 100e6);
+  }
+  learner_status_t st{};
+  st.run_id = run_id_;
+  st.sender = learner;
+  st.weight_version = 39;
+  rogue.publish(RunChannel(run_id_, "STATUS"), &st);
+  for (pid_t pid : ActorPids(run_id_)) {
+    job_t j{};
+    j.run_id = run_id_;
+    j.sender = "coordinator-x-1";
+    j.target = "actor-" + HostName() + "-" + std::to_string(pid);
+    j.suite = "object";
+    j.reward_mode = "oracle";
+    j.horizon = 8;
+    j.job_id = 123456;
+    j.group_size = 8;
+    rogue.publish(RunChannel(run_id_, "JOB"), &j);
+    critic_reply_t r{};
+    r.run_id = run_id_;
+    r.target = j.target;
+    r.progress = 100;
+    for (int64_t id = 0; id < 200; ++id) {
+      r.request_id = id;
+      rogue.publish(RunChannel(run_id_, "CRITIC_REP"), &r);
+    }
+  }
+  ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  CheckRun(3, 2, 2);  // every actor on the learner's own weights (checksums equal), versions consistent
+  std::map<std::string, double> sum;
+  for (const auto& e : fs::directory_iterator(dir_ / "run" / "processes")) {
+    const json s = Read(e.path());
+    for (const auto& [k, v] : s["counters"].items()) sum[s["role"].get<std::string>() + "." + k] += v.get<double>();
+  }
+  EXPECT_GT(sum["actor.dropped_unauthenticated"], 0);
+  EXPECT_EQ(sum["actor.oracle_calls"], 0);  // the forged oracle job never ran
 }
 
 bool Sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()) == 0; }

@@ -57,7 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case 8: Decode<evolve::rollout_t>(msg, n); break;
     case 9: Decode<evolve::stage_t>(msg, n); break;
     case 10: {
-      evolve::chunk_t c;
+      evolve::chunk_t c{};
       if (!evolve::SafeDecode(msg, n, &c)) break;
       std::vector<uint8_t> payload;
       if (Assembler().Add(c, &payload) == evolve::ChunkAssembler::Result::kComplete &&

@@ -42,7 +42,7 @@ T RoundTrip(const T& msg) {
 }
 
 TEST(LcmTypes, Heartbeat) {
-  heartbeat_t m;
+  heartbeat_t m{};
   m.utime = 1700000000000001;
   m.run_id = "run-a";
   m.role = "actor";
@@ -64,7 +64,7 @@ TEST(LcmTypes, Heartbeat) {
 }
 
 TEST(LcmTypes, Ack) {
-  ack_t m;
+  ack_t m{};
   m.utime = 5;
   m.run_id = "r";
   m.sender = "learner-h-1";
@@ -74,7 +74,7 @@ TEST(LcmTypes, Ack) {
 }
 
 TEST(LcmTypes, Chunk) {
-  chunk_t m;
+  chunk_t m{};
   m.utime = 6;
   m.run_id = "r";
   m.sender = "learner-h-1";
@@ -94,7 +94,7 @@ TEST(LcmTypes, Chunk) {
 }
 
 TEST(LcmTypes, Job) {
-  job_t m;
+  job_t m{};
   m.utime = 7;
   m.run_id = "r";
   m.sender = "coordinator-h-1";
@@ -121,7 +121,7 @@ TEST(LcmTypes, Job) {
 }
 
 TEST(LcmTypes, Rollout) {
-  rollout_t m;
+  rollout_t m{};
   m.utime = 9;
   m.run_id = "r";
   m.sender = "actor-h-2";
@@ -157,7 +157,7 @@ TEST(LcmTypes, Rollout) {
 }
 
 TEST(LcmTypes, LearnerStatus) {
-  learner_status_t m;
+  learner_status_t m{};
   m.utime = 10;
   m.run_id = "r";
   m.sender = "learner-h-1";
@@ -185,7 +185,7 @@ TEST(LcmTypes, LearnerStatus) {
 }
 
 TEST(LcmTypes, Resend) {
-  resend_t m;
+  resend_t m{};
   m.utime = 11;
   m.run_id = "r";
   m.sender = "actor-h-2";
@@ -198,7 +198,7 @@ TEST(LcmTypes, Resend) {
 }
 
 TEST(LcmTypes, Stage) {
-  stage_t m;
+  stage_t m{};
   m.utime = 8;
   m.run_id = "r";
   m.iteration = 3;
@@ -212,7 +212,7 @@ TEST(LcmTypes, Stage) {
 }
 
 TEST(LcmTypes, CriticRequestAndReply) {
-  critic_request_t q;
+  critic_request_t q{};
   q.utime = 9;
   q.run_id = "r";
   q.sender = "actor-h-2";
@@ -226,7 +226,7 @@ TEST(LcmTypes, CriticRequestAndReply) {
   q.frame_b.assign(48, 200);
   const critic_request_t qb = RoundTrip(q);
   EXPECT_EQ(qb.frame_b, q.frame_b);
-  critic_reply_t r;
+  critic_reply_t r{};
   r.utime = 10;
   r.run_id = "r";
   r.worker = "critic-h-5";
@@ -240,23 +240,23 @@ TEST(LcmTypes, CriticRequestAndReply) {
 TEST(LcmTypes, HostileLengthsAreRefusedWithoutAllocatingOrThrowing) {
   // Found by the fuzzer. A count field far beyond the bytes present: refused before any
   // allocation (harden_decoders.sh) instead of sizing a vector of 2^31 elements.
-  resend_t m;
+  resend_t m{};
   m.run_id = "r";
   m.sender = m.target = m.kind = "x";
   m.num_missing = 1;
   m.missing = {5};
   std::vector<uint8_t> bytes = Encode(m);
-  const size_t count_at = bytes.size() - 8;  // num_missing, then one int32
+  const size_t count_at = bytes.size() - 12;  // num_missing, one int32, then mac_size (0)
   bytes[count_at] = 0x7f;
-  resend_t out;
+  resend_t out{};
   EXPECT_LT(out.decode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);
   EXPECT_TRUE(out.missing.empty());
   // A string whose length field is zero: lcm-gen's decoder throws; SafeDecode refuses it.
-  stage_t s;
+  stage_t s{};
   s.run_id = "r";
   std::vector<uint8_t> sb = Encode(s);
   sb[8 + 8 + 3] = 0;  // the run_id length (after the hash and utime) 2 -> 0
-  stage_t back;
+  stage_t back{};
   EXPECT_FALSE(SafeDecode(sb.data(), sb.size(), &back));
 }
 

@@ -51,7 +51,7 @@ RolloutResult SampleRollout(int chunks, int image) {
 }
 
 rollout_t Encoded(const RolloutResult& r, int image) {
-  rollout_t m;
+  rollout_t m{};
   m.job_id = 5;
   m.sender = "actor-x";
   m.reward = 0.5;
