@@ -284,7 +284,8 @@ bool ActorNode::Run(const std::function<bool()>& stop) {
   const auto start = Clock::now();
   while (!stop() && SecondsSince(start) < options_.finish_timeout_s) {
     AdoptNewestWeights();
-    if (retransmit_.pending() == 0 && version_ >= announced_version_) break;
+    // (An actor that joined at the very end waits to hear the learner's final version.)
+    if (retransmit_.pending() == 0 && announced_version_ >= 0 && version_ >= announced_version_) break;
     Service(20);
   }
   heartbeat_.Maybe("stopping", version_, 0.0f, Counters(), true);

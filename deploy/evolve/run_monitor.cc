@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/typed_subscription.h"
 
 namespace evolve::cli {
 namespace {
@@ -30,15 +31,16 @@ std::string RateCounter(const std::string& role) {
 
 RunMonitor::RunMonitor(lcm::LCM* lcm, std::string run_id, double silent_after_s)
     : run_id_(std::move(run_id)), silent_after_s_(silent_after_s) {
-  if (run_id_.empty()) {
-    lcm->subscribe("EVOLVE_.*_HEARTBEAT", &RunMonitor::OnHeartbeat, this);
-    lcm->subscribe("EVOLVE_.*_STAGE", &RunMonitor::OnStage, this);
-    lcm->subscribe("EVOLVE_.*_STATUS", &RunMonitor::OnStatus, this);
-  } else {
-    lcm->subscribe(RunChannel(run_id_, "HEARTBEAT"), &RunMonitor::OnHeartbeat, this);
-    lcm->subscribe(RunChannel(run_id_, "STAGE"), &RunMonitor::OnStage, this);
-    lcm->subscribe(RunChannel(run_id_, "STATUS"), &RunMonitor::OnStatus, this);
-  }
+  // Decoding subscriptions: a hostile datagram is counted, it cannot end the monitor.
+  auto channel = [&](const std::string& noun) {
+    return run_id_.empty() ? "EVOLVE_.*_" + noun : RunChannel(run_id_, noun);
+  };
+  subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
+      lcm, channel("HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
+      lcm, channel("STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
+      lcm, channel("STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_));
 }
 
 void RunMonitor::Seen(int64_t utime) {

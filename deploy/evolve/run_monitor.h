@@ -59,7 +59,8 @@ class RunMonitor {
   double silent_after_s_;
   std::map<std::string, Run> runs_;
   int64_t now_utime_ = 0;  // the newest utime of any message
-  long messages_ = 0;
+  long messages_ = 0, malformed_ = 0;
+  std::vector<std::shared_ptr<void>> subscriptions_;
 };
 
 /// The counter whose rate shows a role's throughput ("jobs_done" for actors, ...).

@@ -18,6 +18,7 @@
 #include "deploy/cli/stop_signal.h"
 #include "evolve/learner_status_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/typed_subscription.h"
 
 namespace evolve::cli {
 namespace {
@@ -112,7 +113,12 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
 
   lcm::LCM lcm(l.lcm_url);
   StatusWatch watch;
-  if (lcm.good()) lcm.subscribe(RunChannel(l.run_id, "STATUS"), &StatusWatch::On, &watch);
+  long malformed = 0;
+  std::unique_ptr<TypedSubscription<learner_status_t>> status;
+  if (lcm.good())
+    status = std::make_unique<TypedSubscription<learner_status_t>>(
+        &lcm, RunChannel(l.run_id, "STATUS"), [&](const learner_status_t& m) { watch.On(nullptr, "", &m); },
+        &malformed);
   std::unique_ptr<ProgressBar> bar;
   if (verbose) bar = std::make_unique<ProgressBar>("ttt " + l.config.suite, l.config.iterations);
   size_t shown = 0;

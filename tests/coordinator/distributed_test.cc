@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <thread>
 
 #include "critic/progress_critic.h"
@@ -34,6 +35,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+bool Sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()) == 0; }
 
 class DistributedTest : public ::testing::Test {
  protected:
@@ -132,6 +135,8 @@ class DistributedTest : public ::testing::Test {
     }
     return total;
   }
+
+  void RunWithLoss(double probability);
 
   fs::path dir_;
   int port_ = 0;
@@ -244,6 +249,56 @@ TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppli
   // every actor on the restarted learner's final weights.
   std::ofstream(run / "processes.json") << json::array().dump();
   CheckRun(4, 3, 2);
+}
+
+TEST_F(DistributedTest, ActorsKilledEveryFewSecondsAndReplacedLoseNothing) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1, 2}}, {"iterations", 4}, {"max_horizon", 72},
+               {"horizon_stages", false}, {"actor_timeout_s", 1.5}});
+  const fs::path run = dir_ / "run";
+  fs::create_directories(run / "logs");
+  const std::string bin = EVOLVE_BIN_DIR, cfg = dir_ / "config.json";
+  auto args = [&](const std::string& exe, std::vector<std::string> extra) {
+    std::vector<std::string> a = {bin + "/" + exe, "--lcm-url", Url(), "--run-id", run_id_};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  ProcessGroup g;
+  g.Spawn("critic", args("evolve-critic", {"--critic", dir_ / "critic.ckpt"}), run / "logs/critic.log");
+  const size_t learner =
+      g.Spawn("learner", args("evolve-learner", {"--config", cfg, "--out", run, "--policy", dir_ / "policy.ckpt"}),
+              run / "logs/learner.log");
+  std::vector<size_t> actors;
+  int started = 0;
+  auto start_actor = [&] {
+    actors.push_back(g.Spawn("actor", args("evolve-actor", {"--config", cfg, "--out", run}),
+                             run / ("logs/actor" + std::to_string(started++) + ".log")));
+  };
+  for (int i = 0; i < 3; ++i) start_actor();
+  const size_t coordinator =
+      g.Spawn("coordinator", args("evolve-coordinator", {"--config", cfg, "--out", run}), run / "logs/coordinator.log");
+  std::mt19937 rng(11);
+  int killed = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
+  while (!g.Wait(coordinator, 2.5) && std::chrono::steady_clock::now() < deadline) {
+    // A random live actor dies without a word; a fresh one joins.
+    std::vector<size_t> live;
+    for (size_t a : actors)
+      if (g.processes()[a].running) live.push_back(a);
+    if (live.empty()) break;  // they finished: the run is ending
+    g.Signal(live[rng() % live.size()], SIGKILL);
+    ++killed;
+    start_actor();
+  }
+  ASSERT_TRUE(g.Wait(coordinator, 30)) << "the run did not finish";
+  EXPECT_EQ(ProcessGroup::Describe(g.processes()[coordinator]), "exit 0");
+  EXPECT_GE(killed, 2);
+  ASSERT_TRUE(g.Wait(learner, 30));
+  g.StopAll();
+  const json state = Read(run / "run_state.json");
+  EXPECT_GE(state["actors_lost"].get<int>(), 1);
+  std::printf("%d actors killed, %d jobs reissued\n", killed, state["jobs_reissued"].get<int>());
+  std::ofstream(run / "processes.json") << json::array().dump();
+  CheckRun(4, 3, 1);
 }
 
 TEST_F(DistributedTest, TwoRunsOnOneNetworkNeverSeeEachOther) {
@@ -546,10 +601,11 @@ TEST_F(DistributedTest, WithASharedKeyAStrangerCannotInjectWeightsJobsOrRewards)
   EXPECT_EQ(sum["actor.oracle_calls"], 0);  // the forged oracle job never ran
 }
 
-bool Sh(const std::string& cmd) { return std::system((cmd + " >/dev/null 2>&1").c_str()) == 0; }
 
-TEST_F(DistributedTest, TenPercentOfDatagramsDroppedStillFinishesOnOneWeightSet) {
-  const std::string ns = "evdrop" + std::to_string(getpid());
+// Runs a small TTT inside a network namespace of its own where iptables drops a fraction
+// of all UDP datagrams at random.
+void DistributedTest::RunWithLoss(double probability) {
+  const std::string ns = "evdrop" + std::to_string(getpid()) + "_" + std::to_string(static_cast<int>(probability * 100));
   if (geteuid() != 0 || !Sh("command -v ip") || !Sh("command -v iptables") || !Sh("ip netns add " + ns))
     GTEST_SKIP() << "needs root, ip and iptables to make a lossy network namespace";
   struct Cleanup {
@@ -559,7 +615,8 @@ TEST_F(DistributedTest, TenPercentOfDatagramsDroppedStillFinishesOnOneWeightSet)
   ASSERT_TRUE(Sh("ip netns exec " + ns + " ip link set lo up"));
   ASSERT_TRUE(Sh("ip netns exec " + ns + " ip route add 224.0.0.0/4 dev lo"));
   ASSERT_TRUE(Sh("ip netns exec " + ns +
-                 " iptables -A INPUT -p udp -m statistic --mode random --probability 0.10 -j DROP"));
+                 " iptables -A INPUT -p udp -m statistic --mode random --probability " + std::to_string(probability) +
+                 " -j DROP"));
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
                {"horizon_stages", false}, {"retransmit_first_s", 0.3}});
   std::vector<std::string> args = {"/usr/sbin/ip", "netns", "exec", ns};
@@ -570,11 +627,17 @@ TEST_F(DistributedTest, TenPercentOfDatagramsDroppedStillFinishesOnOneWeightSet)
   ASSERT_TRUE(g.Wait(ttt, 300)) << "the run did not finish in 300 s";
   ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
   CheckRun(2, 2, 3);
-  EXPECT_GT(Recoveries(), 0) << "with 10% loss something must have been sent again";
+  EXPECT_GT(Recoveries(), 0) << "with datagrams lost something must have been sent again";
+  std::printf("loss %.0f%%: %.0f recoveries (retransmissions, weight fetches, critic resends, resends served)\n",
+              100 * probability, Recoveries());
   std::string counters;
   for (const auto& e : fs::directory_iterator(dir_ / "run" / "processes")) counters += Read(e.path()).dump() + "\n";
   RecordProperty("processes", counters);
 }
+
+TEST_F(DistributedTest, TenPercentOfDatagramsDroppedStillFinishesOnOneWeightSet) { RunWithLoss(0.10); }
+
+TEST_F(DistributedTest, ThirtyPercentOfDatagramsDroppedStillFinishesOnOneWeightSet) { RunWithLoss(0.30); }
 
 }  // namespace
 }  // namespace evolve
