@@ -637,6 +637,71 @@ void DistributedTest::RunWithLoss(double probability) {
 
 TEST_F(DistributedTest, TenPercentOfDatagramsDroppedStillFinishesOnOneWeightSet) { RunWithLoss(0.10); }
 
+// The multi-host case on one machine: the learner, coordinator and critic worker in one
+// network namespace, the actors in two others, each joined to the first by a veth pair
+// (a LAN segment each), LCM with ttl=1 as on a real network.
+TEST_F(DistributedTest, ActorsOnOtherHostsAcrossVethPairsTrainWithTheLearner) {
+  const std::string tag = std::to_string(getpid() % 10000);
+  const std::string hub = "evhub" + tag, h1 = "evh1" + tag, h2 = "evh2" + tag;
+  if (geteuid() != 0 || !Sh("command -v ip") || !Sh("ip netns add " + hub))
+    GTEST_SKIP() << "needs root and ip to make network namespaces";
+  struct Cleanup {
+    std::vector<std::string> ns;
+    ~Cleanup() {
+      for (const auto& n : ns) Sh("ip netns del " + n);
+    }
+  } cleanup{{hub, h1, h2}};
+  ASSERT_TRUE(Sh("ip netns add " + h1) && Sh("ip netns add " + h2));
+  // One bridge in the hub joins both segments, so multicast from either host reaches all.
+  ASSERT_TRUE(Sh("ip -n " + hub + " link add br0 type bridge") && Sh("ip -n " + hub + " link set br0 up"));
+  ASSERT_TRUE(Sh("ip -n " + hub + " addr add 10.77.0.1/24 dev br0"));
+  int host = 2;
+  for (const std::string& h : {h1, h2}) {
+    const std::string a = "va" + std::to_string(host) + tag, b = "vb" + std::to_string(host) + tag;
+    ASSERT_TRUE(Sh("ip link add " + a + " netns " + hub + " type veth peer name " + b + " netns " + h));
+    ASSERT_TRUE(Sh("ip -n " + hub + " link set " + a + " master br0") && Sh("ip -n " + hub + " link set " + a + " up"));
+    ASSERT_TRUE(Sh("ip -n " + h + " addr add 10.77.0." + std::to_string(host) + "/24 dev " + b));
+    ASSERT_TRUE(Sh("ip -n " + h + " link set " + b + " up") && Sh("ip -n " + h + " link set lo up"));
+    ASSERT_TRUE(Sh("ip -n " + h + " route add 224.0.0.0/4 dev " + b));
+    ++host;
+  }
+  ASSERT_TRUE(Sh("ip -n " + hub + " link set lo up") && Sh("ip -n " + hub + " route add 224.0.0.0/4 dev br0"));
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  const fs::path run = dir_ / "run";
+  fs::create_directories(run / "logs");
+  const std::string url = "udpm://239.255.76.96:" + std::to_string(port_) + "?ttl=1&recv_buf_size=8388608";
+  const std::string bin = EVOLVE_BIN_DIR, cfg = dir_ / "config.json";
+  auto in = [&](const std::string& ns, const std::string& exe, std::vector<std::string> extra) {
+    std::vector<std::string> a = {access("/usr/sbin/ip", X_OK) == 0 ? "/usr/sbin/ip" : "/sbin/ip", "netns", "exec", ns,
+                                  bin + "/" + exe, "--lcm-url", url, "--run-id", run_id_};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  ProcessGroup g;
+  g.Spawn("critic", in(hub, "evolve-critic", {"--critic", dir_ / "critic.ckpt"}), run / "logs/critic.log");
+  const size_t learner = g.Spawn(
+      "learner", in(hub, "evolve-learner", {"--config", cfg, "--out", run, "--policy", dir_ / "policy.ckpt"}),
+      run / "logs/learner.log");
+  std::vector<size_t> actors;
+  actors.push_back(g.Spawn("actor-h1", in(h1, "evolve-actor", {"--config", cfg, "--out", run}), run / "logs/a1.log"));
+  actors.push_back(g.Spawn("actor-h2", in(h2, "evolve-actor", {"--config", cfg, "--out", run}), run / "logs/a2.log"));
+  const size_t coordinator = g.Spawn("coordinator", in(hub, "evolve-coordinator", {"--config", cfg, "--out", run}),
+                                     run / "logs/coordinator.log");
+  ASSERT_TRUE(g.Wait(coordinator, 240)) << "the run did not finish across the veth pairs";
+  EXPECT_EQ(ProcessGroup::Describe(g.processes()[coordinator]), "exit 0");
+  ASSERT_TRUE(g.Wait(learner, 30));
+  for (size_t a : actors) ASSERT_TRUE(g.Wait(a, 30));
+  g.StopAll();
+  std::ofstream(run / "processes.json") << json::array().dump();
+  CheckRun(2, 2, 2);
+  // Both hosts' actors did work.
+  for (const auto& e : fs::directory_iterator(run / "processes")) {
+    const json s = Read(e.path());
+    if (s["role"] == "actor") EXPECT_GT(s["counters"]["jobs_done"].get<double>(), 0) << s.dump();
+  }
+}
+
 TEST_F(DistributedTest, ThirtyPercentOfDatagramsDroppedStillFinishesOnOneWeightSet) { RunWithLoss(0.30); }
 
 }  // namespace
