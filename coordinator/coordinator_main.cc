@@ -1,6 +1,10 @@
 // evolve-coordinator: the plan of a TTT run. Thin main: parse flags, wire the node, run
 // every iteration, stop on SIGINT/SIGTERM.
+#include <unistd.h>
+
 #include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "coordinator/coordinator_node.h"
 #include "deploy/cli/process_summary.h"
@@ -23,6 +27,17 @@ int main(int argc, char** argv) {
     o.config = setup.config;
     InstallStopSignals();
     CoordinatorNode node(setup.lcm.get(), o);
+    // A run directory with a coordinator state: this is a restart, continue from it.
+    std::string error;
+    if (!o.out_dir.empty() && access((o.out_dir + "/coordinator_state.json").c_str(), R_OK) == 0) {
+      std::ifstream rs(o.out_dir + "/run_state.json");
+      if (rs && nlohmann::json::parse(rs).value("done", false)) {
+        std::fprintf(stderr, "evolve-coordinator: the run in %s has finished already\n", o.out_dir.c_str());
+        return 0;
+      }
+      if (!node.Resume(&error)) throw std::runtime_error("cannot resume: " + error);
+      std::fprintf(stderr, "evolve-coordinator %s: resuming the run in %s\n", o.sender.c_str(), o.out_dir.c_str());
+    }
     std::fprintf(stderr, "evolve-coordinator %s: run %s, suite %s, %d iterations, G %d, reward %s\n",
                  o.sender.c_str(), o.run_id.c_str(), o.config.suite.c_str(), o.config.iterations, o.config.group,
                  o.config.reward.c_str());

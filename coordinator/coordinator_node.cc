@@ -38,10 +38,6 @@ CoordinatorNode::CoordinatorNode(lcm::LCM* lcm, CoordinatorNodeOptions options)
       lcm_, RunChannel(options_.run_id, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_));
   subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
       lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_));
-  if (!options_.out_dir.empty()) {
-    metrics_.open(options_.out_dir + "/metrics.jsonl", std::ios::trunc);
-    if (!metrics_) throw std::runtime_error("cannot write " + options_.out_dir + "/metrics.jsonl");
-  }
 }
 
 std::map<std::string, double> CoordinatorNode::Counters() const {
@@ -158,6 +154,7 @@ void CoordinatorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, co
       }
     }
   }
+  if (s->num_done > 0) SaveState();
   // Queued copies of jobs that are done need not run.
   queue_.erase(std::remove_if(queue_.begin(), queue_.end(), [&](int64_t id) { return jobs_.at(id).done; }),
                queue_.end());
@@ -177,25 +174,34 @@ void CoordinatorNode::StartIteration(int iteration) {
   for (int t : tasks_) it.slots.push_back({t, 0, -1, false});
   for (size_t i = 0; i < it.slots.size(); ++i) NewGroup(iteration, i);
   next_iteration_ = iteration + 1;
+  SaveState();
 }
 
 void CoordinatorNode::NewGroup(int iteration, size_t slot_index) {
   Slot& slot = open_.at(iteration).slots[slot_index];
   slot.group_id = next_group_++;
+  const int64_t first = next_job_;
+  next_job_ += config_.group;
+  MakeJobs(iteration, slot_index, slot.group_id, first);
+}
+
+void CoordinatorNode::MakeJobs(int iteration, size_t slot_index, int64_t group_id, int64_t first_job) {
+  const Slot& slot = open_.at(iteration).slots[slot_index];
   GroupInfo info;
   info.iteration = iteration;
   info.slot = slot_index;
+  info.attempt = slot.attempt;
   const uint64_t init = TttInitSeed(config_.seed, iteration, slot.task, slot.attempt);
   for (int g = 0; g < config_.group; ++g) {
     Job j;
     j.msg.run_id = options_.run_id;
     j.msg.sender = options_.sender;
-    j.msg.job_id = next_job_++;
+    j.msg.job_id = first_job + g;
     j.msg.suite = config_.suite;
     j.msg.task = slot.task;
     j.msg.init_seed = static_cast<int64_t>(init);
     j.msg.rollout_seed = static_cast<int64_t>(TttRolloutSeed(config_.seed, init, g));
-    j.msg.group_id = slot.group_id;
+    j.msg.group_id = group_id;
     j.msg.group_size = config_.group;
     j.msg.member = g;
     j.msg.horizon = HorizonOf(slot.task, iteration);
@@ -206,7 +212,102 @@ void CoordinatorNode::NewGroup(int iteration, size_t slot_index) {
     queue_.push_back(j.msg.job_id);
     jobs_.emplace(j.msg.job_id, std::move(j));
   }
-  groups_.emplace(slot.group_id, std::move(info));
+  groups_.emplace(group_id, std::move(info));
+}
+
+void CoordinatorNode::SaveState() const {
+  if (options_.out_dir.empty()) return;
+  nlohmann::json open = nlohmann::json::array(), groups = nlohmann::json::array();
+  for (const auto& [it, iter] : open_) {
+    nlohmann::json slots = nlohmann::json::array();
+    for (const Slot& s : iter.slots) slots.push_back({s.task, s.attempt, s.group_id, s.resolved});
+    const CoordinatorIteration& m = iter.metrics;
+    open.push_back({{"iteration", it}, {"reward_sum", iter.reward_sum}, {"slots", slots},
+                    {"metrics", {m.stage, m.horizon, m.weight_version, m.critic_calls, m.rollouts, m.groups_used,
+                                 m.groups_dropped, m.jobs_reissued}}});
+  }
+  for (const auto& [id, g] : groups_)
+    if (open_.count(g.iteration)) groups.push_back({id, g.iteration, g.slot, g.finished, g.jobs.front()});
+  const nlohmann::json state = {{"run_id", options_.run_id},     {"iteration", iteration_},
+                                {"next_iteration", next_iteration_}, {"next_job", next_job_},
+                                {"next_group", next_group_},     {"jobs_issued", jobs_issued_},
+                                {"jobs_reissued", jobs_reissued_}, {"actors_lost", actors_lost_},
+                                {"groups_used", groups_used_},   {"groups_dropped", groups_dropped_},
+                                {"open", open},                  {"groups", groups}};
+  const std::string path = options_.out_dir + "/coordinator_state.json";
+  {
+    std::ofstream f(path + ".partial", std::ios::trunc);
+    f << state.dump() << "\n";
+  }
+  std::rename((path + ".partial").c_str(), path.c_str());
+}
+
+bool CoordinatorNode::Resume(std::string* error) {
+  const std::string path = options_.out_dir + "/coordinator_state.json";
+  std::ifstream f(path);
+  if (options_.out_dir.empty() || !f) {
+    *error = "no " + path;
+    return false;
+  }
+  nlohmann::json st;
+  try {
+    st = nlohmann::json::parse(f);
+    iteration_ = st["iteration"];
+    next_iteration_ = st["next_iteration"];
+    next_job_ = st["next_job"];
+    next_group_ = st["next_group"];
+    jobs_issued_ = st["jobs_issued"];
+    jobs_reissued_ = st["jobs_reissued"];
+    actors_lost_ = st["actors_lost"];
+    groups_used_ = st["groups_used"];
+    groups_dropped_ = st["groups_dropped"];
+    for (const auto& o : st["open"]) {
+      Iteration& iter = open_[o["iteration"].get<int>()];
+      iter.reward_sum = o["reward_sum"];
+      iter.start = Clock::now();
+      const auto& m = o["metrics"];
+      iter.metrics.iteration = o["iteration"];
+      iter.metrics.stage = m[0];
+      iter.metrics.horizon = m[1];
+      iter.metrics.weight_version = m[2];
+      iter.metrics.critic_calls = m[3];
+      iter.metrics.rollouts = m[4];
+      iter.metrics.groups_used = m[5];
+      iter.metrics.groups_dropped = m[6];
+      iter.metrics.jobs_reissued = m[7];
+      for (const auto& s : o["slots"]) iter.slots.push_back({s[0], s[1], s[2].get<int64_t>(), s[3]});
+    }
+    for (const auto& g : st["groups"]) {
+      const int it = g[1];
+      const size_t slot = g[2];
+      MakeJobs(it, slot, g[0].get<int64_t>(), g[4].get<int64_t>());
+      GroupInfo& info = groups_.at(g[0].get<int64_t>());
+      info.finished = g[3];
+      if (info.finished)
+        for (int64_t id : info.jobs) jobs_.at(id).done = true;
+    }
+  } catch (const std::exception& e) {
+    *error = path + ": " + e.what();
+    return false;
+  }
+  // An iteration whose metrics line was written just before the stop is over.
+  std::ifstream metrics(options_.out_dir + "/metrics.jsonl");
+  for (std::string line; std::getline(metrics, line);) {
+    try {
+      const int done = nlohmann::json::parse(line).at("iteration").get<int>();
+      open_.erase(done);
+      iteration_ = std::max(iteration_, done + 1);
+    } catch (const std::exception&) {
+      break;  // a line cut short by the stop
+    }
+  }
+  for (auto& [id, g] : groups_)
+    if (!open_.count(g.iteration))
+      for (int64_t j : g.jobs) jobs_.at(j).done = true;
+  queue_.erase(std::remove_if(queue_.begin(), queue_.end(), [&](int64_t id) { return jobs_.at(id).done; }),
+               queue_.end());
+  resumed_ = true;
+  return true;
 }
 
 void CoordinatorNode::Requeue(int64_t job_id) {
@@ -314,7 +415,12 @@ void CoordinatorNode::WriteRunState(bool done) const {
 
 bool CoordinatorNode::Run(const std::function<bool()>& stop,
                           const std::function<void(const CoordinatorIteration&)>& report) {
-  StartIteration(0);
+  if (!options_.out_dir.empty()) {
+    metrics_.open(options_.out_dir + "/metrics.jsonl", resumed_ ? std::ios::app : std::ios::trunc);
+    if (!metrics_) throw std::runtime_error("cannot write " + options_.out_dir + "/metrics.jsonl");
+  }
+  if (!resumed_) StartIteration(0);
+  SaveState();
   PublishStage(false);
   while (!stop()) {
     lcm_->handleTimeout(10);
@@ -343,6 +449,7 @@ bool CoordinatorNode::Run(const std::function<bool()>& stop,
     if (report) report(m);
     open_.erase(it);
     ++iteration_;
+    SaveState();
     WriteRunState(false);
     if (iteration_ >= config_.iterations) {
       WriteRunState(true);

@@ -62,6 +62,13 @@ class CoordinatorNode {
   /// true when the run finished, false when stop() ended it first.
   bool Run(const std::function<bool()>& stop, const std::function<void(const CoordinatorIteration&)>& report = {});
 
+  /// Continues a run from the coordinator_state.json this node keeps in out_dir (written
+  /// atomically at every change of the plan): the iterations in flight, their groups and
+  /// refills. Jobs of unfinished groups are handed out again; the learner's status says
+  /// which it already holds, and it refuses duplicates, so nothing runs into a group twice.
+  /// Returns false with `*error` when there is no state. Call before Run().
+  bool Resume(std::string* error);
+
   std::map<std::string, double> Counters() const;
 
  private:
@@ -85,6 +92,7 @@ class CoordinatorNode {
   struct GroupInfo {
     int iteration = 0;
     size_t slot = 0;
+    int attempt = 0;
     bool finished = false;
     std::vector<int64_t> jobs;
   };
@@ -102,6 +110,8 @@ class CoordinatorNode {
   void OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* msg);
   void StartIteration(int iteration);
   void NewGroup(int iteration, size_t slot);
+  void MakeJobs(int iteration, size_t slot, int64_t group_id, int64_t first_job);
+  void SaveState() const;
   void Requeue(int64_t job_id);
   void Dispatch();
   void CheckLiveness();
@@ -136,6 +146,7 @@ class CoordinatorNode {
   size_t round_robin_ = 0;
   long jobs_issued_ = 0, jobs_reissued_ = 0, actors_lost_ = 0, groups_used_ = 0, groups_dropped_ = 0, foreign_ = 0;
   std::ofstream metrics_;
+  bool resumed_ = false;
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;
 };

@@ -301,6 +301,48 @@ TEST_F(DistributedTest, ActorsKilledEveryFewSecondsAndReplacedLoseNothing) {
   CheckRun(4, 3, 1);
 }
 
+TEST_F(DistributedTest, ACoordinatorKilledAndRestartedResumesWithNoGroupLostOrCountedTwice) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1, 2}}, {"iterations", 4}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  const fs::path run = dir_ / "run";
+  fs::create_directories(run / "logs");
+  const std::string bin = EVOLVE_BIN_DIR, cfg = dir_ / "config.json";
+  auto args = [&](const std::string& exe, std::vector<std::string> extra) {
+    std::vector<std::string> a = {bin + "/" + exe, "--lcm-url", Url(), "--run-id", run_id_};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  ProcessGroup g;
+  g.Spawn("critic", args("evolve-critic", {"--critic", dir_ / "critic.ckpt"}), run / "logs/critic.log");
+  const size_t learner =
+      g.Spawn("learner", args("evolve-learner", {"--config", cfg, "--out", run, "--policy", dir_ / "policy.ckpt"}),
+              run / "logs/learner.log");
+  std::vector<size_t> actors;
+  for (int i = 0; i < 2; ++i)
+    actors.push_back(g.Spawn("actor", args("evolve-actor", {"--config", cfg, "--out", run}),
+                             run / ("logs/actor" + std::to_string(i) + ".log")));
+  const std::vector<std::string> coordinator_args = args("evolve-coordinator", {"--config", cfg, "--out", run});
+  size_t coordinator = g.Spawn("coordinator", coordinator_args, run / "logs/coordinator.log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (LinesOf(run / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline)
+    ASSERT_FALSE(g.Wait(coordinator, 0.05)) << "the run ended early";
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // into the second iteration
+  g.Signal(coordinator, SIGKILL);
+  ASSERT_TRUE(g.Wait(coordinator, 5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  coordinator = g.Spawn("coordinator-restarted", coordinator_args, run / "logs/coordinator_restarted.log");
+  ASSERT_TRUE(g.Wait(coordinator, 240)) << "the run did not finish after the restart";
+  EXPECT_EQ(ProcessGroup::Describe(g.processes()[coordinator]), "exit 0");
+  ASSERT_TRUE(g.Wait(learner, 30));
+  for (size_t a : actors) ASSERT_TRUE(g.Wait(a, 30));
+  g.StopAll();
+  std::ifstream log(run / "logs/coordinator_restarted.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("resuming the run"), std::string::npos) << text;
+  std::ofstream(run / "processes.json") << json::array().dump();
+  CheckRun(4, 3, 2);  // every iteration's line once, in order; version = groups used
+}
+
 TEST_F(DistributedTest, TwoRunsOnOneNetworkNeverSeeEachOther) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
                {"horizon_stages", false}});
