@@ -129,7 +129,12 @@ void ActorNode::OnStage(const lcm::ReceiveBuffer*, const std::string&, const sta
     ++foreign_;
     return;
   }
-  if (m->done) done_ = true;
+  if (m->done) {
+    done_ = true;
+    // The coordinator's end carries the final version: the learner's last status may come
+    // later than the end (a reordering network), and the actor must not leave on an older one.
+    announced_version_ = std::max(announced_version_, m->weight_version);
+  }
 }
 
 void ActorNode::FetchWeights() {

@@ -14,6 +14,9 @@
 #include <fstream>
 #include <sstream>
 #include <nlohmann/json.hpp>
+#include <queue>
+#include <set>
+#include <atomic>
 #include <random>
 #include <thread>
 
@@ -141,6 +144,70 @@ class DistributedTest : public ::testing::Test {
   fs::path dir_;
   int port_ = 0;
   std::string run_id_;
+};
+
+// A relay between two LCM networks that delivers every message twice and out of order
+// (each copy after its own random delay of 0-30 ms), in both directions. It remembers what
+// it published so that it never relays its own copies back.
+class DuplicatingRelay {
+ public:
+  DuplicatingRelay(const std::string& url_a, const std::string& url_b) : a_(url_a), b_(url_b) {
+    a_.subscribe(".*", &DuplicatingRelay::FromA, this);
+    b_.subscribe(".*", &DuplicatingRelay::FromB, this);
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~DuplicatingRelay() {
+    stop_ = true;
+    thread_.join();
+  }
+  long relayed() const { return relayed_; }
+
+ private:
+  struct Pending {
+    std::chrono::steady_clock::time_point due;
+    bool to_b;
+    std::string channel;
+    std::vector<uint8_t> data;
+    bool operator>(const Pending& o) const { return due > o.due; }
+  };
+  void Take(bool to_b, const lcm::ReceiveBuffer* rb, const std::string& channel) {
+    const uint64_t h = Fnv1a64(static_cast<const uint8_t*>(rb->data), rb->data_size) ^ std::hash<std::string>()(channel);
+    auto& mine = to_b ? sent_a_ : sent_b_;  // what this relay put on the network it came from
+    if (auto it = mine.find(h); it != mine.end()) {
+      mine.erase(it);  // the echo of one copy this relay published
+      return;
+    }
+    const auto* p = static_cast<const uint8_t*>(rb->data);
+    for (int copy = 0; copy < 2; ++copy)
+      queue_.push({std::chrono::steady_clock::now() + std::chrono::milliseconds(rng_() % 30), to_b, channel,
+                   std::vector<uint8_t>(p, p + rb->data_size)});
+  }
+  void FromA(const lcm::ReceiveBuffer* rb, const std::string& channel) { Take(true, rb, channel); }
+  void FromB(const lcm::ReceiveBuffer* rb, const std::string& channel) { Take(false, rb, channel); }
+  void Loop() {
+    while (!stop_) {
+      // Drain both networks, then release what is due.
+      int got = 0;
+      while (a_.handleTimeout(0) > 0) ++got;
+      while (b_.handleTimeout(0) > 0) ++got;
+      if (!got && queue_.empty()) b_.handleTimeout(1);
+      while (!queue_.empty() && queue_.top().due <= std::chrono::steady_clock::now()) {
+        const Pending m = queue_.top();
+        queue_.pop();
+        const uint64_t h = Fnv1a64(m.data.data(), m.data.size()) ^ std::hash<std::string>()(m.channel);
+        (m.to_b ? sent_b_ : sent_a_).insert(h);  // every copy echoes back once; one entry absorbs it
+        (m.to_b ? b_ : a_).publish(m.channel, m.data.data(), static_cast<unsigned>(m.data.size()));
+        ++relayed_;
+      }
+    }
+  }
+  lcm::LCM a_, b_;
+  std::priority_queue<Pending, std::vector<Pending>, std::greater<Pending>> queue_;
+  std::multiset<uint64_t> sent_a_, sent_b_;
+  std::mt19937 rng_{5};
+  std::atomic<bool> stop_{false};
+  std::atomic<long> relayed_{0};
+  std::thread thread_;
 };
 
 // Finds the pids of this run's actors from /proc.
@@ -341,6 +408,50 @@ TEST_F(DistributedTest, ACoordinatorKilledAndRestartedResumesWithNoGroupLostOrCo
   EXPECT_NE(text.find("resuming the run"), std::string::npos) << text;
   std::ofstream(run / "processes.json") << json::array().dump();
   CheckRun(4, 3, 2);  // every iteration's line once, in order; version = groups used
+}
+
+TEST_F(DistributedTest, DuplicatedAndReorderedMessagesAreCountedOnce) {
+  // The learner, coordinator and critic on one network; the actors on another; every
+  // message between them delivered twice, out of order, by a relay.
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 3}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  const std::string url_b = "udpm://239.255.76.95:" + std::to_string(port_) + "?ttl=0&recv_buf_size=16777216";
+  // The relay's own end of network A, with a 16 MB buffer.
+  DuplicatingRelay relay("udpm://239.255.76.97:" + std::to_string(port_) + "?ttl=0&recv_buf_size=16777216", url_b);
+  const fs::path run = dir_ / "run";
+  fs::create_directories(run / "logs");
+  const std::string bin = EVOLVE_BIN_DIR, cfg = dir_ / "config.json";
+  auto args = [&](const std::string& url, const std::string& exe, std::vector<std::string> extra) {
+    std::vector<std::string> a = {bin + "/" + exe, "--lcm-url", url, "--run-id", run_id_};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  ProcessGroup g;
+  g.Spawn("critic", args(Url(), "evolve-critic", {"--critic", dir_ / "critic.ckpt"}), run / "logs/critic.log");
+  const size_t learner = g.Spawn(
+      "learner", args(Url(), "evolve-learner", {"--config", cfg, "--out", run, "--policy", dir_ / "policy.ckpt"}),
+      run / "logs/learner.log");
+  std::vector<size_t> actors;
+  for (int i = 0; i < 2; ++i)
+    actors.push_back(g.Spawn("actor", args(url_b, "evolve-actor", {"--config", cfg, "--out", run}),
+                             run / ("logs/actor" + std::to_string(i) + ".log")));
+  const size_t coordinator = g.Spawn("coordinator", args(Url(), "evolve-coordinator", {"--config", cfg, "--out", run}),
+                                     run / "logs/coordinator.log");
+  ASSERT_TRUE(g.Wait(coordinator, 240)) << "the run did not finish through the relay";
+  EXPECT_EQ(ProcessGroup::Describe(g.processes()[coordinator]), "exit 0");
+  ASSERT_TRUE(g.Wait(learner, 30));
+  for (size_t a : actors) ASSERT_TRUE(g.Wait(a, 30));
+  g.StopAll();
+  std::ofstream(run / "processes.json") << json::array().dump();
+  CheckRun(3, 2, 2);  // version = groups used: no rollout counted twice, no update applied twice
+  double duplicates = 0;
+  for (const auto& e : fs::directory_iterator(run / "processes")) {
+    const json s = Read(e.path());
+    for (const char* k : {"rollouts_duplicate", "jobs_duplicate"})
+      if (s["counters"].contains(k)) duplicates += s["counters"][k].get<double>();
+  }
+  EXPECT_GT(duplicates, 0) << "the relay's second copies were seen and ignored";
+  EXPECT_GT(relay.relayed(), 0);
 }
 
 TEST_F(DistributedTest, TwoRunsOnOneNetworkNeverSeeEachOther) {
