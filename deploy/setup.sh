@@ -13,7 +13,8 @@ packages=(build-essential cmake pkg-config
   libegl-dev libegl-mesa0 libgl-dev libgl1-mesa-dri
   libhdf5-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev default-jdk-headless
-  iproute2 iptables clang)
+  iproute2 iptables clang
+  slurmctld slurmd slurm-client munge)
 
 missing=()
 for p in "${packages[@]}"; do

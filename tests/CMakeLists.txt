@@ -69,7 +69,8 @@ target_link_libraries(wire_test PRIVATE evolve_wire)
 # The distributed system through `evolve ttt`: real processes over udpm://.
 evolve_test(distributed_test coordinator/distributed_test.cc)
 target_link_libraries(distributed_test PRIVATE evolve_cli evolve_critic evolve_policy evolve_lcm evolve_wire nlohmann_json::nlohmann_json)
-target_compile_definitions(distributed_test PRIVATE EVOLVE_BIN_DIR="${CMAKE_BINARY_DIR}/bin")
+target_compile_definitions(distributed_test PRIVATE EVOLVE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  EVOLVE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(distributed_test evolve evolve-critic evolve-actor evolve-learner evolve-coordinator)
 
 # A Java subscriber that decodes a live run with Debian's lcm.jar and the types jar.

@@ -454,6 +454,78 @@ TEST_F(DistributedTest, DuplicatedAndReorderedMessagesAreCountedOnce) {
   EXPECT_GT(relay.relayed(), 0);
 }
 
+// A real single-node Slurm from Debian's packages, its state in the test's folder: munged,
+// slurmctld and slurmd started here, the batch script submitted, its results checked,
+// every daemon stopped by its process id.
+TEST_F(DistributedTest, TheSlurmBatchScriptRunsATttOnARealSlurm) {
+  if (geteuid() != 0 || !Sh("command -v slurmctld") || !Sh("command -v slurmd") || !Sh("command -v munged") ||
+      !Sh("command -v sbatch"))
+    GTEST_SKIP() << "needs root and Debian's slurmctld, slurmd, slurm-client and munge";
+  const fs::path s = dir_ / "slurm";
+  for (const char* d : {"munge", "state", "spool", "log"}) fs::create_directories(s / d);
+  fs::permissions(s / "munge", fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                                   fs::perms::others_read | fs::perms::others_exec);
+  ASSERT_TRUE(Sh("dd if=/dev/urandom of=" + (s / "munge.key").string() + " bs=1 count=1024 && chmod 400 " +
+                 (s / "munge.key").string()));
+  char host[256] = "";
+  gethostname(host, sizeof(host) - 1);
+  std::string shorthost = host;
+  shorthost = shorthost.substr(0, shorthost.find('.'));
+  const int port = 16800 + (getpid() % 500) * 2;
+  {
+    std::ofstream c(s / "slurm.conf");
+    c << "ClusterName=evolvetest\nSlurmctldHost=" << shorthost << "\nSlurmctldPort=" << port
+      << "\nSlurmdPort=" << port + 1 << "\nAuthType=auth/munge\nAuthInfo=socket=" << (s / "munge/munge.socket").string()
+      << "\nCredType=cred/munge\nSlurmUser=root\nSlurmdUser=root\nStateSaveLocation=" << (s / "state").string()
+      << "\nSlurmdSpoolDir=" << (s / "spool").string() << "\nSlurmctldPidFile=" << (s / "slurmctld.pid").string()
+      << "\nSlurmdPidFile=" << (s / "slurmd.pid").string() << "\nSlurmctldLogFile=" << (s / "log/slurmctld.log").string()
+      << "\nSlurmdLogFile=" << (s / "log/slurmd.log").string()
+      << "\nProctrackType=proctrack/linuxproc\nTaskPlugin=task/none\nSelectType=select/cons_tres\n"
+         "SelectTypeParameters=CR_CPU\nReturnToService=2\nMpiDefault=none\nJobAcctGatherType=jobacct_gather/none\n"
+         "AccountingStorageType=accounting_storage/none\nNodeName="
+      << shorthost << " CPUs=" << std::thread::hardware_concurrency()
+      << " State=UNKNOWN\nPartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP\n";
+  }
+  setenv("SLURM_CONF", (s / "slurm.conf").c_str(), 1);
+  ProcessGroup daemons;
+  daemons.Spawn("munged", {"/usr/sbin/munged", "-F", "--force", "--key-file=" + (s / "munge.key").string(),
+                           "--socket=" + (s / "munge/munge.socket").string(),
+                           "--pid-file=" + (s / "munge/munged.pid").string(),
+                           "--log-file=" + (s / "log/munged.log").string(),
+                           "--seed-file=" + (s / "munge/munged.seed").string()},
+                s / "log/munged.out");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  daemons.Spawn("slurmctld", {"/usr/sbin/slurmctld", "-D", "-f", (s / "slurm.conf").string()}, s / "log/slurmctld.out");
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  daemons.Spawn("slurmd", {"/usr/sbin/slurmd", "-D", "-f", (s / "slurm.conf").string()}, s / "log/slurmd.out");
+  bool idle = false;
+  for (int i = 0; i < 60 && !idle; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    idle = Sh("sinfo -h -o %t | grep -q idle");
+  }
+  ASSERT_TRUE(idle) << "the Slurm node never became idle; see " << s / "log";
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  const fs::path run = dir_ / "run";
+  const std::string url = "udpm://239.255.76.94:" + std::to_string(port_) + "?ttl=1&recv_buf_size=8388608";
+  const std::string submit = "cd " + dir_.string() + " && LCM_URL='" + url + "' EVOLVE_BIN=" EVOLVE_BIN_DIR
+                             " timeout 300 sbatch --wait --nodes=1 --output=" + (dir_ / "slurm-job.out").string() + " " +
+                             EVOLVE_SOURCE_DIR "/deploy/slurm/evolve_ttt.sbatch --policy " +
+                             (dir_ / "policy.ckpt").string() + " --critic " + (dir_ / "critic.ckpt").string() +
+                             " --config " + (dir_ / "config.json").string() + " --out " + run.string() +
+                             " --actors 2 --critics 1";
+  const int rc = std::system(submit.c_str());
+  if (rc != 0) Sh("scancel --full --signal=KILL --user=root");
+  daemons.StopAll();  // by their process ids, slurmd and slurmctld first then munged
+  unsetenv("SLURM_CONF");
+  std::ifstream job(dir_ / "slurm-job.out");
+  const std::string out((std::istreambuf_iterator<char>(job)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("coordinator exit 0"), std::string::npos) << out;
+  std::ofstream(run / "processes.json") << json::array().dump();
+  CheckRun(2, 2, 2);
+}
+
 TEST_F(DistributedTest, TwoRunsOnOneNetworkNeverSeeEachOther) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
                {"horizon_stages", false}});

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# One distributed TTT run on a Slurm allocation: the coordinator, the learner and the
+# critic pool on the first node, the actors spread over every node of the allocation,
+# all on one LCM network (UDP multicast, ttl=1: nodes on one network segment reach each
+# other). See the README's "Slurm" section for what a site needs for multicast.
+#
+#   sbatch [--nodes=N] [--ntasks=T] deploy/slurm/evolve_ttt.sbatch \
+#       --policy P.ckpt --critic C.ckpt --config RUN.json --out RUN_DIR [--actors M] [--critics K]
+#
+# EVOLVE_BIN (default: build/bin under the submit directory) names the binaries, which must
+# be visible at the same path on every node; RUN_DIR must be on a shared file system.
+# LCM_URL overrides the network (default: LCM's group and port with ttl=1).
+#SBATCH --job-name=evolve-ttt
+#SBATCH --output=evolve-ttt-%j.out
+set -euo pipefail
+actors=3 critics=2 policy="" critic="" config="" out=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --actors) actors="$2"; shift 2 ;;
+    --critics) critics="$2"; shift 2 ;;
+    --policy) policy="$2"; shift 2 ;;
+    --critic) critic="$2"; shift 2 ;;
+    --config) config="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
+    *) echo "evolve_ttt.sbatch: unknown argument $1 (accepted: --policy --critic --config --out --actors --critics)" >&2; exit 2 ;;
+  esac
+done
+for v in policy critic config out; do
+  [ -n "${!v}" ] || { echo "evolve_ttt.sbatch: --$v is required" >&2; exit 2; }
+done
+bin="${EVOLVE_BIN:-${SLURM_SUBMIT_DIR:-$PWD}/build/bin}"
+run_id="slurm_${SLURM_JOB_ID:-$$}"
+url="${LCM_URL:-udpm://239.255.76.67:7667?ttl=1&recv_buf_size=16777216}"
+mkdir -p "$out/logs"
+cp "$config" "$out/config.json"
+first=$(scontrol show hostnames "${SLURM_JOB_NODELIST:-$(hostname -s)}" | head -n 1)
+common=(--lcm-url "$url" --run-id "$run_id")
+# Steps share the allocation's CPUs (--overlap): the roles are not one CPU each.
+step() { srun --overlap --overcommit --nodes=1 --ntasks=1 --nodelist="$first" "$@"; }
+pids=()
+for i in $(seq 1 "$critics"); do
+  step "$bin/evolve-critic" "${common[@]}" --critic "$critic" > "$out/logs/critic-$i.log" 2>&1 & pids+=($!)
+done
+step "$bin/evolve-learner" "${common[@]}" --config "$out/config.json" --out "$out" --policy "$policy" \
+  > "$out/logs/learner.log" 2>&1 & learner=$!
+srun --overlap --overcommit --ntasks="$actors" --distribution=cyclic "$bin/evolve-actor" "${common[@]}" \
+  --config "$out/config.json" --out "$out" > "$out/logs/actors.log" 2>&1 & actors_step=$!
+echo "evolve-ttt: run $run_id on $url, coordinator on $first, $actors actors over ${SLURM_JOB_NUM_NODES:-1} nodes"
+status=0
+step "$bin/evolve-coordinator" "${common[@]}" --config "$out/config.json" --out "$out" \
+  > "$out/logs/coordinator.log" 2>&1 || status=$?
+wait "$learner" || status=$?
+wait "$actors_step" || true
+kill "${pids[@]}" 2>/dev/null || true
+wait || true
+echo "evolve-ttt: coordinator exit $status; results in $out (metrics.jsonl, run_state.json, policy_latest.ckpt)"
+exit "$status"
