@@ -72,6 +72,16 @@ class DistributedTest : public ::testing::Test {
 
   void WriteConfig(const json& config) { std::ofstream(dir_ / "config.json") << config.dump(); }
 
+  // The command line of one role of this test's run: the program in the build, the LCM URL
+  // (default: Url()), the run id, then `extra`.
+  std::vector<std::string> RoleArgs(const std::string& exe, std::vector<std::string> extra,
+                                    const std::string& url = "") const {
+    std::vector<std::string> a = {std::string(EVOLVE_BIN_DIR) + "/" + exe, "--lcm-url", url.empty() ? Url() : url,
+                                  "--run-id", run_id_};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  }
+
   std::string Url() const { return "udpm://239.255.76.97:" + std::to_string(port_) + "?ttl=0&recv_buf_size=8388608"; }
 
   std::vector<std::string> TttArgs(int actors, int critics, const std::string& run_id = "",
@@ -213,8 +223,9 @@ class DuplicatingRelay {
   std::thread thread_;
 };
 
-// Finds the pids of this run's actors from /proc.
-std::vector<pid_t> ActorPids(const std::string& run_id) {
+// The pids of this run's processes whose command line names `program` ("evolve-actor";
+// "evolve-" for every role), from /proc.
+std::vector<pid_t> PidsOf(const std::string& program, const std::string& run_id) {
   std::vector<pid_t> out;
   for (const auto& e : fs::directory_iterator("/proc")) {
     const std::string name = e.path().filename();
@@ -222,11 +233,13 @@ std::vector<pid_t> ActorPids(const std::string& run_id) {
     std::ifstream f(e.path() / "cmdline");
     std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
     std::replace(cmd.begin(), cmd.end(), '\0', ' ');
-    if (cmd.find("evolve-actor") != std::string::npos && cmd.find(" " + run_id + " ") != std::string::npos)
+    if (cmd.find(program) != std::string::npos && cmd.find(" " + run_id + " ") != std::string::npos)
       out.push_back(std::stoi(name));
   }
   return out;
 }
+
+std::vector<pid_t> ActorPids(const std::string& run_id) { return PidsOf("evolve-actor", run_id); }
 
 int LinesOf(const fs::path& p) {
   std::ifstream f(p);
@@ -279,14 +292,7 @@ TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppli
                {"horizon_stages", false}, {"actor_timeout_s", 2.0}});
   const fs::path run = dir_ / "run";
   fs::create_directories(run / "logs");
-  const std::string bin = EVOLVE_BIN_DIR;
-  const std::vector<std::string> common = {"--lcm-url", Url(), "--run-id", run_id_};
-  auto args = [&](const std::string& exe, std::vector<std::string> extra) {
-    std::vector<std::string> a = {bin + "/" + exe};
-    a.insert(a.end(), common.begin(), common.end());
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
-  };
+  auto args = [&](const std::string& exe, std::vector<std::string> extra) { return RoleArgs(exe, extra); };
   const std::string cfg = dir_ / "config.json";
   const std::vector<std::string> learner_args =
       args("evolve-learner", {"--config", cfg, "--out", run, "--policy", dir_ / "policy.ckpt"});
@@ -326,12 +332,8 @@ TEST_F(DistributedTest, ActorsKilledEveryFewSecondsAndReplacedLoseNothing) {
                {"horizon_stages", false}, {"actor_timeout_s", 1.5}});
   const fs::path run = dir_ / "run";
   fs::create_directories(run / "logs");
-  const std::string bin = EVOLVE_BIN_DIR, cfg = dir_ / "config.json";
-  auto args = [&](const std::string& exe, std::vector<std::string> extra) {
-    std::vector<std::string> a = {bin + "/" + exe, "--lcm-url", Url(), "--run-id", run_id_};
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
-  };
+  const std::string cfg = dir_ / "config.json";
+  auto args = [&](const std::string& exe, std::vector<std::string> extra) { return RoleArgs(exe, extra); };
   ProcessGroup g;
   g.Spawn("critic", args("evolve-critic", {"--critic", dir_ / "critic.ckpt"}), run / "logs/critic.log");
   const size_t learner =
@@ -376,12 +378,8 @@ TEST_F(DistributedTest, ACoordinatorKilledAndRestartedResumesWithNoGroupLostOrCo
                {"horizon_stages", false}});
   const fs::path run = dir_ / "run";
   fs::create_directories(run / "logs");
-  const std::string bin = EVOLVE_BIN_DIR, cfg = dir_ / "config.json";
-  auto args = [&](const std::string& exe, std::vector<std::string> extra) {
-    std::vector<std::string> a = {bin + "/" + exe, "--lcm-url", Url(), "--run-id", run_id_};
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
-  };
+  const std::string cfg = dir_ / "config.json";
+  auto args = [&](const std::string& exe, std::vector<std::string> extra) { return RoleArgs(exe, extra); };
   ProcessGroup g;
   g.Spawn("critic", args("evolve-critic", {"--critic", dir_ / "critic.ckpt"}), run / "logs/critic.log");
   const size_t learner =
@@ -423,11 +421,9 @@ TEST_F(DistributedTest, DuplicatedAndReorderedMessagesAreCountedOnce) {
   DuplicatingRelay relay("udpm://239.255.76.97:" + std::to_string(port_) + "?ttl=0&recv_buf_size=16777216", url_b);
   const fs::path run = dir_ / "run";
   fs::create_directories(run / "logs");
-  const std::string bin = EVOLVE_BIN_DIR, cfg = dir_ / "config.json";
+  const std::string cfg = dir_ / "config.json";
   auto args = [&](const std::string& url, const std::string& exe, std::vector<std::string> extra) {
-    std::vector<std::string> a = {bin + "/" + exe, "--lcm-url", url, "--run-id", run_id_};
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
+    return RoleArgs(exe, extra, url);
   };
   ProcessGroup g;
   g.Spawn("critic", args(Url(), "evolve-critic", {"--critic", dir_ / "critic.ckpt"}), run / "logs/critic.log");
@@ -546,9 +542,13 @@ TEST_F(DistributedTest, TwoRunsOnOneNetworkNeverSeeEachOther) {
     for (std::string line; std::getline(metrics, line);) rollouts += json::parse(line)["rollouts"].get<long>();
     for (const auto& e : fs::directory_iterator(dir_ / out / "processes")) {
       const json s = Read(e.path());
-      if (s["role"] == "learner") EXPECT_EQ(s["counters"]["rollouts_accepted"].get<long>(), rollouts) << out;
+      if (s["role"] == "learner") {
+        EXPECT_EQ(s["counters"]["rollouts_accepted"].get<long>(), rollouts) << out;
+      }
       for (const char* k : {"dropped_foreign_run", "dropped_foreign_sender", "dropped_malformed"})
-        if (s["counters"].contains(k)) EXPECT_EQ(s["counters"][k].get<double>(), 0) << out << " " << k;
+        if (s["counters"].contains(k)) {
+          EXPECT_EQ(s["counters"][k].get<double>(), 0) << out << " " << k;
+        }
     }
   }
 }
@@ -594,15 +594,7 @@ TEST_F(DistributedTest, CtrlCStopsEveryProcessItStarted) {
   const auto& p = g.processes()[ttt];
   ASSERT_TRUE(WIFEXITED(p.status));
   EXPECT_EQ(WEXITSTATUS(p.status), 130);
-  // No process of the run is left.
-  int left = 0;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    std::ifstream f(e.path() / "cmdline");
-    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
-    left += cmd.find("evolve-") != std::string::npos && cmd.find(" " + run_id_ + " ") != std::string::npos;
-  }
-  EXPECT_EQ(left, 0);
+  EXPECT_EQ(PidsOf("evolve-", run_id_).size(), 0u) << "no process of the run is left";
 }
 
 TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheOptimizer) {
@@ -775,15 +767,9 @@ TEST_F(DistributedTest, WithASharedKeyAStrangerCannotInjectWeightsJobsOrRewards)
   while (LinesOf(dir_ / "run" / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline)
     ASSERT_FALSE(g.Wait(ttt, 0.05)) << "the run ended early, see " << dir_ / "ttt.log";
   // The stranger knows the formats and the learner's name (both are on the wire), not the key.
-  std::string learner;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    std::ifstream f(e.path() / "cmdline");
-    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
-    if (cmd.find("evolve-learner") != std::string::npos && cmd.find(" " + run_id_ + " ") != std::string::npos)
-      learner = "learner-" + HostName() + "-" + e.path().filename().string();
-  }
-  ASSERT_FALSE(learner.empty());
+  const auto learner_pids = PidsOf("evolve-learner", run_id_);
+  ASSERT_EQ(learner_pids.size(), 1u);
+  const std::string learner = "learner-" + HostName() + "-" + std::to_string(learner_pids[0]);
   lcm::LCM rogue(Url());
   VlaPolicy policy;
   nn::Vec zeros = nn::Vec::Zero(policy.num_params());
@@ -899,13 +885,13 @@ TEST_F(DistributedTest, ActorsOnOtherHostsAcrossVethPairsTrainWithTheLearner) {
   const fs::path run = dir_ / "run";
   fs::create_directories(run / "logs");
   const std::string url = "udpm://239.255.76.96:" + std::to_string(port_) + "?ttl=1&recv_buf_size=8388608";
-  const std::string bin = EVOLVE_BIN_DIR, cfg = dir_ / "config.json";
+  const std::string cfg = dir_ / "config.json";
   auto in = [&](const std::string& ns, const std::string& exe, std::vector<std::string> extra) {
-    std::vector<std::string> a = {access("/usr/sbin/ip", X_OK) == 0 ? "/usr/sbin/ip" : "/sbin/ip", "netns", "exec", ns,
-                                  bin + "/" + exe, "--lcm-url", url, "--run-id", run_id_};
-    a.insert(a.end(), extra.begin(), extra.end());
+    std::vector<std::string> a = {access("/usr/sbin/ip", X_OK) == 0 ? "/usr/sbin/ip" : "/sbin/ip", "netns", "exec", ns};
+    for (const auto& x : RoleArgs(exe, extra, url)) a.push_back(x);
     return a;
   };
+
   ProcessGroup g;
   g.Spawn("critic", in(hub, "evolve-critic", {"--critic", dir_ / "critic.ckpt"}), run / "logs/critic.log");
   const size_t learner = g.Spawn(
@@ -926,7 +912,9 @@ TEST_F(DistributedTest, ActorsOnOtherHostsAcrossVethPairsTrainWithTheLearner) {
   // Both hosts' actors did work.
   for (const auto& e : fs::directory_iterator(run / "processes")) {
     const json s = Read(e.path());
-    if (s["role"] == "actor") EXPECT_GT(s["counters"]["jobs_done"].get<double>(), 0) << s.dump();
+    if (s["role"] == "actor") {
+      EXPECT_GT(s["counters"]["jobs_done"].get<double>(), 0) << s.dump();
+    }
   }
 }
 
