@@ -7,6 +7,7 @@
 #include "actor/init_states.h"
 #include "actor/scene_renderer.h"
 #include "actor/scripted_expert.h"
+#include "learner/policy_rollout.h"
 #include "learner/sft_dataset.h"
 
 namespace evolve {
@@ -14,7 +15,50 @@ namespace {
 
 constexpr int kRenderSize = 128;
 
-enum class Perturbation { kNone, kDrop, kWrongTarget, kStall };
+enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
+
+// Appends the current frame of both cameras, downsampled to the stored size.
+void RecordFrame(const SimEnv& env, SceneRenderer& renderer, ValidationRollout* r) {
+  std::vector<uint8_t> a, e, small(r->image * r->image * 3);
+  renderer.Render(env.data(), "agentview", &a);
+  renderer.Render(env.data(), "eye_in_hand", &e);
+  DownsampleImage(a.data(), kRenderSize, r->image, small.data());
+  r->agentview.push_back(small);
+  DownsampleImage(e.data(), kRenderSize, r->image, small.data());
+  r->eye_in_hand.push_back(small);
+}
+
+// The fraction of the goal's predicates that hold (1 on success).
+double FinalProgress(const SimEnv& env, bool success) {
+  if (success) return 1.0;
+  int holding = 0;
+  for (const auto& p : env.task().goal) holding += PredicateHolds(p, env);
+  return static_cast<double>(holding) / env.task().goal.size();
+}
+
+// One rollout of the weak policy, sampled, every frame recorded; the oracle labels it.
+ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init_seed,
+                                   const ValidationOptions& o) {
+  env.Reset(init_seed);
+  ValidationRollout r;
+  r.task = env.task().index;
+  r.instruction = env.task().instruction;
+  r.image = o.image;
+  r.kind = "policy";
+  RecordFrame(env, renderer, &r);
+  PolicyRollout rollout(*o.policy, env, renderer);
+  RolloutOptions ro;
+  ro.max_steps = env.task().max_steps;
+  ro.greedy = false;
+  ro.temperature = o.policy_temperature;
+  ro.seed = init_seed ^ 0x5eed;
+  rollout.Run(o.policy_params, ro, [&](const SimEnv& e) {
+    RecordFrame(e, renderer, &r);
+    return r.success = TaskSucceeded(e);
+  });
+  r.final_progress = FinalProgress(env, r.success);
+  return r;
+}
 
 // Runs one (possibly perturbed) expert episode, recording frames.
 ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init_seed, Perturbation kind,
@@ -41,26 +85,20 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
   }
   ScriptedExpert expert(env, init_seed ^ 0xc0ffee, options);
   const int fail_at = 15 + static_cast<int>(u(rng) * 0.5 * task.max_steps);
+  // Stalls start early enough to come before the expert would finish (about 0.2 max steps).
+  const int stall_at = 10 + static_cast<int>(u(rng) * 0.15 * task.max_steps);
   ValidationRollout r;
   r.task = task.index;
   r.instruction = task.instruction;
   r.image = image;
   r.kind = kind == Perturbation::kNone ? "expert" : kind == Perturbation::kDrop ? "drop"
            : kind == Perturbation::kWrongTarget ? "wrong-target" : "stall";
-  std::vector<uint8_t> a, e, small(image * image * 3);
-  auto record = [&] {
-    renderer.Render(env.data(), "agentview", &a);
-    renderer.Render(env.data(), "eye_in_hand", &e);
-    DownsampleImage(a.data(), kRenderSize, image, small.data());
-    r.agentview.push_back(small);
-    DownsampleImage(e.data(), kRenderSize, image, small.data());
-    r.eye_in_hand.push_back(small);
-  };
+  auto record = [&] { RecordFrame(env, renderer, &r); };
   record();
   bool dropped = false;
   for (int t = 0; t < task.max_steps; ++t) {
     Action act = expert.Act();
-    if (kind == Perturbation::kStall && t >= fail_at) act = Action{};
+    if (kind == Perturbation::kStall && t >= stall_at) act = Action{};
     if (kind == Perturbation::kDrop && !dropped && expert.phase_name().rfind("place:", 0) == 0 && t >= fail_at / 3) {
       dropped = true;  // open the gripper mid-carry, then keep following the script
     }
@@ -82,9 +120,7 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
       record();
     }
   }
-  int holding = 0;
-  for (const auto& p : task.goal) holding += PredicateHolds(p, env);
-  r.final_progress = r.success ? 1.0 : static_cast<double>(holding) / task.goal.size();
+  r.final_progress = FinalProgress(env, r.success);
   return r;
 }
 
@@ -92,11 +128,13 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
 
 std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const ValidationOptions& o,
                                                   const std::function<void(int, int)>& progress) {
+  if (o.policy && !o.policy_params) throw std::invalid_argument("validation set: a policy was given without its parameters");
   std::vector<ValidationRollout> out;
   const int tasks = static_cast<int>(suite.tasks.size());
   const int total = o.successes + o.failures;
   std::mt19937_64 rng(o.seed);
   uint64_t next_init = 0;
+  int failure_turn = 0, turn_tries = 0;
   for (int t = 0; t < tasks; ++t) {
     std::string error;
     auto env = SimEnv::Create(suite.tasks[t], &error, kRenderSize);
@@ -110,15 +148,24 @@ std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const 
       ++attempts;
       const uint64_t init = InitSeed(SeedUse::kCritic, o.seed * 100000 + t * 5000 + next_init++);
       Perturbation kind = Perturbation::kNone;
-      if (ok >= want_ok) kind = static_cast<Perturbation>(1 + (fail + attempts) % 3);
-      ValidationRollout r = RunEpisode(*env, *renderer, init, kind, rng, o.image);
+      // Failure kinds take turns over the whole set, so each is about equally common; a kind
+      // that fails to produce a failure three times in a row gives up its turn.
+      if (ok >= want_ok) kind = static_cast<Perturbation>(1 + failure_turn % (o.policy ? 4 : 3));
+      ValidationRollout r = kind == Perturbation::kPolicy ? RunPolicyEpisode(*env, *renderer, init, o)
+                                                          : RunEpisode(*env, *renderer, init, kind, rng, o.image);
       if (r.success && ok < want_ok) {
         ++ok;
         out.push_back(std::move(r));
       } else if (!r.success && fail < want_fail) {
         ++fail;
+        ++failure_turn;
+        turn_tries = 0;
         out.push_back(std::move(r));
       } else {
+        if (kind != Perturbation::kNone && ++turn_tries >= 3) {
+          ++failure_turn;
+          turn_tries = 0;
+        }
         continue;
       }
       if (progress) progress(static_cast<int>(out.size()), total);

@@ -99,6 +99,8 @@ int CriticEval(int argc, char** argv) {
   flags.Add("json", "", "write the table as JSON");
   flags.Add("plot", "", "write a PNG of the estimates over time for a few rollouts");
   flags.Add("seed", "0", "selects the critic-range init states");
+  flags.Add("policy", "", "a weak policy checkpoint: its failed rollouts become a fourth kind of failure");
+  flags.Add("policy-temperature", "1.0", "sampling temperature of the weak policy's rollouts, (0, 10]");
   if (!flags.Parse(argc, argv)) return 0;
   const SuiteSpec& suite = SuiteFlag(flags, prog);
   const std::string json_path = flags.Get("json"), plot_path = flags.Get("plot");
@@ -125,6 +127,13 @@ int CriticEval(int argc, char** argv) {
   vo.failures = static_cast<int>(flags.GetInt("failures", 1, 10000));
   vo.image = config.image;
   vo.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1000));
+  LoadedPolicy weak;
+  if (!flags.Get("policy").empty()) {
+    weak = LoadPolicyFlag(flags.Get("policy"), prog, "policy");
+    vo.policy = weak.policy.get();
+    vo.policy_params = weak.checkpoint.params.data();
+    vo.policy_temperature = static_cast<float>(flags.GetDouble("policy-temperature", 1e-3, 10.0));
+  }
   std::vector<ValidationRollout> set;
   {
     ProgressBar bar("rollouts " + suite.name, vo.successes + vo.failures);
@@ -162,9 +171,11 @@ int CriticEval(int argc, char** argv) {
   out["strategies"] = nlohmann::json::array();
   std::printf("\n%s: progress estimation on %d successful + %d failed rollouts (tau %.2f)\n", suite.name.c_str(),
               vo.successes, vo.failures, options[0].tau);
-  std::printf("  %-24s %10s %8s %10s %8s %12s\n", "strategy", "calls/roll", "F1", "precision", "recall", "correlation");
+  std::printf("  %-24s %10s %8s %10s %8s %12s  %s\n", "strategy", "calls/roll", "F1", "precision", "recall",
+              "correlation", "failures called successes, by kind");
   for (size_t s = 0; s < strategies.size(); ++s) {
     int tp = 0, fp = 0, fn = 0;
+    std::map<std::string, std::pair<int, int>> fooled;  // failure kind -> (called a success, all)
     double calls = 0;
     std::vector<double> est, truth;
     for (size_t r = 0; r < set.size(); ++r) {
@@ -172,6 +183,10 @@ int CriticEval(int argc, char** argv) {
       tp += sc.predicted && set[r].success;
       fp += sc.predicted && !set[r].success;
       fn += !sc.predicted && set[r].success;
+      if (!set[r].success) {
+        fooled[set[r].kind].first += sc.predicted;
+        ++fooled[set[r].kind].second;
+      }
       calls += sc.calls;
       est.push_back(sc.estimate);
       truth.push_back(set[r].final_progress);
@@ -181,9 +196,16 @@ int CriticEval(int argc, char** argv) {
     const double f1 = precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0.0;
     const double corr = Pearson(est, truth);
     calls /= set.size();
-    std::printf("  %-24s %10.1f %8.3f %10.3f %8.3f %12.3f\n", strategies[s].c_str(), calls, f1, precision, recall, corr);
+    std::printf("  %-24s %10.1f %8.3f %10.3f %8.3f %12.3f", strategies[s].c_str(), calls, f1, precision, recall, corr);
+    nlohmann::json false_positives = nlohmann::json::object();
+    for (const auto& [kind, counts] : fooled) {
+      std::printf("  %s %d/%d", kind.c_str(), counts.first, counts.second);
+      false_positives[kind] = {{"called_success", counts.first}, {"rollouts", counts.second}};
+    }
+    std::printf("\n");
     out["strategies"].push_back({{"name", strategies[s]}, {"critic_calls_per_rollout", calls}, {"f1", f1},
-                                 {"precision", precision}, {"recall", recall}, {"correlation", corr}});
+                                 {"precision", precision}, {"recall", recall}, {"correlation", corr},
+                                 {"false_positives_by_kind", false_positives}});
   }
   if (!json_path.empty()) {
     const std::string partial = PartialPath(json_path);

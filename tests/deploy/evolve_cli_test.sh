@@ -61,6 +61,10 @@ expect_fail "eval trials range" "must be in \[1, 50\]" "$evolve" eval --policy "
 "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --successes 2 --failures 2 --json "$tmp/ce.json" --plot "$tmp/ce.png" > "$tmp/ce.txt" 2>&1 && \
   python3 -c "import json; d=json.load(open('$tmp/ce.json')); n=[s['name'] for s in d['strategies']]; assert n==['interval','vanilla','uniform-4','uniform-8'], n; assert all(0<=s['f1']<=1 and s['critic_calls_per_rollout']>0 for s in d['strategies'])" && \
   python3 -c "d=open('$tmp/ce.png','rb').read(8); assert d==b'\x89PNG\r\n\x1a\n'" && ok "critic-eval json and plot" || { bad "critic-eval"; cat "$tmp/ce.txt"; }
+"$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --successes 1 --failures 4 --strategies interval --policy "$tmp/p.ckpt" --json "$tmp/cep.json" > "$tmp/cep.txt" 2>&1 && \
+  python3 -c "import json; d=json.load(open('$tmp/cep.json')); k=d['strategies'][0]['false_positives_by_kind']; assert sorted(k)==['drop','policy','stall','wrong-target'], k; assert all(v['rollouts']==1 for v in k.values()), k" && \
+  ok "critic-eval with a weak policy's failures" || { bad "critic-eval --policy"; cat "$tmp/cep.txt"; }
+expect_fail "critic-eval weak policy is a critic" "expected a evolve.vla_policy/v1 checkpoint" "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --policy "$tmp/c.ckpt"
 expect_fail "critic-eval with a policy checkpoint" "expected a evolve.progress_critic/v1 checkpoint" "$evolve" critic-eval --critic "$tmp/p.ckpt" --suite object
 expect_fail "critic-train bad exclude" "unknown suite" "$evolve" critic-train --data "$tmp/d.hdf5" --exclude-suite moon --out "$tmp/c2.ckpt"
 expect_fail "critic-eval bad strategy" "unknown progress strategy" "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --strategies interval,magic
