@@ -26,7 +26,7 @@ constexpr int kEmbed = VisionLanguageEncoder::kEmbed;
 
 VlaPolicy::VlaPolicy(Config c)
     : config_(c),
-      encoder_(&layout_, c.image),
+      encoder_(&layout_, c.image, c.views),
       fc1_(&layout_, "fc1", encoder_.keypoint_size() + kEmbed + kProprioDims, c.hidden),
       fc2_(&layout_, "fc2", c.hidden, kTokens * kBins),
       norm_(&layout_, "norm", c.hidden),
@@ -40,7 +40,9 @@ std::string VlaPolicy::architecture() const {
   std::ostringstream os;
   os << "evolve.vla_policy/v1 image=" << config_.image << " hidden=" << config_.hidden << " chunk=" << kChunk
      << " dims=" << kActionDims << " bins=" << kBins << " vocab=" << InstructionTokenizer::Benchmark().vocab_size()
-     << ":" << std::hex << InstructionTokenizer::Benchmark().fingerprint() << std::dec << " params=" << num_params();
+     << ":" << std::hex << InstructionTokenizer::Benchmark().fingerprint() << std::dec;
+  if (config_.views != 1) os << " views=" << config_.views;  // absent in v1 texts: one view
+  os << " params=" << num_params();
   return os.str();
 }
 
@@ -48,6 +50,7 @@ VlaPolicy::Config VlaPolicy::ConfigFromArchitecture(const std::string& arch) {
   Config c;
   c.image = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "image");
   c.hidden = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "hidden");
+  if (arch.find(" views=") != std::string::npos) c.views = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "views");
   return c;
 }
 

@@ -7,7 +7,8 @@
 ///
 ///   images (6 x 64 x 64, both cameras stacked) -> conv5x5/2 (16) -> ReLU
 ///     -> conv3x3/2 (32) -> FiLM(language) -> ReLU -> conv3x3/2 (32) -> ReLU
-///     -> spatial softmax (64 keypoint coordinates)
+///     -> spatial softmax (64 keypoint coordinates); with views = 2, each camera has such
+///     a tower of its own (128 keypoint coordinates)
 ///   instruction words -> embedding (32, mean) -> linear -> FiLM's gamma, beta
 ///   [keypoints, language, proprio (8)] -> linear (hidden) -> LayerNorm -> ReLU
 ///     -> linear -> 56 x 256 logits
@@ -62,6 +63,7 @@ struct PolicyObservation {
 struct VlaPolicyConfig {
   int image = 64;   ///< input size per camera after downsampling
   int hidden = 128;
+  int views = 1;    ///< image towers: 1 (both cameras stacked) or 2 (one per camera)
 };
 
 class VlaPolicy {

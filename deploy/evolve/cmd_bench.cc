@@ -81,9 +81,14 @@ int BenchSim(int argc, char** argv) {
 int BenchPolicy(int argc, char** argv) {
   FlagParser flags("evolve bench policy", "VLA policy forward latency at batch 1 and throughput at batch 32, one thread.");
   flags.Add("iterations", "300", "forward passes per measurement");
+  flags.Add("hidden", std::to_string(VlaPolicyConfig().hidden), "hidden width of the action head");
+  flags.Add("views", std::to_string(VlaPolicyConfig().views), "image towers, 1 or 2");
   if (!flags.Parse(argc, argv)) return 0;
   const int iters = static_cast<int>(flags.GetInt("iterations", 10, 100000));
-  VlaPolicy policy;
+  VlaPolicyConfig config;
+  config.hidden = static_cast<int>(flags.GetInt("hidden", 8, 4096));
+  config.views = static_cast<int>(flags.GetInt("views", 1, 2));
+  VlaPolicy policy(config);
   nn::Vec params;
   policy.Init(&params, 1);
   std::vector<uint8_t> img(64 * 64 * 3, 100);
@@ -102,7 +107,8 @@ int BenchPolicy(int argc, char** argv) {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::printf("batch %2d: %.3f ms per forward, %.0f samples/s\n", batch, 1e3 * secs / iters, batch * iters / secs);
   }
-  std::printf("(%d parameters; target: batch-1 forward <= 2 ms on one core)\n", policy.num_params());
+  std::printf("(hidden %d, %d view(s), %d parameters; target: batch-1 forward <= 2 ms on one core)\n", config.hidden,
+              config.views, policy.num_params());
   return 0;
 }
 

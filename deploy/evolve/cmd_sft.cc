@@ -17,7 +17,8 @@ int Sft(int argc, char** argv) {
   flags.Add("demos-per-task", "0", "demonstrations kept per task and file (0: all; 1: the 1-demo setting)");
   flags.Add("out", "", "output policy checkpoint", true);
   AddTrainingFlags(&flags, "3000");
-  flags.Add("hidden", "128", "hidden width of the action head");
+  flags.Add("hidden", std::to_string(VlaPolicyConfig().hidden), "hidden width of the action head");
+  flags.Add("views", std::to_string(VlaPolicyConfig().views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string out = flags.Get("out");
   CheckOutputPath(out, ".ckpt", prog);
@@ -31,6 +32,7 @@ int Sft(int argc, char** argv) {
   const int demos_per_task = static_cast<int>(flags.GetInt("demos-per-task", 0, 100000));
   VlaPolicy::Config pc;
   pc.hidden = static_cast<int>(flags.GetInt("hidden", 8, 4096));
+  pc.views = static_cast<int>(flags.GetInt("views", 1, 2));
   VlaPolicy policy(pc);
 
   const auto paths = SplitList(flags.Get("data"));

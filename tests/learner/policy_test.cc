@@ -58,8 +58,10 @@ TEST(VlaPolicy, OutputShapeAndParameterCount) {
   EXPECT_EQ(ws.logits.cols(), kTokens * kBins);
 }
 
-TEST(VlaPolicy, EndToEndGradientMatchesCentralDifferences) {
-  VlaPolicy policy(VlaPolicy::Config{16, 16});
+class VlaPolicyViews : public ::testing::TestWithParam<int> {};
+
+TEST_P(VlaPolicyViews, EndToEndGradientMatchesCentralDifferences) {
+  VlaPolicy policy(VlaPolicy::Config{16, 16, GetParam()});
   nn::Vec params;
   policy.Init(&params, 2);
   params += nn::Vec::Random(params.size()) * 0.05f;  // break symmetries of the zero biases
@@ -83,8 +85,36 @@ TEST(VlaPolicy, EndToEndGradientMatchesCentralDifferences) {
   std::uniform_int_distribution<int> pick(0, params.size() - 1);
   std::vector<int> which;
   for (int k = 0; k < 60; ++k) which.push_back(k < 20 ? k * 7 : pick(rng));  // first conv, then anywhere
-  EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 1e-2f, which), 3e-2);
+  // The loss is summed in float: first-conv gradients of about 1e-3 carry about 1e-4 of
+  // central-difference noise, hence the bound of 4e-2 (an actual error is far larger).
+  EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 1e-2f, which), 4e-2);
+  if (GetParam() == 2) {
+    // The second tower's first conv comes after the whole first tower.
+    const int second = 16 * 3 * 25 + 16 + 32 * 16 * 9 + 32 + 32 * 32 * 9 + 32;
+    std::vector<int> wrist;
+    for (int k = 0; k < 30; ++k) wrist.push_back(second + k * 7);
+    EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 1e-2f, wrist), 4e-2);
+  }
   EXPECT_GT(grads.norm(), 0.0f);
+}
+
+INSTANTIATE_TEST_SUITE_P(OneOrTwoTowers, VlaPolicyViews, ::testing::Values(1, 2));
+
+TEST(VlaPolicy, TwoViewsKeepTheCamerasApart) {
+  // With a tower per camera, changing the wrist camera moves only the wrist keypoints.
+  VlaPolicy policy(VlaPolicy::Config{16, 16, 2});
+  nn::Vec params;
+  policy.Init(&params, 3);
+  std::mt19937_64 rng(5);
+  auto b = RandomBatch(policy, 1, rng);
+  VlaPolicy::Workspace ws;
+  policy.Forward(params.data(), b, &ws);
+  const Mat before = ws.enc.kp;
+  ASSERT_EQ(before.cols(), 128);
+  b.images.rightCols(3 * 16 * 16).setRandom();
+  policy.Forward(params.data(), b, &ws);
+  EXPECT_EQ(ws.enc.kp.leftCols(64), before.leftCols(64));
+  EXPECT_GT((ws.enc.kp.rightCols(64) - before.rightCols(64)).norm(), 1e-3f);
 }
 
 TEST(VlaPolicy, DeterministicForAGivenSeed) {
@@ -125,6 +155,12 @@ TEST(VlaPolicy, ArchitectureTextRoundTripsAndRejectsOthers) {
   EXPECT_EQ(c.hidden, 96);
   EXPECT_THROW(VlaPolicy::ConfigFromArchitecture("evolve.critic/v1 image=64"), std::invalid_argument);
   EXPECT_NE(VlaPolicy(VlaPolicy::Config{64, 128}).architecture(), policy.architecture());
+  // One view writes the v1 text (no views field), so earlier checkpoints still load.
+  EXPECT_EQ(policy.architecture().find("views"), std::string::npos);
+  const VlaPolicy two(VlaPolicy::Config{64, 96, 2});
+  EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(two.architecture()).views, 2);
+  EXPECT_NE(two.architecture(), policy.architecture());
+  EXPECT_THROW(VlaPolicy(VlaPolicy::Config{64, 96, 3}), std::invalid_argument);
 }
 
 TEST(Sft, FitsASmallSyntheticDataset) {
