@@ -52,6 +52,8 @@ class ProgressCritic {
   /// Backpropagates d(loss)/d(value); accumulates into grads.
   void Backward(const float* params, const Batch& batch, Workspace* ws, const nn::Mat& dvalue, float* grads) const;
   const Config& config() const { return config_; }
+  /// FLOPs of one pair's forward pass: two image encodings and the head.
+  int64_t flops_per_pair() const { return 2 * encoder_.image_flops() + fc1_.flops() + fc2_.flops(); }
 
  private:
   Config config_;

@@ -54,6 +54,12 @@ class VisionLanguageEncoder {
   void BackwardLanguage(const float* params, const nn::TokenBatch& tokens, const nn::Mat& emb, const nn::Mat& dcond,
                         const nn::Mat& demb_direct, float* grads) const;
 
+  /// FLOPs of one image encoding (the convolutions; the rest is small next to them).
+  int64_t image_flops() const {
+    int64_t f = 0;
+    for (const Tower& t : towers_) f += t.conv1.flops() + t.conv2.flops() + t.conv3.flops();
+    return f;
+  }
   int views() const { return static_cast<int>(towers_.size()); }
   int keypoint_size() const { return views() * keypoints_.out_size(); }
   int cond_size() const { return views() * 2 * film_.channels(); }

@@ -146,6 +146,22 @@ int BenchCritic(int argc, char** argv) {
     std::printf("critic forward, batch %2d: %.0f pairs/s (%.3f ms per batch)\n", sizes[k], per_sample[k], 1e3 * secs / iters);
   }
   std::printf("throughput ratio batch 32 / batch 1: %.2fx (target >= 5x)\n", per_sample[1] / per_sample[0]);
+  {
+    // How much batching could give at most: the batch-1 pass against this core's rate on
+    // one large GEMM (Eigen, one thread), the best a batched pass could reach.
+    const int n = 384;
+    nn::Mat x = nn::Mat::Random(n, n), y = nn::Mat::Random(n, n), z(n, n);
+    z.noalias() = x * y;
+    const int reps = 20;
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < reps; ++i) z.noalias() = x * y;
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double peak = 2.0 * n * n * n * reps / secs / 1e9;
+    const double at_one = per_sample[0] * critic.flops_per_pair() / 1e9;
+    std::printf("critic: %.1f MFLOP per pair; batch 1 runs at %.1f GFLOP/s, %.0f%% of this core's large-GEMM rate "
+                "(%.1f GFLOP/s): batching can raise per-pair throughput %.1fx at most\n",
+                critic.flops_per_pair() / 1e6, at_one, 100 * at_one / peak, peak, peak / at_one);
+  }
 
   // Latency through a real worker process.
   const std::string ckpt = (std::filesystem::temp_directory_path() / ("bench_critic_" + std::to_string(getpid()) + ".ckpt")).string();

@@ -3,6 +3,7 @@
 /// Conv2d through im2col and one GEMM per sample. Input (n, cin*h*w) in CHW order, output
 /// (n, cout*ho*wo) with ho = (h + 2 pad - k) / stride + 1. Weights (cout, cin*k*k).
 
+#include <cstdint>
 #include <random>
 
 #include "learner/nn/tensor.h"
@@ -21,6 +22,8 @@ class Conv2d {
   int cout() const { return cout_; }
   int out_size() const { return cout_ * ho_ * wo_; }
   int in_size() const { return cin_ * h_ * w_; }
+  /// Multiply-adds of one sample's forward pass, counted as 2 FLOPs each.
+  int64_t flops() const { return 2LL * cout_ * cin_ * k_ * k_ * ho_ * wo_; }
 
  private:
   void Im2Col(const float* x, Mat* cols) const;

@@ -2,6 +2,7 @@
 /// @file
 /// Linear: y = x W^T + b, x of shape (n, in), W (out, in) row-major, b (out).
 
+#include <cstdint>
 #include <random>
 
 #include "learner/nn/tensor.h"
@@ -19,6 +20,8 @@ class Linear {
   int in() const { return in_; }
   int out() const { return out_; }
   int weight_offset() const { return w_; }
+  /// Multiply-adds of one sample's forward pass, counted as 2 FLOPs each.
+  int64_t flops() const { return 2LL * in_ * out_; }
 
  private:
   int in_, out_, w_, b_;
