@@ -1,5 +1,6 @@
 #include "learner/sft_trainer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -27,6 +28,8 @@ float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& 
   std::vector<nn::Vec> grads(threads, nn::Vec::Zero(policy_.num_params()));
   std::vector<float> losses(threads);
   nn::Vec total(policy_.num_params());
+  if (!(options_.ema >= 0 && options_.ema < 1)) throw std::invalid_argument("ema must be in [0, 1), got " + std::to_string(options_.ema));
+  nn::Vec average = *params;
   double recent = 0;
   int recent_n = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -54,7 +57,7 @@ float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& 
       }
       policy_.Forward(params->data(), batches[t], &ws[t]);
       nn::Mat dlogits;
-      losses[t] = policy_.head().CrossEntropy(ws[t].logits, target, &dlogits);
+      losses[t] = policy_.head().CrossEntropy(ws[t].logits, target, &dlogits, options_.smooth_bins);
       dlogits *= static_cast<float>(n) / B;  // the mean over the whole batch
       grads[t].setZero();
       policy_.Backward(params->data(), batches[t], &ws[t], dlogits, grads[t].data());
@@ -70,6 +73,10 @@ float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& 
       loss += losses[t] * (B * (t + 1) / threads - B * t / threads) / static_cast<float>(B);
     }
     adam.Step(params, &total);
+    if (options_.ema > 0) {
+      const float d = std::min(options_.ema, (1.0f + step) / (10.0f + step));
+      average = d * average + (1 - d) * *params;
+    }
     if (step >= options_.steps - 50) {
       recent += loss;
       ++recent_n;
@@ -78,6 +85,7 @@ float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& 
   }
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   samples_per_second_ = static_cast<double>(options_.steps) * B / secs;
+  if (options_.ema > 0) *params = average;
   return recent_n ? static_cast<float>(recent / recent_n) : 0.0f;
 }
 

@@ -4,7 +4,8 @@
 /// demonstration actions, with random-shift image augmentation, Adam and gradient
 /// clipping. Each step's batch is split over worker threads, each with its own workspace
 /// and gradient buffer; the gradients are summed before the update, so the result does not
-/// depend on the thread count beyond floating-point summation order.
+/// depend on the thread count beyond floating-point summation order. Targets may be
+/// smoothed over neighbouring bins and the result may be a moving average of the iterates.
 
 #include <cstdint>
 #include <functional>
@@ -22,6 +23,10 @@ struct SftOptions {
   int max_shift = 4;   ///< augmentation: random translation in pixels
   int threads = 2;
   uint64_t seed = 0;
+  float smooth_bins = 0;  ///< Gaussian target smoothing, in bins (0: one-hot targets)
+  /// Decay of an exponential moving average of the parameters, returned instead of the
+  /// last iterate (0: off). Early on the decay is min(ema, (1 + step) / (10 + step)).
+  float ema = 0;
 };
 
 class SftTrainer {

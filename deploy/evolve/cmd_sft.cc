@@ -18,6 +18,10 @@ int Sft(int argc, char** argv) {
   flags.Add("out", "", "output policy checkpoint", true);
   AddTrainingFlags(&flags, "3000");
   flags.Add("hidden", std::to_string(VlaPolicyConfig().hidden), "hidden width of the action head");
+  flags.Add("smooth-bins", std::to_string(SftOptions().smooth_bins).substr(0, 3),
+            "Gaussian smoothing of the action targets, in bins, [0, 32] (0: one-hot)");
+  flags.Add("ema", std::to_string(SftOptions().ema).substr(0, 5),
+            "decay of the moving average of the weights that is saved, [0, 1) (0: the last iterate)");
   flags.Add("views", std::to_string(VlaPolicyConfig().views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string out = flags.Get("out");
@@ -29,6 +33,8 @@ int Sft(int argc, char** argv) {
   o.lr = t.lr;
   o.threads = t.threads;
   o.seed = t.seed;
+  o.smooth_bins = static_cast<float>(flags.GetDouble("smooth-bins", 0, 32));
+  o.ema = static_cast<float>(flags.GetDouble("ema", 0, 0.99999));
   const int demos_per_task = static_cast<int>(flags.GetInt("demos-per-task", 0, 100000));
   VlaPolicy::Config pc;
   pc.hidden = static_cast<int>(flags.GetInt("hidden", 8, 4096));
@@ -53,6 +59,7 @@ int Sft(int argc, char** argv) {
   nlohmann::json meta = {{"kind", "policy"}, {"data", paths}, {"demos_per_task", demos_per_task},
                          {"demos", data.num_demos()}, {"frames", data.frames().size()}, {"steps", o.steps},
                          {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_loss", final_loss},
+                         {"hidden", pc.hidden}, {"views", pc.views}, {"smooth_bins", o.smooth_bins}, {"ema", o.ema},
                          {"weight_version", 0}};
   std::string error;
   if (!nn::SaveCheckpoint(out, {policy.architecture(), params, {}, meta.dump()}, &error)) throw std::runtime_error(error);

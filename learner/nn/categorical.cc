@@ -31,10 +31,16 @@ Mat Categorical::LogProb(const Mat& logits, const std::vector<int>& choice, floa
   return out;
 }
 
-float Categorical::CrossEntropy(const Mat& logits, const std::vector<int>& target, Mat* dlogits) const {
+float Categorical::CrossEntropy(const Mat& logits, const std::vector<int>& target, Mat* dlogits,
+                                float smooth_bins) const {
   if (static_cast<int>(target.size()) != logits.rows() * tokens_) throw std::invalid_argument("target size mismatch");
+  if (!(smooth_bins >= 0)) throw std::invalid_argument("smooth_bins must be >= 0, got " + std::to_string(smooth_bins));
   dlogits->resize(logits.rows(), logits.cols());
   const float scale = 1.0f / (logits.rows() * tokens_);
+  // Target weights at offsets -reach..reach from the target bin (before truncation).
+  const int reach = smooth_bins > 0 ? static_cast<int>(std::ceil(3 * smooth_bins)) : 0;
+  std::vector<float> kernel(2 * reach + 1, 1.0f);
+  for (int o = -reach; o <= reach; ++o) kernel[o + reach] = reach ? std::exp(-0.5f * o * o / (smooth_bins * smooth_bins)) : 1.0f;
   double loss = 0;
   for (int i = 0; i < logits.rows(); ++i)
     for (int j = 0; j < tokens_; ++j) {
@@ -42,9 +48,15 @@ float Categorical::CrossEntropy(const Mat& logits, const std::vector<int>& targe
       float* d = dlogits->data() + i * dlogits->cols() + j * bins_;
       const float lse = Softmax(l, bins_, 1.0f, d);
       const int t = target[i * tokens_ + j];
-      loss += lse - l[t];
+      const int lo = std::max(0, t - reach), hi = std::min(bins_ - 1, t + reach);
+      float mass = 0;
+      for (int k = lo; k <= hi; ++k) mass += kernel[k - t + reach];
       for (int k = 0; k < bins_; ++k) d[k] *= scale;
-      d[t] -= scale;
+      for (int k = lo; k <= hi; ++k) {
+        const float q = kernel[k - t + reach] / mass;
+        loss += q * (lse - l[k]);
+        d[k] -= scale * q;
+      }
     }
   return static_cast<float>(loss * scale);
 }

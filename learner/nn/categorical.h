@@ -20,7 +20,10 @@ class Categorical {
   /// Log-probability of each chosen token: `choice` (n * tokens) -> (n, tokens).
   Mat LogProb(const Mat& logits, const std::vector<int>& choice, float temperature = 1.0f) const;
   /// Mean cross-entropy over all n * tokens targets; writes d(loss)/d(logits) into `dlogits`.
-  float CrossEntropy(const Mat& logits, const std::vector<int>& target, Mat* dlogits) const;
+  /// With `smooth_bins` > 0 each target is a Gaussian of that standard deviation (in bins)
+  /// around the target bin, truncated at 3 sigma and renormalised, so neighbouring bins of
+  /// an ordered action share the evidence; 0 is the one-hot target.
+  float CrossEntropy(const Mat& logits, const std::vector<int>& target, Mat* dlogits, float smooth_bins = 0) const;
   /// d(sum_ij weight(i,j) * log p(choice_ij))/d(logits) at `temperature`.
   void LogProbGrad(const Mat& logits, const std::vector<int>& choice, const Mat& weight, float temperature,
                    Mat* dlogits) const;

@@ -477,6 +477,34 @@ TEST(Categorical, GradientsMatchCentralDifferences) {
   EXPECT_LT(GradError(wlp, logits.data(), logits.size(), d.data(), 1e-3f), 1e-2f);
 }
 
+TEST(Categorical, SmoothedTargetsMatchHandComputedAndTheirGradient) {
+  // Sigma 1 bin reaches 3 bins each side; at bin 0 only the right side is inside.
+  Categorical cat(1, 8);
+  Mat logits = Mat::Zero(1, 8), d;
+  const float q[4] = {1.0f, std::exp(-0.5f), std::exp(-2.0f), std::exp(-4.5f)};
+  const float mass = q[0] + q[1] + q[2] + q[3];
+  EXPECT_NEAR(cat.CrossEntropy(logits, {0}, &d, 1.0f), std::log(8.0f), 1e-5) << "uniform logits: ln(8) whatever q";
+  for (int k = 0; k < 8; ++k) EXPECT_NEAR(d(0, k), 1.0f / 8 - (k < 4 ? q[k] / mass : 0.0f), 1e-6) << "bin " << k;
+  logits(0, 2) = 1.0f;  // non-uniform: -sum q log p by hand
+  const float lse = std::log(7.0f + std::exp(1.0f));
+  float expected = 0;
+  for (int k = 0; k < 4; ++k) expected += q[k] / mass * (lse - (k == 2 ? 1.0f : 0.0f));
+  EXPECT_NEAR(cat.CrossEntropy(logits, {0}, &d, 1.0f), expected, 1e-5);
+  // Zero smoothing is the one-hot cross-entropy exactly.
+  Mat d0, d1;
+  EXPECT_EQ(cat.CrossEntropy(logits, {5}, &d0, 0.0f), cat.CrossEntropy(logits, {5}, &d1));
+  EXPECT_EQ(d0, d1);
+  EXPECT_THROW(cat.CrossEntropy(logits, {5}, &d0, -1.0f), std::invalid_argument);
+  // Gradient check with targets near both edges.
+  std::mt19937_64 rng(18);
+  Categorical wide(2, 16);
+  Mat l = Random(2, 32, rng);
+  const std::vector<int> target = {0, 15, 7, 2};
+  auto ce = [&] { Mat tmp; return wide.CrossEntropy(l, target, &tmp, 2.5f); };
+  wide.CrossEntropy(l, target, &d, 2.5f);
+  EXPECT_LT(GradError(ce, l.data(), l.size(), d.data(), 1e-3f), 1e-2f);
+}
+
 TEST(Categorical, SamplingFollowsTheTemperature) {
   Categorical cat(1, 2);
   Mat logits(1, 2);

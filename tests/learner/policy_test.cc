@@ -214,6 +214,32 @@ TEST(Sft, FitsASmallSyntheticDataset) {
   });
   EXPECT_GT(first, 5.0f) << "starts near ln(256)";
   EXPECT_LT(last, 0.5f);
+
+  // With smoothed targets and a moving average of the weights it still fits: the averaged
+  // policy picks the demonstrated bins (to within the smoothing) on the training frames.
+  o.smooth_bins = 1.5f;
+  o.ema = 0.95f;
+  policy.Init(&params, 1);
+  SftTrainer(policy, data, o).Train(&params, nullptr);
+  int near = 0, total = 0;
+  for (const auto& f : data.frames()) {
+    PolicyObservation obs;
+    obs.agentview = f.agentview.data();
+    obs.eye_in_hand = f.eye_in_hand.data();
+    obs.image_size = 16;
+    obs.proprio = f.proprio;
+    obs.tokens = data.instruction_tokens()[f.tokens_index];
+    VlaPolicy::Batch b;
+    VlaPolicy::ResizeBatch(1, 16, &b);
+    policy.AddToBatch(obs, &b, 0);
+    VlaPolicy::Workspace ws;
+    policy.Forward(params.data(), b, &ws);
+    const auto pick = policy.head().Argmax(ws.logits);
+    for (int j = 0; j < kTokens; ++j, ++total) near += std::abs(pick[j] - f.target[j]) <= 3;
+  }
+  EXPECT_GT(near, 0.9 * total);
+  o.ema = 1.0f;
+  EXPECT_THROW(SftTrainer(policy, data, o).Train(&params, nullptr), std::invalid_argument);
 }
 
 }  // namespace
