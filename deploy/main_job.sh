@@ -31,7 +31,7 @@ step "evaluation on the 50 fixed init states per task"
 step "progress critic from the demonstrations, and its validation"
 "$evolve" critic-train --data "$out/demos_${suite}.hdf5" --steps 2000 --out "$out/critic_${suite}.ckpt"
 "$evolve" critic-eval --critic "$out/critic_${suite}.ckpt" --suite "$suite" --successes 50 --failures 50 \
-  --json "$out/critic_eval_${suite}.json" --plot "$out/critic_eval_${suite}.png"
+  --policy "$out/policy_${suite}_1demo.ckpt" --json "$out/critic_eval_${suite}.json" --plot "$out/critic_eval_${suite}.png"
 step "distributed test-time training: critic workers, learner, actors, coordinator over LCM (interval reward; no oracle)"
 "$evolve" ttt --suite "$suite" --policy "$out/policy_${suite}_1demo.ckpt" --critic "$out/critic_${suite}.ckpt" \
   --out "$out/ttt_${suite}" --eval-before "$out/eval_${suite}_sft_1demo.json"
