@@ -17,6 +17,13 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
   std::mt19937_64 rng(o.seed);
   const int S = renderer_.size();
   const int image = policy_.config().image;
+  if (o.execute_steps < 1 || o.execute_steps > kChunk) {
+    throw std::invalid_argument("execute_steps must be in [1, " + std::to_string(kChunk) + "], got " +
+                                std::to_string(o.execute_steps));
+  }
+  if (o.record_chunks && o.execute_steps != kChunk) {
+    throw std::invalid_argument("recorded chunks must be executed whole, got execute_steps " + std::to_string(o.execute_steps));
+  }
   if (o.record_chunks) VlaPolicy::ResizeBatch(0, image, &r.chunks);
   while (r.steps < o.max_steps) {
     renderer_.Render(env_.data(), "agentview", &agentview_);
@@ -48,7 +55,7 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
       for (int j = 0; j < kTokens; ++j) r.chunk_logp.push_back(lp(0, j));
     }
     const std::vector<double> actions = VlaPolicy::TokensToActions(tokens.data());
-    for (int k = 0; k < kChunk && r.steps < o.max_steps; ++k) {
+    for (int k = 0; k < o.execute_steps && r.steps < o.max_steps; ++k) {
       if (o.record_frames) {
         if (k > 0) renderer_.Render(env_.data(), "agentview", &agentview_);
         r.frames.push_back(agentview_);

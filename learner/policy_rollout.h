@@ -25,6 +25,9 @@ struct RolloutOptions {
   uint64_t seed = 0;
   bool record_frames = false;  ///< keep every agentview frame (for videos)
   bool record_chunks = false;  ///< keep each chunk's network input, tokens and log-probabilities
+  /// Steps of each chunk executed before the policy plans again, [1, 8] (receding horizon;
+  /// 8 executes whole chunks). Recording chunks needs whole chunks: GRPO scores all 56 tokens.
+  int execute_steps = kChunk;
   /// Called at every chunk boundary, before the policy acts, with the step count so far and
   /// the frames just rendered (S x S x 3 each); returning true ends the rollout there.
   std::function<bool(int, const uint8_t*, const uint8_t*, int)> on_chunk;

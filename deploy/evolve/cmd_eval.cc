@@ -51,7 +51,7 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
 // Evaluates the (task, trial) pairs with index % workers == worker; writes one line per
 // trial ("task trial success steps") to `fd`.
 void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSpec& suite, int trials, int worker,
-                   int workers, const std::string& video_dir, int videos_per_task, int fd) {
+                   int workers, const std::string& video_dir, int videos_per_task, int execute_steps, int fd) {
   for (size_t t = 0; t < suite.tasks.size(); ++t) {
     std::string error;
     auto env = SimEnv::Create(suite.tasks[t], &error, kRenderSize);
@@ -65,6 +65,7 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
       RolloutOptions o;
       o.max_steps = suite.tasks[t].max_steps;
       o.greedy = true;
+      o.execute_steps = execute_steps;
       o.record_frames = !video_dir.empty() && k < videos_per_task;
       bool success = false;
       const RolloutResult r = rollout.Run(params.data(), o, [&](const SimEnv& e) { return success = TaskSucceeded(e); });
@@ -91,7 +92,9 @@ int Eval(int argc, char** argv) {
   flags.Add("video", "", "write rollout videos into this folder");
   flags.Add("videos-per-task", "1", "videos per task when --video is given");
   flags.Add("workers", "2", "worker processes, [1, 64]");
+  flags.Add("execute", std::to_string(kChunk), "steps of each 8-step chunk executed before planning again, [1, 8]");
   if (!flags.Parse(argc, argv)) return 0;
+  const int execute_steps = static_cast<int>(flags.GetInt("execute", 1, kChunk));
   const SuiteSpec& suite = SuiteFlag(flags, prog);
   const int trials = static_cast<int>(flags.GetInt("trials", 1, kEvalInitStates));
   const int workers = static_cast<int>(flags.GetInt("workers", 1, 64));
@@ -118,7 +121,7 @@ int Eval(int argc, char** argv) {
       close(fds[0]);
       int status = 0;
       try {
-        EvaluateShard(policy, ckpt.params, suite, trials, w, workers, video_dir, videos_per_task, fds[1]);
+        EvaluateShard(policy, ckpt.params, suite, trials, w, workers, video_dir, videos_per_task, execute_steps, fds[1]);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
         status = 1;
@@ -151,7 +154,8 @@ int Eval(int argc, char** argv) {
     throw std::runtime_error("evaluation incomplete: " + std::to_string(done) + " of " +
                              std::to_string(trials * suite.tasks.size()) + " trials reported");
   }
-  nlohmann::json out = {{"suite", suite.name}, {"trials_per_task", trials}, {"policy", flags.Get("policy")}};
+  nlohmann::json out = {{"suite", suite.name}, {"trials_per_task", trials}, {"policy", flags.Get("policy")},
+                        {"execute_steps", execute_steps}};
   out["tasks"] = nlohmann::json::array();
   std::printf("\n%s: success per task (%d trials each, evaluation init states 0..%d)\n", suite.name.c_str(), trials, trials - 1);
   for (const auto& [t, r] : per_task) {

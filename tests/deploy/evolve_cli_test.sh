@@ -55,6 +55,7 @@ expect_fail "sft wrong extension" "must end with .ckpt" "$evolve" sft --data "$t
 head -c 200 "$tmp/p.ckpt" > "$tmp/trunc.ckpt"
 expect_fail "eval truncated policy" "truncated" "$evolve" eval --policy "$tmp/trunc.ckpt" --suite object --trials 1
 expect_fail "eval foreign policy" "bad magic" "$evolve" eval --policy "$tmp/d.hdf5" --suite object --trials 1
+expect_fail "eval execute range" "must be in \[1, 8\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --execute 9
 expect_fail "eval trials range" "must be in \[1, 50\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 51
 
 "$evolve" critic-train --data "$tmp/d.hdf5" --steps 3 --batch 4 --out "$tmp/c.ckpt" > "$tmp/ct.txt" 2>&1 && grep -q "wrote" "$tmp/ct.txt" && ok "critic-train" || { bad "critic-train"; cat "$tmp/ct.txt"; }
