@@ -23,10 +23,10 @@ struct SftOptions {
   int max_shift = 4;   ///< augmentation: random translation in pixels
   int threads = 2;
   uint64_t seed = 0;
-  float smooth_bins = 0;  ///< Gaussian target smoothing, in bins (0: one-hot targets)
+  float smooth_bins = 2;  ///< Gaussian target smoothing, in bins (0: one-hot targets)
   /// Decay of an exponential moving average of the parameters, returned instead of the
   /// last iterate (0: off). Early on the decay is min(ema, (1 + step) / (10 + step)).
-  float ema = 0;
+  float ema = 0.999f;
 };
 
 class SftTrainer {

@@ -18,9 +18,9 @@ int Sft(int argc, char** argv) {
   flags.Add("out", "", "output policy checkpoint", true);
   AddTrainingFlags(&flags, "3000");
   flags.Add("hidden", std::to_string(VlaPolicyConfig().hidden), "hidden width of the action head");
-  flags.Add("smooth-bins", std::to_string(SftOptions().smooth_bins).substr(0, 3),
+  flags.Add("smooth-bins", "2",
             "Gaussian smoothing of the action targets, in bins, [0, 32] (0: one-hot)");
-  flags.Add("ema", std::to_string(SftOptions().ema).substr(0, 5),
+  flags.Add("ema", "0.999",
             "decay of the moving average of the weights that is saved, [0, 1) (0: the last iterate)");
   flags.Add("views", std::to_string(VlaPolicyConfig().views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
   if (!flags.Parse(argc, argv)) return 0;

@@ -240,6 +240,8 @@ TEST(Sft, FitsASmallSyntheticDataset) {
   o.batch = 8;
   o.lr = 3e-3f;
   o.max_shift = 1;
+  o.smooth_bins = 0;  // one-hot targets and the last iterate: the loss can fall near 0
+  o.ema = 0;
   float first = -1;
   const float last = SftTrainer(policy, data, o).Train(&params, [&](int step, float loss) {
     if (step == 0) first = loss;
