@@ -1,6 +1,7 @@
 // evolve critic-eval: how good the progress estimate is (the paper's Table 3 for this
 // benchmark): F1, precision, recall, critic calls and correlation per strategy on a
 // balanced set of successful and failed rollouts, and a picture of the estimates.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -216,10 +217,18 @@ int CriticEval(int argc, char** argv) {
   if (!plot_path.empty()) {
     std::vector<const ValidationRollout*> shown;
     std::vector<std::vector<Scored>> shown_scores;
-    int s_count = 0, f_count = 0;
-    for (size_t r = 0; r < set.size() && shown.size() < 4; ++r) {
-      if ((set[r].success && s_count < 2) || (!set[r].success && f_count < 2 && set[r].kind != "stall")) {
-        (set[r].success ? s_count : f_count)++;
+    // Two successes and two failures of different kinds (a weak policy's first when there is
+    // one: the failures test-time training has to recognise); stalls are flat and left out.
+    int s_count = 0;
+    std::vector<std::string> kinds_shown;
+    for (const std::string want : {"policy", ""}) {
+      for (size_t r = 0; r < set.size() && shown.size() < 4; ++r) {
+        const bool fresh = std::find(kinds_shown.begin(), kinds_shown.end(), set[r].kind) == kinds_shown.end();
+        const bool take = set[r].success ? want.empty() && s_count < 2
+                                         : kinds_shown.size() < 2 && fresh && set[r].kind != "stall" &&
+                                               (want.empty() || set[r].kind == want);
+        if (!take) continue;
+        if (set[r].success) ++s_count; else kinds_shown.push_back(set[r].kind);
         shown.push_back(&set[r]);
         shown_scores.push_back(scores[r]);
       }
