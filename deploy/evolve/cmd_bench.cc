@@ -15,6 +15,7 @@
 #include "learner/nn/checkpoint.h"
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -170,8 +171,11 @@ int BenchCritic(int argc, char** argv) {
   const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
   const std::string worker_bin = (std::filesystem::path(self).parent_path() / "evolve-critic").string();
   const std::string url = flags.Get("lcm-url");
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // the worker dies with the benchmark, even a killed one
+    if (getppid() != parent) _exit(1);  // it died before the line above
     execl(worker_bin.c_str(), worker_bin.c_str(), "--lcm-url", url.c_str(), "--run-id", "bench", "--critic", ckpt.c_str(),
           "--id", "critic-bench", "--max-wait-ms", flags.Get("max-wait-ms").c_str(), static_cast<char*>(nullptr));
     _exit(127);
