@@ -68,8 +68,9 @@ TEST_P(VlaPolicyViews, EndToEndGradientMatchesCentralDifferences) {
   VlaPolicy policy(VlaPolicy::Config{16, 16, GetParam()});
   nn::Vec params;
   policy.Init(&params, 2);
-  params += nn::Vec::Random(params.size()) * 0.05f;  // break symmetries of the zero biases
   std::mt19937_64 rng(3);
+  std::uniform_real_distribution<float> jitter(-0.05f, 0.05f);
+  for (int i = 0; i < params.size(); ++i) params[i] += jitter(rng);  // break symmetries of the zero biases
   auto b = RandomBatch(policy, 2, rng);
   std::uniform_int_distribution<int> bin(0, kBins - 1);
   std::vector<int> target(2 * kTokens);
@@ -89,15 +90,14 @@ TEST_P(VlaPolicyViews, EndToEndGradientMatchesCentralDifferences) {
   std::uniform_int_distribution<int> pick(0, params.size() - 1);
   std::vector<int> which;
   for (int k = 0; k < 60; ++k) which.push_back(k < 20 ? k * 7 : pick(rng));  // first conv, then anywhere
-  // The loss is summed in float: first-conv gradients of about 1e-3 carry about 1e-4 of
-  // central-difference noise, hence the bound of 4e-2 (an actual error is far larger).
-  EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 1e-2f, which), 4e-2);
+  // A step of 5e-3 keeps ReLU kinks out of most differences while float noise stays small.
+  EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 5e-3f, which), 3e-2);
   if (GetParam() == 2) {
     // The second tower's first conv comes after the whole first tower.
     const int second = 16 * 3 * 25 + 16 + 32 * 16 * 9 + 32 + 32 * 32 * 9 + 32;
     std::vector<int> wrist;
     for (int k = 0; k < 30; ++k) wrist.push_back(second + k * 7);
-    EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 1e-2f, wrist), 4e-2);
+    EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 5e-3f, wrist), 3e-2);
   }
   EXPECT_GT(grads.norm(), 0.0f);
 }
