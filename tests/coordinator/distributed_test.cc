@@ -223,6 +223,12 @@ class DuplicatingRelay {
   std::thread thread_;
 };
 
+// The whole file as text ("" when it cannot be read).
+std::string TextOf(const fs::path& p) {
+  std::ifstream f(p);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
 // The pids of this run's processes whose command line names `program` ("evolve-actor";
 // "evolve-" for every role), from /proc.
 std::vector<pid_t> PidsOf(const std::string& program, const std::string& run_id) {
@@ -230,8 +236,7 @@ std::vector<pid_t> PidsOf(const std::string& program, const std::string& run_id)
   for (const auto& e : fs::directory_iterator("/proc")) {
     const std::string name = e.path().filename();
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream f(e.path() / "cmdline");
-    std::string cmd((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    std::string cmd = TextOf(e.path() / "cmdline");
     std::replace(cmd.begin(), cmd.end(), '\0', ' ');
     if (cmd.find(program) != std::string::npos && cmd.find(" " + run_id + " ") != std::string::npos)
       out.push_back(std::stoi(name));
@@ -246,6 +251,16 @@ int LinesOf(const fs::path& p) {
   int n = 0;
   for (std::string line; std::getline(f, line);) ++n;
   return n;
+}
+
+// Waits, at most `limit_s` seconds, for the first line of the run's metrics while process
+// `watched` of `g` keeps running; false when it ended first.
+bool FirstIterationEnds(ProcessGroup& g, size_t watched, const fs::path& metrics, int limit_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(limit_s);
+  while (LinesOf(metrics) < 1 && std::chrono::steady_clock::now() < deadline) {
+    if (g.Wait(watched, 0.05)) return false;
+  }
+  return true;
 }
 
 TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWeightSet) {
@@ -264,10 +279,8 @@ TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {
   ProcessGroup g;
   const size_t ttt = g.Spawn("ttt", TttArgs(3, 2), dir_ / "ttt.log");
   // Wait for the first iteration to end, then kill an actor while the second runs.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(180);
-  while (LinesOf(dir_ / "run" / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline) {
-    ASSERT_FALSE(g.Wait(ttt, 0.05)) << "the run ended early, see " << dir_ / "ttt.log";
-  }
+  ASSERT_TRUE(FirstIterationEnds(g, ttt, dir_ / "run" / "metrics.jsonl", 180))
+      << "the run ended early, see " << dir_ / "ttt.log";
   const auto pids = ActorPids(run_id_);
   ASSERT_EQ(pids.size(), 3u);
   ASSERT_EQ(kill(pids[1], SIGKILL), 0);
@@ -305,9 +318,7 @@ TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppli
                              run / ("logs/actor" + std::to_string(i) + ".log")));
   const size_t coordinator =
       g.Spawn("coordinator", args("evolve-coordinator", {"--config", cfg, "--out", run}), run / "logs/coordinator.log");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (LinesOf(run / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline)
-    ASSERT_FALSE(g.Wait(coordinator, 0.05)) << "the run ended early";
+  ASSERT_TRUE(FirstIterationEnds(g, coordinator, run / "metrics.jsonl", 120)) << "the run ended early";
   std::this_thread::sleep_for(std::chrono::milliseconds(700));  // into the second iteration
   g.Signal(learner, SIGKILL);
   ASSERT_TRUE(g.Wait(learner, 5));
@@ -318,8 +329,7 @@ TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppli
   ASSERT_TRUE(g.Wait(learner, 30));
   for (size_t a : actors) ASSERT_TRUE(g.Wait(a, 30));
   g.StopAll();
-  std::ifstream log(run / "logs/learner_restarted.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  const std::string text = TextOf(run / "logs/learner_restarted.log");
   EXPECT_NE(text.find("resuming at weight version"), std::string::npos) << text;
   // No group lost, every used group applied exactly once (weight version = groups used),
   // every actor on the restarted learner's final weights.
@@ -391,9 +401,7 @@ TEST_F(DistributedTest, ACoordinatorKilledAndRestartedResumesWithNoGroupLostOrCo
                              run / ("logs/actor" + std::to_string(i) + ".log")));
   const std::vector<std::string> coordinator_args = args("evolve-coordinator", {"--config", cfg, "--out", run});
   size_t coordinator = g.Spawn("coordinator", coordinator_args, run / "logs/coordinator.log");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (LinesOf(run / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline)
-    ASSERT_FALSE(g.Wait(coordinator, 0.05)) << "the run ended early";
+  ASSERT_TRUE(FirstIterationEnds(g, coordinator, run / "metrics.jsonl", 120)) << "the run ended early";
   std::this_thread::sleep_for(std::chrono::milliseconds(700));  // into the second iteration
   g.Signal(coordinator, SIGKILL);
   ASSERT_TRUE(g.Wait(coordinator, 5));
@@ -404,8 +412,7 @@ TEST_F(DistributedTest, ACoordinatorKilledAndRestartedResumesWithNoGroupLostOrCo
   ASSERT_TRUE(g.Wait(learner, 30));
   for (size_t a : actors) ASSERT_TRUE(g.Wait(a, 30));
   g.StopAll();
-  std::ifstream log(run / "logs/coordinator_restarted.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  const std::string text = TextOf(run / "logs/coordinator_restarted.log");
   EXPECT_NE(text.find("resuming the run"), std::string::npos) << text;
   std::ofstream(run / "processes.json") << json::array().dump();
   CheckRun(4, 3, 2);  // every iteration's line once, in order; version = groups used
@@ -517,8 +524,7 @@ TEST_F(DistributedTest, TheSlurmBatchScriptRunsATttOnARealSlurm) {
   if (rc != 0) Sh("scancel --full --signal=KILL --user=root");
   daemons.StopAll();  // by their process ids, slurmd and slurmctld first then munged
   unsetenv("SLURM_CONF");
-  std::ifstream job(dir_ / "slurm-job.out");
-  const std::string out((std::istreambuf_iterator<char>(job)), std::istreambuf_iterator<char>());
+  const std::string out = TextOf(dir_ / "slurm-job.out");
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("coordinator exit 0"), std::string::npos) << out;
   std::ofstream(run / "processes.json") << json::array().dump();
@@ -585,9 +591,7 @@ TEST_F(DistributedTest, CtrlCStopsEveryProcessItStarted) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 50}, {"horizon_stages", false}});
   ProcessGroup g;
   const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (LinesOf(dir_ / "run" / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline)
-    ASSERT_FALSE(g.Wait(ttt, 0.05));
+  ASSERT_TRUE(FirstIterationEnds(g, ttt, dir_ / "run" / "metrics.jsonl", 60));
   ASSERT_EQ(ActorPids(run_id_).size(), 2u);
   g.Signal(ttt, SIGINT);
   ASSERT_TRUE(g.Wait(ttt, 30));
@@ -602,9 +606,8 @@ TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheO
                {"horizon_stages", false}});
   ProcessGroup g;
   const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (LinesOf(dir_ / "run" / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline)
-    ASSERT_FALSE(g.Wait(ttt, 0.05)) << "the run ended early, see " << dir_ / "ttt.log";
+  ASSERT_TRUE(FirstIterationEnds(g, ttt, dir_ / "run" / "metrics.jsonl", 120))
+      << "the run ended early, see " << dir_ / "ttt.log";
   lcm::LCM rogue(Url());
   ASSERT_TRUE(rogue.good());
   const std::vector<uint8_t> junk = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13};
@@ -763,9 +766,8 @@ TEST_F(DistributedTest, WithASharedKeyAStrangerCannotInjectWeightsJobsOrRewards)
   ProcessGroup g;
   const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
   unsetenv("EVOLVE_AUTH_KEY_FILE");  // this test process is the stranger: it has no key
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (LinesOf(dir_ / "run" / "metrics.jsonl") < 1 && std::chrono::steady_clock::now() < deadline)
-    ASSERT_FALSE(g.Wait(ttt, 0.05)) << "the run ended early, see " << dir_ / "ttt.log";
+  ASSERT_TRUE(FirstIterationEnds(g, ttt, dir_ / "run" / "metrics.jsonl", 120))
+      << "the run ended early, see " << dir_ / "ttt.log";
   // The stranger knows the formats and the learner's name (both are on the wire), not the key.
   const auto learner_pids = PidsOf("evolve-learner", run_id_);
   ASSERT_EQ(learner_pids.size(), 1u);
