@@ -17,16 +17,26 @@ constexpr int kRenderSize = 128;
 
 enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
 
-// Appends the current frame of both cameras, downsampled to the stored size.
-void RecordFrame(const SimEnv& env, SceneRenderer& renderer, ValidationRollout* r) {
-  std::vector<uint8_t> a, e, small(r->image * r->image * 3);
-  renderer.Render(env.data(), "agentview", &a);
-  renderer.Render(env.data(), "eye_in_hand", &e);
-  DownsampleImage(a.data(), kRenderSize, r->image, small.data());
-  r->agentview.push_back(small);
-  DownsampleImage(e.data(), kRenderSize, r->image, small.data());
-  r->eye_in_hand.push_back(small);
-}
+// Appends the current frame of both cameras, downsampled, to one rollout; the render
+// buffers are kept across frames.
+class FrameRecorder {
+ public:
+  FrameRecorder(SceneRenderer& renderer, ValidationRollout* r)
+      : renderer_(renderer), r_(r), small_(static_cast<size_t>(r->image) * r->image * 3) {}
+  void Record(const SimEnv& env) {
+    renderer_.Render(env.data(), "agentview", &a_);
+    renderer_.Render(env.data(), "eye_in_hand", &e_);
+    DownsampleImage(a_.data(), kRenderSize, r_->image, small_.data());
+    r_->agentview.push_back(small_);
+    DownsampleImage(e_.data(), kRenderSize, r_->image, small_.data());
+    r_->eye_in_hand.push_back(small_);
+  }
+
+ private:
+  SceneRenderer& renderer_;
+  ValidationRollout* r_;
+  std::vector<uint8_t> a_, e_, small_;
+};
 
 // The fraction of the goal's predicates that hold (1 on success).
 double FinalProgress(const SimEnv& env, bool success) {
@@ -45,7 +55,8 @@ ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_
   r.instruction = env.task().instruction;
   r.image = o.image;
   r.kind = "policy";
-  RecordFrame(env, renderer, &r);
+  FrameRecorder recorder(renderer, &r);
+  recorder.Record(env);
   PolicyRollout rollout(*o.policy, env, renderer);
   RolloutOptions ro;
   ro.max_steps = env.task().max_steps;
@@ -53,7 +64,7 @@ ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_
   ro.temperature = o.policy_temperature;
   ro.seed = init_seed ^ 0x5eed;
   rollout.Run(o.policy_params, ro, [&](const SimEnv& e) {
-    RecordFrame(e, renderer, &r);
+    recorder.Record(e);
     return r.success = TaskSucceeded(e);
   });
   r.final_progress = FinalProgress(env, r.success);
@@ -93,7 +104,8 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
   r.image = image;
   r.kind = kind == Perturbation::kNone ? "expert" : kind == Perturbation::kDrop ? "drop"
            : kind == Perturbation::kWrongTarget ? "wrong-target" : "stall";
-  auto record = [&] { RecordFrame(env, renderer, &r); };
+  FrameRecorder recorder(renderer, &r);
+  auto record = [&] { recorder.Record(env); };
   record();
   bool dropped = false;
   for (int t = 0; t < task.max_steps; ++t) {

@@ -14,6 +14,9 @@ SftTrainer::SftTrainer(const VlaPolicy& policy, const SftDataset& data, SftOptio
     throw std::invalid_argument("dataset image size " + std::to_string(data.image()) + " != policy input " +
                                 std::to_string(policy.config().image));
   }
+  if (!(options_.ema >= 0 && options_.ema < 1)) {
+    throw std::invalid_argument("ema must be in [0, 1), got " + std::to_string(options_.ema));
+  }
 }
 
 float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& progress) {
@@ -28,8 +31,8 @@ float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& 
   std::vector<nn::Vec> grads(threads, nn::Vec::Zero(policy_.num_params()));
   std::vector<float> losses(threads);
   nn::Vec total(policy_.num_params());
-  if (!(options_.ema >= 0 && options_.ema < 1)) throw std::invalid_argument("ema must be in [0, 1), got " + std::to_string(options_.ema));
-  nn::Vec average = *params;
+  nn::Vec average;  // the moving average, when one is kept
+  if (options_.ema > 0) average = *params;
   double recent = 0;
   int recent_n = 0;
   const auto start = std::chrono::steady_clock::now();

@@ -31,6 +31,8 @@ struct SftOptions {
 
 class SftTrainer {
  public:
+  /// Throws std::invalid_argument when the dataset's image size is not the policy's or ema
+  /// is outside [0, 1).
   SftTrainer(const VlaPolicy& policy, const SftDataset& data, SftOptions options);
   /// Runs the optimisation on `params` (initialised by the caller). `progress(step, loss)`
   /// is called after every step. Returns the mean loss of the last 50 steps.

@@ -13,15 +13,14 @@ using nn::Mat;
 namespace {
 constexpr int kC1 = 16, kC2 = 32, kC3 = 32;
 
-int CheckedViews(int views) {
+void CheckViews(int views) {
   if (views != 1 && views != 2) throw std::invalid_argument("encoder views must be 1 or 2, got " + std::to_string(views));
-  return views;
 }
 }  // namespace
 
 std::vector<VisionLanguageEncoder::Tower> VisionLanguageEncoder::MakeTowers(nn::ParameterLayout* layout, int s,
                                                                          int views) {
-  CheckedViews(views);
+  CheckViews(views);
   const char* prefixes[2] = {"agentview.", "eye_in_hand."};
   std::vector<Tower> towers;
   for (int v = 0; v < views; ++v) {

@@ -39,8 +39,8 @@ float Categorical::CrossEntropy(const Mat& logits, const std::vector<int>& targe
   const float scale = 1.0f / (logits.rows() * tokens_);
   // Target weights at offsets -reach..reach from the target bin (before truncation).
   const int reach = smooth_bins > 0 ? static_cast<int>(std::ceil(3 * smooth_bins)) : 0;
-  std::vector<float> kernel(2 * reach + 1, 1.0f);
-  for (int o = -reach; o <= reach; ++o) kernel[o + reach] = reach ? std::exp(-0.5f * o * o / (smooth_bins * smooth_bins)) : 1.0f;
+  std::vector<float> kernel(2 * reach + 1, 1.0f);  // reach 0: the one-hot target
+  for (int o = -reach; reach > 0 && o <= reach; ++o) kernel[o + reach] = std::exp(-0.5f * o * o / (smooth_bins * smooth_bins));
   double loss = 0;
   for (int i = 0; i < logits.rows(); ++i)
     for (int j = 0; j < tokens_; ++j) {
