@@ -1,5 +1,6 @@
 // evolve sft: supervised finetuning of the VLA policy on demonstrations.
 #include <cstdio>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "deploy/cli/progress_bar.h"
@@ -18,9 +19,14 @@ int Sft(int argc, char** argv) {
   flags.Add("out", "", "output policy checkpoint", true);
   AddTrainingFlags(&flags, "3000");
   flags.Add("hidden", std::to_string(VlaPolicyConfig().hidden), "hidden width of the action head");
-  flags.Add("smooth-bins", "2",
+  auto text = [](double v) {  // a default as the user would type it
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  };
+  flags.Add("smooth-bins", text(SftOptions().smooth_bins),
             "Gaussian smoothing of the action targets, in bins, [0, 32] (0: one-hot)");
-  flags.Add("ema", "0.999",
+  flags.Add("ema", text(SftOptions().ema),
             "decay of the moving average of the weights that is saved, [0, 1) (0: the last iterate)");
   flags.Add("views", std::to_string(VlaPolicyConfig().views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
   if (!flags.Parse(argc, argv)) return 0;
