@@ -143,7 +143,8 @@ DemoWriter::~DemoWriter() {
 void DemoWriter::Write(const Demo& d) {
   const hsize_t n = d.num_samples(), s = d.image_size;
   if (d.actions.size() != n * 7 || d.agentview.size() != n * s * s * 3 || d.eye_in_hand.size() != n * s * s * 3 ||
-      d.ee_pos.size() != n * 3 || d.ee_ori.size() != n * 3 || d.gripper.size() != n * 2 || d.dones.size() != n) {
+      d.ee_pos.size() != n * 3 || d.ee_ori.size() != n * 3 || d.gripper.size() != n * 2 || d.dones.size() != n ||
+      (!d.expert_actions.empty() && d.expert_actions.size() != n * 7)) {
     throw std::invalid_argument("demo arrays disagree with num_samples " + std::to_string(n));
   }
   const std::string name = "demo_" + std::to_string(count_);
@@ -154,6 +155,7 @@ void DemoWriter::Write(const Demo& d) {
   WriteStringAttr(g, "task_name", d.task_name);
   WriteStringAttr(g, "language_instruction", d.instruction);
   WriteDataset(g, "actions", H5T_NATIVE_DOUBLE, {n, 7}, d.actions.data());
+  if (!d.expert_actions.empty()) WriteDataset(g, "expert_actions", H5T_NATIVE_DOUBLE, {n, 7}, d.expert_actions.data());
   WriteDataset(g, "rewards", H5T_NATIVE_DOUBLE, {n}, d.rewards.data());
   WriteDataset(g, "dones", H5T_NATIVE_UINT8, {n}, d.dones.data());
   hid_t obs = H5Gcreate2(g, "obs", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -242,6 +244,11 @@ Demo DemoReader::Read(int index) const {
         throw std::runtime_error(where + "/" + name + ": " + std::to_string(dims[0]) + " rows, num_samples says " + std::to_string(n));
     };
     check_rows(ReadDataset(g, where, "actions", H5T_NATIVE_DOUBLE, 2, &d.actions), "actions");
+    if (H5Lexists(g, "expert_actions", H5P_DEFAULT) > 0) {
+      check_rows(ReadDataset(g, where, "expert_actions", H5T_NATIVE_DOUBLE, 2, &d.expert_actions), "expert_actions");
+      if (d.expert_actions.size() != static_cast<size_t>(n) * 7)
+        throw std::runtime_error(where + "/expert_actions: expected N x 7");
+    }
     check_rows(ReadDataset(g, where, "rewards", H5T_NATIVE_DOUBLE, 1, &d.rewards), "rewards");
     check_rows(ReadDataset(g, where, "dones", H5T_NATIVE_UINT8, 1, &d.dones), "dones");
     hid_t obs = H5Gopen2(g, "obs", H5P_DEFAULT);

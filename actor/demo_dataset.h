@@ -5,7 +5,10 @@
 ///                              instructions), env_args (JSON), total, format_version
 ///   data/demo_<i>/             attrs: num_samples, task_index, task_name,
 ///                              language_instruction, init_seed
-///   data/demo_<i>/actions      N x 7 float64
+///   data/demo_<i>/actions      N x 7 float64, the actions executed
+///   data/demo_<i>/expert_actions  N x 7 float64, optional: the scripted expert's commands
+///                              before execution noise (the SFT labels; absent in files
+///                              from elsewhere, e.g. human demonstrations)
 ///   data/demo_<i>/obs/agentview_rgb, obs/eye_in_hand_rgb   N x H x W x 3 uint8
 ///   data/demo_<i>/obs/ee_pos, obs/ee_ori (N x 3), obs/gripper_states (N x 2) float64
 ///   data/demo_<i>/rewards, dones   N float64 / uint8
@@ -25,7 +28,8 @@ struct Demo {
   std::string task_name, instruction;
   uint64_t init_seed = 0;
   int image_size = 0;                     ///< H = W
-  std::vector<double> actions;            ///< N x 7
+  std::vector<double> actions;            ///< N x 7, executed
+  std::vector<double> expert_actions;     ///< N x 7 commands before noise, or empty
   std::vector<uint8_t> agentview, eye_in_hand;  ///< N x H x W x 3 each
   std::vector<double> ee_pos, ee_ori;     ///< N x 3
   std::vector<double> gripper;            ///< N x 2

@@ -32,6 +32,8 @@ EpisodeOutcome RecordExpertEpisode(SimEnv& env, SceneRenderer* renderer, uint64_
       demo->ee_ori.insert(demo->ee_ori.end(), p.ee_ori.begin(), p.ee_ori.end());
       demo->gripper.insert(demo->gripper.end(), p.gripper.begin(), p.gripper.end());
       demo->actions.insert(demo->actions.end(), a.begin(), a.end());
+      const Action& c = expert.last_command();
+      demo->expert_actions.insert(demo->expert_actions.end(), c.begin(), c.end());
     }
     const StepStatus status = env.Step(a);
     out.steps = t + 1;
@@ -48,6 +50,7 @@ EpisodeOutcome RecordExpertEpisode(SimEnv& env, SceneRenderer* renderer, uint64_
   }
   if (demo && renderer && out.unstable) {  // keep arrays consistent: drop the last action row
     demo->actions.resize(demo->rewards.size() * 7);
+    demo->expert_actions.resize(demo->rewards.size() * 7);
     demo->agentview.resize(demo->rewards.size() * frame);
     demo->eye_in_hand.resize(demo->rewards.size() * frame);
     demo->ee_pos.resize(demo->rewards.size() * 3);

@@ -162,6 +162,7 @@ Action ScriptedExpert::Act() {
   for (int guard = 0; guard < 64; ++guard) {
     if (done()) {
       a[6] = -1;
+      command_ = a;
       return a;
     }
     if (phases_.empty()) PlanSkill();
@@ -190,15 +191,18 @@ Action ScriptedExpert::Act() {
     }
     for (int i = 0; i < 3; ++i) {
       const double u = (target_[i] - e[i]) / ControlSpec::kMaxDeltaPos;
+      command_[i] = std::clamp(u, -1.0, 1.0);
       a[i] = std::clamp(u + options_.action_noise * normal_(rng_), -1.0, 1.0);
     }
     // Hold the hand upright: rotate back against the current orientation.
     const auto ori = env_.GetProprio().ee_ori;
     for (int i = 0; i < 3; ++i) a[3 + i] = std::clamp(-ori[i] / ControlSpec::kMaxDeltaRot, -1.0, 1.0);
     a[6] = ph.grip;
+    for (int i = 3; i < 7; ++i) command_[i] = a[i];
     ++phase_steps_;
     return a;
   }
+  command_ = a;
   return a;
 }
 

@@ -30,8 +30,12 @@ class ScriptedExpert {
   ScriptedExpert(const SimEnv& env, uint64_t seed);
   ScriptedExpert(const SimEnv& env, uint64_t seed, Options options);
 
-  /// The next action for the current state.
+  /// The next action for the current state, execution noise included.
   Action Act();
+  /// The planner's command behind the last Act(), before execution noise: what the expert
+  /// meant to do in the state it saw (the label of a noise-injected demonstration, as in
+  /// DART). All zeros but the gripper before the first Act() and once done().
+  const Action& last_command() const { return command_; }
   /// True once every skill of the plan has run.
   bool done() const { return skill_ >= plan_.size(); }
   /// Name of the current phase, for debugging ("pick_place:descend").
@@ -64,6 +68,7 @@ class ScriptedExpert {
   size_t phase_ = 0;
   bool phase_started_ = false;
   Vec3 target_{};
+  Action command_{};
   int phase_steps_ = 0;
   double grasp_offset_ = 0.0;  // grip height above the held object's bottom
 };

@@ -29,8 +29,15 @@ void DownsampleImage(const uint8_t* in, int S, int s, uint8_t* out) {
       }
 }
 
+ActionLabels ParseActionLabels(const std::string& text) {
+  if (text == "auto") return ActionLabels::kAuto;
+  if (text == "expert") return ActionLabels::kExpert;
+  if (text == "executed") return ActionLabels::kExecuted;
+  throw std::invalid_argument("action labels must be auto, expert or executed, got '" + text + "'");
+}
+
 void SftDataset::Load(const std::vector<std::string>& paths, int demos_per_task, int image,
-                      const std::string& exclude_suite) {
+                      const std::string& exclude_suite, ActionLabels labels) {
   image_ = image;
   const auto& tok = InstructionTokenizer::Benchmark();
   std::map<std::string, int> instruction_index;
@@ -50,6 +57,13 @@ void SftDataset::Load(const std::vector<std::string>& paths, int demos_per_task,
         tokens_.push_back(tok.Encode(demo.instruction));
         instructions_.push_back(demo.instruction);
       }
+      const bool expert = labels != ActionLabels::kExecuted && !demo.expert_actions.empty();
+      if (labels == ActionLabels::kExpert && !expert) {
+        throw std::runtime_error(path + ": demo " + std::to_string(d) +
+                                 " has no expert_actions (not recorded by evolve demos); use the executed actions");
+      }
+      num_expert_labelled_ += expert;
+      const std::vector<double>& actions = expert ? demo.expert_actions : demo.actions;
       const int n = demo.num_samples(), S = demo.image_size;
       spans_.push_back({static_cast<int>(frames_.size()), n});
       const size_t plane = static_cast<size_t>(S) * S * 3;
@@ -62,7 +76,7 @@ void SftDataset::Load(const std::vector<std::string>& paths, int demos_per_task,
         f.proprio = PolicyProprio(&demo.ee_pos[t * 3], &demo.ee_ori[t * 3], &demo.gripper[t * 2]);
         for (int k = 0; k < kChunk; ++k) {
           const int src = std::min(t + k, n - 1);
-          for (int j = 0; j < kActionDims; ++j) f.target[k * kActionDims + j] = ActionToBin(demo.actions[src * 7 + j]);
+          for (int j = 0; j < kActionDims; ++j) f.target[k * kActionDims + j] = ActionToBin(actions[src * 7 + j]);
         }
         f.tokens_index = it->second;
         frames_.push_back(std::move(f));

@@ -13,6 +13,15 @@
 
 namespace evolve {
 
+/// Which recorded actions become the SFT targets.
+enum class ActionLabels {
+  kAuto,      ///< the expert's commands where a demonstration has them, else the executed actions
+  kExpert,    ///< the expert's commands before execution noise; a demonstration without them is an error
+  kExecuted,  ///< the executed actions (noise included)
+};
+/// "auto", "expert" or "executed"; throws std::invalid_argument naming the accepted values.
+ActionLabels ParseActionLabels(const std::string& text);
+
 class SftDataset {
  public:
   struct Frame {
@@ -24,9 +33,10 @@ class SftDataset {
 
   /// Loads `paths`, keeping at most `demos_per_task` demonstrations of each (file, task)
   /// (0: all) and none of suite `exclude_suite` (task names start with the suite's name).
-  /// Throws std::runtime_error naming the file on a bad dataset.
+  /// Targets come from the actions `labels` picks. Throws std::runtime_error naming the
+  /// file on a bad dataset.
   void Load(const std::vector<std::string>& paths, int demos_per_task, int image,
-            const std::string& exclude_suite = "");
+            const std::string& exclude_suite = "", ActionLabels labels = ActionLabels::kAuto);
 
   /// Consecutive frames of one demonstration.
   struct Span {
@@ -36,6 +46,8 @@ class SftDataset {
   const std::vector<Span>& demos() const { return spans_; }
   const std::vector<std::vector<int>>& instruction_tokens() const { return tokens_; }
   int num_demos() const { return num_demos_; }
+  /// Demonstrations whose targets are the expert's commands (the rest: executed actions).
+  int num_expert_labelled() const { return num_expert_labelled_; }
   int image() const { return image_; }
 
  private:
@@ -43,7 +55,7 @@ class SftDataset {
   std::vector<Span> spans_;
   std::vector<std::vector<int>> tokens_;
   std::vector<std::string> instructions_;
-  int num_demos_ = 0, image_ = 0;
+  int num_demos_ = 0, num_expert_labelled_ = 0, image_ = 0;
 };
 
 /// Proprioception as the policy takes it (scaled to comparable ranges).

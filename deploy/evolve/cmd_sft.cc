@@ -29,6 +29,9 @@ int Sft(int argc, char** argv) {
   flags.Add("ema", text(SftOptions().ema),
             "decay of the moving average of the weights that is saved, [0, 1) (0: the last iterate)");
   flags.Add("views", std::to_string(VlaPolicyConfig().views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
+  flags.Add("labels", "auto",
+            "action targets: expert (the scripted expert's commands before execution noise), executed, or auto "
+            "(expert where recorded)");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string out = flags.Get("out");
   CheckOutputPath(out, ".ckpt", prog);
@@ -47,15 +50,23 @@ int Sft(int argc, char** argv) {
   pc.views = static_cast<int>(flags.GetInt("views", 1, 2));
   VlaPolicy policy(pc);
 
+  ActionLabels labels;
+  try {
+    labels = ParseActionLabels(flags.Get("labels"));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(prog + ": --labels: " + e.what());
+  }
   const auto paths = SplitList(flags.Get("data"));
   SftDataset data;
   try {
-    data.Load(paths, demos_per_task, policy.config().image);
+    data.Load(paths, demos_per_task, policy.config().image, "", labels);
   } catch (const std::runtime_error& e) {
     throw UsageError(prog + ": --data: " + e.what());
   }
-  std::printf("sft: %d demonstrations, %zu frames, policy %d parameters\n", data.num_demos(), data.frames().size(),
-              policy.num_params());
+  std::printf("sft: %d demonstrations (%d labelled by the expert's commands, %d by executed actions), %zu frames, "
+              "policy %d parameters\n",
+              data.num_demos(), data.num_expert_labelled(), data.num_demos() - data.num_expert_labelled(),
+              data.frames().size(), policy.num_params());
   nn::Vec params;
   policy.Init(&params, o.seed);
   SftTrainer trainer(policy, data, o);
@@ -66,6 +77,7 @@ int Sft(int argc, char** argv) {
                          {"demos", data.num_demos()}, {"frames", data.frames().size()}, {"steps", o.steps},
                          {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_loss", final_loss},
                          {"hidden", pc.hidden}, {"views", pc.views}, {"smooth_bins", o.smooth_bins}, {"ema", o.ema},
+                         {"labels", flags.Get("labels")}, {"expert_labelled_demos", data.num_expert_labelled()},
                          {"weight_version", 0}};
   std::string error;
   if (!nn::SaveCheckpoint(out, {policy.architecture(), params, {}, meta.dump()}, &error)) throw std::runtime_error(error);

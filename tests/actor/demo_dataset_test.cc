@@ -80,7 +80,27 @@ TEST_F(DemoDatasetTest, RoundTripKeepsEveryArrayAndAttribute) {
   EXPECT_EQ(a2.task_name, a.task_name);
   EXPECT_EQ(a2.init_seed, a.init_seed);
   EXPECT_EQ(b2.image_size, 8);
+  EXPECT_TRUE(a2.expert_actions.empty()) << "optional: absent when not written";
   EXPECT_THROW(r->Read(2), std::out_of_range);
+}
+
+TEST_F(DemoDatasetTest, ExpertActionsRoundTripAndMustMatchTheRows) {
+  std::string error;
+  auto w = DemoWriter::Create(Path("e.hdf5"), "{}", "{}", &error);
+  ASSERT_NE(w, nullptr) << error;
+  Demo a = MakeDemo(4, 4, 3);
+  for (double v : a.actions) a.expert_actions.push_back(v - 0.5);
+  w->Write(a);
+  Demo bad = a;
+  bad.expert_actions.pop_back();
+  EXPECT_THROW(w->Write(bad), std::invalid_argument);
+  ASSERT_TRUE(w->Close(&error)) << error;
+  auto r = DemoReader::Open(Path("e.hdf5"), &error);
+  ASSERT_NE(r, nullptr) << error;
+  ASSERT_EQ(r->num_demos(), 1);
+  const Demo a2 = r->Read(0);
+  EXPECT_EQ(a2.expert_actions, a.expert_actions);
+  EXPECT_EQ(a2.actions, a.actions);
 }
 
 TEST_F(DemoDatasetTest, UnclosedWriterLeavesNothingBehind) {

@@ -1,9 +1,13 @@
 // The scripted experts succeed on a sample of tasks covering every skill.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "actor/expert_recorder.h"
 #include "actor/init_states.h"
+#include "actor/scripted_expert.h"
 #include "actor/suites.h"
+#include "tests/actor/test_env.h"
 
 namespace evolve {
 namespace {
@@ -44,6 +48,38 @@ TEST(Expert, RecordingIsDeterministic) {
   const auto qb = std::vector<double>(env->data()->qpos, env->data()->qpos + env->model()->nq);
   EXPECT_EQ(a.steps, b.steps);
   EXPECT_EQ(qa, qb);
+}
+
+// The recorded label is the planner's command; the executed action differs from it only by
+// the execution noise on the three position dimensions (DART-style demonstrations).
+TEST(Expert, RecordsItsCommandBesideTheNoisyExecutedAction) {
+  auto env = testing::MakeEnv("goal", 1, 32);
+  ASSERT_NE(env, nullptr);
+  std::string error;
+  auto renderer = SceneRenderer::Create(env->model(), 32, &error);
+  ASSERT_NE(renderer, nullptr) << error;
+  Demo demo;
+  const auto out = RecordExpertEpisode(*env, renderer.get(), InitSeed(SeedUse::kDemo, 77), 5, &demo);
+  ASSERT_TRUE(out.success);
+  const int n = demo.num_samples();
+  ASSERT_EQ(demo.expert_actions.size(), static_cast<size_t>(n) * 7);
+  double pos_diff = 0.0, other_diff = 0.0;
+  int unsaturated = 0;
+  for (int t = 0; t < n; ++t)
+    for (int i = 0; i < 7; ++i) {
+      const double c = demo.expert_actions[t * 7 + i], a = demo.actions[t * 7 + i];
+      ASSERT_LE(std::abs(c), 1.0);
+      if (i >= 3) {
+        other_diff = std::max(other_diff, std::abs(c - a));
+      } else if (std::abs(c) < 0.5) {
+        pos_diff += (c - a) * (c - a);
+        ++unsaturated;
+      }
+    }
+  EXPECT_EQ(other_diff, 0.0) << "rotation and gripper carry no noise";
+  ASSERT_GT(unsaturated, 20);
+  const double noise_std = std::sqrt(pos_diff / unsaturated);
+  EXPECT_NEAR(noise_std, ScriptedExpert::Options().action_noise, 0.02) << "the label is the command before noise";
 }
 
 }  // namespace

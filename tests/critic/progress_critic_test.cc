@@ -12,6 +12,7 @@
 #include "critic/progress_estimator.h"
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/checkpoint.h"
+#include "tests/actor/demo_fixture.h"
 
 namespace evolve {
 namespace {
@@ -145,19 +146,7 @@ TEST(SftDataset, ExcludeSuiteKeepsItsDemonstrationsOut) {
   std::string error;
   auto w = DemoWriter::Create(path, "{}", "{}", &error);
   for (const char* name : {"goal_1_x", "long_2_y"}) {
-    Demo d;
-    d.task_name = name;
-    d.instruction = "turn on the stove";
-    d.image_size = 16;
-    d.actions.assign(7, 0);
-    d.agentview.assign(16 * 16 * 3, 0);
-    d.eye_in_hand.assign(16 * 16 * 3, 0);
-    d.ee_pos.assign(3, 0);
-    d.ee_ori.assign(3, 0);
-    d.gripper.assign(2, 0);
-    d.rewards.assign(1, 0);
-    d.dones.assign(1, 0);
-    w->Write(d);
+    w->Write(testing::BlankDemo(name, "turn on the stove", 16));
   }
   ASSERT_TRUE(w->Close(&error));
   SftDataset a, b;

@@ -11,6 +11,7 @@
 #include "actor/init_states.h"
 #include "actor/scene_renderer.h"
 #include "actor/suites.h"
+#include "tests/actor/demo_fixture.h"
 #include "learner/policy_rollout.h"
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/checkpoint.h"
@@ -274,6 +275,37 @@ TEST(Sft, FitsASmallSyntheticDataset) {
   EXPECT_GT(near, 0.9 * total);
   o.ema = 1.0f;
   EXPECT_THROW(SftTrainer(policy, data, o).Train(&params, nullptr), std::invalid_argument);
+}
+
+// SFT targets are the expert's commands where a demonstration records them (auto, expert),
+// or the executed actions; asking for expert labels of a demonstration without them fails.
+TEST(SftDataset, LabelsAreTheExpertsCommandsOrTheExecutedActions) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("labels_" + std::to_string(getpid()) + ".hdf5")).string();
+  std::string error;
+  auto w = DemoWriter::Create(path, "{}", "{}", &error);
+  ASSERT_NE(w, nullptr) << error;
+  for (bool with_commands : {true, false}) {
+    Demo d = testing::BlankDemo("goal_x", "turn on the stove", 16);
+    d.task_index = with_commands ? 0 : 1;
+    d.actions.assign(7, 0.5);
+    if (with_commands) d.expert_actions.assign(7, -0.5);
+    w->Write(d);
+  }
+  ASSERT_TRUE(w->Close(&error)) << error;
+  SftDataset autod, executed, expert;
+  autod.Load({path}, 0, 16);
+  executed.Load({path}, 0, 16, "", ActionLabels::kExecuted);
+  EXPECT_THROW(expert.Load({path}, 0, 16, "", ActionLabels::kExpert), std::runtime_error);
+  std::filesystem::remove(path);
+  ASSERT_EQ(autod.frames().size(), 2u);
+  EXPECT_EQ(autod.num_expert_labelled(), 1);
+  EXPECT_EQ(executed.num_expert_labelled(), 0);
+  EXPECT_EQ(autod.frames()[0].target[0], ActionToBin(-0.5));
+  EXPECT_EQ(autod.frames()[1].target[0], ActionToBin(0.5)) << "no commands recorded: the executed action";
+  EXPECT_EQ(executed.frames()[0].target[0], ActionToBin(0.5));
+  EXPECT_EQ(ParseActionLabels("expert"), ActionLabels::kExpert);
+  EXPECT_THROW(ParseActionLabels("clean"), std::invalid_argument);
 }
 
 }  // namespace
