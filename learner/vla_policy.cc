@@ -34,6 +34,12 @@ VlaPolicy::VlaPolicy(Config c)
   if (c.image < 16 || c.image % 8 != 0) {
     throw std::invalid_argument("policy image size must be a multiple of 8 and >= 16, got " + std::to_string(c.image));
   }
+  if (c.depth < 1 || c.depth > 4) throw std::invalid_argument("policy depth must be in [1, 4], got " + std::to_string(c.depth));
+  // Registered after the v1 parameters, so a depth-1 layout is the v1 layout.
+  for (int k = 2; k <= c.depth; ++k) {
+    deep_fc_.emplace_back(&layout_, "fc1_" + std::to_string(k), c.hidden, c.hidden);
+    deep_norm_.emplace_back(&layout_, "norm_" + std::to_string(k), c.hidden);
+  }
 }
 
 std::string VlaPolicy::architecture() const {
@@ -42,6 +48,7 @@ std::string VlaPolicy::architecture() const {
      << " dims=" << kActionDims << " bins=" << kBins << " vocab=" << InstructionTokenizer::Benchmark().vocab_size()
      << ":" << std::hex << InstructionTokenizer::Benchmark().fingerprint() << std::dec;
   if (config_.views != 1) os << " views=" << config_.views;  // absent in v1 texts: one view
+  if (config_.depth != 1) os << " depth=" << config_.depth;  // absent in v1 texts: one hidden layer
   os << " params=" << num_params();
   return os.str();
 }
@@ -51,6 +58,7 @@ VlaPolicy::Config VlaPolicy::ConfigFromArchitecture(const std::string& arch) {
   c.image = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "image");
   c.hidden = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "hidden");
   if (arch.find(" views=") != std::string::npos) c.views = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "views");
+  if (arch.find(" depth=") != std::string::npos) c.depth = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "depth");
   return c;
 }
 
@@ -62,6 +70,10 @@ void VlaPolicy::Init(nn::Vec* params, uint64_t seed) const {
   fc1_.Init(p, rng);
   norm_.Init(p);
   fc2_.Init(p, rng, 0.1f);  // near-uniform action distributions at first
+  for (size_t k = 0; k < deep_fc_.size(); ++k) {
+    deep_fc_[k].Init(p, rng);
+    deep_norm_[k].Init(p);
+  }
 }
 
 void VlaPolicy::ResizeBatch(int n, int image, Batch* b) {
@@ -119,18 +131,31 @@ void VlaPolicy::Forward(const float* p, const Batch& b, Workspace* w) const {
   encoder_.EncodeImages(p, b.images, w->cond, &w->enc);
   w->z.resize(b.size(), encoder_.keypoint_size() + kEmbed + kProprioDims);
   w->z << w->enc.kp, w->emb, b.proprio;
-  fc1_.Forward(p, w->z, &w->h);
-  norm_.Forward(p, w->h, &w->hn);
-  nn::Relu::Forward(w->hn, &w->hr);
-  fc2_.Forward(p, w->hr, &w->logits);
+  const int depth = config_.depth;
+  w->h.resize(depth);
+  w->hn.resize(depth);
+  w->hr.resize(depth);
+  for (int k = 0; k < depth; ++k) {
+    const nn::Linear& fc = k == 0 ? fc1_ : deep_fc_[k - 1];
+    const nn::LayerNorm& norm = k == 0 ? norm_ : deep_norm_[k - 1];
+    fc.Forward(p, k == 0 ? w->z : w->hr[k - 1], &w->h[k]);
+    norm.Forward(p, w->h[k], &w->hn[k]);
+    nn::Relu::Forward(w->hn[k], &w->hr[k]);
+  }
+  fc2_.Forward(p, w->hr[depth - 1], &w->logits);
 }
 
 void VlaPolicy::Backward(const float* p, const Batch& b, Workspace* w, const Mat& dlogits, float* g) const {
   Mat dhr, dhn, dh, dz, dcond;
-  fc2_.Backward(p, w->hr, dlogits, &dhr, g);
-  nn::Relu::Backward(w->hr, dhr, &dhn);
-  norm_.Backward(p, w->h, dhn, &dh, g);
-  fc1_.Backward(p, w->z, dh, &dz, g);
+  const int depth = config_.depth;
+  fc2_.Backward(p, w->hr[depth - 1], dlogits, &dhr, g);
+  for (int k = depth - 1; k >= 0; --k) {
+    const nn::Linear& fc = k == 0 ? fc1_ : deep_fc_[k - 1];
+    const nn::LayerNorm& norm = k == 0 ? norm_ : deep_norm_[k - 1];
+    nn::Relu::Backward(w->hr[k], dhr, &dhn);
+    norm.Backward(p, w->h[k], dhn, &dh, g);
+    fc.Backward(p, k == 0 ? w->z : w->hr[k - 1], dh, k == 0 ? &dz : &dhr, g);
+  }
   const int nk = encoder_.keypoint_size();
   encoder_.BackwardImages(p, b.images, w->cond, w->enc, dz.leftCols(nk), &dcond, g);
   encoder_.BackwardLanguage(p, b.tokens, w->emb, dcond, dz.middleCols(nk, kEmbed), g);

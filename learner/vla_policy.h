@@ -11,7 +11,7 @@
 ///     a tower of its own (128 keypoint coordinates)
 ///   instruction words -> embedding (32, mean) -> linear -> FiLM's gamma, beta
 ///   [keypoints, language, proprio (8)] -> linear (hidden) -> LayerNorm -> ReLU
-///     -> linear -> 56 x 256 logits
+///     -> (depth - 1) x [linear (hidden) -> LayerNorm -> ReLU] -> linear -> 56 x 256 logits
 ///
 /// The parameters are one flat vector (see learner/nn/tensor.h); the class holds shapes
 /// only and is safe to share across threads, each thread with its own Workspace.
@@ -64,6 +64,7 @@ struct VlaPolicyConfig {
   int image = 64;   ///< input size per camera after downsampling
   int hidden = 128;
   int views = 1;    ///< image towers: 1 (both cameras stacked) or 2 (one per camera)
+  int depth = 1;    ///< hidden layers of the action head, [1, 4]
 };
 
 class VlaPolicy {
@@ -79,7 +80,9 @@ class VlaPolicy {
   /// Activations of one forward pass, reused across calls (one per thread).
   struct Workspace {
     VisionLanguageEncoder::Workspace enc;
-    nn::Mat emb, cond, z, h, hn, hr, logits;
+    nn::Mat emb, cond, z, logits;
+    /// Per hidden layer (depth of them): pre-norm, normalised and rectified activations.
+    std::vector<nn::Mat> h, hn, hr;
   };
 
   VlaPolicy() : VlaPolicy(Config()) {}
@@ -112,6 +115,8 @@ class VlaPolicy {
   VisionLanguageEncoder encoder_;
   nn::Linear fc1_, fc2_;
   nn::LayerNorm norm_;
+  std::vector<nn::Linear> deep_fc_;     // hidden layers 2..depth
+  std::vector<nn::LayerNorm> deep_norm_;
   nn::Categorical head_;
 };
 

@@ -90,6 +90,21 @@ TrainingFlags ReadTrainingFlags(const FlagParser& flags) {
   return t;
 }
 
+void AddPolicyShapeFlags(FlagParser* flags) {
+  const VlaPolicyConfig d;
+  flags->Add("hidden", std::to_string(d.hidden), "hidden width of the action head, [8, 4096]");
+  flags->Add("views", std::to_string(d.views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
+  flags->Add("depth", std::to_string(d.depth), "hidden layers of the action head, [1, 4]");
+}
+
+VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags) {
+  VlaPolicyConfig c;
+  c.hidden = static_cast<int>(flags.GetInt("hidden", 8, 4096));
+  c.views = static_cast<int>(flags.GetInt("views", 1, 2));
+  c.depth = static_cast<int>(flags.GetInt("depth", 1, 4));
+  return c;
+}
+
 std::function<void(int, float)> SmoothedLossProgress(ProgressBar* bar, const std::string& label) {
   return [bar, label, ema = -1.0f](int, float loss) mutable {
     ema = ema < 0 ? loss : 0.98f * ema + 0.02f * loss;

@@ -44,6 +44,12 @@ void AddTrainingFlags(FlagParser* flags, const std::string& default_steps);
 /// Reads them back, range-checked (UsageError otherwise).
 TrainingFlags ReadTrainingFlags(const FlagParser& flags);
 
+/// Declares --hidden, --views and --depth, the policy's shape, with VlaPolicyConfig's
+/// defaults.
+void AddPolicyShapeFlags(FlagParser* flags);
+/// Reads them back, range-checked (UsageError otherwise).
+VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags);
+
 /// A training-progress callback for `bar`: advances it by one step and shows the loss,
 /// smoothed (exponential moving average, 0.98), as "<label> <value>".
 std::function<void(int, float)> SmoothedLossProgress(ProgressBar* bar, const std::string& label);

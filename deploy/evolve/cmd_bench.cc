@@ -6,6 +6,7 @@
 #include "actor/scene_renderer.h"
 #include "actor/scripted_expert.h"
 #include "actor/suites.h"
+#include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 #include "deploy/cli/flag_parser.h"
 #include "learner/vla_policy.h"
@@ -82,13 +83,10 @@ int BenchSim(int argc, char** argv) {
 int BenchPolicy(int argc, char** argv) {
   FlagParser flags("evolve bench policy", "VLA policy forward latency at batch 1 and throughput at batch 32, one thread.");
   flags.Add("iterations", "300", "forward passes per measurement");
-  flags.Add("hidden", std::to_string(VlaPolicyConfig().hidden), "hidden width of the action head");
-  flags.Add("views", std::to_string(VlaPolicyConfig().views), "image towers, 1 or 2");
+  AddPolicyShapeFlags(&flags);
   if (!flags.Parse(argc, argv)) return 0;
   const int iters = static_cast<int>(flags.GetInt("iterations", 10, 100000));
-  VlaPolicyConfig config;
-  config.hidden = static_cast<int>(flags.GetInt("hidden", 8, 4096));
-  config.views = static_cast<int>(flags.GetInt("views", 1, 2));
+  const VlaPolicyConfig config = ReadPolicyShapeFlags(flags);
   VlaPolicy policy(config);
   nn::Vec params;
   policy.Init(&params, 1);

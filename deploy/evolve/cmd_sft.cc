@@ -18,7 +18,7 @@ int Sft(int argc, char** argv) {
   flags.Add("demos-per-task", "0", "demonstrations kept per task and file (0: all; 1: the 1-demo setting)");
   flags.Add("out", "", "output policy checkpoint", true);
   AddTrainingFlags(&flags, "3000");
-  flags.Add("hidden", std::to_string(VlaPolicyConfig().hidden), "hidden width of the action head");
+  AddPolicyShapeFlags(&flags);
   auto text = [](double v) {  // a default as the user would type it
     std::ostringstream os;
     os << v;
@@ -28,7 +28,6 @@ int Sft(int argc, char** argv) {
             "Gaussian smoothing of the action targets, in bins, [0, 32] (0: one-hot)");
   flags.Add("ema", text(SftOptions().ema),
             "decay of the moving average of the weights that is saved, [0, 1) (0: the last iterate)");
-  flags.Add("views", std::to_string(VlaPolicyConfig().views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
   flags.Add("labels", "auto",
             "action targets: expert (the scripted expert's commands before execution noise), executed, or auto "
             "(expert where recorded)");
@@ -45,9 +44,7 @@ int Sft(int argc, char** argv) {
   o.smooth_bins = static_cast<float>(flags.GetDouble("smooth-bins", 0, 32));
   o.ema = static_cast<float>(flags.GetDouble("ema", 0, 0.99999));
   const int demos_per_task = static_cast<int>(flags.GetInt("demos-per-task", 0, 100000));
-  VlaPolicy::Config pc;
-  pc.hidden = static_cast<int>(flags.GetInt("hidden", 8, 4096));
-  pc.views = static_cast<int>(flags.GetInt("views", 1, 2));
+  const VlaPolicy::Config pc = ReadPolicyShapeFlags(flags);
   VlaPolicy policy(pc);
 
   ActionLabels labels;
@@ -76,7 +73,7 @@ int Sft(int argc, char** argv) {
   nlohmann::json meta = {{"kind", "policy"}, {"data", paths}, {"demos_per_task", demos_per_task},
                          {"demos", data.num_demos()}, {"frames", data.frames().size()}, {"steps", o.steps},
                          {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_loss", final_loss},
-                         {"hidden", pc.hidden}, {"views", pc.views}, {"smooth_bins", o.smooth_bins}, {"ema", o.ema},
+                         {"hidden", pc.hidden}, {"views", pc.views}, {"depth", pc.depth}, {"smooth_bins", o.smooth_bins}, {"ema", o.ema},
                          {"labels", flags.Get("labels")}, {"expert_labelled_demos", data.num_expert_labelled()},
                          {"weight_version", 0}};
   std::string error;

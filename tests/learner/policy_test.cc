@@ -63,10 +63,12 @@ TEST(VlaPolicy, OutputShapeAndParameterCount) {
   EXPECT_EQ(ws.logits.cols(), kTokens * kBins);
 }
 
-class VlaPolicyViews : public ::testing::TestWithParam<int> {};
+// (views, depth)
+class VlaPolicyShapes : public ::testing::TestWithParam<std::pair<int, int>> {};
 
-TEST_P(VlaPolicyViews, EndToEndGradientMatchesCentralDifferences) {
-  VlaPolicy policy(VlaPolicy::Config{16, 16, GetParam()});
+TEST_P(VlaPolicyShapes, EndToEndGradientMatchesCentralDifferences) {
+  const auto [views, depth] = GetParam();
+  VlaPolicy policy(VlaPolicy::Config{16, 16, views, depth});
   nn::Vec params;
   policy.Init(&params, 2);
   std::mt19937_64 rng(3);
@@ -93,7 +95,14 @@ TEST_P(VlaPolicyViews, EndToEndGradientMatchesCentralDifferences) {
   for (int k = 0; k < 60; ++k) which.push_back(k < 20 ? k * 7 : pick(rng));  // first conv, then anywhere
   // A step of 5e-3 keeps ReLU kinks out of most differences while float noise stays small.
   EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 5e-3f, which), 3e-2);
-  if (GetParam() == 2) {
+  if (depth == 2) {
+    // The second hidden layer (linear 16 x 16, LayerNorm) is registered last.
+    const int deep = 16 * 16 + 16 + 2 * 16;
+    std::vector<int> last;
+    for (int k = 0; k < deep; k += 5) last.push_back(params.size() - deep + k);
+    EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 5e-3f, last), 3e-2);
+  }
+  if (views == 2) {
     // The second tower's first conv comes after the whole first tower.
     const int second = 16 * 3 * 25 + 16 + 32 * 16 * 9 + 32 + 32 * 32 * 9 + 32;
     std::vector<int> wrist;
@@ -103,7 +112,11 @@ TEST_P(VlaPolicyViews, EndToEndGradientMatchesCentralDifferences) {
   EXPECT_GT(grads.norm(), 0.0f);
 }
 
-INSTANTIATE_TEST_SUITE_P(OneOrTwoTowers, VlaPolicyViews, ::testing::Values(1, 2));
+INSTANTIATE_TEST_SUITE_P(TowersAndDepth, VlaPolicyShapes,
+                         ::testing::Values(std::pair{1, 1}, std::pair{2, 1}, std::pair{1, 2}),
+                         [](const auto& info) {
+                           return "views" + std::to_string(info.param.first) + "_depth" + std::to_string(info.param.second);
+                         });
 
 TEST(VlaPolicy, TwoViewsKeepTheCamerasApart) {
   // With a tower per camera, changing the wrist camera moves only the wrist keypoints.
@@ -166,6 +179,12 @@ TEST(VlaPolicy, ArchitectureTextRoundTripsAndRejectsOthers) {
   EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(two.architecture()).views, 2);
   EXPECT_NE(two.architecture(), policy.architecture());
   EXPECT_THROW(VlaPolicy(VlaPolicy::Config{64, 96, 3}), std::invalid_argument);
+  // Depth 1 writes no depth field and keeps the v1 parameter count; deeper heads name it.
+  EXPECT_EQ(policy.architecture().find("depth"), std::string::npos);
+  const VlaPolicy deep(VlaPolicy::Config{64, 96, 1, 3});
+  EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(deep.architecture()).depth, 3);
+  EXPECT_EQ(deep.num_params(), policy.num_params() + 2 * (96 * 96 + 96 + 2 * 96));
+  EXPECT_THROW(VlaPolicy(VlaPolicy::Config{64, 96, 1, 0}), std::invalid_argument);
 }
 
 TEST(PolicyRollout, PlansAgainAfterTheExecutedSteps) {
