@@ -1,14 +1,13 @@
 #include "actor/expert_recorder.h"
 
 #include "actor/goal_oracle.h"
-#include "actor/scripted_expert.h"
 
 namespace evolve {
 
 EpisodeOutcome RecordExpertEpisode(SimEnv& env, SceneRenderer* renderer, uint64_t init_seed,
-                                   uint64_t expert_seed, Demo* demo) {
+                                   uint64_t expert_seed, Demo* demo, const ScriptedExpert::Options& options) {
   env.Reset(init_seed);
-  ScriptedExpert expert(env, expert_seed);
+  ScriptedExpert expert(env, expert_seed, options);
   const TaskSpec& task = env.task();
   if (demo) {
     *demo = Demo();

@@ -10,6 +10,7 @@
 
 #include "actor/demo_dataset.h"
 #include "actor/scene_renderer.h"
+#include "actor/scripted_expert.h"
 #include "actor/sim_env.h"
 
 namespace evolve {
@@ -20,9 +21,11 @@ struct EpisodeOutcome {
   int steps = 0;
 };
 
-/// Resets `env` to `init_seed`, runs the expert seeded with `expert_seed`, and fills
-/// `demo` when `renderer` is given (else only the outcome is computed, much faster).
+/// Resets `env` to `init_seed`, runs the expert seeded with `expert_seed` (with `options`:
+/// its noise), and fills `demo` when `renderer` is given (else only the outcome is computed,
+/// much faster).
 EpisodeOutcome RecordExpertEpisode(SimEnv& env, SceneRenderer* renderer, uint64_t init_seed,
-                                   uint64_t expert_seed, Demo* demo);
+                                   uint64_t expert_seed, Demo* demo,
+                                   const ScriptedExpert::Options& options = ScriptedExpert::Options());
 
 }  // namespace evolve

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <stdexcept>
 
 #include "actor/suites.h"
@@ -70,6 +71,12 @@ std::vector<std::string> SplitList(const std::string& text) {
     if (comma == std::string::npos) return out;
     pos = comma + 1;
   }
+}
+
+std::string DefaultText(double value) {
+  std::ostringstream os;
+  os << value;
+  return os.str();
 }
 
 void AddTrainingFlags(FlagParser* flags, const std::string& default_steps) {

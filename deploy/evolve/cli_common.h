@@ -30,6 +30,9 @@ void CheckOutputPath(const std::string& path, const std::string& extension, cons
 /// A temporary name beside `path` keeping its extension ("a/b.png" -> "a/b.partial.png").
 std::string PartialPath(const std::string& path);
 
+/// A number as a user would type it as a flag's default ("0.08", not "0.080000").
+std::string DefaultText(double value);
+
 /// Splits a comma-separated flag value ("a.hdf5,b.hdf5") into its items.
 std::vector<std::string> SplitList(const std::string& text);
 

@@ -26,6 +26,9 @@ int Demos(int argc, char** argv) {
   flags.Add("seed", "0", "demonstration seed block, [0, 99]; disjoint from evaluation states");
   flags.Add("tasks", "all", "task indices, 'all' or e.g. 0,3,7");
   flags.Add("size", "128", "camera image size in pixels, [16, 512]");
+  flags.Add("action-noise", DefaultText(ScriptedExpert::Options().action_noise),
+            "std of the Gaussian noise on each executed position action, [0, 1] (the labels in expert_actions "
+            "are the commands before it)");
   flags.Add("out", "", "output HDF5 file", true);
   if (!flags.Parse(argc, argv)) return 0;
   const SuiteSpec& suite = SuiteFlag(flags, prog);
@@ -33,6 +36,8 @@ int Demos(int argc, char** argv) {
   const int seed = static_cast<int>(flags.GetInt("seed", 0, kMaxSeedFlag));
   const int size = static_cast<int>(flags.GetInt("size", 16, 512));
   const std::vector<int> tasks = TaskList(flags.Get("tasks"), suite, prog);
+  ScriptedExpert::Options expert_options;
+  expert_options.action_noise = flags.GetDouble("action-noise", 0.0, 1.0);
   const std::string out = flags.Get("out");
   CheckOutputPath(out, ".hdf5", prog);
   const int max_attempts = 3 * per_task + 10;
@@ -45,7 +50,7 @@ int Demos(int argc, char** argv) {
                                 {"max_steps", suite.tasks[t].max_steps}});
   nlohmann::json env_args = {{"control_hz", 20}, {"image_size", size}, {"cameras", {"agentview", "eye_in_hand"}},
                              {"action", "delta ee position (3), delta rotation (3), gripper (1), each in [-1, 1]"},
-                             {"seed_block", seed}};
+                             {"seed_block", seed}, {"expert_action_noise", expert_options.action_noise}};
   std::string error;
   auto writer = DemoWriter::Create(out, problem.dump(), env_args.dump(), &error);
   if (!writer) throw std::runtime_error(error);
@@ -63,7 +68,7 @@ int Demos(int argc, char** argv) {
     while (row.ok < per_task && row.attempts < max_attempts) {
       const uint64_t init = InitSeed(SeedUse::kDemo, static_cast<uint64_t>(seed) * 10 * kPerTaskBlock +
                                                          static_cast<uint64_t>(t) * kPerTaskBlock + row.attempts);
-      const EpisodeOutcome o = RecordExpertEpisode(*env, renderer.get(), init, init ^ 0x5eedULL, &demo);
+      const EpisodeOutcome o = RecordExpertEpisode(*env, renderer.get(), init, init ^ 0x5eedULL, &demo, expert_options);
       ++row.attempts;
       row.unstable += o.unstable;
       if (!o.success) continue;

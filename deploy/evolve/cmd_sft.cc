@@ -1,6 +1,5 @@
 // evolve sft: supervised finetuning of the VLA policy on demonstrations.
 #include <cstdio>
-#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "deploy/cli/progress_bar.h"
@@ -19,14 +18,9 @@ int Sft(int argc, char** argv) {
   flags.Add("out", "", "output policy checkpoint", true);
   AddTrainingFlags(&flags, "3000");
   AddPolicyShapeFlags(&flags);
-  auto text = [](double v) {  // a default as the user would type it
-    std::ostringstream os;
-    os << v;
-    return os.str();
-  };
-  flags.Add("smooth-bins", text(SftOptions().smooth_bins),
+  flags.Add("smooth-bins", DefaultText(SftOptions().smooth_bins),
             "Gaussian smoothing of the action targets, in bins, [0, 32] (0: one-hot)");
-  flags.Add("ema", text(SftOptions().ema),
+  flags.Add("ema", DefaultText(SftOptions().ema),
             "decay of the moving average of the weights that is saved, [0, 1) (0: the last iterate)");
   flags.Add("labels", "auto",
             "action targets: expert (the scripted expert's commands before execution noise), executed, or auto "

@@ -45,6 +45,7 @@ expect_fail "replay demo out of range" "must be in \[0, 3\], got 4" "$evolve" re
 [ ! -e "$tmp/v2.mp4" ] && [ ! -e "$tmp/v2.partial.mp4" ] && ok "failed replay writes nothing" || bad "failed replay wrote"
 expect_fail "demos bad per-task" "must be in \[1, 300\]" "$evolve" demos --suite goal --per-task 0 --out "$tmp/e.hdf5"
 expect_fail "demos bad tasks" "--tasks must be" "$evolve" demos --suite goal --tasks 3,x --out "$tmp/e.hdf5"
+expect_fail "demos bad action noise" "must be in \[0, 1\]" "$evolve" demos --suite goal --action-noise 2 --out "$tmp/e.hdf5"
 
 "$evolve" sft --data "$tmp/d.hdf5" --steps 3 --batch 4 --out "$tmp/p.ckpt" > "$tmp/sft.txt" 2>&1 && grep -q "wrote" "$tmp/sft.txt" && ok "sft" || { bad "sft"; cat "$tmp/sft.txt"; }
 "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --json "$tmp/e.json" --video "$tmp/vid" > "$tmp/eval.txt" 2>&1 && \
