@@ -48,6 +48,12 @@ expect_fail "demos bad tasks" "--tasks must be" "$evolve" demos --suite goal --t
 expect_fail "demos bad action noise" "must be in \[0, 1\]" "$evolve" demos --suite goal --action-noise 2 --out "$tmp/e.hdf5"
 
 "$evolve" sft --data "$tmp/d.hdf5" --steps 3 --batch 4 --out "$tmp/p.ckpt" > "$tmp/sft.txt" 2>&1 && grep -q "wrote" "$tmp/sft.txt" && ok "sft" || { bad "sft"; cat "$tmp/sft.txt"; }
+grep -q "4 demonstrations (4 labelled by the expert's commands, 0 by executed actions)" "$tmp/sft.txt" && ok "sft labels from expert_actions" || { bad "sft labels"; cat "$tmp/sft.txt"; }
+"$evolve" sft --data "$tmp/d.hdf5" --steps 2 --batch 4 --depth 2 --hidden 32 --labels executed --out "$tmp/p2.ckpt" > "$tmp/sft2.txt" 2>&1 && \
+  grep -q "0 labelled by the expert's commands, 4 by executed" "$tmp/sft2.txt" && \
+  "$evolve" eval --policy "$tmp/p2.ckpt" --suite object --trials 1 > /dev/null 2>&1 && ok "sft --depth 2 --labels executed, and eval loads it" || { bad "sft --depth"; cat "$tmp/sft2.txt"; }
+expect_fail "sft bad labels" "must be auto, expert or executed, got 'clean'" "$evolve" sft --data "$tmp/d.hdf5" --labels clean --out "$tmp/q.ckpt"
+expect_fail "sft bad depth" "must be in \[1, 4\]" "$evolve" sft --data "$tmp/d.hdf5" --depth 5 --out "$tmp/q.ckpt"
 "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --json "$tmp/e.json" --video "$tmp/vid" > "$tmp/eval.txt" 2>&1 && \
   python3 -c "import json; d=json.load(open('$tmp/e.json')); assert d['suite']=='object' and d['trials_per_task']==1 and len(d['tasks'])==10 and 0<=d['success_rate']<=1 and all('instruction' in t and 'success_rate' in t for t in d['tasks'])" && ok "eval json" || { bad "eval json"; cat "$tmp/eval.txt"; }
 [ "$(ls "$tmp/vid"/*.mp4 2>/dev/null | wc -l)" -eq 10 ] && ok "eval videos" || bad "eval videos"
