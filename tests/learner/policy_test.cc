@@ -63,12 +63,15 @@ TEST(VlaPolicy, OutputShapeAndParameterCount) {
   EXPECT_EQ(ws.logits.cols(), kTokens * kBins);
 }
 
-// (views, depth)
-class VlaPolicyShapes : public ::testing::TestWithParam<std::pair<int, int>> {};
+struct Shape {
+  int views, depth;
+  bool pool;
+};
+class VlaPolicyShapes : public ::testing::TestWithParam<Shape> {};
 
 TEST_P(VlaPolicyShapes, EndToEndGradientMatchesCentralDifferences) {
-  const auto [views, depth] = GetParam();
-  VlaPolicy policy(VlaPolicy::Config{16, 16, views, depth});
+  const auto [views, depth, pool] = GetParam();
+  VlaPolicy policy(VlaPolicy::Config{16, 16, views, depth, pool});
   nn::Vec params;
   policy.Init(&params, 2);
   std::mt19937_64 rng(3);
@@ -113,9 +116,11 @@ TEST_P(VlaPolicyShapes, EndToEndGradientMatchesCentralDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(TowersAndDepth, VlaPolicyShapes,
-                         ::testing::Values(std::pair{1, 1}, std::pair{2, 1}, std::pair{1, 2}),
+                         ::testing::Values(Shape{1, 1, false}, Shape{2, 1, false}, Shape{1, 2, false},
+                                           Shape{2, 1, true}),
                          [](const auto& info) {
-                           return "views" + std::to_string(info.param.first) + "_depth" + std::to_string(info.param.second);
+                           return "views" + std::to_string(info.param.views) + "_depth" + std::to_string(info.param.depth) +
+                                  (info.param.pool ? "_pool" : "");
                          });
 
 TEST(VlaPolicy, TwoViewsKeepTheCamerasApart) {
@@ -185,6 +190,11 @@ TEST(VlaPolicy, ArchitectureTextRoundTripsAndRejectsOthers) {
   EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(deep.architecture()).depth, 3);
   EXPECT_EQ(deep.num_params(), policy.num_params() + 2 * (96 * 96 + 96 + 2 * 96));
   EXPECT_THROW(VlaPolicy(VlaPolicy::Config{64, 96, 1, 0}), std::invalid_argument);
+  // Pooling adds 32 channel means per tower to fc1's input, and names itself.
+  const VlaPolicy pooled(VlaPolicy::Config{64, 96, 2, 1, true});
+  EXPECT_TRUE(VlaPolicy::ConfigFromArchitecture(pooled.architecture()).pool);
+  EXPECT_FALSE(VlaPolicy::ConfigFromArchitecture(two.architecture()).pool);
+  EXPECT_EQ(pooled.num_params(), two.num_params() + 2 * 32 * 96);
 }
 
 TEST(PolicyRollout, PlansAgainAfterTheExecutedSteps) {
