@@ -55,12 +55,18 @@ std::string VlaPolicy::architecture() const {
 }
 
 VlaPolicy::Config VlaPolicy::ConfigFromArchitecture(const std::string& arch) {
+  constexpr const char* kKind = "evolve.vla_policy/v1";
+  // A field the text leaves out has its v1 value (architecture() writes only changed ones),
+  // whatever the defaults of Config are now.
+  auto optional = [&](const char* name, int v1) {
+    return arch.find(std::string(" ") + name + "=") != std::string::npos ? nn::ArchitectureField(arch, kKind, name) : v1;
+  };
   Config c;
-  c.image = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "image");
-  c.hidden = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "hidden");
-  if (arch.find(" views=") != std::string::npos) c.views = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "views");
-  if (arch.find(" depth=") != std::string::npos) c.depth = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "depth");
-  if (arch.find(" pool=") != std::string::npos) c.pool = nn::ArchitectureField(arch, "evolve.vla_policy/v1", "pool") != 0;
+  c.image = nn::ArchitectureField(arch, kKind, "image");
+  c.hidden = nn::ArchitectureField(arch, kKind, "hidden");
+  c.views = optional("views", 1);
+  c.depth = optional("depth", 1);
+  c.pool = optional("pool", 0) != 0;
   return c;
 }
 

@@ -180,15 +180,19 @@ TEST(VlaPolicy, ArchitectureTextRoundTripsAndRejectsOthers) {
   EXPECT_NE(VlaPolicy(VlaPolicy::Config{64, 128}).architecture(), policy.architecture());
   // One view writes the v1 text (no views field), so earlier checkpoints still load.
   EXPECT_EQ(policy.architecture().find("views"), std::string::npos);
-  const VlaPolicy two(VlaPolicy::Config{64, 96, 2});
+  const VlaPolicy two(VlaPolicy::Config{64, 96, 2, 1, false});
   EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(two.architecture()).views, 2);
   EXPECT_NE(two.architecture(), policy.architecture());
   EXPECT_THROW(VlaPolicy(VlaPolicy::Config{64, 96, 3}), std::invalid_argument);
   // Depth 1 writes no depth field and keeps the v1 parameter count; deeper heads name it.
-  EXPECT_EQ(policy.architecture().find("depth"), std::string::npos);
+  // A text without the field reads as depth 1, whatever Config's default is.
+  const VlaPolicy v1(VlaPolicy::Config{64, 96, 1, 1, false});
+  EXPECT_EQ(v1.architecture().find("depth"), std::string::npos);
+  EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(v1.architecture()).depth, 1);
+  EXPECT_FALSE(VlaPolicy::ConfigFromArchitecture(v1.architecture()).pool);
   const VlaPolicy deep(VlaPolicy::Config{64, 96, 1, 3});
   EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(deep.architecture()).depth, 3);
-  EXPECT_EQ(deep.num_params(), policy.num_params() + 2 * (96 * 96 + 96 + 2 * 96));
+  EXPECT_EQ(deep.num_params(), v1.num_params() + 2 * (96 * 96 + 96 + 2 * 96));
   EXPECT_THROW(VlaPolicy(VlaPolicy::Config{64, 96, 1, 0}), std::invalid_argument);
   // Pooling adds 32 channel means per tower to fc1's input, and names itself.
   const VlaPolicy pooled(VlaPolicy::Config{64, 96, 2, 1, true});
