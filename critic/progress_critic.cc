@@ -19,7 +19,7 @@ constexpr int kEmbed = VisionLanguageEncoder::kEmbed;
 ProgressCritic::ProgressCritic(Config c)
     : config_(c),
       encoder_(&layout_, c.image),
-      fc1_(&layout_, "fc1", 3 * encoder_.feature_size() + kEmbed, c.hidden),
+      fc1_(&layout_, "fc1", 3 * encoder_.keypoint_size() + kEmbed, c.hidden),
       fc2_(&layout_, "fc2", c.hidden, 1) {}
 
 std::string ProgressCritic::architecture() const {
@@ -62,7 +62,7 @@ void ProgressCritic::Forward(const float* p, const Batch& b, Workspace* w) const
   encoder_.EncodeImages(p, b.b, w->cond, &w->enc[1]);
   const auto& ka = w->enc[0].kp;
   const auto& kb = w->enc[1].kp;
-  w->z.resize(b.size(), 3 * encoder_.feature_size() + kEmbed);
+  w->z.resize(b.size(), 3 * encoder_.keypoint_size() + kEmbed);
   w->z << ka, kb, kb - ka, w->emb;
   fc1_.Forward(p, w->z, &w->h);
   nn::Relu::Forward(w->h, &w->hr);
@@ -76,7 +76,7 @@ void ProgressCritic::Backward(const float* p, const Batch& b, Workspace* w, cons
   fc2_.Backward(p, w->hr, dout, &dhr, g);
   nn::Relu::Backward(w->hr, dhr, &dh);
   fc1_.Backward(p, w->z, dh, &dz, g);
-  const int k = encoder_.feature_size();
+  const int k = encoder_.keypoint_size();
   const Mat dka = dz.leftCols(k) - dz.middleCols(2 * k, k);
   const Mat dkb = dz.middleCols(k, k) + dz.middleCols(2 * k, k);
   encoder_.BackwardImages(p, b.a, w->cond, w->enc[0], dka, &dcond, g);

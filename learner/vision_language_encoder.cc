@@ -33,12 +33,10 @@ std::vector<VisionLanguageEncoder::Tower> VisionLanguageEncoder::MakeTowers(nn::
   return towers;
 }
 
-VisionLanguageEncoder::VisionLanguageEncoder(nn::ParameterLayout* layout, int s, int views, bool pool)
+VisionLanguageEncoder::VisionLanguageEncoder(nn::ParameterLayout* layout, int s, int views)
     : towers_(MakeTowers(layout, s, views)),
       film_(kC2, towers_[0].conv2.out_h() * towers_[0].conv2.out_w()),
       keypoints_(kC3, towers_[0].conv3.out_h(), towers_[0].conv3.out_w()),
-      means_(kC3, towers_[0].conv3.out_h(), towers_[0].conv3.out_w()),
-      pool_(pool),
       embed_(layout, "embed", InstructionTokenizer::Benchmark().vocab_size(), kEmbed),
       film_proj_(layout, "film", kEmbed, views * 2 * kC2) {}
 
@@ -59,8 +57,8 @@ void VisionLanguageEncoder::EncodeLanguage(const float* p, const nn::TokenBatch&
 
 void VisionLanguageEncoder::EncodeImages(const float* p, const Mat& x, const Mat& cond, Workspace* w) const {
   const int V = views(), per_view = static_cast<int>(x.cols()) / V, per_cond = 2 * kC2;
-  const int nk = keypoints_.out_size(), nm = means_.out_size();
-  w->kp.resize(x.rows(), feature_size());
+  const int nk = keypoints_.out_size();
+  w->kp.resize(x.rows(), keypoint_size());
   for (int v = 0; v < V; ++v) {
     const Tower& t = towers_[v];
     TowerActivations& a = w->tower[v];
@@ -81,16 +79,12 @@ void VisionLanguageEncoder::EncodeImages(const float* p, const Mat& x, const Mat
     nn::Relu::Forward(a.c3, &a.r3);
     keypoints_.Forward(a.r3, &a.kp);
     w->kp.middleCols(v * nk, nk) = a.kp;
-    if (pool_) {
-      means_.Forward(a.r3, &a.mean);
-      w->kp.middleCols(V * nk + v * nm, nm) = a.mean;
-    }
   }
 }
 
 void VisionLanguageEncoder::BackwardImages(const float* p, const Mat& x, const Mat& cond, const Workspace& w,
                                            const Mat& dkp, Mat* dcond, float* g) const {
-  const int V = views(), per_cond = 2 * kC2, nk = keypoints_.out_size(), nm = means_.out_size();
+  const int V = views(), per_cond = 2 * kC2, nk = keypoints_.out_size();
   if (dcond->size() == 0) dcond->setZero(cond.rows(), cond.cols());
   Mat dr3, dc3, dr2, df2, dc2, dcond_here, dr1, dc1;
   for (int v = 0; v < V; ++v) {
@@ -99,7 +93,6 @@ void VisionLanguageEncoder::BackwardImages(const float* p, const Mat& x, const M
     const Mat& in = V > 1 ? a.x : x;
     const Mat& c = V > 1 ? a.cond : cond;
     keypoints_.Backward(a.r3, dkp.middleCols(v * nk, nk), &dr3);
-    if (pool_) means_.AddBackward(dkp.middleCols(V * nk + v * nm, nm), &dr3);
     nn::Relu::Backward(a.r3, dr3, &dc3);
     t.conv3.Backward(p, a.r2, dc3, &dr2, g);
     nn::Relu::Backward(a.r2, dr2, &df2);

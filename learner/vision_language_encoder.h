@@ -6,9 +6,7 @@
 /// coordinates). With one view, one tower sees both cameras stacked as 6 channels (v1);
 /// with two views, each camera (3 channels) has a tower of its own and the keypoints are
 /// concatenated (agentview first), so features of the two unrelated pixel grids are not
-/// mixed. With pooling, each tower also reports its 32 last-layer channel means after all
-/// towers' keypoints, so the head sees how strongly a feature is present, not only where.
-/// The instruction's words are embedded and averaged (32); a linear layer of that
+/// mixed. The instruction's words are embedded and averaged (32); a linear layer of that
 /// embedding gives every tower's FiLM gamma and beta. Holds shapes and parameter offsets
 /// only; safe to share across threads, each with its own Workspace.
 
@@ -16,7 +14,6 @@
 #include <random>
 #include <vector>
 
-#include "learner/nn/channel_mean.h"
 #include "learner/nn/conv2d.h"
 #include "learner/nn/embedding.h"
 #include "learner/nn/film.h"
@@ -30,24 +27,23 @@ class VisionLanguageEncoder {
   static constexpr int kEmbed = 32;
   /// Activations of one tower.
   struct TowerActivations {
-    nn::Mat x, cond, c1, r1, c2, f2, r2, c3, r3, kp, mean;
+    nn::Mat x, cond, c1, r1, c2, f2, r2, c3, r3, kp;
   };
   /// Activations of one image encoding.
   struct Workspace {
     std::array<TowerActivations, 2> tower;
-    nn::Mat kp;  ///< (n, feature_size()): every tower's keypoints, then every tower's channel means
+    nn::Mat kp;  ///< (n, keypoint_size()): every tower's keypoints
   };
 
   /// Registers the towers' conv1..3, the embedding and the FiLM projection in `layout`, in
-  /// that order (one view: names conv1..3, the v1 layout). `views` is 1 or 2; `pool` adds
-  /// the channel means (no parameters).
-  VisionLanguageEncoder(nn::ParameterLayout* layout, int image, int views = 1, bool pool = false);
+  /// that order (one view: names conv1..3, the v1 layout). `views` is 1 or 2.
+  VisionLanguageEncoder(nn::ParameterLayout* layout, int image, int views = 1);
   /// Initialises its parameters, drawing from `rng` in registration order.
   void Init(float* params, std::mt19937_64& rng) const;
 
   /// emb (n, 32) and FiLM conditioning cond (n, cond_size()) of the instructions.
   void EncodeLanguage(const float* params, const nn::TokenBatch& tokens, nn::Mat* emb, nn::Mat* cond) const;
-  /// ws->kp (n, feature_size()): features of images x (n, 6 s s; agentview's 3 channels
+  /// ws->kp (n, keypoint_size()): keypoints of images x (n, 6 s s; agentview's 3 channels
   /// first) under conditioning cond.
   void EncodeImages(const float* params, const nn::Mat& x, const nn::Mat& cond, Workspace* ws) const;
   /// Backpropagates d/d(kp) through the image path; adds d/d(cond) into *dcond (sized here
@@ -65,9 +61,7 @@ class VisionLanguageEncoder {
     return f;
   }
   int views() const { return static_cast<int>(towers_.size()); }
-  bool pool() const { return pool_; }
-  /// Image features per sample: keypoints (and channel means) of every tower.
-  int feature_size() const { return views() * (keypoints_.out_size() + (pool_ ? means_.out_size() : 0)); }
+  int keypoint_size() const { return views() * keypoints_.out_size(); }
   int cond_size() const { return views() * 2 * film_.channels(); }
 
  private:
@@ -78,8 +72,6 @@ class VisionLanguageEncoder {
   std::vector<Tower> towers_;
   nn::Film film_;
   nn::SpatialSoftmax keypoints_;
-  nn::ChannelMean means_;
-  bool pool_;
   nn::Embedding embed_;
   nn::Linear film_proj_;
 };

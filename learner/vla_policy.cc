@@ -26,8 +26,8 @@ constexpr int kEmbed = VisionLanguageEncoder::kEmbed;
 
 VlaPolicy::VlaPolicy(Config c)
     : config_(c),
-      encoder_(&layout_, c.image, c.views, c.pool),
-      fc1_(&layout_, "fc1", encoder_.feature_size() + kEmbed + kProprioDims, c.hidden),
+      encoder_(&layout_, c.image, c.views),
+      fc1_(&layout_, "fc1", encoder_.keypoint_size() + kEmbed + kProprioDims, c.hidden),
       fc2_(&layout_, "fc2", c.hidden, kTokens * kBins),
       norm_(&layout_, "norm", c.hidden),
       head_(kTokens, kBins) {
@@ -49,7 +49,6 @@ std::string VlaPolicy::architecture() const {
      << ":" << std::hex << InstructionTokenizer::Benchmark().fingerprint() << std::dec;
   if (config_.views != 1) os << " views=" << config_.views;  // absent in v1 texts: one view
   if (config_.depth != 1) os << " depth=" << config_.depth;  // absent in v1 texts: one hidden layer
-  if (config_.pool) os << " pool=1";                           // absent in v1 texts: keypoints only
   os << " params=" << num_params();
   return os.str();
 }
@@ -66,7 +65,6 @@ VlaPolicy::Config VlaPolicy::ConfigFromArchitecture(const std::string& arch) {
   c.hidden = nn::ArchitectureField(arch, kKind, "hidden");
   c.views = optional("views", 1);
   c.depth = optional("depth", 1);
-  c.pool = optional("pool", 0) != 0;
   return c;
 }
 
@@ -137,7 +135,7 @@ void VlaPolicy::AddToBatch(const PolicyObservation& obs, Batch* b, int row, int 
 void VlaPolicy::Forward(const float* p, const Batch& b, Workspace* w) const {
   encoder_.EncodeLanguage(p, b.tokens, &w->emb, &w->cond);
   encoder_.EncodeImages(p, b.images, w->cond, &w->enc);
-  w->z.resize(b.size(), encoder_.feature_size() + kEmbed + kProprioDims);
+  w->z.resize(b.size(), encoder_.keypoint_size() + kEmbed + kProprioDims);
   w->z << w->enc.kp, w->emb, b.proprio;
   const int depth = config_.depth;
   w->h.resize(depth);
@@ -164,7 +162,7 @@ void VlaPolicy::Backward(const float* p, const Batch& b, Workspace* w, const Mat
     norm.Backward(p, w->h[k], dhn, &dh, g);
     fc.Backward(p, k == 0 ? w->z : w->hr[k - 1], dh, k == 0 ? &dz : &dhr, g);
   }
-  const int nk = encoder_.feature_size();
+  const int nk = encoder_.keypoint_size();
   encoder_.BackwardImages(p, b.images, w->cond, w->enc, dz.leftCols(nk), &dcond, g);
   encoder_.BackwardLanguage(p, b.tokens, w->emb, dcond, dz.middleCols(nk, kEmbed), g);
 }

@@ -8,8 +8,7 @@
 ///   images (6 x 64 x 64, both cameras stacked) -> conv5x5/2 (16) -> ReLU
 ///     -> conv3x3/2 (32) -> FiLM(language) -> ReLU -> conv3x3/2 (32) -> ReLU
 ///     -> spatial softmax (64 keypoint coordinates); with views = 2, each camera has such
-///     a tower of its own (128 keypoint coordinates); with pool, each tower's 32 channel
-///     means too
+///     a tower of its own (128 keypoint coordinates)
 ///   instruction words -> embedding (32, mean) -> linear -> FiLM's gamma, beta
 ///   [keypoints, language, proprio (8)] -> linear (hidden) -> LayerNorm -> ReLU
 ///     -> (depth - 1) x [linear (hidden) -> LayerNorm -> ReLU] -> linear -> 56 x 256 logits
@@ -66,7 +65,6 @@ struct VlaPolicyConfig {
   int hidden = 128;
   int views = 1;    ///< image towers: 1 (both cameras stacked) or 2 (one per camera)
   int depth = 1;    ///< hidden layers of the action head, [1, 4]
-  bool pool = false;  ///< channel means of the last conv beside the keypoints
 };
 
 class VlaPolicy {

@@ -102,7 +102,6 @@ void AddPolicyShapeFlags(FlagParser* flags) {
   flags->Add("hidden", std::to_string(d.hidden), "hidden width of the action head, [8, 4096]");
   flags->Add("views", std::to_string(d.views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
   flags->Add("depth", std::to_string(d.depth), "hidden layers of the action head, [1, 4]");
-  flags->Add("pool", d.pool ? "1" : "0", "1: the image features also hold each conv channel's mean (presence, not only position)");
 }
 
 VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags) {
@@ -110,7 +109,6 @@ VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags) {
   c.hidden = static_cast<int>(flags.GetInt("hidden", 8, 4096));
   c.views = static_cast<int>(flags.GetInt("views", 1, 2));
   c.depth = static_cast<int>(flags.GetInt("depth", 1, 4));
-  c.pool = flags.GetInt("pool", 0, 1) == 1;
   return c;
 }
 

@@ -47,7 +47,7 @@ void AddTrainingFlags(FlagParser* flags, const std::string& default_steps);
 /// Reads them back, range-checked (UsageError otherwise).
 TrainingFlags ReadTrainingFlags(const FlagParser& flags);
 
-/// Declares --hidden, --views, --depth and --pool, the policy's shape, with VlaPolicyConfig's
+/// Declares --hidden, --views and --depth, the policy's shape, with VlaPolicyConfig's
 /// defaults.
 void AddPolicyShapeFlags(FlagParser* flags);
 /// Reads them back, range-checked (UsageError otherwise).

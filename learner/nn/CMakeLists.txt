@@ -1,6 +1,6 @@
 # The neural-network library: layers with hand-written backward passes over one flat
 # parameter vector. Owned by learner/; the critic depends on it.
-add_library(evolve_nn linear.cc conv2d.cc layer_norm.cc embedding.cc film.cc spatial_softmax.cc channel_mean.cc
+add_library(evolve_nn linear.cc conv2d.cc layer_norm.cc embedding.cc film.cc spatial_softmax.cc
   categorical.cc adam.cc checkpoint.cc)
 target_include_directories(evolve_nn PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_nn PUBLIC Eigen3::Eigen)

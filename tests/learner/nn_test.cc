@@ -12,7 +12,6 @@
 #include "learner/nn/activations.h"
 #include "learner/nn/adam.h"
 #include "learner/nn/categorical.h"
-#include "learner/nn/channel_mean.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/nn/conv2d.h"
 #include "learner/nn/embedding.h"
@@ -407,62 +406,6 @@ TEST(SpatialSoftmax, ConvFeatureLearnsToPointAtTheBrightPixelAndRoundTrips) {
   }
   EXPECT_LT(loss, 0.02f);
   EXPECT_EQ(RoundTrip(p, "ssm"), p);
-}
-
-// ---------------------------------------------------------------------------- ChannelMean
-TEST(ChannelMean, ForwardIsEachChannelsMean) {
-  ChannelMean m(2, 1, 3);
-  Mat x(1, 6), y;
-  x << 1, 2, 6, -3, 0, 0;
-  m.Forward(x, &y);
-  ASSERT_EQ(y.cols(), 2);
-  EXPECT_NEAR(y(0, 0), 3.0f, 1e-6);
-  EXPECT_NEAR(y(0, 1), -1.0f, 1e-6);
-}
-
-TEST(ChannelMean, GradientsMatchCentralDifferences) {
-  std::mt19937_64 rng(23);
-  ChannelMean m(3, 2, 4);
-  Mat x = Random(2, 24, rng), r = Random(2, 3, rng), y, dx;
-  auto loss = [&] { m.Forward(x, &y); return Dot(y, r); };
-  m.Backward(r, &dx);
-  EXPECT_LT(GradError(loss, x.data(), x.size(), dx.data(), 1e-3f), 1e-2f);
-  Mat acc = Mat::Ones(2, 24);
-  m.AddBackward(r, &acc);
-  EXPECT_LT((acc - dx - Mat::Ones(2, 24)).cwiseAbs().maxCoeff(), 1e-6f) << "AddBackward adds the same gradient";
-}
-
-TEST(ChannelMean, ConvFeatureLearnsHowMuchIsLitAndRoundTrips) {
-  // Conv -> ChannelMean must report how many pixels are lit, wherever they are (a spatial
-  // softmax could not: it reports only where).
-  std::mt19937_64 rng(24);
-  ParameterLayout layout;
-  Conv2d c(&layout, "c", 1, 1, 5, 5, 3, 1, 1);
-  ChannelMean m(1, 5, 5);
-  Vec p(layout.total()), g(layout.total());
-  c.Init(p.data(), rng);
-  Adam adam(p.size(), {.lr = 0.05f, .clip_norm = 0});
-  std::uniform_int_distribution<int> pos(0, 24), count(0, 3);
-  float loss = 0;
-  for (int it = 0; it < 400; ++it) {
-    Mat x = Mat::Zero(8, 25), t(8, 1);
-    for (int i = 0; i < 8; ++i) {
-      const int k = count(rng);
-      for (int j = 0; j < k; ++j) x(i, pos(rng)) = 1.0f;
-      t(i, 0) = x.row(i).sum() / 3.0f;
-    }
-    Mat feat, y, dy, dfeat;
-    c.Forward(p.data(), x, &feat);
-    m.Forward(feat, &y);
-    dy = (y - t) / 8.0f;
-    loss = dy.squaredNorm() * 8;
-    g.setZero();
-    m.Backward(dy, &dfeat);
-    c.Backward(p.data(), x, dfeat, nullptr, g.data());
-    adam.Step(&p, &g);
-  }
-  EXPECT_LT(loss, 0.01f);
-  EXPECT_EQ(RoundTrip(p, "mean"), p);
 }
 
 // ---------------------------------------------------------------------------- ReLU

@@ -63,15 +63,12 @@ TEST(VlaPolicy, OutputShapeAndParameterCount) {
   EXPECT_EQ(ws.logits.cols(), kTokens * kBins);
 }
 
-struct Shape {
-  int views, depth;
-  bool pool;
-};
-class VlaPolicyShapes : public ::testing::TestWithParam<Shape> {};
+// (views, depth)
+class VlaPolicyShapes : public ::testing::TestWithParam<std::pair<int, int>> {};
 
 TEST_P(VlaPolicyShapes, EndToEndGradientMatchesCentralDifferences) {
-  const auto [views, depth, pool] = GetParam();
-  VlaPolicy policy(VlaPolicy::Config{16, 16, views, depth, pool});
+  const auto [views, depth] = GetParam();
+  VlaPolicy policy(VlaPolicy::Config{16, 16, views, depth});
   nn::Vec params;
   policy.Init(&params, 2);
   std::mt19937_64 rng(3);
@@ -116,11 +113,9 @@ TEST_P(VlaPolicyShapes, EndToEndGradientMatchesCentralDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(TowersAndDepth, VlaPolicyShapes,
-                         ::testing::Values(Shape{1, 1, false}, Shape{2, 1, false}, Shape{1, 2, false},
-                                           Shape{2, 1, true}),
+                         ::testing::Values(std::pair{1, 1}, std::pair{2, 1}, std::pair{1, 2}),
                          [](const auto& info) {
-                           return "views" + std::to_string(info.param.views) + "_depth" + std::to_string(info.param.depth) +
-                                  (info.param.pool ? "_pool" : "");
+                           return "views" + std::to_string(info.param.first) + "_depth" + std::to_string(info.param.second);
                          });
 
 TEST(VlaPolicy, TwoViewsKeepTheCamerasApart) {
@@ -180,25 +175,19 @@ TEST(VlaPolicy, ArchitectureTextRoundTripsAndRejectsOthers) {
   EXPECT_NE(VlaPolicy(VlaPolicy::Config{64, 128}).architecture(), policy.architecture());
   // One view writes the v1 text (no views field), so earlier checkpoints still load.
   EXPECT_EQ(policy.architecture().find("views"), std::string::npos);
-  const VlaPolicy two(VlaPolicy::Config{64, 96, 2, 1, false});
+  const VlaPolicy two(VlaPolicy::Config{64, 96, 2, 1});
   EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(two.architecture()).views, 2);
   EXPECT_NE(two.architecture(), policy.architecture());
   EXPECT_THROW(VlaPolicy(VlaPolicy::Config{64, 96, 3}), std::invalid_argument);
   // Depth 1 writes no depth field and keeps the v1 parameter count; deeper heads name it.
   // A text without the field reads as depth 1, whatever Config's default is.
-  const VlaPolicy v1(VlaPolicy::Config{64, 96, 1, 1, false});
+  const VlaPolicy v1(VlaPolicy::Config{64, 96, 1, 1});
   EXPECT_EQ(v1.architecture().find("depth"), std::string::npos);
   EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(v1.architecture()).depth, 1);
-  EXPECT_FALSE(VlaPolicy::ConfigFromArchitecture(v1.architecture()).pool);
   const VlaPolicy deep(VlaPolicy::Config{64, 96, 1, 3});
   EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(deep.architecture()).depth, 3);
   EXPECT_EQ(deep.num_params(), v1.num_params() + 2 * (96 * 96 + 96 + 2 * 96));
   EXPECT_THROW(VlaPolicy(VlaPolicy::Config{64, 96, 1, 0}), std::invalid_argument);
-  // Pooling adds 32 channel means per tower to fc1's input, and names itself.
-  const VlaPolicy pooled(VlaPolicy::Config{64, 96, 2, 1, true});
-  EXPECT_TRUE(VlaPolicy::ConfigFromArchitecture(pooled.architecture()).pool);
-  EXPECT_FALSE(VlaPolicy::ConfigFromArchitecture(two.architecture()).pool);
-  EXPECT_EQ(pooled.num_params(), two.num_params() + 2 * 32 * 96);
 }
 
 TEST(PolicyRollout, PlansAgainAfterTheExecutedSteps) {
