@@ -64,7 +64,7 @@ struct VlaPolicyConfig {
   int image = 64;   ///< input size per camera after downsampling
   int hidden = 128;
   int views = 1;    ///< image towers: 1 (both cameras stacked) or 2 (one per camera)
-  int depth = 1;    ///< hidden layers of the action head, [1, 4]
+  int depth = 2;    ///< hidden layers of the action head, [1, 4] (v1 checkpoints: 1)
 };
 
 class VlaPolicy {
