@@ -142,10 +142,8 @@ void VlaPolicy::Forward(const float* p, const Batch& b, Workspace* w) const {
   w->hn.resize(depth);
   w->hr.resize(depth);
   for (int k = 0; k < depth; ++k) {
-    const nn::Linear& fc = k == 0 ? fc1_ : deep_fc_[k - 1];
-    const nn::LayerNorm& norm = k == 0 ? norm_ : deep_norm_[k - 1];
-    fc.Forward(p, k == 0 ? w->z : w->hr[k - 1], &w->h[k]);
-    norm.Forward(p, w->h[k], &w->hn[k]);
+    HiddenFc(k).Forward(p, k == 0 ? w->z : w->hr[k - 1], &w->h[k]);
+    HiddenNorm(k).Forward(p, w->h[k], &w->hn[k]);
     nn::Relu::Forward(w->hn[k], &w->hr[k]);
   }
   fc2_.Forward(p, w->hr[depth - 1], &w->logits);
@@ -156,11 +154,9 @@ void VlaPolicy::Backward(const float* p, const Batch& b, Workspace* w, const Mat
   const int depth = config_.depth;
   fc2_.Backward(p, w->hr[depth - 1], dlogits, &dhr, g);
   for (int k = depth - 1; k >= 0; --k) {
-    const nn::Linear& fc = k == 0 ? fc1_ : deep_fc_[k - 1];
-    const nn::LayerNorm& norm = k == 0 ? norm_ : deep_norm_[k - 1];
     nn::Relu::Backward(w->hr[k], dhr, &dhn);
-    norm.Backward(p, w->h[k], dhn, &dh, g);
-    fc.Backward(p, k == 0 ? w->z : w->hr[k - 1], dh, k == 0 ? &dz : &dhr, g);
+    HiddenNorm(k).Backward(p, w->h[k], dhn, &dh, g);
+    HiddenFc(k).Backward(p, k == 0 ? w->z : w->hr[k - 1], dh, k == 0 ? &dz : &dhr, g);
   }
   const int nk = encoder_.keypoint_size();
   encoder_.BackwardImages(p, b.images, w->cond, w->enc, dz.leftCols(nk), &dcond, g);

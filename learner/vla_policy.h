@@ -117,6 +117,9 @@ class VlaPolicy {
   nn::LayerNorm norm_;
   std::vector<nn::Linear> deep_fc_;     // hidden layers 2..depth
   std::vector<nn::LayerNorm> deep_norm_;
+  // Hidden layer k in [0, depth): fc1_/norm_ first, then the deep ones.
+  const nn::Linear& HiddenFc(int k) const { return k == 0 ? fc1_ : deep_fc_[k - 1]; }
+  const nn::LayerNorm& HiddenNorm(int k) const { return k == 0 ? norm_ : deep_norm_[k - 1]; }
   nn::Categorical head_;
 };
 
