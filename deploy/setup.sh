@@ -9,7 +9,7 @@ build_dir="${EVOLVE_BUILD_DIR:-$here/build}"
 
 packages=(build-essential cmake pkg-config
   liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev
-  libmujoco-dev libeigen3-dev libopencv-dev
+  libmujoco-dev libqhull-dev libeigen3-dev libopencv-dev libsodium-dev
   libegl-dev libegl-mesa0 libgl-dev libgl1-mesa-dri
   libhdf5-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev default-jdk-headless

@@ -4,7 +4,8 @@ include(GoogleTest)
 function(evolve_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # A GTEST_SKIP shows as skipped in ctest (not as passed), so .ci/run can count it.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
 evolve_test(sim_test actor/scenes_test.cc actor/goal_oracle_test.cc actor/sim_env_test.cc
