@@ -1,18 +1,20 @@
-# actor/: the simulator, the benchmark scenes, rendering, experts and demonstration files.
-add_library(evolve_sim
-  mjcf_builder.cc suites.cc sim_env.cc goal_oracle.cc scripted_expert.cc
-  egl_context.cc scene_renderer.cc demo_dataset.cc expert_recorder.cc)
-target_include_directories(evolve_sim PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(evolve_sim PUBLIC mujoco::mujoco PkgConfig::EGL OpenGL::OpenGL ${HDF5_C_LIBRARIES})
-
-# One test-time rollout scored by accumulative progress estimation (the actor's job and the
-# single-process loop's inner step).
-add_library(evolve_rollout scored_rollout.cc)
+# actor/: the actor process and what steps scenes with a policy (rollouts, scored rollouts, the critic's validation rollouts); the benchmark itself is in sim/.
+add_subdirectory(sim)
+# The policy stepping a scene (evaluation and test-time rollouts) and one test-time rollout
+# scored by accumulative progress estimation (the actor's job and the single-process loop's
+# inner step).
+add_library(evolve_rollout policy_rollout.cc scored_rollout.cc)
 target_include_directories(evolve_rollout PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(evolve_rollout PUBLIC evolve_policy evolve_progress)
+target_link_libraries(evolve_rollout PUBLIC evolve_policy evolve_sim evolve_progress)
+
+# The critic's validation set: expert, perturbed-expert and weak-policy rollouts labelled
+# by the oracle (offline only).
+add_library(evolve_validation validation_set.cc)
+target_include_directories(evolve_validation PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_validation PUBLIC evolve_rollout)
 
 # evolve-actor: the actor process of a distributed run.
-add_library(evolve_actor actor_node.cc)
+add_library(evolve_actor actor_node.cc job_check.cc)
 target_include_directories(evolve_actor PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_actor PUBLIC evolve_rollout evolve_critic_pool evolve_wire evolve_lcm)
 add_executable(evolve-actor actor_main.cc)

@@ -3,9 +3,9 @@
 #include <stdexcept>
 #include <thread>
 
-#include "actor/goal_oracle.h"
+#include "actor/sim/goal_oracle.h"
 #include "actor/scored_rollout.h"
-#include "actor/suites.h"
+#include "actor/sim/suites.h"
 #include "evolve/resend_t.hpp"
 #include "evolve/rollout_t.hpp"
 #include "lcmtypes/lcm_names.h"
@@ -46,6 +46,7 @@ std::map<std::string, double> ActorNode::Counters() const {
   return {{"jobs_done", double(jobs_done_)},
           {"jobs_queued", double(jobs_.size())},
           {"jobs_duplicate", double(jobs_duplicate_)},
+          {"jobs_refused", double(jobs_refused_)},
           {"rollouts_sent", double(rollouts_sent_)},
           {"rollouts_unacked", double(retransmit_.pending())},
           {"retransmissions", double(retransmit_.retransmissions())},
@@ -71,6 +72,13 @@ void ActorNode::OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t
   // first rollout was lost, rejected, or died with a learner) carries a new one and runs again.
   if (!seen_jobs_.Insert({m->sender, m->seq})) {
     ++jobs_duplicate_;
+    return;
+  }
+  const std::string refusal = CheckJob(*m, options_.limits);
+  if (!refusal.empty()) {
+    ++jobs_refused_;
+    std::fprintf(stderr, "%s: job %lld refused: %s\n", options_.sender.c_str(), static_cast<long long>(m->job_id),
+                 refusal.c_str());
     return;
   }
   jobs_.push_back(*m);
@@ -246,6 +254,7 @@ void ActorNode::RunJob(const job_t& job) {
   m.weight_version = version_;
   m.temperature = job.temperature;
   m.reward = r.reward;
+  m.reward_mode = job.reward_mode;
   m.critic_calls = r.critic_calls;
   EncodeRolloutChunks(r.result, policy_->config().image, options_.render_size, &m);
   std::vector<uint8_t> bytes(m.getEncodedSize());

@@ -10,7 +10,8 @@
 /// weight chunks when the learner announces a version it lacks.
 ///
 /// The simulator's success is read only for jobs whose reward mode is "oracle" (see
-/// scored_rollout.h). One thread: every LCM handler runs inside Run().
+/// scored_rollout.h), and a job is run only when CheckJob finds it within the actor's own
+/// configuration (job_check.h): a job cannot ask for the oracle or an evaluation state. One thread: every LCM handler runs inside Run().
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -23,8 +24,9 @@
 #include <string>
 #include <vector>
 
-#include "actor/scene_renderer.h"
-#include "actor/sim_env.h"
+#include "actor/job_check.h"
+#include "actor/sim/scene_renderer.h"
+#include "actor/sim/sim_env.h"
 #include "critic/critic_client.h"
 #include "evolve/ack_t.hpp"
 #include "evolve/chunk_t.hpp"
@@ -48,6 +50,9 @@ struct ActorNodeOptions {
   RetransmitOptions retransmit;
   double heartbeat_period_s = 0.5;
   double finish_timeout_s = 15;  ///< at the end: how long to wait for acks and the final weights
+  /// What this actor agrees to run (its own configuration); other jobs are acknowledged,
+  /// refused and counted (jobs_refused), never run.
+  JobLimits limits;
 };
 
 class ActorNode {
@@ -107,7 +112,7 @@ class ActorNode {
   bool done_ = false;
   bool busy_ = false;
   int64_t next_seq_ = 1;
-  long jobs_done_ = 0, jobs_duplicate_ = 0, rollouts_sent_ = 0, fetches_ = 0, weights_rejected_ = 0,
+  long jobs_done_ = 0, jobs_duplicate_ = 0, jobs_refused_ = 0, rollouts_sent_ = 0, fetches_ = 0, weights_rejected_ = 0,
        foreign_ = 0, acks_unknown_ = 0;
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;

@@ -4,9 +4,9 @@
 #include <memory>
 #include <stdexcept>
 
-#include "actor/goal_oracle.h"
+#include "actor/sim/goal_oracle.h"
 #include "critic/progress_estimator.h"
-#include "learner/sft_dataset.h"
+#include "learner/observation.h"
 
 namespace evolve {
 

@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "actor/scene_renderer.h"
-#include "actor/sim_env.h"
-#include "learner/policy_rollout.h"
+#include "actor/sim/scene_renderer.h"
+#include "actor/sim/sim_env.h"
+#include "actor/policy_rollout.h"
 #include "learner/vla_policy.h"
 
 namespace evolve {

@@ -1,4 +1,4 @@
-# coordinator/: the run's plan (horizon stages) and the single-process TTT loop.
+# coordinator/: the run's plan (horizon stages, jobs, liveness), its configuration, the coordinator process and the single-process TTT loop.
 add_library(evolve_ttt local_ttt.cc)
 target_include_directories(evolve_ttt PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_ttt PUBLIC evolve_critic evolve_rollout evolve_run_config)
@@ -6,7 +6,7 @@ target_link_libraries(evolve_ttt PUBLIC evolve_critic evolve_rollout evolve_run_
 # The run's configuration (read by every process of a distributed run).
 add_library(evolve_run_config ttt_config.cc)
 target_include_directories(evolve_run_config PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(evolve_run_config PUBLIC evolve_sim evolve_progress)
+target_link_libraries(evolve_run_config PUBLIC evolve_tasks evolve_progress)
 
 # evolve-coordinator: the plan of a distributed run.
 add_library(evolve_coordinator coordinator_node.cc)

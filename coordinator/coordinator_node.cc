@@ -6,8 +6,9 @@
 #include <set>
 #include <thread>
 
-#include "actor/init_states.h"
-#include "actor/suites.h"
+#include "actor/sim/init_states.h"
+#include "learner/nn/atomic_file.h"
+#include "actor/sim/suites.h"
 #include "evolve/stage_t.hpp"
 #include "lcmtypes/lcm_names.h"
 #include "lcmtypes/message_auth.h"
@@ -48,6 +49,7 @@ std::map<std::string, double> CoordinatorNode::Counters() const {
           {"actors_live", double(live)},          {"actors_lost", double(actors_lost_)},
           {"groups_used", double(groups_used_)},  {"groups_dropped", double(groups_dropped_)},
           {"retransmissions", double(retransmit_.retransmissions())},
+          {"state_writes", double(state_writes_)}, {"write_failures", double(write_failures_)},
           {"dropped_foreign_run", double(foreign_)},
           {"dropped_malformed", double(malformed_)},
           {"dropped_unauthenticated", double(MessageAuth::rejected())},
@@ -234,12 +236,16 @@ void CoordinatorNode::SaveState() const {
                                 {"jobs_reissued", jobs_reissued_}, {"actors_lost", actors_lost_},
                                 {"groups_used", groups_used_},   {"groups_dropped", groups_dropped_},
                                 {"open", open},                  {"groups", groups}};
-  const std::string path = options_.out_dir + "/coordinator_state.json";
-  {
-    std::ofstream f(path + ".partial", std::ios::trunc);
-    f << state.dump() << "\n";
+  const std::string text = state.dump() + "\n";
+  if (text == last_state_) return;  // unchanged: no write (it is called on every status)
+  std::string error;
+  if (nn::AtomicWriteFile(options_.out_dir + "/coordinator_state.json", text, &error)) {
+    last_state_ = text;
+    ++state_writes_;
+  } else {
+    std::fprintf(stderr, "%s: coordinator state not written: %s\n", options_.sender.c_str(), error.c_str());
+    ++write_failures_;
   }
-  std::rename((path + ".partial").c_str(), path.c_str());
 }
 
 bool CoordinatorNode::Resume(std::string* error) {
@@ -252,6 +258,11 @@ bool CoordinatorNode::Resume(std::string* error) {
   nlohmann::json st;
   try {
     st = nlohmann::json::parse(f);
+    const std::string stored = st.value("run_id", std::string());
+    if (stored != options_.run_id) {
+      *error = path + " belongs to run '" + stored + "', not to this run '" + options_.run_id + "'";
+      return false;
+    }
     iteration_ = st["iteration"];
     next_iteration_ = st["next_iteration"];
     next_job_ = st["next_job"];
@@ -405,12 +416,11 @@ void CoordinatorNode::WriteRunState(bool done) const {
                       {"jobs_reissued", jobs_reissued_},
                       {"actors_seen", actors_.size()},
                       {"actors_lost", actors_lost_}};
-  const std::string path = options_.out_dir + "/run_state.json";
-  {
-    std::ofstream f(path + ".partial", std::ios::trunc);
-    f << j.dump(2) << "\n";
+  std::string error;
+  if (!nn::AtomicWriteFile(options_.out_dir + "/run_state.json", j.dump(2) + "\n", &error)) {
+    std::fprintf(stderr, "%s: run state not written: %s\n", options_.sender.c_str(), error.c_str());
+    ++write_failures_;
   }
-  std::rename((path + ".partial").c_str(), path.c_str());
 }
 
 bool CoordinatorNode::Run(const std::function<bool()>& stop,

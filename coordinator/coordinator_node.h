@@ -149,6 +149,8 @@ class CoordinatorNode {
   bool resumed_ = false;
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;
+  mutable std::string last_state_;  ///< coordinator_state.json as last written
+  mutable long state_writes_ = 0, write_failures_ = 0;
 };
 
 }  // namespace evolve

@@ -6,9 +6,9 @@
 #include <stdexcept>
 
 #include "actor/scored_rollout.h"
-#include "actor/init_states.h"
-#include "actor/scene_renderer.h"
-#include "actor/sim_env.h"
+#include "actor/sim/init_states.h"
+#include "actor/sim/scene_renderer.h"
+#include "actor/sim/sim_env.h"
 #include "learner/grpo_update.h"
 #include "learner/instruction_tokenizer.h"
 

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "actor/task_spec.h"
+#include "actor/sim/task_spec.h"
 #include "coordinator/horizon_schedule.h"
 #include "coordinator/ttt_config.h"
 #include "critic/progress_critic.h"

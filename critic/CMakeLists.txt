@@ -1,10 +1,16 @@
-# critic/: progress estimation (a pure library), the progress critic model and its training.
+# critic/: progress estimation (pure logic), the progress critic model and its training, and the critic worker pool over LCM.
 add_library(evolve_progress progress_estimator.cc)
 target_include_directories(evolve_progress PUBLIC ${CMAKE_SOURCE_DIR})
 
-add_library(evolve_critic progress_critic.cc critic_trainer.cc validation_set.cc)
+# The critic model: no simulator (evolve-critic links neither MuJoCo nor EGL nor HDF5).
+add_library(evolve_critic progress_critic.cc)
 target_include_directories(evolve_critic PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_critic PUBLIC evolve_policy evolve_progress)
+
+# Training the critic from demonstration files.
+add_library(evolve_critic_train critic_trainer.cc)
+target_include_directories(evolve_critic_train PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_critic_train PUBLIC evolve_critic evolve_sft)
 
 # The critic pool over LCM: worker, client, and the evolve-critic process.
 add_library(evolve_critic_pool critic_worker.cc critic_client.cc)

@@ -12,7 +12,7 @@
 
 #include "learner/nn/linear.h"
 #include "learner/vision_language_encoder.h"
-#include "learner/vla_policy.h"
+#include "learner/observation.h"
 
 namespace evolve {
 
@@ -23,7 +23,7 @@ class ProgressCritic {
     int hidden = 128;
   };
   /// Frames of a batch of pairs: rows of a and b are (6 * image * image) CHW images as
-  /// VlaPolicy::AddToBatch lays them out.
+  /// StackCameras (learner/observation.h) lays them out.
   struct Batch {
     nn::Mat a, b;
     nn::TokenBatch tokens;

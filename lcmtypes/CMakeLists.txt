@@ -1,4 +1,4 @@
-# Generates C++ headers (lcm-gen --cpp-std=c++11) and a Java jar (for lcm-spy) from *.lcm.
+# lcmtypes/: the message types (C++ from lcm-gen --cpp-std=c++11, and a Java jar for lcm-spy, from *.lcm) and LCM delivery (URLs, channels, chunking, retransmission, authentication).
 file(GLOB lcm_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.lcm)
 set(cpp_out ${CMAKE_CURRENT_BINARY_DIR}/cpp)
 set(java_out ${CMAKE_CURRENT_BINARY_DIR}/java)

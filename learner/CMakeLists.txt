@@ -1,8 +1,16 @@
-# learner/: the network library, the policy, SFT and (later) GRPO.
+# learner/: the policy, its network input, SFT, GRPO, the wire formats and the learner process; the network library is in nn/.
 add_subdirectory(nn)
-add_library(evolve_policy instruction_tokenizer.cc vision_language_encoder.cc vla_policy.cc sft_dataset.cc sft_trainer.cc policy_rollout.cc grpo.cc grpo_loss.cc grpo_update.cc)
+# The policy, the network input, GRPO advantages, loss and group update, and the rollout
+# record: no simulator, so evolve-learner links neither MuJoCo nor EGL nor HDF5.
+add_library(evolve_policy instruction_tokenizer.cc vision_language_encoder.cc observation.cc vla_policy.cc
+  grpo.cc grpo_loss.cc grpo_update.cc)
 target_include_directories(evolve_policy PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(evolve_policy PUBLIC evolve_nn evolve_sim)
+target_link_libraries(evolve_policy PUBLIC evolve_nn evolve_tasks)
+
+# Supervised finetuning from HDF5 demonstrations (reads them through the benchmark layer).
+add_library(evolve_sft sft_dataset.cc sft_trainer.cc)
+target_include_directories(evolve_sft PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_sft PUBLIC evolve_policy evolve_sim)
 
 # What travels between learner and actors: rollouts (rollout_t) and weight broadcasts.
 add_library(evolve_wire rollout_codec.cc weights_payload.cc)

@@ -11,7 +11,7 @@
 
 #include "learner/grpo.h"
 #include "learner/nn/adam.h"
-#include "learner/policy_rollout.h"
+#include "learner/rollout_record.h"
 #include "learner/vla_policy.h"
 
 namespace evolve {

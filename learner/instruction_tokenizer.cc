@@ -4,7 +4,7 @@
 #include <cctype>
 #include <set>
 
-#include "actor/suites.h"
+#include "actor/sim/suites.h"
 
 namespace evolve {
 

@@ -11,6 +11,7 @@
 #include "lcmtypes/message_auth.h"
 #include "lcmtypes/retransmit_queue.h"
 #include "lcmtypes/typed_subscription.h"
+#include "actor/sim/init_states.h"
 #include "learner/grpo_update.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/rollout_codec.h"
@@ -52,6 +53,7 @@ std::map<std::string, double> LearnerNode::Counters() const {
           {"rollouts_duplicate", double(duplicate_)},
           {"rollouts_stale", double(stale_)},
           {"rollouts_invalid", double(invalid_ + rollouts_.rejected())},
+          {"rollouts_refused", double(refused_)},
           {"dropped_foreign_run", double(foreign_)},
           {"dropped_malformed", double(malformed_)},
           {"dropped_unauthenticated", double(MessageAuth::rejected())},
@@ -92,6 +94,15 @@ void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::st
     if (rejected_.size() > kRejectedKept) rejected_.pop_front();
     PublishStatus();
   };
+  if (m.reward_mode != options_.reward_mode) {
+    reject(&refused_, "reward mode '" + m.reward_mode + "', the run's is '" + options_.reward_mode + "'");
+    return;
+  }
+  if (m.init_seed < static_cast<int64_t>(SeedRangeBase(SeedUse::kTtt)) || m.init_seed >= static_cast<int64_t>(SeedRangeBase(SeedUse::kTtt) + kSeedRangeSize)) {
+    reject(&refused_, "init seed " + std::to_string(m.init_seed) + " outside the test-time range [" +
+                          std::to_string(SeedRangeBase(SeedUse::kTtt)) + ", " + std::to_string(SeedRangeBase(SeedUse::kTtt) + kSeedRangeSize) + ")");
+    return;
+  }
   if (m.weight_version > version_ || m.weight_version < version_ - options_.max_staleness) {
     reject(&stale_, "weight version " + std::to_string(m.weight_version) + " against the learner's " +
                         std::to_string(version_) + " (max staleness " + std::to_string(options_.max_staleness) + ")");
@@ -268,6 +279,7 @@ void LearnerNode::WriteCheckpoint() {
   for (int64_t id : accepted_order_)
     if (!open.count(id)) accepted.push_back(id);
   nlohmann::json meta = {{"kind", "policy"},
+                         {"run_id", options_.run_id},
                          {"weight_version", version_},
                          {"updates", adam_.steps()},
                          {"learner_state", {{"done", done}, {"accepted_jobs", accepted}, {"rollouts_accepted", static_cast<long>(accepted.size())}}}};
@@ -292,6 +304,10 @@ bool LearnerNode::Resume(std::string* error) {
   }
   if (!meta.contains("learner_state") || ckpt.extra.size() != 1 || ckpt.params.size() != params_.size()) {
     *error = path + ": not a learner checkpoint (no learner state or optimizer state)";
+    return false;
+  }
+  if (meta.contains("run_id") && meta["run_id"].get<std::string>() != options_.run_id) {
+    *error = path + " belongs to run '" + meta["run_id"].get<std::string>() + "', not to this run '" + options_.run_id + "'";
     return false;
   }
   params_ = ckpt.params;

@@ -35,7 +35,7 @@
 #include "lcmtypes/dedup_window.h"
 #include "lcmtypes/heartbeat_publisher.h"
 #include "learner/nn/adam.h"
-#include "learner/policy_rollout.h"
+#include "learner/rollout_record.h"
 #include "learner/vla_policy.h"
 
 namespace evolve {
@@ -48,6 +48,9 @@ struct LearnerNodeOptions {
   float clip_norm = 1.0f;
   int epochs = 1;
   int max_staleness = 4;
+  /// The run's reward mode: a rollout scored by another mode, or started from an init state
+  /// outside the test-time seed range, is refused (rollouts_refused) and its job reissued.
+  std::string reward_mode = "interval";
   int chunk_bytes = 60000;
   double pace_bytes_per_s = 200e6;
   double heartbeat_period_s = 0.5;
@@ -128,7 +131,7 @@ class LearnerNode {
   std::vector<chunk_t> weight_chunks_;
   int64_t version_ = 0, checksum_ = 0, next_seq_ = 1;
   bool run_done_ = false;
-  long accepted_ = 0, duplicate_ = 0, stale_ = 0, invalid_ = 0, foreign_ = 0, resends_served_ = 0;
+  long accepted_ = 0, duplicate_ = 0, stale_ = 0, invalid_ = 0, refused_ = 0, foreign_ = 0, resends_served_ = 0;
   std::chrono::steady_clock::time_point last_status_{};
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;

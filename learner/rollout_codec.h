@@ -11,7 +11,7 @@
 #include <string>
 
 #include "evolve/rollout_t.hpp"
-#include "learner/policy_rollout.h"
+#include "learner/rollout_record.h"
 
 namespace evolve {
 

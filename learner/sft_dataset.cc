@@ -3,31 +3,10 @@
 #include <map>
 #include <stdexcept>
 
-#include "actor/demo_dataset.h"
+#include "actor/sim/demo_dataset.h"
 #include "learner/instruction_tokenizer.h"
 
 namespace evolve {
-
-std::array<float, kProprioDims> PolicyProprio(const double* ee_pos, const double* ee_ori, const double* gripper) {
-  std::array<float, kProprioDims> p;
-  for (int i = 0; i < 3; ++i) p[i] = static_cast<float>(3.0 * ee_pos[i]);
-  for (int i = 0; i < 3; ++i) p[3 + i] = static_cast<float>(ee_ori[i]);
-  for (int i = 0; i < 2; ++i) p[6 + i] = static_cast<float>(20.0 * gripper[i]);
-  return p;
-}
-
-void DownsampleImage(const uint8_t* in, int S, int s, uint8_t* out) {
-  if (S % s != 0) throw std::invalid_argument("image size " + std::to_string(S) + " is not a multiple of " + std::to_string(s));
-  const int f = S / s;
-  for (int y = 0; y < s; ++y)
-    for (int x = 0; x < s; ++x)
-      for (int c = 0; c < 3; ++c) {
-        int acc = 0;
-        for (int dy = 0; dy < f; ++dy)
-          for (int dx = 0; dx < f; ++dx) acc += in[((y * f + dy) * S + x * f + dx) * 3 + c];
-        out[(y * s + x) * 3 + c] = static_cast<uint8_t>((acc + f * f / 2) / (f * f));
-      }
-}
 
 ActionLabels ParseActionLabels(const std::string& text) {
   if (text == "auto") return ActionLabels::kAuto;

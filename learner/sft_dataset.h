@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "learner/observation.h"
 #include "learner/vla_policy.h"
 
 namespace evolve {
@@ -57,11 +58,5 @@ class SftDataset {
   std::vector<std::string> instructions_;
   int num_demos_ = 0, num_expert_labelled_ = 0, image_ = 0;
 };
-
-/// Proprioception as the policy takes it (scaled to comparable ranges).
-std::array<float, kProprioDims> PolicyProprio(const double* ee_pos, const double* ee_ori, const double* gripper);
-
-/// Downsamples an S x S x 3 image by an integer factor to `out` (s x s x 3).
-void DownsampleImage(const uint8_t* in, int S, int s, uint8_t* out);
 
 }  // namespace evolve

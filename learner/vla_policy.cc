@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "learner/instruction_tokenizer.h"
+#include "learner/observation.h"
 #include "learner/nn/activations.h"
 #include "learner/nn/checkpoint.h"
 
@@ -86,43 +87,6 @@ void VlaPolicy::ResizeBatch(int n, int image, Batch* b) {
   b->images.resize(n, 6 * image * image);
   b->proprio.resize(n, kProprioDims);
   b->tokens.assign(n, {});
-}
-
-void StackCameras(const uint8_t* agentview, const uint8_t* eye_in_hand, int S, int s, int sx, int sy, float* out) {
-  if (S < s || S % s != 0) {
-    throw std::invalid_argument("observation image size " + std::to_string(S) + " must be a multiple of the network's " +
-                                std::to_string(s));
-  }
-  const int f = S / s;
-  const float scale = 1.0f / (255.0f * f * f);
-  const uint8_t* cams[2] = {agentview, eye_in_hand};
-  for (int cam = 0; cam < 2; ++cam) {
-    const uint8_t* img = cams[cam];
-    for (int y = 0; y < s; ++y) {
-      const int yy = std::clamp(y - sy, 0, s - 1);
-      for (int x = 0; x < s; ++x) {
-        const int xx = std::clamp(x - sx, 0, s - 1);
-        float acc[3] = {0, 0, 0};
-        for (int dy = 0; dy < f; ++dy) {
-          const uint8_t* src = img + ((yy * f + dy) * S + xx * f) * 3;
-          for (int dx = 0; dx < f; ++dx)
-            for (int ch = 0; ch < 3; ++ch) acc[ch] += src[dx * 3 + ch];
-        }
-        for (int ch = 0; ch < 3; ++ch) out[((cam * 3 + ch) * s + y) * s + x] = acc[ch] * scale - 0.5f;
-      }
-    }
-  }
-}
-
-int StackLevels(int S, int s) { return 255 * (S / s) * (S / s); }
-
-int16_t QuantizeStacked(float value, int levels) {
-  return static_cast<int16_t>(std::lround((static_cast<double>(value) + 0.5) * levels));
-}
-
-float DequantizeStacked(int16_t q, int levels) {
-  const float scale = 1.0f / static_cast<float>(levels);  // as StackCameras computes it
-  return static_cast<float>(q) * scale - 0.5f;
 }
 
 void VlaPolicy::AddToBatch(const PolicyObservation& obs, Batch* b, int row, int sx, int sy) const {

@@ -25,6 +25,7 @@
 #include "learner/nn/categorical.h"
 #include "learner/nn/layer_norm.h"
 #include "learner/nn/linear.h"
+#include "learner/observation.h"
 #include "learner/vision_language_encoder.h"
 
 namespace evolve {
@@ -33,32 +34,10 @@ inline constexpr int kChunk = 8;        ///< action steps per chunk
 inline constexpr int kActionDims = 7;   ///< per step
 inline constexpr int kBins = 256;       ///< per token
 inline constexpr int kTokens = kChunk * kActionDims;
-inline constexpr int kProprioDims = 8;  ///< ee_pos (3), ee_ori (3), gripper (2)
 
 /// Action value in [-1, 1] -> bin in [0, 256) and back (bin centres).
 int ActionToBin(double a);
 double BinToAction(int bin);
-
-/// Both cameras (S x S x 3 RGB each, S a multiple of s) averaged down to s x s, stacked
-/// as 6 CHW channels in [-0.5, 0.5] into `out` (6 * s * s floats), translated by
-/// (shift_x, shift_y) pixels with edge replication (augmentation; 0 at inference).
-void StackCameras(const uint8_t* agentview, const uint8_t* eye_in_hand, int S, int s, int shift_x, int shift_y,
-                  float* out);
-
-/// StackCameras' values are q * (1 / levels) - 0.5 for integers q in [0, levels], with
-/// levels = 255 (S / s)^2: this codes them exactly as integers (rollouts travel so).
-int StackLevels(int S, int s);
-int16_t QuantizeStacked(float value, int levels);
-float DequantizeStacked(int16_t q, int levels);
-
-/// One observation as the policy sees it.
-struct PolicyObservation {
-  const uint8_t* agentview = nullptr;    ///< S x S x 3 RGB, row-major
-  const uint8_t* eye_in_hand = nullptr;  ///< S x S x 3 RGB
-  int image_size = 0;                    ///< S: a multiple of the policy's input size
-  std::array<float, kProprioDims> proprio{};
-  std::vector<int> tokens;               ///< instruction tokens
-};
 
 struct VlaPolicyConfig {
   int image = 64;   ///< input size per camera after downsampling

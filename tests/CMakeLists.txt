@@ -1,4 +1,4 @@
-# tests/ mirrors the source folders.
+# tests/: the tests, in folders that mirror the source folders.
 include(GoogleTest)
 
 function(evolve_test name)
@@ -8,14 +8,14 @@ function(evolve_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
-evolve_test(sim_test actor/scenes_test.cc actor/goal_oracle_test.cc actor/sim_env_test.cc
-  actor/expert_test.cc actor/init_states_test.cc)
+evolve_test(sim_test actor/sim/scenes_test.cc actor/sim/goal_oracle_test.cc actor/sim/sim_env_test.cc
+  actor/sim/expert_test.cc actor/sim/init_states_test.cc)
 target_link_libraries(sim_test PRIVATE evolve_sim)
 
-evolve_test(render_test actor/scene_renderer_test.cc)
+evolve_test(render_test actor/sim/scene_renderer_test.cc)
 target_link_libraries(render_test PRIVATE evolve_sim)
 
-evolve_test(dataset_test actor/demo_dataset_test.cc)
+evolve_test(dataset_test actor/sim/demo_dataset_test.cc)
 target_link_libraries(dataset_test PRIVATE evolve_sim)
 
 evolve_test(lcmtypes_test lcmtypes/lcmtypes_test.cc)
@@ -36,13 +36,16 @@ evolve_test(nn_test learner/nn_test.cc)
 target_link_libraries(nn_test PRIVATE evolve_nn)
 
 evolve_test(policy_test learner/policy_test.cc)
-target_link_libraries(policy_test PRIVATE evolve_policy)
+target_link_libraries(policy_test PRIVATE evolve_sft)
+
+evolve_test(rollout_test actor/policy_rollout_test.cc)
+target_link_libraries(rollout_test PRIVATE evolve_rollout)
 
 evolve_test(progress_test critic/progress_estimator_test.cc)
 target_link_libraries(progress_test PRIVATE evolve_progress)
 
 evolve_test(critic_test critic/progress_critic_test.cc)
-target_link_libraries(critic_test PRIVATE evolve_critic)
+target_link_libraries(critic_test PRIVATE evolve_critic_train)
 
 evolve_test(grpo_test learner/grpo_test.cc)
 target_link_libraries(grpo_test PRIVATE evolve_policy)
@@ -99,3 +102,13 @@ endif()
 
 evolve_test(auth_test lcmtypes/auth_test.cc)
 target_link_libraries(auth_test PRIVATE evolve_lcm)
+
+# The folder layers (DESIGN.md section 7): no folder includes one above it.
+add_test(NAME layout.include_order COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_include_order.sh ${CMAKE_SOURCE_DIR})
+add_test(NAME layout.include_order_catches_an_upward_include
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_include_order.sh --self-test ${CMAKE_SOURCE_DIR})
+add_test(NAME layout.learner_and_critic_link_no_simulator
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_no_simulator_links.sh ${CMAKE_BINARY_DIR})
+
+evolve_test(atomic_file_test learner/atomic_file_test.cc)
+target_link_libraries(atomic_file_test PRIVATE evolve_nn)

@@ -1,6 +1,7 @@
-# Leaf library of command-line helpers shared by every process main.
+# deploy/cli/: the command-line helpers every process main shares (flags, progress bar, stop signals, process groups and summaries).
 add_library(evolve_cli flag_parser.cc progress_bar.cc stop_signal.cc process_summary.cc process_group.cc)
 target_include_directories(evolve_cli PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_cli PUBLIC evolve_nn)  # process summaries are written with nn::AtomicWriteFile
 
 # The flags and set-up shared by the mains of a distributed run's processes.
 add_library(evolve_role role_flags.cc)

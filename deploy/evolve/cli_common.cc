@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "actor/suites.h"
+#include "actor/sim/suites.h"
 
 namespace evolve::cli {
 

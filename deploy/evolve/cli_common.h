@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "actor/task_spec.h"
+#include "actor/sim/task_spec.h"
 #include "critic/progress_critic.h"
 #include "deploy/cli/flag_parser.h"
 #include "deploy/cli/progress_bar.h"

@@ -2,10 +2,10 @@
 #include <chrono>
 #include <cstdio>
 
-#include "actor/init_states.h"
-#include "actor/scene_renderer.h"
-#include "actor/scripted_expert.h"
-#include "actor/suites.h"
+#include "actor/sim/init_states.h"
+#include "actor/sim/scene_renderer.h"
+#include "actor/sim/scripted_expert.h"
+#include "actor/sim/suites.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 #include "deploy/cli/flag_parser.h"

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "actor/suites.h"
+#include "actor/sim/suites.h"
 #include "coordinator/local_ttt.h"
 #include "deploy/cli/stop_signal.h"
 #include "deploy/evolve/cli_common.h"

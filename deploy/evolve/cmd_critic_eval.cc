@@ -10,10 +10,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "actor/suites.h"
+#include "actor/sim/suites.h"
 #include "critic/progress_critic.h"
 #include "critic/progress_estimator.h"
-#include "critic/validation_set.h"
+#include "actor/validation_set.h"
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"

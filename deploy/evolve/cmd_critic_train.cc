@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "actor/suites.h"
+#include "actor/sim/suites.h"
 #include "critic/critic_trainer.h"
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"

@@ -2,9 +2,9 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "actor/expert_recorder.h"
-#include "actor/init_states.h"
-#include "actor/suites.h"
+#include "actor/sim/expert_recorder.h"
+#include "actor/sim/init_states.h"
+#include "actor/sim/suites.h"
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"

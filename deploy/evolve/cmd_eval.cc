@@ -10,14 +10,14 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "actor/goal_oracle.h"
-#include "actor/init_states.h"
-#include "actor/suites.h"
+#include "actor/sim/goal_oracle.h"
+#include "actor/sim/init_states.h"
+#include "actor/sim/suites.h"
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 #include "learner/nn/checkpoint.h"
-#include "learner/policy_rollout.h"
+#include "actor/policy_rollout.h"
 
 namespace evolve::cli {
 

@@ -3,10 +3,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "actor/init_states.h"
-#include "actor/scene_renderer.h"
-#include "actor/sim_env.h"
-#include "actor/suites.h"
+#include "actor/sim/init_states.h"
+#include "actor/sim/scene_renderer.h"
+#include "actor/sim/sim_env.h"
+#include "actor/sim/suites.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 

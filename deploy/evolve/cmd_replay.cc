@@ -4,7 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "actor/demo_dataset.h"
+#include "actor/sim/demo_dataset.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 

@@ -3,7 +3,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "actor/suites.h"
+#include "actor/sim/suites.h"
 #include "deploy/cli/flag_parser.h"
 #include "deploy/evolve/commands.h"
 

@@ -9,7 +9,7 @@
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 #include "learner/nn/checkpoint.h"
-#include "actor/suites.h"
+#include "actor/sim/suites.h"
 
 namespace evolve::cli {
 

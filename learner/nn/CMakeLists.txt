@@ -1,6 +1,5 @@
-# The neural-network library: layers with hand-written backward passes over one flat
-# parameter vector. Owned by learner/; the critic depends on it.
-add_library(evolve_nn linear.cc conv2d.cc layer_norm.cc embedding.cc film.cc spatial_softmax.cc
+# learner/nn/: the neural-network library (layers with hand-written backward passes over one flat parameter vector); owned by learner/, the critic depends on it.
+add_library(evolve_nn atomic_file.cc linear.cc conv2d.cc layer_norm.cc embedding.cc film.cc spatial_softmax.cc
   categorical.cc adam.cc checkpoint.cc)
 target_include_directories(evolve_nn PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_nn PUBLIC Eigen3::Eigen)

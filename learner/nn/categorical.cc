@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "learner/nn/check.h"
+
 namespace evolve::nn {
 namespace {
 
@@ -20,6 +22,8 @@ float Softmax(const float* logits, int n, float t, float* p) {
 }  // namespace
 
 Mat Categorical::LogProb(const Mat& logits, const std::vector<int>& choice, float temperature) const {
+  CheckShape("Categorical::LogProb", "logits", logits, -1, static_cast<long>(tokens_) * bins_);
+  EVOLVE_THROW_UNLESS(static_cast<long>(choice.size()) == logits.rows() * tokens_);
   Mat out(logits.rows(), tokens_);
   std::vector<float> p(bins_);
   for (int i = 0; i < logits.rows(); ++i)
@@ -33,7 +37,10 @@ Mat Categorical::LogProb(const Mat& logits, const std::vector<int>& choice, floa
 
 float Categorical::CrossEntropy(const Mat& logits, const std::vector<int>& target, Mat* dlogits,
                                 float smooth_bins) const {
-  if (static_cast<int>(target.size()) != logits.rows() * tokens_) throw std::invalid_argument("target size mismatch");
+  CheckShape("Categorical::CrossEntropy", "logits", logits, -1, static_cast<long>(tokens_) * bins_);
+  if (static_cast<long>(target.size()) != logits.rows() * tokens_)
+    throw std::invalid_argument("Categorical::CrossEntropy: " + std::to_string(target.size()) + " targets for " +
+                                std::to_string(logits.rows()) + " rows of " + std::to_string(tokens_) + " tokens");
   if (!(smooth_bins >= 0)) throw std::invalid_argument("smooth_bins must be >= 0, got " + std::to_string(smooth_bins));
   dlogits->resize(logits.rows(), logits.cols());
   const float scale = 1.0f / (logits.rows() * tokens_);
@@ -63,6 +70,9 @@ float Categorical::CrossEntropy(const Mat& logits, const std::vector<int>& targe
 
 void Categorical::LogProbGrad(const Mat& logits, const std::vector<int>& choice, const Mat& weight,
                               float temperature, Mat* dlogits) const {
+  CheckShape("Categorical::LogProbGrad", "logits", logits, -1, static_cast<long>(tokens_) * bins_);
+  CheckShape("Categorical::LogProbGrad", "weight", weight, logits.rows(), tokens_);
+  EVOLVE_THROW_UNLESS(static_cast<long>(choice.size()) == logits.rows() * tokens_);
   dlogits->resize(logits.rows(), logits.cols());
   for (int i = 0; i < logits.rows(); ++i)
     for (int j = 0; j < tokens_; ++j) {
@@ -76,6 +86,7 @@ void Categorical::LogProbGrad(const Mat& logits, const std::vector<int>& choice,
 }
 
 std::vector<int> Categorical::Sample(const Mat& logits, float temperature, std::mt19937_64& rng) const {
+  CheckShape("Categorical::Sample", "logits", logits, -1, static_cast<long>(tokens_) * bins_);
   std::vector<int> out(logits.rows() * tokens_);
   std::vector<float> p(bins_);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
@@ -94,6 +105,7 @@ std::vector<int> Categorical::Sample(const Mat& logits, float temperature, std::
 }
 
 std::vector<int> Categorical::Argmax(const Mat& logits) const {
+  CheckShape("Categorical::Argmax", "logits", logits, -1, static_cast<long>(tokens_) * bins_);
   std::vector<int> out(logits.rows() * tokens_);
   for (int i = 0; i < logits.rows(); ++i)
     for (int j = 0; j < tokens_; ++j) {

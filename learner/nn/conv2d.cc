@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "learner/nn/check.h"
+
 namespace evolve::nn {
 
 Conv2d::Conv2d(ParameterLayout* layout, const std::string& name, int cin, int cout, int h, int w, int k,
@@ -58,6 +60,7 @@ void Conv2d::Col2ImAdd(const Mat& cols, float* dx) const {
 }
 
 void Conv2d::Forward(const float* params, const Mat& x, Mat* y) const {
+  CheckShape("Conv2d::Forward", "x", x, -1, in_size());
   ConstMatMap W(params + w_off_, cout_, cin_ * k_ * k_);
   ConstVecMap b(params + b_off_, cout_);
   y->resize(x.rows(), out_size());
@@ -71,6 +74,8 @@ void Conv2d::Forward(const float* params, const Mat& x, Mat* y) const {
 }
 
 void Conv2d::Backward(const float* params, const Mat& x, const Mat& dy, Mat* dx, float* grads) const {
+  CheckShape("Conv2d::Backward", "x", x, -1, in_size());
+  CheckShape("Conv2d::Backward", "dy", dy, x.rows(), out_size());
   ConstMatMap W(params + w_off_, cout_, cin_ * k_ * k_);
   MatMap dW(grads + w_off_, cout_, cin_ * k_ * k_);
   VecMap db(grads + b_off_, cout_);

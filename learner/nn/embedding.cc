@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "learner/nn/check.h"
+
 namespace evolve::nn {
 
 Embedding::Embedding(ParameterLayout* layout, const std::string& name, int vocab, int dim)
@@ -27,6 +29,7 @@ void Embedding::Forward(const float* params, const TokenBatch& tokens, Mat* y) c
 }
 
 void Embedding::Backward(const TokenBatch& tokens, const Mat& dy, float* grads) const {
+  CheckShape("Embedding::Backward", "dy", dy, static_cast<long>(tokens.size()), dim_);
   for (size_t i = 0; i < tokens.size(); ++i) {
     if (tokens[i].empty()) continue;
     const float scale = 1.0f / tokens[i].size();

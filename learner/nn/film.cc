@@ -1,8 +1,12 @@
 #include "learner/nn/film.h"
 
+#include "learner/nn/check.h"
+
 namespace evolve::nn {
 
 void Film::Forward(const Mat& x, const Mat& cond, Mat* y) const {
+  CheckShape("Film::Forward", "x", x, -1, static_cast<long>(c_) * p_);
+  CheckShape("Film::Forward", "cond", cond, x.rows(), 2 * c_);
   y->resize(x.rows(), x.cols());
   for (int i = 0; i < x.rows(); ++i)
     for (int c = 0; c < c_; ++c) {
@@ -14,6 +18,9 @@ void Film::Forward(const Mat& x, const Mat& cond, Mat* y) const {
 }
 
 void Film::Backward(const Mat& x, const Mat& cond, const Mat& dy, Mat* dx, Mat* dcond) const {
+  CheckShape("Film::Backward", "x", x, -1, static_cast<long>(c_) * p_);
+  CheckShape("Film::Backward", "cond", cond, x.rows(), 2 * c_);
+  CheckShape("Film::Backward", "dy", dy, x.rows(), x.cols());
   dx->resize(x.rows(), x.cols());
   dcond->resize(x.rows(), 2 * c_);
   for (int i = 0; i < x.rows(); ++i)

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "learner/nn/check.h"
+
 namespace evolve::nn {
 
 LayerNorm::LayerNorm(ParameterLayout* layout, const std::string& name, int features, float eps)
@@ -18,6 +20,7 @@ void LayerNorm::Init(float* params) const {
 }
 
 void LayerNorm::Forward(const float* params, const Mat& x, Mat* y) const {
+  CheckShape("LayerNorm::Forward", "x", x, -1, n_);
   ConstVecMap g(params + g_, n_), b(params + b_, n_);
   y->resize(x.rows(), n_);
   for (int i = 0; i < x.rows(); ++i) {
@@ -29,6 +32,8 @@ void LayerNorm::Forward(const float* params, const Mat& x, Mat* y) const {
 }
 
 void LayerNorm::Backward(const float* params, const Mat& x, const Mat& dy, Mat* dx, float* grads) const {
+  CheckShape("LayerNorm::Backward", "x", x, -1, n_);
+  CheckShape("LayerNorm::Backward", "dy", dy, x.rows(), n_);
   ConstVecMap g(params + g_, n_);
   VecMap dg(grads + g_, n_), db(grads + b_, n_);
   if (dx) dx->resize(x.rows(), n_);

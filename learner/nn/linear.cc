@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "learner/nn/check.h"
+
 namespace evolve::nn {
 
 Linear::Linear(ParameterLayout* layout, const std::string& name, int in, int out) : in_(in), out_(out) {
@@ -17,6 +19,7 @@ void Linear::Init(float* params, std::mt19937_64& rng, float gain) const {
 }
 
 void Linear::Forward(const float* params, const Mat& x, Mat* y) const {
+  CheckShape("Linear::Forward", "x", x, -1, in_);
   ConstMatMap W(params + w_, out_, in_);
   ConstVecMap b(params + b_, out_);
   y->noalias() = x * W.transpose();
@@ -24,6 +27,8 @@ void Linear::Forward(const float* params, const Mat& x, Mat* y) const {
 }
 
 void Linear::Backward(const float* params, const Mat& x, const Mat& dy, Mat* dx, float* grads) const {
+  CheckShape("Linear::Backward", "x", x, -1, in_);
+  CheckShape("Linear::Backward", "dy", dy, x.rows(), out_);
   ConstMatMap W(params + w_, out_, in_);
   MatMap dW(grads + w_, out_, in_);
   VecMap db(grads + b_, out_);

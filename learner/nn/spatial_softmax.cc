@@ -4,9 +4,12 @@
 #include <cmath>
 #include <vector>
 
+#include "learner/nn/check.h"
+
 namespace evolve::nn {
 
 void SpatialSoftmax::Forward(const Mat& x, Mat* y) const {
+  CheckShape("SpatialSoftmax::Forward", "x", x, -1, static_cast<long>(c_) * h_ * w_);
   const int hw = h_ * w_;
   y->resize(x.rows(), 2 * c_);
   std::vector<float> p(hw);
@@ -27,6 +30,8 @@ void SpatialSoftmax::Forward(const Mat& x, Mat* y) const {
 }
 
 void SpatialSoftmax::Backward(const Mat& x, const Mat& dy, Mat* dx) const {
+  CheckShape("SpatialSoftmax::Backward", "x", x, -1, static_cast<long>(c_) * h_ * w_);
+  CheckShape("SpatialSoftmax::Backward", "dy", dy, x.rows(), 2 * c_);
   const int hw = h_ * w_;
   dx->resize(x.rows(), x.cols());
   std::vector<float> p(hw);

@@ -4,8 +4,8 @@
 
 #include <gtest/gtest.h>
 
-#include "actor/goal_oracle.h"
-#include "actor/suites.h"
+#include "actor/sim/goal_oracle.h"
+#include "actor/sim/suites.h"
 
 namespace evolve {
 namespace {

@@ -7,12 +7,12 @@
 
 #include "tests/learner/grad_check.h"
 
-#include "actor/demo_dataset.h"
+#include "actor/sim/demo_dataset.h"
 #include "critic/critic_trainer.h"
 #include "critic/progress_estimator.h"
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/checkpoint.h"
-#include "tests/actor/demo_fixture.h"
+#include "tests/actor/sim/demo_fixture.h"
 
 namespace evolve {
 namespace {

@@ -544,6 +544,54 @@ TEST(Categorical, LinearClassifierLearnsAndRoundTrips) {
 }
 
 // ---------------------------------------------------------------------------- Adam, checkpoint
+// A wrong shape is the caller's error: every layer throws naming the call, the argument and
+// both shapes, on forward and on backward, instead of reading past a buffer.
+TEST(ShapeChecks, EveryLayerRefusesAWrongShapeWithTheActualShapes) {
+  ParameterLayout layout;
+  Linear fc(&layout, "fc", 4, 3);
+  Conv2d conv(&layout, "conv", 2, 3, 5, 5, 3, 1, 1);
+  LayerNorm norm(&layout, "norm", 6);
+  Embedding emb(&layout, "emb", 10, 4);
+  Film film(3, 25);
+  SpatialSoftmax ssm(3, 5, 5);
+  Categorical cat(2, 4);
+  std::vector<float> p(layout.total(), 0.1f), g(layout.total(), 0.0f);
+  Mat y, dx, dc;
+  auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  const Mat x5(2, 5), dy4(2, 4);
+  EXPECT_EQ(message([&] { fc.Forward(p.data(), x5, &y); }), "Linear::Forward: x has shape (2 x 5), expected (n x 4)");
+  EXPECT_EQ(message([&] { fc.Backward(p.data(), Mat(2, 4), dy4, &dx, g.data()); }),
+            "Linear::Backward: dy has shape (2 x 4), expected (2 x 3)");
+  EXPECT_NE(message([&] { conv.Forward(p.data(), Mat(2, 49), &y); }).find("Conv2d::Forward: x has shape (2 x 49), expected (n x 50)"),
+            std::string::npos);
+  EXPECT_NE(message([&] { conv.Backward(p.data(), Mat(2, 50), Mat(1, 75), &dx, g.data()); }).find("(1 x 75), expected (2 x 75)"),
+            std::string::npos);
+  EXPECT_NE(message([&] { norm.Forward(p.data(), Mat(1, 7), &y); }).find("LayerNorm::Forward"), std::string::npos);
+  EXPECT_NE(message([&] { norm.Backward(p.data(), Mat(1, 6), Mat(1, 5), &dx, g.data()); }).find("LayerNorm::Backward: dy"),
+            std::string::npos);
+  EXPECT_NE(message([&] { emb.Backward({{1}, {2}}, Mat(3, 4), g.data()); }).find("Embedding::Backward: dy has shape (3 x 4)"),
+            std::string::npos);
+  EXPECT_NE(message([&] { film.Forward(Mat(2, 75), Mat(2, 5), &y); }).find("Film::Forward: cond has shape (2 x 5), expected (2 x 6)"),
+            std::string::npos);
+  EXPECT_NE(message([&] { film.Backward(Mat(2, 75), Mat(2, 6), Mat(2, 74), &dx, &dc); }).find("Film::Backward: dy"),
+            std::string::npos);
+  EXPECT_NE(message([&] { ssm.Forward(Mat(1, 74), &y); }).find("SpatialSoftmax::Forward"), std::string::npos);
+  EXPECT_NE(message([&] { ssm.Backward(Mat(1, 75), Mat(1, 5), &dx); }).find("SpatialSoftmax::Backward: dy"), std::string::npos);
+  EXPECT_NE(message([&] { cat.LogProb(Mat(1, 7), {0, 0}); }).find("Categorical::LogProb: logits"), std::string::npos);
+  EXPECT_NE(message([&] { cat.LogProb(Mat::Zero(1, 8), {0}); }).find("choice.size()"), std::string::npos);
+  EXPECT_NE(message([&] { cat.Argmax(Mat(1, 9)); }).find("Categorical::Argmax"), std::string::npos);
+  // The right shapes still pass.
+  EXPECT_EQ(message([&] { fc.Forward(p.data(), Mat::Zero(2, 4), &y); }), "no throw");
+  EXPECT_EQ(message([&] { conv.Forward(p.data(), Mat::Zero(2, 50), &y); }), "no throw");
+}
+
 TEST(Adam, ClipsTheGlobalNormAndRoundTripsItsState) {
   Adam adam(3, {.lr = 0.1f, .clip_norm = 1.0f});
   Vec p = Vec::Zero(3), g(3);

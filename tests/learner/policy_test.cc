@@ -7,12 +7,11 @@
 
 #include "tests/learner/grad_check.h"
 
-#include "actor/demo_dataset.h"
-#include "actor/init_states.h"
-#include "actor/scene_renderer.h"
-#include "actor/suites.h"
-#include "tests/actor/demo_fixture.h"
-#include "learner/policy_rollout.h"
+#include "actor/sim/demo_dataset.h"
+#include "actor/sim/init_states.h"
+#include "actor/sim/scene_renderer.h"
+#include "actor/sim/suites.h"
+#include "tests/actor/sim/demo_fixture.h"
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/sft_trainer.h"
@@ -188,34 +187,6 @@ TEST(VlaPolicy, ArchitectureTextRoundTripsAndRejectsOthers) {
   EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(deep.architecture()).depth, 3);
   EXPECT_EQ(deep.num_params(), v1.num_params() + 2 * (96 * 96 + 96 + 2 * 96));
   EXPECT_THROW(VlaPolicy(VlaPolicy::Config{64, 96, 1, 0}), std::invalid_argument);
-}
-
-TEST(PolicyRollout, PlansAgainAfterTheExecutedSteps) {
-  std::string error;
-  auto env = SimEnv::Create(FindTask("object", 0), &error, 64);
-  ASSERT_TRUE(env) << error;
-  auto renderer = SceneRenderer::Create(env->model(), 64, &error);
-  ASSERT_TRUE(renderer) << error;
-  VlaPolicy policy(VlaPolicy::Config{64, 16});
-  nn::Vec p;
-  policy.Init(&p, 1);
-  PolicyRollout rollout(policy, *env, *renderer);
-  for (int execute : {8, 3, 1}) {
-    env->Reset(InitSeed(SeedUse::kEval, 0));
-    RolloutOptions o;
-    o.max_steps = 24;
-    o.execute_steps = execute;
-    const RolloutResult r = rollout.Run(p.data(), o, nullptr);
-    EXPECT_EQ(r.steps, 24);
-    EXPECT_EQ(r.chunk_tokens.size(), static_cast<size_t>(kTokens * ((24 + execute - 1) / execute))) << execute;
-  }
-  RolloutOptions bad;
-  bad.max_steps = 8;
-  bad.execute_steps = 0;
-  EXPECT_THROW(rollout.Run(p.data(), bad, nullptr), std::invalid_argument);
-  bad.execute_steps = 4;
-  bad.record_chunks = true;  // GRPO needs every token of a chunk executed
-  EXPECT_THROW(rollout.Run(p.data(), bad, nullptr), std::invalid_argument);
 }
 
 TEST(Sft, FitsASmallSyntheticDataset) {

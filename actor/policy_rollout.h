@@ -1,0 +1,57 @@
+#pragma once
+/// @file
+/// Runs the VLA policy in a SimEnv for one episode: at every chunk boundary it renders both
+/// cameras, runs one forward pass and executes the 8-step action chunk (argmax for
+/// evaluation, sampling with a temperature for test-time training). The episode ends at
+/// `max_steps`, on unstable physics, or when `stop` says so (evaluation passes the oracle;
+/// test-time training passes its progress estimate, never the oracle). One thread; the
+/// env, renderer and policy workspace belong to it.
+
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "actor/sim/scene_renderer.h"
+#include "actor/sim/sim_env.h"
+#include "learner/rollout_record.h"
+#include "learner/vla_policy.h"
+
+namespace evolve {
+
+struct RolloutOptions {
+  int max_steps = 0;
+  bool greedy = true;
+  float temperature = 1.6f;
+  uint64_t seed = 0;
+  bool record_frames = false;  ///< keep every agentview frame (for videos)
+  bool record_chunks = false;  ///< keep each chunk's network input, tokens and log-probabilities
+  /// Steps of each chunk executed before the policy plans again, [1, 8] (receding horizon;
+  /// 8 executes whole chunks). Recording chunks needs whole chunks: GRPO scores all 56 tokens.
+  int execute_steps = kChunk;
+  /// Called at every chunk boundary, before the policy acts, with the step count so far and
+  /// the frames just rendered (S x S x 3 each); returning true ends the rollout there.
+  std::function<bool(int, const uint8_t*, const uint8_t*, int)> on_chunk;
+};
+
+class PolicyRollout {
+ public:
+  /// `render_size` must be a multiple of the policy's input size.
+  PolicyRollout(const VlaPolicy& policy, SimEnv& env, SceneRenderer& renderer);
+
+  /// Runs from the current state of the env (the caller resets it). `stop(env)` is asked
+  /// after every step.
+  RolloutResult Run(const float* params, const RolloutOptions& options,
+                    const std::function<bool(const SimEnv&)>& stop);
+
+ private:
+  const VlaPolicy& policy_;
+  SimEnv& env_;
+  SceneRenderer& renderer_;
+  VlaPolicy::Workspace ws_;
+  VlaPolicy::Batch batch_;
+  std::vector<uint8_t> agentview_, eye_;
+  std::vector<int> tokens_;
+};
+
+}  // namespace evolve

@@ -1,0 +1,189 @@
+#include "actor/validation_set.h"
+
+#include <random>
+#include <stdexcept>
+
+#include "actor/sim/goal_oracle.h"
+#include "actor/sim/init_states.h"
+#include "actor/sim/scene_renderer.h"
+#include "actor/sim/scripted_expert.h"
+#include "actor/policy_rollout.h"
+#include "learner/observation.h"
+
+namespace evolve {
+namespace {
+
+constexpr int kRenderSize = 128;
+
+enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
+
+// Appends the current frame of both cameras, downsampled, to one rollout; the render
+// buffers are kept across frames.
+class FrameRecorder {
+ public:
+  FrameRecorder(SceneRenderer& renderer, ValidationRollout* r)
+      : renderer_(renderer), r_(r), small_(static_cast<size_t>(r->image) * r->image * 3) {}
+  void Record(const SimEnv& env) {
+    renderer_.Render(env.data(), "agentview", &a_);
+    renderer_.Render(env.data(), "eye_in_hand", &e_);
+    DownsampleImage(a_.data(), kRenderSize, r_->image, small_.data());
+    r_->agentview.push_back(small_);
+    DownsampleImage(e_.data(), kRenderSize, r_->image, small_.data());
+    r_->eye_in_hand.push_back(small_);
+  }
+
+ private:
+  SceneRenderer& renderer_;
+  ValidationRollout* r_;
+  std::vector<uint8_t> a_, e_, small_;
+};
+
+// The fraction of the goal's predicates that hold (1 on success).
+double FinalProgress(const SimEnv& env, bool success) {
+  if (success) return 1.0;
+  int holding = 0;
+  for (const auto& p : env.task().goal) holding += PredicateHolds(p, env);
+  return static_cast<double>(holding) / env.task().goal.size();
+}
+
+// One rollout of the weak policy, sampled, every frame recorded; the oracle labels it.
+ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init_seed,
+                                   const ValidationOptions& o) {
+  env.Reset(init_seed);
+  ValidationRollout r;
+  r.task = env.task().index;
+  r.instruction = env.task().instruction;
+  r.image = o.image;
+  r.kind = "policy";
+  FrameRecorder recorder(renderer, &r);
+  recorder.Record(env);
+  PolicyRollout rollout(*o.policy, env, renderer);
+  RolloutOptions ro;
+  ro.max_steps = env.task().max_steps;
+  ro.greedy = false;
+  ro.temperature = o.policy_temperature;
+  ro.seed = init_seed ^ 0x5eed;
+  rollout.Run(o.policy_params, ro, [&](const SimEnv& e) {
+    recorder.Record(e);
+    return r.success = TaskSucceeded(e);
+  });
+  r.final_progress = FinalProgress(env, r.success);
+  return r;
+}
+
+// Runs one (possibly perturbed) expert episode, recording frames.
+ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init_seed, Perturbation kind,
+                             std::mt19937_64& rng, int image) {
+  env.Reset(init_seed);
+  const TaskSpec& task = env.task();
+  ScriptedExpert::Options options;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  if (kind == Perturbation::kWrongTarget) {
+    options.plan = task.plan;
+    // Every placement lands 12-20 cm off; other skills are left out at random.
+    std::vector<Skill> plan;
+    for (Skill s : options.plan) {
+      if (s.kind == SkillKind::kPickPlace) {
+        const double angle = 2 * M_PI * u(rng), r = 0.12 + 0.08 * u(rng);
+        s.offset[0] += r * std::cos(angle);
+        s.offset[1] += r * std::sin(angle);
+        plan.push_back(s);
+      } else if (u(rng) < 0.5) {
+        plan.push_back(s);
+      }
+    }
+    options.plan = plan;
+  }
+  ScriptedExpert expert(env, init_seed ^ 0xc0ffee, options);
+  const int fail_at = 15 + static_cast<int>(u(rng) * 0.5 * task.max_steps);
+  // Stalls start early enough to come before the expert would finish (about 0.2 max steps).
+  const int stall_at = 10 + static_cast<int>(u(rng) * 0.15 * task.max_steps);
+  ValidationRollout r;
+  r.task = task.index;
+  r.instruction = task.instruction;
+  r.image = image;
+  r.kind = kind == Perturbation::kNone ? "expert" : kind == Perturbation::kDrop ? "drop"
+           : kind == Perturbation::kWrongTarget ? "wrong-target" : "stall";
+  FrameRecorder recorder(renderer, &r);
+  auto record = [&] { recorder.Record(env); };
+  record();
+  bool dropped = false;
+  for (int t = 0; t < task.max_steps; ++t) {
+    Action act = expert.Act();
+    if (kind == Perturbation::kStall && t >= stall_at) act = Action{};
+    if (kind == Perturbation::kDrop && !dropped && expert.phase_name().rfind("place:", 0) == 0 && t >= fail_at / 3) {
+      dropped = true;  // open the gripper mid-carry, then keep following the script
+    }
+    if (dropped && expert.phase_name() == "place:carry") act[6] = -1;
+    if (env.Step(act) == StepStatus::kUnstable) break;
+    record();
+    if (TaskSucceeded(env)) {
+      r.success = true;
+      break;
+    }
+  }
+  // A finished task stays finished: keep observing the still scene for two more checks,
+  // as a deployed rollout would until its estimate stops it.
+  if (r.success) {
+    Action hold{};
+    hold[6] = -1;
+    for (int k = 0; k < 32; ++k) {
+      env.Step(hold);
+      record();
+    }
+  }
+  r.final_progress = FinalProgress(env, r.success);
+  return r;
+}
+
+}  // namespace
+
+std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const ValidationOptions& o,
+                                                  const std::function<void(int, int)>& progress) {
+  if (o.policy && !o.policy_params) throw std::invalid_argument("validation set: a policy was given without its parameters");
+  std::vector<ValidationRollout> out;
+  const int tasks = static_cast<int>(suite.tasks.size());
+  const int total = o.successes + o.failures;
+  std::mt19937_64 rng(o.seed);
+  uint64_t next_init = 0;
+  int failure_turn = 0, turn_tries = 0;
+  for (int t = 0; t < tasks; ++t) {
+    std::string error;
+    auto env = SimEnv::Create(suite.tasks[t], &error, kRenderSize);
+    if (!env) throw std::runtime_error(error);
+    auto renderer = SceneRenderer::Create(env->model(), kRenderSize, &error);
+    if (!renderer) throw std::runtime_error(error);
+    const int want_ok = o.successes / tasks + (t < o.successes % tasks);
+    const int want_fail = o.failures / tasks + (t < o.failures % tasks);
+    int ok = 0, fail = 0, attempts = 0;
+    while ((ok < want_ok || fail < want_fail) && attempts < 20 * (want_ok + want_fail) + 20) {
+      ++attempts;
+      const uint64_t init = InitSeed(SeedUse::kCritic, o.seed * 100000 + t * 5000 + next_init++);
+      Perturbation kind = Perturbation::kNone;
+      // Failure kinds take turns over the whole set, so each is about equally common; a kind
+      // that fails to produce a failure three times in a row gives up its turn.
+      if (ok >= want_ok) kind = static_cast<Perturbation>(1 + failure_turn % (o.policy ? 4 : 3));
+      ValidationRollout r = kind == Perturbation::kPolicy ? RunPolicyEpisode(*env, *renderer, init, o)
+                                                          : RunEpisode(*env, *renderer, init, kind, rng, o.image);
+      if (r.success && ok < want_ok) {
+        ++ok;
+        out.push_back(std::move(r));
+      } else if (!r.success && fail < want_fail) {
+        ++fail;
+        ++failure_turn;
+        turn_tries = 0;
+        out.push_back(std::move(r));
+      } else {
+        if (kind != Perturbation::kNone && ++turn_tries >= 3) {
+          ++failure_turn;
+          turn_tries = 0;
+        }
+        continue;
+      }
+      if (progress) progress(static_cast<int>(out.size()), total);
+    }
+  }
+  return out;
+}
+
+}  // namespace evolve

@@ -1,0 +1,86 @@
+// The scripted experts succeed on a sample of tasks covering every skill.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "actor/sim/expert_recorder.h"
+#include "actor/sim/init_states.h"
+#include "actor/sim/scripted_expert.h"
+#include "actor/sim/suites.h"
+#include "tests/actor/sim/test_env.h"
+
+namespace evolve {
+namespace {
+
+struct Case {
+  const char* suite;
+  int task;
+};
+
+class ExpertTest : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ExpertTest, SucceedsOnMostDemoInitStates) {
+  const Case c = GetParam();
+  std::string error;
+  auto env = SimEnv::Create(FindTask(c.suite, c.task), &error);
+  ASSERT_NE(env, nullptr) << error;
+  const int kEpisodes = 8;
+  int ok = 0;
+  for (int k = 0; k < kEpisodes; ++k) {
+    const uint64_t seed = InitSeed(SeedUse::kDemo, 500 + k);
+    ok += RecordExpertEpisode(*env, nullptr, seed, seed, nullptr).success;
+  }
+  EXPECT_GE(ok, kEpisodes - 1) << c.suite << " " << c.task;
+}
+
+// pick-place on/in, open drawer, push, turn on, chained long tasks with close and turn-on.
+INSTANTIATE_TEST_SUITE_P(Sample, ExpertTest,
+                         ::testing::Values(Case{"spatial", 4}, Case{"object", 3}, Case{"goal", 0}, Case{"goal", 5},
+                                           Case{"goal", 7}, Case{"long", 2}, Case{"long", 3}),
+                         [](const auto& info) { return std::string(info.param.suite) + std::to_string(info.param.task); });
+
+TEST(Expert, RecordingIsDeterministic) {
+  std::string error;
+  auto env = SimEnv::Create(FindTask("object", 1), &error);
+  const auto a = RecordExpertEpisode(*env, nullptr, 1000123, 9, nullptr);
+  const auto qa = std::vector<double>(env->data()->qpos, env->data()->qpos + env->model()->nq);
+  const auto b = RecordExpertEpisode(*env, nullptr, 1000123, 9, nullptr);
+  const auto qb = std::vector<double>(env->data()->qpos, env->data()->qpos + env->model()->nq);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(qa, qb);
+}
+
+// The recorded label is the planner's command; the executed action differs from it only by
+// the execution noise on the three position dimensions (DART-style demonstrations).
+TEST(Expert, RecordsItsCommandBesideTheNoisyExecutedAction) {
+  auto env = testing::MakeEnv("goal", 1, 32);
+  ASSERT_NE(env, nullptr);
+  std::string error;
+  auto renderer = SceneRenderer::Create(env->model(), 32, &error);
+  ASSERT_NE(renderer, nullptr) << error;
+  Demo demo;
+  const auto out = RecordExpertEpisode(*env, renderer.get(), InitSeed(SeedUse::kDemo, 77), 5, &demo);
+  ASSERT_TRUE(out.success);
+  const int n = demo.num_samples();
+  ASSERT_EQ(demo.expert_actions.size(), static_cast<size_t>(n) * 7);
+  double pos_diff = 0.0, other_diff = 0.0;
+  int unsaturated = 0;
+  for (int t = 0; t < n; ++t)
+    for (int i = 0; i < 7; ++i) {
+      const double c = demo.expert_actions[t * 7 + i], a = demo.actions[t * 7 + i];
+      ASSERT_LE(std::abs(c), 1.0);
+      if (i >= 3) {
+        other_diff = std::max(other_diff, std::abs(c - a));
+      } else if (std::abs(c) < 0.5) {
+        pos_diff += (c - a) * (c - a);
+        ++unsaturated;
+      }
+    }
+  EXPECT_EQ(other_diff, 0.0) << "rotation and gripper carry no noise";
+  ASSERT_GT(unsaturated, 20);
+  const double noise_std = std::sqrt(pos_diff / unsaturated);
+  EXPECT_NEAR(noise_std, ScriptedExpert::Options().action_noise, 0.02) << "the label is the command before noise";
+}
+
+}  // namespace
+}  // namespace evolve
