@@ -1,8 +1,10 @@
 // evolve-actor: runs rollout jobs for a TTT run. Thin main: parse flags, wire the node,
 // serve until the run ends or SIGINT/SIGTERM.
+#include <algorithm>
 #include <cstdio>
 
 #include "actor/actor_node.h"
+#include "actor/sim/suites.h"
 #include "deploy/cli/process_summary.h"
 #include "deploy/cli/role_flags.h"
 #include "deploy/cli/stop_signal.h"
@@ -26,6 +28,9 @@ int main(int argc, char** argv) {
     o.pace_bytes_per_s = c.pace_mb_per_s * 1e6;
     o.retransmit = {c.retransmit_first_s, 2.0, c.retransmit_max_s};
     o.heartbeat_period_s = c.heartbeat_period_s;
+    o.limits = {c.suite, c.tasks, c.reward, c.tau, c.temperature, 0};
+    for (const TaskSpec& t : FindSuite(c.suite).tasks) o.limits.max_horizon = std::max(o.limits.max_horizon, t.max_steps);
+    if (c.max_horizon > 0) o.limits.max_horizon = std::min(o.limits.max_horizon, c.max_horizon);
     InstallStopSignals();
     ActorNode node(setup.lcm.get(), o);
     std::fprintf(stderr, "evolve-actor %s: serving run %s\n", o.sender.c_str(), o.run_id.c_str());

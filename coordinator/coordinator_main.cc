@@ -49,7 +49,9 @@ int main(int argc, char** argv) {
                    m.rollouts / std::max(1e-9, m.seconds), m.groups_used, m.groups_dropped, m.jobs_reissued);
     });
     WriteProcessSummary(setup.out_dir, o.sender, "coordinator", finished, -1, 0, node.Counters());
-    return finished ? 0 : 0;
+    // Stopped before the run finished (a signal, a lost learner): not a result to evaluate.
+    if (!finished) std::fprintf(stderr, "evolve-coordinator: stopped before the run finished\n");
+    return finished ? 0 : 3;
   } catch (const UsageError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;

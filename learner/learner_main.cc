@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
     o.clip_norm = c.clip_norm;
     o.epochs = c.epochs;
     o.max_staleness = c.max_staleness;
+    o.reward_mode = c.reward;
     o.chunk_bytes = c.chunk_bytes;
     o.pace_bytes_per_s = c.pace_mb_per_s * 1e6;
     o.heartbeat_period_s = c.heartbeat_period_s;

@@ -1,5 +1,7 @@
 #include "deploy/cli/process_summary.h"
 
+#include "learner/nn/atomic_file.h"
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -22,15 +24,12 @@ bool WriteProcessSummary(const std::string& dir, const std::string& sender, cons
                       {"weight_checksum", weight_checksum},
                       {"counters", counters}};
   const std::string path = folder + "/" + sender + ".json";
-  {
-    std::ofstream f(path + ".partial", std::ios::trunc);
-    f << j.dump(2) << "\n";
-    if (!f) {
-      std::fprintf(stderr, "%s: cannot write %s\n", sender.c_str(), path.c_str());
-      return false;
-    }
+  std::string error;
+  if (!nn::AtomicWriteFile(path, j.dump(2) + "\n", &error)) {
+    std::fprintf(stderr, "%s: %s\n", sender.c_str(), error.c_str());
+    return false;
   }
-  return std::rename((path + ".partial").c_str(), path.c_str()) == 0;
+  return true;
 }
 
 }  // namespace evolve

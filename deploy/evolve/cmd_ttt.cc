@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "actor/suites.h"
+#include "actor/sim/suites.h"
 #include "coordinator/ttt_config.h"
 #include "critic/progress_estimator.h"
 #include "deploy/cli/process_group.h"
@@ -74,6 +74,7 @@ int Ttt(int argc, char** argv) {
   flags.AddSwitch("no-eval", "skip the evaluations before and after");
   flags.AddSwitch("log", "record the run's control and status traffic with lcm-logger into RUN_DIR/lcm.log");
   flags.AddSwitch("log-all", "record every channel of the run (weights and rollouts too: large)");
+  flags.AddSwitch("resume", "continue the run already in --out (its run id, coordinator state and learner checkpoint)");
   if (!flags.Parse(argc, argv)) return 0;
 
   TttLaunch launch;
@@ -104,7 +105,11 @@ int Ttt(int argc, char** argv) {
   LoadPolicyFlag(launch.policy, prog, "policy");  // checks it before anything starts
   if (!launch.critic.empty()) LoadCriticFlag(launch.critic, prog, "critic");
   launch.out = flags.Get("out");
-  launch.run_id = flags.Get("run-id").empty() ? "ttt_" + std::to_string(getpid()) : flags.Get("run-id");
+  launch.resume = flags.Switch("resume");
+  const std::string stored_id = launch.resume ? StoredRunId(launch.out) : "";
+  launch.run_id = !flags.Get("run-id").empty() ? flags.Get("run-id")
+                  : !stored_id.empty()         ? stored_id
+                                               : "ttt_" + std::to_string(getpid());
   try {
     ValidateRunId(launch.run_id);
   } catch (const std::invalid_argument& e) {
@@ -121,7 +126,9 @@ int Ttt(int argc, char** argv) {
 
   const std::string before = launch.out + "/eval_before.json", after = launch.out + "/eval_after.json";
   if (eval) {
-    if (!flags.Get("eval-before").empty()) {
+    if (launch.resume && access(before.c_str(), R_OK) == 0) {
+      std::printf("resuming: the start policy's evaluation is in %s\n", before.c_str());
+    } else if (!flags.Get("eval-before").empty()) {
       std::ifstream src(flags.Get("eval-before"));
       if (!src) throw UsageError(prog + ": --eval-before: cannot read " + flags.Get("eval-before"));
       std::ofstream dst(before);

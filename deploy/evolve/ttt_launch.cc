@@ -1,5 +1,7 @@
 #include "deploy/evolve/ttt_launch.h"
 
+#include "learner/nn/atomic_file.h"
+
 #include <sys/stat.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -65,15 +67,43 @@ std::string LcmLoggerPath() {
 
 }  // namespace
 
+std::string StoredRunId(const std::string& out) {
+  for (const char* file : {"/run.json", "/coordinator_state.json"}) {
+    std::ifstream f(out + file);
+    if (!f) continue;
+    try {
+      const nlohmann::json j = nlohmann::json::parse(f);
+      if (j.contains("run_id")) return j["run_id"].get<std::string>();
+    } catch (const nlohmann::json::exception&) {
+    }
+  }
+  return "";
+}
+
 void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
+  // What a run leaves in its directory; any of them means the directory holds a run.
+  std::string found;
+  for (const char* file : {"run.json", "coordinator_state.json", "run_state.json", "metrics.jsonl", "policy_latest.ckpt"})
+    if (found.empty() && access((l.out + "/" + file).c_str(), F_OK) == 0) found = file;
+  if (!found.empty() && !l.resume) {
+    throw UsageError(program + ": --out: " + l.out + " holds a previous run (" + found +
+                     "); give --resume to continue it, or choose another directory");
+  }
+  if (l.resume) {
+    if (found.empty()) throw UsageError(program + ": --resume: " + l.out + " holds no run to continue");
+    const std::string stored = StoredRunId(l.out);
+    if (!stored.empty() && stored != l.run_id)
+      throw UsageError(program + ": --resume: " + l.out + " holds run '" + stored + "', not '" + l.run_id + "'");
+  }
   mkdir(l.out.c_str(), 0755);
   mkdir((l.out + "/logs").c_str(), 0755);
   struct stat st {};
   if (stat(l.out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(l.out.c_str(), W_OK) != 0)
     throw UsageError(program + ": --out: cannot write the run directory " + l.out);
-  std::ofstream f(l.out + "/config.json", std::ios::trunc);
-  f << l.config.ToJson() << "\n";
-  if (!f) throw UsageError(program + ": --out: cannot write " + l.out + "/config.json");
+  std::string error;
+  if (!nn::AtomicWriteFile(l.out + "/config.json", l.config.ToJson() + "\n", &error) ||
+      !nn::AtomicWriteFile(l.out + "/run.json", nlohmann::json({{"run_id", l.run_id}}).dump() + "\n", &error))
+    throw UsageError(program + ": --out: " + error);
 }
 
 TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
@@ -87,7 +117,7 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
     return a;
   };
   const std::string config = l.out + "/config.json";
-  std::remove((l.out + "/metrics.jsonl").c_str());
+  if (!l.resume) std::remove((l.out + "/metrics.jsonl").c_str());
   ProcessGroup g;
   std::vector<size_t> critics, actors;
   if (l.log || l.log_all) {

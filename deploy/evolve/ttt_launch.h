@@ -25,6 +25,9 @@ struct TttLaunch {
   /// Record the run's LCM traffic into out/lcm.log with lcm-logger: the control and status
   /// channels (what `evolve monitor` needs), or every channel of the run with log_all.
   bool log = false, log_all = false;
+  /// Continue the run already in `out` (its coordinator state, learner checkpoint and
+  /// metrics) instead of starting one; without it a directory holding a run is refused.
+  bool resume = false;
 };
 
 struct TttRunResult {
@@ -36,9 +39,14 @@ struct TttRunResult {
   std::vector<ProcessGroup::Process> processes;
 };
 
-/// Creates the run directory and logs/, writes config.json; throws UsageError when the
-/// directory cannot be written.
+/// Creates the run directory and logs/, writes config.json and run.json (the run id);
+/// throws UsageError when the directory cannot be written, when it holds a previous run
+/// and `launch.resume` is false (naming the directory, what was found and the flag), and
+/// when `launch.resume` is true but it holds no run or a run of another id.
 void PrepareRunDirectory(const TttLaunch& launch, const std::string& program);
+
+/// The run id stored in `out` (run.json, else coordinator_state.json); "" when none.
+std::string StoredRunId(const std::string& out);
 
 /// Runs the processes to the end (or Ctrl-C). `verbose` draws a progress bar.
 TttRunResult RunDistributed(const TttLaunch& launch, bool verbose);

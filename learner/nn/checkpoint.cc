@@ -1,5 +1,7 @@
 #include "learner/nn/checkpoint.h"
 
+#include "learner/nn/atomic_file.h"
+
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -79,27 +81,7 @@ bool SaveCheckpoint(const std::string& path, const Checkpoint& c, std::string* e
   Put<uint64_t>(&header, static_cast<uint64_t>(c.params.size()));
   Put<uint64_t>(&header, payload.size());
   Put<uint64_t>(&header, Fnv1a64(payload.data(), payload.size()));
-  const std::string partial = path + ".partial";
-  {
-    std::ofstream f(partial, std::ios::binary | std::ios::trunc);
-    if (!f) {
-      *error = "cannot write checkpoint " + partial;
-      return false;
-    }
-    f.write(header.data(), header.size());
-    f.write(payload.data(), payload.size());
-    if (!f.flush()) {
-      *error = "write failed for " + partial;
-      std::remove(partial.c_str());
-      return false;
-    }
-  }
-  if (std::rename(partial.c_str(), path.c_str()) != 0) {
-    *error = "cannot rename " + partial + " to " + path;
-    std::remove(partial.c_str());
-    return false;
-  }
-  return true;
+  return AtomicWriteFile(path, header + payload, error);
 }
 
 bool LoadCheckpoint(const std::string& path, const std::string& expected_architecture, Checkpoint* c,

@@ -26,6 +26,7 @@
 #include "evolve/rollout_t.hpp"
 #include "lcmtypes/chunking.h"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/message_auth.h"
 #include "deploy/cli/process_group.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/vla_policy.h"
@@ -98,6 +99,15 @@ class DistributedTest : public ::testing::Test {
   }
 
   // Everything a finished run must show; `actors` that finished must hold the final weights.
+  // Every process's final counters of the run, summed per role: "actor.jobs_refused" etc.
+  std::map<std::string, double> SummedCounters(const std::string& out = "run") {
+    std::map<std::string, double> sum;
+    for (const auto& e : fs::directory_iterator(dir_ / out / "processes")) {
+      const json s = Read(e.path());
+      for (const auto& [k, v] : s["counters"].items()) sum[s["role"].get<std::string>() + "." + k] += v.get<double>();
+    }
+    return sum;
+  }
   void CheckRun(int iterations, int tasks, int min_finished_actors, const std::string& out = "run") {
     const fs::path run = dir_ / out;
     std::ifstream metrics(run / "metrics.jsonl");
@@ -637,6 +647,8 @@ TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheO
   r.group_id = 999999;
   r.group_size = 8;
   r.temperature = 1.0f;
+  r.reward_mode = "interval";  // the run's mode and a test-time seed: the NaN is what is wrong
+  r.init_seed = 3000001;
   r.num_chunks = 1;
   r.image = 64;
   r.image_levels = 1020;
@@ -665,11 +677,7 @@ TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheO
   ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish";
   ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
   CheckRun(3, 2, 2);
-  std::map<std::string, double> sum;
-  for (const auto& e : fs::directory_iterator(dir_ / "run" / "processes")) {
-    const json s = Read(e.path());
-    for (const auto& [k, v] : s["counters"].items()) sum[s["role"].get<std::string>() + "." + k] += v.get<double>();
-  }
+  std::map<std::string, double> sum = SummedCounters();
   EXPECT_GT(sum["actor.dropped_malformed"], 0);
   EXPECT_GT(sum["learner.dropped_malformed"], 0);
   EXPECT_GT(sum["coordinator.dropped_malformed"], 0);
@@ -808,15 +816,67 @@ TEST_F(DistributedTest, WithASharedKeyAStrangerCannotInjectWeightsJobsOrRewards)
   ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish";
   ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
   CheckRun(3, 2, 2);  // every actor on the learner's own weights (checksums equal), versions consistent
-  std::map<std::string, double> sum;
-  for (const auto& e : fs::directory_iterator(dir_ / "run" / "processes")) {
-    const json s = Read(e.path());
-    for (const auto& [k, v] : s["counters"].items()) sum[s["role"].get<std::string>() + "." + k] += v.get<double>();
-  }
+  std::map<std::string, double> sum = SummedCounters();
   EXPECT_GT(sum["actor.dropped_unauthenticated"], 0);
   EXPECT_EQ(sum["actor.oracle_calls"], 0);  // the forged oracle job never ran
 }
 
+
+// A process that holds the run's key can still not make an actor use the oracle reward, an
+// evaluation init state, another τ or an unbounded horizon: the actor checks every job
+// against its own configuration, acknowledges the job (so it is not retransmitted),
+// refuses and counts it.
+TEST_F(DistributedTest, AnActorRefusesJobsOutsideItsConfigurationEvenFromAKeyHolder) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 3}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  const std::string key = "correct horse battery staple, kept by an insider";
+  const std::string key_file = dir_ / "run.key";
+  std::ofstream(key_file) << key;
+  fs::permissions(key_file, fs::perms::owner_read | fs::perms::owner_write);
+  setenv("EVOLVE_AUTH_KEY_FILE", key_file.c_str(), 1);
+  ProcessGroup g;
+  const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
+  unsetenv("EVOLVE_AUTH_KEY_FILE");
+  ASSERT_TRUE(FirstIterationEnds(g, ttt, dir_ / "run" / "metrics.jsonl", 120))
+      << "the run ended early, see " << dir_ / "ttt.log";
+  const MessageAuth insider(key);
+  lcm::LCM rogue(Url());
+  int64_t seq = 900000;
+  const auto actors = ActorPids(run_id_);
+  for (pid_t pid : actors) {
+    for (int kind = 0; kind < 4; ++kind) {
+      job_t j{};
+      j.utime = 1;
+      j.run_id = run_id_;
+      j.sender = "coordinator-insider-1";
+      j.seq = ++seq;
+      j.job_id = seq;
+      j.target = "actor-" + HostName() + "-" + std::to_string(pid);
+      j.suite = "object";
+      j.task = 0;
+      j.init_seed = 3000001;
+      j.group_id = seq;
+      j.group_size = 8;
+      j.horizon = 16;
+      j.reward_mode = "interval";
+      j.temperature = 1.0f;
+      j.tau = 0.95f;
+      if (kind == 0) j.reward_mode = "oracle";
+      if (kind == 1) j.init_seed = 7;  // an evaluation state
+      if (kind == 2) j.tau = 0.05f;    // done at once
+      if (kind == 3) j.horizon = 100000;
+      insider.Sign(&j);
+      for (int copy = 0; copy < 2; ++copy) rogue.publish(RunChannel(run_id_, "JOB"), &j);
+    }
+  }
+  ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  CheckRun(3, 2, 2);
+  std::map<std::string, double> sum = SummedCounters();
+  EXPECT_EQ(sum["actor.jobs_refused"], 4.0 * actors.size()) << "each forged job refused once (its copy is a duplicate)";
+  EXPECT_EQ(sum["actor.oracle_calls"], 0);
+  EXPECT_EQ(sum["learner.rollouts_refused"], 0);
+}
 
 // Runs a small TTT inside a network namespace of its own where iptables drops a fraction
 // of all UDP datagrams at random.

@@ -106,6 +106,14 @@ expect_fail "ttt needs a critic" "--critic is required with --reward interval" "
 expect_fail "ttt bad reward" "unknown progress strategy" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --critic "$tmp/c.ckpt" --reward best --out "$tmp/t"
 expect_fail "ttt critic is a policy" "progress_critic" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --critic "$tmp/p.ckpt" --out "$tmp/t"
 "$evolve" ttt --help | grep -q -- "--actors" && ok "ttt --help" || bad "ttt --help"
+# A run directory never lies: a directory that holds a run is refused without --resume, and
+# --resume refuses a directory without a run or with another run's id.
+mkdir -p "$tmp/prev" && echo '{"run_id": "old_run"}' > "$tmp/prev/run.json"
+expect_fail "ttt into a previous run" "holds a previous run (run.json); give --resume" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --critic "$tmp/c.ckpt" --out "$tmp/prev"
+expect_fail "ttt resume of another run" "holds run 'old_run', not 'new_run'" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --critic "$tmp/c.ckpt" --out "$tmp/prev" --resume --run-id new_run
+mkdir -p "$tmp/empty"
+expect_fail "ttt resume of nothing" "holds no run to continue" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --critic "$tmp/c.ckpt" --out "$tmp/empty" --resume
+[ ! -e "$tmp/prev/config.json" ] && ok "a refused run directory is left untouched" || bad "the refused run directory was written"
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
