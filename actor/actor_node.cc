@@ -31,15 +31,15 @@ ActorNode::ActorNode(lcm::LCM* lcm, ActorNodeOptions options)
       critic_(lcm, options_.run_id, options_.sender),
       retransmit_(options_.retransmit) {
   subscriptions_.push_back(std::make_shared<TypedSubscription<job_t>>(
-      lcm_, RunChannel(options_.run_id, "JOB"), [this](const job_t& m) { OnJob(nullptr, "", &m); }, &malformed_));
+      lcm_, RunChannel(options_.run_id, "JOB"), [this](const job_t& m) { OnJob(nullptr, "", &m); }, &malformed_, "coordinator"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<ack_t>>(
       lcm_, ack_channel_, [this](const ack_t& m) { OnAck(nullptr, "", &m); }, &malformed_));
   subscriptions_.push_back(std::make_shared<TypedSubscription<chunk_t>>(
-      lcm_, RunChannel(options_.run_id, "WEIGHTS"), [this](const chunk_t& m) { OnWeights(nullptr, "", &m); }, &malformed_));
+      lcm_, RunChannel(options_.run_id, "WEIGHTS"), [this](const chunk_t& m) { OnWeights(nullptr, "", &m); }, &malformed_, "learner"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
-      lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_));
+      lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_, "learner"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
-      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_));
+      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_, "coordinator"));
 }
 
 std::map<std::string, double> ActorNode::Counters() const {
@@ -56,6 +56,8 @@ std::map<std::string, double> ActorNode::Counters() const {
           {"dropped_foreign_run", double(foreign_)},
           {"dropped_malformed", double(malformed_)},
           {"dropped_unauthenticated", double(MessageAuth::rejected())},
+          {"dropped_replay", double(MessageAuth::replays())},
+          {"dropped_forged_role", double(MessageAuth::forged_role())},
           {"dropped_foreign_sender", double(foreign_sender_)},
           {"oracle_calls", double(OracleCalls())}};
 }

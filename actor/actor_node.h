@@ -46,7 +46,7 @@ struct ActorNodeOptions {
   std::string sender;          ///< this process's id
   int render_size = 128;       ///< camera resolution (a multiple of the policy's input)
   int chunk_bytes = 60000;
-  double pace_bytes_per_s = 200e6;
+  double pace_bytes_per_s = 100e6;  ///< TttConfig::pace_mb_per_s (1 GbE)
   RetransmitOptions retransmit;
   double heartbeat_period_s = 0.5;
   double finish_timeout_s = 15;  ///< at the end: how long to wait for acks and the final weights

@@ -38,7 +38,7 @@ CoordinatorNode::CoordinatorNode(lcm::LCM* lcm, CoordinatorNodeOptions options)
   subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
       lcm_, RunChannel(options_.run_id, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_));
   subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
-      lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_));
+      lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_, "learner"));
 }
 
 std::map<std::string, double> CoordinatorNode::Counters() const {
@@ -53,6 +53,8 @@ std::map<std::string, double> CoordinatorNode::Counters() const {
           {"dropped_foreign_run", double(foreign_)},
           {"dropped_malformed", double(malformed_)},
           {"dropped_unauthenticated", double(MessageAuth::rejected())},
+          {"dropped_replay", double(MessageAuth::replays())},
+          {"dropped_forged_role", double(MessageAuth::forged_role())},
           {"dropped_foreign_sender", double(foreign_sender_)}};
 }
 
@@ -358,9 +360,7 @@ void CoordinatorNode::Dispatch() {
       seq_to_job_[j.msg.seq] = id;
       if (jobs_issued_ == 0) first_dispatch_ = Clock::now();
       const job_t msg = j.msg;
-      job_t signed_msg = msg;
-      MessageAuth::Get().Sign(&signed_msg);
-      retransmit_.Add(msg.seq, [this, signed_msg] { lcm_->publish(job_channel_, &signed_msg); });
+      retransmit_.Add(msg.seq, [this, msg] { PublishSigned(lcm_, job_channel_, msg); });
       ++outstanding[actor];
       ++jobs_issued_;
     }

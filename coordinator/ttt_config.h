@@ -40,7 +40,9 @@ struct TttConfig {
   int jobs_per_actor = 2;        ///< jobs an actor holds at once (one running, the rest queued)
   // Delivery and liveness.
   int chunk_bytes = 60000;
-  double pace_mb_per_s = 200;    ///< megabytes per second per large payload
+  /// Megabytes per second per large payload (weights, rollouts). 100 suits a 1 GbE link (125 MB/s
+  /// raw) with room for the other traffic; on 10 GbE set 1000.
+  double pace_mb_per_s = 100;
   double retransmit_first_s = 0.5;
   double retransmit_max_s = 4.0;
   double heartbeat_period_s = 0.5;

@@ -9,6 +9,7 @@
 #include "critic/critic_worker.h"
 #include "deploy/cli/flag_parser.h"
 #include "lcmtypes/lcm_names.h"
+#include "lcmtypes/message_auth.h"
 #include "learner/nn/checkpoint.h"
 
 namespace {
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
   flags.Add("id", "", "worker id (default critic-<host>-<pid>)");
   flags.Add("max-batch", "32", "largest batch, [1, 1024]");
   flags.Add("max-wait-ms", "2", "longest wait for a batch to fill, milliseconds");
+  flags.AddSwitch("insecure", "run without a run key ($EVOLVE_AUTH_KEY_FILE) even where the LCM URL leaves the host");
   try {
     if (!flags.Parse(argc, argv)) return 0;
     ValidateRunId(flags.Get("run-id"));
@@ -33,6 +35,7 @@ int main(int argc, char** argv) {
     if (!nn::LoadCheckpoint(flags.Get("critic"), "", &ckpt, &error)) throw UsageError("evolve-critic: --critic: " + error);
     ProgressCritic critic(ProgressCritic::ConfigFromArchitecture(ckpt.architecture));
     if (critic.architecture() != ckpt.architecture) throw UsageError("evolve-critic: --critic: architecture mismatch");
+    RequireKeyOrInsecure(ResolveLcmUrl(flags.Get("lcm-url")), flags.Switch("insecure"), "evolve-critic");
     lcm::LCM lcm(ResolveLcmUrl(flags.Get("lcm-url")));
     if (!lcm.good()) throw std::runtime_error("LCM did not start on '" + ResolveLcmUrl(flags.Get("lcm-url")) + "'");
     char host[128] = "";

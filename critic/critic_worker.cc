@@ -40,6 +40,10 @@ void CriticWorker::OnRequest(const lcm::ReceiveBuffer*, const std::string&, cons
     ++dropped_;
     return;
   }
+  if (static_cast<int>(queue_.size()) >= options_.max_queue) {
+    ++shed_;  // the client resends, to this or another worker
+    return;
+  }
   queue_.push_back({*msg, Clock::now()});
 }
 
@@ -107,7 +111,10 @@ void CriticWorker::PublishHeartbeat(const std::string& state) {
       {"latency_p50_ms", Percentile(0.5)},
       {"latency_p99_ms", Percentile(0.99)},
       {"dropped_malformed", static_cast<double>(dropped_)},
-      {"queue", static_cast<double>(queue_.size())}};
+      {"dropped_unauthenticated", static_cast<double>(MessageAuth::rejected())},
+      {"dropped_replay", static_cast<double>(MessageAuth::replays())},
+      {"queue", static_cast<double>(queue_.size())},
+      {"shed", static_cast<double>(shed_)}};
   for (const auto& [name, value] : counters) {
     h.counter_names.push_back(name);
     h.counter_values.push_back(value);

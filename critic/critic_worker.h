@@ -26,6 +26,9 @@ struct CriticWorkerOptions {
   int max_batch = 32;
   double max_wait_ms = 2.0;
   double heartbeat_s = 0.5;
+  /// Requests held at most; beyond it the newest are shed (counted: "shed"), so a flood
+  /// cannot grow the process (each holds two frames, about 48 KB at 64x64).
+  int max_queue = 256;
 };
 
 class CriticWorker {
@@ -60,7 +63,7 @@ class CriticWorker {
   std::deque<Pending> queue_;
   ProgressCritic::Workspace ws_;
   ProgressCritic::Batch batch_;
-  long requests_ = 0, batches_ = 0, dropped_ = 0, heartbeats_ = 0;
+  long requests_ = 0, batches_ = 0, dropped_ = 0, heartbeats_ = 0, shed_ = 0;
   std::shared_ptr<void> subscription_;  // decodes itself: undecodable requests count as dropped
   std::vector<double> latencies_ms_;  // recent, bounded
   Clock::time_point last_heartbeat_;

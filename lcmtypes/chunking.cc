@@ -40,7 +40,6 @@ std::vector<chunk_t> SplitIntoChunks(const ChunkHeader& header, const std::vecto
     const int64_t hi = std::min<int64_t>(total, lo + chunk_bytes);
     c.size = static_cast<int32_t>(hi - lo);
     c.data.assign(payload.begin() + lo, payload.begin() + hi);
-    MessageAuth::Get().Sign(&c);  // once here, so resends cost nothing more
   }
   return out;
 }
@@ -55,7 +54,7 @@ size_t PublishChunks(lcm::LCM* lcm, const std::string& channel, const std::vecto
       const auto due = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(sent / bytes_per_s));
       std::this_thread::sleep_until(due);
     }
-    lcm->publish(channel, &c);
+    PublishSigned(lcm, channel, c);  // signed at each send: a resend is a fresh message
     sent += c.data.size() + 128;
   };
   if (indices.empty()) {

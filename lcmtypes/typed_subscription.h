@@ -2,18 +2,22 @@
 /// @file
 /// TypedSubscription: an LCM subscription that decodes the message itself, so that a
 /// datagram that does not decode (garbage, a wrong fingerprint, a wrong length) is counted
-/// instead of only printed by lcm-cpp, and never reaches the handler; with a run key
-/// (message_auth.h) a message without a valid MAC is dropped and counted too. Handlers run on the
-/// thread that calls lcm.handle(); the subscription must outlive it and is unsubscribed on
-/// destruction.
+/// instead of only printed by lcm-cpp, and never reaches the handler. With a run key
+/// (message_auth.h) the MAC over the received bytes is checked before anything is decoded
+/// (dropped_unauthenticated), and a replayed or stale message is dropped after it
+/// (dropped_replay, ReplayGuard). Handlers run on the thread that calls lcm.handle(); the
+/// subscription must outlive it and is unsubscribed on destruction.
 
 #include <lcm/lcm-cpp.hpp>
 
 #include <exception>
 
-#include "lcmtypes/message_auth.h"
 #include <functional>
 #include <string>
+
+#include "lcmtypes/message_auth.h"
+#include "lcmtypes/replay_guard.h"
+#include "lcmtypes/role_keys.h"
 
 namespace evolve {
 
@@ -35,9 +39,15 @@ class TypedSubscription {
  public:
   using Handler = std::function<void(const T&)>;
   /// `malformed` (may be null) counts the messages that failed to decode; it must outlive
-  /// the subscription.
-  TypedSubscription(lcm::LCM* lcm, const std::string& channel, Handler handler, long* malformed)
-      : lcm_(lcm), handler_(std::move(handler)), malformed_(malformed) {
+  /// the subscription. With `signed_by` ("learner", "coordinator") and that role's public
+  /// key known ($EVOLVE_ROLE_KEYS_DIR, role_keys.h), a message not signed by the role is
+  /// dropped and counted (dropped_forged_role).
+  TypedSubscription(lcm::LCM* lcm, const std::string& channel, Handler handler, long* malformed,
+                    const std::string& signed_by = "")
+      : lcm_(lcm),
+        handler_(std::move(handler)),
+        malformed_(malformed),
+        role_key_(signed_by.empty() ? nullptr : TrustedRoleKey(signed_by)) {
     sub_ = lcm_->subscribe(channel, &TypedSubscription::On, this);
   }
   ~TypedSubscription() { lcm_->unsubscribe(sub_); }
@@ -46,14 +56,27 @@ class TypedSubscription {
 
  private:
   void On(const lcm::ReceiveBuffer* rb, const std::string&) {
+    const MessageAuth& auth = MessageAuth::Get();
+    const auto* data = static_cast<const uint8_t*>(rb->data);
+    MessageAuth::Opened opened;
+    if (!auth.Open(data, rb->data_size, &opened)) {
+      MessageAuth::CountRejected();  // a run with a key: unsigned, forged or garbage
+      return;
+    }
+    if (role_key_ && auth.enabled() && !MessageAuth::VerifyRole(data, opened, role_key_)) {
+      MessageAuth::CountForgedRole();  // holds the run key, but not the role's signing key
+      return;
+    }
     T msg;
-    if (!SafeDecode(rb->data, rb->data_size, &msg)) {
+    if (!SafeDecode(rb->data, opened.body, &msg)) {
       if (malformed_) ++*malformed_;
       return;
     }
-    if constexpr (requires { msg.mac; }) {
-      if (!MessageAuth::Get().Verify(msg)) {  // a run with a key: unsigned or forged
-        MessageAuth::CountRejected();
+    if (auth.enabled()) {
+      std::string sender;
+      if constexpr (requires { msg.sender; }) sender = msg.sender;
+      if (guard_.Check(sender, opened.incarnation, opened.counter) != ReplayGuard::Verdict::kFresh) {
+        MessageAuth::CountReplay();
         return;
       }
     }
@@ -63,6 +86,8 @@ class TypedSubscription {
   Handler handler_;
   long* malformed_;
   lcm::Subscription* sub_ = nullptr;
+  const uint8_t* role_key_;  ///< Ed25519 public key of the role that must sign, or null
+  ReplayGuard guard_;
 };
 
 }  // namespace evolve

@@ -33,7 +33,9 @@ LearnerNode::LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params,
       weights_channel_(RunChannel(options_.run_id, "WEIGHTS")),
       status_channel_(RunChannel(options_.run_id, "STATUS")),
       ack_channel_(RunChannel(options_.run_id, "ACK")),
-      heartbeat_(lcm, options_.run_id, "learner", options_.sender, options_.heartbeat_period_s) {
+      heartbeat_(lcm, options_.run_id, "learner", options_.sender, options_.heartbeat_period_s),
+      resends_(options_.resend_interval_s),
+      sender_(std::make_unique<PacedSender>(lcm, options_.pace_bytes_per_s)) {
   if (params_.size() != policy.num_params())
     throw std::invalid_argument("learner parameters: " + std::to_string(params_.size()) + " != the policy's " +
                                 std::to_string(policy.num_params()));
@@ -42,7 +44,7 @@ LearnerNode::LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params,
   subscriptions_.push_back(std::make_shared<TypedSubscription<resend_t>>(
       lcm_, RunChannel(options_.run_id, "RESEND"), [this](const resend_t& m) { OnResend(nullptr, "", &m); }, &malformed_));
   subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
-      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_));
+      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_, "coordinator"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
       lcm_, RunChannel(options_.run_id, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_));
 }
@@ -57,7 +59,11 @@ std::map<std::string, double> LearnerNode::Counters() const {
           {"dropped_foreign_run", double(foreign_)},
           {"dropped_malformed", double(malformed_)},
           {"dropped_unauthenticated", double(MessageAuth::rejected())},
+          {"dropped_replay", double(MessageAuth::replays())},
+          {"dropped_forged_role", double(MessageAuth::forged_role())},
           {"resends_served", double(resends_served_)},
+          {"resend_rebroadcasts", double(resends_.rebroadcasts())},
+          {"weight_chunks_sent", double(sender_->chunks_sent())},
           {"groups_open", double(groups_.size())}};
 }
 
@@ -195,10 +201,11 @@ void LearnerNode::FinishUpdate() {
 
 void LearnerNode::Broadcast() {
   const std::vector<uint8_t> bytes = EncodeWeights(policy_.architecture(), params_);
-  weight_chunks_ = SplitIntoChunks({options_.run_id, options_.sender, next_seq_++, "weights", version_}, bytes,
-                                   options_.chunk_bytes);
-  checksum_ = weight_chunks_.front().checksum;
-  PublishChunks(lcm_, weights_channel_, weight_chunks_, {}, options_.pace_bytes_per_s);
+  weight_chunks_ = std::make_shared<const std::vector<chunk_t>>(
+      SplitIntoChunks({options_.run_id, options_.sender, next_seq_++, "weights", version_}, bytes, options_.chunk_bytes));
+  checksum_ = weight_chunks_->front().checksum;
+  resends_.NewVersion(version_, static_cast<int>(weight_chunks_->size()), Clock::now());
+  sender_->Enqueue(weights_channel_, weight_chunks_);  // paced on the sender thread, never here
 }
 
 void LearnerNode::OnResend(const lcm::ReceiveBuffer*, const std::string&, const resend_t* m) {
@@ -206,14 +213,16 @@ void LearnerNode::OnResend(const lcm::ReceiveBuffer*, const std::string&, const 
     ++foreign_;
     return;
   }
-  if (m->target != options_.sender || m->kind != "weights" || weight_chunks_.empty()) return;
+  if (m->target != options_.sender || m->kind != "weights" || !weight_chunks_) return;
   ++resends_served_;
-  // Only the newest version is kept: an actor asking for an older one gets the newest whole.
+  // Coalesced: answered with every other request of the interval (ServeResends). Only the
+  // newest version is kept: an actor asking for an older one gets the newest whole.
+  resends_.Request(m->object_id, m->missing, Clock::now());
+}
+
+void LearnerNode::ServeResends() {
   std::vector<int> indices;
-  if (m->object_id == version_)
-    for (int i : m->missing)
-      if (i >= 0 && i < static_cast<int>(weight_chunks_.size())) indices.push_back(i);
-  PublishChunks(lcm_, weights_channel_, weight_chunks_, indices, options_.pace_bytes_per_s);
+  if (weight_chunks_ && resends_.Due(Clock::now(), &indices)) sender_->Enqueue(weights_channel_, weight_chunks_, indices);
 }
 
 void LearnerNode::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
@@ -241,7 +250,7 @@ void LearnerNode::PublishStatus() {
   s.sender = options_.sender;
   s.weight_version = version_;
   s.weight_checksum = checksum_;
-  s.weight_chunks = static_cast<int32_t>(weight_chunks_.size());
+  s.weight_chunks = weight_chunks_ ? static_cast<int32_t>(weight_chunks_->size()) : 0;
   s.updates = adam_.steps();
   s.rollouts_accepted = accepted_;
   s.rollouts_duplicate = duplicate_;
@@ -329,6 +338,7 @@ bool LearnerNode::Run(const std::function<bool()>& stop) {
   PublishStatus();
   auto service = [&](int timeout_ms) {
     lcm_->handleTimeout(timeout_ms);
+    ServeResends();
     FinishUpdate();
     StartUpdateIfReady();
     if (std::chrono::duration<double>(Clock::now() - last_status_).count() >= options_.status_period_s) PublishStatus();

@@ -34,6 +34,8 @@
 #include "lcmtypes/chunking.h"
 #include "lcmtypes/dedup_window.h"
 #include "lcmtypes/heartbeat_publisher.h"
+#include "lcmtypes/paced_sender.h"
+#include "lcmtypes/resend_coalescer.h"
 #include "learner/nn/adam.h"
 #include "learner/rollout_record.h"
 #include "learner/vla_policy.h"
@@ -52,10 +54,13 @@ struct LearnerNodeOptions {
   /// outside the test-time seed range, is refused (rollouts_refused) and its job reissued.
   std::string reward_mode = "interval";
   int chunk_bytes = 60000;
-  double pace_bytes_per_s = 200e6;
+  double pace_bytes_per_s = 100e6;  ///< TttConfig::pace_mb_per_s (1 GbE)
   double heartbeat_period_s = 0.5;
   double status_period_s = 0.25;
   double finish_timeout_s = 15;  ///< at the end: how long to serve actors still fetching weights
+  /// Resend requests for one weight version are answered together, at most once per this
+  /// interval, with the union of the chunks asked for.
+  double resend_interval_s = 0.1;
 };
 
 class LearnerNode {
@@ -106,6 +111,7 @@ class LearnerNode {
   void StartUpdateIfReady();
   void FinishUpdate();
   void Broadcast();
+  void ServeResends();
   void PublishStatus();
   void WriteCheckpoint();
 
@@ -128,13 +134,15 @@ class LearnerNode {
   std::deque<int64_t> rejected_;
   std::map<std::string, int64_t> actor_versions_;  // from heartbeats, for the end of the run
   std::map<std::string, std::chrono::steady_clock::time_point> actor_seen_;
-  std::vector<chunk_t> weight_chunks_;
+  std::shared_ptr<const std::vector<chunk_t>> weight_chunks_;  ///< the newest set, shared with the sender
+  ResendCoalescer resends_;
   int64_t version_ = 0, checksum_ = 0, next_seq_ = 1;
   bool run_done_ = false;
   long accepted_ = 0, duplicate_ = 0, stale_ = 0, invalid_ = 0, refused_ = 0, foreign_ = 0, resends_served_ = 0;
   std::chrono::steady_clock::time_point last_status_{};
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;
+  std::unique_ptr<PacedSender> sender_;  // last: stops (after sending what is queued) before the rest goes
 };
 
 }  // namespace evolve

@@ -112,3 +112,6 @@ add_test(NAME layout.learner_and_critic_link_no_simulator
 
 evolve_test(atomic_file_test learner/atomic_file_test.cc)
 target_link_libraries(atomic_file_test PRIVATE evolve_nn)
+
+evolve_test(resend_test lcmtypes/resend_coalescer_test.cc)
+target_link_libraries(resend_test PRIVATE evolve_learner)

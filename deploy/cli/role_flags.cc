@@ -1,5 +1,9 @@
 #include "deploy/cli/role_flags.h"
 
+#include "lcmtypes/message_auth.h"
+
+#include <cstdlib>
+
 #include <sys/stat.h>
 
 #include <cstdio>
@@ -14,6 +18,8 @@ void AddRoleFlags(FlagParser* flags) {
   flags->Add("config", "", "run configuration, JSON (default: the embedded defaults; see --print-config)");
   flags->AddSwitch("print-config", "print the configuration (every key with its value) and exit");
   flags->Add("out", "", "run directory for this process's outputs and summary (default: none)");
+  flags->Add("sign-key", "", "this role's Ed25519 signing key (the learner's, the coordinator's; mode 0600)");
+  flags->AddSwitch("insecure", "run without a run key ($EVOLVE_AUTH_KEY_FILE) even where the LCM URL leaves the host");
 }
 
 bool SetUpRole(const FlagParser& flags, const std::string& program, RoleSetup* out) {
@@ -38,6 +44,9 @@ bool SetUpRole(const FlagParser& flags, const std::string& program, RoleSetup* o
   if (!out->out_dir.empty() && (stat(out->out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)))
     throw UsageError(program + ": --out: " + out->out_dir + " is not a directory");
   out->lcm_url = ResolveLcmUrl(flags.Get("lcm-url"));
+  // Before the process's MessageAuth is first read: it signs with this key.
+  if (!flags.Get("sign-key").empty()) setenv("EVOLVE_SIGN_KEY_FILE", flags.Get("sign-key").c_str(), 1);
+  RequireKeyOrInsecure(out->lcm_url, flags.Switch("insecure"), program);
   out->lcm = std::make_unique<lcm::LCM>(out->lcm_url);
   if (!out->lcm->good()) throw std::runtime_error("LCM did not start on '" + out->lcm_url + "'");
   return true;

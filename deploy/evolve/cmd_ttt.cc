@@ -74,6 +74,7 @@ int Ttt(int argc, char** argv) {
   flags.AddSwitch("no-eval", "skip the evaluations before and after");
   flags.AddSwitch("log", "record the run's control and status traffic with lcm-logger into RUN_DIR/lcm.log");
   flags.AddSwitch("log-all", "record every channel of the run (weights and rollouts too: large)");
+  flags.AddSwitch("insecure", "no run key: messages unauthenticated (default: a fresh key per run, RUN_DIR/run.key)");
   flags.AddSwitch("resume", "continue the run already in --out (its run id, coordinator state and learner checkpoint)");
   if (!flags.Parse(argc, argv)) return 0;
 
@@ -106,6 +107,7 @@ int Ttt(int argc, char** argv) {
   if (!launch.critic.empty()) LoadCriticFlag(launch.critic, prog, "critic");
   launch.out = flags.Get("out");
   launch.resume = flags.Switch("resume");
+  launch.insecure = flags.Switch("insecure");
   const std::string stored_id = launch.resume ? StoredRunId(launch.out) : "";
   launch.run_id = !flags.Get("run-id").empty() ? flags.Get("run-id")
                   : !stored_id.empty()         ? stored_id

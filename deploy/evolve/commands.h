@@ -12,6 +12,7 @@ int Demos(int argc, char** argv);
 int Replay(int argc, char** argv);
 int Bench(int argc, char** argv);
 int BenchTtt(int argc, char** argv);  ///< `evolve bench ttt`
+int BenchAuth(int argc, char** argv);  ///< `evolve bench auth`
 int Sft(int argc, char** argv);
 int Eval(int argc, char** argv);
 int CriticTrain(int argc, char** argv);
@@ -19,5 +20,6 @@ int CriticEval(int argc, char** argv);
 int TttLocal(int argc, char** argv);
 int Ttt(int argc, char** argv);
 int Monitor(int argc, char** argv);
+int Keys(int argc, char** argv);  ///< `evolve keys`: a run directory's keys
 
 }  // namespace evolve::cli

@@ -1,6 +1,8 @@
 #include "deploy/evolve/ttt_launch.h"
 
 #include "learner/nn/atomic_file.h"
+#include "lcmtypes/message_auth.h"
+#include "lcmtypes/role_keys.h"
 
 #include <sys/stat.h>
 #include <signal.h>
@@ -9,6 +11,7 @@
 
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
@@ -100,6 +103,25 @@ void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
   struct stat st {};
   if (stat(l.out.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || access(l.out.c_str(), W_OK) != 0)
     throw UsageError(program + ": --out: cannot write the run directory " + l.out);
+  // A fresh random key for every run (kept on resume), handed to every process through the
+  // environment, unless the user gave one or asked for none.
+  // The learner's and the coordinator's signing key pairs (keys/) are made for every run
+  // that is not --insecure; each secret key goes to its own process only (--sign-key).
+  const char* given = std::getenv("EVOLVE_AUTH_KEY_FILE");
+  if (!l.insecure) {
+    if (!(given && *given) && !std::getenv("EVOLVE_AUTH_KEY")) {
+      const std::string key = l.out + "/run.key";
+      const std::string why =
+          access(key.c_str(), F_OK) == 0 ? MessageAuth::CheckKeyFile(key) : MessageAuth::WriteNewKey(key);
+      if (!why.empty()) throw UsageError(program + ": " + why);
+      setenv("EVOLVE_AUTH_KEY_FILE", key.c_str(), 1);
+    }
+    const std::string keys = l.out + "/keys";
+    mkdir(keys.c_str(), 0755);
+    for (const char* role : kSignedRoles)
+      if (const std::string why = WriteRoleKeyPair(keys, role); !why.empty()) throw UsageError(program + ": " + why);
+    setenv("EVOLVE_ROLE_KEYS_DIR", keys.c_str(), 1);
+  }
   std::string error;
   if (!nn::AtomicWriteFile(l.out + "/config.json", l.config.ToJson() + "\n", &error) ||
       !nn::AtomicWriteFile(l.out + "/run.json", nlohmann::json({{"run_id", l.run_id}}).dump() + "\n", &error))
@@ -109,7 +131,8 @@ void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
 TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
   TttRunResult result;
   const std::string bin = ExecutableDir();
-  const std::vector<std::string> common = {"--lcm-url", l.lcm_url, "--run-id", l.run_id};
+  std::vector<std::string> common = {"--lcm-url", l.lcm_url, "--run-id", l.run_id};
+  if (l.insecure) common.push_back("--insecure");
   auto args = [&](const std::string& exe, std::vector<std::string> extra) {
     std::vector<std::string> a = {bin + "/" + exe};
     a.insert(a.end(), common.begin(), common.end());
@@ -117,6 +140,14 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
     return a;
   };
   const std::string config = l.out + "/config.json";
+  // The learner and the coordinator sign with their own keys (made by PrepareRunDirectory).
+  auto signing = [&](const std::string& role, std::vector<std::string> a) {
+    if (!l.insecure) {
+      a.push_back("--sign-key");
+      a.push_back(l.out + "/keys/" + role + ".sign.key");
+    }
+    return a;
+  };
   if (!l.resume) std::remove((l.out + "/metrics.jsonl").c_str());
   ProcessGroup g;
   std::vector<size_t> critics, actors;
@@ -132,13 +163,13 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
     critics.push_back(g.Spawn("critic-" + std::to_string(i), args("evolve-critic", {"--critic", l.critic}),
                               l.out + "/logs/critic-" + std::to_string(i) + ".log"));
   const size_t learner =
-      g.Spawn("learner", args("evolve-learner", {"--config", config, "--out", l.out, "--policy", l.policy}),
+      g.Spawn("learner", args("evolve-learner", signing("learner", {"--config", config, "--out", l.out, "--policy", l.policy})),
               l.out + "/logs/learner.log");
   for (int i = 0; i < l.actors; ++i)
     actors.push_back(g.Spawn("actor-" + std::to_string(i), args("evolve-actor", {"--config", config, "--out", l.out}),
                              l.out + "/logs/actor-" + std::to_string(i) + ".log"));
   const size_t coordinator =
-      g.Spawn("coordinator", args("evolve-coordinator", {"--config", config, "--out", l.out}),
+      g.Spawn("coordinator", args("evolve-coordinator", signing("coordinator", {"--config", config, "--out", l.out})),
               l.out + "/logs/coordinator.log");
 
   lcm::LCM lcm(l.lcm_url);
@@ -148,7 +179,7 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
   if (lcm.good())
     status = std::make_unique<TypedSubscription<learner_status_t>>(
         &lcm, RunChannel(l.run_id, "STATUS"), [&](const learner_status_t& m) { watch.On(nullptr, "", &m); },
-        &malformed);
+        &malformed, "learner");
   std::unique_ptr<ProgressBar> bar;
   if (verbose) bar = std::make_unique<ProgressBar>("ttt " + l.config.suite, l.config.iterations);
   size_t shown = 0;

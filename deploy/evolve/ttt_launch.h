@@ -28,6 +28,10 @@ struct TttLaunch {
   /// Continue the run already in `out` (its coordinator state, learner checkpoint and
   /// metrics) instead of starting one; without it a directory holding a run is refused.
   bool resume = false;
+  /// No run key: the processes run unauthenticated (they refuse a URL that leaves the host
+  /// unless given --insecure, which they then are). Without it, a run with no
+  /// $EVOLVE_AUTH_KEY_FILE gets a fresh random key, out/run.key (mode 0600).
+  bool insecure = false;
 };
 
 struct TttRunResult {

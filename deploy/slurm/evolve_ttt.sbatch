@@ -34,6 +34,13 @@ run_id="slurm_${SLURM_JOB_ID:-$$}"
 url="${LCM_URL:-udpm://239.255.76.67:7667?ttl=1&recv_buf_size=16777216}"
 mkdir -p "$out/logs"
 cp "$config" "$out/config.json"
+# The run's keys (in the shared run directory): a fresh random MAC key, run.key (mode 0600),
+# unless one was given, and the learner's and the coordinator's signing key pairs; every step
+# finds them through the environment (srun exports it), each secret signing key goes to its
+# own role only.
+"$bin/evolve" keys --out "$out" > /dev/null
+export EVOLVE_AUTH_KEY_FILE="${EVOLVE_AUTH_KEY_FILE:-$out/run.key}"
+export EVOLVE_ROLE_KEYS_DIR="$out/keys"
 first=$(scontrol show hostnames "${SLURM_JOB_NODELIST:-$(hostname -s)}" | head -n 1)
 common=(--lcm-url "$url" --run-id "$run_id")
 # Steps share the allocation's CPUs (--overlap): the roles are not one CPU each.
@@ -43,12 +50,14 @@ for i in $(seq 1 "$critics"); do
   step "$bin/evolve-critic" "${common[@]}" --critic "$critic" > "$out/logs/critic-$i.log" 2>&1 & pids+=($!)
 done
 step "$bin/evolve-learner" "${common[@]}" --config "$out/config.json" --out "$out" --policy "$policy" \
+  --sign-key "$out/keys/learner.sign.key" \
   > "$out/logs/learner.log" 2>&1 & learner=$!
 srun --overlap --overcommit --ntasks="$actors" --distribution=cyclic "$bin/evolve-actor" "${common[@]}" \
   --config "$out/config.json" --out "$out" > "$out/logs/actors.log" 2>&1 & actors_step=$!
 echo "evolve-ttt: run $run_id on $url, coordinator on $first, $actors actors over ${SLURM_JOB_NUM_NODES:-1} nodes"
 status=0
 step "$bin/evolve-coordinator" "${common[@]}" --config "$out/config.json" --out "$out" \
+  --sign-key "$out/keys/coordinator.sign.key" \
   > "$out/logs/coordinator.log" 2>&1 || status=$?
 wait "$learner" || status=$?
 wait "$actors_step" || true

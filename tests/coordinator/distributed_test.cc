@@ -27,6 +27,7 @@
 #include "lcmtypes/chunking.h"
 #include "lcmtypes/lcm_names.h"
 #include "lcmtypes/message_auth.h"
+#include "lcmtypes/role_keys.h"
 #include "deploy/cli/process_group.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/vla_policy.h"
@@ -99,6 +100,16 @@ class DistributedTest : public ::testing::Test {
   }
 
   // Everything a finished run must show; `actors` that finished must hold the final weights.
+  // processes.json for a run whose processes this test started itself: each process's real
+  // exit, so that CheckRun sees them; the ones the test killed on purpose are marked.
+  static void RecordExits(const ProcessGroup& g, const fs::path& run, const std::set<size_t>& killed = {}) {
+    json procs = json::array();
+    for (size_t i = 0; i < g.processes().size(); ++i) {
+      const auto& p = g.processes()[i];
+      procs.push_back({{"name", p.name}, {"exit", ProcessGroup::Describe(p)}, {"killed_by_test", killed.count(i) > 0}});
+    }
+    std::ofstream(run / "processes.json") << procs.dump(2);
+  }
   // Every process's final counters of the run, summed per role: "actor.jobs_refused" etc.
   std::map<std::string, double> SummedCounters(const std::string& out = "run") {
     std::map<std::string, double> sum;
@@ -145,7 +156,11 @@ class DistributedTest : public ::testing::Test {
     }
     EXPECT_GE(finished, min_finished_actors);
     const json procs = Read(run / "processes.json");
-    for (const auto& p : procs) EXPECT_EQ(p["exit"], "exit 0") << p.dump();
+    EXPECT_FALSE(procs.empty()) << "processes.json lists no process";
+    for (const auto& p : procs)
+      if (!p.value("killed_by_test", false)) {
+        EXPECT_EQ(p["exit"], "exit 0") << p.dump();
+      }
   }
 
   // Retransmissions, weight fetches and critic resends summed over every process.
@@ -305,8 +320,10 @@ TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {
   for (const auto& p : procs) killed += p["exit"] == "signal 9";
   EXPECT_EQ(killed, 1);
   fs::path run = dir_ / "run";
-  // CheckRun expects every process to exit 0; relax that for the killed one.
-  std::ofstream(run / "processes.json") << json::array().dump();
+  // CheckRun expects every process to exit 0 but the one this test killed.
+  json marked = procs;
+  for (auto& p : marked) p["killed_by_test"] = p["exit"] == "signal 9";
+  std::ofstream(run / "processes.json") << marked.dump(2);
   CheckRun(4, 3, 2);
 }
 
@@ -331,6 +348,7 @@ TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppli
   ASSERT_TRUE(FirstIterationEnds(g, coordinator, run / "metrics.jsonl", 120)) << "the run ended early";
   std::this_thread::sleep_for(std::chrono::milliseconds(700));  // into the second iteration
   g.Signal(learner, SIGKILL);
+  const size_t killed_learner = learner;
   ASSERT_TRUE(g.Wait(learner, 5));
   std::this_thread::sleep_for(std::chrono::seconds(1));
   learner = g.Spawn("learner-restarted", learner_args, run / "logs/learner_restarted.log");
@@ -343,7 +361,7 @@ TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppli
   EXPECT_NE(text.find("resuming at weight version"), std::string::npos) << text;
   // No group lost, every used group applied exactly once (weight version = groups used),
   // every actor on the restarted learner's final weights.
-  std::ofstream(run / "processes.json") << json::array().dump();
+  RecordExits(g, run, {killed_learner});
   CheckRun(4, 3, 2);
 }
 
@@ -370,6 +388,7 @@ TEST_F(DistributedTest, ActorsKilledEveryFewSecondsAndReplacedLoseNothing) {
       g.Spawn("coordinator", args("evolve-coordinator", {"--config", cfg, "--out", run}), run / "logs/coordinator.log");
   std::mt19937 rng(11);
   int killed = 0;
+  std::set<size_t> killed_ids;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(300);
   while (!g.Wait(coordinator, 2.5) && std::chrono::steady_clock::now() < deadline) {
     // A random live actor dies without a word; a fresh one joins.
@@ -377,7 +396,9 @@ TEST_F(DistributedTest, ActorsKilledEveryFewSecondsAndReplacedLoseNothing) {
     for (size_t a : actors)
       if (g.processes()[a].running) live.push_back(a);
     if (live.empty()) break;  // they finished: the run is ending
-    g.Signal(live[rng() % live.size()], SIGKILL);
+    const size_t victim = live[rng() % live.size()];
+    g.Signal(victim, SIGKILL);
+    killed_ids.insert(victim);
     ++killed;
     start_actor();
   }
@@ -389,7 +410,7 @@ TEST_F(DistributedTest, ActorsKilledEveryFewSecondsAndReplacedLoseNothing) {
   const json state = Read(run / "run_state.json");
   EXPECT_GE(state["actors_lost"].get<int>(), 1);
   std::printf("%d actors killed, %d jobs reissued\n", killed, state["jobs_reissued"].get<int>());
-  std::ofstream(run / "processes.json") << json::array().dump();
+  RecordExits(g, run, killed_ids);
   CheckRun(4, 3, 1);
 }
 
@@ -414,6 +435,7 @@ TEST_F(DistributedTest, ACoordinatorKilledAndRestartedResumesWithNoGroupLostOrCo
   ASSERT_TRUE(FirstIterationEnds(g, coordinator, run / "metrics.jsonl", 120)) << "the run ended early";
   std::this_thread::sleep_for(std::chrono::milliseconds(700));  // into the second iteration
   g.Signal(coordinator, SIGKILL);
+  const size_t killed_coordinator = coordinator;
   ASSERT_TRUE(g.Wait(coordinator, 5));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   coordinator = g.Spawn("coordinator-restarted", coordinator_args, run / "logs/coordinator_restarted.log");
@@ -424,7 +446,7 @@ TEST_F(DistributedTest, ACoordinatorKilledAndRestartedResumesWithNoGroupLostOrCo
   g.StopAll();
   const std::string text = TextOf(run / "logs/coordinator_restarted.log");
   EXPECT_NE(text.find("resuming the run"), std::string::npos) << text;
-  std::ofstream(run / "processes.json") << json::array().dump();
+  RecordExits(g, run, {killed_coordinator});
   CheckRun(4, 3, 2);  // every iteration's line once, in order; version = groups used
 }
 
@@ -458,7 +480,7 @@ TEST_F(DistributedTest, DuplicatedAndReorderedMessagesAreCountedOnce) {
   ASSERT_TRUE(g.Wait(learner, 30));
   for (size_t a : actors) ASSERT_TRUE(g.Wait(a, 30));
   g.StopAll();
-  std::ofstream(run / "processes.json") << json::array().dump();
+  RecordExits(g, run);
   CheckRun(3, 2, 2);  // version = groups used: no rollout counted twice, no update applied twice
   double duplicates = 0;
   for (const auto& e : fs::directory_iterator(run / "processes")) {
@@ -537,7 +559,8 @@ TEST_F(DistributedTest, TheSlurmBatchScriptRunsATttOnARealSlurm) {
   const std::string out = TextOf(dir_ / "slurm-job.out");
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("coordinator exit 0"), std::string::npos) << out;
-  std::ofstream(run / "processes.json") << json::array().dump();
+  // The batch script exits with the coordinator's and the learner's status (checked above).
+  std::ofstream(run / "processes.json") << json::array({{{"name", "evolve_ttt.sbatch"}, {"exit", "exit " + std::to_string(rc)}}}).dump();
   CheckRun(2, 2, 2);
 }
 
@@ -615,7 +638,11 @@ TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheO
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 3}, {"max_horizon", 72},
                {"horizon_stages", false}});
   ProcessGroup g;
-  const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
+  // Without a key (on loopback), so that what the decoders and checks behind the MAC do is
+  // what is tested here; the keyed run is the next test.
+  std::vector<std::string> args = TttArgs(2, 1);
+  args.push_back("--insecure");
+  const size_t ttt = g.Spawn("ttt", args, dir_ / "ttt.log");
   ASSERT_TRUE(FirstIterationEnds(g, ttt, dir_ / "run" / "metrics.jsonl", 120))
       << "the run ended early, see " << dir_ / "ttt.log";
   lcm::LCM rogue(Url());
@@ -769,7 +796,8 @@ TEST_F(DistributedTest, WithASharedKeyAStrangerCannotInjectWeightsJobsOrRewards)
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 3}, {"max_horizon", 72},
                {"horizon_stages", false}});
   const std::string key_file = dir_ / "run.key";
-  std::ofstream(key_file) << "correct horse battery staple\n";
+  std::ofstream(key_file) << "correct horse battery staple, thirty-two bytes or more\n";
+  fs::permissions(key_file, fs::perms::owner_read | fs::perms::owner_write);
   setenv("EVOLVE_AUTH_KEY_FILE", key_file.c_str(), 1);  // inherited by evolve ttt and its processes
   ProcessGroup g;
   const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
@@ -823,10 +851,12 @@ TEST_F(DistributedTest, WithASharedKeyAStrangerCannotInjectWeightsJobsOrRewards)
 
 
 // A process that holds the run's key can still not make an actor use the oracle reward, an
-// evaluation init state, another τ or an unbounded horizon: the actor checks every job
-// against its own configuration, acknowledges the job (so it is not retransmitted),
-// refuses and counts it.
-TEST_F(DistributedTest, AnActorRefusesJobsOutsideItsConfigurationEvenFromAKeyHolder) {
+// evaluation init state, another τ or an unbounded horizon (the actor checks every job
+// against its own configuration, acknowledges the job so it is not retransmitted, refuses
+// and counts it), nor pose as the learner: its weights and status lack the learner's
+// Ed25519 signature (the coordinator's jobs are signed too, but a job the actor would
+// refuse anyway shows the second line of defence).
+TEST_F(DistributedTest, AKeyHolderCanNeitherMisuseAnActorNorPoseAsTheLearner) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 3}, {"max_horizon", 72},
                {"horizon_stages", false}});
   const std::string key = "correct horse battery staple, kept by an insider";
@@ -840,6 +870,12 @@ TEST_F(DistributedTest, AnActorRefusesJobsOutsideItsConfigurationEvenFromAKeyHol
   ASSERT_TRUE(FirstIterationEnds(g, ttt, dir_ / "run" / "metrics.jsonl", 120))
       << "the run ended early, see " << dir_ / "ttt.log";
   const MessageAuth insider(key);
+  // The jobs are signed with the coordinator's own key (read from the run directory), so
+  // that what stops them is the actor's check of its configuration alone.
+  MessageAuth as_coordinator(key);
+  std::string secret, error;
+  ASSERT_TRUE(LoadSigningKey((dir_ / "run" / "keys" / "coordinator.sign.key").string(), &secret, &error)) << error;
+  as_coordinator.SetSigningKey(secret);
   lcm::LCM rogue(Url());
   int64_t seq = 900000;
   const auto actors = ActorPids(run_id_);
@@ -865,17 +901,72 @@ TEST_F(DistributedTest, AnActorRefusesJobsOutsideItsConfigurationEvenFromAKeyHol
       if (kind == 1) j.init_seed = 7;  // an evaluation state
       if (kind == 2) j.tau = 0.05f;    // done at once
       if (kind == 3) j.horizon = 100000;
-      insider.Sign(&j);
-      for (int copy = 0; copy < 2; ++copy) rogue.publish(RunChannel(run_id_, "JOB"), &j);
+      for (int copy = 0; copy < 2; ++copy) as_coordinator.Publish(&rogue, RunChannel(run_id_, "JOB"), j);
     }
   }
+  // Posing as the learner with the run key but not the learner's signing key: a weight set
+  // of zeros for whatever version is next, and a status announcing it. Every copy fails the
+  // learner's signature at the actors and the coordinator.
+  const auto learner_pids = PidsOf("evolve-learner", run_id_);
+  ASSERT_EQ(learner_pids.size(), 1u);
+  const std::string learner = "learner-" + HostName() + "-" + std::to_string(learner_pids[0]);
+  VlaPolicy policy;
+  const auto payload = EncodeWeights(policy.architecture(), nn::Vec::Zero(policy.num_params()));
+  for (int64_t version = 1; version < 12; version += 2)
+    for (const chunk_t& c : SplitIntoChunks({run_id_, learner, 900 + version, "weights", version}, payload, 60000))
+      insider.Publish(&rogue, RunChannel(run_id_, "WEIGHTS"), c);
+  learner_status_t st{};
+  st.run_id = run_id_;
+  st.sender = learner;
+  st.weight_version = 11;
+  for (int k = 0; k < 3; ++k) insider.Publish(&rogue, RunChannel(run_id_, "STATUS"), st);
   ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish";
   ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
   CheckRun(3, 2, 2);
   std::map<std::string, double> sum = SummedCounters();
   EXPECT_EQ(sum["actor.jobs_refused"], 4.0 * actors.size()) << "each forged job refused once (its copy is a duplicate)";
+  EXPECT_EQ(sum["actor.dropped_unauthenticated"], 0) << "the insider's messages carried the run's MAC";
+  EXPECT_GT(sum["actor.dropped_forged_role"], 0) << "weights and a status not signed by the learner";
+  EXPECT_GT(sum["coordinator.dropped_forged_role"], 0) << "a status not signed by the learner";
+  EXPECT_EQ(sum["actor.weights_rejected"], 0) << "the forged weights never reached the assembler";
   EXPECT_EQ(sum["actor.oracle_calls"], 0);
   EXPECT_EQ(sum["learner.rollouts_refused"], 0);
+}
+
+// A recording of the run played back into the same, still running, run (what an attacker
+// on the segment could do without any key): every replayed message is dropped and counted,
+// no weight set is sent again because of it, and the weight version still equals the
+// groups used.
+TEST_F(DistributedTest, ARecordedRunReplayedIntoItselfIsDroppedAndCounted) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 4}, {"max_horizon", 72},
+               {"horizon_stages", false}});
+  ProcessGroup g;
+  std::vector<std::string> args = TttArgs(2, 1);
+  args.push_back("--log-all");
+  const size_t ttt = g.Spawn("ttt", args, dir_ / "ttt.log");
+  ASSERT_TRUE(FirstIterationEnds(g, ttt, dir_ / "run" / "metrics.jsonl", 120))
+      << "the run ended early, see " << dir_ / "ttt.log";
+  ASSERT_TRUE(fs::exists(dir_ / "run" / "run.key")) << "evolve ttt makes a key for every run";
+  EXPECT_EQ(fs::status(dir_ / "run" / "run.key").permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write);
+  // What was recorded so far (jobs, acks, weights, statuses, critic traffic), at 4x speed.
+  fs::copy_file(dir_ / "run" / "lcm.log", dir_ / "recorded.log");
+  const size_t player = g.Spawn("lcm-logplayer",
+                                {"/usr/bin/lcm-logplayer", "-s", "4", "--lcm-url=" + Url(), dir_ / "recorded.log"},
+                                dir_ / "player.txt");
+  ASSERT_TRUE(g.Wait(player, 120));
+  ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  CheckRun(4, 2, 2);  // the weight version equals the groups used; every actor on the learner's checksum
+  std::map<std::string, double> sum = SummedCounters();
+  EXPECT_GT(sum["actor.dropped_replay"], 0) << "replayed jobs, weights and statuses reach the actors";
+  EXPECT_GT(sum["learner.dropped_replay"], 0) << "replayed rollout chunks and resend requests reach the learner";
+  EXPECT_GT(sum["coordinator.dropped_replay"], 0) << "replayed acks and statuses reach the coordinator";
+  EXPECT_EQ(sum["actor.dropped_unauthenticated"] + sum["learner.dropped_unauthenticated"] +
+                sum["coordinator.dropped_unauthenticated"],
+            0)
+      << "a replay carries valid MACs: it is caught by freshness alone";
+  EXPECT_EQ(sum["actor.oracle_calls"], 0);
 }
 
 // Runs a small TTT inside a network namespace of its own where iptables drops a fraction
@@ -948,6 +1039,13 @@ TEST_F(DistributedTest, ActorsOnOtherHostsAcrossVethPairsTrainWithTheLearner) {
   fs::create_directories(run / "logs");
   const std::string url = "udpm://239.255.76.96:" + std::to_string(port_) + "?ttl=1&recv_buf_size=8388608";
   const std::string cfg = dir_ / "config.json";
+  // ttl=1 leaves the host: every process needs the run's key (inherited through ip netns exec).
+  const std::string key_file = (dir_ / "run.key").string();
+  ASSERT_EQ(MessageAuth::WriteNewKey(key_file), "");
+  setenv("EVOLVE_AUTH_KEY_FILE", key_file.c_str(), 1);
+  struct UnsetKey {
+    ~UnsetKey() { unsetenv("EVOLVE_AUTH_KEY_FILE"); }
+  } unset_key;
   auto in = [&](const std::string& ns, const std::string& exe, std::vector<std::string> extra) {
     std::vector<std::string> a = {access("/usr/sbin/ip", X_OK) == 0 ? "/usr/sbin/ip" : "/sbin/ip", "netns", "exec", ns};
     for (const auto& x : RoleArgs(exe, extra, url)) a.push_back(x);
@@ -969,7 +1067,7 @@ TEST_F(DistributedTest, ActorsOnOtherHostsAcrossVethPairsTrainWithTheLearner) {
   ASSERT_TRUE(g.Wait(learner, 30));
   for (size_t a : actors) ASSERT_TRUE(g.Wait(a, 30));
   g.StopAll();
-  std::ofstream(run / "processes.json") << json::array().dump();
+  RecordExits(g, run);
   CheckRun(2, 2, 2);
   // Both hosts' actors did work.
   for (const auto& e : fs::directory_iterator(run / "processes")) {

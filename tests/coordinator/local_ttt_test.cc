@@ -83,10 +83,9 @@ TEST(LocalTtt, GroupsWithDifferentRewardsUpdateTheWeights) {
   const TttRun run = RunTtt("interval");
   int used = 0;
   for (const auto& m : run.metrics) used += m.groups_used;
+  ASSERT_GT(used, 0) << "no group had unequal rewards: the test would show nothing";
   EXPECT_EQ(run.version, used);
-  if (used > 0) {
-    EXPECT_NE(run.before, run.after);
-  }
+  EXPECT_NE(run.before, run.after);
 }
 
 TEST(LocalTtt, BadOptionsAreRejected) {

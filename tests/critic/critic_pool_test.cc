@@ -3,6 +3,9 @@
 // a request to a worker killed with SIGKILL is answered by the other, and SIGTERM stops a
 // worker cleanly.
 #include <gtest/gtest.h>
+#include <chrono>
+#include <thread>
+#include <fstream>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,6 +18,12 @@
 #include "critic/progress_critic.h"
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/checkpoint.h"
+
+#include "evolve/critic_request_t.hpp"
+#include "evolve/heartbeat_t.hpp"
+#include "lcmtypes/typed_subscription.h"
+#include "lcmtypes/lcm_names.h"
+#include "lcmtypes/message_auth.h"
 
 namespace evolve {
 namespace {
@@ -124,8 +133,69 @@ TEST_F(CriticPoolTest, MalformedRequestsAreDroppedNotAnswered) {
   o.max_attempts = 2;
   CriticClient client(&lcm, RunId(), "actor-bad", o);
   for (int i = 0; i < 100 && client.LiveWorkers().size() < 2; ++i) lcm.handleTimeout(50);
+  ASSERT_EQ(client.LiveWorkers().size(), 2u) << "both workers must be up, or the test would pass for nothing";
   // 32x32 frames do not fit the 64x64 critic: workers drop them, the client gives up.
   EXPECT_THROW(client.Score({{frames_[0].data(), frames_[1].data()}}, 32, "x"), std::runtime_error);
+  // The workers were alive all along, and still answer a well-formed request.
+  const auto values = client.Score(Pairs(2), 64, "turn on the stove");
+  ASSERT_EQ(values.size(), 2u);
+  EXPECT_NEAR(values[0], Local(0, 1), 1e-3);
+}
+
+long PeakRssKb(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+  return -1;
+}
+
+// 100,000 well-formed requests as fast as this process can publish them, all to one
+// worker: its queue is bounded (it sheds the excess and counts it), its peak memory stays
+// within a bound, and it answers afterwards.
+TEST_F(CriticPoolTest, AFloodOfRequestsIsShedWithinBoundedMemoryAndTheWorkerGoesOn) {
+  lcm::LCM lcm(kUrl);
+  CriticClientOptions o;
+  o.timeout_ms = 300;
+  CriticClient client(&lcm, RunId(), "actor-flood", o);
+  for (int i = 0; i < 100 && client.LiveWorkers().size() < 2; ++i) lcm.handleTimeout(50);
+  ASSERT_EQ(client.LiveWorkers().size(), 2u);
+  const long before_kb = PeakRssKb(workers_[0]);
+  double shed = 0;
+  long malformed = 0;
+  TypedSubscription<heartbeat_t> heartbeats(
+      &lcm, RunChannel(RunId(), "HEARTBEAT"),
+      [&](const heartbeat_t& h) {
+        if (h.sender != "critic-a") return;
+        for (int i = 0; i < h.num_counters; ++i)
+          if (h.counter_names[i] == "shed") shed = std::max(shed, static_cast<double>(h.counter_values[i]));
+      },
+      &malformed);
+  critic_request_t m{};
+  m.run_id = RunId();
+  m.sender = "actor-flooder";
+  m.worker = "critic-a";
+  m.instruction = "turn on the stove";
+  m.height = m.width = 64;
+  m.channels = 6;
+  m.frame_size = 64 * 64 * 6;
+  m.frame_a.assign(frames_[0].begin(), frames_[0].end());
+  m.frame_b.assign(frames_[1].begin(), frames_[1].end());
+  for (int i = 0; i < 100000; ++i) {
+    m.request_id = i;
+    PublishSigned(&lcm, RunChannel(RunId(), "CRITIC_REQ"), m);
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const long after_kb = PeakRssKb(workers_[0]);
+  ASSERT_GT(before_kb, 0);
+  EXPECT_LT(after_kb, before_kb + 64 * 1024) << "peak memory grew from " << before_kb << " to " << after_kb << " kB";
+  const auto values = client.Score(Pairs(4), 64, "turn on the stove");
+  ASSERT_EQ(values.size(), 4u) << "the flooded worker and its peer still answer";
+  EXPECT_NEAR(values[0], Local(0, 1), 1e-3);
+  EXPECT_EQ(waitpid(workers_[0], nullptr, WNOHANG), 0) << "the flooded worker is alive";
+  for (int i = 0; i < 40 && shed == 0; ++i) lcm.handleTimeout(50);
+  EXPECT_GT(shed, 0) << "the queue bound was never reached: the flood did not test it";
+  std::printf("flood: peak memory %ld -> %ld kB, %.0f requests shed\n", before_kb, after_kb, shed);
 }
 
 }  // namespace

@@ -74,3 +74,73 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   return 0;
 }
+
+#ifdef EVOLVE_FUZZ_SEED_WRITER
+// The corpus: one valid encoded message of every type behind its selector byte, a whole
+// one-chunk payload for the assembler and a valid weights payload, written into argv[1].
+#include <cstdio>
+#include <string>
+
+namespace {
+
+void Write(const std::string& dir, int which, const std::vector<uint8_t>& bytes) {
+  const std::string path = dir + "/seed_" + std::to_string(which);
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) std::exit(1);
+  const uint8_t selector = static_cast<uint8_t>(which);
+  std::fwrite(&selector, 1, 1, f);
+  std::fwrite(bytes.data(), 1, bytes.size(), f);
+  std::fclose(f);
+}
+
+template <typename T>
+std::vector<uint8_t> Encoded(const T& m) {
+  std::vector<uint8_t> b(m.getEncodedSize());
+  if (m.encode(b.data(), 0, static_cast<int>(b.size())) < 0) std::exit(2);
+  return b;
+}
+
+template <typename T>
+T Named() {
+  T m{};
+  m.run_id = "seed_run";
+  if constexpr (requires { m.sender; }) m.sender = "actor-seed-1";
+  if constexpr (requires { m.target; }) m.target = "learner-seed-1";
+  return m;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) return 1;
+  const std::string dir = argv[1];
+  Write(dir, 0, Encoded(Named<evolve::ack_t>()));
+  const std::vector<uint8_t> payload = evolve::EncodeWeights("policy/v1 seed", evolve::nn::Vec::Constant(4, 0.5f));
+  const auto chunks = evolve::SplitIntoChunks({"seed_run", "learner-seed-1", 1, "weights", 1}, payload, 60000);
+  Write(dir, 1, Encoded(chunks[0]));
+  Write(dir, 2, Encoded(Named<evolve::critic_reply_t>()));
+  auto request = Named<evolve::critic_request_t>();
+  Write(dir, 3, Encoded(request));
+  auto heartbeat = Named<evolve::heartbeat_t>();
+  heartbeat.role = "actor";
+  Write(dir, 4, Encoded(heartbeat));
+  auto job = Named<evolve::job_t>();
+  job.suite = "object";
+  job.reward_mode = "interval";
+  Write(dir, 5, Encoded(job));
+  Write(dir, 6, Encoded(Named<evolve::learner_status_t>()));
+  auto resend = Named<evolve::resend_t>();
+  resend.kind = "weights";
+  resend.num_missing = 2;
+  resend.missing = {0, 3};
+  Write(dir, 7, Encoded(resend));
+  auto rollout = Named<evolve::rollout_t>();
+  rollout.suite = "object";
+  rollout.reward_mode = "interval";
+  Write(dir, 8, Encoded(rollout));
+  Write(dir, 9, Encoded(Named<evolve::stage_t>()));
+  Write(dir, 10, Encoded(chunks[0]));
+  Write(dir, 11, payload);
+  return 0;
+}
+#endif

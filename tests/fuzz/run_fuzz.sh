@@ -6,12 +6,18 @@
 set -euo pipefail
 src="$1"; gen="$2"; seconds="${3:-20}"
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-clang++ -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
-  -I"$src" -I"$gen" -I/usr/include/eigen3 $(pkg-config --cflags lcm) \
-  "$src/tests/fuzz/lcm_decoders_fuzzer.cc" "$src/lcmtypes/chunking.cc" "$src/lcmtypes/message_auth.cc" "$src/lcmtypes/hmac_sha256.cc" "$src/learner/weights_payload.cc" \
-  $(pkg-config --libs lcm) -o "$work/fuzzer"
+sources=("$src/lcmtypes/chunking.cc" "$src/lcmtypes/message_auth.cc" "$src/lcmtypes/hmac_sha256.cc"
+         "$src/lcmtypes/replay_guard.cc" "$src/lcmtypes/role_keys.cc" "$src/learner/weights_payload.cc")
+flags=(-std=c++20 -I"$src" -I"$gen" -I/usr/include/eigen3 $(pkg-config --cflags lcm libsodium))
+libs=($(pkg-config --libs lcm libsodium))
+clang++ "${flags[@]}" -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
+  "$src/tests/fuzz/lcm_decoders_fuzzer.cc" "${sources[@]}" "${libs[@]}" -o "$work/fuzzer"
+# Seeds: one valid encoded message of every type behind its selector byte (written by the
+# same file built as a plain program), so the fuzzer starts from real messages.
+clang++ "${flags[@]}" -O1 -DEVOLVE_FUZZ_SEED_WRITER "$src/tests/fuzz/lcm_decoders_fuzzer.cc" "${sources[@]}" \
+  "${libs[@]}" -o "$work/seeds"
 mkdir -p "$work/corpus"
-# Seeds: one valid message per decoder (selector byte, then the encoding).
-for i in $(seq 0 11); do printf "\\x$(printf %02x $i)" > "$work/corpus/seed_$i"; head -c 64 /dev/zero >> "$work/corpus/seed_$i"; done
+"$work/seeds" "$work/corpus"
+[ "$(ls "$work/corpus" | wc -l)" -eq 12 ] || { echo "the seed writer wrote $(ls "$work/corpus" | wc -l) seeds, not 12"; exit 1; }
 "$work/fuzzer" -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=64 -max_len=70000 -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus" > "$work/log" 2>&1 || { tail -30 "$work/log"; exit 1; }
 tail -8 "$work/log"

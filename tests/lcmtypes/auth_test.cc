@@ -1,13 +1,23 @@
-// SHA-256 and HMAC-SHA256 against their published test vectors (FIPS 180-2 examples,
-// RFC 4231), and message signing: a signed message verifies, a changed field, another
-// key or a missing MAC does not.
+// SHA-256 and HMAC-SHA256 (libsodium) against their published test vectors (FIPS 180-2
+// examples, RFC 4231); message sealing: a sealed message opens, a changed byte, another key
+// or a missing trailer does not; the replay guard; key-file and URL rules.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdio>
+#include <unistd.h>
+#include <sys/stat.h>
+#include <thread>
+#include <fstream>
+#include <filesystem>
+#include <chrono>
 #include <string>
 
 #include "evolve/job_t.hpp"
 #include "lcmtypes/message_auth.h"
+#include "lcmtypes/replay_guard.h"
+#include "lcmtypes/role_keys.h"
+#include "lcmtypes/typed_subscription.h"
 
 namespace evolve {
 namespace {
@@ -57,25 +67,155 @@ job_t Job() {
   return j;
 }
 
-TEST(MessageAuth, SignedMessagesVerifyAndAnyChangeOrOtherKeyFails) {
-  const MessageAuth auth("a shared secret"), other("another secret"), off("");
-  job_t j = Job();
-  auth.Sign(&j);
-  EXPECT_EQ(j.mac_size, 32);
-  EXPECT_TRUE(auth.Verify(j));
-  EXPECT_FALSE(other.Verify(j));
-  job_t changed = j;
-  changed.weight_version = 4;
-  EXPECT_FALSE(auth.Verify(changed));
-  changed = j;
-  changed.mac[5] ^= 1;
-  EXPECT_FALSE(auth.Verify(changed));
-  job_t unsigned_job = Job();
-  unsigned_job.mac_size = 0;
-  EXPECT_FALSE(auth.Verify(unsigned_job));
-  EXPECT_TRUE(off.Verify(unsigned_job));  // no key: authentication is off
-  off.Sign(&unsigned_job);
-  EXPECT_EQ(unsigned_job.mac_size, 0);
+std::vector<uint8_t> Encoded(const job_t& j) {
+  std::vector<uint8_t> bytes(j.getEncodedSize());
+  j.encode(bytes.data(), 0, static_cast<int>(bytes.size()));
+  return bytes;
+}
+
+const std::string kKey = "a shared secret of at least 32 bytes";
+
+TEST(MessageAuth, SealedMessagesOpenAndAnyChangeOrOtherKeyFails) {
+  const MessageAuth auth(kKey), other("another secret of at least 32 bytes!"), off("");
+  const std::vector<uint8_t> plain = Encoded(Job());
+  std::vector<uint8_t> sealed = plain;
+  auth.Seal(&sealed);
+  ASSERT_EQ(sealed.size(), plain.size() + kAuthTrailerBytes);
+  MessageAuth::Opened o;
+  ASSERT_TRUE(auth.Open(sealed.data(), sealed.size(), &o));
+  EXPECT_EQ(o.body, plain.size());
+  EXPECT_EQ(o.incarnation, auth.incarnation());
+  EXPECT_EQ(o.counter, 1u);
+  EXPECT_EQ(o.signature, nullptr);
+  job_t back{};
+  EXPECT_TRUE(SafeDecode(sealed.data(), o.body, &back));
+  EXPECT_EQ(back.job_id, 7);
+  EXPECT_FALSE(other.Open(sealed.data(), sealed.size(), &o));
+  for (size_t at : {size_t{0}, plain.size() / 2, plain.size() + 5, plain.size() + 13, plain.size() + 30, sealed.size() - 1}) {
+    std::vector<uint8_t> changed = sealed;
+    changed[at] ^= 1;  // the message, the incarnation, the counter, the MAC or the magic
+    EXPECT_FALSE(auth.Open(changed.data(), changed.size(), &o)) << at;
+  }
+  EXPECT_FALSE(auth.Open(plain.data(), plain.size(), &o)) << "unsigned";
+  // Every message gets the next counter.
+  std::vector<uint8_t> second = plain;
+  auth.Seal(&second);
+  ASSERT_TRUE(auth.Open(second.data(), second.size(), &o));
+  EXPECT_EQ(o.counter, 2u);
+  // No key: authentication is off; a sealed message still decodes (an observer).
+  ASSERT_TRUE(off.Open(sealed.data(), sealed.size(), &o));
+  EXPECT_EQ(o.body, plain.size());
+  ASSERT_TRUE(off.Open(plain.data(), plain.size(), &o));
+  EXPECT_EQ(o.body, plain.size());
+  std::vector<uint8_t> unsealed = plain;
+  off.Seal(&unsealed);
+  EXPECT_EQ(unsealed, plain);
+}
+
+// A role's Ed25519 signature: the holder of the run key alone cannot make one.
+TEST(MessageAuth, RoleSignaturesVerifyOnlyWithTheRolesKey) {
+  const std::string dir = "/tmp/role_key_test_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  ASSERT_EQ(WriteRoleKeyPair(dir, "learner"), "");
+  ASSERT_EQ(WriteRoleKeyPair(dir, "coordinator"), "");
+  std::string secret, error;
+  ASSERT_TRUE(LoadSigningKey(dir + "/learner.sign.key", &secret, &error)) << error;
+  std::array<uint8_t, 32> learner_pub{}, coordinator_pub{};
+  ASSERT_TRUE(LoadRolePublicKey(dir + "/learner.sign.pub", &learner_pub, &error)) << error;
+  ASSERT_TRUE(LoadRolePublicKey(dir + "/coordinator.sign.pub", &coordinator_pub, &error)) << error;
+  MessageAuth learner(kKey), insider(kKey);
+  learner.SetSigningKey(secret);
+  const std::vector<uint8_t> plain = Encoded(Job());
+  std::vector<uint8_t> by_learner = plain, by_insider = plain;
+  learner.Seal(&by_learner);
+  insider.Seal(&by_insider);
+  EXPECT_EQ(by_learner.size(), plain.size() + kSignedTrailerBytes);
+  MessageAuth::Opened o;
+  ASSERT_TRUE(insider.Open(by_learner.data(), by_learner.size(), &o)) << "the MAC is the run's";
+  EXPECT_EQ(o.body, plain.size());
+  EXPECT_TRUE(MessageAuth::VerifyRole(by_learner.data(), o, learner_pub.data()));
+  EXPECT_FALSE(MessageAuth::VerifyRole(by_learner.data(), o, coordinator_pub.data()));
+  ASSERT_TRUE(insider.Open(by_insider.data(), by_insider.size(), &o));
+  EXPECT_FALSE(MessageAuth::VerifyRole(by_insider.data(), o, learner_pub.data())) << "no signature at all";
+  // The insider copies the learner's trailer onto another body: the MAC still fails... so it
+  // recomputes the MAC with the run key; the signature then no longer fits the body.
+  std::vector<uint8_t> spliced = Encoded([] { job_t j = Job(); j.weight_version = 99; return j; }());
+  const size_t body = spliced.size();
+  spliced.insert(spliced.end(), by_learner.end() - kSignedTrailerBytes, by_learner.end());
+  EXPECT_FALSE(insider.Open(spliced.data(), spliced.size(), &o));
+  const Digest256 mac = HmacSha256(kKey, spliced.data(), body, spliced.data() + body, 80);
+  std::copy(mac.begin(), mac.end(), spliced.begin() + body + 80);
+  ASSERT_TRUE(insider.Open(spliced.data(), spliced.size(), &o));
+  EXPECT_FALSE(MessageAuth::VerifyRole(spliced.data(), o, learner_pub.data()));
+  chmod((dir + "/learner.sign.key").c_str(), 0644);
+  EXPECT_FALSE(LoadSigningKey(dir + "/learner.sign.key", &secret, &error));
+  EXPECT_NE(error.find("mode 0600"), std::string::npos) << error;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MessageAuth, IncarnationsOfLaterStartsAreLarger) {
+  const MessageAuth a(kKey);
+  std::this_thread::sleep_for(std::chrono::milliseconds(3));
+  const MessageAuth b(kKey);
+  EXPECT_LT(a.incarnation(), b.incarnation());
+}
+
+TEST(ReplayGuard, FreshOnceReorderedWithinTheWindowStaleIncarnationsDropped) {
+  ReplayGuard g(128);
+  using V = ReplayGuard::Verdict;
+  EXPECT_EQ(g.Check("learner-h-1", 100, 10), V::kFresh);
+  EXPECT_EQ(g.Check("learner-h-1", 100, 10), V::kReplay);
+  EXPECT_EQ(g.Check("learner-h-1", 100, 12), V::kFresh);
+  EXPECT_EQ(g.Check("learner-h-1", 100, 11), V::kFresh) << "reordered, within the window";
+  EXPECT_EQ(g.Check("learner-h-1", 100, 11), V::kReplay);
+  EXPECT_EQ(g.Check("learner-h-1", 100, 300), V::kFresh);
+  EXPECT_EQ(g.Check("learner-h-1", 100, 250), V::kFresh);
+  EXPECT_EQ(g.Check("learner-h-1", 100, 250), V::kReplay);
+  EXPECT_EQ(g.Check("learner-h-1", 100, 12), V::kReplay) << "older than the window";
+  EXPECT_EQ(g.Check("learner-h-1", 100, 172), V::kReplay) << "just outside the window";
+  EXPECT_EQ(g.Check("learner-h-1", 100, 173), V::kFresh) << "just inside";
+  // A restart: a new, larger incarnation starts its own counter; the old one is stale.
+  EXPECT_EQ(g.Check("learner-h-1", 200, 1), V::kFresh);
+  EXPECT_EQ(g.Check("learner-h-1", 100, 301), V::kStaleIncarnation);
+  // Other senders are independent; an unnamed sender is checked by counter only.
+  EXPECT_EQ(g.Check("actor-h-2", 50, 1), V::kFresh);
+  EXPECT_EQ(g.Check("", 60, 5), V::kFresh);
+  EXPECT_EQ(g.Check("", 60, 5), V::kReplay);
+  // Shifts of many words keep the right bits.
+  for (uint64_t c = 1000; c <= 1287; c += 7) EXPECT_EQ(g.Check("x", 9, c), V::kFresh) << c;  // top 1287
+  for (uint64_t c = 1287; c > 1287 - 128; c -= 7) EXPECT_EQ(g.Check("x", 9, c), V::kReplay) << c;
+  EXPECT_EQ(g.Check("x", 9, 1286), V::kFresh) << "never sent, within the window";
+  EXPECT_EQ(g.Check("x", 9, 1287 - 128), V::kReplay) << "outside the window";
+}
+
+TEST(MessageAuth, KeyFilesMustBePrivateAndLongEnough) {
+  const std::string dir = "/tmp/auth_key_test_" + std::to_string(getpid());
+  std::filesystem::create_directories(dir);
+  const std::string good = dir + "/good.key", open_key = dir + "/open.key", shorty = dir + "/short.key";
+  ASSERT_EQ(MessageAuth::WriteNewKey(good), "");
+  EXPECT_EQ(MessageAuth::CheckKeyFile(good), "");
+  EXPECT_EQ(std::filesystem::status(good).permissions() & std::filesystem::perms::all,
+            std::filesystem::perms::owner_read | std::filesystem::perms::owner_write);
+  EXPECT_NE(MessageAuth::WriteNewKey(good).find("File exists"), std::string::npos) << "never overwrites a key";
+  std::ofstream(open_key) << std::string(40, 'k');
+  chmod(open_key.c_str(), 0644);
+  EXPECT_NE(MessageAuth::CheckKeyFile(open_key).find(open_key + ": readable by group or others (mode 0644)"),
+            std::string::npos);
+  std::ofstream(shorty) << std::string(31, 'k') << "\n";
+  chmod(shorty.c_str(), 0600);
+  EXPECT_NE(MessageAuth::CheckKeyFile(shorty).find(shorty + ": holds 31 bytes; a run key needs at least 32"),
+            std::string::npos);
+  EXPECT_NE(MessageAuth::CheckKeyFile(dir + "/missing.key").find("cannot read it"), std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MessageAuth, OnlyLoopbackUrlsMayRunWithoutAKey) {
+  EXPECT_FALSE(UrlLeavesHost("udpm://239.255.76.67:7667?ttl=0&recv_buf_size=16777216"));
+  EXPECT_FALSE(UrlLeavesHost("udpm://239.255.76.67:7667"));
+  EXPECT_FALSE(UrlLeavesHost("memq://"));
+  EXPECT_TRUE(UrlLeavesHost("udpm://239.255.76.67:7667?ttl=1"));
+  EXPECT_TRUE(UrlLeavesHost("udpm://239.255.76.67:7667?recv_buf_size=8388608&ttl=3"));
+  EXPECT_TRUE(UrlLeavesHost("tcpq://10.0.0.1:7700"));
 }
 
 }  // namespace

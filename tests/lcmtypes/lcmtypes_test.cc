@@ -246,7 +246,7 @@ TEST(LcmTypes, HostileLengthsAreRefusedWithoutAllocatingOrThrowing) {
   m.num_missing = 1;
   m.missing = {5};
   std::vector<uint8_t> bytes = Encode(m);
-  const size_t count_at = bytes.size() - 12;  // num_missing, one int32, then mac_size (0)
+  const size_t count_at = bytes.size() - 8;  // num_missing, then one int32
   bytes[count_at] = 0x7f;
   resend_t out{};
   EXPECT_LT(out.decode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);

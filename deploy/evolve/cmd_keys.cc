@@ -1,0 +1,25 @@
+// evolve keys: the keys of a run directory (the shared MAC key and the learner's and the
+// coordinator's signing key pairs), for launchers that start the processes themselves
+// (deploy/slurm/evolve_ttt.sbatch). `evolve ttt` makes them itself.
+#include <cstdio>
+
+#include "deploy/cli/flag_parser.h"
+#include "deploy/evolve/commands.h"
+#include "lcmtypes/role_keys.h"
+
+namespace evolve::cli {
+
+int Keys(int argc, char** argv) {
+  FlagParser flags("evolve keys",
+                   "Make a run directory's keys: run.key (shared MAC key, mode 0600) and keys/<role>.sign.{key,pub} "
+                   "for the learner and the coordinator. Existing keys are kept.");
+  flags.Add("out", "", "run directory", true);
+  if (!flags.Parse(argc, argv)) return 0;
+  const std::string why = MakeRunKeys(flags.Get("out"));
+  if (!why.empty()) throw UsageError("evolve keys: --out: " + why);
+  std::printf("%s/run.key, %s/keys/{learner,coordinator}.sign.{key,pub}\n", flags.Get("out").c_str(),
+              flags.Get("out").c_str());
+  return 0;
+}
+
+}  // namespace evolve::cli
