@@ -31,15 +31,15 @@ ActorNode::ActorNode(lcm::LCM* lcm, ActorNodeOptions options)
       critic_(lcm, options_.run_id, options_.sender),
       retransmit_(options_.retransmit) {
   subscriptions_.push_back(std::make_shared<TypedSubscription<job_t>>(
-      lcm_, RunChannel(options_.run_id, "JOB"), [this](const job_t& m) { OnJob(nullptr, "", &m); }, &malformed_, "coordinator"));
+      lcm_, RunChannel(options_.run_id, "JOB"), [this](const job_t& m) { OnJob(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<ack_t>>(
-      lcm_, ack_channel_, [this](const ack_t& m) { OnAck(nullptr, "", &m); }, &malformed_));
+      lcm_, ack_channel_, [this](const ack_t& m) { OnAck(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<chunk_t>>(
-      lcm_, RunChannel(options_.run_id, "WEIGHTS"), [this](const chunk_t& m) { OnWeights(nullptr, "", &m); }, &malformed_, "learner"));
+      lcm_, RunChannel(options_.run_id, "WEIGHTS"), [this](const chunk_t& m) { OnWeights(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "learner"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
-      lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_, "learner"));
+      lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "learner"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
-      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_, "coordinator"));
+      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
 }
 
 std::map<std::string, double> ActorNode::Counters() const {
@@ -63,10 +63,6 @@ std::map<std::string, double> ActorNode::Counters() const {
 }
 
 void ActorNode::OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t* m) {
-  if (m->run_id != options_.run_id) {
-    ++foreign_;
-    return;
-  }
   if (m->target != options_.sender) return;
   // Every copy is acknowledged: the first ack may be lost.
   PublishAck(lcm_, ack_channel_, options_.run_id, options_.sender, m->sender, m->seq);
@@ -87,15 +83,11 @@ void ActorNode::OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t
 }
 
 void ActorNode::OnAck(const lcm::ReceiveBuffer*, const std::string&, const ack_t* m) {
-  if (m->run_id != options_.run_id || m->target != options_.sender) return;
+  if (m->target != options_.sender) return;
   if (!retransmit_.Ack(m->seq)) ++acks_unknown_;
 }
 
 void ActorNode::OnWeights(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* m) {
-  if (m->run_id != options_.run_id) {
-    ++foreign_;
-    return;
-  }
   if (m->kind != "weights" || m->object_id <= newest_version_) return;
   if (!learner_.empty() && m->sender != learner_) {
     ++foreign_sender_;  // only the learner this actor follows may send it weights
@@ -113,10 +105,6 @@ void ActorNode::OnWeights(const lcm::ReceiveBuffer*, const std::string&, const c
 }
 
 void ActorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m) {
-  if (m->run_id != options_.run_id) {
-    ++foreign_;
-    return;
-  }
   // Follow one learner; another sender is taken only when that one has been silent for
   // a while (a restarted learner), never alongside it.
   if (!learner_.empty() && m->sender != learner_ && SecondsSince(last_status_) < kLearnerSilentS) {
@@ -135,10 +123,6 @@ void ActorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const le
 }
 
 void ActorNode::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
-  if (m->run_id != options_.run_id) {
-    ++foreign_;
-    return;
-  }
   if (m->done) {
     done_ = true;
     // The coordinator's end carries the final version: the learner's last status may come

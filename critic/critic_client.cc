@@ -15,14 +15,14 @@ CriticClient::CriticClient(lcm::LCM* lcm, std::string run_id, std::string sender
   request_channel_ = RunChannel(run_id_, "CRITIC_REQ");
   subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
       lcm_, RunChannel(run_id_, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); },
-      &malformed_));
+      &malformed_, RunScope{run_id_, nullptr}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<critic_reply_t>>(
       lcm_, RunChannel(run_id_, "CRITIC_REP"), [this](const critic_reply_t& m) { OnReply(nullptr, "", &m); },
-      &malformed_));
+      &malformed_, RunScope{run_id_, nullptr}));
 }
 
 void CriticClient::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* msg) {
-  if (msg->run_id != run_id_ || msg->role != "critic") return;
+  if (msg->role != "critic") return;
   if (msg->state == "stopping") {
     workers_.erase(msg->sender);
     return;
@@ -31,7 +31,7 @@ void CriticClient::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, co
 }
 
 void CriticClient::OnReply(const lcm::ReceiveBuffer*, const std::string&, const critic_reply_t* msg) {
-  if (msg->run_id != run_id_ || msg->target != sender_) return;
+  if (msg->target != sender_) return;
   replies_.emplace(msg->request_id, std::make_pair(static_cast<double>(msg->progress), msg->worker));
 }
 

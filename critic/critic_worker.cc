@@ -27,14 +27,14 @@ CriticWorker::CriticWorker(lcm::LCM* lcm, std::string run_id, std::string worker
   heartbeat_channel_ = RunChannel(run_id_, "HEARTBEAT");
   subscription_ = std::make_unique<TypedSubscription<critic_request_t>>(
       lcm_, RunChannel(run_id_, "CRITIC_REQ"), [this](const critic_request_t& m) { OnRequest(nullptr, "", &m); },
-      &dropped_);
+      &dropped_, RunScope{run_id_, &foreign_});
   last_heartbeat_ = Clock::now() - std::chrono::hours(1);
 }
 
 void CriticWorker::OnRequest(const lcm::ReceiveBuffer*, const std::string&, const critic_request_t* msg) {
   if (msg->worker != id_) return;  // addressed to another worker of the pool
   const int s = critic_.config().image;
-  if (msg->run_id != run_id_ || msg->height != s || msg->width != s || msg->channels != 6 ||
+  if (msg->height != s || msg->width != s || msg->channels != 6 ||
       msg->frame_size != s * s * 6 || static_cast<int>(msg->frame_a.size()) != msg->frame_size ||
       static_cast<int>(msg->frame_b.size()) != msg->frame_size) {
     ++dropped_;
@@ -111,6 +111,7 @@ void CriticWorker::PublishHeartbeat(const std::string& state) {
       {"latency_p50_ms", Percentile(0.5)},
       {"latency_p99_ms", Percentile(0.99)},
       {"dropped_malformed", static_cast<double>(dropped_)},
+      {"dropped_foreign_run", static_cast<double>(foreign_)},
       {"dropped_unauthenticated", static_cast<double>(MessageAuth::rejected())},
       {"dropped_replay", static_cast<double>(MessageAuth::replays())},
       {"queue", static_cast<double>(queue_.size())},

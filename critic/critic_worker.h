@@ -63,7 +63,7 @@ class CriticWorker {
   std::deque<Pending> queue_;
   ProgressCritic::Workspace ws_;
   ProgressCritic::Batch batch_;
-  long requests_ = 0, batches_ = 0, dropped_ = 0, heartbeats_ = 0, shed_ = 0;
+  long requests_ = 0, batches_ = 0, dropped_ = 0, heartbeats_ = 0, shed_ = 0, foreign_ = 0;
   std::shared_ptr<void> subscription_;  // decodes itself: undecodable requests count as dropped
   std::vector<double> latencies_ms_;  // recent, bounded
   Clock::time_point last_heartbeat_;

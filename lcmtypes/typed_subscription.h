@@ -34,19 +34,28 @@ bool SafeDecode(const void* data, size_t size, T* msg) {
   }
 }
 
+/// The run a subscription serves: a message of another run is dropped before its handler
+/// and counted in `*foreign` (when not null), the one meaning of dropped_foreign_run.
+/// An empty run id accepts every run (an observer such as `evolve monitor --run-id ""`).
+struct RunScope {
+  std::string run_id;
+  long* foreign = nullptr;
+};
+
 template <typename T>
 class TypedSubscription {
  public:
   using Handler = std::function<void(const T&)>;
   /// `malformed` (may be null) counts the messages that failed to decode; it must outlive
-  /// the subscription. With `signed_by` ("learner", "coordinator") and that role's public
+  /// the subscription. `scope` drops other runs' messages (see RunScope). With `signed_by` ("learner", "coordinator") and that role's public
   /// key known ($EVOLVE_ROLE_KEYS_DIR, role_keys.h), a message not signed by the role is
   /// dropped and counted (dropped_forged_role).
   TypedSubscription(lcm::LCM* lcm, const std::string& channel, Handler handler, long* malformed,
-                    const std::string& signed_by = "")
+                    RunScope scope = {}, const std::string& signed_by = "")
       : lcm_(lcm),
         handler_(std::move(handler)),
         malformed_(malformed),
+        scope_(std::move(scope)),
         role_key_(signed_by.empty() ? nullptr : TrustedRoleKey(signed_by)) {
     sub_ = lcm_->subscribe(channel, &TypedSubscription::On, this);
   }
@@ -72,6 +81,10 @@ class TypedSubscription {
       if (malformed_) ++*malformed_;
       return;
     }
+    if (!scope_.run_id.empty() && msg.run_id != scope_.run_id) {
+      if (scope_.foreign) ++*scope_.foreign;
+      return;
+    }
     if (auth.enabled()) {
       std::string sender;
       if constexpr (requires { msg.sender; }) sender = msg.sender;
@@ -85,6 +98,7 @@ class TypedSubscription {
   lcm::LCM* lcm_;
   Handler handler_;
   long* malformed_;
+  RunScope scope_;
   lcm::Subscription* sub_ = nullptr;
   const uint8_t* role_key_;  ///< Ed25519 public key of the role that must sign, or null
   ReplayGuard guard_;

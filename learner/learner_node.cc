@@ -40,13 +40,13 @@ LearnerNode::LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params,
     throw std::invalid_argument("learner parameters: " + std::to_string(params_.size()) + " != the policy's " +
                                 std::to_string(policy.num_params()));
   subscriptions_.push_back(std::make_shared<TypedSubscription<chunk_t>>(
-      lcm_, RunChannel(options_.run_id, "ROLLOUT"), [this](const chunk_t& m) { OnChunk(nullptr, "", &m); }, &malformed_));
+      lcm_, RunChannel(options_.run_id, "ROLLOUT"), [this](const chunk_t& m) { OnChunk(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<resend_t>>(
-      lcm_, RunChannel(options_.run_id, "RESEND"), [this](const resend_t& m) { OnResend(nullptr, "", &m); }, &malformed_));
+      lcm_, RunChannel(options_.run_id, "RESEND"), [this](const resend_t& m) { OnResend(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
-      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_, "coordinator"));
+      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
-      lcm_, RunChannel(options_.run_id, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_));
+      lcm_, RunChannel(options_.run_id, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
 }
 
 std::map<std::string, double> LearnerNode::Counters() const {
@@ -68,10 +68,6 @@ std::map<std::string, double> LearnerNode::Counters() const {
 }
 
 void LearnerNode::OnChunk(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* m) {
-  if (m->run_id != options_.run_id) {
-    ++foreign_;
-    return;
-  }
   if (m->kind != "rollout") return;
   std::vector<uint8_t> bytes;
   if (rollouts_.Add(*m, &bytes) != ChunkAssembler::Result::kComplete) return;
@@ -209,10 +205,6 @@ void LearnerNode::Broadcast() {
 }
 
 void LearnerNode::OnResend(const lcm::ReceiveBuffer*, const std::string&, const resend_t* m) {
-  if (m->run_id != options_.run_id) {
-    ++foreign_;
-    return;
-  }
   if (m->target != options_.sender || m->kind != "weights" || !weight_chunks_) return;
   ++resends_served_;
   // Coalesced: answered with every other request of the interval (ServeResends). Only the
@@ -226,15 +218,11 @@ void LearnerNode::ServeResends() {
 }
 
 void LearnerNode::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
-  if (m->run_id != options_.run_id) {
-    ++foreign_;
-    return;
-  }
   if (m->done) run_done_ = true;
 }
 
 void LearnerNode::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* m) {
-  if (m->run_id != options_.run_id || m->role != "actor") return;
+  if (m->role != "actor") return;
   if (m->state == "stopping") {
     actor_seen_.erase(m->sender);
     return;

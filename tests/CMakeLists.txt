@@ -3,7 +3,7 @@ include(GoogleTest)
 
 function(evolve_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE evolve_cpu_check GTest::gtest GTest::gtest_main)
   # A GTEST_SKIP shows as skipped in ctest (not as passed), so .ci/run can count it.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
@@ -115,3 +115,6 @@ target_link_libraries(atomic_file_test PRIVATE evolve_nn)
 
 evolve_test(resend_test lcmtypes/resend_coalescer_test.cc)
 target_link_libraries(resend_test PRIVATE evolve_learner)
+
+evolve_test(run_plan_test coordinator/run_plan_test.cc)
+target_link_libraries(run_plan_test PRIVATE evolve_plan)

@@ -36,11 +36,14 @@ RunMonitor::RunMonitor(lcm::LCM* lcm, std::string run_id, double silent_after_s)
     return run_id_.empty() ? "EVOLVE_.*_" + noun : RunChannel(run_id_, noun);
   };
   subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
-      lcm, channel("HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_));
+      lcm, channel("HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_,
+      RunScope{run_id_, nullptr}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
-      lcm, channel("STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_));
+      lcm, channel("STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_,
+      RunScope{run_id_, nullptr}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
-      lcm, channel("STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_));
+      lcm, channel("STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_,
+      RunScope{run_id_, nullptr}));
 }
 
 void RunMonitor::Seen(int64_t utime) {
@@ -49,7 +52,6 @@ void RunMonitor::Seen(int64_t utime) {
 }
 
 void RunMonitor::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* m) {
-  if (!run_id_.empty() && m->run_id != run_id_) return;
   Seen(m->utime);
   Process& p = runs_[m->run_id].processes[m->sender];
   if (p.first_utime == 0) {
@@ -60,7 +62,6 @@ void RunMonitor::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, cons
 }
 
 void RunMonitor::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
-  if (!run_id_.empty() && m->run_id != run_id_) return;
   Seen(m->utime);
   Run& r = runs_[m->run_id];
   if (!r.has_stage || m->utime >= r.stage.utime) r.stage = *m;
@@ -68,7 +69,6 @@ void RunMonitor::OnStage(const lcm::ReceiveBuffer*, const std::string&, const st
 }
 
 void RunMonitor::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m) {
-  if (!run_id_.empty() && m->run_id != run_id_) return;
   Seen(m->utime);
   Run& r = runs_[m->run_id];
   if (!r.has_status || m->utime >= r.status.utime) r.status = *m;

@@ -179,7 +179,7 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
   if (lcm.good())
     status = std::make_unique<TypedSubscription<learner_status_t>>(
         &lcm, RunChannel(l.run_id, "STATUS"), [&](const learner_status_t& m) { watch.On(nullptr, "", &m); },
-        &malformed, "learner");
+        &malformed, RunScope{l.run_id, nullptr}, "learner");
   std::unique_ptr<ProgressBar> bar;
   if (verbose) bar = std::make_unique<ProgressBar>("ttt " + l.config.suite, l.config.iterations);
   size_t shown = 0;
