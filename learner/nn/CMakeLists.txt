@@ -3,4 +3,6 @@ add_library(evolve_nn atomic_file.cc linear.cc conv2d.cc layer_norm.cc embedding
   categorical.cc adam.cc checkpoint.cc)
 target_include_directories(evolve_nn PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_nn PUBLIC Eigen3::Eigen)
-target_compile_options(evolve_nn PUBLIC -march=x86-64-v3)
+# The network library and what uses it contract a * b + c into FMA (as when it alone was
+# built for x86-64-v3); the rest of the build does not (see the top CMakeLists.txt).
+target_compile_options(evolve_nn PUBLIC -ffp-contract=fast)
