@@ -2,6 +2,7 @@
 // coordinator's signing key pairs), for launchers that start the processes themselves
 // (deploy/slurm/evolve_ttt.sbatch). `evolve ttt` makes them itself.
 #include <cstdio>
+#include <filesystem>
 
 #include "deploy/cli/flag_parser.h"
 #include "deploy/evolve/commands.h"
@@ -15,6 +16,9 @@ int Keys(int argc, char** argv) {
                    "for the learner and the coordinator. Existing keys are kept.");
   flags.Add("out", "", "run directory", true);
   if (!flags.Parse(argc, argv)) return 0;
+  std::error_code ec;
+  std::filesystem::create_directories(flags.Get("out"), ec);
+  if (ec) throw UsageError("evolve keys: --out: cannot create " + flags.Get("out") + ": " + ec.message());
   const std::string why = MakeRunKeys(flags.Get("out"));
   if (!why.empty()) throw UsageError("evolve keys: --out: " + why);
   std::printf("%s/run.key, %s/keys/{learner,coordinator}.sign.{key,pub}\n", flags.Get("out").c_str(),

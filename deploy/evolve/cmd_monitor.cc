@@ -43,6 +43,9 @@ int Monitor(int argc, char** argv) {
   if (!lcm.good()) throw std::runtime_error("LCM did not start on '" + url + "'");
   RunMonitor monitor(&lcm, run_id, flags.GetDouble("silent-after", 0.1, 3600));
   InstallStopSignals();
+  // Subscribed from here on: the line a script (or a test) can wait for.
+  std::fprintf(stderr, "evolve monitor: listening for %s on %s\n", run_id.empty() ? "every run" : ("run " + run_id).c_str(),
+               url.c_str());
   const bool tty = isatty(1);
   const auto start = std::chrono::steady_clock::now();
   auto last_draw = start;

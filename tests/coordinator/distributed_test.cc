@@ -100,6 +100,18 @@ class DistributedTest : public ::testing::Test {
   }
 
   // Everything a finished run must show; `actors` that finished must hold the final weights.
+  // Waits until `file` (a process's log) holds `text`: a readiness line, instead of a
+  // fixed sleep. False after `timeout_s`.
+  static bool WaitForText(const fs::path& file, const std::string& text, double timeout_s) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < deadline) {
+      std::ifstream f(file);
+      const std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      if (all.find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
   // processes.json for a run whose processes this test started itself: each process's real
   // exit, so that CheckRun sees them; the ones the test killed on purpose are marked.
   static void RecordExits(const ProcessGroup& g, const fs::path& run, const std::set<size_t>& killed = {}) {
@@ -726,7 +738,7 @@ TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
                               {EVOLVE_BIN_DIR "/evolve", "monitor", "--lcm-url", Url(), "--run-id", run_id_,
                                "--json", dir_ / "live.json"},
                               dir_ / "live.txt");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(WaitForText(dir_ / "live.txt", "evolve monitor: listening", 30)) << "the live monitor never subscribed";
   std::vector<std::string> args = TttArgs(2, 1);
   args.push_back("--log");
   const size_t ttt = g.Spawn("ttt", args, dir_ / "ttt.log");
@@ -740,7 +752,7 @@ TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
                                   {EVOLVE_BIN_DIR "/evolve", "monitor", "--lcm-url", replay_url, "--run-id", run_id_,
                                    "--json", dir_ / "replay.json"},
                                   dir_ / "replay.txt");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(WaitForText(dir_ / "replay.txt", "evolve monitor: listening", 30)) << "the replay monitor never subscribed";
   const size_t player = g.Spawn("lcm-logplayer",
                                 {"/usr/bin/lcm-logplayer", "--lcm-url=" + replay_url, dir_ / "run" / "lcm.log"},
                                 dir_ / "player.txt");
@@ -767,7 +779,7 @@ TEST_F(DistributedTest, JavaTypesDecodeEveryChannelOfALiveRun) {
   ProcessGroup g;
   const size_t java = g.Spawn("java", {EVOLVE_JAVA, "-cp", EVOLVE_JAVA_CLASSPATH, "DecodeRun", Url(), run_id_, "120"},
                               dir_ / "java.txt");
-  std::this_thread::sleep_for(std::chrono::seconds(2));  // the JVM starts
+  ASSERT_TRUE(WaitForText(dir_ / "java.txt", "subscribed", 60)) << "the Java subscriber never subscribed";
   const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
   ASSERT_TRUE(g.Wait(ttt, 240));
   ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";

@@ -115,5 +115,28 @@ mkdir -p "$tmp/empty"
 expect_fail "ttt resume of nothing" "holds no run to continue" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --critic "$tmp/c.ckpt" --out "$tmp/empty" --resume
 [ ! -e "$tmp/prev/config.json" ] && ok "a refused run directory is left untouched" || bad "the refused run directory was written"
 
+# Without a run key a process refuses a URL that can leave the host; a key file must be
+# private and long enough (checked before anything starts).
+expect_fail "keyless on ttl=1" "can leave this host and no run key is set" env -u EVOLVE_AUTH_KEY_FILE "$bin/evolve-actor" --run-id r --lcm-url "udpm://239.255.76.99:7799?ttl=1"
+expect_fail "critic keyless on ttl=1" "can leave this host" env -u EVOLVE_AUTH_KEY_FILE "$bin/evolve-critic" --run-id r --critic "$tmp/c.ckpt" --lcm-url "udpm://239.255.76.99:7799?ttl=1"
+head -c 40 /dev/urandom | od -An -tx1 | tr -d ' \n' > "$tmp/open.key"; chmod 644 "$tmp/open.key"
+expect_fail "group-readable key" "open.key: readable by group or others (mode 0644)" env EVOLVE_AUTH_KEY_FILE="$tmp/open.key" "$bin/evolve-actor" --run-id r --lcm-url "udpm://239.255.76.99:7799?ttl=0"
+printf 'short' > "$tmp/short.key"; chmod 600 "$tmp/short.key"
+expect_fail "short key" "short.key: holds 5 bytes; a run key needs at least 32" env EVOLVE_AUTH_KEY_FILE="$tmp/short.key" "$bin/evolve-learner" --run-id r --policy "$tmp/p.ckpt" --lcm-url "udpm://239.255.76.99:7799?ttl=0"
+"$evolve" keys --out "$tmp/keys_run" > /dev/null && [ "$(stat -c %a "$tmp/keys_run/run.key")" = 600 ] && [ "$(stat -c %a "$tmp/keys_run/keys/learner.sign.key")" = 600 ] \
+  && [ -s "$tmp/keys_run/keys/coordinator.sign.pub" ] && ok "evolve keys" || bad "evolve keys"
+# Every binary checks the CPU at start (before main): a missing feature is a message naming
+# it and the option to rebuild with, exit 70, never SIGILL. The check's own test hook plays
+# the CPU that lacks AVX2 (an x86-64-v3 build needs it).
+for b in "$evolve" "$bin/evolve-learner" "$bin/evolve-critic"; do
+  EVOLVE_CPU_PRETEND_MISSING=avx2 "$b" --help >"$tmp/out" 2>"$tmp/err"; rc=$?
+  if [ "$rc" -eq 70 ] && grep -q "needs the CPU feature avx2" "$tmp/err" && grep -q "cmake -DEVOLVE_ARCH=x86-64" "$tmp/err"; then
+    ok "cpu check $(basename "$b")"
+  elif ! grep -q "EVOLVE_CPU_FEATURE(\"avx2\")" "$bin/../evolve_cpu_features.h"; then
+    ok "cpu check $(basename "$b") (this build needs no avx2)"
+  else
+    bad "cpu check $(basename "$b"): exit $rc"; cat "$tmp/err"
+  fi
+done
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

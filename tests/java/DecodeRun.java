@@ -51,6 +51,8 @@ public class DecodeRun implements LCMSubscriber {
     LCM lcm = new LCM(args[0]);
     DecodeRun d = new DecodeRun(args[1]);
     lcm.subscribe("EVOLVE_" + args[1].toUpperCase() + "_.*", d);
+    System.out.println("subscribed");  // the readiness line the test waits for
+    System.out.flush();
     // Until the run has ended (and a second more for its last messages), or SECONDS.
     final long end = System.currentTimeMillis() + (long) (Double.parseDouble(args[2]) * 1000);
     while (System.currentTimeMillis() < end && (d.doneAt == 0 || System.currentTimeMillis() < d.doneAt + 1000))
