@@ -110,9 +110,11 @@ const uint8_t* TrustedRoleKey(const std::string& role) {
   return it->second.data();
 }
 
-std::string MakeRunKeys(const std::string& run_dir) {
+std::string MakeRunKeys(const std::string& run_dir, bool with_run_key) {
   const std::string key = run_dir + "/run.key";
-  std::string why = access(key.c_str(), F_OK) == 0 ? MessageAuth::CheckKeyFile(key) : MessageAuth::WriteNewKey(key);
+  std::string why;
+  if (with_run_key)
+    why = access(key.c_str(), F_OK) == 0 ? MessageAuth::CheckKeyFile(key) : MessageAuth::WriteNewKey(key);
   if (!why.empty()) return why;
   const std::string keys = run_dir + "/keys";
   if (::mkdir(keys.c_str(), 0755) != 0 && errno != EEXIST) return "cannot create " + keys + ": " + std::strerror(errno);

@@ -33,9 +33,9 @@ const uint8_t* TrustedRoleKey(const std::string& role);
 /// the reason.
 std::string WriteNewFile(const std::string& path, const std::string& text, unsigned mode);
 
-/// Everything a new run directory needs: run.key (the shared MAC key) and keys/ with the
-/// learner's and the coordinator's key pairs; existing files are kept (a resumed run).
-/// Returns "" or the reason.
-std::string MakeRunKeys(const std::string& run_dir);
+/// Everything a new run directory needs: run.key (the shared MAC key; not with
+/// `with_run_key` false, when the user gave one) and keys/ with the learner's and the
+/// coordinator's key pairs; existing files are kept (a resumed run). Returns "" or the reason.
+std::string MakeRunKeys(const std::string& run_dir, bool with_run_key = true);
 
 }  // namespace evolve

@@ -61,7 +61,7 @@ std::map<std::string, double> LearnerNode::Counters() const {
           {"dropped_unauthenticated", double(MessageAuth::rejected())},
           {"dropped_replay", double(MessageAuth::replays())},
           {"dropped_forged_role", double(MessageAuth::forged_role())},
-          {"resends_served", double(resends_served_)},
+          {"resends_served", double(resends_.requests())},
           {"resend_rebroadcasts", double(resends_.rebroadcasts())},
           {"weight_chunks_sent", double(sender_->chunks_sent())},
           {"groups_open", double(groups_.size())}};
@@ -206,7 +206,6 @@ void LearnerNode::Broadcast() {
 
 void LearnerNode::OnResend(const lcm::ReceiveBuffer*, const std::string&, const resend_t* m) {
   if (m->target != options_.sender || m->kind != "weights" || !weight_chunks_) return;
-  ++resends_served_;
   // Coalesced: answered with every other request of the interval (ServeResends). Only the
   // newest version is kept: an actor asking for an older one gets the newest whole.
   resends_.Request(m->object_id, m->missing, Clock::now());

@@ -138,7 +138,7 @@ class LearnerNode {
   ResendCoalescer resends_;
   int64_t version_ = 0, checksum_ = 0, next_seq_ = 1;
   bool run_done_ = false;
-  long accepted_ = 0, duplicate_ = 0, stale_ = 0, invalid_ = 0, refused_ = 0, foreign_ = 0, resends_served_ = 0;
+  long accepted_ = 0, duplicate_ = 0, stale_ = 0, invalid_ = 0, refused_ = 0, foreign_ = 0;
   std::chrono::steady_clock::time_point last_status_{};
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;

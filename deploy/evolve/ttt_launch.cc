@@ -109,18 +109,10 @@ void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
   // that is not --insecure; each secret key goes to its own process only (--sign-key).
   const char* given = std::getenv("EVOLVE_AUTH_KEY_FILE");
   if (!l.insecure) {
-    if (!(given && *given) && !std::getenv("EVOLVE_AUTH_KEY")) {
-      const std::string key = l.out + "/run.key";
-      const std::string why =
-          access(key.c_str(), F_OK) == 0 ? MessageAuth::CheckKeyFile(key) : MessageAuth::WriteNewKey(key);
-      if (!why.empty()) throw UsageError(program + ": " + why);
-      setenv("EVOLVE_AUTH_KEY_FILE", key.c_str(), 1);
-    }
-    const std::string keys = l.out + "/keys";
-    mkdir(keys.c_str(), 0755);
-    for (const char* role : kSignedRoles)
-      if (const std::string why = WriteRoleKeyPair(keys, role); !why.empty()) throw UsageError(program + ": " + why);
-    setenv("EVOLVE_ROLE_KEYS_DIR", keys.c_str(), 1);
+    const bool make_key = !(given && *given) && !std::getenv("EVOLVE_AUTH_KEY");
+    if (const std::string why = MakeRunKeys(l.out, make_key); !why.empty()) throw UsageError(program + ": " + why);
+    if (make_key) setenv("EVOLVE_AUTH_KEY_FILE", (l.out + "/run.key").c_str(), 1);
+    setenv("EVOLVE_ROLE_KEYS_DIR", (l.out + "/keys").c_str(), 1);
   }
   std::string error;
   if (!nn::AtomicWriteFile(l.out + "/config.json", l.config.ToJson() + "\n", &error) ||
