@@ -7,6 +7,7 @@
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/scripted_expert.h"
+#include "actor/frame_recorder.h"
 #include "actor/policy_rollout.h"
 #include "learner/observation.h"
 
@@ -16,27 +17,6 @@ namespace {
 constexpr int kRenderSize = 128;
 
 enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
-
-// Appends the current frame of both cameras, downsampled, to one rollout; the render
-// buffers are kept across frames.
-class FrameRecorder {
- public:
-  FrameRecorder(SceneRenderer& renderer, ValidationRollout* r)
-      : renderer_(renderer), r_(r), small_(static_cast<size_t>(r->image) * r->image * 3) {}
-  void Record(const SimEnv& env) {
-    renderer_.Render(env.data(), "agentview", &a_);
-    renderer_.Render(env.data(), "eye_in_hand", &e_);
-    DownsampleImage(a_.data(), kRenderSize, r_->image, small_.data());
-    r_->agentview.push_back(small_);
-    DownsampleImage(e_.data(), kRenderSize, r_->image, small_.data());
-    r_->eye_in_hand.push_back(small_);
-  }
-
- private:
-  SceneRenderer& renderer_;
-  ValidationRollout* r_;
-  std::vector<uint8_t> a_, e_, small_;
-};
 
 // The fraction of the goal's predicates that hold (1 on success).
 double FinalProgress(const SimEnv& env, bool success) {
@@ -55,7 +35,7 @@ ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_
   r.instruction = env.task().instruction;
   r.image = o.image;
   r.kind = "policy";
-  FrameRecorder recorder(renderer, &r);
+  FrameRecorder recorder(renderer, kRenderSize, r.image, &r.agentview, &r.eye_in_hand);
   recorder.Record(env);
   PolicyRollout rollout(*o.policy, env, renderer);
   RolloutOptions ro;
@@ -104,7 +84,7 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
   r.image = image;
   r.kind = kind == Perturbation::kNone ? "expert" : kind == Perturbation::kDrop ? "drop"
            : kind == Perturbation::kWrongTarget ? "wrong-target" : "stall";
-  FrameRecorder recorder(renderer, &r);
+  FrameRecorder recorder(renderer, kRenderSize, r.image, &r.agentview, &r.eye_in_hand);
   auto record = [&] { recorder.Record(env); };
   record();
   bool dropped = false;
@@ -148,11 +128,9 @@ std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const 
   uint64_t next_init = 0;
   int failure_turn = 0, turn_tries = 0;
   for (int t = 0; t < tasks; ++t) {
-    std::string error;
-    auto env = SimEnv::Create(suite.tasks[t], &error, kRenderSize);
-    if (!env) throw std::runtime_error(error);
-    auto renderer = SceneRenderer::Create(env->model(), kRenderSize, &error);
-    if (!renderer) throw std::runtime_error(error);
+    RecordingScene scene = RecordingScene::Create(suite.tasks[t], kRenderSize);
+    SimEnv* env = scene.env.get();
+    SceneRenderer* renderer = scene.renderer.get();
     const int want_ok = o.successes / tasks + (t < o.successes % tasks);
     const int want_fail = o.failures / tasks + (t < o.failures % tasks);
     int ok = 0, fail = 0, attempts = 0;

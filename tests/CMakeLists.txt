@@ -41,6 +41,9 @@ target_link_libraries(policy_test PRIVATE evolve_sft)
 evolve_test(rollout_test actor/policy_rollout_test.cc)
 target_link_libraries(rollout_test PRIVATE evolve_rollout)
 
+evolve_test(critic_failures_test actor/critic_failures_test.cc)
+target_link_libraries(critic_failures_test PRIVATE evolve_validation)
+
 evolve_test(progress_test critic/progress_estimator_test.cc)
 target_link_libraries(progress_test PRIVATE evolve_progress)
 

@@ -38,6 +38,8 @@ class ScriptedExpert {
   const Action& last_command() const { return command_; }
   /// True once every skill of the plan has run.
   bool done() const { return skill_ >= plan_.size(); }
+  /// Index into the plan of the skill behind the last Act() (the plan's size once done()).
+  size_t skill_index() const { return skill_; }
   /// Name of the current phase, for debugging ("pick_place:descend").
   std::string phase_name() const;
 

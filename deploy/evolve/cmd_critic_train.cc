@@ -1,6 +1,12 @@
-// evolve critic-train: the progress critic, from demonstrations only.
+// evolve critic-train: the progress critic, from demonstrations and (optionally) labelled
+// perturbed-expert failures of the critic's own init states.
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <map>
+#include <set>
+
+#include "actor/critic_failures.h"
+#include "actor/sim/demo_dataset.h"
 
 #include "actor/sim/suites.h"
 #include "critic/critic_trainer.h"
@@ -13,10 +19,18 @@ namespace evolve::cli {
 
 int CriticTrain(int argc, char** argv) {
   const std::string prog = "evolve critic-train";
-  FlagParser flags(prog, "Train the progress critic from demonstrations (time-progress labels, reversed and equal pairs).");
+  FlagParser flags(prog,
+                   "Train the progress critic from demonstrations (time-progress labels, reversed and equal pairs), "
+                   "perturbed-expert failures with truthful progress labels, and mismatched instructions.");
   flags.Add("data", "", "demonstration files (HDF5), comma-separated", true);
   flags.Add("exclude-suite", "", "keep this suite's demonstrations out (cross-task experiments)");
   flags.Add("out", "", "output critic checkpoint", true);
+  flags.Add("failures-per-task", "0",
+            "perturbed-expert failure rollouts (stall, drop, wrong target) per task of each suite of the data, "
+            "from the critic's init states, [0, 1000]");
+  flags.Add("failure-fraction", "0.3", "share of pairs drawn from the failures, [0, 0.9]");
+  flags.Add("mismatch-fraction", "0", "share of pairs under another task's instruction (label 0), [0, 0.5]");
+  flags.Add("failure-seed", "0", "selects the failures' init states and perturbations, [0, 3]");
   AddTrainingFlags(&flags, "4000");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string out = flags.Get("out");
@@ -36,6 +50,14 @@ int CriticTrain(int argc, char** argv) {
   o.lr = t.lr;
   o.threads = t.threads;
   o.seed = t.seed;
+  o.failure_fraction = flags.GetDouble("failure-fraction", 0.0, 0.9);
+  o.mismatch_fraction = flags.GetDouble("mismatch-fraction", 0.0, 0.5);
+  if (o.failure_fraction + o.mismatch_fraction >= 0.95) {
+    throw UsageError(prog + ": --failure-fraction plus --mismatch-fraction must stay below 0.95, got " +
+                     std::to_string(o.failure_fraction + o.mismatch_fraction));
+  }
+  const int failures_per_task = static_cast<int>(flags.GetInt("failures-per-task", 0, 1000));
+  const uint64_t failure_seed = static_cast<uint64_t>(flags.GetInt("failure-seed", 0, 3));
   ProgressCritic critic;
   const std::vector<std::string> paths = SplitList(flags.Get("data"));
   SftDataset data;
@@ -46,14 +68,50 @@ int CriticTrain(int argc, char** argv) {
   }
   std::printf("critic-train: %d demonstrations, %zu frames%s, critic %d parameters\n", data.num_demos(),
               data.frames().size(), exclude.empty() ? "" : (" (without " + exclude + ")").c_str(), critic.num_params());
+  // The suites of the data (less the excluded one) get failure rollouts of their own tasks.
+  std::vector<LabelledRollout> failures;
+  std::set<std::string> suites;
+  if (failures_per_task > 0) {
+    for (const auto& path : paths) {
+      std::string error;
+      auto reader = DemoReader::Open(path, &error);
+      if (!reader) throw UsageError(prog + ": --data: " + error);
+      const auto info = nlohmann::json::parse(reader->problem_info(), nullptr, false);
+      if (info.is_discarded() || !info.contains("suite") || !info["suite"].is_string()) {
+        throw UsageError(prog + ": --data: " + path + " names no suite in its problem_info; failures need one");
+      }
+      if (info["suite"] != exclude) suites.insert(info["suite"].get<std::string>());
+    }
+    for (const auto& name : suites) {
+      const SuiteSpec& suite = FindSuite(name);
+      ProgressBar fbar("critic failures " + name, failures_per_task * static_cast<long>(suite.tasks.size()));
+      auto made = BuildCriticFailures(suite, {.per_task = failures_per_task, .image = critic.config().image,
+                                              .seed = failure_seed},
+                                      [&](int, int) { fbar.Add(); });
+      fbar.Finish();
+      std::map<std::string, int> kinds;
+      size_t frames = 0;
+      for (const auto& r : made) {
+        ++kinds[r.kind];
+        frames += r.frames();
+      }
+      std::printf("critic-train: %s failures: %zu rollouts, %zu frames (", name.c_str(), made.size(), frames);
+      for (const auto& [kind, n] : kinds) std::printf(" %s %d", kind.c_str(), n);
+      std::printf(" )\n");
+      for (auto& r : made) failures.push_back(std::move(r));
+    }
+  }
   nn::Vec params;
   critic.Init(&params, o.seed);
-  CriticTrainer trainer(critic, data, o);
+  CriticTrainer trainer(critic, data, o, &failures);
   ProgressBar bar("critic-train", o.steps);
   const float final_loss = trainer.Train(&params, SmoothedLossProgress(&bar, "mse"));
   bar.Finish();
   nlohmann::json meta = {{"kind", "critic"}, {"data", paths}, {"exclude_suite", exclude}, {"demos", data.num_demos()},
-                         {"steps", o.steps}, {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_mse", final_loss}};
+                         {"steps", o.steps}, {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_mse", final_loss},
+                         {"failures_per_task", failures_per_task}, {"failure_rollouts", failures.size()},
+                         {"failure_fraction", o.failure_fraction}, {"failure_seed", failure_seed},
+                         {"mismatch_fraction", o.mismatch_fraction}};
   std::string error;
   if (!nn::SaveCheckpoint(out, {critic.architecture(), params, {}, meta.dump()}, &error)) throw std::runtime_error(error);
   std::printf("critic-train: final mse %.4f (of c/100), %.0f pairs/s on %d threads; wrote %s\n", final_loss,
