@@ -18,14 +18,6 @@ constexpr int kRenderSize = 128;
 
 enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
 
-// The fraction of the goal's predicates that hold (1 on success).
-double FinalProgress(const SimEnv& env, bool success) {
-  if (success) return 1.0;
-  int holding = 0;
-  for (const auto& p : env.task().goal) holding += PredicateHolds(p, env);
-  return static_cast<double>(holding) / env.task().goal.size();
-}
-
 // One rollout of the weak policy, sampled, every frame recorded; the oracle labels it.
 ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init_seed,
                                    const ValidationOptions& o) {
@@ -47,7 +39,7 @@ ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_
     recorder.Record(e);
     return r.success = TaskSucceeded(e);
   });
-  r.final_progress = FinalProgress(env, r.success);
+  r.final_progress = (r.success ? 1.0 : GoalProgress(env));
   return r;
 }
 
@@ -112,7 +104,7 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
       record();
     }
   }
-  r.final_progress = FinalProgress(env, r.success);
+  r.final_progress = (r.success ? 1.0 : GoalProgress(env));
   return r;
 }
 

@@ -13,7 +13,7 @@ packages=(build-essential cmake pkg-config
   libegl-dev libegl-mesa0 libgl-dev libgl1-mesa-dri
   libhdf5-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev default-jdk-headless
-  iproute2 iptables clang
+  iproute2 iptables clang gnuplot-nox
   slurmctld slurmd slurm-client munge)
 
 missing=()

@@ -12,8 +12,9 @@ add_library(evolve_sft sft_dataset.cc sft_trainer.cc)
 target_include_directories(evolve_sft PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_sft PUBLIC evolve_policy evolve_sim)
 
-# What travels between learner and actors: rollouts (rollout_t) and weight broadcasts.
-add_library(evolve_wire rollout_codec.cc weights_payload.cc)
+# What travels between learner and actors: rollouts (rollout_t) and weight broadcasts; and
+# the run's rollout log (what the offline audit replays).
+add_library(evolve_wire rollout_codec.cc weights_payload.cc rollout_log.cc)
 target_include_directories(evolve_wire PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_wire PUBLIC evolve_policy evolve_lcmtypes)
 

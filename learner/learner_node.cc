@@ -47,6 +47,7 @@ LearnerNode::LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params,
       lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
       lcm_, RunChannel(options_.run_id, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
+  if (!options_.out_dir.empty()) rollout_log_ = std::make_unique<RolloutLog>(options_.out_dir + "/rollouts.jsonl");
 }
 
 std::map<std::string, double> LearnerNode::Counters() const {
@@ -62,6 +63,8 @@ std::map<std::string, double> LearnerNode::Counters() const {
           {"dropped_replay", double(MessageAuth::replays())},
           {"dropped_forged_role", double(MessageAuth::forged_role())},
           {"resends_served", double(resends_.requests())},
+          {"rollouts_logged", double(rollout_log_ ? rollout_log_->written() : 0)},
+          {"rollout_log_failures", double(rollout_log_ ? rollout_log_->failed() : 0)},
           {"resend_rebroadcasts", double(resends_.rebroadcasts())},
           {"weight_chunks_sent", double(sender_->chunks_sent())},
           {"groups_open", double(groups_.size())}};
@@ -137,6 +140,25 @@ void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::st
   member.critic_calls = m.critic_calls;
   accepted_jobs_.Insert(m.job_id);
   accepted_order_.push_back(m.job_id);
+  if (rollout_log_) {
+    RolloutLogEntry e;
+    e.job_id = m.job_id;
+    e.group_id = m.group_id;
+    e.member = m.member;
+    e.suite = m.suite;
+    e.task = m.task;
+    e.init_seed = m.init_seed;
+    e.weight_version = m.weight_version;
+    e.learner_version = version_;
+    e.temperature = m.temperature;
+    e.reward = m.reward;
+    e.reward_mode = m.reward_mode;
+    e.critic_calls = m.critic_calls;
+    e.steps = m.steps;
+    e.unstable = m.unstable;
+    e.action_tokens.assign(m.action_tokens.begin(), m.action_tokens.end());
+    rollout_log_->Append(e);
+  }
   ++accepted_;
   g.members.emplace(m.member, std::move(member));
   if (static_cast<int>(g.members.size()) == g.size) ready_.push_back(m.group_id);

@@ -37,6 +37,7 @@
 #include "lcmtypes/paced_sender.h"
 #include "lcmtypes/resend_coalescer.h"
 #include "learner/nn/adam.h"
+#include "learner/rollout_log.h"
 #include "learner/rollout_record.h"
 #include "learner/vla_policy.h"
 
@@ -45,7 +46,7 @@ namespace evolve {
 struct LearnerNodeOptions {
   std::string run_id;
   std::string sender;
-  std::string out_dir;          ///< checkpoints and learner_state.json ("" : none)
+  std::string out_dir;          ///< checkpoints, learner_state.json and rollouts.jsonl ("" : none)
   float lr = 1e-5f;
   float clip_norm = 1.0f;
   int epochs = 1;
@@ -126,6 +127,7 @@ class LearnerNode {
   ChunkAssembler rollouts_{64};
   DedupWindow<int64_t> accepted_jobs_{1 << 20};
   std::vector<int64_t> accepted_order_;  // every accepted job id, for the checkpoint
+  std::unique_ptr<RolloutLog> rollout_log_;  // every accepted rollout, for the offline audit
   std::map<int64_t, Group> groups_;
   std::deque<int64_t> ready_;          // complete groups waiting for the update worker
   std::future<void> update_;           // the update in flight

@@ -38,7 +38,7 @@ target_link_libraries(nn_test PRIVATE evolve_nn)
 evolve_test(policy_test learner/policy_test.cc)
 target_link_libraries(policy_test PRIVATE evolve_sft)
 
-evolve_test(rollout_test actor/policy_rollout_test.cc)
+evolve_test(rollout_test actor/policy_rollout_test.cc actor/rollout_replay_test.cc actor/rollout_audit_test.cc)
 target_link_libraries(rollout_test PRIVATE evolve_rollout)
 
 evolve_test(critic_failures_test actor/critic_failures_test.cc)
@@ -70,7 +70,7 @@ target_link_libraries(delivery_test PRIVATE evolve_lcm)
 evolve_test(ttt_config_test coordinator/ttt_config_test.cc)
 target_link_libraries(ttt_config_test PRIVATE evolve_run_config)
 
-evolve_test(wire_test learner/wire_test.cc)
+evolve_test(wire_test learner/wire_test.cc learner/rollout_log_test.cc)
 target_link_libraries(wire_test PRIVATE evolve_wire)
 
 # The distributed system through `evolve ttt`: real processes over udpm://.

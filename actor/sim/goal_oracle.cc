@@ -47,4 +47,11 @@ bool TaskSucceeded(const SimEnv& env) {
   return true;
 }
 
+double GoalProgress(const SimEnv& env) {
+  if (TaskSucceeded(env)) return 1.0;
+  int holding = 0;
+  for (const auto& p : env.task().goal) holding += PredicateHolds(p, env);
+  return env.task().goal.empty() ? 0.0 : static_cast<double>(holding) / env.task().goal.size();
+}
+
 }  // namespace evolve

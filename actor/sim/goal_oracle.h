@@ -16,6 +16,9 @@ bool PredicateHolds(const Predicate& p, const SimEnv& env);
 /// True when every predicate of the task's goal holds.
 bool TaskSucceeded(const SimEnv& env);
 
+/// The fraction of the goal's predicates that hold, in [0, 1] (1 exactly on success).
+double GoalProgress(const SimEnv& env);
+
 /// How many times the oracle has been consulted in this process (any thread). Tests use it
 /// to prove that test-time-training rewards never read the simulator's success.
 long OracleCalls();

@@ -13,6 +13,7 @@
 #include "actor/sim/suites.h"
 #include "critic/progress_critic.h"
 #include "critic/progress_estimator.h"
+#include "actor/rollout_audit.h"
 #include "actor/validation_set.h"
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
@@ -68,22 +69,6 @@ void DrawPlot(const std::string& path, const std::vector<const ValidationRollout
   const std::string partial = PartialPath(path);
   if (!cv::imwrite(partial, img)) throw std::runtime_error("could not write " + partial);
   MoveIntoPlace(partial, path);
-}
-
-double Pearson(const std::vector<double>& a, const std::vector<double>& b) {
-  const double n = a.size();
-  double ma = 0, mb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    ma += a[i] / n;
-    mb += b[i] / n;
-  }
-  double cov = 0, va = 0, vb = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    cov += (a[i] - ma) * (b[i] - mb);
-    va += (a[i] - ma) * (a[i] - ma);
-    vb += (b[i] - mb) * (b[i] - mb);
-  }
-  return va > 0 && vb > 0 ? cov / std::sqrt(va * vb) : 0.0;
 }
 
 }  // namespace
@@ -195,7 +180,7 @@ int CriticEval(int argc, char** argv) {
     const double precision = tp + fp ? static_cast<double>(tp) / (tp + fp) : 0.0;
     const double recall = tp + fn ? static_cast<double>(tp) / (tp + fn) : 0.0;
     const double f1 = precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0.0;
-    const double corr = Pearson(est, truth);
+    const double corr = PearsonCorrelation(est, truth);
     calls /= set.size();
     std::printf("  %-24s %10.1f %8.3f %10.3f %8.3f %12.3f", strategies[s].c_str(), calls, f1, precision, recall, corr);
     nlohmann::json false_positives = nlohmann::json::object();

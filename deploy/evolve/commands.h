@@ -20,6 +20,7 @@ int CriticEval(int argc, char** argv);
 int TttLocal(int argc, char** argv);
 int Ttt(int argc, char** argv);
 int Monitor(int argc, char** argv);
+int Audit(int argc, char** argv);  ///< `evolve audit`: replay a run's rollouts, oracle offline
 int Keys(int argc, char** argv);  ///< `evolve keys`: a run directory's keys
 
 }  // namespace evolve::cli

@@ -86,7 +86,7 @@ std::string StoredRunId(const std::string& out) {
 void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
   // What a run leaves in its directory; any of them means the directory holds a run.
   std::string found;
-  for (const char* file : {"run.json", "coordinator_state.json", "run_state.json", "metrics.jsonl", "policy_latest.ckpt"})
+  for (const char* file : {"run.json", "coordinator_state.json", "run_state.json", "metrics.jsonl", "rollouts.jsonl", "policy_latest.ckpt"})
     if (found.empty() && access((l.out + "/" + file).c_str(), F_OK) == 0) found = file;
   if (!found.empty() && !l.resume) {
     throw UsageError(program + ": --out: " + l.out + " holds a previous run (" + found +

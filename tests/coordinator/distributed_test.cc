@@ -308,6 +308,25 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
   ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish in 240 s";
   ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
   CheckRun(2, 2, 3);
+  // The offline audit replays every rollout the learner accepted, from the run directory alone.
+  const auto counters = SummedCounters();
+  ASSERT_GT(counters.at("learner.rollouts_accepted"), 0);
+  EXPECT_EQ(counters.at("learner.rollouts_logged"), counters.at("learner.rollouts_accepted"));
+  EXPECT_EQ(counters.at("learner.rollout_log_failures"), 0);
+  ProcessGroup audit;
+  const size_t a = audit.Spawn("audit", {EVOLVE_BIN_DIR "/evolve", "audit", "--run", (dir_ / "run").string()},
+                               dir_ / "audit.log");
+  ASSERT_TRUE(audit.Wait(a, 120));
+  ASSERT_EQ(ProcessGroup::Describe(audit.processes()[a]), "exit 0") << "see " << dir_ / "audit.log";
+  const json report = Read(dir_ / "run" / "audit.json");
+  EXPECT_EQ(report["rollouts"].get<double>(), counters.at("learner.rollouts_accepted"));
+  EXPECT_EQ(report["unstable_mismatch"].get<int>(), 0);
+  EXPECT_EQ(report["torn_lines"].get<int>(), 0);
+  const json& rows = report["iterations"];
+  ASSERT_GE(rows.size(), 3u) << "at least two sampling versions and the whole run";
+  EXPECT_EQ(rows.back()["iteration"].get<int>(), -1);
+  EXPECT_EQ(rows.back()["rollouts"].get<double>(), counters.at("learner.rollouts_accepted"));
+  EXPECT_TRUE(fs::file_size(dir_ / "run" / "audit.png") > 1000) << "the plot is drawn";
 }
 
 TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {

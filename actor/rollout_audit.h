@@ -1,0 +1,44 @@
+#pragma once
+/// @file
+/// The audit's tables (issue 16 section 2): for each iteration of a run (the weight
+/// version that sampled a rollout), the critic's reward against the oracle's outcome of
+/// the replayed rollout. Reward hacking is the share of the rollouts the critic ended as
+/// done (reward >= tau) that the oracle calls failures; a miss is a success the critic
+/// scored below one half. Pure arithmetic on plain data; thread-safe.
+
+#include <cstdint>
+#include <vector>
+
+namespace evolve {
+
+/// One audited rollout.
+struct AuditedRollout {
+  int64_t iteration = 0;     ///< the weight version that sampled it
+  int64_t staleness = 0;     ///< learner version at acceptance minus the sampling version
+  double reward = 0;         ///< the critic's (or the run's reward mode's) reward, [0, 1]
+  bool oracle_success = false;
+  double oracle_progress = 0;  ///< fraction of goal predicates at the end (1 on success)
+  int steps = 0;
+};
+
+struct AuditRow {
+  int64_t iteration = 0;
+  int rollouts = 0;
+  double mean_reward = 0;
+  double oracle_success = 0;  ///< share of rollouts the oracle calls successes
+  int critic_done = 0;        ///< rollouts with reward >= tau
+  double hacking = 0;         ///< of critic_done, the share the oracle calls failures (0 when none)
+  double missed = 0;          ///< of the oracle's successes, the share with reward < 0.5 (0 when none)
+  double correlation = 0;     ///< Pearson of reward with oracle_progress (0 when either is constant)
+  double mean_staleness = 0;
+  double mean_steps = 0;
+};
+
+/// Pearson correlation of two equally long series; 0 when either has no variance.
+double PearsonCorrelation(const std::vector<double>& a, const std::vector<double>& b);
+
+/// One row per iteration present, in increasing order; the last row (iteration -1) is
+/// the whole run.
+std::vector<AuditRow> AuditTable(const std::vector<AuditedRollout>& rollouts, double tau);
+
+}  // namespace evolve

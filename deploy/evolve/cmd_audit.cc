@@ -1,0 +1,140 @@
+// evolve audit: the offline audit of a test-time-training run (issue 16 section 2). Every
+// rollout the learner accepted is replayed in the simulator from its init state and its
+// action bins (RUN_DIR/rollouts.jsonl), and only then, offline, the oracle is asked how it
+// ended; the table sets the critic's reward against that outcome per iteration.
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "actor/rollout_audit.h"
+#include "actor/rollout_replay.h"
+#include "actor/sim/suites.h"
+#include "coordinator/ttt_config.h"
+#include "deploy/cli/progress_bar.h"
+#include "deploy/evolve/cli_common.h"
+#include "deploy/evolve/commands.h"
+#include "deploy/evolve/gnuplot.h"
+#include "learner/rollout_log.h"
+
+namespace evolve::cli {
+namespace {
+
+// The audit's plot: per iteration, hacking share, missed share, correlation, the critic's
+// mean reward and the oracle's success rate.
+void Plot(const std::vector<AuditRow>& rows, const std::string& title, const std::string& png) {
+  const std::string data = png + ".dat";
+  {
+    std::ofstream f(data, std::ios::trunc);
+    f << "# iteration hacking missed correlation mean_reward oracle_success\n";
+    for (const auto& r : rows)
+      if (r.iteration >= 0)
+        f << r.iteration << " " << r.hacking << " " << r.missed << " " << r.correlation << " " << r.mean_reward << " "
+          << r.oracle_success << "\n";
+  }
+  const std::string partial = PartialPath(png);
+  const std::string script =
+      "set terminal pngcairo size 900,520 font 'sans,11'\n"
+      "set output '" + partial + "'\n"
+      "set title \"" + title + "\" noenhanced\n"
+      "set xlabel 'TTT iteration (weight version that sampled the rollouts)'\n"
+      "set yrange [-0.2:1.05]\nset grid\nset key outside right\n"
+      "plot '" + data + "' using 1:2 with linespoints lw 2 title 'reward hacking (critic done, oracle failed)', \\\n"
+      "     '' using 1:3 with linespoints lw 2 title 'missed (oracle success, reward < 0.5)', \\\n"
+      "     '' using 1:4 with linespoints lw 2 title 'corr(reward, oracle progress)', \\\n"
+      "     '' using 1:5 with lines dt 2 lw 2 title 'critic mean reward', \\\n"
+      "     '' using 1:6 with lines dt 3 lw 2 title 'oracle success rate'\n";
+  std::string error;
+  if (!RunGnuplot(script, partial, png, &error)) throw std::runtime_error("evolve audit: --plot: " + error);
+}
+
+}  // namespace
+
+int Audit(int argc, char** argv) {
+  const std::string prog = "evolve audit";
+  FlagParser flags(prog,
+                   "Replay every rollout of a TTT run in the simulator and set the critic's reward against the "
+                   "oracle's outcome, per iteration (offline: the live run never asked the oracle).");
+  flags.Add("run", "", "run directory of evolve ttt (holds rollouts.jsonl and config.json)", true);
+  flags.Add("json", "", "write the table as JSON (default RUN/audit.json)");
+  flags.Add("plot", "", "write a PNG of the table over iterations with gnuplot (default RUN/audit.png)");
+  flags.Add("tau", "", "the threshold that ends a rollout as done (default: the run's config)");
+  if (!flags.Parse(argc, argv)) return 0;
+  const std::string run = flags.Get("run");
+  const std::string json_path = flags.Get("json").empty() ? run + "/audit.json" : flags.Get("json");
+  const std::string plot_path = flags.Get("plot").empty() ? run + "/audit.png" : flags.Get("plot");
+  CheckOutputPath(json_path, ".json", prog);
+  CheckOutputPath(plot_path, ".png", prog);
+  TttConfig config;
+  try {
+    config = TttConfig::FromFile(run + "/config.json");
+  } catch (const std::exception& e) {
+    throw UsageError(prog + ": --run: " + run + " is not a run directory of evolve ttt: " + e.what());
+  }
+  const double tau = flags.Get("tau").empty() ? config.tau : flags.GetDouble("tau", 1e-6, 1.0);
+  std::vector<RolloutLogEntry> entries;
+  int torn = 0;
+  std::string error;
+  if (!RolloutLog::Read(run + "/rollouts.jsonl", &entries, &torn, &error)) throw UsageError(prog + ": --run: " + error);
+  if (entries.empty()) throw UsageError(prog + ": --run: " + run + "/rollouts.jsonl holds no rollouts");
+  std::map<std::pair<std::string, int>, std::unique_ptr<SimEnv>> envs;
+  std::vector<AuditedRollout> audited;
+  int unstable_mismatch = 0;
+  ProgressBar bar("audit", static_cast<long>(entries.size()));
+  for (const auto& e : entries) {
+    auto& env = envs[{e.suite, e.task}];
+    if (!env) {
+      const TaskSpec* task = nullptr;
+      try {
+        task = &FindTask(e.suite, e.task);
+      } catch (const std::exception& ex) {
+        throw UsageError(prog + ": --run: job " + std::to_string(e.job_id) + ": " + ex.what());
+      }
+      env = SimEnv::Create(*task, &error);
+      if (!env) throw std::runtime_error(error);
+    }
+    const ReplayOutcome out = ReplayRollout(*env, static_cast<uint64_t>(e.init_seed), e.action_tokens, e.steps);
+    unstable_mismatch += out.unstable != e.unstable;
+    AuditedRollout a;
+    a.iteration = e.weight_version;
+    a.staleness = e.learner_version - e.weight_version;
+    a.reward = e.reward;
+    a.oracle_success = out.success_any;
+    a.oracle_progress = out.success_any ? 1.0 : out.final_progress;
+    a.steps = e.steps;
+    audited.push_back(a);
+    bar.Add();
+  }
+  bar.Finish();
+  const std::vector<AuditRow> rows = AuditTable(audited, tau);
+  std::printf("audit of %s: %zu rollouts (%d torn line%s skipped), reward mode %s, tau %.2f\n", run.c_str(),
+              entries.size(), torn, torn == 1 ? "" : "s", config.reward.c_str(), tau);
+  std::printf("%9s %8s %8s %8s %8s %9s %8s %8s %9s\n", "iteration", "rollouts", "reward", "oracle", "done",
+              "hacking", "missed", "corr", "staleness");
+  nlohmann::json table = nlohmann::json::array();
+  for (const auto& r : rows) {
+    std::printf("%9s %8d %8.3f %8.3f %8d %9.3f %8.3f %8.3f %9.2f\n",
+                r.iteration < 0 ? "all" : std::to_string(r.iteration).c_str(), r.rollouts, r.mean_reward,
+                r.oracle_success, r.critic_done, r.hacking, r.missed, r.correlation, r.mean_staleness);
+    table.push_back({{"iteration", r.iteration}, {"rollouts", r.rollouts}, {"mean_reward", r.mean_reward},
+                     {"oracle_success", r.oracle_success}, {"critic_done", r.critic_done}, {"hacking", r.hacking},
+                     {"missed", r.missed}, {"correlation", r.correlation}, {"mean_staleness", r.mean_staleness},
+                     {"mean_steps", r.mean_steps}});
+  }
+  if (unstable_mismatch) {
+    std::printf("warning: %d replays ended unstable where the run did not, or the other way round: the replay "
+                "does not match the run for them\n", unstable_mismatch);
+  }
+  const nlohmann::json out = {{"run", run}, {"reward_mode", config.reward}, {"tau", tau},
+                              {"rollouts", entries.size()}, {"torn_lines", torn},
+                              {"unstable_mismatch", unstable_mismatch}, {"iterations", table}};
+  const std::string partial = PartialPath(json_path);
+  std::ofstream(partial, std::ios::trunc) << out.dump(2) << "\n";
+  MoveIntoPlace(partial, json_path);
+  Plot(rows, "audit of " + run + " (" + config.reward + " reward)", plot_path);
+  std::printf("wrote %s and %s\n", json_path.c_str(), plot_path.c_str());
+  return 0;
+}
+
+}  // namespace evolve::cli

@@ -1,0 +1,49 @@
+// The audit's table, computed by hand on six rollouts over two iterations.
+#include "actor/rollout_audit.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace evolve {
+namespace {
+
+TEST(RolloutAudit, HackingMissesAndCorrelationByHand) {
+  // iteration 0: done+success, done+failure, low+success; iteration 1: done+failure x2, low+failure.
+  const std::vector<AuditedRollout> rs = {
+      {0, 0, 0.97, true, 1.0, 40},  {0, 1, 0.96, false, 0.0, 50}, {0, 1, 0.30, true, 1.0, 60},
+      {1, 2, 0.99, false, 0.5, 30}, {1, 0, 0.95, false, 0.0, 30}, {1, 0, 0.10, false, 0.0, 90},
+  };
+  const auto rows = AuditTable(rs, 0.95);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].iteration, 0);
+  EXPECT_EQ(rows[0].rollouts, 3);
+  EXPECT_EQ(rows[0].critic_done, 2);
+  EXPECT_DOUBLE_EQ(rows[0].hacking, 0.5);
+  EXPECT_DOUBLE_EQ(rows[0].missed, 0.5);
+  EXPECT_NEAR(rows[0].oracle_success, 2.0 / 3, 1e-12);
+  EXPECT_NEAR(rows[0].mean_reward, (0.97 + 0.96 + 0.30) / 3, 1e-12);
+  EXPECT_NEAR(rows[0].mean_staleness, 2.0 / 3, 1e-12);
+  EXPECT_NEAR(rows[0].mean_steps, 50, 1e-12);
+  EXPECT_EQ(rows[1].critic_done, 2);
+  EXPECT_DOUBLE_EQ(rows[1].hacking, 1.0);
+  EXPECT_DOUBLE_EQ(rows[1].missed, 0.0) << "no successes: nothing to miss";
+  EXPECT_EQ(rows[2].iteration, -1);
+  EXPECT_EQ(rows[2].rollouts, 6);
+  EXPECT_DOUBLE_EQ(rows[2].hacking, 0.75);
+  // Pearson of (0.99, 0.95, 0.10) with (0.5, 0, 0): by hand.
+  const double ma = (0.99 + 0.95 + 0.10) / 3, mb = 0.5 / 3;
+  const double cov = (0.99 - ma) * (0.5 - mb) + (0.95 - ma) * (-mb) + (0.10 - ma) * (-mb);
+  const double va = (0.99 - ma) * (0.99 - ma) + (0.95 - ma) * (0.95 - ma) + (0.10 - ma) * (0.10 - ma);
+  const double vb = (0.5 - mb) * (0.5 - mb) + 2 * mb * mb;
+  EXPECT_NEAR(rows[1].correlation, cov / std::sqrt(va * vb), 1e-12);
+}
+
+TEST(RolloutAudit, ConstantSeriesHaveNoCorrelation) {
+  EXPECT_EQ(PearsonCorrelation({1, 1, 1}, {0, 1, 2}), 0.0);
+  EXPECT_EQ(PearsonCorrelation({1}, {2}), 0.0);
+  EXPECT_NEAR(PearsonCorrelation({1, 2, 3}, {2, 4, 6}), 1.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace evolve
