@@ -21,6 +21,7 @@ int TttLocal(int argc, char** argv);
 int Ttt(int argc, char** argv);
 int Monitor(int argc, char** argv);
 int Audit(int argc, char** argv);  ///< `evolve audit`: replay a run's rollouts, oracle offline
+int Doctor(int argc, char** argv);  ///< `evolve doctor`: is this host ready for a run
 int Keys(int argc, char** argv);  ///< `evolve keys`: a run directory's keys
 
 }  // namespace evolve::cli

@@ -24,6 +24,7 @@ const Command kCommands[] = {
     {"critic-train", evolve::cli::CriticTrain, "train the progress critic from demonstrations"},
     {"critic-eval", evolve::cli::CriticEval, "F1 / calls / correlation of progress-estimation strategies, and a plot"},
     {"audit", evolve::cli::Audit, "replay a TTT run's rollouts and set the critic's reward against the oracle, offline"},
+    {"doctor", evolve::cli::Doctor, "check this host for a run: EGL, UDP buffers, multicast, auth key, disk, CPU"},
     {"eval", evolve::cli::Eval, "success rates of a policy on a suite's evaluation init states"},
     {"ttt-local", evolve::cli::TttLocal, "test-time training in one process (the reference loop)"},
     {"monitor", evolve::cli::Monitor, "live dashboard of a run from its LCM traffic (or a played-back log)"},

@@ -14,11 +14,6 @@ double CounterOf(const heartbeat_t& h, const std::string& name) {
     if (h.counter_names[i] == name) return h.counter_values[i];
   return 0;
 }
-// "EVOLVE_<RUN>_<NOUN>" -> the run as it appears in channels (upper case).
-std::string RunOfChannel(const std::string& channel, const std::string& noun) {
-  const size_t pre = std::string("EVOLVE_").size();
-  return channel.substr(pre, channel.size() - pre - noun.size() - 1);
-}
 }  // namespace
 
 std::string RateCounter(const std::string& role) {

@@ -16,7 +16,7 @@ expect_fail() {
 }
 
 "$evolve" --help | grep -q "demos" && ok "evolve --help" || bad "evolve --help"
-for c in suites render demos replay sft eval critic-train critic-eval; do "$evolve" $c --help | grep -q -- "--" && ok "$c --help" || bad "$c --help"; done
+for c in suites render demos replay sft eval critic-train critic-eval audit doctor; do "$evolve" $c --help | grep -q -- "--" && ok "$c --help" || bad "$c --help"; done
 "$evolve" suites | grep -q "open the bottom drawer of the cabinet" && ok "suites table" || bad "suites table"
 "$evolve" suites --json > "$tmp/s.json" && python3 -c "import json,sys; d=json.load(open('$tmp/s.json')); assert [s['name'] for s in d]==['spatial','object','goal','long']; assert all(len(s['tasks'])==10 for s in d); assert [s['max_steps'] for s in d]==[220,280,300,520]" && ok "suites --json" || bad "suites --json"
 
@@ -125,6 +125,17 @@ printf 'short' > "$tmp/short.key"; chmod 600 "$tmp/short.key"
 expect_fail "short key" "short.key: holds 5 bytes; a run key needs at least 32" env EVOLVE_AUTH_KEY_FILE="$tmp/short.key" "$bin/evolve-learner" --run-id r --policy "$tmp/p.ckpt" --lcm-url "udpm://239.255.76.99:7799?ttl=0"
 "$evolve" keys --out "$tmp/keys_run" > /dev/null && [ "$(stat -c %a "$tmp/keys_run/run.key")" = 600 ] && [ "$(stat -c %a "$tmp/keys_run/keys/learner.sign.key")" = 600 ] \
   && [ -s "$tmp/keys_run/keys/coordinator.sign.pub" ] && ok "evolve keys" || bad "evolve keys"
+# evolve doctor: ready on this host; a key file others can read, a run directory that is
+# not there and a receive buffer above the kernel's cap are each a FAIL naming the fix.
+doctor_url="udpm://239.255.76.98:7797?ttl=0&recv_buf_size=8388608"
+"$evolve" doctor --lcm-url "$doctor_url" --out "$tmp" > "$tmp/doc.txt" 2>&1 && grep -q "^PASS  EGL rendering" "$tmp/doc.txt" \
+  && grep -q "^PASS  LCM / multicast  *20 of 20" "$tmp/doc.txt" && grep -q "^ready: 0 failed" "$tmp/doc.txt" && ok "doctor ready" || { bad "doctor ready"; cat "$tmp/doc.txt"; }
+printf '%040d' 0 > "$tmp/open.key"; chmod 644 "$tmp/open.key"
+EVOLVE_AUTH_KEY_FILE="$tmp/open.key" "$evolve" doctor --lcm-url "$doctor_url" --out "$tmp/no/such" > "$tmp/doc2.txt" 2>&1; rc=$?
+[ "$rc" -eq 1 ] && grep -q "^FAIL  auth key.*open.key" "$tmp/doc2.txt" && grep -q "^FAIL  free disk.*cannot stat" "$tmp/doc2.txt" \
+  && grep -q "^not ready: 2 failed" "$tmp/doc2.txt" && ok "doctor names what fails" || { bad "doctor fails: exit $rc"; cat "$tmp/doc2.txt"; }
+"$evolve" doctor --lcm-url "udpm://239.255.76.98:7797?ttl=0&recv_buf_size=999999999" --out "$tmp" > "$tmp/doc3.txt" 2>&1
+grep -q "^FAIL  recv_buf_size.*caps it at rmem_max" "$tmp/doc3.txt" && ok "doctor recv_buf_size above rmem_max" || { bad "doctor recv_buf_size"; cat "$tmp/doc3.txt"; }
 # Every binary checks the CPU at start (before main): a missing feature is a message naming
 # it and the option to rebuild with, exit 70, never SIGILL. The check's own test hook plays
 # the CPU that lacks AVX2 (an x86-64-v3 build needs it).
