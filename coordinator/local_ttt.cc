@@ -28,6 +28,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.horizon = c.horizon;
   o.lr = c.lr;
   o.epochs = c.epochs;
+  o.advantage_std_floor = c.advantage_std_floor;
   o.refills = c.refills;
   o.seed = c.seed;
   o.tasks = c.tasks;
@@ -119,7 +120,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
           reward_sum += group.back().reward;
           ++m.rollouts;
         }
-        adv = GroupAdvantages(rewards);
+        adv = GroupAdvantages(rewards, {.std_floor = options_.advantage_std_floor});
         if (!adv) ++m.groups_dropped;
       }
       if (!adv) continue;

@@ -36,6 +36,7 @@ struct LocalTttOptions {
   HorizonSchedule horizon;
   float lr = 3e-5f;  ///< 1e-4 degraded the policy in the first runs, even with the oracle reward
   int epochs = 1;        ///< Adam steps per group (PPO-style epochs, the ratio clip bounds them)
+  double advantage_std_floor = 0.0;  ///< see TttConfig::advantage_std_floor
   int refills = 2;       ///< dynamic sampling: new groups tried when all rewards are equal
   uint64_t seed = 0;
   std::vector<int> tasks;  ///< empty: all tasks of the suite

@@ -103,6 +103,7 @@ const std::map<std::string, Field>& Fields() {
                                  [](const TttConfig& c) { return json(c.horizon.iterations_per_stage); }};
     f["lr"] = Number(&TttConfig::lr, 1e-9, 1);
     f["epochs"] = Number(&TttConfig::epochs, 1, 16);
+    f["advantage_std_floor"] = Number(&TttConfig::advantage_std_floor, 0, 1);
     f["clip_norm"] = Number(&TttConfig::clip_norm, 0, 1e6);
     f["max_staleness"] = Number(&TttConfig::max_staleness, 0, 1000);
     f["actor_timeout_s"] = Number(&TttConfig::actor_timeout_s, 0.1, 3600);

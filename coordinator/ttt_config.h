@@ -32,6 +32,8 @@ struct TttConfig {
   // The learner.
   float lr = 3e-5f;
   int epochs = 1;               ///< Adam steps per group
+  /// GRPO advantages divide by max(std of the group's rewards, this) (0: plain GRPO).
+  double advantage_std_floor = 0.0;
   float clip_norm = 1.0f;
   int max_staleness = 8;        ///< rollouts more versions old than this are rejected (and reissued)
   // The coordinator.

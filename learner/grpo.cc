@@ -13,7 +13,7 @@ std::optional<std::vector<double>> GroupAdvantages(const std::vector<double>& r,
   for (double x : r) mean += x / r.size();
   double var = 0;
   for (double x : r) var += (x - mean) * (x - mean) / r.size();
-  const double denom = std::sqrt(var) + o.std_eps;
+  const double denom = std::max(std::sqrt(var), o.std_floor) + o.std_eps;
   std::vector<double> a(r.size());
   for (size_t i = 0; i < r.size(); ++i) a[i] = (r[i] - mean) / denom;
   return a;

@@ -14,9 +14,13 @@ struct GrpoOptions {
   double clip_low = 0.2;    ///< rho is clipped to [1 - clip_low, 1 + clip_high]
   double clip_high = 0.28;
   double std_eps = 1e-6;
+  /// The group's reward std is taken as at least this (0: plain GRPO). Rewards that differ
+  /// by critic noise alone (a spread of 0.01) otherwise become advantages of +-1, a full
+  /// step on noise; with a floor f such a group moves the policy spread / f as much.
+  double std_floor = 0.0;
 };
 
-/// A_i = (R_i - mean(R)) / (std(R) + eps), population std. Returns nothing when every
+/// A_i = (R_i - mean(R)) / (max(std(R), std_floor) + eps), population std. Returns nothing when every
 /// reward of the group is equal (dynamic sampling drops such groups and refills them).
 std::optional<std::vector<double>> GroupAdvantages(const std::vector<double>& rewards, const GrpoOptions& options = {});
 

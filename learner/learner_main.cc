@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
     o.lr = c.lr;
     o.clip_norm = c.clip_norm;
     o.epochs = c.epochs;
+    o.advantage_std_floor = c.advantage_std_floor;
     o.max_staleness = c.max_staleness;
     o.reward_mode = c.reward;
     o.chunk_bytes = c.chunk_bytes;

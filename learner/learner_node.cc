@@ -178,7 +178,7 @@ void LearnerNode::StartUpdateIfReady() {
       sum += m.reward;
       calls += m.critic_calls;
     }
-    const auto adv = GroupAdvantages(rewards);
+    const auto adv = GroupAdvantages(rewards, {.std_floor = options_.advantage_std_floor});
     if (!adv) {  // dynamic sampling: nothing to learn from, the coordinator refills
       done_.push_back({id, false, sum, static_cast<int>(rewards.size()), calls, version_});
       if (done_.size() > kDoneKept) done_.pop_front();

@@ -50,6 +50,7 @@ struct LearnerNodeOptions {
   float lr = 1e-5f;
   float clip_norm = 1.0f;
   int epochs = 1;
+  double advantage_std_floor = 0.0;  ///< TttConfig::advantage_std_floor
   int max_staleness = 4;
   /// The run's reward mode: a rollout scored by another mode, or started from an init state
   /// outside the test-time seed range, is refused (rollouts_refused) and its job reissued.

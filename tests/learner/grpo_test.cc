@@ -21,6 +21,19 @@ TEST(Grpo, AdvantagesAreGroupNormalised) {
   EXPECT_NEAR((*a)[1], 0.5 / std::sqrt(0.125), 1e-4);
 }
 
+TEST(Grpo, AStdFloorShrinksAdvantagesOfNoiseLevelSpreads) {
+  // Rewards 0.50 and 0.52: std 0.01. Plain GRPO makes that +-1; a floor of 0.1 makes it +-0.1.
+  const auto plain = GroupAdvantages({0.50, 0.52});
+  const auto floored = GroupAdvantages({0.50, 0.52}, {.std_floor = 0.1});
+  ASSERT_TRUE(plain && floored);
+  EXPECT_NEAR((*plain)[1], 1.0, 1e-4);
+  EXPECT_NEAR((*floored)[1], 0.01 / 0.1, 1e-4);
+  EXPECT_NEAR((*floored)[0], -0.1, 1e-4);
+  // A real spread (std 0.5, above the floor) is normalised as before.
+  const auto wide = GroupAdvantages({0.0, 1.0}, {.std_floor = 0.1});
+  EXPECT_NEAR((*wide)[1], 1.0, 1e-5);
+}
+
 TEST(Grpo, GroupsOfEqualRewardsAreDropped) {
   EXPECT_FALSE(GroupAdvantages({0.3, 0.3, 0.3}).has_value());
   EXPECT_FALSE(GroupAdvantages({1.0}).has_value());
