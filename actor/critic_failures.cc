@@ -18,8 +18,40 @@ namespace {
 constexpr int kRenderSize = 128;
 constexpr uint64_t kFirstIndex = 500000;  // validation sets use indices below this
 
-enum class Kind { kStall, kDrop, kWrongTarget };
-const char* KindName(Kind k) { return k == Kind::kStall ? "stall" : k == Kind::kDrop ? "drop" : "wrong-target"; }
+enum class Kind { kStall, kDrop, kWrongTarget, kSuccess };
+const char* KindName(Kind k) {
+  return k == Kind::kStall ? "stall" : k == Kind::kDrop ? "drop" : k == Kind::kWrongTarget ? "wrong-target" : "success";
+}
+
+constexpr int kHoldSteps = 32;  // a finished task watched a while longer, as critic-eval and TTT see it
+
+// The unperturbed expert to success, then kHoldSteps of the hand held open and still:
+// progress t / (T - 1), then 1. The positive side of the failures' confusable phases (a
+// release, a retreat): what tells them apart is where the object is, not where the arm is.
+bool RunSuccess(SimEnv& env, SceneRenderer& renderer, uint64_t init, int expert_len, LabelledRollout* r) {
+  env.Reset(init);
+  ScriptedExpert expert(env, init ^ 0xc0ffee);
+  FrameRecorder recorder(renderer, kRenderSize, r->image, &r->agentview, &r->eye_in_hand);
+  const double denom = std::max(1, expert_len - 1);
+  recorder.Record(env);
+  r->progress.push_back(0);
+  bool done = false;
+  for (int t = 0; t < env.task().max_steps && !done; ++t) {
+    if (env.Step(expert.Act()) == StepStatus::kUnstable) return false;
+    done = TaskSucceeded(env);
+    recorder.Record(env);
+    r->progress.push_back(done ? 1.0f : static_cast<float>(std::min(0.999, (t + 1) / denom)));
+  }
+  if (!done) return false;
+  Action hold{};
+  hold[6] = -1;
+  for (int k = 0; k < kHoldSteps; ++k) {
+    if (env.Step(hold) == StepStatus::kUnstable) return false;
+    recorder.Record(env);
+    r->progress.push_back(1.0f);
+  }
+  return true;
+}
 
 // The unperturbed expert's run from `init`: its length when it succeeds, else 0.
 int ExpertLength(SimEnv& env, uint64_t init) {
@@ -122,8 +154,8 @@ std::vector<LabelledRollout> BuildCriticFailures(const SuiteSpec& suite, const C
     std::vector<int> picks;
     for (size_t s = 0; s < task.plan.size(); ++s)
       if (task.plan[s].kind == SkillKind::kPickPlace) picks.push_back(static_cast<int>(s));
-    std::vector<Kind> kinds = {Kind::kStall};
-    if (!picks.empty()) kinds = {Kind::kStall, Kind::kDrop, Kind::kWrongTarget};
+    std::vector<Kind> kinds = {Kind::kStall, Kind::kSuccess};
+    if (!picks.empty()) kinds = {Kind::kStall, Kind::kDrop, Kind::kWrongTarget, Kind::kSuccess};
     int made = 0, turn = 0;
     for (uint64_t n = 0; made < o.per_task && n < 10000 && n < static_cast<uint64_t>(20 * o.per_task + 20); ++n) {
       const uint64_t init = InitSeed(SeedUse::kCritic, kFirstIndex + o.seed * 100000 + t * 10000 + n);
@@ -136,7 +168,9 @@ std::vector<LabelledRollout> BuildCriticFailures(const SuiteSpec& suite, const C
       r.instruction = task.instruction;
       r.kind = KindName(kind);
       r.image = o.image;
-      if (!RunPerturbed(*env, *renderer, init, len, kind, k, rng, &r)) continue;
+      const bool made_one = kind == Kind::kSuccess ? RunSuccess(*env, *renderer, init, len, &r)
+                                                   : RunPerturbed(*env, *renderer, init, len, kind, k, rng, &r);
+      if (!made_one) continue;
       ++turn;
       ++made;
       out.push_back(std::move(r));

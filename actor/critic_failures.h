@@ -1,8 +1,10 @@
 #pragma once
 /// @file
-/// Failure rollouts for training the progress critic (issue 16 section 3): perturbed
+/// Labelled rollouts for training the progress critic (issue 16 section 3): perturbed
 /// scripted experts that stall, drop the carried object, or place it 12-20 cm off its
-/// target, each with a per-frame progress label that says the truth. Up to the
+/// target, each with a per-frame progress label that says the truth, and, taking turns with
+/// them, successes watched 32 steps past the finish (progress 1 throughout the hold): the
+/// positive side of the phases a failure shares with a success (a release, a retreat). Up to the
 /// perturbation a rollout is the unperturbed expert's (same init state, same expert seed),
 /// so its frames carry the expert's time progress t / (T - 1), T the length of the
 /// unperturbed expert's successful run; after it a stall keeps the progress where it
@@ -22,7 +24,7 @@
 namespace evolve {
 
 struct CriticFailureOptions {
-  int per_task = 12;  ///< failure rollouts per task, the kinds taking turns
+  int per_task = 12;  ///< rollouts per task, the kinds taking turns (stall, drop, wrong-target, success)
   int image = 64;     ///< stored frame size (the critic's input)
   uint64_t seed = 0;  ///< selects the init states and the perturbations, in [0, 4)
 };

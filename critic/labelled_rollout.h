@@ -15,7 +15,7 @@ namespace evolve {
 struct LabelledRollout {
   int task = 0;
   std::string instruction;
-  std::string kind;  ///< "stall", "drop", "wrong-target"
+  std::string kind;  ///< "stall", "drop", "wrong-target", "success"
   int image = 0;     ///< frame size (square), the critic's input size
   /// One image x image x 3 frame per step of each camera, step 0 first.
   std::vector<std::vector<uint8_t>> agentview, eye_in_hand;

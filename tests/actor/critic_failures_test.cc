@@ -20,9 +20,9 @@ SuiteSpec FirstTasks(const std::string& name, int n) {
 TEST(CriticFailures, EveryKindWithTruthfulLabels) {
   const SuiteSpec suite = FirstTasks("object", 1);
   int reported = 0;
-  const auto made = BuildCriticFailures(suite, {.per_task = 6, .image = 32, .seed = 0}, [&](int, int) { ++reported; });
-  ASSERT_EQ(made.size(), 6u);
-  EXPECT_EQ(reported, 6);
+  const auto made = BuildCriticFailures(suite, {.per_task = 8, .image = 32, .seed = 0}, [&](int, int) { ++reported; });
+  ASSERT_EQ(made.size(), 8u);
+  EXPECT_EQ(reported, 8);
   std::map<std::string, int> kinds;
   for (const auto& r : made) {
     ++kinds[r.kind];
@@ -36,11 +36,15 @@ TEST(CriticFailures, EveryKindWithTruthfulLabels) {
     float max_seen = 0;
     for (float p : r.progress) {
       EXPECT_GE(p, 0.0f);
-      EXPECT_LT(p, 1.0f) << r.kind << ": a failure never reaches full progress";
+      if (r.kind != "success") EXPECT_LT(p, 1.0f) << r.kind << ": a failure never reaches full progress";
       max_seen = std::max(max_seen, p);
     }
     const float last = r.progress.back();
-    if (r.kind == "stall") {
+    if (r.kind == "success") {
+      // Finished, then 32 frames of the hold at full progress.
+      for (int t = r.frames() - 32; t < r.frames(); ++t) EXPECT_EQ(r.progress[t], 1.0f) << "hold frame " << t;
+      EXPECT_LT(r.progress[r.frames() - 34], 1.0f);
+    } else if (r.kind == "stall") {
       // The last 30 frames at least are the stall: one value.
       for (int t = r.frames() - 30; t < r.frames(); ++t) EXPECT_EQ(r.progress[t], last) << "stall frame " << t;
       EXPECT_GT(last, 0.0f);
@@ -53,6 +57,7 @@ TEST(CriticFailures, EveryKindWithTruthfulLabels) {
   EXPECT_EQ(kinds["stall"], 2);
   EXPECT_EQ(kinds["drop"], 2);
   EXPECT_EQ(kinds["wrong-target"], 2);
+  EXPECT_EQ(kinds["success"], 2);
 }
 
 TEST(CriticFailures, SameSeedSameRolloutsOtherSeedOthers) {
@@ -67,7 +72,7 @@ TEST(CriticFailures, SameSeedSameRolloutsOtherSeedOthers) {
   EXPECT_NE(a[0].agentview[0], c[0].agentview[0]) << "another seed starts from another init state";
 }
 
-TEST(CriticFailures, TasksWithoutPickPlaceOnlyStall) {
+TEST(CriticFailures, TasksWithoutPickPlaceOnlyStallAndSucceed) {
   // goal's "turn on the stove" has no object to drop or misplace.
   SuiteSpec suite = FindSuite("goal");
   std::vector<TaskSpec> keep;
@@ -81,7 +86,8 @@ TEST(CriticFailures, TasksWithoutPickPlaceOnlyStall) {
   suite.tasks = keep;
   const auto made = BuildCriticFailures(suite, {.per_task = 2, .image = 16, .seed = 0}, nullptr);
   ASSERT_EQ(made.size(), 2u);
-  for (const auto& r : made) EXPECT_EQ(r.kind, "stall");
+  EXPECT_EQ(made[0].kind, "stall");
+  EXPECT_EQ(made[1].kind, "success");
 }
 
 TEST(CriticFailures, BadOptionsThrowWithTheValue) {
