@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
     o.pace_bytes_per_s = c.pace_mb_per_s * 1e6;
     o.retransmit = {c.retransmit_first_s, 2.0, c.retransmit_max_s};
     o.heartbeat_period_s = c.heartbeat_period_s;
+    o.done_checks = c.done_checks;
+    o.commit_final = c.commit_final;
     o.limits = {c.suite, c.tasks, c.reward, c.tau, c.temperature, 0};
     for (const TaskSpec& t : FindSuite(c.suite).tasks) o.limits.max_horizon = std::max(o.limits.max_horizon, t.max_steps);
     if (c.max_horizon > 0) o.limits.max_horizon = std::min(o.limits.max_horizon, c.max_horizon);

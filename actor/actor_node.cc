@@ -218,6 +218,8 @@ void ActorNode::RunJob(const job_t& job) {
   ro.seed = static_cast<uint64_t>(job.rollout_seed);
   ro.reward = job.reward_mode;
   ro.tau = job.tau;
+  ro.done_checks = options_.done_checks;
+  ro.commit_final = options_.commit_final;
   const std::string instruction = scene.env->task().instruction;
   CriticFn critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int image) {
     std::vector<CriticClient::Pair> p;

@@ -53,6 +53,8 @@ struct ActorNodeOptions {
   /// What this actor agrees to run (its own configuration); other jobs are acknowledged,
   /// refused and counted (jobs_refused), never run.
   JobLimits limits;
+  int done_checks = 1;  ///< TttConfig::done_checks
+  bool commit_final = false;  ///< TttConfig::commit_final
 };
 
 class ActorNode {

@@ -125,6 +125,8 @@ bool RunPerturbed(SimEnv& env, SceneRenderer& renderer, uint64_t init, int exper
           end_at = t + tail;
         }
         break;
+      case Kind::kSuccess:  // made by RunSuccess, never perturbed
+        break;
     }
     last = act;
     if (env.Step(act) == StepStatus::kUnstable) return false;

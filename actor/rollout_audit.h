@@ -1,7 +1,6 @@
 #pragma once
 /// @file
-/// The audit's tables (issue 16 section 2): for each iteration of a run (the weight
-/// version that sampled a rollout), the critic's reward against the oracle's outcome of
+/// The audit's tables (issue 16 section 2): for each TTT iteration of a run, the critic's reward against the oracle's outcome of
 /// the replayed rollout. Reward hacking is the share of the rollouts the critic ended as
 /// done (reward >= tau) that the oracle calls failures; a miss is a success the critic
 /// scored below one half. Pure arithmetic on plain data; thread-safe.
@@ -13,7 +12,7 @@ namespace evolve {
 
 /// One audited rollout.
 struct AuditedRollout {
-  int64_t iteration = 0;     ///< the weight version that sampled it
+  int64_t iteration = 0;     ///< the TTT iteration it was sampled in
   int64_t staleness = 0;     ///< learner version at acceptance minus the sampling version
   double reward = 0;         ///< the critic's (or the run's reward mode's) reward, [0, 1]
   bool oracle_success = false;

@@ -19,6 +19,7 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
   if (!oracle) {
     ProgressOptions popts = ProgressOptions::FromName(o.reward);  // throws for an unknown name
     popts.tau = o.tau;
+    popts.done_checks = o.done_checks;
     popts.frame_stride = kChunk;  // frames exist at chunk boundaries only
     estimator = std::make_unique<ProgressEstimator>(popts);
     if (!critic) throw std::invalid_argument("reward mode " + o.reward + " needs a critic");
@@ -58,7 +59,8 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
   if (oracle) {
     out.reward = success ? 1.0 : 0.0;
   } else {
-    out.reward = estimator->reward();
+    const bool binary = o.reward == "binary";
+    out.reward = o.commit_final && !binary && !estimator->done() ? estimator->latest() : estimator->reward();
     out.critic_calls = estimator->critic_calls();
   }
   return out;

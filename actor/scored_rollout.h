@@ -29,6 +29,8 @@ struct ScoredRolloutOptions {
   uint64_t seed = 0;           ///< sampling seed
   std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
   double tau = 0.95;
+  int done_checks = 1;         ///< ProgressOptions::done_checks
+  bool commit_final = false;   ///< TttConfig::commit_final
 };
 
 /// The critic's answers c in [-100, 100] for frame pairs; each frame is agentview

@@ -25,6 +25,8 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.temperature = c.temperature;
   o.reward = c.reward;
   o.tau = c.tau;
+  o.done_checks = c.done_checks;
+  o.commit_final = c.commit_final;
   o.horizon = c.horizon;
   o.lr = c.lr;
   o.epochs = c.epochs;
@@ -114,6 +116,8 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
           ro.seed = TttRolloutSeed(options_.seed, init, g);
           ro.reward = options_.reward;
           ro.tau = options_.tau;
+          ro.done_checks = options_.done_checks;
+          ro.commit_final = options_.commit_final;
           group.push_back(RunScoredRollout(policy_, params_->data(), *scene.env, *scene.renderer, ro, critic));
           m.critic_calls += group.back().critic_calls;
           rewards.push_back(group.back().reward);

@@ -33,6 +33,8 @@ struct LocalTttOptions {
   float temperature = 1.0f;  ///< see TttConfig::temperature
   std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
   double tau = 0.95;
+  int done_checks = 1;  ///< see TttConfig::done_checks
+  bool commit_final = false;  ///< see TttConfig::commit_final
   HorizonSchedule horizon;
   float lr = 3e-5f;  ///< 1e-4 degraded the policy in the first runs, even with the oracle reward
   int epochs = 1;        ///< Adam steps per group (PPO-style epochs, the ratio clip bounds them)

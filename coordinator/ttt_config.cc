@@ -80,6 +80,12 @@ const std::map<std::string, Field>& Fields() {
                              c->horizon.enabled = v.get<bool>();
                            },
                            [](const TttConfig& c) { return json(c.horizon.enabled); }};
+    f["commit_final"] = {"true or false",
+                         [](const json& v, TttConfig* c) {
+                           if (!v.is_boolean()) throw std::invalid_argument("wrong type");
+                           c->commit_final = v.get<bool>();
+                         },
+                         [](const TttConfig& c) { return json(c.commit_final); }};
     f["horizon_fractions"] = {"a list of fractions increasing strictly to 1.0",
                               [](const json& v, TttConfig* c) {
                                 if (!v.is_array() || v.empty()) throw std::invalid_argument("wrong type");
@@ -103,6 +109,7 @@ const std::map<std::string, Field>& Fields() {
                                  [](const TttConfig& c) { return json(c.horizon.iterations_per_stage); }};
     f["lr"] = Number(&TttConfig::lr, 1e-9, 1);
     f["epochs"] = Number(&TttConfig::epochs, 1, 16);
+    f["done_checks"] = Number(&TttConfig::done_checks, 1, 16);
     f["advantage_std_floor"] = Number(&TttConfig::advantage_std_floor, 0, 1);
     f["clip_norm"] = Number(&TttConfig::clip_norm, 0, 1e6);
     f["max_staleness"] = Number(&TttConfig::max_staleness, 0, 1000);

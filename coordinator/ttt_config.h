@@ -22,6 +22,12 @@ struct TttConfig {
   int group = 8;                ///< G
   std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
   double tau = 0.95;
+  /// A rollout that reaches its horizon without passing tau is rewarded with the estimate of
+  /// its last check instead of the value committed at its last milestone (the steps after
+  /// the milestone count too).
+  bool commit_final = false;
+  /// Consecutive checks above tau before a rollout ends as done (ProgressOptions::done_checks).
+  int done_checks = 1;
   /// 1.0, not the 1.6 of 7B VLAs: at 1.6 this small policy's samples succeed far less often
   /// than its argmax, and TTT from them degraded it (see README, measured figures).
   float temperature = 1.0f;

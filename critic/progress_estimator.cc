@@ -47,6 +47,8 @@ ProgressEstimator::ProgressEstimator(ProgressOptions o) : options_(o) {
   }
   if (!(o.tau > 0 && o.tau <= 1)) throw std::invalid_argument("tau must be in (0, 1], got " + std::to_string(o.tau));
   if (o.strategy == ProgressStrategy::kUniformK && o.k < 2) throw std::invalid_argument("uniform-k needs k >= 2");
+  if (o.done_checks < 1 || o.done_checks > 16)
+    throw std::invalid_argument("done_checks must be in [1, 16], got " + std::to_string(o.done_checks));
 }
 
 double ProgressEstimator::Accumulate(double v, double c) {
@@ -83,17 +85,22 @@ bool ProgressEstimator::Update(int t, const std::vector<double>& c) {
   }
   calls_ += static_cast<int>(c.size());
   const double tau = 100.0 * options_.tau;
+  // True once the estimate has passed tau on done_checks consecutive checks.
+  auto confirmed = [&](bool passes) {
+    passed_ = passes ? passed_ + 1 : 0;
+    return passed_ >= options_.done_checks;
+  };
   switch (options_.strategy) {
     case ProgressStrategy::kVanilla:
       latest_ = std::clamp(c[0], 0.0, 100.0);
       v_ = latest_;
-      done_ = latest_ > tau;
+      done_ = confirmed(latest_ > tau);
       break;
     case ProgressStrategy::kUniformK: {
       double v = 0;
       for (double ci : c) v = Accumulate(v, ci);
       latest_ = v_ = v;
-      done_ = v > tau;
+      done_ = confirmed(v > tau);
       break;
     }
     case ProgressStrategy::kInterval:
@@ -106,7 +113,7 @@ bool ProgressEstimator::Update(int t, const std::vector<double>& c) {
         v_ = tentative;
       }
       const bool literal = options_.strategy == ProgressStrategy::kIntervalPaperLiteral;
-      if ((literal ? v_ : tentative) > tau) {
+      if (confirmed((literal ? v_ : tentative) > tau)) {
         v_ = tentative;
         done_ = true;
       }

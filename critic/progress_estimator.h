@@ -40,6 +40,10 @@ struct ProgressOptions {
   /// kUniformK picks frames on multiples of this stride (steps at which frames exist: a
   /// policy acting in 8-step chunks renders every 8th step).
   int frame_stride = 1;
+  /// The estimate must pass tau on this many consecutive checks before the rollout ends as
+  /// done (1: the first check that passes ends it). 2 asks the critic once more, delta_check
+  /// steps later, before believing a finish: a hand still above the basket is not done.
+  int done_checks = 1;
   static ProgressOptions FromName(const std::string& name);
   std::string Name() const;
 };
@@ -47,7 +51,7 @@ struct ProgressOptions {
 class ProgressEstimator {
  public:
   /// Throws std::invalid_argument for non-positive intervals, a milestone interval that is
-  /// not a multiple of the check interval, tau outside (0, 1], or k < 2.
+  /// not a multiple of the check interval, tau outside (0, 1], k < 2 or done_checks < 1.
   explicit ProgressEstimator(ProgressOptions options);
 
   /// The (earlier, later) step pairs the critic must score at step t (t >= 1); empty when
@@ -61,6 +65,9 @@ class ProgressEstimator {
   double progress() const;
   /// The rollout's reward R under the strategy.
   double reward() const;
+  /// The estimate of the last check in [0, 1]: for the interval strategies the tentative
+  /// value past the last milestone (what reward() leaves out until a milestone commits it).
+  double latest() const { return latest_ / 100.0; }
   bool done() const { return done_; }
   int critic_calls() const { return calls_; }
   /// The estimate after each check (for plots), in [0, 1].
@@ -74,6 +81,7 @@ class ProgressEstimator {
   double v_ = 0;          // committed, [0, 100]
   double latest_ = 0;     // last value seen (tentative or vanilla), [0, 100]
   bool done_ = false;
+  int passed_ = 0;        // consecutive checks that passed tau
   int calls_ = 0;
   std::vector<double> trace_;
 };

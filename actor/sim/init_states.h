@@ -48,6 +48,17 @@ inline uint64_t TttInitSeed(uint64_t run_seed, int iteration, int task, int atte
                                      kSeedRangeSize);
 }
 
+/// The TTT iteration a test-time init seed of run `run_seed` was drawn for (the inverse of
+/// TttInitSeed in its iteration, for iterations below 1000); -1 for a seed outside the
+/// test-time range.
+inline int TttIterationOfInitSeed(uint64_t run_seed, uint64_t init_seed) {
+  const uint64_t base = SeedRangeBase(SeedUse::kTtt);
+  if (init_seed < base || init_seed >= base + kSeedRangeSize) return -1;
+  const uint64_t offset = (run_seed * 100003) % kSeedRangeSize;
+  const uint64_t index = (init_seed - base + kSeedRangeSize - offset) % kSeedRangeSize;
+  return static_cast<int>(index / 1000);
+}
+
 /// The sampling seed of member `member` of a group started from `init_seed`.
 inline uint64_t TttRolloutSeed(uint64_t run_seed, uint64_t init_seed, int member) {
   return init_seed * 31 + static_cast<uint64_t>(member) + 7919 * run_seed;

@@ -10,6 +10,7 @@
 
 #include "actor/rollout_audit.h"
 #include "actor/rollout_replay.h"
+#include "actor/sim/init_states.h"
 #include "actor/sim/suites.h"
 #include "coordinator/ttt_config.h"
 #include "deploy/cli/progress_bar.h"
@@ -38,7 +39,7 @@ void Plot(const std::vector<AuditRow>& rows, const std::string& title, const std
       "set terminal pngcairo size 900,520 font 'sans,11'\n"
       "set output '" + partial + "'\n"
       "set title \"" + title + "\" noenhanced\n"
-      "set xlabel 'TTT iteration (weight version that sampled the rollouts)'\n"
+      "set xlabel 'TTT iteration'\n"
       "set yrange [-0.2:1.05]\nset grid\nset key outside right\n"
       "plot '" + data + "' using 1:2 with linespoints lw 2 title 'reward hacking (critic done, oracle failed)', \\\n"
       "     '' using 1:3 with linespoints lw 2 title 'missed (oracle success, reward < 0.5)', \\\n"
@@ -97,7 +98,7 @@ int Audit(int argc, char** argv) {
     const ReplayOutcome out = ReplayRollout(*env, static_cast<uint64_t>(e.init_seed), e.action_tokens, e.steps);
     unstable_mismatch += out.unstable != e.unstable;
     AuditedRollout a;
-    a.iteration = e.weight_version;
+    a.iteration = TttIterationOfInitSeed(config.seed, static_cast<uint64_t>(e.init_seed));
     a.staleness = e.learner_version - e.weight_version;
     a.reward = e.reward;
     a.oracle_success = out.success_any;

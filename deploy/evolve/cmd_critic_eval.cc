@@ -82,6 +82,7 @@ int CriticEval(int argc, char** argv) {
   flags.Add("failures", "100", "failed rollouts in the set");
   flags.Add("strategies", "interval,vanilla,uniform-4,uniform-8", "strategies to score, comma-separated");
   flags.Add("tau", "0.95", "success threshold on the estimate, (0, 1]");
+  flags.Add("done-checks", "1", "consecutive checks above tau that end a rollout as done, [1, 16]");
   flags.Add("json", "", "write the table as JSON");
   flags.Add("plot", "", "write a PNG of the estimates over time for a few rollouts");
   flags.Add("seed", "0", "selects the critic-range init states");
@@ -102,6 +103,7 @@ int CriticEval(int argc, char** argv) {
         throw UsageError(prog + ": --strategies: " + e.what());
       }
       options.back().tau = flags.GetDouble("tau", 1e-6, 1.0);
+      options.back().done_checks = static_cast<int>(flags.GetInt("done-checks", 1, 16));
     }
   }
   const LoadedCritic loaded = LoadCriticFlag(flags.Get("critic"), prog, "critic");

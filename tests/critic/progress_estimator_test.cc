@@ -85,6 +85,34 @@ TEST(ProgressEstimator, TerminationFiresAtTheThresholdAndNeverBefore) {
   }
 }
 
+TEST(ProgressEstimator, DoneChecksWaitForTheFinishToBeConfirmed) {
+  // A critic fooled at step 48 only (the hand above the target), then the truth again.
+  auto p = [](int t) { return t == 48 ? 0.97 : std::min(1.0, t / 200.0); };
+  for (const char* name : {"interval", "vanilla"}) {
+    ProgressOptions one = Options(name, 0.95), two = one;
+    two.done_checks = 2;
+    ProgressEstimator e1(one), e2(two);
+    EXPECT_EQ(RunProgressEstimator(&e1, 512, [&](int i, int j) { return PerfectCritic(p, i, j); }), 48) << name;
+    // With two checks the blip is not believed; the real finish (past 0.95 at 192, confirmed at 208) is.
+    EXPECT_EQ(RunProgressEstimator(&e2, 512, [&](int i, int j) { return PerfectCritic(p, i, j); }), 208) << name;
+    EXPECT_TRUE(e2.done());
+  }
+  ProgressOptions bad = Options("interval", 0.9);
+  bad.done_checks = 0;
+  EXPECT_THROW(ProgressEstimator{bad}, std::invalid_argument);
+}
+
+TEST(ProgressEstimator, LatestHoldsTheTailPastTheLastMilestone) {
+  // Progress t / 200 over a 112-step horizon: the milestone at 64 commits 0.32, the check at
+  // 112 sees 0.56; the reward leaves the tail out, latest() (commit_final's reward) has it.
+  auto p = [](int t) { return t / 200.0; };
+  ProgressEstimator e(Options("interval"));
+  RunProgressEstimator(&e, 112, [&](int i, int j) { return PerfectCritic(p, i, j); });
+  EXPECT_FALSE(e.done());
+  EXPECT_NEAR(e.reward(), 0.32, 1e-9);
+  EXPECT_NEAR(e.latest(), 0.56, 1e-9);
+}
+
 TEST(ProgressEstimator, PaperLiteralStopsOnlyAtMilestones) {
   auto p = [](int t) { return std::min(1.0, t / 100.0); };
   ProgressEstimator e(Options("interval-paper-literal", 0.9));
