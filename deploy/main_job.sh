@@ -2,8 +2,9 @@
 # The main job with the embedded defaults, on this machine: set-up and build, then the
 # pipeline as far as it is built: scripted-expert demonstrations of one suite, pictures of
 # its scenes and a demonstration video, SFT in the 1-demonstration setting, evaluation on
-# the fixed 50 init states per task, the progress critic trained from the demonstrations
-# and its validation (F1 per strategy, and a plot), distributed test-time training with
+# the fixed 50 init states per task, the progress critic trained from the demonstrations and
+# labelled failures of its own init states, and its validation (F1 per strategy, and a plot),
+# distributed test-time training with
 # evaluation after it and the SFT-against-TTT table, and the benchmarks.
 # Outputs go to ${EVOLVE_OUT:-out/}; EVOLVE_SUITE picks the suite (default object).
 set -euo pipefail
@@ -28,7 +29,7 @@ step "SFT, 1 demonstration per task"
 step "evaluation on the 50 fixed init states per task"
 "$evolve" eval --policy "$out/policy_${suite}_1demo.ckpt" --suite "$suite" --json "$out/eval_${suite}_sft_1demo.json" \
   --video "$out/videos"
-step "progress critic from the demonstrations, and its validation"
+step "progress critic (demonstrations and labelled failures), and its validation"
 "$evolve" critic-train --data "$out/demos_${suite}.hdf5" --steps 2000 --out "$out/critic_${suite}.ckpt"
 "$evolve" critic-eval --critic "$out/critic_${suite}.ckpt" --suite "$suite" --successes 50 --failures 50 \
   --policy "$out/policy_${suite}_1demo.ckpt" --json "$out/critic_eval_${suite}.json" --plot "$out/critic_eval_${suite}.png"

@@ -25,9 +25,10 @@ int CriticTrain(int argc, char** argv) {
   flags.Add("data", "", "demonstration files (HDF5), comma-separated", true);
   flags.Add("exclude-suite", "", "keep this suite's demonstrations out (cross-task experiments)");
   flags.Add("out", "", "output critic checkpoint", true);
-  flags.Add("failures-per-task", "0",
-            "perturbed-expert failure rollouts (stall, drop, wrong target) per task of each suite of the data, "
-            "from the critic's init states, [0, 1000]");
+  flags.Add("failures-per-task", "16",
+            "labelled rollouts per task of each suite of the data, from the critic's init states, the kinds taking "
+            "turns: perturbed experts that stall, drop or misplace, and successes held past the finish; 0: "
+            "demonstrations only, [0, 1000]");
   flags.Add("failure-fraction", "0.3", "share of pairs drawn from the failures, [0, 0.9]");
   flags.Add("mismatch-fraction", "0", "share of pairs under another task's instruction (label 0), [0, 0.5]");
   flags.Add("failure-seed", "0", "selects the failures' init states and perturbations, [0, 3]");
