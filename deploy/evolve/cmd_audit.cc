@@ -36,11 +36,11 @@ void Plot(const std::vector<AuditRow>& rows, const std::string& title, const std
   }
   const std::string partial = PartialPath(png);
   const std::string script =
-      "set terminal pngcairo size 900,520 font 'sans,11'\n"
+      "set terminal pngcairo size 900,600 font 'sans,11'\n"
       "set output '" + partial + "'\n"
       "set title \"" + title + "\" noenhanced\n"
       "set xlabel 'TTT iteration'\n"
-      "set yrange [-0.2:1.05]\nset grid\nset key outside right\n"
+      "set yrange [-0.05:1.05]\nset grid\nset key below maxrows 3\n"
       "plot '" + data + "' using 1:2 with linespoints lw 2 title 'reward hacking (critic done, oracle failed)', \\\n"
       "     '' using 1:3 with linespoints lw 2 title 'missed (oracle success, reward < 0.5)', \\\n"
       "     '' using 1:4 with linespoints lw 2 title 'corr(reward, oracle progress)', \\\n"
