@@ -17,6 +17,7 @@
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 #include "deploy/evolve/gnuplot.h"
+#include "learner/nn/atomic_file.h"
 #include "learner/rollout_log.h"
 
 namespace evolve::cli {
@@ -130,9 +131,7 @@ int Audit(int argc, char** argv) {
   const nlohmann::json out = {{"run", run}, {"reward_mode", config.reward}, {"tau", tau},
                               {"rollouts", entries.size()}, {"torn_lines", torn},
                               {"unstable_mismatch", unstable_mismatch}, {"iterations", table}};
-  const std::string partial = PartialPath(json_path);
-  std::ofstream(partial, std::ios::trunc) << out.dump(2) << "\n";
-  MoveIntoPlace(partial, json_path);
+  if (!nn::AtomicWriteFile(json_path, out.dump(2) + "\n", &error)) throw std::runtime_error("evolve audit: --json: " + error);
   Plot(rows, "audit of " + run + " (" + config.reward + " reward)", plot_path);
   std::printf("wrote %s and %s\n", json_path.c_str(), plot_path.c_str());
   return 0;
