@@ -224,7 +224,7 @@ void ActorNode::RunJob(const job_t& job) {
   CriticFn critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int image) {
     std::vector<CriticClient::Pair> p;
     for (const auto& [a, b] : pairs) p.push_back({a, b});
-    return critic_.Score(p, image, instruction);
+    return critic_.Score(p, image, instruction, job.job_id);  // one rollout, one worker: its milestones stay encoded
   };
   const ScoredRollout r = RunScoredRollout(*policy_, params_.data(), *scene.env, *scene.renderer, ro,
                                            job.reward_mode == "oracle" ? CriticFn() : critic, [&] { Service(0); });

@@ -9,8 +9,8 @@
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/sim_env.h"
+#include "critic/pair_scorer.h"
 #include "learner/grpo_update.h"
-#include "learner/instruction_tokenizer.h"
 
 namespace evolve {
 namespace {
@@ -73,8 +73,9 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
     scenes[t] = std::move(s);
   }
   VlaPolicy::Workspace ws;
-  ProgressCritic::Workspace cws;
-  ProgressCritic::Batch cbatch;
+  // Each frame encoded once, as in the critic pool (Forward's values to float rounding).
+  std::unique_ptr<PairScorer> scorer;
+  if (critic_) scorer = std::make_unique<PairScorer>(*critic_, *critic_params_, 256);
   for (int it = 0; it < options_.iterations; ++it) {
     const auto start = std::chrono::steady_clock::now();
     TttIterationMetrics m{it, options_.horizon.Stage(it), 0, version_, 0, 0, 0, 0, 0, 0};
@@ -85,21 +86,14 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
       const int max_steps = options_.max_horizon > 0 ? std::min(spec.max_steps, options_.max_horizon) : spec.max_steps;
       const int horizon = options_.horizon.Horizon(it, max_steps);
       m.horizon = std::max(m.horizon, horizon);
-      const auto tokens = InstructionTokenizer::Benchmark().Encode(spec.instruction);
       CriticFn critic;
       if (critic_) {
         critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int s) {
-          const size_t half = static_cast<size_t>(s) * s * 3;
-          ProgressCritic::ResizeBatch(static_cast<int>(pairs.size()), critic_->config().image, &cbatch);
-          for (size_t k = 0; k < pairs.size(); ++k) {
-            critic_->SetFrame(pairs[k].first, pairs[k].first + half, s, &cbatch, static_cast<int>(k), 0);
-            critic_->SetFrame(pairs[k].second, pairs[k].second + half, s, &cbatch, static_cast<int>(k), 1);
-            cbatch.tokens[k] = tokens;
-          }
-          critic_->Forward(critic_params_->data(), cbatch, &cws);
-          std::vector<double> c(pairs.size());
-          for (size_t k = 0; k < pairs.size(); ++k) c[k] = cws.value(static_cast<int>(k), 0);
-          return c;
+          std::vector<PairScorer::Pair> p;
+          for (const auto& [a, b] : pairs) p.push_back({a, b, &spec.instruction});
+          std::vector<float> v;
+          scorer->Score(p, &v, s);
+          return std::vector<double>(v.begin(), v.end());
         };
       }
       std::vector<ScoredRollout> group;

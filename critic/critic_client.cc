@@ -43,7 +43,8 @@ std::vector<std::string> CriticClient::LiveWorkers() const {
   return out;
 }
 
-std::vector<double> CriticClient::Score(const std::vector<Pair>& pairs, int image, const std::string& instruction) {
+std::vector<double> CriticClient::Score(const std::vector<Pair>& pairs, int image, const std::string& instruction,
+                                        int64_t affinity) {
   const auto wait_until =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.wait_for_workers_s));
   while (LiveWorkers().empty() && Clock::now() < wait_until) lcm_->handleTimeout(50);
@@ -68,7 +69,8 @@ std::vector<double> CriticClient::Score(const std::vector<Pair>& pairs, int imag
     m.run_id = run_id_;
     m.sender = sender_;
     m.request_id = next_id_++;
-    m.worker = live[round_robin_++ % live.size()];
+    m.worker = affinity >= 0 && outstanding[k].attempts == 0 ? live[static_cast<uint64_t>(affinity) % live.size()]
+                                                              : live[round_robin_++ % live.size()];
     m.instruction = instruction;
     m.height = m.width = image;
     m.channels = 6;

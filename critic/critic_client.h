@@ -1,7 +1,9 @@
 #pragma once
 /// @file
 /// CriticClient: how an actor asks the critic pool. It learns the live workers from their
-/// heartbeats, spreads requests over them round-robin, and when a worker does not answer
+/// heartbeats, spreads requests over them round-robin (or sends every request of one
+/// rollout to the same worker, whose encoding cache then holds its milestones: an
+/// `affinity` key), and when a worker does not answer
 /// within the timeout it sends the request again to another live worker, so a request to a
 /// dead worker is answered by another. Driven from one thread; the lcm::LCM it is given
 /// must outlive it and must not be handled by another thread meanwhile.
@@ -37,9 +39,14 @@ class CriticClient {
     const uint8_t* a;
     const uint8_t* b;
   };
-  /// Scores every pair; blocks until all are answered. Throws std::runtime_error when no
-  /// worker is alive or a request stays unanswered after max_attempts.
-  std::vector<double> Score(const std::vector<Pair>& pairs, int image, const std::string& instruction);
+  /// Scores every pair; blocks until all are answered. A non-negative `affinity` (for
+  /// example the rollout's job id) sends each first attempt to the live worker it names
+  /// (affinity modulo the live workers, in id order), so one rollout's checks meet the
+  /// encodings of its milestones; resends go round-robin to the others. Throws
+  /// std::runtime_error when no worker is alive or a request stays unanswered after
+  /// max_attempts.
+  std::vector<double> Score(const std::vector<Pair>& pairs, int image, const std::string& instruction,
+                            int64_t affinity = -1);
 
   /// Workers heard from within liveness_s.
   std::vector<std::string> LiveWorkers() const;

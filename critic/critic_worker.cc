@@ -9,7 +9,6 @@
 #include "lcmtypes/lcm_names.h"
 #include "lcmtypes/message_auth.h"
 #include "lcmtypes/typed_subscription.h"
-#include "learner/instruction_tokenizer.h"
 
 namespace evolve {
 namespace {
@@ -21,8 +20,8 @@ constexpr size_t kLatencyWindow = 4096;
 
 CriticWorker::CriticWorker(lcm::LCM* lcm, std::string run_id, std::string worker_id, const ProgressCritic& critic,
                            const nn::Vec& params, CriticWorkerOptions options)
-    : lcm_(lcm), run_id_(std::move(run_id)), id_(std::move(worker_id)), critic_(critic), params_(params),
-      options_(options) {
+    : lcm_(lcm), run_id_(std::move(run_id)), id_(std::move(worker_id)), critic_(critic),
+      options_(options), scorer_(critic, params, options.encoding_cache) {
   reply_channel_ = RunChannel(run_id_, "CRITIC_REP");
   heartbeat_channel_ = RunChannel(run_id_, "HEARTBEAT");
   subscription_ = std::make_unique<TypedSubscription<critic_request_t>>(
@@ -51,15 +50,12 @@ void CriticWorker::Flush() {
   const int n = std::min<int>(options_.max_batch, static_cast<int>(queue_.size()));
   if (n == 0) return;
   const auto start = Clock::now();
-  const int s = critic_.config().image, plane = s * s * 3;
-  ProgressCritic::ResizeBatch(n, s, &batch_);
+  std::vector<PairScorer::Pair> pairs(n);
   for (int i = 0; i < n; ++i) {
     const critic_request_t& m = queue_[i].msg;
-    critic_.SetFrame(m.frame_a.data(), m.frame_a.data() + plane, s, &batch_, i, 0);
-    critic_.SetFrame(m.frame_b.data(), m.frame_b.data() + plane, s, &batch_, i, 1);
-    batch_.tokens[i] = InstructionTokenizer::Benchmark().Encode(m.instruction);
+    pairs[i] = {m.frame_a.data(), m.frame_b.data(), &m.instruction};
   }
-  critic_.Forward(params_.data(), batch_, &ws_);
+  scorer_.Score(pairs, &values_);
   for (int i = 0; i < n; ++i) {
     const critic_request_t& m = queue_[i].msg;
     critic_reply_t r{};
@@ -68,7 +64,7 @@ void CriticWorker::Flush() {
     r.worker = id_;
     r.target = m.sender;
     r.request_id = m.request_id;
-    r.progress = ws_.value(i, 0);
+    r.progress = values_[i];
     r.batch_size = n;
     PublishSigned(lcm_, reply_channel_, r);
     latencies_ms_.push_back(std::chrono::duration<double, std::milli>(Clock::now() - queue_[i].arrived).count());
@@ -115,7 +111,9 @@ void CriticWorker::PublishHeartbeat(const std::string& state) {
       {"dropped_unauthenticated", static_cast<double>(MessageAuth::rejected())},
       {"dropped_replay", static_cast<double>(MessageAuth::replays())},
       {"queue", static_cast<double>(queue_.size())},
-      {"shed", static_cast<double>(shed_)}};
+      {"shed", static_cast<double>(shed_)},
+      {"frames_encoded", static_cast<double>(scorer_.frames_encoded())},
+      {"encoding_cache_hits", static_cast<double>(scorer_.cache().hits())}};
   for (const auto& [name, value] : counters) {
     h.counter_names.push_back(name);
     h.counter_values.push_back(value);

@@ -5,7 +5,8 @@
 /// max_wait of the oldest), scores each batch in one forward pass and answers each request
 /// on the run's reply channel. Malformed requests (wrong frame size or shape) are dropped
 /// and counted. It publishes heartbeats with its load and counters (requests, batches,
-/// mean batch size, latency p50/p99 in ms from arrival to answer). Driven by Poll() from
+/// mean batch size, latency p50/p99 in ms from arrival to answer, frames encoded and
+/// encoding-cache hits). Each distinct frame is encoded once (PairScorer). Driven by Poll() from
 /// one thread; the lcm::LCM it is given must outlive it.
 
 #include <lcm/lcm-cpp.hpp>
@@ -17,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "critic/pair_scorer.h"
 #include "critic/progress_critic.h"
 #include "evolve/critic_request_t.hpp"
 
@@ -29,6 +31,9 @@ struct CriticWorkerOptions {
   /// Requests held at most; beyond it the newest are shed (counted: "shed"), so a flood
   /// cannot grow the process (each holds two frames, about 48 KB at 64x64).
   int max_queue = 256;
+  /// Frame encodings kept (EncodingCache, about 25 KB each at 64x64), so a milestone that
+  /// later checks compare against is encoded once; 0 encodes both frames of every pair.
+  int encoding_cache = 256;
 };
 
 class CriticWorker {
@@ -58,11 +63,10 @@ class CriticWorker {
   lcm::LCM* lcm_;
   std::string run_id_, id_, reply_channel_, heartbeat_channel_;
   const ProgressCritic& critic_;
-  const nn::Vec& params_;
   CriticWorkerOptions options_;
   std::deque<Pending> queue_;
-  ProgressCritic::Workspace ws_;
-  ProgressCritic::Batch batch_;
+  PairScorer scorer_;
+  std::vector<float> values_;
   long requests_ = 0, batches_ = 0, dropped_ = 0, heartbeats_ = 0, shed_ = 0, foreign_ = 0;
   std::shared_ptr<void> subscription_;  // decodes itself: undecodable requests count as dropped
   std::vector<double> latencies_ms_;  // recent, bounded

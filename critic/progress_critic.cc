@@ -60,10 +60,17 @@ void ProgressCritic::Forward(const float* p, const Batch& b, Workspace* w) const
   encoder_.EncodeLanguage(p, b.tokens, &w->emb, &w->cond);
   encoder_.EncodeImages(p, b.a, w->cond, &w->enc[0]);
   encoder_.EncodeImages(p, b.b, w->cond, &w->enc[1]);
-  const auto& ka = w->enc[0].kp;
-  const auto& kb = w->enc[1].kp;
-  w->z.resize(b.size(), 3 * encoder_.keypoint_size() + kEmbed);
-  w->z << ka, kb, kb - ka, w->emb;
+  Head(p, w->enc[0].kp, w->enc[1].kp, w->emb, w);
+}
+
+void ProgressCritic::Encode(const float* p, const Mat& frames, const nn::TokenBatch& tokens, EncodeWorkspace* w) const {
+  encoder_.EncodeLanguage(p, tokens, &w->emb, &w->cond);
+  encoder_.EncodeImages(p, frames, w->cond, &w->enc);
+}
+
+void ProgressCritic::Head(const float* p, const Mat& ka, const Mat& kb, const Mat& emb, Workspace* w) const {
+  w->z.resize(ka.rows(), 3 * encoder_.keypoint_size() + kEmbed);
+  w->z << ka, kb, kb - ka, emb;
   fc1_.Forward(p, w->z, &w->h);
   nn::Relu::Forward(w->h, &w->hr);
   fc2_.Forward(p, w->hr, &w->out);

@@ -49,6 +49,28 @@ class ProgressCritic {
 
   /// ws->value (n, 1) = predicted progress in [-100, 100].
   void Forward(const float* params, const Batch& batch, Workspace* ws) const;
+
+  /// Inference in two halves, so a frame seen in several pairs is encoded once (the
+  /// critic pool's EncodingCache): Encode gives each frame's keypoints, Head scores pairs
+  /// of them. Forward is exactly Encode(a), Encode(b), Head. The convolutions run frame by
+  /// frame; the linear layers run over the batch, so a value can differ in float rounding
+  /// (about 1e-5) with the batch it was computed in.
+  struct EncodeWorkspace {
+    VisionLanguageEncoder::Workspace enc;  ///< enc.kp (m, keypoint_size()): the result
+    nn::Mat emb, cond;
+  };
+  /// ws->enc.kp (m, keypoint_size()): keypoints of frames (m, 6 * image * image; rows as
+  /// SetFrame writes them), each under the instruction of its row of `tokens` (m rows).
+  void Encode(const float* params, const nn::Mat& frames, const nn::TokenBatch& tokens, EncodeWorkspace* ws) const;
+  /// ws->value (n, 1) from the keypoints of frames a and b (n, keypoint_size() each) and
+  /// the instructions' embeddings (n, VisionLanguageEncoder::kEmbed).
+  void Head(const float* params, const nn::Mat& ka, const nn::Mat& kb, const nn::Mat& emb, Workspace* ws) const;
+  /// Width of one frame's encoding.
+  int keypoint_size() const { return encoder_.keypoint_size(); }
+  /// The instructions' embeddings (n, kEmbed) and FiLM conditioning, as Forward computes them.
+  void EncodeLanguage(const float* params, const nn::TokenBatch& tokens, nn::Mat* emb, nn::Mat* cond) const {
+    encoder_.EncodeLanguage(params, tokens, emb, cond);
+  }
   /// Backpropagates d(loss)/d(value); accumulates into grads.
   void Backward(const float* params, const Batch& batch, Workspace* ws, const nn::Mat& dvalue, float* grads) const;
   const Config& config() const { return config_; }

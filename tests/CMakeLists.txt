@@ -47,7 +47,7 @@ target_link_libraries(critic_failures_test PRIVATE evolve_validation)
 evolve_test(progress_test critic/progress_estimator_test.cc)
 target_link_libraries(progress_test PRIVATE evolve_progress)
 
-evolve_test(critic_test critic/progress_critic_test.cc)
+evolve_test(critic_test critic/progress_critic_test.cc critic/pair_scorer_test.cc)
 target_link_libraries(critic_test PRIVATE evolve_critic_train)
 
 evolve_test(grpo_test learner/grpo_test.cc)

@@ -11,6 +11,18 @@ std::atomic<long> g_oracle_calls{0};
 
 long OracleCalls() { return g_oracle_calls.load(); }
 
+std::string DescribePredicate(const Predicate& p) {
+  switch (p.kind) {
+    case PredicateKind::kOn: return "On(" + p.a + ", " + p.b + ")";
+    case PredicateKind::kIn: return "In(" + p.a + ", " + p.b + ")";
+    case PredicateKind::kOpen: return "Open(" + p.a + ")";
+    case PredicateKind::kClosed: return "Closed(" + p.a + ")";
+    case PredicateKind::kTurnedOn: return "TurnedOn(" + p.a + ")";
+    case PredicateKind::kInRegion: return "InRegion(" + p.a + ", " + p.b + ")";
+  }
+  return "?";
+}
+
 bool PredicateHolds(const Predicate& p, const SimEnv& env) {
   g_oracle_calls.fetch_add(1, std::memory_order_relaxed);
   switch (p.kind) {

@@ -5,6 +5,8 @@
 /// validation sets and the oracle-reward baseline only, never as a test-time-training
 /// reward. Stateless; call from the thread that owns the SimEnv.
 
+#include <string>
+
 #include "actor/sim/sim_env.h"
 #include "actor/sim/task_spec.h"
 
@@ -12,6 +14,9 @@ namespace evolve {
 
 /// True when `p` holds in the current state of `env`.
 bool PredicateHolds(const Predicate& p, const SimEnv& env);
+
+/// A predicate as text for reports, e.g. "In(alphabet_soup, basket_interior)".
+std::string DescribePredicate(const Predicate& p);
 
 /// True when every predicate of the task's goal holds.
 bool TaskSucceeded(const SimEnv& env);

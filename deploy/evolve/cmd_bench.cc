@@ -11,6 +11,7 @@
 #include "deploy/cli/flag_parser.h"
 #include "learner/vla_policy.h"
 #include "critic/critic_client.h"
+#include "critic/pair_scorer.h"
 #include "critic/progress_critic.h"
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/checkpoint.h"
@@ -162,6 +163,48 @@ int BenchCritic(int argc, char** argv) {
                 critic.flops_per_pair() / 1e6, at_one, 100 * at_one / peak, peak, peak / at_one);
   }
 
+  {
+    // Encoding each frame once (issue 15 section 4): the checks of 8 interval-mode rollouts
+    // (every 16 steps the newest frame against the latest milestone, milestones every 64),
+    // one check of each rollout per batch as 8 actors would send them, scored with the
+    // pool's encoding cache and without it (two encodings per pair, as before).
+    const int rollouts = 8, checks = 16, plane = 64 * 64 * 3;
+    std::mt19937_64 rng(7);
+    std::vector<std::vector<std::vector<uint8_t>>> frames(rollouts, std::vector<std::vector<uint8_t>>(checks + 1));
+    for (auto& r : frames)
+      for (auto& f : r) {
+        f.resize(2 * plane);
+        for (auto& b : f) b = static_cast<uint8_t>(rng());
+      }
+    const std::string instruction = "put the bowl on the plate";
+    double rate[2] = {0, 0};
+    long encoded[2] = {0, 0};
+    for (int cached = 0; cached < 2; ++cached) {
+      const auto start = std::chrono::steady_clock::now();
+      long pairs_scored = 0;
+      int reps = 0;
+      do {
+        PairScorer scorer(critic, params, cached ? 256 : 0);  // a fresh pool worker for each pass
+        std::vector<float> values;
+        for (int c = 1; c <= checks; ++c) {
+          const int milestone = 4 * ((c - 1) / 4);  // checks every 16 steps, milestones every 64
+          std::vector<PairScorer::Pair> batch;
+          for (int r = 0; r < rollouts; ++r) batch.push_back({frames[r][milestone].data(), frames[r][c].data(), &instruction});
+          scorer.Score(batch, &values);
+        }
+        pairs_scored += scorer.pairs_scored();
+        encoded[cached] += scorer.frames_encoded();
+        ++reps;
+      } while (std::chrono::steady_clock::now() - start < std::chrono::seconds(2) || reps < 2);
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      rate[cached] = pairs_scored / secs;
+      encoded[cached] = encoded[cached] * 1000 / pairs_scored;  // per 1000 pairs
+    }
+    std::printf("interval-mode checks of 8 rollouts, batch 8: %.0f pairs/s encoding both frames of every pair "
+                "(%.2f encodings per pair), %.0f pairs/s encoding each frame once (%.2f per pair): %.2fx\n",
+                rate[0], encoded[0] / 1000.0, rate[1], encoded[1] / 1000.0, rate[1] / rate[0]);
+  }
+
   // Latency through a real worker process.
   const std::string ckpt = (std::filesystem::temp_directory_path() / ("bench_critic_" + std::to_string(getpid()) + ".ckpt")).string();
   std::string error;
@@ -186,9 +229,18 @@ int BenchCritic(int argc, char** argv) {
     actors.emplace_back([&, a] {
       lcm::LCM lcm(url);
       CriticClient client(&lcm, "bench", "actor-bench-" + std::to_string(a));
+      // An interval-mode stream: each request pairs a new frame with the latest milestone
+      // (a new one every 4 requests), all of one actor's requests to one worker.
+      auto frame_of = [&](int i) {
+        std::vector<uint8_t> f(64 * 64 * 6);
+        std::fill(f.begin(), f.begin() + f.size() / 2, static_cast<uint8_t>(i));
+        std::fill(f.begin() + f.size() / 2, f.end(), static_cast<uint8_t>((i >> 8) | (a << 4)));
+        return f;
+      };
       for (int i = 0; i < requests; ++i) {
+        const auto milestone = frame_of(4 * (i / 4)), now = frame_of(i + 1);
         const auto t0 = std::chrono::steady_clock::now();
-        client.Score({{frame.data(), frame.data()}}, 64, "turn on the stove");
+        client.Score({{milestone.data(), now.data()}}, 64, "turn on the stove", a);
         const auto t1 = std::chrono::steady_clock::now();
         if (i >= 10) rtts[a].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());  // after warm-up
         std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(

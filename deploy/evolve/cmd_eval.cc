@@ -16,6 +16,7 @@
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
+#include "learner/nn/atomic_file.h"
 #include "learner/nn/checkpoint.h"
 #include "actor/policy_rollout.h"
 
@@ -67,14 +68,25 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
       o.greedy = true;
       o.execute_steps = execute_steps;
       o.record_frames = !video_dir.empty() && k < videos_per_task;
+      // Which goal predicates hold after every step: success is all of them; the masks say
+      // which sub-goals a failure reached (ever) and kept (at the end).
+      const auto& goal = suite.tasks[t].goal;
+      const unsigned all = (1u << goal.size()) - 1;
+      unsigned now = 0, ever = 0;
       bool success = false;
-      const RolloutResult r = rollout.Run(params.data(), o, [&](const SimEnv& e) { return success = TaskSucceeded(e); });
+      const RolloutResult r = rollout.Run(params.data(), o, [&](const SimEnv& e) {
+        now = 0;
+        for (size_t g = 0; g < goal.size(); ++g)
+          if (PredicateHolds(goal[g], e)) now |= 1u << g;
+        ever |= now;
+        return success = now == all;
+      });
       if (o.record_frames) {
         WriteVideo(video_dir + "/" + suite.tasks[t].name + "_trial" + std::to_string(k) + (success ? "_success" : "_failure") + ".mp4",
                    r.frames, suite.tasks[t].instruction, success);
       }
-      char line[64];
-      const int n = std::snprintf(line, sizeof(line), "%zu %d %d %d\n", t, k, success ? 1 : 0, r.steps);
+      char line[96];
+      const int n = std::snprintf(line, sizeof(line), "%zu %d %d %d %u %u\n", t, k, success ? 1 : 0, r.steps, now, ever);
       if (write(fd, line, n) != n) throw std::runtime_error("result pipe closed");
     }
   }
@@ -132,10 +144,17 @@ int Eval(int argc, char** argv) {
   }
   close(fds[1]);
   std::map<int, std::pair<int, int>> per_task;  // task -> (successes, trials)
+  struct Trial {
+    int task, trial, success, steps;
+    unsigned at_end, ever;
+  };
+  std::vector<Trial> results;
   ProgressBar bar("eval " + suite.name, static_cast<long>(trials) * suite.tasks.size());
   FILE* in = fdopen(fds[0], "r");
   int task, trial, success, steps, done = 0, ok = 0;
-  while (std::fscanf(in, "%d %d %d %d", &task, &trial, &success, &steps) == 4) {
+  unsigned at_end, ever;
+  while (std::fscanf(in, "%d %d %d %d %u %u", &task, &trial, &success, &steps, &at_end, &ever) == 6) {
+    results.push_back({task, trial, success, steps, at_end, ever});
     per_task[task].first += success;
     per_task[task].second += 1;
     ok += success;
@@ -158,18 +177,47 @@ int Eval(int argc, char** argv) {
                         {"execute_steps", execute_steps}};
   out["tasks"] = nlohmann::json::array();
   std::printf("\n%s: success per task (%d trials each, evaluation init states 0..%d)\n", suite.name.c_str(), trials, trials - 1);
+  std::sort(results.begin(), results.end(),
+            [](const Trial& a, const Trial& b) { return std::tie(a.task, a.trial) < std::tie(b.task, b.trial); });
+  std::vector<std::string> breakdown;
   for (const auto& [t, r] : per_task) {
     const double rate = static_cast<double>(r.first) / r.second;
-    out["tasks"].push_back({{"name", suite.tasks[t].name}, {"instruction", suite.tasks[t].instruction}, {"success_rate", rate}});
+    // Per goal predicate, over this task's failures: how many reached it at some step and
+    // how many still held it at the end (a sub-goal done, then undone, or never done).
+    const auto& goal = suite.tasks[t].goal;
+    nlohmann::json goals = nlohmann::json::array();
+    const int failures = r.second - r.first;
+    std::string line;
+    for (size_t g = 0; g < goal.size(); ++g) {
+      int reached = 0, kept = 0;
+      for (const Trial& x : results)
+        if (x.task == t && !x.success) {
+          reached += (x.ever >> g) & 1u;
+          kept += (x.at_end >> g) & 1u;
+        }
+      goals.push_back({{"predicate", DescribePredicate(goal[g])}, {"failures_reaching_it", reached}, {"failures_ending_with_it", kept}});
+      line += (g ? "; " : "") + DescribePredicate(goal[g]) + " reached " + std::to_string(reached) + ", kept " + std::to_string(kept);
+    }
+    out["tasks"].push_back({{"name", suite.tasks[t].name}, {"instruction", suite.tasks[t].instruction}, {"success_rate", rate},
+                            {"failures", failures}, {"goal_in_failures", goals}});
     std::printf("  %2d  %5.1f%%  %s\n", t, 100 * rate, suite.tasks[t].instruction.c_str());
+    if (failures > 0 && goal.size() > 1)
+      breakdown.push_back("  " + std::to_string(t) + "  " + std::to_string(failures) + " failures: " + line);
   }
+  out["trials"] = nlohmann::json::array();
+  for (const Trial& x : results)
+    out["trials"].push_back({{"task", x.task}, {"trial", x.trial}, {"success", x.success != 0}, {"steps", x.steps},
+                             {"goal_held_at_end", x.at_end}, {"goal_ever_held", x.ever}});
   const double rate = static_cast<double>(ok) / done;
   out["success_rate"] = rate;
   std::printf("  suite %5.1f%%\n", 100 * rate);
+  if (!breakdown.empty()) {
+    std::printf("sub-goals in the failures of tasks with several (reached at some step, kept at the end):\n");
+    for (const auto& b : breakdown) std::printf("%s\n", b.c_str());
+  }
   if (!json_path.empty()) {
-    const std::string partial = PartialPath(json_path);
-    std::ofstream(partial) << out.dump(2) << "\n";
-    MoveIntoPlace(partial, json_path);
+    std::string error;
+    if (!nn::AtomicWriteFile(json_path, out.dump(2) + "\n", &error)) throw std::runtime_error(prog + ": " + error);
     std::printf("wrote %s\n", json_path.c_str());
   }
   return 0;

@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <random>
+#include <map>
 #include <set>
 
 #include "critic/critic_client.h"
@@ -72,12 +73,13 @@ class CriticPoolTest : public ::testing::Test {
       }
     std::filesystem::remove(ckpt_);
   }
-  double Local(int a, int b) {
+  double Local(int a, int b) { return Local(frames_[a].data(), frames_[b].data()); }
+  double Local(const uint8_t* a, const uint8_t* b) {
     ProgressCritic::Batch batch;
     ProgressCritic::Workspace ws;
     ProgressCritic::ResizeBatch(1, 64, &batch);
-    critic_.SetFrame(frames_[a].data(), frames_[a].data() + 64 * 64 * 3, 64, &batch, 0, 0);
-    critic_.SetFrame(frames_[b].data(), frames_[b].data() + 64 * 64 * 3, 64, &batch, 0, 1);
+    critic_.SetFrame(a, a + 64 * 64 * 3, 64, &batch, 0, 0);
+    critic_.SetFrame(b, b + 64 * 64 * 3, 64, &batch, 0, 1);
     batch.tokens[0] = InstructionTokenizer::Benchmark().Encode("turn on the stove");
     critic_.Forward(params_.data(), batch, &ws);
     return ws.value(0, 0);
@@ -142,6 +144,44 @@ TEST_F(CriticPoolTest, MalformedRequestsAreDroppedNotAnswered) {
   EXPECT_NEAR(values[0], Local(0, 1), 1e-3);
 }
 
+// One rollout's interval-mode checks (the newest frame against the latest milestone, a
+// new milestone every 4 checks) with an affinity key: every check goes to one worker, and
+// that worker encodes each frame once (its heartbeat counts the encodings).
+TEST_F(CriticPoolTest, OneRolloutsChecksMeetOneWorkerThatEncodesEachFrameOnce) {
+  lcm::LCM lcm(kUrl);
+  CriticClient client(&lcm, RunId(), "actor-interval");
+  for (int i = 0; i < 100 && client.LiveWorkers().size() < 2; ++i) lcm.handleTimeout(50);
+  ASSERT_EQ(client.LiveWorkers().size(), 2u);
+  std::map<std::string, double> encoded, hits;
+  long malformed = 0;
+  TypedSubscription<heartbeat_t> heartbeats(
+      &lcm, RunChannel(RunId(), "HEARTBEAT"),
+      [&](const heartbeat_t& h) {
+        for (int i = 0; i < h.num_counters; ++i) {
+          if (h.counter_names[i] == "frames_encoded") encoded[h.sender] = h.counter_values[i];
+          if (h.counter_names[i] == "encoding_cache_hits") hits[h.sender] = h.counter_values[i];
+        }
+      },
+      &malformed);
+  std::mt19937_64 rng(9);
+  std::vector<std::vector<uint8_t>> f(17, std::vector<uint8_t>(64 * 64 * 6));
+  for (auto& x : f)
+    for (auto& v : x) v = static_cast<uint8_t>(rng());
+  std::set<std::string> by;
+  for (int c = 1; c <= 16; ++c) {
+    const int milestone = 4 * ((c - 1) / 4);
+    const auto v = client.Score({{f[milestone].data(), f[c].data()}}, 64, "turn on the stove", /*affinity=*/5);
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_NEAR(v[0], Local(f[milestone].data(), f[c].data()), 1e-3) << "check " << c;
+    by.insert(client.last_answered_by()[0]);
+  }
+  ASSERT_EQ(by.size(), 1u) << "one rollout, one worker";
+  const std::string w = *by.begin();
+  for (int i = 0; i < 60 && encoded[w] < 17; ++i) lcm.handleTimeout(50);  // the next heartbeat
+  EXPECT_EQ(encoded[w], 17) << "frame 0, then one new frame per check";
+  EXPECT_EQ(hits[w], 15);
+}
+
 long PeakRssKb(pid_t pid) {
   std::ifstream f("/proc/" + std::to_string(pid) + "/status");
   std::string line;
@@ -183,6 +223,8 @@ TEST_F(CriticPoolTest, AFloodOfRequestsIsShedWithinBoundedMemoryAndTheWorkerGoes
   m.frame_b.assign(frames_[1].begin(), frames_[1].end());
   for (int i = 0; i < 100000; ++i) {
     m.request_id = i;
+    m.frame_b[0] = static_cast<uint8_t>(i);  // a new frame each time: the encoding cache cannot answer the flood
+    m.frame_b[1] = static_cast<uint8_t>(i >> 8);
     PublishSigned(&lcm, RunChannel(RunId(), "CRITIC_REQ"), m);
   }
   std::this_thread::sleep_for(std::chrono::seconds(1));

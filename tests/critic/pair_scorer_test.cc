@@ -1,0 +1,137 @@
+// Encoding each frame once (issue 15 §4): the cache finds frames by their full content,
+// evicts the least recently used, and the scorer gives ProgressCritic::Forward's values
+// (to float rounding) while encoding a frame scored in several pairs only once.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "critic/encoding_cache.h"
+#include "critic/pair_scorer.h"
+#include <map>
+#include "learner/instruction_tokenizer.h"
+
+namespace evolve {
+namespace {
+
+std::vector<uint8_t> RandomFrame(int s, std::mt19937_64& rng) {
+  std::vector<uint8_t> f(6 * s * s);
+  for (auto& b : f) b = static_cast<uint8_t>(rng());
+  return f;
+}
+
+TEST(EncodingCache, FindsByFullContentAndInstruction) {
+  std::mt19937_64 rng(1);
+  auto f = RandomFrame(8, rng);
+  EncodingCache c(4);
+  EXPECT_EQ(c.Find(f.data(), f.size(), "open the drawer"), nullptr);
+  c.Insert(f.data(), f.size(), "open the drawer", {1.f, 2.f});
+  const auto* e = c.Find(f.data(), f.size(), "open the drawer");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(*e, (std::vector<float>{1.f, 2.f}));
+  EXPECT_EQ(c.Find(f.data(), f.size(), "close the drawer"), nullptr);  // FiLM: another instruction, another encoding
+  auto g = f;
+  g[g.size() / 2] ^= 1;  // one bit of one pixel
+  EXPECT_EQ(c.Find(g.data(), g.size(), "open the drawer"), nullptr);
+  EXPECT_EQ(c.hits(), 1);
+  EXPECT_EQ(c.misses(), 3);
+  c.Insert(f.data(), f.size(), "open the drawer", {3.f});  // replaces
+  EXPECT_EQ(c.size(), 1);
+  EXPECT_EQ(*c.Find(f.data(), f.size(), "open the drawer"), std::vector<float>{3.f});
+}
+
+TEST(EncodingCache, EvictsTheLeastRecentlyUsedAndZeroKeepsNothing) {
+  std::mt19937_64 rng(2);
+  std::vector<std::vector<uint8_t>> f;
+  for (int i = 0; i < 4; ++i) f.push_back(RandomFrame(4, rng));
+  EncodingCache c(3);
+  for (int i = 0; i < 3; ++i) c.Insert(f[i].data(), f[i].size(), "x", {float(i)});
+  ASSERT_NE(c.Find(f[0].data(), f[0].size(), "x"), nullptr);  // 0 is now the most recent
+  c.Insert(f[3].data(), f[3].size(), "x", {3.f});             // evicts 1
+  EXPECT_EQ(c.size(), 3);
+  EXPECT_EQ(c.evictions(), 1);
+  EXPECT_EQ(c.Find(f[1].data(), f[1].size(), "x"), nullptr);
+  for (int i : {0, 2, 3}) EXPECT_NE(c.Find(f[i].data(), f[i].size(), "x"), nullptr) << i;
+
+  EncodingCache none(0);
+  none.Insert(f[0].data(), f[0].size(), "x", {0.f});
+  EXPECT_EQ(none.Find(f[0].data(), f[0].size(), "x"), nullptr);
+  EXPECT_EQ(none.size(), 0);
+  EXPECT_THROW(EncodingCache(-1), std::invalid_argument);
+}
+
+class PairScorerTest : public ::testing::Test {
+ protected:
+  PairScorerTest() : critic_(ProgressCritic::Config{16, 16}) {
+    critic_.Init(&params_, 3);
+    params_ += nn::Vec::Random(params_.size()) * 0.05f;
+  }
+  // ProgressCritic::Forward on the pairs, one batch: the reference.
+  std::vector<float> Reference(const std::vector<PairScorer::Pair>& pairs) {
+    const int s = critic_.config().image, plane = 3 * s * s;
+    ProgressCritic::Batch b;
+    ProgressCritic::ResizeBatch(pairs.size(), s, &b);
+    for (size_t i = 0; i < pairs.size(); ++i) {
+      critic_.SetFrame(pairs[i].a, pairs[i].a + plane, s, &b, i, 0);
+      critic_.SetFrame(pairs[i].b, pairs[i].b + plane, s, &b, i, 1);
+      b.tokens[i] = InstructionTokenizer::Benchmark().Encode(*pairs[i].instruction);
+    }
+    ProgressCritic::Workspace ws;
+    critic_.Forward(params_.data(), b, &ws);
+    std::vector<float> v(pairs.size());
+    for (size_t i = 0; i < v.size(); ++i) v[i] = ws.value(i, 0);
+    return v;
+  }
+  ProgressCritic critic_;
+  nn::Vec params_;
+};
+
+TEST_F(PairScorerTest, AnIntervalRolloutEncodesEachFrameOnceWithForwardsExactValues) {
+  // The checks of interval mode over 256 steps: every 16 steps (latest milestone, now),
+  // milestones every 64; frames at every check step, two rollouts interleaved.
+  std::mt19937_64 rng(4);
+  const std::string instr[2] = {"put the bowl on the plate", "open the top drawer of the cabinet"};
+  std::map<int, std::vector<uint8_t>> frames[2];
+  for (int r = 0; r < 2; ++r)
+    for (int t = 0; t <= 256; t += 16) frames[r][t] = RandomFrame(16, rng);
+  PairScorer cached(critic_, params_, 64), plain(critic_, params_, 0);
+  int pairs_total = 0;
+  for (int t = 16; t <= 256; t += 16) {
+    std::vector<PairScorer::Pair> batch;  // both rollouts' checks of this step, one batch
+    const int milestone = 64 * ((t - 1) / 64);  // ProgressEstimator's latest milestone before t
+    for (int r = 0; r < 2; ++r) batch.push_back({frames[r][milestone].data(), frames[r][t].data(), &instr[r]});
+    std::vector<float> a, b;
+    cached.Score(batch, &a);
+    plain.Score(batch, &b);
+    const auto ref = Reference(batch);
+    ASSERT_EQ(a.size(), ref.size());
+    for (size_t i = 0; i < ref.size(); ++i) {
+      EXPECT_NEAR(a[i], ref[i], 1e-3) << "t " << t << " pair " << i;  // float rounding of batched layers only
+      EXPECT_EQ(b[i], ref[i]) << "t " << t << " pair " << i;  // without a cache: Forward itself
+    }
+    pairs_total += batch.size();
+  }
+  EXPECT_EQ(pairs_total, 32);
+  EXPECT_EQ(plain.frames_encoded(), 2 * pairs_total);
+  // The first frame of each rollout, then one new frame per check.
+  EXPECT_EQ(cached.frames_encoded(), pairs_total + 2);
+  EXPECT_EQ(cached.cache().hits(), pairs_total - 2);
+}
+
+TEST_F(PairScorerTest, PairsOfOneBatchThatShareAFrameEncodeItOnce) {
+  std::mt19937_64 rng(5);
+  const std::string instr = "turn on the stove";
+  auto m = RandomFrame(16, rng), x = RandomFrame(16, rng), y = RandomFrame(16, rng);
+  PairScorer s(critic_, params_, 8);
+  std::vector<PairScorer::Pair> batch = {{m.data(), x.data(), &instr}, {m.data(), y.data(), &instr}, {x.data(), x.data(), &instr}};
+  std::vector<float> v;
+  s.Score(batch, &v);
+  EXPECT_EQ(s.frames_encoded(), 3);  // m, x, y
+  const auto ref = Reference(batch);
+  for (size_t i = 0; i < ref.size(); ++i) EXPECT_NEAR(v[i], ref[i], 1e-3) << i;
+  s.Score({}, &v);
+  EXPECT_TRUE(v.empty());
+}
+
+}  // namespace
+}  // namespace evolve
