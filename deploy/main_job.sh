@@ -25,7 +25,7 @@ step "demonstrations ($suite, 10 per task, from the demonstration seed range)"
 "$evolve" demos --suite "$suite" --per-task 10 --seed 0 --out "$out/demos_${suite}.hdf5"
 "$evolve" replay --data "$out/demos_${suite}.hdf5" --demo 0 --out "$out/videos/demo_${suite}_0.mp4"
 step "SFT, 1 demonstration per task"
-"$evolve" sft --data "$out/demos_${suite}.hdf5" --demos-per-task 1 --steps 2000 --out "$out/policy_${suite}_1demo.ckpt"
+"$evolve" sft --data "$out/demos_${suite}.hdf5" --demos-per-task 1 --out "$out/policy_${suite}_1demo.ckpt"
 step "evaluation on the 50 fixed init states per task"
 "$evolve" eval --policy "$out/policy_${suite}_1demo.ckpt" --suite "$suite" --json "$out/eval_${suite}_sft_1demo.json" \
   --video "$out/videos"

@@ -8,7 +8,7 @@ target_include_directories(evolve_policy PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_policy PUBLIC evolve_nn evolve_tasks)
 
 # Supervised finetuning from HDF5 demonstrations (reads them through the benchmark layer).
-add_library(evolve_sft sft_dataset.cc sft_trainer.cc)
+add_library(evolve_sft sft_dataset.cc sft_trainer.cc sft_schedule.cc)
 target_include_directories(evolve_sft PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_sft PUBLIC evolve_policy evolve_sim)
 

@@ -80,7 +80,9 @@ std::string DefaultText(double value) {
 }
 
 void AddTrainingFlags(FlagParser* flags, const std::string& default_steps) {
-  flags->Add("steps", default_steps, "optimisation steps, [1, 1000000]");
+  flags->Add("steps", default_steps,
+             default_steps == "auto" ? "optimisation steps, [1, 1000000], or auto (from the frames per task of the data)"
+                                     : "optimisation steps, [1, 1000000]");
   flags->Add("batch", "64", "batch size, [1, 4096]");
   flags->Add("lr", "0.001", "Adam learning rate (cosine decay to 10%)");
   flags->Add("threads", "2", "worker threads, [1, 64]");
@@ -89,7 +91,7 @@ void AddTrainingFlags(FlagParser* flags, const std::string& default_steps) {
 
 TrainingFlags ReadTrainingFlags(const FlagParser& flags) {
   TrainingFlags t;
-  t.steps = static_cast<int>(flags.GetInt("steps", 1, 1000000));
+  t.steps = flags.Get("steps") == "auto" ? 0 : static_cast<int>(flags.GetInt("steps", 1, 1000000));
   t.batch = static_cast<int>(flags.GetInt("batch", 1, 4096));
   t.lr = static_cast<float>(flags.GetDouble("lr", 1e-6, 1.0));
   t.threads = static_cast<int>(flags.GetInt("threads", 1, 64));
@@ -97,16 +99,19 @@ TrainingFlags ReadTrainingFlags(const FlagParser& flags) {
   return t;
 }
 
-void AddPolicyShapeFlags(FlagParser* flags) {
+void AddPolicyShapeFlags(FlagParser* flags, bool auto_hidden) {
   const VlaPolicyConfig d;
-  flags->Add("hidden", std::to_string(d.hidden), "hidden width of the action head, [8, 4096]");
+  if (auto_hidden)
+    flags->Add("hidden", "auto", "hidden width of the action head, [8, 4096], or auto (from the frames per task of the data)");
+  else
+    flags->Add("hidden", std::to_string(d.hidden), "hidden width of the action head, [8, 4096]");
   flags->Add("views", std::to_string(d.views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
   flags->Add("depth", std::to_string(d.depth), "hidden layers of the action head, [1, 4]");
 }
 
 VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags) {
   VlaPolicyConfig c;
-  c.hidden = static_cast<int>(flags.GetInt("hidden", 8, 4096));
+  c.hidden = flags.Get("hidden") == "auto" ? 0 : static_cast<int>(flags.GetInt("hidden", 8, 4096));
   c.views = static_cast<int>(flags.GetInt("views", 1, 2));
   c.depth = static_cast<int>(flags.GetInt("depth", 1, 4));
   return c;

@@ -42,15 +42,16 @@ struct TrainingFlags {
   float lr;
   uint64_t seed;
 };
-/// Declares --steps (default `default_steps`), --batch, --lr, --threads and --seed.
+/// Declares --steps (default `default_steps`; "auto" lets the command choose), --batch,
+/// --lr, --threads and --seed.
 void AddTrainingFlags(FlagParser* flags, const std::string& default_steps);
-/// Reads them back, range-checked (UsageError otherwise).
+/// Reads them back, range-checked (UsageError otherwise); steps "auto" reads as 0.
 TrainingFlags ReadTrainingFlags(const FlagParser& flags);
 
 /// Declares --hidden, --views and --depth, the policy's shape, with VlaPolicyConfig's
-/// defaults.
-void AddPolicyShapeFlags(FlagParser* flags);
-/// Reads them back, range-checked (UsageError otherwise).
+/// defaults (`auto_hidden`: --hidden defaults to "auto", the command chooses).
+void AddPolicyShapeFlags(FlagParser* flags, bool auto_hidden = false);
+/// Reads them back, range-checked (UsageError otherwise); hidden "auto" reads as 0.
 VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags);
 
 /// A training-progress callback for `bar`: advances it by one step and shows the loss,

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -25,6 +26,29 @@ namespace evolve::cli {
 namespace {
 
 constexpr int kRenderSize = 128;
+
+// One picture of a rollout beside its video: 8 frames spread over the episode (the last
+// is the final frame), each labelled with its step, under the instruction and outcome. A
+// failure's sheet shows at a glance which sub-goal it reached and where it went wrong.
+void WriteContactSheet(const std::string& path, const std::vector<std::vector<uint8_t>>& frames, const std::string& text,
+                       bool success) {
+  if (frames.empty()) return;
+  const int cells = 8, s = kRenderSize * 2, banner = 28, cols = 4, rows = cells / cols;
+  cv::Mat sheet(banner + rows * s, cols * s, CV_8UC3, cv::Scalar(30, 30, 30));
+  cv::putText(sheet, text + (success ? "  [SUCCESS]" : "  [FAILURE]"), cv::Point(4, 19), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              success ? cv::Scalar(0, 220, 0) : cv::Scalar(80, 80, 255), 1, cv::LINE_AA);
+  for (int c = 0; c < cells; ++c) {
+    const size_t t = (frames.size() - 1) * c / (cells - 1);
+    cv::Mat rgb(kRenderSize, kRenderSize, CV_8UC3, const_cast<uint8_t*>(frames[t].data())), bgr, big;
+    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    cv::resize(bgr, big, cv::Size(s, s), 0, 0, cv::INTER_NEAREST);
+    cv::putText(big, "step " + std::to_string(t), cv::Point(6, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1,
+                cv::LINE_AA);
+    big.copyTo(sheet(cv::Rect((c % cols) * s, banner + (c / cols) * s, s, s)));
+  }
+  const std::string partial = PartialPath(path);
+  if (cv::imwrite(partial + ".png", sheet)) std::filesystem::rename(partial + ".png", path);
+}
 
 void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>& frames, const std::string& text,
                 bool success) {
@@ -47,6 +71,7 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
   }
   video.release();
   MoveIntoPlace(PartialPath(path), path);
+  WriteContactSheet(path.substr(0, path.size() - 4) + ".png", frames, text, success);
 }
 
 // Evaluates the (task, trial) pairs with index % workers == worker; writes one line per

@@ -1,4 +1,5 @@
 // evolve sft: supervised finetuning of the VLA policy on demonstrations.
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -6,6 +7,7 @@
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 #include "learner/nn/checkpoint.h"
+#include "learner/sft_schedule.h"
 #include "learner/sft_trainer.h"
 
 namespace evolve::cli {
@@ -16,8 +18,8 @@ int Sft(int argc, char** argv) {
   flags.Add("data", "", "demonstration files (HDF5), comma-separated", true);
   flags.Add("demos-per-task", "0", "demonstrations kept per task and file (0: all; 1: the 1-demo setting)");
   flags.Add("out", "", "output policy checkpoint", true);
-  AddTrainingFlags(&flags, "3000");
-  AddPolicyShapeFlags(&flags);
+  AddTrainingFlags(&flags, "auto");
+  AddPolicyShapeFlags(&flags, /*auto_hidden=*/true);
   flags.Add("smooth-bins", DefaultText(SftOptions().smooth_bins),
             "Gaussian smoothing of the action targets, in bins, [0, 32] (0: one-hot)");
   flags.Add("ema", DefaultText(SftOptions().ema),
@@ -38,8 +40,7 @@ int Sft(int argc, char** argv) {
   o.smooth_bins = static_cast<float>(flags.GetDouble("smooth-bins", 0, 32));
   o.ema = static_cast<float>(flags.GetDouble("ema", 0, 0.99999));
   const int demos_per_task = static_cast<int>(flags.GetInt("demos-per-task", 0, 100000));
-  const VlaPolicy::Config pc = ReadPolicyShapeFlags(flags);
-  VlaPolicy policy(pc);
+  VlaPolicy::Config pc = ReadPolicyShapeFlags(flags);
 
   ActionLabels labels;
   try {
@@ -50,10 +51,18 @@ int Sft(int argc, char** argv) {
   const auto paths = SplitList(flags.Get("data"));
   SftDataset data;
   try {
-    data.Load(paths, demos_per_task, policy.config().image, "", labels);
+    data.Load(paths, demos_per_task, pc.image, "", labels);
   } catch (const std::runtime_error& e) {
     throw UsageError(prog + ": --data: " + e.what());
   }
+  if (data.frames().empty()) throw UsageError(prog + ": --data: no frames in " + flags.Get("data"));
+  // Length and width from the data unless given (learner/sft_schedule.h: the README's figures).
+  const double frames_per_task = static_cast<double>(data.frames().size()) / std::max<size_t>(1, data.instruction_tokens().size());
+  const SftSchedule schedule = ChooseSftSchedule(frames_per_task);
+  if (o.steps == 0) o.steps = schedule.steps;
+  if (pc.hidden == 0) pc.hidden = schedule.hidden;
+  std::printf("sft: %s; this run: %d steps, hidden %d\n", schedule.Describe(frames_per_task).c_str(), o.steps, pc.hidden);
+  VlaPolicy policy(pc);
   std::printf("sft: %d demonstrations (%d labelled by the expert's commands, %d by executed actions), %zu frames, "
               "policy %d parameters\n",
               data.num_demos(), data.num_expert_labelled(), data.num_demos() - data.num_expert_labelled(),

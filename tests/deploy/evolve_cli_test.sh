@@ -56,7 +56,7 @@ expect_fail "sft bad labels" "must be auto, expert or executed, got 'clean'" "$e
 expect_fail "sft bad depth" "must be in \[1, 4\]" "$evolve" sft --data "$tmp/d.hdf5" --depth 5 --out "$tmp/q.ckpt"
 "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --json "$tmp/e.json" --video "$tmp/vid" > "$tmp/eval.txt" 2>&1 && \
   python3 -c "import json; d=json.load(open('$tmp/e.json')); assert d['suite']=='object' and d['trials_per_task']==1 and len(d['tasks'])==10 and 0<=d['success_rate']<=1 and all('instruction' in t and 'success_rate' in t for t in d['tasks']); tr=d['trials']; assert len(tr)==10; n=[len(t['goal_in_failures']) for t in d['tasks']]; assert all(x['success']==(x['goal_held_at_end']==(1<<n[x['task']])-1) and x['goal_held_at_end']&~x['goal_ever_held']==0 for x in tr); assert all(t['failures']==sum(1 for x in tr if x['task']==i and not x['success']) and all(0<=g['failures_ending_with_it']<=g['failures_reaching_it']<=t['failures'] for g in t['goal_in_failures']) for i,t in enumerate(d['tasks']))" && ok "eval json, with the sub-goals of every trial" || { bad "eval json"; cat "$tmp/eval.txt"; }
-[ "$(ls "$tmp/vid"/*.mp4 2>/dev/null | wc -l)" -eq 10 ] && ok "eval videos" || bad "eval videos"
+[ "$(ls "$tmp/vid"/*.mp4 2>/dev/null | wc -l)" -eq 10 ] && [ "$(ls "$tmp/vid"/*.png 2>/dev/null | wc -l)" -eq 10 ] && python3 -c "import glob; assert all(open(f,'rb').read(8)==b'\x89PNG\r\n\x1a\n' for f in glob.glob('$tmp/vid/*.png'))" && ok "eval videos and contact sheets" || bad "eval videos"
 expect_fail "sft missing data" "cannot open" "$evolve" sft --data "$tmp/none.hdf5" --out "$tmp/q.ckpt"
 expect_fail "sft wrong extension" "must end with .ckpt" "$evolve" sft --data "$tmp/d.hdf5" --out "$tmp/q.pt"
 head -c 200 "$tmp/p.ckpt" > "$tmp/trunc.ckpt"

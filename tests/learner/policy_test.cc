@@ -14,6 +14,7 @@
 #include "tests/actor/sim/demo_fixture.h"
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/checkpoint.h"
+#include "learner/sft_schedule.h"
 #include "learner/sft_trainer.h"
 #include "learner/vla_policy.h"
 
@@ -299,6 +300,40 @@ TEST(SftDataset, LabelsAreTheExpertsCommandsOrTheExecutedActions) {
   EXPECT_EQ(executed.frames()[0].target[0], ActionToBin(0.5));
   EXPECT_EQ(ParseActionLabels("expert"), ActionLabels::kExpert);
   EXPECT_THROW(ParseActionLabels("clean"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace evolve
+
+namespace evolve {
+namespace {
+
+// The defaults of evolve sft come from the data (issue 19): the anchors are the settings the
+// README's SFT tables were made with.
+TEST(SftSchedule, TheMeasuredSettingsAtTheAnchorsAndLogLinearBetween) {
+  // 1 demonstration per task: object 46 frames per task, long 98.
+  for (double f : {46.0, 98.0, 150.0}) {
+    EXPECT_EQ(ChooseSftSchedule(f).steps, 2000) << f;
+    EXPECT_EQ(ChooseSftSchedule(f).hidden, 128) << f;
+  }
+  // 50 per task: object 2300, spatial 2450 at hidden 128; long 4893 at 256.
+  for (double f : {1500.0, 2300.0, 2450.0}) {
+    EXPECT_EQ(ChooseSftSchedule(f).steps, 6000) << f;
+    EXPECT_EQ(ChooseSftSchedule(f).hidden, 128) << f;
+  }
+  EXPECT_EQ(ChooseSftSchedule(4893).steps, 6000);
+  EXPECT_EQ(ChooseSftSchedule(4893).hidden, 256);
+  // Between: log-linear, rounded to 100, rising with the data.
+  EXPECT_EQ(ChooseSftSchedule(std::sqrt(150.0 * 1500.0)).steps, 4000);
+  int last = 0;
+  for (double f = 100; f < 2000; f *= 1.1) {
+    EXPECT_GE(ChooseSftSchedule(f).steps, last) << f;
+    last = ChooseSftSchedule(f).steps;
+    EXPECT_EQ(last % 100, 0) << f;
+  }
+  EXPECT_NE(ChooseSftSchedule(98).Describe(98).find("98 frames per task: 2000 steps, hidden 128"), std::string::npos);
+  EXPECT_THROW(ChooseSftSchedule(0), std::invalid_argument);
+  EXPECT_THROW(ChooseSftSchedule(-3), std::invalid_argument);
 }
 
 }  // namespace
