@@ -8,6 +8,11 @@ add_library(evolve_run_config ttt_config.cc)
 target_include_directories(evolve_run_config PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_run_config PUBLIC evolve_tasks evolve_progress)
 
+# The paper's experiments as plain data (evolve experiment runs them).
+add_library(evolve_experiment_spec experiment_spec.cc)
+target_include_directories(evolve_experiment_spec PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evolve_experiment_spec PUBLIC nlohmann_json::nlohmann_json)
+
 # The plan as pure logic (no LCM transport, an explicit clock) and its persistence.
 add_library(evolve_plan run_plan.cc coordinator_state.cc)
 target_include_directories(evolve_plan PUBLIC ${CMAKE_SOURCE_DIR})

@@ -29,6 +29,8 @@ target_link_libraries(cli_test PRIVATE evolve_cli)
 # The front door's error paths and outputs, through the real binary.
 set(EVOLVE_BIN $<TARGET_FILE:evolve>)
 add_test(NAME evolve_cli.commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/evolve_cli_test.sh ${EVOLVE_BIN} ${CMAKE_SOURCE_DIR}/deploy/lcm-spy)
+add_test(NAME evolve_experiment.resumes_after_a_kill COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/experiment_test.sh ${EVOLVE_BIN})
+set_tests_properties(evolve_experiment.resumes_after_a_kill PROPERTIES TIMEOUT 600)
 set_tests_properties(evolve_cli.commands PROPERTIES TIMEOUT 600
   ENVIRONMENT EVOLVE_TYPES_JAR=${CMAKE_BINARY_DIR}/evolve_lcmtypes.jar)
 
@@ -121,3 +123,6 @@ target_link_libraries(resend_test PRIVATE evolve_learner)
 
 evolve_test(run_plan_test coordinator/run_plan_test.cc)
 target_link_libraries(run_plan_test PRIVATE evolve_plan)
+
+evolve_test(experiment_spec_test coordinator/experiment_spec_test.cc)
+target_link_libraries(experiment_spec_test PRIVATE evolve_experiment_spec)

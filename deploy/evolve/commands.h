@@ -22,6 +22,7 @@ int Ttt(int argc, char** argv);
 int Monitor(int argc, char** argv);
 int Audit(int argc, char** argv);  ///< `evolve audit`: replay a run's rollouts, oracle offline
 int Doctor(int argc, char** argv);  ///< `evolve doctor`: is this host ready for a run
+int Experiment(int argc, char** argv);  ///< `evolve experiment list|run|report`: the paper's tables
 int Keys(int argc, char** argv);  ///< `evolve keys`: a run directory's keys
 
 }  // namespace evolve::cli

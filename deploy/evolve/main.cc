@@ -30,6 +30,7 @@ const Command kCommands[] = {
     {"monitor", evolve::cli::Monitor, "live dashboard of a run from its LCM traffic (or a played-back log)"},
     {"ttt", evolve::cli::Ttt, "distributed test-time training: every role its own process over LCM, evaluation before and after"},
     {"bench", evolve::cli::Bench, "benchmarks: `evolve bench sim`, `evolve bench policy`"},
+    {"experiment", evolve::cli::Experiment, "the paper's experiments: `list`, `run NAME` (resumable, --slurm), `report` (docs/RESULTS.md)"},
     {"keys", evolve::cli::Keys, "make a run directory's keys (MAC key, learner and coordinator signing keys)"},
 };
 

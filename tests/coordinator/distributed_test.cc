@@ -526,16 +526,16 @@ TEST_F(DistributedTest, DuplicatedAndReorderedMessagesAreCountedOnce) {
 // A real single-node Slurm from Debian's packages, its state in the test's folder: munged,
 // slurmctld and slurmd started here, the batch script submitted, its results checked,
 // every daemon stopped by its process id.
-TEST_F(DistributedTest, TheSlurmBatchScriptRunsATttOnARealSlurm) {
-  if (geteuid() != 0 || !Sh("command -v slurmctld") || !Sh("command -v slurmd") || !Sh("command -v munged") ||
-      !Sh("command -v sbatch"))
-    GTEST_SKIP() << "needs root and Debian's slurmctld, slurmd, slurm-client and munge";
-  const fs::path s = dir_ / "slurm";
+// A real single-node Slurm from Debian's packages, its state in the test's folder: munged,
+// slurmctld and slurmd started into `daemons`, SLURM_CONF set. True once the node is idle.
+bool StartSlurm(const fs::path& dir, ProcessGroup& daemons) {
+  const fs::path s = dir / "slurm";
   for (const char* d : {"munge", "state", "spool", "log"}) fs::create_directories(s / d);
   fs::permissions(s / "munge", fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
                                    fs::perms::others_read | fs::perms::others_exec);
-  ASSERT_TRUE(Sh("dd if=/dev/urandom of=" + (s / "munge.key").string() + " bs=1 count=1024 && chmod 400 " +
-                 (s / "munge.key").string()));
+  if (!Sh("dd if=/dev/urandom of=" + (s / "munge.key").string() + " bs=1 count=1024 && chmod 400 " +
+                 (s / "munge.key").string()))
+    return false;
   char host[256] = "";
   gethostname(host, sizeof(host) - 1);
   std::string shorthost = host;
@@ -556,7 +556,6 @@ TEST_F(DistributedTest, TheSlurmBatchScriptRunsATttOnARealSlurm) {
       << " State=UNKNOWN\nPartitionName=debug Nodes=ALL Default=YES MaxTime=INFINITE State=UP\n";
   }
   setenv("SLURM_CONF", (s / "slurm.conf").c_str(), 1);
-  ProcessGroup daemons;
   daemons.Spawn("munged", {"/usr/sbin/munged", "-F", "--force", "--key-file=" + (s / "munge.key").string(),
                            "--socket=" + (s / "munge/munge.socket").string(),
                            "--pid-file=" + (s / "munge/munged.pid").string(),
@@ -572,7 +571,18 @@ TEST_F(DistributedTest, TheSlurmBatchScriptRunsATttOnARealSlurm) {
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     idle = Sh("sinfo -h -o %t | grep -q idle");
   }
-  ASSERT_TRUE(idle) << "the Slurm node never became idle; see " << s / "log";
+  return idle;
+}
+
+bool SlurmAvailable() {
+  return geteuid() == 0 && Sh("command -v slurmctld") && Sh("command -v slurmd") && Sh("command -v munged") &&
+         Sh("command -v sbatch");
+}
+
+TEST_F(DistributedTest, TheSlurmBatchScriptRunsATttOnARealSlurm) {
+  if (!SlurmAvailable()) GTEST_SKIP() << "needs root and Debian's slurmctld, slurmd, slurm-client and munge";
+  ProcessGroup daemons;
+  ASSERT_TRUE(StartSlurm(dir_, daemons)) << "the Slurm node never became idle; see " << dir_ / "slurm/log";
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
                {"horizon_stages", false}});
   const fs::path run = dir_ / "run";
@@ -593,6 +603,43 @@ TEST_F(DistributedTest, TheSlurmBatchScriptRunsATttOnARealSlurm) {
   // The batch script exits with the coordinator's and the learner's status (checked above).
   std::ofstream(run / "processes.json") << json::array({{{"name", "evolve_ttt.sbatch"}, {"exit", "exit " + std::to_string(rc)}}}).dump();
   CheckRun(2, 2, 2);
+}
+
+// evolve experiment --slurm: one Slurm job per cell of a tiny experiment (two cells that
+// share their demonstrations, policy and critic, made once under a file lock while both
+// jobs run), waited for; both results are there and the report is complete.
+TEST_F(DistributedTest, TheExperimentRunnerRunsOneSlurmJobPerCell) {
+  if (!SlurmAvailable()) GTEST_SKIP() << "needs root and Debian's slurmctld, slurmd, slurm-client and munge";
+  ProcessGroup daemons;
+  ASSERT_TRUE(StartSlurm(dir_, daemons)) << "the Slurm node never became idle; see " << dir_ / "slurm/log";
+  std::ofstream(dir_ / "tiny.json")
+      << R"({"name": "tiny", "record_per_task": 2, "sft_steps": 30, "critic_steps": 20, "critic_failures_per_task": 1,
+             "trials": 1, "actors": 1, "critics": 1, "ttt": {"iterations": 1, "tasks": [0], "group": 2, "max_horizon": 48},
+             "cells": [{"suite": "object", "demos_per_task": 1}], "seeds": "0,1"})";
+  const std::string url = "udpm://239.255.76.94:" + std::to_string(port_) + "?ttl=0&recv_buf_size=8388608";
+  const std::string run = "cd " + dir_.string() + " && LCM_DEFAULT_URL='" + url + "' timeout 400 " EVOLVE_BIN_DIR
+                          "/evolve experiment run --spec tiny.json --out res --slurm > experiment.out 2>&1";
+  const int rc = std::system(run.c_str());
+  if (rc != 0) Sh("scancel --full --signal=KILL --user=root");
+  daemons.StopAll();
+  unsetenv("SLURM_CONF");
+  const std::string out = TextOf(dir_ / "experiment.out");
+  ASSERT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("as Slurm job"), std::string::npos) << out;
+  int sft_runs = 0;
+  for (const char* cell : {"object_1demo_interval_s0", "object_1demo_interval_s1"}) {
+    const fs::path result = dir_ / "res/tiny" / cell / "result.json";
+    ASSERT_TRUE(fs::exists(result)) << cell << "\n" << out;
+    const json r = Read(result);
+    EXPECT_GE(r["ttt_success"].get<double>(), 0.0);
+    for (const auto& c : r["commands"]) sft_runs += c.get<std::string>().rfind("evolve sft", 0) == 0;
+    bool slurm_log = false;
+    for (const auto& e : fs::directory_iterator(dir_ / "res/tiny" / cell)) slurm_log |= e.path().filename().string().rfind("slurm-", 0) == 0;
+    EXPECT_TRUE(slurm_log) << cell << " ran outside Slurm";
+  }
+  EXPECT_EQ(sft_runs, 1) << "the shared policy was made once";
+  ASSERT_TRUE(Sh("cd " + dir_.string() + " && " EVOLVE_BIN_DIR "/evolve experiment report --spec tiny.json --out res --md r/RESULTS.md --figures r/fig"));
+  EXPECT_NE(TextOf(dir_ / "r/RESULTS.md").find("Cells done: 2 of 2"), std::string::npos);
 }
 
 TEST_F(DistributedTest, TwoRunsOnOneNetworkNeverSeeEachOther) {

@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// ExperimentSpec: one of the paper's experiments (issue 17) as plain data: a list of
+/// cells, each a TTT run (suite, SFT setting, reward, horizon schedule, seed) whose result
+/// is the SFT policy's success before and after, and the paper's figures to read them
+/// against. The six built-in experiments are the paper's tables; a JSON file describes any
+/// other (the tests' tiny one). The runner (`evolve experiment`) turns a spec into runs;
+/// this file knows nothing of processes or files. Plain data; any thread.
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace evolve {
+
+struct ExperimentCell {
+  std::string row;           ///< the table row it belongs to, e.g. "SFT + TTT" or "uniform-4"
+  std::string suite;         ///< where TTT runs and the policy is evaluated
+  std::string sft_suite;     ///< the demonstrations the policy learned from (crosstask: long)
+  std::string critic_suite;  ///< the demonstrations the critic learned from
+  int demos_per_task = 1;    ///< SFT demonstrations per task: 1 (oneshot) or 50
+  std::string reward = "interval";
+  bool horizon_stages = true;  ///< progressive horizon (false: every rollout may run the full horizon)
+  int seed = 0;                ///< the TTT seed
+  /// A file-name-safe id, unique within an experiment, e.g. "object_1demo_interval_s0".
+  std::string Id() const;
+};
+
+struct ExperimentSpec {
+  std::string name, title;
+  std::vector<ExperimentCell> cells;
+  /// The paper's figure for a (row, suite), e.g. {"SFT + TTT|object", "40.1 -> 70.0"}.
+  std::map<std::string, std::string> paper;
+  /// Also score the critic's strategies on the suite's validation set (critic calls, F1).
+  bool critic_eval = false;
+  // Scale: the settings of the README's figures unless a spec file shrinks them.
+  int record_per_task = 0;        ///< demonstrations recorded per task (0: 10 for 1-demo SFT, else demos_per_task)
+  int sft_steps = 0;              ///< 0: evolve sft's own choice from the data
+  int critic_steps = 2000;        ///< evolve critic-train --steps
+  int critic_failures_per_task = -1;  ///< -1: critic-train's default
+  int trials = 50;                ///< evaluation trials per task
+  int actors = 3, critics = 2;
+  /// Extra keys of the TTT configuration (JSON object text), e.g. iterations or tasks.
+  std::string ttt_overrides = "{}";
+
+  /// Demonstrations recorded for a cell's SFT setting.
+  int RecordPerTask(const ExperimentCell& c) const;
+};
+
+/// sft50, oneshot, crosstask, sampling, horizon, oracle: the paper's tables, three TTT seeds
+/// per cell.
+const std::vector<ExperimentSpec>& BuiltinExperiments();
+
+/// Reads an experiment from JSON text (`source` names it in errors). Keys: name, title,
+/// cells (each suite and optional row, sft_suite, critic_suite, demos_per_task, reward,
+/// horizon_stages, seed), seeds (copies every cell for each), paper, critic_eval,
+/// record_per_task, sft_steps, critic_steps, critic_failures_per_task, trials, actors,
+/// critics, ttt (an object of TTT configuration keys). Returns false with the reason in
+/// *error (the key, what it held and what is accepted).
+bool ParseExperimentSpec(const std::string& text, const std::string& source, ExperimentSpec* spec, std::string* error);
+
+/// "0,1,2" or "0-2" into seeds; false with the reason for anything else.
+bool ParseSeedList(const std::string& text, std::vector<int>* seeds, std::string* error);
+
+}  // namespace evolve

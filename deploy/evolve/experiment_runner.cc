@@ -1,0 +1,255 @@
+#include "deploy/evolve/experiment_runner.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "deploy/cli/process_group.h"
+#include "deploy/cli/stop_signal.h"
+#include "learner/nn/atomic_file.h"
+
+namespace evolve::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+double ChildrenCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  return nlohmann::json::parse(in);
+}
+
+void WriteJson(const std::string& path, const nlohmann::json& j) {
+  std::string error;
+  if (!nn::AtomicWriteFile(path, j.dump(2) + "\n", &error)) throw std::runtime_error(error);
+}
+
+// An exclusive lock on a file, released when it goes out of scope.
+class FileLock {
+ public:
+  explicit FileLock(const std::string& path) : fd_(open(path.c_str(), O_CREAT | O_RDWR, 0644)) {
+    if (fd_ < 0 || flock(fd_, LOCK_EX) != 0) throw std::runtime_error("cannot lock " + path);
+  }
+  ~FileLock() {
+    if (fd_ >= 0) close(fd_);
+  }
+
+ private:
+  int fd_;
+};
+
+std::string Join(const std::vector<std::string>& argv) {
+  std::string s;
+  for (size_t i = 0; i < argv.size(); ++i) s += (i ? " " : "") + (i == 0 ? std::string("evolve") : argv[i]);
+  return s;
+}
+
+}  // namespace
+
+std::string PartialName(const std::string& path) {
+  const fs::path p(path);
+  return (p.parent_path() / (p.stem().string() + ".partial" + p.extension().string())).string();
+}
+
+ExperimentRunner::ExperimentRunner(const ExperimentSpec& spec, std::string out, std::string evolve)
+    : spec_(spec), out_(std::move(out)), evolve_(std::move(evolve)) {}
+
+std::string ExperimentRunner::Shared() const {
+  // Artefacts are shared between experiments made at the same scale only.
+  std::ostringstream s;
+  if (spec_.record_per_task == 0 && spec_.sft_steps == 0 && spec_.critic_steps == 2000 &&
+      spec_.critic_failures_per_task == -1 && spec_.trials == 50)
+    s << "default";
+  else
+    s << "r" << spec_.record_per_task << "_s" << spec_.sft_steps << "_c" << spec_.critic_steps << "_f"
+      << spec_.critic_failures_per_task << "_t" << spec_.trials;
+  return out_ + "/shared/" + s.str();
+}
+
+std::string ExperimentRunner::CellDir(const ExperimentCell& c) const { return out_ + "/" + spec_.name + "/" + c.Id(); }
+
+bool ExperimentRunner::CellDone(const ExperimentCell& c) const { return fs::exists(ResultPath(c)); }
+
+void ExperimentRunner::CheckAndWriteManifest() const {
+  const std::string dir = out_ + "/" + spec_.name, path = dir + "/manifest.json";
+  std::set<std::string> mine;
+  for (const auto& c : spec_.cells) mine.insert(c.Id());
+  if (fs::exists(path)) {
+    const nlohmann::json m = ReadJson(path);
+    for (const auto& id : m.value("cells", std::vector<std::string>()))
+      if (!mine.count(id))
+        throw std::invalid_argument(dir + " holds cells of another experiment named " + spec_.name + " (cell " + id +
+                                    " is not one of this one's); choose another --out");
+  }
+  fs::create_directories(dir);
+  WriteJson(path, {{"experiment", spec_.name}, {"title", spec_.title}, {"cells", std::vector<std::string>(mine.begin(), mine.end())}});
+}
+
+void ExperimentRunner::Stage(const std::string& name, const std::string& output, const std::string& partial,
+                             const std::vector<std::string>& argv, const std::string& log, bool shared) {
+  if (fs::exists(output)) return;
+  std::unique_ptr<FileLock> lock;
+  if (shared) {
+    lock = std::make_unique<FileLock>(output + ".lock");
+    if (fs::exists(output)) return;  // another job made it while this one waited
+  }
+  if (on_stage_) on_stage_(name);
+  commands_.push_back(Join(argv));
+  const double cpu0 = ChildrenCpuSeconds();
+  ProcessGroup g;
+  const size_t i = g.Spawn(name, argv, log);
+  while (!g.Wait(i, 0.2)) {
+    if (StopRequested()) {
+      g.StopAll(10.0);
+      throw std::runtime_error("stopped during " + name + " (it goes on from here when run again)");
+    }
+  }
+  const double cpu = ChildrenCpuSeconds() - cpu0;
+  cpu_s_ += cpu;
+  {
+    // Every attempt's stages, so a cell's CPU time counts what earlier attempts spent too.
+    std::ofstream(stages_log_, std::ios::app) << nlohmann::json{{"stage", name}, {"cpu_s", cpu},
+                                                                {"exit", ProcessGroup::Describe(g.processes()[i])}}.dump()
+                                             << "\n";
+  }
+  if (g.processes()[i].status != 0)
+    throw std::runtime_error(name + " failed (" + ProcessGroup::Describe(g.processes()[i]) + "), see " + log);
+  if (!partial.empty()) {
+    if (!fs::exists(partial)) throw std::runtime_error(name + " exited 0 but wrote no " + partial + ", see " + log);
+    fs::rename(partial, output);
+  }
+  if (!fs::exists(output)) throw std::runtime_error(name + " exited 0 but " + output + " is missing, see " + log);
+}
+
+void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void(const std::string&)>& stage) {
+  on_stage_ = stage;
+  commands_.clear();
+  cpu_s_ = 0;
+  const auto start = std::chrono::steady_clock::now();
+  const std::string sh = Shared(), cell = CellDir(c), logs = cell + "/logs";
+  fs::create_directories(sh);
+  fs::create_directories(logs);
+  stages_log_ = cell + "/stages.jsonl";
+  auto demos = [&](const std::string& suite) {
+    const int n = spec_.RecordPerTask(c);
+    const std::string out = sh + "/demos_" + suite + "_" + std::to_string(n) + ".hdf5";
+    Stage("demos " + suite, out, PartialName(out),
+          {evolve_, "demos", "--suite", suite, "--per-task", std::to_string(n), "--seed", "0", "--out", PartialName(out)},
+          sh + "/demos_" + suite + ".log", true);
+    return out;
+  };
+  // The policy: SFT on the cell's demonstrations, with evolve sft's defaults unless scaled.
+  const std::string sft_demos = demos(c.sft_suite);
+  const std::string tag = c.sft_suite + "_" + std::to_string(c.demos_per_task) + "of" + std::to_string(spec_.RecordPerTask(c));
+  const std::string policy = sh + "/sft_" + tag + ".ckpt";
+  std::vector<std::string> sft = {evolve_, "sft", "--data", sft_demos, "--demos-per-task", std::to_string(c.demos_per_task),
+                                  "--out", PartialName(policy)};
+  if (spec_.sft_steps > 0) sft.insert(sft.end(), {"--steps", std::to_string(spec_.sft_steps)});
+  Stage("sft " + tag, policy, PartialName(policy), sft, sh + "/sft_" + tag + ".log", true);
+  const std::string eval_before = sh + "/eval_sft_" + tag + "_on_" + c.suite + ".json";
+  Stage("eval sft " + tag, eval_before, PartialName(eval_before),
+        {evolve_, "eval", "--policy", policy, "--suite", c.suite, "--trials", std::to_string(spec_.trials), "--json",
+         PartialName(eval_before)},
+        sh + "/eval_sft_" + tag + "_on_" + c.suite + ".log", true);
+  // The critic, trained on the critic suite's demonstrations (never on a TTT rollout).
+  const bool oracle = c.reward == "oracle";
+  std::string critic, critic_eval;
+  if (!oracle) {
+    const std::string critic_demos = demos(c.critic_suite);
+    critic = sh + "/critic_" + c.critic_suite + "_" + std::to_string(spec_.RecordPerTask(c)) + ".ckpt";
+    std::vector<std::string> ct = {evolve_, "critic-train", "--data", critic_demos, "--steps", std::to_string(spec_.critic_steps),
+                                   "--out", PartialName(critic)};
+    if (spec_.critic_failures_per_task >= 0)
+      ct.insert(ct.end(), {"--failures-per-task", std::to_string(spec_.critic_failures_per_task)});
+    Stage("critic " + c.critic_suite, critic, PartialName(critic), ct, critic + ".log", true);
+    if (spec_.critic_eval) {
+      critic_eval = fs::path(critic).replace_extension("").string() + "_eval_on_" + c.suite + ".json";
+      Stage("critic-eval " + c.suite, critic_eval, PartialName(critic_eval),
+            {evolve_, "critic-eval", "--critic", critic, "--suite", c.suite, "--strategies",
+             "vanilla,uniform-4,uniform-8,interval", "--json", PartialName(critic_eval)},
+            critic_eval + ".log", true);
+    }
+  }
+  // The TTT run, resumed if it was cut off.
+  nlohmann::json config = nlohmann::json::parse(spec_.ttt_overrides);
+  config["seed"] = c.seed;
+  config["reward"] = c.reward;
+  config["horizon_stages"] = c.horizon_stages;
+  config["suite"] = c.suite;
+  WriteJson(cell + "/config.json", config);
+  const std::string run = cell + "/run";
+  std::vector<std::string> ttt = {evolve_, "ttt", "--suite", c.suite, "--policy", policy, "--config", cell + "/config.json",
+                                  "--out", run, "--trials", std::to_string(spec_.trials), "--eval-before", eval_before,
+                                  "--actors", std::to_string(spec_.actors), "--critics", oracle ? "0" : std::to_string(spec_.critics)};
+  if (!oracle) ttt.insert(ttt.end(), {"--critic", critic});
+  if (fs::exists(run + "/run.json")) ttt.push_back("--resume");
+  Stage("ttt", run + "/eval_after.json", "", ttt, logs + "/ttt.log", false);
+  Stage("audit", cell + "/audit.json", PartialName(cell + "/audit.json"),
+        {evolve_, "audit", "--run", run, "--json", PartialName(cell + "/audit.json")}, logs + "/audit.log", false);
+
+  double total_cpu = 0;
+  {
+    std::ifstream in(stages_log_);
+    std::string line;
+    while (std::getline(in, line)) {
+      try {
+        total_cpu += nlohmann::json::parse(line).value("cpu_s", 0.0);
+      } catch (const std::exception&) {  // a line torn by a kill
+      }
+    }
+  }
+  // The result: what the report reads (small; committed).
+  const nlohmann::json before = ReadJson(eval_before), after = ReadJson(run + "/eval_after.json");
+  nlohmann::json tasks = nlohmann::json::array();
+  for (size_t t = 0; t < before["tasks"].size() && t < after["tasks"].size(); ++t)
+    tasks.push_back({{"name", before["tasks"][t]["name"]}, {"sft", before["tasks"][t]["success_rate"]},
+                     {"ttt", after["tasks"][t]["success_rate"]}});
+  nlohmann::json rewards = nlohmann::json::array();
+  {
+    std::ifstream m(run + "/metrics.jsonl");
+    std::string line;
+    while (std::getline(m, line)) {
+      try {
+        const auto j = nlohmann::json::parse(line);
+        rewards.push_back({{"iteration", j["iteration"]}, {"mean_reward", j["mean_reward"]}, {"horizon", j["horizon"]}});
+      } catch (const std::exception&) {
+      }
+    }
+  }
+  const nlohmann::json audit = ReadJson(cell + "/audit.json");
+  nlohmann::json audit_iterations = nlohmann::json::array();
+  for (const auto& it : audit["iterations"])
+    if (it["iteration"].get<int>() >= 0)  // -1 is the whole run's row
+      audit_iterations.push_back({{"iteration", it["iteration"]}, {"hacking", it["hacking"]}, {"missed", it["missed"]},
+                                {"correlation", it["correlation"]}, {"oracle_success", it["oracle_success"]}});
+  nlohmann::json result = {{"experiment", spec_.name}, {"cell", c.Id()}, {"row", c.row}, {"suite", c.suite},
+                           {"sft_suite", c.sft_suite}, {"critic_suite", c.critic_suite}, {"demos_per_task", c.demos_per_task},
+                           {"reward", c.reward}, {"horizon_stages", c.horizon_stages}, {"seed", c.seed},
+                           {"trials_per_task", spec_.trials}, {"sft_success", before["success_rate"]},
+                           {"ttt_success", after["success_rate"]}, {"tasks", tasks}, {"reward_by_iteration", rewards},
+                           {"audit_by_iteration", audit_iterations}, {"commands", commands_},
+                           {"cpu_s", total_cpu}, {"cpu_s_this_attempt", cpu_s_},
+                           {"wall_s_this_attempt", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+  if (!critic_eval.empty()) {
+    for (const auto& s : ReadJson(critic_eval)["strategies"])
+      if (s["name"] == c.reward) result["critic_eval"] = {{"f1", s["f1"]}, {"critic_calls_per_rollout", s["critic_calls_per_rollout"]}};
+  }
+  WriteJson(ResultPath(c), result);
+}
+
+}  // namespace evolve::cli

@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// ExperimentRunner: turns an ExperimentSpec's cells into runs of the evolve commands, each
+/// its own process: demonstrations, SFT, the SFT evaluation, the critic (and its
+/// validation), the distributed TTT run, its audit. Everything a cell needs that other cells
+/// share (demonstrations, policies, critics, evaluations) lives in OUT/shared/<scale>/ and is
+/// made once, under a file lock, so Slurm jobs of one experiment can run side by side; a
+/// cell's own files live in OUT/<experiment>/<cell id>/. Every output is written under a
+/// partial name and renamed when its command exits 0, so a stage whose output exists is
+/// done: a cell cut off anywhere goes on where it stopped (its TTT run with --resume), and a
+/// cell whose result.json exists is not run again. One thread.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "coordinator/experiment_spec.h"
+
+namespace evolve::cli {
+
+class ExperimentRunner {
+ public:
+  /// `evolve` is the path of the evolve binary the stages run.
+  ExperimentRunner(const ExperimentSpec& spec, std::string out, std::string evolve);
+
+  /// Refuses (std::invalid_argument) an OUT/<experiment> that holds cells of another
+  /// experiment of the same name (its manifest lists cells this spec does not have), and
+  /// otherwise writes the manifest.
+  void CheckAndWriteManifest() const;
+  std::string CellDir(const ExperimentCell& c) const;
+  std::string ResultPath(const ExperimentCell& c) const { return CellDir(c) + "/result.json"; }
+  bool CellDone(const ExperimentCell& c) const;
+  /// Runs what is not done of one cell and writes its result.json. `stage` is told each
+  /// stage as it starts. Throws std::runtime_error naming the stage and its log when one
+  /// fails, or when a stop signal arrives (the stage's processes are stopped first).
+  void RunCell(const ExperimentCell& c, const std::function<void(const std::string& stage)>& stage);
+
+ private:
+  std::string Shared() const;
+  // Runs argv (output to `log`) unless `output` exists; the command writes `partial`, renamed
+  // to `output` when it exits 0. Shared outputs are made under a lock.
+  void Stage(const std::string& name, const std::string& output, const std::string& partial,
+             const std::vector<std::string>& argv, const std::string& log, bool shared);
+
+  const ExperimentSpec& spec_;
+  std::string out_, evolve_;
+  std::function<void(const std::string&)> on_stage_;
+  std::vector<std::string> commands_;
+  std::string stages_log_;  // the cell's stages.jsonl: each stage of every attempt, its CPU seconds
+  double cpu_s_ = 0;
+};
+
+/// `path` with ".partial" before its extension ("a/b.ckpt" -> "a/b.partial.ckpt").
+std::string PartialName(const std::string& path);
+
+}  // namespace evolve::cli

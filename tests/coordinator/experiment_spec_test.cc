@@ -1,0 +1,70 @@
+// The experiments as data: the six built-in tables with unique cell ids and the paper's
+// figures, seed lists, and a spec file's errors naming the key and what it accepts.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "coordinator/experiment_spec.h"
+
+namespace evolve {
+namespace {
+
+TEST(ExperimentSpec, TheBuiltinsAreThePapersTablesWithThreeSeedsAndUniqueCells) {
+  std::map<std::string, size_t> cells;
+  for (const auto& e : BuiltinExperiments()) {
+    std::set<std::string> ids;
+    for (const auto& c : e.cells) EXPECT_TRUE(ids.insert(c.Id()).second) << e.name << " " << c.Id();
+    cells[e.name] = e.cells.size();
+  }
+  EXPECT_EQ(cells, (std::map<std::string, size_t>{{"crosstask", 3}, {"horizon", 9}, {"oneshot", 12},
+                                                   {"oracle", 12}, {"sampling", 12}, {"sft50", 12}}));
+  const auto& oneshot = BuiltinExperiments()[1];
+  EXPECT_EQ(oneshot.paper.at("SFT + TTT|long"), "15.1 -> 37.1");
+  EXPECT_EQ(oneshot.cells[0].Id(), "spatial_1demo_interval_s0");
+  EXPECT_EQ(oneshot.RecordPerTask(oneshot.cells[0]), 10);  // 10 recorded, SFT on 1, as the main job
+  const auto& cross = BuiltinExperiments()[2];
+  EXPECT_EQ(cross.cells[0].Id(), "object_from_long_50demo_interval_s0");
+  EXPECT_EQ(cross.cells[0].critic_suite, "long") << "the critic never saw object";
+}
+
+TEST(ExperimentSpec, SeedListsParseOrSayWhy) {
+  std::vector<int> s;
+  std::string error;
+  ASSERT_TRUE(ParseSeedList("0,2,5", &s, &error));
+  EXPECT_EQ(s, (std::vector<int>{0, 2, 5}));
+  ASSERT_TRUE(ParseSeedList("1-3", &s, &error));
+  EXPECT_EQ(s, (std::vector<int>{1, 2, 3}));
+  for (const char* bad : {"", "a", "1,,2", "3-1", "1.5", "-1", "1000"}) {
+    EXPECT_FALSE(ParseSeedList(bad, &s, &error)) << bad;
+    EXPECT_NE(error.find("does not parse"), std::string::npos) << error;
+  }
+}
+
+TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
+  ExperimentSpec e;
+  std::string error;
+  ASSERT_TRUE(ParseExperimentSpec(R"({"name": "tiny", "trials": 1, "ttt": {"iterations": 1},
+      "cells": [{"suite": "object"}, {"suite": "long", "demos_per_task": 50, "reward": "binary", "horizon_stages": false}],
+      "seeds": "0-1"})", "tiny.json", &e, &error)) << error;
+  ASSERT_EQ(e.cells.size(), 4u);
+  EXPECT_EQ(e.cells[3].Id(), "long_50demo_binary_fullhorizon_s1");
+  EXPECT_EQ(e.trials, 1);
+  EXPECT_EQ(e.ttt_overrides, R"({"iterations":1})");
+  const std::pair<const char*, const char*> bad[] = {
+      {R"({"cells": [{"suite": "object"}]})", "'name': a non-empty string is required"},
+      {R"({"name": "x y", "cells": [{"suite": "object"}]})", "letters, digits"},
+      {R"({"name": "x", "cells": []})", "'cells': a non-empty array"},
+      {R"({"name": "x", "cells": [{"suite": "kitchen"}]})", "'cells[0]': an object with suite spatial, object, goal or long"},
+      {R"({"name": "x", "trials": 80, "cells": [{"suite": "object"}]})", "'trials': an integer in [1, 50] is required, got 80"},
+      {R"({"name": "x", "iters": 3, "cells": [{"suite": "object"}]})", "'iters': unknown key"},
+      {R"({"name": "x", "seeds": "a", "cells": [{"suite": "object"}]})", "'seeds': seed list 'a' does not parse"},
+      {R"({"name": "x", "cells": [{"suite": "object"}, {"suite": "object"}]})", "appears twice"},
+      {"{not json", "tiny.json: not JSON"}};
+  for (const auto& [text, want] : bad) {
+    EXPECT_FALSE(ParseExperimentSpec(text, "tiny.json", &e, &error)) << text;
+    EXPECT_NE(error.find(want), std::string::npos) << error;
+  }
+}
+
+}  // namespace
+}  // namespace evolve

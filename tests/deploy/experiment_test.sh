@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# evolve experiment end to end on a tiny experiment (two cells of one TTT iteration that
+# share their demonstrations, policy and critic): bad input exits 2 and overwrites nothing;
+# a run killed with SIGKILL in the middle of its second cell goes on where it stopped when
+# started again, without running the finished cell again; the report is complete and the
+# same when made twice.
+#   experiment_test.sh EVOLVE_BINARY
+set -u
+evolve="$1"
+tmp=$(mktemp -d); trap 'pkill -KILL -f "$tmp" 2>/dev/null; rm -rf "$tmp"' EXIT
+export LCM_DEFAULT_URL="udpm://239.255.76.95:$((17000 + $$ % 500))?ttl=0&recv_buf_size=8388608"
+pass=0; fail=0
+ok() { pass=$((pass+1)); echo "ok   $1"; }
+bad() { fail=$((fail+1)); echo "FAIL $1"; }
+expect_exit() {  # expect_exit NAME CODE PATTERN CMD...
+  local name="$1" code="$2" pattern="$3"; shift 3
+  "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
+  [ "$rc" -eq "$code" ] && grep -q -- "$pattern" "$tmp/err" && ok "$name" || { bad "$name (exit $rc)"; cat "$tmp/err"; }
+}
+cat > "$tmp/tiny.json" <<'JSON'
+{"name": "tiny", "title": "two cells of one iteration", "record_per_task": 2, "sft_steps": 30, "critic_steps": 20,
+ "critic_failures_per_task": 1, "trials": 1, "actors": 1, "critics": 1,
+ "ttt": {"iterations": 1, "tasks": [0], "group": 2, "max_horizon": 48},
+ "paper": {"SFT + TTT|object": "40.1 -> 70.0"},
+ "cells": [{"suite": "object", "demos_per_task": 1}], "seeds": "0,1"}
+JSON
+res="$tmp/res"
+"$evolve" experiment --help | grep -q "experiment run NAME" && ok "experiment --help" || bad "experiment --help"
+expect_exit "unknown experiment" 2 "unknown experiment 'nosuch'; accepted: sft50, oneshot" "$evolve" experiment run nosuch --out "$res"
+expect_exit "bad seed list" 2 "seed list 'a,b' does not parse" "$evolve" experiment run sft50 --seeds a,b --out "$res"
+expect_exit "bad spec key" 2 "'iters': unknown key" sh -c "echo '{\"name\":\"x\",\"iters\":3}' > $tmp/bad.json && $evolve experiment run --spec $tmp/bad.json --out $res"
+
+# Run; SIGKILL once the second cell's TTT run has started.
+"$evolve" experiment run --spec "$tmp/tiny.json" --out "$res" > "$tmp/run1.log" 2>&1 &
+pid=$!
+second="$res/tiny/object_1demo_interval_s1"
+for i in $(seq 1 600); do [ -f "$second/run/run.json" ] && break; sleep 0.2; done
+sleep 1
+kill -KILL $pid; wait $pid 2>/dev/null
+[ -f "$res/tiny/object_1demo_interval_s0/result.json" ] && [ ! -f "$second/result.json" ] && ok "killed in the middle of the second cell" \
+  || { bad "kill timing: first $(ls $res/tiny/object_1demo_interval_s0) second $(ls $second 2>&1)"; cat "$tmp/run1.log"; }
+first_sum=$(md5sum < "$res/tiny/object_1demo_interval_s0/result.json")
+sleep 3  # the stage's processes stop on their parent's death (PR_SET_PDEATHSIG)
+"$evolve" experiment run --spec "$tmp/tiny.json" --out "$res" > "$tmp/run2.log" 2>&1 && ok "restart finishes" || { bad "restart"; cat "$tmp/run2.log"; }
+grep -q "1 cell(s) run, 1 done before" "$tmp/run2.log" && ok "the finished cell is not run again" || { bad "rerun count"; cat "$tmp/run2.log"; }
+[ "$(md5sum < "$res/tiny/object_1demo_interval_s0/result.json")" = "$first_sum" ] && ok "the first cell's result untouched" || bad "first result changed"
+grep -q -- "--resume" "$second/result.json" && ok "the cut-off TTT run was resumed" || bad "no --resume in the second cell's commands"
+python3 - "$res" <<'PY' && ok "results: both cells, the shared policy made once" || bad "results"
+import json, sys, glob
+res = sys.argv[1]
+cells = [json.load(open(p)) for p in sorted(glob.glob(res + "/tiny/*/result.json"))]
+assert [c["seed"] for c in cells] == [0, 1], cells
+for c in cells:
+    assert 0 <= c["sft_success"] <= 1 and 0 <= c["ttt_success"] <= 1 and len(c["tasks"]) == 10
+    assert c["reward_by_iteration"] and c["cpu_s"] > 0
+assert sum(1 for c in cells for cmd in c["commands"] if cmd.startswith("evolve sft")) == 1
+PY
+"$evolve" experiment list --spec "$tmp/tiny.json" --out "$res" | grep -c "^  done" | grep -q 2 && ok "list shows both done" || bad "list"
+"$evolve" experiment report --spec "$tmp/tiny.json" --out "$res" --md "$tmp/docs/RESULTS.md" --figures "$tmp/docs/figures" > /dev/null 2>&1 && \
+  cp "$tmp/docs/RESULTS.md" "$tmp/first.md" && \
+  "$evolve" experiment report --spec "$tmp/tiny.json" --out "$res" --md "$tmp/docs/RESULTS.md" --figures "$tmp/docs/figures" > /dev/null 2>&1 && \
+  cmp -s "$tmp/first.md" "$tmp/docs/RESULTS.md" && grep -q "Cells done: 2 of 2" "$tmp/docs/RESULTS.md" && \
+  grep -q "| SFT + TTT | object | .* (n = 2) | .* | 0: .*, 1: .* | 40.1 -> 70.0 |" "$tmp/docs/RESULTS.md" && \
+  python3 -c "assert open('$tmp/docs/figures/results_tiny_reward.png','rb').read(8)==b'\x89PNG\r\n\x1a\n'" && \
+  ok "report complete, the same twice, with its plot" || { bad "report"; cat "$tmp/docs/RESULTS.md"; }
+# An output folder holding another experiment named tiny: refused, nothing overwritten.
+sed 's/"0,1"/"7"/' "$tmp/tiny.json" > "$tmp/other.json"
+before=$(find "$res/tiny" -name result.json -exec md5sum {} + | sort)
+expect_exit "another experiment's folder" 2 "holds cells of another experiment named tiny" "$evolve" experiment run --spec "$tmp/other.json" --out "$res"
+[ "$(find "$res/tiny" -name result.json -exec md5sum {} + | sort)" = "$before" ] && ok "nothing overwritten" || bad "results changed"
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
