@@ -25,6 +25,7 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
     throw std::invalid_argument("recorded chunks must be executed whole, got execute_steps " + std::to_string(o.execute_steps));
   }
   if (o.record_chunks) VlaPolicy::ResizeBatch(0, image, &r.chunks);
+  GraspCycleCounter cycles;  // the policy's phase input (VlaPolicyConfig::phase)
   while (r.steps < o.max_steps) {
     renderer_.Render(env_.data(), "agentview", &agentview_);
     renderer_.Render(env_.data(), "eye_in_hand", &eye_);
@@ -37,7 +38,7 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
     obs.agentview = agentview_.data();
     obs.eye_in_hand = eye_.data();
     obs.image_size = S;
-    obs.proprio = PolicyProprio(pr.ee_pos.data(), pr.ee_ori.data(), pr.gripper.data());
+    obs.proprio = PolicyProprio(pr.ee_pos.data(), pr.ee_ori.data(), pr.gripper.data(), cycles.cycles());
     obs.tokens = tokens_;
     policy_.AddToBatch(obs, &batch_, 0);
     policy_.Forward(params, batch_, &ws_);
@@ -63,6 +64,7 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
       Action a;
       for (int j = 0; j < kActionDims; ++j) a[j] = actions[k * kActionDims + j];
       const StepStatus st = env_.Step(a);
+      cycles.Add(a[6]);
       ++r.steps;
       if (st == StepStatus::kUnstable) {
         r.unstable = true;

@@ -44,11 +44,13 @@ float DequantizeStacked(int16_t q, int levels) {
   return static_cast<float>(q) * scale - 0.5f;
 }
 
-std::array<float, kProprioDims> PolicyProprio(const double* ee_pos, const double* ee_ori, const double* gripper) {
+std::array<float, kProprioDims> PolicyProprio(const double* ee_pos, const double* ee_ori, const double* gripper,
+                                              int grasp_cycles) {
   std::array<float, kProprioDims> p;
   for (int i = 0; i < 3; ++i) p[i] = static_cast<float>(3.0 * ee_pos[i]);
   for (int i = 0; i < 3; ++i) p[3 + i] = static_cast<float>(ee_ori[i]);
   for (int i = 0; i < 2; ++i) p[6 + i] = static_cast<float>(20.0 * gripper[i]);
+  p[8] = static_cast<float>(std::min(grasp_cycles, 4)) / 4.0f;
   return p;
 }
 

@@ -12,7 +12,31 @@
 
 namespace evolve {
 
-inline constexpr int kProprioDims = 8;  ///< ee_pos (3), ee_ori (3), gripper (2)
+/// ee_pos (3), ee_ori (3), gripper (2), grasp cycles so far (1). A policy without the
+/// phase input (VlaPolicyConfig::phase 0, every checkpoint before it) reads the first 8.
+inline constexpr int kProprioDims = 9;
+inline constexpr int kBodyProprioDims = 8;
+
+/// Counts completed grasp cycles (the gripper commanded closed, then open again) over the
+/// executed actions of an episode: a sign of where in a multi-step task the robot is that
+/// needs no oracle. Hysteresis: closed above +0.5, open below -0.5. Plain value type.
+class GraspCycleCounter {
+ public:
+  /// `grip` is the gripper dimension of the action just executed (-1 open, +1 closed).
+  void Add(double grip) {
+    if (grip > 0.5) {
+      closed_ = true;
+    } else if (grip < -0.5 && closed_) {
+      closed_ = false;
+      ++cycles_;
+    }
+  }
+  int cycles() const { return cycles_; }
+
+ private:
+  bool closed_ = false;
+  int cycles_ = 0;
+};
 
 /// Both cameras (S x S x 3 RGB each, S a multiple of s) averaged down to s x s, stacked
 /// as 6 CHW channels in [-0.5, 0.5] into `out` (6 * s * s floats), translated by
@@ -35,8 +59,10 @@ struct PolicyObservation {
   std::vector<int> tokens;               ///< instruction tokens
 };
 
-/// Proprioception as the policy takes it (scaled to comparable ranges).
-std::array<float, kProprioDims> PolicyProprio(const double* ee_pos, const double* ee_ori, const double* gripper);
+/// Proprioception as the policy takes it (scaled to comparable ranges); the last value is
+/// min(grasp_cycles, 4) / 4.
+std::array<float, kProprioDims> PolicyProprio(const double* ee_pos, const double* ee_ori, const double* gripper,
+                                              int grasp_cycles = 0);
 
 /// Downsamples an S x S x 3 image by an integer factor to `out` (s x s x 3).
 void DownsampleImage(const uint8_t* in, int S, int s, uint8_t* out);

@@ -40,7 +40,7 @@ bool DecodeRolloutChunks(const rollout_t& m, int image, RolloutResult* out, std:
   if (m.num_image_values != static_cast<int64_t>(n) * per || m.images.size() != static_cast<size_t>(m.num_image_values))
     return fail("image values " + std::to_string(m.num_image_values) + " != chunks x " + std::to_string(per));
   if (m.num_proprio != n * kProprioDims || m.proprio.size() != static_cast<size_t>(m.num_proprio))
-    return fail("proprio values " + std::to_string(m.num_proprio) + " != chunks x 8");
+    return fail("proprio values " + std::to_string(m.num_proprio) + " != chunks x " + std::to_string(kProprioDims));
   if (m.num_action_tokens != n * kTokens || m.action_tokens.size() != static_cast<size_t>(m.num_action_tokens) ||
       m.logp_old.size() != static_cast<size_t>(m.num_action_tokens))
     return fail("action tokens " + std::to_string(m.num_action_tokens) + " != chunks x 56");

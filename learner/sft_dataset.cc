@@ -46,13 +46,15 @@ void SftDataset::Load(const std::vector<std::string>& paths, int demos_per_task,
       const int n = demo.num_samples(), S = demo.image_size;
       spans_.push_back({static_cast<int>(frames_.size()), n});
       const size_t plane = static_cast<size_t>(S) * S * 3;
+      GraspCycleCounter cycles;  // over the executed actions before frame t, as a rollout counts them
       for (int t = 0; t < n; ++t) {
+        if (t > 0) cycles.Add(demo.actions[(t - 1) * 7 + 6]);
         Frame f;
         f.agentview.resize(image * image * 3);
         f.eye_in_hand.resize(image * image * 3);
         DownsampleImage(demo.agentview.data() + t * plane, S, image, f.agentview.data());
         DownsampleImage(demo.eye_in_hand.data() + t * plane, S, image, f.eye_in_hand.data());
-        f.proprio = PolicyProprio(&demo.ee_pos[t * 3], &demo.ee_ori[t * 3], &demo.gripper[t * 2]);
+        f.proprio = PolicyProprio(&demo.ee_pos[t * 3], &demo.ee_ori[t * 3], &demo.gripper[t * 2], cycles.cycles());
         for (int k = 0; k < kChunk; ++k) {
           const int src = std::min(t + k, n - 1);
           for (int j = 0; j < kActionDims; ++j) f.target[k * kActionDims + j] = ActionToBin(actions[src * 7 + j]);

@@ -28,7 +28,7 @@ constexpr int kEmbed = VisionLanguageEncoder::kEmbed;
 VlaPolicy::VlaPolicy(Config c)
     : config_(c),
       encoder_(&layout_, c.image, c.views),
-      fc1_(&layout_, "fc1", encoder_.keypoint_size() + kEmbed + kProprioDims, c.hidden),
+      fc1_(&layout_, "fc1", encoder_.keypoint_size() + kEmbed + kBodyProprioDims + (c.phase ? 1 : 0), c.hidden),
       fc2_(&layout_, "fc2", c.hidden, kTokens * kBins),
       norm_(&layout_, "norm", c.hidden),
       head_(kTokens, kBins) {
@@ -36,6 +36,7 @@ VlaPolicy::VlaPolicy(Config c)
     throw std::invalid_argument("policy image size must be a multiple of 8 and >= 16, got " + std::to_string(c.image));
   }
   if (c.depth < 1 || c.depth > 4) throw std::invalid_argument("policy depth must be in [1, 4], got " + std::to_string(c.depth));
+  if (c.phase != 0 && c.phase != 1) throw std::invalid_argument("policy phase must be 0 or 1, got " + std::to_string(c.phase));
   // Registered after the v1 parameters, so a depth-1 layout is the v1 layout.
   for (int k = 2; k <= c.depth; ++k) {
     deep_fc_.emplace_back(&layout_, "fc1_" + std::to_string(k), c.hidden, c.hidden);
@@ -50,6 +51,7 @@ std::string VlaPolicy::architecture() const {
      << ":" << std::hex << InstructionTokenizer::Benchmark().fingerprint() << std::dec;
   if (config_.views != 1) os << " views=" << config_.views;  // absent in v1 texts: one view
   if (config_.depth != 1) os << " depth=" << config_.depth;  // absent in v1 texts: one hidden layer
+  if (config_.phase != 0) os << " phase=" << config_.phase;  // absent before the phase input: off
   os << " params=" << num_params();
   return os.str();
 }
@@ -66,6 +68,7 @@ VlaPolicy::Config VlaPolicy::ConfigFromArchitecture(const std::string& arch) {
   c.hidden = nn::ArchitectureField(arch, kKind, "hidden");
   c.views = optional("views", 1);
   c.depth = optional("depth", 1);
+  c.phase = optional("phase", 0);
   return c;
 }
 
@@ -99,8 +102,9 @@ void VlaPolicy::AddToBatch(const PolicyObservation& obs, Batch* b, int row, int 
 void VlaPolicy::Forward(const float* p, const Batch& b, Workspace* w) const {
   encoder_.EncodeLanguage(p, b.tokens, &w->emb, &w->cond);
   encoder_.EncodeImages(p, b.images, w->cond, &w->enc);
-  w->z.resize(b.size(), encoder_.keypoint_size() + kEmbed + kProprioDims);
-  w->z << w->enc.kp, w->emb, b.proprio;
+  const int np = kBodyProprioDims + (config_.phase ? 1 : 0);
+  w->z.resize(b.size(), encoder_.keypoint_size() + kEmbed + np);
+  w->z << w->enc.kp, w->emb, b.proprio.leftCols(np);
   const int depth = config_.depth;
   w->h.resize(depth);
   w->hn.resize(depth);

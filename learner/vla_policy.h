@@ -44,6 +44,9 @@ struct VlaPolicyConfig {
   int hidden = 128;
   int views = 1;    ///< image towers: 1 (both cameras stacked) or 2 (one per camera)
   int depth = 2;    ///< hidden layers of the action head, [1, 4] (v1 checkpoints: 1)
+  /// 1: the head also reads the grasp cycles so far (the 9th proprioception value), a
+  /// sign of which sub-goal of a long task it is on; 0: the first 8 values only.
+  int phase = 0;
 };
 
 class VlaPolicy {

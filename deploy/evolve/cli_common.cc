@@ -107,6 +107,7 @@ void AddPolicyShapeFlags(FlagParser* flags, bool auto_hidden) {
     flags->Add("hidden", std::to_string(d.hidden), "hidden width of the action head, [8, 4096]");
   flags->Add("views", std::to_string(d.views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
   flags->Add("depth", std::to_string(d.depth), "hidden layers of the action head, [1, 4]");
+  flags->Add("phase", std::to_string(d.phase), "1: the head also reads the grasp cycles so far (which sub-goal), 0: not");
 }
 
 VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags) {
@@ -114,6 +115,7 @@ VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags) {
   c.hidden = flags.Get("hidden") == "auto" ? 0 : static_cast<int>(flags.GetInt("hidden", 8, 4096));
   c.views = static_cast<int>(flags.GetInt("views", 1, 2));
   c.depth = static_cast<int>(flags.GetInt("depth", 1, 4));
+  c.phase = static_cast<int>(flags.GetInt("phase", 0, 1));
   return c;
 }
 

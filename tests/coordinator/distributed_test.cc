@@ -759,8 +759,8 @@ TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheO
   r.image_levels = 1020;
   r.num_image_values = 6 * 64 * 64;
   r.images.assign(r.num_image_values, 500);
-  r.num_proprio = 8;
-  r.proprio.assign(8, std::nanf(""));
+  r.num_proprio = kProprioDims;
+  r.proprio.assign(kProprioDims, std::nanf(""));
   r.num_instruction_tokens = 1;
   r.instruction_tokens = {1};
   r.num_action_tokens = 56;

@@ -28,7 +28,12 @@ VlaPolicy::Batch RandomBatch(const VlaPolicy& policy, int n, std::mt19937_64& rn
   VlaPolicy::ResizeBatch(n, policy.config().image, &b);
   std::uniform_real_distribution<float> u(-0.5f, 0.5f);
   for (int i = 0; i < b.images.size(); ++i) b.images.data()[i] = u(rng);
-  for (int i = 0; i < b.proprio.size(); ++i) b.proprio.data()[i] = u(rng);
+  // The body's 8 values drawn as before the phase input existed (same draws, same checks),
+  // the grasp-cycle value fixed.
+  for (int r = 0; r < n; ++r) {
+    for (int j = 0; j < kBodyProprioDims; ++j) b.proprio(r, j) = u(rng);
+    b.proprio(r, kBodyProprioDims) = 0.25f;
+  }
   for (int i = 0; i < n; ++i) b.tokens[i] = InstructionTokenizer::Benchmark().Encode("turn on the stove");
   return b;
 }
@@ -334,6 +339,79 @@ TEST(SftSchedule, TheMeasuredSettingsAtTheAnchorsAndLogLinearBetween) {
   EXPECT_NE(ChooseSftSchedule(98).Describe(98).find("98 frames per task: 2000 steps, hidden 128"), std::string::npos);
   EXPECT_THROW(ChooseSftSchedule(0), std::invalid_argument);
   EXPECT_THROW(ChooseSftSchedule(-3), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace evolve
+
+namespace evolve {
+namespace {
+
+// The phase input (issue 19): grasp cycles counted from the executed gripper commands, with
+// hysteresis; the 9th proprioception value; a head that reads it only when asked.
+TEST(GraspCycleCounter, CountsClosedThenOpenWithHysteresis) {
+  GraspCycleCounter c;
+  for (double g : {-1.0, -1.0, 0.3, -0.9}) c.Add(g);  // never closed past +0.5
+  EXPECT_EQ(c.cycles(), 0);
+  for (double g : {1.0, 1.0, 0.0, 0.9, -0.2}) c.Add(g);  // closed, wavering, not yet open
+  EXPECT_EQ(c.cycles(), 0);
+  c.Add(-1.0);
+  EXPECT_EQ(c.cycles(), 1);
+  c.Add(-1.0);
+  EXPECT_EQ(c.cycles(), 1) << "staying open is one cycle";
+  for (double g : {1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0}) c.Add(g);
+  EXPECT_EQ(c.cycles(), 5);
+  const double zero[3] = {0, 0, 0};
+  EXPECT_FLOAT_EQ(PolicyProprio(zero, zero, zero, 2)[8], 0.5f);
+  EXPECT_FLOAT_EQ(PolicyProprio(zero, zero, zero, 9)[8], 1.0f) << "clipped at 4 cycles";
+  EXPECT_FLOAT_EQ(PolicyProprio(zero, zero, zero)[8], 0.0f);
+}
+
+TEST(VlaPolicy, ThePhaseInputIsReadOnlyWhenAskedAndNamedInTheArchitecture) {
+  VlaPolicy::Config c{32, 16, 1, 1, 0};
+  const VlaPolicy off(c);
+  c.phase = 1;
+  const VlaPolicy on(c);
+  EXPECT_EQ(on.num_params(), off.num_params() + 16) << "one more input to fc1";
+  EXPECT_EQ(off.architecture().find("phase"), std::string::npos) << "earlier checkpoints' text, unchanged";
+  EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(on.architecture()).phase, 1);
+  EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(off.architecture()).phase, 0);
+  c.phase = 2;
+  EXPECT_THROW(VlaPolicy{c}, std::invalid_argument);
+  std::mt19937_64 rng(3);
+  for (const VlaPolicy* p : {&off, &on}) {
+    nn::Vec params;
+    p->Init(&params, 4);
+    auto b = RandomBatch(*p, 2, rng);
+    VlaPolicy::Workspace w0, w1;
+    p->Forward(params.data(), b, &w0);
+    b.proprio.col(8).array() += 0.75f;
+    p->Forward(params.data(), b, &w1);
+    if (p == &off) {
+      EXPECT_EQ((w0.logits - w1.logits).cwiseAbs().maxCoeff(), 0.0f) << "phase 0 ignores the 9th value";
+    } else {
+      EXPECT_GT((w0.logits - w1.logits).cwiseAbs().maxCoeff(), 1e-6f) << "phase 1 reads it";
+    }
+  }
+}
+
+TEST(SftDataset, EachFrameCarriesTheGraspCyclesOfTheActionsBeforeIt) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("cycles_" + std::to_string(getpid()) + ".hdf5")).string();
+  std::string error;
+  auto w = DemoWriter::Create(path, "{}", "{}", &error);
+  ASSERT_NE(w, nullptr) << error;
+  Demo d = testing::BlankDemo("long_x", "put both moka pots on the stove", 16, 6);
+  const double grip[6] = {-1, 1, 1, -1, 1, -1};  // closes at 1, opens at 3, closes at 4, opens at 5
+  for (int t = 0; t < 6; ++t) d.actions[t * 7 + 6] = grip[t];
+  w->Write(d);
+  ASSERT_TRUE(w->Close(&error)) << error;
+  SftDataset data;
+  data.Load({path}, 0, 16);
+  std::filesystem::remove(path);
+  ASSERT_EQ(data.frames().size(), 6u);
+  const float want[6] = {0, 0, 0, 0, 0.25f, 0.25f};  // frame t sees actions 0..t-1
+  for (int t = 0; t < 6; ++t) EXPECT_FLOAT_EQ(data.frames()[t].proprio[8], want[t]) << t;
 }
 
 }  // namespace
