@@ -19,6 +19,7 @@
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 #include "learner/instruction_tokenizer.h"
+#include "learner/nn/atomic_file.h"
 #include "learner/nn/checkpoint.h"
 
 namespace evolve::cli {
@@ -196,9 +197,8 @@ int CriticEval(int argc, char** argv) {
                                  {"false_positives_by_kind", false_positives}});
   }
   if (!json_path.empty()) {
-    const std::string partial = PartialPath(json_path);
-    std::ofstream(partial) << out.dump(2) << "\n";
-    MoveIntoPlace(partial, json_path);
+    std::string error;  // a full disk or a lost folder is an error, never a silently empty file
+    if (!nn::AtomicWriteFile(json_path, out.dump(2) + "\n", &error)) throw std::runtime_error("evolve critic-eval: " + error);
     std::printf("wrote %s\n", json_path.c_str());
   }
   if (!plot_path.empty()) {

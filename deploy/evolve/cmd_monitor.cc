@@ -8,6 +8,7 @@
 #include "deploy/cli/stop_signal.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
+#include "learner/nn/atomic_file.h"
 #include "deploy/evolve/run_monitor.h"
 #include "lcmtypes/lcm_names.h"
 
@@ -61,8 +62,9 @@ int Monitor(int argc, char** argv) {
   }
   std::printf("%s", monitor.Render().c_str());
   if (!json_path.empty()) {
-    std::ofstream f(json_path, std::ios::trunc);
-    f << monitor.Snapshot().dump(2) << "\n";
+    std::string error;
+    if (!nn::AtomicWriteFile(json_path, monitor.Snapshot().dump(2) + "\n", &error))
+      throw std::runtime_error("evolve monitor: --json: " + error);
   }
   return 0;
 }
