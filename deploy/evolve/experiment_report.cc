@@ -142,7 +142,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
       md << "\n![" << e.name << " reward](" << figures_link << "/" << reward_png << ")\n";
       if (!hacking_series.empty()) {
         PlotSeries(hacking_series, e.name + ": reward hacking (critic done, oracle failed) per TTT iteration, offline audit",
-                   "share of rollouts the critic called done", figures_dir + "/" + hacking_png);
+                   "of the rollouts the critic ended as done, the share the oracle failed", figures_dir + "/" + hacking_png);
         md << "\n![" << e.name << " hacking](" << figures_link << "/" << hacking_png << ")\n";
       }
       md << "\nSuccess against TTT iteration is not measured (each run is evaluated before and after only).\n";
