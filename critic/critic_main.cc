@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   flags.Add("id", "", "worker id (default critic-<host>-<pid>)");
   flags.Add("max-batch", "32", "largest batch, [1, 1024]");
   flags.Add("max-wait-ms", "2", "longest wait for a batch to fill, milliseconds");
+  flags.Add("max-queue", "256", "requests held at most; beyond it the newest are shed (the client resends), [1, 65536]");
   flags.Add("encoding-cache", "256", "frame encodings kept so each frame is encoded once, [0, 65536] (0: both frames of every pair)");
   flags.AddSwitch("insecure", "run without a run key ($EVOLVE_AUTH_KEY_FILE) even where the LCM URL leaves the host");
   try {
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
     o.max_batch = static_cast<int>(flags.GetInt("max-batch", 1, 1024));
     o.max_wait_ms = flags.GetDouble("max-wait-ms", 0, 1000);
     o.encoding_cache = static_cast<int>(flags.GetInt("encoding-cache", 0, 65536));
+    o.max_queue = static_cast<int>(flags.GetInt("max-queue", 1, 65536));
     CriticWorker worker(&lcm, flags.Get("run-id"), id, critic, ckpt.params, o);
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);

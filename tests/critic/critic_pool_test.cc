@@ -39,12 +39,12 @@ const std::string& RunId() {
   return id;
 }
 
-pid_t StartWorker(const std::string& ckpt, const std::string& id) {
+pid_t StartWorker(const std::string& ckpt, const std::string& id, const char* max_queue = "256") {
   const std::string run = RunId();  // in the parent: the child's pid would differ
   const pid_t pid = fork();
   if (pid == 0) {
     execl(EVOLVE_CRITIC_BIN, EVOLVE_CRITIC_BIN, "--lcm-url", kUrl, "--run-id", run.c_str(), "--critic", ckpt.c_str(),
-          "--id", id.c_str(), "--max-wait-ms", "2", static_cast<char*>(nullptr));
+          "--id", id.c_str(), "--max-wait-ms", "2", "--max-queue", max_queue, static_cast<char*>(nullptr));
     _exit(127);
   }
   return pid;
@@ -194,6 +194,12 @@ long PeakRssKb(pid_t pid) {
 // worker: its queue is bounded (it sheds the excess and counts it), its peak memory stays
 // within a bound, and it answers afterwards.
 TEST_F(CriticPoolTest, AFloodOfRequestsIsShedWithinBoundedMemoryAndTheWorkerGoesOn) {
+  // critic-a again with a queue of 32: the socket's buffer alone holds more than that, so
+  // the bound is reached however fast this machine lets the worker drain (with the default
+  // 256 it was reached only when the flood outran the worker, which load decided).
+  kill(workers_[0], SIGKILL);
+  waitpid(workers_[0], nullptr, 0);
+  workers_[0] = StartWorker(ckpt_, "critic-a", "32");
   lcm::LCM lcm(kUrl);
   CriticClientOptions o;
   o.timeout_ms = 300;
