@@ -59,16 +59,14 @@ void PairScorer::Score(const std::vector<Pair>& pairs, std::vector<float>* value
   }
   const int m = static_cast<int>(need.size());
   if (m > 0) {
-    frames_.resize(m, 6 * critic_.config().image * critic_.config().image);
+    // The frames to encode as side a of a batch (SetFrame's layout); side b stays unused.
+    frames_.a.resize(m, 6 * critic_.config().image * critic_.config().image);
     frame_tokens_.assign(m, {});
-    ProgressCritic::Batch view;  // SetFrame writes rows of view.a
-    view.a.swap(frames_);
     for (int j = 0; j < m; ++j) {
-      critic_.SetFrame(need[j].frame, need[j].frame + plane, s, &view, j, 0);
+      critic_.SetFrame(need[j].frame, need[j].frame + plane, s, &frames_, j, 0);
       frame_tokens_[j] = tok.Encode(*need[j].instruction);
     }
-    view.a.swap(frames_);
-    critic_.Encode(params_.data(), frames_, frame_tokens_, &enc_ws_);
+    critic_.Encode(params_.data(), frames_.a, frame_tokens_, &enc_ws_);
     frames_encoded_ += m;
     const nn::Mat& kp = enc_ws_.enc.kp;
     for (int j = 0; j < m; ++j) {

@@ -48,7 +48,8 @@ class PairScorer {
   ProgressCritic::Batch batch_;
   ProgressCritic::Workspace ws_;
   ProgressCritic::EncodeWorkspace enc_ws_;
-  nn::Mat frames_, ka_, kb_, cond_;
+  ProgressCritic::Batch frames_;  // .a: the frames a batch still needs encoded
+  nn::Mat ka_, kb_, cond_;
   nn::TokenBatch frame_tokens_, pair_tokens_;
   long frames_encoded_ = 0, pairs_scored_ = 0;
 };

@@ -27,6 +27,14 @@ namespace {
 
 constexpr int kRenderSize = 128;
 
+// A recorded frame (kRenderSize square, RGB) as BGR at `size` pixels, nearest neighbour.
+cv::Mat Upscaled(const std::vector<uint8_t>& rgb_frame, int size) {
+  cv::Mat rgb(kRenderSize, kRenderSize, CV_8UC3, const_cast<uint8_t*>(rgb_frame.data())), bgr, big;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  cv::resize(bgr, big, cv::Size(size, size), 0, 0, cv::INTER_NEAREST);
+  return big;
+}
+
 // One picture of a rollout beside its video: 8 frames spread over the episode (the last
 // is the final frame), each labelled with its step, under the instruction and outcome. A
 // failure's sheet shows at a glance which sub-goal it reached and where it went wrong.
@@ -39,15 +47,13 @@ void WriteContactSheet(const std::string& path, const std::vector<std::vector<ui
               success ? cv::Scalar(0, 220, 0) : cv::Scalar(80, 80, 255), 1, cv::LINE_AA);
   for (int c = 0; c < cells; ++c) {
     const size_t t = (frames.size() - 1) * c / (cells - 1);
-    cv::Mat rgb(kRenderSize, kRenderSize, CV_8UC3, const_cast<uint8_t*>(frames[t].data())), bgr, big;
-    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    cv::resize(bgr, big, cv::Size(s, s), 0, 0, cv::INTER_NEAREST);
+    cv::Mat big = Upscaled(frames[t], s);
     cv::putText(big, "step " + std::to_string(t), cv::Point(6, 20), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1,
                 cv::LINE_AA);
     big.copyTo(sheet(cv::Rect((c % cols) * s, banner + (c / cols) * s, s, s)));
   }
-  const std::string partial = PartialPath(path);
-  if (cv::imwrite(partial + ".png", sheet)) std::filesystem::rename(partial + ".png", path);
+  const std::string partial = PartialPath(path);  // keeps .png: imwrite picks the format from it
+  if (cv::imwrite(partial, sheet)) MoveIntoPlace(partial, path);
 }
 
 void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>& frames, const std::string& text,
@@ -58,10 +64,7 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
   cv::Mat frame(s + banner, s, CV_8UC3);
   for (size_t t = 0; t < frames.size(); ++t) {
     frame.setTo(cv::Scalar(30, 30, 30));
-    cv::Mat rgb(kRenderSize, kRenderSize, CV_8UC3, const_cast<uint8_t*>(frames[t].data())), bgr, big;
-    cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    cv::resize(bgr, big, cv::Size(s, s), 0, 0, cv::INTER_NEAREST);
-    big.copyTo(frame(cv::Rect(0, banner, s, s)));
+    Upscaled(frames[t], s).copyTo(frame(cv::Rect(0, banner, s, s)));
     cv::putText(frame, text, cv::Point(4, 18), cv::FONT_HERSHEY_SIMPLEX, std::min(0.45, 40.0 / text.size()),
                 cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
     if (t + 1 == frames.size())

@@ -15,6 +15,7 @@
 
 #include "deploy/cli/process_group.h"
 #include "deploy/cli/stop_signal.h"
+#include "deploy/evolve/cli_common.h"
 #include "learner/nn/atomic_file.h"
 
 namespace evolve::cli {
@@ -60,11 +61,6 @@ std::string Join(const std::vector<std::string>& argv) {
 }
 
 }  // namespace
-
-std::string PartialName(const std::string& path) {
-  const fs::path p(path);
-  return (p.parent_path() / (p.stem().string() + ".partial" + p.extension().string())).string();
-}
 
 ExperimentRunner::ExperimentRunner(const ExperimentSpec& spec, std::string out, std::string evolve)
     : spec_(spec), out_(std::move(out)), evolve_(std::move(evolve)) {}
@@ -131,7 +127,7 @@ void ExperimentRunner::Stage(const std::string& name, const std::string& output,
     throw std::runtime_error(name + " failed (" + ProcessGroup::Describe(g.processes()[i]) + "), see " + log);
   if (!partial.empty()) {
     if (!fs::exists(partial)) throw std::runtime_error(name + " exited 0 but wrote no " + partial + ", see " + log);
-    fs::rename(partial, output);
+    MoveIntoPlace(partial, output);
   }
   if (!fs::exists(output)) throw std::runtime_error(name + " exited 0 but " + output + " is missing, see " + log);
 }
@@ -148,8 +144,8 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   auto demos = [&](const std::string& suite) {
     const int n = spec_.RecordPerTask(c);
     const std::string out = sh + "/demos_" + suite + "_" + std::to_string(n) + ".hdf5";
-    Stage("demos " + suite, out, PartialName(out),
-          {evolve_, "demos", "--suite", suite, "--per-task", std::to_string(n), "--seed", "0", "--out", PartialName(out)},
+    Stage("demos " + suite, out, PartialPath(out),
+          {evolve_, "demos", "--suite", suite, "--per-task", std::to_string(n), "--seed", "0", "--out", PartialPath(out)},
           sh + "/demos_" + suite + ".log", true);
     return out;
   };
@@ -158,13 +154,13 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   const std::string tag = c.sft_suite + "_" + std::to_string(c.demos_per_task) + "of" + std::to_string(spec_.RecordPerTask(c));
   const std::string policy = sh + "/sft_" + tag + ".ckpt";
   std::vector<std::string> sft = {evolve_, "sft", "--data", sft_demos, "--demos-per-task", std::to_string(c.demos_per_task),
-                                  "--out", PartialName(policy)};
+                                  "--out", PartialPath(policy)};
   if (spec_.sft_steps > 0) sft.insert(sft.end(), {"--steps", std::to_string(spec_.sft_steps)});
-  Stage("sft " + tag, policy, PartialName(policy), sft, sh + "/sft_" + tag + ".log", true);
+  Stage("sft " + tag, policy, PartialPath(policy), sft, sh + "/sft_" + tag + ".log", true);
   const std::string eval_before = sh + "/eval_sft_" + tag + "_on_" + c.suite + ".json";
-  Stage("eval sft " + tag, eval_before, PartialName(eval_before),
+  Stage("eval sft " + tag, eval_before, PartialPath(eval_before),
         {evolve_, "eval", "--policy", policy, "--suite", c.suite, "--trials", std::to_string(spec_.trials), "--json",
-         PartialName(eval_before)},
+         PartialPath(eval_before)},
         sh + "/eval_sft_" + tag + "_on_" + c.suite + ".log", true);
   // The critic, trained on the critic suite's demonstrations (never on a TTT rollout).
   const bool oracle = c.reward == "oracle";
@@ -173,15 +169,15 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     const std::string critic_demos = demos(c.critic_suite);
     critic = sh + "/critic_" + c.critic_suite + "_" + std::to_string(spec_.RecordPerTask(c)) + ".ckpt";
     std::vector<std::string> ct = {evolve_, "critic-train", "--data", critic_demos, "--steps", std::to_string(spec_.critic_steps),
-                                   "--out", PartialName(critic)};
+                                   "--out", PartialPath(critic)};
     if (spec_.critic_failures_per_task >= 0)
       ct.insert(ct.end(), {"--failures-per-task", std::to_string(spec_.critic_failures_per_task)});
-    Stage("critic " + c.critic_suite, critic, PartialName(critic), ct, critic + ".log", true);
+    Stage("critic " + c.critic_suite, critic, PartialPath(critic), ct, critic + ".log", true);
     if (spec_.critic_eval) {
       critic_eval = fs::path(critic).replace_extension("").string() + "_eval_on_" + c.suite + ".json";
-      Stage("critic-eval " + c.suite, critic_eval, PartialName(critic_eval),
+      Stage("critic-eval " + c.suite, critic_eval, PartialPath(critic_eval),
             {evolve_, "critic-eval", "--critic", critic, "--suite", c.suite, "--strategies",
-             "vanilla,uniform-4,uniform-8,interval", "--json", PartialName(critic_eval)},
+             "vanilla,uniform-4,uniform-8,interval", "--json", PartialPath(critic_eval)},
             critic_eval + ".log", true);
     }
   }
@@ -199,8 +195,8 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   if (!oracle) ttt.insert(ttt.end(), {"--critic", critic});
   if (fs::exists(run + "/run.json")) ttt.push_back("--resume");
   Stage("ttt", run + "/eval_after.json", "", ttt, logs + "/ttt.log", false);
-  Stage("audit", cell + "/audit.json", PartialName(cell + "/audit.json"),
-        {evolve_, "audit", "--run", run, "--json", PartialName(cell + "/audit.json")}, logs + "/audit.log", false);
+  Stage("audit", cell + "/audit.json", PartialPath(cell + "/audit.json"),
+        {evolve_, "audit", "--run", run, "--json", PartialPath(cell + "/audit.json")}, logs + "/audit.log", false);
 
   double total_cpu = 0;
   {

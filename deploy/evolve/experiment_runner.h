@@ -50,7 +50,4 @@ class ExperimentRunner {
   double cpu_s_ = 0;
 };
 
-/// `path` with ".partial" before its extension ("a/b.ckpt" -> "a/b.partial.ckpt").
-std::string PartialName(const std::string& path);
-
 }  // namespace evolve::cli

@@ -279,19 +279,15 @@ TEST(Sft, FitsASmallSyntheticDataset) {
 // SFT targets are the expert's commands where a demonstration records them (auto, expert),
 // or the executed actions; asking for expert labels of a demonstration without them fails.
 TEST(SftDataset, LabelsAreTheExpertsCommandsOrTheExecutedActions) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / ("labels_" + std::to_string(getpid()) + ".hdf5")).string();
-  std::string error;
-  auto w = DemoWriter::Create(path, "{}", "{}", &error);
-  ASSERT_NE(w, nullptr) << error;
+  std::vector<Demo> demos;
   for (bool with_commands : {true, false}) {
     Demo d = testing::BlankDemo("goal_x", "turn on the stove", 16);
     d.task_index = with_commands ? 0 : 1;
     d.actions.assign(7, 0.5);
     if (with_commands) d.expert_actions.assign(7, -0.5);
-    w->Write(d);
+    demos.push_back(d);
   }
-  ASSERT_TRUE(w->Close(&error)) << error;
+  const std::string path = testing::WriteTempDemos("labels", demos);
   SftDataset autod, executed, expert;
   autod.Load({path}, 0, 16);
   executed.Load({path}, 0, 16, "", ActionLabels::kExecuted);
@@ -396,16 +392,10 @@ TEST(VlaPolicy, ThePhaseInputIsReadOnlyWhenAskedAndNamedInTheArchitecture) {
 }
 
 TEST(SftDataset, EachFrameCarriesTheGraspCyclesOfTheActionsBeforeIt) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / ("cycles_" + std::to_string(getpid()) + ".hdf5")).string();
-  std::string error;
-  auto w = DemoWriter::Create(path, "{}", "{}", &error);
-  ASSERT_NE(w, nullptr) << error;
   Demo d = testing::BlankDemo("long_x", "put both moka pots on the stove", 16, 6);
   const double grip[6] = {-1, 1, 1, -1, 1, -1};  // closes at 1, opens at 3, closes at 4, opens at 5
   for (int t = 0; t < 6; ++t) d.actions[t * 7 + 6] = grip[t];
-  w->Write(d);
-  ASSERT_TRUE(w->Close(&error)) << error;
+  const std::string path = testing::WriteTempDemos("cycles", {d});
   SftDataset data;
   data.Load({path}, 0, 16);
   std::filesystem::remove(path);
