@@ -17,68 +17,51 @@ void PairScorer::Score(const std::vector<Pair>& pairs, std::vector<float>* value
   const auto& tok = InstructionTokenizer::Benchmark();
   pairs_scored_ += n;
   if (cache_.capacity() == 0) {
-    ProgressCritic::ResizeBatch(n, s, &batch_);
+    // Forward pair by pair (two encodings each): the path before issue 15 §4, for comparison.
+    ProgressCritic::ResizeBatch(1, s, &batch_);
     for (int i = 0; i < n; ++i) {
-      critic_.SetFrame(pairs[i].a, pairs[i].a + plane, s, &batch_, i, 0);
-      critic_.SetFrame(pairs[i].b, pairs[i].b + plane, s, &batch_, i, 1);
-      batch_.tokens[i] = tok.Encode(*pairs[i].instruction);
+      critic_.SetFrame(pairs[i].a, pairs[i].a + plane, s, &batch_, 0, 0);
+      critic_.SetFrame(pairs[i].b, pairs[i].b + plane, s, &batch_, 0, 1);
+      batch_.tokens[0] = tok.Encode(*pairs[i].instruction);
+      critic_.Forward(params_.data(), batch_, &ws_);
+      (*values)[i] = ws_.value(0, 0);
     }
-    critic_.Forward(params_.data(), batch_, &ws_);
-    for (int i = 0; i < n; ++i) (*values)[i] = ws_.value(i, 0);
     frames_encoded_ += 2 * n;
     return;
   }
   const int K = critic_.keypoint_size();
-  ka_.resize(n, K);
-  kb_.resize(n, K);
-  // Each side of each pair: its encoding from the cache, or a slot among the frames to
-  // encode (a frame that two pairs of this batch share takes one slot).
-  struct Need {
-    const uint8_t* frame;
-    const std::string* instruction;
-    std::vector<std::pair<int, int>> uses;  // (pair, side)
-  };
-  std::vector<Need> need;
+  ka_.resize(1, K);
+  kb_.resize(1, K);
+  frames_.a.resize(1, 6 * critic_.config().image * critic_.config().image);
   for (int i = 0; i < n; ++i) {
+    const Language& lang = LanguageOf(*pairs[i].instruction);
+    // Each side's encoding: from the cache, or encoded alone and cached (a frame two pairs
+    // of this batch share is encoded by the first and found by the second).
     for (int side = 0; side < 2; ++side) {
       const uint8_t* f = side == 0 ? pairs[i].a : pairs[i].b;
-      const std::string& instr = *pairs[i].instruction;
-      if (const std::vector<float>* e = cache_.Find(f, frame, instr)) {
-        (side == 0 ? ka_ : kb_).row(i) = Eigen::Map<const Eigen::RowVectorXf>(e->data(), K);
+      nn::Mat& row = side == 0 ? ka_ : kb_;
+      if (const std::vector<float>* e = cache_.Find(f, frame, *pairs[i].instruction)) {
+        row.row(0) = Eigen::Map<const Eigen::RowVectorXf>(e->data(), K);
         continue;
       }
-      bool shared = false;
-      for (Need& q : need)
-        if (*q.instruction == instr && std::memcmp(q.frame, f, frame) == 0) {
-          q.uses.emplace_back(i, side);
-          shared = true;
-          break;
-        }
-      if (!shared) need.push_back({f, &instr, {{i, side}}});
+      critic_.SetFrame(f, f + plane, s, &frames_, 0, 0);
+      critic_.EncodeImages(params_.data(), frames_.a, lang.cond, &enc_ws_);
+      ++frames_encoded_;
+      row.row(0) = enc_ws_.enc.kp.row(0);
+      cache_.Insert(f, frame, *pairs[i].instruction, std::vector<float>(row.data(), row.data() + K));
     }
+    critic_.Head(params_.data(), ka_, kb_, lang.emb, &ws_);
+    (*values)[i] = ws_.value(0, 0);
   }
-  const int m = static_cast<int>(need.size());
-  if (m > 0) {
-    // The frames to encode as side a of a batch (SetFrame's layout); side b stays unused.
-    frames_.a.resize(m, 6 * critic_.config().image * critic_.config().image);
-    frame_tokens_.assign(m, {});
-    for (int j = 0; j < m; ++j) {
-      critic_.SetFrame(need[j].frame, need[j].frame + plane, s, &frames_, j, 0);
-      frame_tokens_[j] = tok.Encode(*need[j].instruction);
-    }
-    critic_.Encode(params_.data(), frames_.a, frame_tokens_, &enc_ws_);
-    frames_encoded_ += m;
-    const nn::Mat& kp = enc_ws_.enc.kp;
-    for (int j = 0; j < m; ++j) {
-      for (const auto& [i, side] : need[j].uses) (side == 0 ? ka_ : kb_).row(i) = kp.row(j);
-      cache_.Insert(need[j].frame, frame, *need[j].instruction, std::vector<float>(kp.row(j).data(), kp.row(j).data() + K));
-    }
-  }
-  pair_tokens_.assign(n, {});
-  for (int i = 0; i < n; ++i) pair_tokens_[i] = tok.Encode(*pairs[i].instruction);
-  critic_.EncodeLanguage(params_.data(), pair_tokens_, &ws_.emb, &cond_);
-  critic_.Head(params_.data(), ka_, kb_, ws_.emb, &ws_);
-  for (int i = 0; i < n; ++i) (*values)[i] = ws_.value(i, 0);
+}
+
+const PairScorer::Language& PairScorer::LanguageOf(const std::string& instruction) {
+  auto it = language_.find(instruction);
+  if (it != language_.end()) return it->second;
+  if (language_.size() >= 1024) language_.clear();  // a sender of endless instructions cannot grow it
+  Language& l = language_[instruction];
+  critic_.EncodeLanguage(params_.data(), {InstructionTokenizer::Benchmark().Encode(instruction)}, &l.emb, &l.cond);
+  return l;
 }
 
 }  // namespace evolve

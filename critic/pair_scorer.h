@@ -2,17 +2,20 @@
 /// @file
 /// PairScorer: scores batches of frame pairs with a ProgressCritic, encoding each distinct
 /// frame once. A frame already in its EncodingCache (a milestone scored as the newer frame
-/// of an earlier check) is not encoded again; the frames a batch still needs are encoded
-/// together, each once even when several pairs share it; then the head scores every pair.
-/// The values are ProgressCritic::Forward's up to float rounding: the convolutions run
-/// frame by frame, but the linear layers (FiLM projection, head) run over the batch and
-/// round differently at different batch sizes, as the pool's batching always made them
-/// (differences near 1e-5 on values in [-100, 100]). With a cache of 0 entries it is Forward on the batch as it came (two
-/// encodings per pair), the path before issue 15 §4, kept for comparison. One thread; the
-/// critic and the parameters outlive it, and the parameters do not change while it lives
-/// (its cached encodings would be stale).
+/// of an earlier check, or a frame an earlier pair of the same batch shares) is not encoded
+/// again. Every frame is encoded alone and every pair goes through the head alone, so a
+/// pair's value does not depend on the batch it came in, on the other pairs in it, or on
+/// what the cache holds: bit for bit the same wherever and whenever it is scored (a
+/// synchronous TTT run relies on this to be reproducible under any load). Batched linear
+/// layers would round differently at different batch sizes (near 1e-5 on values in
+/// [-100, 100]); batch-1 costs little here because the convolutions dominate and run frame
+/// by frame anyway. With a cache of 0 entries it is Forward pair by pair (two encodings per
+/// pair), the path before issue 15 §4, kept for comparison; the values are the same. One
+/// thread; the critic and the parameters outlive it, and the parameters do not change
+/// while it lives (its cached encodings would be stale).
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -42,15 +45,21 @@ class PairScorer {
   const EncodingCache& cache() const { return cache_; }
 
  private:
+  // An instruction's embedding and FiLM conditioning (one row each), computed once.
+  struct Language {
+    nn::Mat emb, cond;
+  };
+  const Language& LanguageOf(const std::string& instruction);
+
   const ProgressCritic& critic_;
   const nn::Vec& params_;
   EncodingCache cache_;
   ProgressCritic::Batch batch_;
   ProgressCritic::Workspace ws_;
   ProgressCritic::EncodeWorkspace enc_ws_;
-  ProgressCritic::Batch frames_;  // .a: the frames a batch still needs encoded
-  nn::Mat ka_, kb_, cond_;
-  nn::TokenBatch frame_tokens_, pair_tokens_;
+  ProgressCritic::Batch frames_;  // .a: the one frame being encoded
+  nn::Mat ka_, kb_;               // one pair
+  std::map<std::string, Language> language_;
   long frames_encoded_ = 0, pairs_scored_ = 0;
 };
 

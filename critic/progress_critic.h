@@ -62,6 +62,10 @@ class ProgressCritic {
   /// ws->enc.kp (m, keypoint_size()): keypoints of frames (m, 6 * image * image; rows as
   /// SetFrame writes them), each under the instruction of its row of `tokens` (m rows).
   void Encode(const float* params, const nn::Mat& frames, const nn::TokenBatch& tokens, EncodeWorkspace* ws) const;
+  /// The image half of Encode, under FiLM conditioning `cond` (m rows, from EncodeLanguage).
+  void EncodeImages(const float* params, const nn::Mat& frames, const nn::Mat& cond, EncodeWorkspace* ws) const {
+    encoder_.EncodeImages(params, frames, cond, &ws->enc);
+  }
   /// ws->value (n, 1) from the keypoints of frames a and b (n, keypoint_size() each) and
   /// the instructions' embeddings (n, VisionLanguageEncoder::kEmbed).
   void Head(const float* params, const nn::Mat& ka, const nn::Mat& kb, const nn::Mat& emb, Workspace* ws) const;

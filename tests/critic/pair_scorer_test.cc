@@ -1,6 +1,7 @@
 // Encoding each frame once (issue 15 §4): the cache finds frames by their full content,
 // evicts the least recently used, and the scorer gives ProgressCritic::Forward's values
-// (to float rounding) while encoding a frame scored in several pairs only once.
+// (bit for bit, pair by pair; to float rounding against a batched Forward) while encoding
+// a frame scored in several pairs only once. A pair's value does not depend on its batch.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -66,20 +67,26 @@ class PairScorerTest : public ::testing::Test {
     critic_.Init(&params_, 3);
     params_ += nn::Vec::Random(params_.size()) * 0.05f;
   }
-  // ProgressCritic::Forward on the pairs, one batch: the reference.
-  std::vector<float> Reference(const std::vector<PairScorer::Pair>& pairs) {
+  // ProgressCritic::Forward on pairs [first, first + count), one batch.
+  std::vector<float> Forward(const std::vector<PairScorer::Pair>& pairs, size_t first, size_t count) {
     const int s = critic_.config().image, plane = 3 * s * s;
     ProgressCritic::Batch b;
-    ProgressCritic::ResizeBatch(pairs.size(), s, &b);
-    for (size_t i = 0; i < pairs.size(); ++i) {
-      critic_.SetFrame(pairs[i].a, pairs[i].a + plane, s, &b, i, 0);
-      critic_.SetFrame(pairs[i].b, pairs[i].b + plane, s, &b, i, 1);
-      b.tokens[i] = InstructionTokenizer::Benchmark().Encode(*pairs[i].instruction);
+    ProgressCritic::ResizeBatch(count, s, &b);
+    for (size_t i = 0; i < count; ++i) {
+      critic_.SetFrame(pairs[first + i].a, pairs[first + i].a + plane, s, &b, i, 0);
+      critic_.SetFrame(pairs[first + i].b, pairs[first + i].b + plane, s, &b, i, 1);
+      b.tokens[i] = InstructionTokenizer::Benchmark().Encode(*pairs[first + i].instruction);
     }
     ProgressCritic::Workspace ws;
     critic_.Forward(params_.data(), b, &ws);
-    std::vector<float> v(pairs.size());
+    std::vector<float> v(count);
     for (size_t i = 0; i < v.size(); ++i) v[i] = ws.value(i, 0);
+    return v;
+  }
+  // The reference: Forward on each pair alone.
+  std::vector<float> Reference(const std::vector<PairScorer::Pair>& pairs) {
+    std::vector<float> v;
+    for (size_t i = 0; i < pairs.size(); ++i) v.push_back(Forward(pairs, i, 1)[0]);
     return v;
   }
   ProgressCritic critic_;
@@ -103,11 +110,12 @@ TEST_F(PairScorerTest, AnIntervalRolloutEncodesEachFrameOnceWithForwardsExactVal
     std::vector<float> a, b;
     cached.Score(batch, &a);
     plain.Score(batch, &b);
-    const auto ref = Reference(batch);
+    const auto ref = Reference(batch), batched = Forward(batch, 0, batch.size());
     ASSERT_EQ(a.size(), ref.size());
     for (size_t i = 0; i < ref.size(); ++i) {
-      EXPECT_NEAR(a[i], ref[i], 1e-3) << "t " << t << " pair " << i;  // float rounding of batched layers only
-      EXPECT_EQ(b[i], ref[i]) << "t " << t << " pair " << i;  // without a cache: Forward itself
+      EXPECT_EQ(a[i], ref[i]) << "t " << t << " pair " << i;  // cached encodings: Forward itself
+      EXPECT_EQ(b[i], ref[i]) << "t " << t << " pair " << i;
+      EXPECT_NEAR(batched[i], ref[i], 1e-3) << "t " << t << " pair " << i;  // float rounding of batched layers only
     }
     pairs_total += batch.size();
   }
@@ -128,9 +136,33 @@ TEST_F(PairScorerTest, PairsOfOneBatchThatShareAFrameEncodeItOnce) {
   s.Score(batch, &v);
   EXPECT_EQ(s.frames_encoded(), 3);  // m, x, y
   const auto ref = Reference(batch);
-  for (size_t i = 0; i < ref.size(); ++i) EXPECT_NEAR(v[i], ref[i], 1e-3) << i;
+  for (size_t i = 0; i < ref.size(); ++i) EXPECT_EQ(v[i], ref[i]) << i;
   s.Score({}, &v);
   EXPECT_TRUE(v.empty());
+}
+
+TEST_F(PairScorerTest, APairsValueDoesNotDependOnItsBatchOrOnTheCache) {
+  // A synchronous TTT run is reproducible only if the critic's answer to a pair is the
+  // same whichever worker scores it, with whichever other pairs, cold or warm.
+  std::mt19937_64 rng(6);
+  const std::string instr[2] = {"pick up the ketchup and place it in the basket", "put the bowl on the plate"};
+  std::vector<std::vector<uint8_t>> f;
+  for (int i = 0; i < 9; ++i) f.push_back(RandomFrame(16, rng));
+  const PairScorer::Pair probe{f[0].data(), f[1].data(), &instr[0]};
+  std::vector<float> v;
+  PairScorer alone(critic_, params_, 8);
+  alone.Score({probe}, &v);
+  const float expected = v[0];
+  for (int trial = 0; trial < 6; ++trial) {
+    PairScorer s(critic_, params_, trial % 2 ? 0 : 64);
+    std::vector<PairScorer::Pair> batch;
+    for (int k = 0; k < 3 + 5 * trial; ++k)
+      batch.push_back({f[rng() % 9].data(), f[rng() % 9].data(), &instr[rng() % 2]});
+    if (trial >= 2) s.Score(batch, &v);  // a warm cache (it may hold the probe's frames)
+    batch.insert(batch.begin() + trial % batch.size(), probe);
+    s.Score(batch, &v);
+    EXPECT_EQ(v[trial % (batch.size() - 1)], expected) << "trial " << trial;
+  }
 }
 
 }  // namespace
