@@ -240,6 +240,8 @@ void ActorNode::RunJob(const job_t& job) {
   m.task = job.task;
   m.init_seed = job.init_seed;
   m.weight_version = version_;
+  m.iteration = job.iteration;
+  m.attempt = job.attempt;
   m.temperature = job.temperature;
   m.reward = r.reward;
   m.reward_mode = job.reward_mode;

@@ -13,7 +13,7 @@ nlohmann::json CoordinatorState::Encode(const RunPlan& p) {
     nlohmann::json slots = nlohmann::json::array();
     for (const RunPlan::Slot& s : iter.slots) slots.push_back({s.task, s.attempt, s.group_id, s.resolved});
     const CoordinatorIteration& m = iter.metrics;
-    open.push_back({{"iteration", it}, {"reward_sum", iter.reward_sum}, {"slots", slots},
+    open.push_back({{"iteration", it}, {"reward_sum", iter.reward_sum}, {"slots", slots}, {"sample_version", iter.sample_version},
                     {"metrics", {m.stage, m.horizon, m.weight_version, m.critic_calls, m.rollouts, m.groups_used,
                                  m.groups_dropped, m.jobs_reissued}}});
   }
@@ -46,6 +46,7 @@ bool CoordinatorState::Decode(const nlohmann::json& st, const std::string& where
     for (const auto& o : st.at("open")) {
       RunPlan::Iteration& iter = p->open_[o.at("iteration").get<int>()];
       iter.reward_sum = o.at("reward_sum");
+      iter.sample_version = o.value("sample_version", int64_t{-1});
       iter.start = RunPlan::Clock::now();
       const auto& m = o.at("metrics");
       iter.metrics.iteration = o.at("iteration");

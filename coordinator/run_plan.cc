@@ -16,9 +16,7 @@ double Seconds(RunPlan::Clock::duration d) { return std::chrono::duration<double
 RunPlan::RunPlan(const TttConfig& config, std::string run_id, std::string sender)
     : config_(config), run_id_(std::move(run_id)), sender_(std::move(sender)), first_dispatch_(Clock::now()) {
   config_.Validate();
-  tasks_ = config_.tasks;
-  if (tasks_.empty())
-    for (size_t t = 0; t < FindSuite(config_.suite).tasks.size(); ++t) tasks_.push_back(static_cast<int>(t));
+  tasks_ = config_.SlotTasks();
 }
 
 int RunPlan::HorizonOf(int task, int iteration) const {
@@ -143,6 +141,13 @@ bool RunPlan::MaybeStartIteration(Clock::time_point now) {
     StartIteration(0, now);
     return true;
   }
+  // Synchronous: the next iteration waits until this one is reported (its updates are
+  // then applied and the learner's version is the one to sample the next with).
+  if (config_.synchronous) {
+    if (!open_.empty() || next_iteration_ != iteration_ || next_iteration_ >= config_.iterations) return false;
+    StartIteration(next_iteration_, now);
+    return true;
+  }
   // Nothing left to hand out: start the next iteration (at most one ahead).
   if (queue_.empty() && next_iteration_ < config_.iterations && next_iteration_ <= iteration_ + 1) {
     StartIteration(next_iteration_, now);
@@ -188,6 +193,8 @@ void RunPlan::MakeJobs(int iteration, size_t slot_index, int64_t group_id, int64
     j.msg.init_seed = static_cast<int64_t>(init);
     j.msg.rollout_seed = static_cast<int64_t>(TttRolloutSeed(config_.seed, init, g));
     j.msg.group_id = group_id;
+    j.msg.iteration = iteration;
+    j.msg.attempt = slot.attempt;
     j.msg.group_size = config_.group;
     j.msg.member = g;
     j.msg.horizon = HorizonOf(slot.task, iteration);
@@ -232,9 +239,17 @@ std::vector<job_t> RunPlan::Dispatch(Clock::time_point now, int64_t utime) {
       j.assigned_at = now;
       j.msg.target = actor;
       j.msg.seq = next_seq_++;
-      // The newest weights but one: an actor need not wait for a broadcast still arriving,
-      // and its rollout stays well inside max_staleness.
-      j.msg.weight_version = std::max<int64_t>(0, learner_version_ - 1);
+      if (config_.synchronous) {
+        // The weights the iteration started with, for every rollout of it.
+        // (Fixed at its first dispatch, when a learner has been heard.)
+        auto it = open_.find(j.msg.iteration);
+        if (it != open_.end() && it->second.sample_version < 0) it->second.sample_version = learner_version_;
+        j.msg.weight_version = it != open_.end() ? it->second.sample_version : learner_version_;
+      } else {
+        // The newest weights but one: an actor need not wait for a broadcast still arriving,
+        // and its rollout stays well inside max_staleness.
+        j.msg.weight_version = std::max<int64_t>(0, learner_version_ - 1);
+      }
       j.msg.utime = utime;
       if (jobs_issued_ == 0) first_dispatch_ = now;
       out.push_back(j.msg);

@@ -7,8 +7,9 @@
 /// sampling drops the group, up to `refills` times. Jobs go to live actors, at most
 /// jobs_per_actor each; the jobs of an actor that goes silent or stops, of a job that timed
 /// out, and of a rollout the learner rejected are handed out again. The next iteration
-/// starts as soon as the current one has nothing left to hand out (at most one ahead), and
-/// an iteration is reported when every slot is resolved. The learner's status is the only
+/// starts as soon as the current one has nothing left to hand out (at most one ahead; in a
+/// synchronous run only once the current one is reported, and all its jobs run with the
+/// weights it started with), and an iteration is reported when every slot is resolved. The learner's status is the only
 /// source of progress: the plan never sees a rollout or a reward of its own.
 ///
 /// CoordinatorNode wires it to LCM (coordinator_node.h); CoordinatorState persists it
@@ -122,6 +123,7 @@ class RunPlan {
     std::vector<Slot> slots;
     CoordinatorIteration metrics;
     double reward_sum = 0;
+    int64_t sample_version = -1;  // the learner's version at its first dispatch (synchronous runs sample with it)
     Clock::time_point start;
     bool Complete() const;
   };

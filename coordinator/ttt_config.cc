@@ -80,6 +80,12 @@ const std::map<std::string, Field>& Fields() {
                              c->horizon.enabled = v.get<bool>();
                            },
                            [](const TttConfig& c) { return json(c.horizon.enabled); }};
+    f["synchronous"] = {"true or false",
+                        [](const json& v, TttConfig* c) {
+                          if (!v.is_boolean()) throw std::invalid_argument("wrong type");
+                          c->synchronous = v.get<bool>();
+                        },
+                        [](const TttConfig& c) { return json(c.synchronous); }};
     f["commit_final"] = {"true or false",
                          [](const json& v, TttConfig* c) {
                            if (!v.is_boolean()) throw std::invalid_argument("wrong type");
@@ -170,6 +176,13 @@ std::string TttConfig::ToJson() const {
   json j = json::object();
   for (const auto& [k, f] : Fields()) j[k] = f.write(*this);
   return j.dump(2);
+}
+
+std::vector<int> TttConfig::SlotTasks() const {
+  if (!tasks.empty()) return tasks;
+  std::vector<int> all;
+  for (size_t t = 0; t < FindSuite(suite).tasks.size(); ++t) all.push_back(static_cast<int>(t));
+  return all;
 }
 
 void TttConfig::Validate() const {

@@ -41,7 +41,17 @@ struct TttConfig {
   /// GRPO advantages divide by max(std of the group's rewards, this) (0: plain GRPO).
   double advantage_std_floor = 0.0;
   float clip_norm = 1.0f;
-  int max_staleness = 8;        ///< rollouts more versions old than this are rejected (and reissued)
+  int max_staleness = 8;        ///< rollouts more versions old than this are rejected (and reissued; asynchronous runs)
+  /// Synchronous GRPO: every rollout of iteration i is sampled with the weights at the end
+  /// of iteration i-1, and the learner applies the iteration's groups together, in task
+  /// order, once all of its slots are resolved. The run is then a function of its seeds
+  /// alone, whatever the load, the number of actors or critic workers. false: the
+  /// asynchronous pipeline (the next iteration starts while the last groups finish, updates
+  /// in arrival order, rollouts up to max_staleness versions old).
+  bool synchronous = true;
+  /// The tasks a run's iterations have slots for, in slot order (`tasks`, or every task of
+  /// the suite).
+  std::vector<int> SlotTasks() const;
   // The coordinator.
   double actor_timeout_s = 3.0;  ///< an actor unheard of for this long is dead; its jobs go to others
   double job_timeout_s = 60.0;   ///< a job unfinished for this long is issued again

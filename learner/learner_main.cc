@@ -39,6 +39,9 @@ int main(int argc, char** argv) {
     o.epochs = c.epochs;
     o.advantage_std_floor = c.advantage_std_floor;
     o.max_staleness = c.max_staleness;
+    o.synchronous = c.synchronous;
+    o.slot_tasks = c.SlotTasks();
+    o.refills = c.refills;
     o.reward_mode = c.reward;
     o.chunk_bytes = c.chunk_bytes;
     o.pace_bytes_per_s = c.pace_mb_per_s * 1e6;

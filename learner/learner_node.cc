@@ -1,5 +1,6 @@
 #include "learner/learner_node.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -113,6 +114,18 @@ void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::st
                         std::to_string(version_) + " (max staleness " + std::to_string(options_.max_staleness) + ")");
     return;
   }
+  if (options_.synchronous && (m.iteration != sync_iteration_ || m.weight_version != version_)) {
+    reject(&stale_, "iteration " + std::to_string(m.iteration) + " at weight version " + std::to_string(m.weight_version) +
+                        " in a synchronous run gathering iteration " + std::to_string(sync_iteration_) + " at version " +
+                        std::to_string(version_));
+    return;
+  }
+  if (options_.synchronous && (std::find(options_.slot_tasks.begin(), options_.slot_tasks.end(), m.task) == options_.slot_tasks.end() ||
+                               m.attempt < 0 || m.attempt > options_.refills || sync_resolved_.count(m.task))) {
+    reject(&invalid_, "task " + std::to_string(m.task) + " attempt " + std::to_string(m.attempt) +
+                          ": not an open slot of this iteration");
+    return;
+  }
   if (m.group_size < 2 || m.group_size > 64 || m.member < 0 || m.member >= m.group_size) {
     reject(&invalid_, "member " + std::to_string(m.member) + " of a group of " + std::to_string(m.group_size));
     return;
@@ -121,8 +134,12 @@ void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::st
   if (g.size == 0) {
     g.size = m.group_size;
     g.temperature = m.temperature;
+    g.iteration = m.iteration;
+    g.task = m.task;
+    g.attempt = m.attempt;
   }
   if (g.size != m.group_size || g.temperature != m.temperature || g.members.count(m.member) ||
+      g.iteration != m.iteration || g.task != m.task || g.attempt != m.attempt ||
       !(m.temperature > 0 && m.temperature <= 10)) {
     reject(&invalid_, "group size, temperature or member disagrees with the group's");
     if (g.members.empty()) groups_.erase(m.group_id);
@@ -165,53 +182,115 @@ void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::st
   PublishStatus();
 }
 
+bool LearnerNode::NextReadyGroup(int64_t* id, int* task, int* attempt) {
+  *id = ready_.front();
+  ready_.pop_front();
+  Group& g = groups_.at(*id);
+  *task = g.task;
+  *attempt = g.attempt;
+  std::vector<double> rewards;
+  double sum = 0;
+  int calls = 0;
+  for (const auto& [i, m] : g.members) {
+    rewards.push_back(m.reward);
+    sum += m.reward;
+    calls += m.critic_calls;
+  }
+  const auto adv = GroupAdvantages(rewards, {.std_floor = options_.advantage_std_floor});
+  if (adv) {
+    g.advantages = *adv;
+    return true;
+  }
+  // Dynamic sampling: nothing to learn from, reported dropped (the coordinator refills).
+  done_.push_back({*id, false, sum, static_cast<int>(rewards.size()), calls, version_});
+  if (done_.size() > kDoneKept) done_.pop_front();
+  groups_.erase(*id);
+  return false;
+}
+
 void LearnerNode::StartUpdateIfReady() {
+  if (options_.synchronous) {
+    StartSynchronousUpdate();
+    return;
+  }
+  int64_t id;
+  int task, attempt;
   while (!update_.valid() && !ready_.empty()) {
-    const int64_t id = ready_.front();
-    ready_.pop_front();
-    Group& g = groups_.at(id);
-    std::vector<double> rewards;
-    double sum = 0;
-    int calls = 0;
-    for (const auto& [i, m] : g.members) {
-      rewards.push_back(m.reward);
-      sum += m.reward;
-      calls += m.critic_calls;
-    }
-    const auto adv = GroupAdvantages(rewards, {.std_floor = options_.advantage_std_floor});
-    if (!adv) {  // dynamic sampling: nothing to learn from, the coordinator refills
-      done_.push_back({id, false, sum, static_cast<int>(rewards.size()), calls, version_});
-      if (done_.size() > kDoneKept) done_.pop_front();
-      groups_.erase(id);
+    if (NextReadyGroup(&id, &task, &attempt))
+      LaunchUpdate({id});
+    else
       PublishStatus();
+  }
+}
+
+void LearnerNode::StartSynchronousUpdate() {
+  int64_t id;
+  int task, attempt;
+  while (!ready_.empty()) {
+    if (NextReadyGroup(&id, &task, &attempt)) {
+      sync_resolved_[task] = id;  // held for the iteration's update
       continue;
     }
+    // Dropped: at the last refill that resolves the slot, which the checkpoint remembers
+    // (a restarted learner must not wait for it) before the coordinator hears of it.
+    if (attempt >= options_.refills) sync_resolved_[task] = -1;
+    WriteCheckpoint();
+    PublishStatus();
+  }
+  if (update_.valid()) return;
+  for (int t : options_.slot_tasks)
+    if (!sync_resolved_.count(t)) return;
+  std::vector<int64_t> used;
+  for (int t : options_.slot_tasks)
+    if (sync_resolved_.at(t) >= 0) used.push_back(sync_resolved_.at(t));
+  if (used.empty()) {  // every slot dropped: nothing to learn this iteration
+    ++sync_iteration_;
+    sync_resolved_.clear();
+    WriteCheckpoint();
+    PublishStatus();
+    return;
+  }
+  LaunchUpdate(used);
+}
+
+void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
+  // One Adam step (or `epochs`) per group, in the order given, on the worker thread.
+  std::vector<std::pair<std::vector<GroupMember>, float>> batches;
+  for (int64_t id : ids) {
+    const Group& g = groups_.at(id);
     std::vector<GroupMember> members;
     size_t k = 0;
-    for (const auto& [i, m] : g.members) members.push_back({&m.rollout, (*adv)[k++]});
-    updating_group_ = id;
-    const float temperature = g.temperature;
-    update_ = std::async(std::launch::async, [this, members, temperature] {
-      GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_);
-    });
+    for (const auto& [i, m] : g.members) members.push_back({&m.rollout, g.advantages[k++]});
+    batches.emplace_back(std::move(members), g.temperature);
   }
+  updating_groups_ = std::move(ids);
+  update_ = std::async(std::launch::async, [this, batches] {
+    for (const auto& [members, temperature] : batches)
+      GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_);
+  });
 }
 
 void LearnerNode::FinishUpdate() {
   if (!update_.valid() || update_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
   update_.get();  // rethrows a failure of the update
-  Group& g = groups_.at(updating_group_);
-  double sum = 0;
-  int calls = 0;
-  for (const auto& [i, m] : g.members) {
-    sum += m.reward;
-    calls += m.critic_calls;
+  for (int64_t id : updating_groups_) {
+    Group& g = groups_.at(id);
+    double sum = 0;
+    int calls = 0;
+    for (const auto& [i, m] : g.members) {
+      sum += m.reward;
+      calls += m.critic_calls;
+    }
+    ++version_;
+    done_.push_back({id, true, sum, static_cast<int>(g.members.size()), calls, version_});
+    if (done_.size() > kDoneKept) done_.pop_front();
+    groups_.erase(id);
   }
-  ++version_;
-  done_.push_back({updating_group_, true, sum, static_cast<int>(g.members.size()), calls, version_});
-  if (done_.size() > kDoneKept) done_.pop_front();
-  groups_.erase(updating_group_);
-  updating_group_ = -1;
+  updating_groups_.clear();
+  if (options_.synchronous) {
+    ++sync_iteration_;
+    sync_resolved_.clear();
+  }
   WriteCheckpoint();  // before anyone sees the version: a restart resumes exactly here
   Broadcast();
   PublishStatus();
@@ -296,11 +375,17 @@ void LearnerNode::WriteCheckpoint() {
   std::vector<int64_t> accepted;
   for (int64_t id : accepted_order_)
     if (!open.count(id)) accepted.push_back(id);
+  // Synchronous runs: slots this iteration resolved by a drop at the last refill (the held
+  // used groups are open, so their jobs run again after a restart).
+  std::vector<int> dropped;
+  for (const auto& [task, group] : sync_resolved_)
+    if (group < 0) dropped.push_back(task);
   nlohmann::json meta = {{"kind", "policy"},
                          {"run_id", options_.run_id},
                          {"weight_version", version_},
                          {"updates", adam_.steps()},
-                         {"learner_state", {{"done", done}, {"accepted_jobs", accepted}, {"rollouts_accepted", static_cast<long>(accepted.size())}}}};
+                         {"learner_state", {{"done", done}, {"accepted_jobs", accepted}, {"rollouts_accepted", static_cast<long>(accepted.size())},
+                                            {"sync_iteration", sync_iteration_}, {"sync_dropped", dropped}}}};
   std::string error;
   // One file, written to a temporary name and renamed: a reader (or a restarted learner)
   // never sees half of it, nor weights without the state that produced them.
@@ -339,6 +424,9 @@ bool LearnerNode::Resume(std::string* error) {
   accepted_order_ = st["accepted_jobs"].get<std::vector<int64_t>>();
   for (int64_t id : accepted_order_) accepted_jobs_.Insert(id);
   accepted_ = st["rollouts_accepted"].get<long>();
+  sync_iteration_ = st.value("sync_iteration", 0);
+  sync_resolved_.clear();
+  for (int task : st.value("sync_dropped", std::vector<int>())) sync_resolved_[task] = -1;
   return true;
 }
 

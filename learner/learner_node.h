@@ -10,6 +10,12 @@
 /// writes the checkpoint atomically. Its status (republished periodically; lossy) tells the
 /// coordinator which jobs arrived and which groups finished.
 ///
+/// In a synchronous run (TttConfig::synchronous) it takes only rollouts of the current
+/// iteration sampled with its current weights, holds each used group until every slot of
+/// the iteration is resolved (a used group, or a group dropped at the last refill), then
+/// applies them in slot (task) order, one Adam step each, and broadcasts once: the weights
+/// are then a function of the rollouts alone, not of the order they arrived in.
+///
 /// The LCM handlers and all bookkeeping run on the thread that calls Run(); the update
 /// worker touches only the parameters and the optimizer, and only while an update is in
 /// flight.
@@ -52,6 +58,11 @@ struct LearnerNodeOptions {
   int epochs = 1;
   double advantage_std_floor = 0.0;  ///< TttConfig::advantage_std_floor
   int max_staleness = 4;
+  /// Synchronous GRPO (TttConfig::synchronous): `slot_tasks` (TttConfig::SlotTasks) and
+  /// `refills` say when an iteration's slots are all resolved.
+  bool synchronous = false;
+  std::vector<int> slot_tasks;
+  int refills = 2;
   /// The run's reward mode: a rollout scored by another mode, or started from an init state
   /// outside the test-time seed range, is refused (rollouts_refused) and its job reissued.
   std::string reward_mode = "interval";
@@ -96,7 +107,9 @@ class LearnerNode {
   struct Group {
     int size = 0;
     float temperature = 0;  // the members' sampling temperature
+    int iteration = 0, task = 0, attempt = 0;
     std::map<int, Member> members;  // by member index
+    std::vector<double> advantages;  // once complete and used
   };
   struct Done {
     int64_t group;
@@ -110,7 +123,15 @@ class LearnerNode {
   void OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* msg);
   void OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* msg);
   void AcceptRollout(const std::vector<uint8_t>& bytes, const std::string& sender, int64_t seq);
+  /// Pops the next complete group: true when GRPO can learn from it (its advantages set);
+  /// a group of equal rewards is recorded as dropped and erased. `task` and `attempt` say
+  /// which slot try it was.
+  bool NextReadyGroup(int64_t* id, int* task, int* attempt);
   void StartUpdateIfReady();
+  /// Synchronous runs: resolves the slots of complete groups; once all are, applies the
+  /// iteration's used groups in slot order.
+  void StartSynchronousUpdate();
+  void LaunchUpdate(std::vector<int64_t> groups);
   void FinishUpdate();
   void Broadcast();
   void ServeResends();
@@ -132,7 +153,11 @@ class LearnerNode {
   std::map<int64_t, Group> groups_;
   std::deque<int64_t> ready_;          // complete groups waiting for the update worker
   std::future<void> update_;           // the update in flight
-  int64_t updating_group_ = -1;
+  std::vector<int64_t> updating_groups_;  // its groups, in the order applied
+  // Synchronous runs: the iteration being gathered, and per slot task: resolved, and the
+  // used group held for the iteration's update (-1: resolved by a drop at the last refill).
+  int sync_iteration_ = 0;
+  std::map<int, int64_t> sync_resolved_;
   std::deque<Done> done_;
   std::deque<int64_t> rejected_;
   std::map<std::string, int64_t> actor_versions_;  // from heartbeats, for the end of the run

@@ -102,6 +102,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
     md << "| row | suite | SFT | after TTT | gain (points) | runs (seed: after) |" << (with_critic ? " critic calls / rollout, F1 |" : "")
        << " paper |\n|---|---|---|---|---|---|" << (with_critic ? "---|" : "") << "---|\n";
     std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series;
+    bool any_async = false;
     for (const auto& [row, suite] : keys) {
       std::vector<double> sft, ttt, gain;
       std::string runs, critic;
@@ -116,7 +117,9 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
         sft.push_back(100 * r["sft_success"].get<double>());
         ttt.push_back(100 * r["ttt_success"].get<double>());
         gain.push_back(ttt.back() - sft.back());
-        runs += (runs.empty() ? "" : ", ") + std::to_string(c.seed) + ": " + Fmt("%.1f", ttt.back());
+        runs += (runs.empty() ? "" : ", ") + std::to_string(c.seed) + ": " + Fmt("%.1f", ttt.back()) +
+                (r.value("synchronous", false) ? "" : " (async)");
+        any_async |= !r.value("synchronous", false);
         if (r.contains("critic_eval"))
           critic = Fmt("%.1f", r["critic_eval"]["critic_calls_per_rollout"].get<double>()) + ", " +
                    Fmt("%.3f", r["critic_eval"]["f1"].get<double>());
@@ -135,6 +138,10 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
          << (with_critic ? " " + (critic.empty() ? std::string("-") : critic) + " |" : "") << " "
          << (paper != e.paper.end() ? paper->second : "-") << " |\n";
     }
+    if (any_async)
+      md << "\n(async): a run of the asynchronous pipeline (`\"synchronous\": false`, the default before "
+            "synchronous GRPO), whose result depends on the machine's load; every other run is synchronous and "
+            "reproduces bit for bit from its seeds.\n";
     if (!results.empty()) {
       const std::string reward_png = "results_" + e.name + "_reward.png", hacking_png = "results_" + e.name + "_hacking.png";
       PlotSeries(reward_series, e.name + ": the critic's mean reward per TTT iteration (mean over seeds)", "mean reward",

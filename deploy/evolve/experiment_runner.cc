@@ -236,6 +236,8 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   nlohmann::json result = {{"experiment", spec_.name}, {"cell", c.Id()}, {"row", c.row}, {"suite", c.suite},
                            {"sft_suite", c.sft_suite}, {"critic_suite", c.critic_suite}, {"demos_per_task", c.demos_per_task},
                            {"reward", c.reward}, {"horizon_stages", c.horizon_stages}, {"seed", c.seed},
+                           // The run's own configuration says (a run before the key existed was asynchronous).
+                           {"synchronous", ReadJson(run + "/config.json").value("synchronous", false)},
                            {"trials_per_task", spec_.trials}, {"sft_success", before["success_rate"]},
                            {"ttt_success", after["success_rate"]}, {"tasks", tasks}, {"reward_by_iteration", rewards},
                            {"audit_by_iteration", audit_iterations}, {"commands", commands_},

@@ -329,6 +329,56 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
   EXPECT_TRUE(fs::file_size(dir_ / "run" / "audit.png") > 1000) << "the plot is drawn";
 }
 
+// Synchronous GRPO (the default): a run is a function of its seeds alone. The same run on
+// one actor and one critic worker, then on three actors and two workers beside two
+// processes that keep both cores busy, must end on the same weights bit for bit, from the
+// same rollouts with the same rewards. (The asynchronous pipeline is timing-dependent:
+// which weights sample a job and the order updates land in change with the load.)
+TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadAndTheProcessCount) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 3}, {"max_horizon", 64},
+               {"horizon_stages", false}, {"synchronous", true}});
+  ProcessGroup quiet;
+  const size_t a = quiet.Spawn("ttt", TttArgs(1, 1, run_id_ + "a", "run_a"), dir_ / "ttt_a.log");
+  ASSERT_TRUE(quiet.Wait(a, 240)) << "the run did not finish in 240 s";
+  ASSERT_EQ(ProcessGroup::Describe(quiet.processes()[a]), "exit 0") << "see " << dir_ / "ttt_a.log";
+  ProcessGroup loaded;
+  for (int i = 0; i < 2; ++i) loaded.Spawn("burn", {"/bin/sh", "-c", "while :; do :; done"}, dir_ / "burn.log");
+  const size_t b = loaded.Spawn("ttt", TttArgs(3, 2, run_id_ + "b", "run_b"), dir_ / "ttt_b.log");
+  ASSERT_TRUE(loaded.Wait(b, 400)) << "the run did not finish in 400 s";
+  ASSERT_EQ(ProcessGroup::Describe(loaded.processes()[b]), "exit 0") << "see " << dir_ / "ttt_b.log";
+  loaded.StopAll();
+  CheckRun(3, 2, 1, "run_a");
+  CheckRun(3, 2, 3, "run_b");
+  auto learner = [&](const std::string& out) {
+    for (const auto& e : fs::directory_iterator(dir_ / out / "processes")) {
+      const json s = Read(e.path());
+      if (s["role"] == "learner") return s;
+    }
+    return json();
+  };
+  const json la = learner("run_a"), lb = learner("run_b");
+  EXPECT_EQ(la["weight_version"], lb["weight_version"]);
+  EXPECT_EQ(la["weight_checksum"], lb["weight_checksum"]) << "the same seeds, other weights";
+  // The same rollouts, rewards to the bit (job and group ids may differ: refills are
+  // numbered in the order drops are reported).
+  auto rollouts = [&](const std::string& out) {
+    std::vector<std::string> rows;
+    std::ifstream f(dir_ / out / "rollouts.jsonl");
+    for (std::string line; std::getline(f, line);) {
+      const json r = json::parse(line);
+      std::ostringstream row;
+      row << r["task"] << " " << r["init_seed"] << " " << r["member"] << " " << r["weight_version"] << " "
+          << std::hexfloat << r["reward"].get<double>() << " " << r["steps"];
+      rows.push_back(row.str());
+    }
+    std::sort(rows.begin(), rows.end());
+    return rows;
+  };
+  const auto ra = rollouts("run_a"), rb = rollouts("run_b");
+  EXPECT_GE(ra.size(), 3u * 2 * 8);
+  EXPECT_EQ(ra, rb);
+}
+
 TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1, 2}}, {"iterations", 4}, {"max_horizon", 64},
                {"horizon_stages", false}, {"actor_timeout_s", 1.5}});

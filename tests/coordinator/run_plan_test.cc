@@ -27,6 +27,7 @@ TttConfig Config() {
   c.jobs_per_actor = 2;
   c.actor_timeout_s = 3;
   c.job_timeout_s = 60;
+  c.synchronous = false;  // the asynchronous pipeline; SynchronousTest below covers the other
   return c;
 }
 
@@ -129,6 +130,58 @@ TEST_F(RunPlanTest, DroppedGroupsAreRefilledThenTheIterationReportsAndTheNextSta
   plan.Dispatch(t0 + seconds(2), 3);
   plan.Dispatch(t0 + seconds(2), 3);
   EXPECT_FALSE(plan.MaybeStartIteration(t0 + seconds(2))) << "two iterations configured";
+}
+
+TEST(RunPlanSynchronous, TheNextIterationWaitsForTheReportAndSamplesWithTheWeightsItStartedWith) {
+  TttConfig c = Config();
+  c.synchronous = true;
+  RunPlan plan{c, "r", "coordinator-x-1"};
+  const Clock::time_point t0 = Clock::now();
+  ASSERT_TRUE(plan.MaybeStartIteration(t0));
+  plan.ActorHeard("actor-a", false, t0);
+  plan.ActorHeard("actor-b", false, t0);
+  plan.ActorHeard("actor-c", false, t0);
+  ASSERT_TRUE(plan.LearnerStatus(Status("learner-1", 5), t0));
+  auto jobs = plan.Dispatch(t0, 1);
+  ASSERT_EQ(jobs.size(), 6u);
+  for (const job_t& j : jobs) {
+    EXPECT_EQ(j.weight_version, 5) << "the weights the iteration started with, not the newest but one";
+    EXPECT_EQ(j.iteration, 0);
+    EXPECT_EQ(j.attempt, 0);
+  }
+  EXPECT_FALSE(plan.MaybeStartIteration(t0)) << "nothing queued, but iteration 0 is not reported";
+  std::set<int64_t> groups;
+  for (const job_t& j : jobs) groups.insert(j.group_id);
+  const int64_t g0 = *groups.begin(), g1 = *groups.rbegin();
+  // Task 3's group dropped: the refill is an attempt 1 of iteration 0, at the same version
+  // even though the learner has moved on (in a synchronous run it moves only at the end).
+  learner_status_t s = Status("learner-1", 5);
+  AddDone(&s, g1, false, 0.0, 3, 5);
+  plan.LearnerStatus(s, t0);
+  auto refill = plan.Dispatch(t0, 1);
+  ASSERT_EQ(refill.size(), 3u);
+  for (const job_t& j : refill) {
+    EXPECT_EQ(j.weight_version, 5);
+    EXPECT_EQ(j.iteration, 0);
+    EXPECT_EQ(j.attempt, 1);
+  }
+  // The learner applies the iteration's two used groups together: versions 6 and 7.
+  learner_status_t s2 = Status("learner-1", 7);
+  AddDone(&s2, g1, false, 0.0, 3, 5);
+  AddDone(&s2, g0, true, 1.5, 3, 6);
+  AddDone(&s2, refill[0].group_id, true, 1.0, 3, 7);
+  plan.LearnerStatus(s2, t0);
+  EXPECT_FALSE(plan.MaybeStartIteration(t0)) << "reported only by TakeFinishedIteration";
+  const auto m = plan.TakeFinishedIteration(t0);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->weight_version, 7);
+  ASSERT_TRUE(plan.MaybeStartIteration(t0));
+  jobs = plan.Dispatch(t0, 1);
+  ASSERT_FALSE(jobs.empty());
+  for (const job_t& j : jobs) {
+    EXPECT_EQ(j.weight_version, 7) << "every update of iteration 0 applied";
+    EXPECT_EQ(j.iteration, 1);
+  }
 }
 
 TEST_F(RunPlanTest, SilentActorsTimedOutJobsAndRejectionsAreReissued) {
