@@ -31,6 +31,8 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.lr = c.lr;
   o.epochs = c.epochs;
   o.advantage_std_floor = c.advantage_std_floor;
+  o.synchronous = c.synchronous;
+  o.groups_per_step = c.groups_per_step;
   o.refills = c.refills;
   o.seed = c.seed;
   o.tasks = c.tasks;
@@ -80,6 +82,9 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
     const auto start = std::chrono::steady_clock::now();
     TttIterationMetrics m{it, options_.horizon.Stage(it), 0, version_, 0, 0, 0, 0, 0, 0};
     double reward_sum = 0;
+    // Synchronous: the iteration's used groups, sampled with the weights it started with,
+    // applied together after its last task (as the distributed learner does).
+    std::vector<std::pair<std::vector<ScoredRollout>, std::vector<double>>> held;
     for (int task : options_.tasks) {
       Scene& scene = scenes[task];
       const TaskSpec& spec = suite_.tasks[task];
@@ -123,8 +128,20 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
       }
       if (!adv) continue;
       ++m.groups_used;
+      if (options_.synchronous) {
+        held.emplace_back(std::move(group), *adv);
+        continue;
+      }
       std::vector<GroupMember> members;
       for (size_t gi = 0; gi < group.size(); ++gi) members.push_back({&group[gi].result, (*adv)[gi]});
+      GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws);
+      ++version_;
+    }
+    const size_t per = options_.groups_per_step > 0 ? static_cast<size_t>(options_.groups_per_step) : held.size();
+    for (size_t first = 0; first < held.size(); first += per) {
+      std::vector<GroupMember> members;
+      for (size_t h = first; h < std::min(held.size(), first + per); ++h)
+        for (size_t gi = 0; gi < held[h].first.size(); ++gi) members.push_back({&held[h].first[gi].result, held[h].second[gi]});
       GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws);
       ++version_;
     }

@@ -40,6 +40,11 @@ struct LocalTttOptions {
   int epochs = 1;        ///< Adam steps per group (PPO-style epochs, the ratio clip bounds them)
   double advantage_std_floor = 0.0;  ///< see TttConfig::advantage_std_floor
   int refills = 2;       ///< dynamic sampling: new groups tried when all rewards are equal
+  /// See TttConfig::synchronous: all of an iteration's groups sampled with the weights it
+  /// started with, then applied in task order (false: each group applied before the next is
+  /// sampled).
+  bool synchronous = true;
+  int groups_per_step = 1;  ///< see TttConfig::groups_per_step (synchronous only)
   uint64_t seed = 0;
   std::vector<int> tasks;  ///< empty: all tasks of the suite
   int max_horizon = 0;     ///< caps every task's max steps (0: the suite's own)

@@ -115,6 +115,7 @@ const std::map<std::string, Field>& Fields() {
                                  [](const TttConfig& c) { return json(c.horizon.iterations_per_stage); }};
     f["lr"] = Number(&TttConfig::lr, 1e-9, 1);
     f["epochs"] = Number(&TttConfig::epochs, 1, 16);
+    f["groups_per_step"] = Number(&TttConfig::groups_per_step, 0, 1000);
     f["done_checks"] = Number(&TttConfig::done_checks, 1, 16);
     f["advantage_std_floor"] = Number(&TttConfig::advantage_std_floor, 0, 1);
     f["clip_norm"] = Number(&TttConfig::clip_norm, 0, 1e6);
@@ -192,6 +193,9 @@ void TttConfig::Validate() const {
       throw std::invalid_argument("task index must be in [0, " + std::to_string(s->tasks.size()) + "), got " +
                                   std::to_string(t));
   horizon.Validate();
+  if (!synchronous && groups_per_step != 1)
+    throw std::invalid_argument("groups_per_step " + std::to_string(groups_per_step) +
+                                " needs a synchronous run (\"synchronous\": true); an asynchronous one updates per group");
   if (retransmit_max_s < retransmit_first_s)
     throw std::invalid_argument("retransmit_max_s must be >= retransmit_first_s, got " +
                                 std::to_string(retransmit_max_s) + " < " + std::to_string(retransmit_first_s));

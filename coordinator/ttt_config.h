@@ -37,7 +37,10 @@ struct TttConfig {
   HorizonSchedule horizon;
   // The learner.
   float lr = 3e-5f;
-  int epochs = 1;               ///< Adam steps per group
+  int epochs = 1;               ///< Adam steps per group (per step's groups)
+  /// Groups whose loss one Adam step averages (in a synchronous run, in task order; 0: all
+  /// of an iteration's used groups in one step). Asynchronous runs take 1 only.
+  int groups_per_step = 1;
   /// GRPO advantages divide by max(std of the group's rewards, this) (0: plain GRPO).
   double advantage_std_floor = 0.0;
   float clip_norm = 1.0f;

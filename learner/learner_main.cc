@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
     o.synchronous = c.synchronous;
     o.slot_tasks = c.SlotTasks();
     o.refills = c.refills;
+    o.groups_per_step = c.groups_per_step;
     o.reward_mode = c.reward;
     o.chunk_bytes = c.chunk_bytes;
     o.pace_bytes_per_s = c.pace_mb_per_s * 1e6;

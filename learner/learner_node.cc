@@ -254,16 +254,21 @@ void LearnerNode::StartSynchronousUpdate() {
 }
 
 void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
-  // One Adam step (or `epochs`) per group, in the order given, on the worker thread.
+  // One Adam step (or `epochs`) per groups_per_step groups (0: all of them), in the order
+  // given, on the worker thread; a step's loss is the mean over its groups' tokens.
+  const size_t per = options_.groups_per_step > 0 ? static_cast<size_t>(options_.groups_per_step) : ids.size();
   std::vector<std::pair<std::vector<GroupMember>, float>> batches;
-  for (int64_t id : ids) {
-    const Group& g = groups_.at(id);
-    std::vector<GroupMember> members;
+  updating_steps_.clear();
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const Group& g = groups_.at(ids[i]);
+    if (i % per == 0 || g.temperature != batches.back().second) {
+      batches.emplace_back(std::vector<GroupMember>(), g.temperature);
+      updating_steps_.emplace_back();
+    }
     size_t k = 0;
-    for (const auto& [i, m] : g.members) members.push_back({&m.rollout, g.advantages[k++]});
-    batches.emplace_back(std::move(members), g.temperature);
+    for (const auto& [j, m] : g.members) batches.back().first.push_back({&m.rollout, g.advantages[k++]});
+    updating_steps_.back().push_back(ids[i]);
   }
-  updating_groups_ = std::move(ids);
   update_ = std::async(std::launch::async, [this, batches] {
     for (const auto& [members, temperature] : batches)
       GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_);
@@ -273,20 +278,22 @@ void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
 void LearnerNode::FinishUpdate() {
   if (!update_.valid() || update_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
   update_.get();  // rethrows a failure of the update
-  for (int64_t id : updating_groups_) {
-    Group& g = groups_.at(id);
-    double sum = 0;
-    int calls = 0;
-    for (const auto& [i, m] : g.members) {
-      sum += m.reward;
-      calls += m.critic_calls;
-    }
+  for (const std::vector<int64_t>& step : updating_steps_) {
     ++version_;
-    done_.push_back({id, true, sum, static_cast<int>(g.members.size()), calls, version_});
-    if (done_.size() > kDoneKept) done_.pop_front();
-    groups_.erase(id);
+    for (int64_t id : step) {
+      Group& g = groups_.at(id);
+      double sum = 0;
+      int calls = 0;
+      for (const auto& [i, m] : g.members) {
+        sum += m.reward;
+        calls += m.critic_calls;
+      }
+      done_.push_back({id, true, sum, static_cast<int>(g.members.size()), calls, version_});
+      if (done_.size() > kDoneKept) done_.pop_front();
+      groups_.erase(id);
+    }
   }
-  updating_groups_.clear();
+  updating_steps_.clear();
   if (options_.synchronous) {
     ++sync_iteration_;
     sync_resolved_.clear();

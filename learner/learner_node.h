@@ -63,6 +63,8 @@ struct LearnerNodeOptions {
   bool synchronous = false;
   std::vector<int> slot_tasks;
   int refills = 2;
+  /// Groups per Adam step (TttConfig::groups_per_step; 0: all of an iteration's).
+  int groups_per_step = 1;
   /// The run's reward mode: a rollout scored by another mode, or started from an init state
   /// outside the test-time seed range, is refused (rollouts_refused) and its job reissued.
   std::string reward_mode = "interval";
@@ -153,7 +155,7 @@ class LearnerNode {
   std::map<int64_t, Group> groups_;
   std::deque<int64_t> ready_;          // complete groups waiting for the update worker
   std::future<void> update_;           // the update in flight
-  std::vector<int64_t> updating_groups_;  // its groups, in the order applied
+  std::vector<std::vector<int64_t>> updating_steps_;  // its Adam steps' groups, in the order applied
   // Synchronous runs: the iteration being gathered, and per slot task: resolved, and the
   // used group held for the iteration's update (-1: resolved by a drop at the last refill).
   int sync_iteration_ = 0;

@@ -30,6 +30,7 @@ int TttLocal(int argc, char** argv) {
   flags.AddSwitch("no-horizon-stages", "every rollout may run to the suite's max steps");
   flags.Add("tasks", "all", "task indices, 'all' or e.g. 0,3,7");
   flags.Add("seed", "0", "seed of init states and sampling");
+  flags.Add("config", "", "a run configuration (JSON, as evolve ttt --config takes; its suite must be --suite): its keys set every option and the flags from --iterations to --seed are ignored; the same config gives the same weights as a synchronous evolve ttt");
   flags.Add("out", "", "run directory (metrics.jsonl, checkpoints)", true);
   if (!flags.Parse(argc, argv)) return 0;
   const SuiteSpec& suite = SuiteFlag(flags, prog);
@@ -45,6 +46,17 @@ int TttLocal(int argc, char** argv) {
   o.horizon.enabled = !flags.Switch("no-horizon-stages");
   o.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1LL << 40));
   o.tasks = TaskList(flags.Get("tasks"), suite, prog);
+  if (!flags.Get("config").empty()) {
+    TttConfig c;
+    try {
+      c = TttConfig::FromFile(flags.Get("config"));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(prog + ": --config: " + e.what());
+    }
+    if (c.suite != suite.name)
+      throw UsageError(prog + ": --config " + flags.Get("config") + " is for suite '" + c.suite + "', --suite is '" + suite.name + "'");
+    o = LocalTttOptions::FromConfig(c);
+  }
   if (o.reward != "oracle") {
     try {
       ProgressOptions::FromName(o.reward);

@@ -332,9 +332,10 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
 // Synchronous GRPO (the default): a run is a function of its seeds alone. The same run on
 // one actor and one critic worker, then on three actors and two workers beside two
 // processes that keep both cores busy, must end on the same weights bit for bit, from the
-// same rollouts with the same rewards. (The asynchronous pipeline is timing-dependent:
+// same rollouts with the same rewards; and so must `evolve ttt-local`, the single-process
+// loop, on the same config. (The asynchronous pipeline is timing-dependent:
 // which weights sample a job and the order updates land in change with the load.)
-TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadAndTheProcessCount) {
+TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadOrTheProcessesAsInOneProcess) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 3}, {"max_horizon", 64},
                {"horizon_stages", false}, {"synchronous", true}});
   ProcessGroup quiet;
@@ -377,6 +378,23 @@ TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadAndThe
   const auto ra = rollouts("run_a"), rb = rollouts("run_b");
   EXPECT_GE(ra.size(), 3u * 2 * 8);
   EXPECT_EQ(ra, rb);
+  // And the single-process loop on the same config: the same weights, with no LCM, no
+  // pool, no wire in between.
+  ProcessGroup local;
+  const size_t l = local.Spawn("ttt-local",
+                               {EVOLVE_BIN_DIR "/evolve", "ttt-local", "--suite", "object", "--policy", dir_ / "policy.ckpt",
+                                "--critic", dir_ / "critic.ckpt", "--config", dir_ / "config.json", "--out", dir_ / "local"},
+                               dir_ / "ttt_local.log");
+  ASSERT_TRUE(local.Wait(l, 240));
+  ASSERT_EQ(ProcessGroup::Describe(local.processes()[l]), "exit 0") << "see " << dir_ / "ttt_local.log";
+  nn::Checkpoint ca, cl;
+  std::string error;
+  ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "run_a" / "policy_latest.ckpt", "", &ca, &error)) << error;
+  ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "local" / "policy_latest.ckpt", "", &cl, &error)) << error;
+  ASSERT_EQ(ca.params.size(), cl.params.size());
+  long differ = 0;
+  for (Eigen::Index i = 0; i < ca.params.size(); ++i) differ += ca.params[i] != cl.params[i];
+  EXPECT_EQ(differ, 0) << "of " << ca.params.size() << " parameters, distributed against one process";
 }
 
 TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include "actor/sim/goal_oracle.h"
 #include "actor/sim/suites.h"
 
@@ -34,7 +36,7 @@ struct TttRun {
   nn::Vec before, after;
 };
 
-TttRun RunTtt(const std::string& reward) {
+TttRun RunTtt(const std::string& reward, std::vector<int> tasks = {7}, int groups_per_step = 1) {
   const SuiteSpec& suite = FindSuite("goal");
   VlaPolicy policy(VlaPolicy::Config{64, 32});
   ProgressCritic critic(ProgressCritic::Config{64, 16});
@@ -42,13 +44,15 @@ TttRun RunTtt(const std::string& reward) {
   nn::Vec params, cparams;
   policy.Init(&params, 1);
   critic.Init(&cparams, 2);
+  std::srand(7);  // Eigen's Random draws from std::rand: the same critic in every call
   cparams += nn::Vec::Random(cparams.size()) * 0.5f;  // an untrained but opinionated critic
   run.before = params;
   LocalTttOptions o;
   o.iterations = 2;
   o.group = 3;
   o.reward = reward;
-  o.tasks = {7};
+  o.tasks = tasks;
+  o.groups_per_step = groups_per_step;
   o.tau = 0.5;
   o.horizon.iterations_per_stage = 1;
   o.horizon.fractions = {0.1, 1.0};
@@ -86,6 +90,22 @@ TEST(LocalTtt, GroupsWithDifferentRewardsUpdateTheWeights) {
   ASSERT_GT(used, 0) << "no group had unequal rewards: the test would show nothing";
   EXPECT_EQ(run.version, used);
   EXPECT_NE(run.before, run.after);
+}
+
+TEST(LocalTtt, OneAdamStepPerIterationWithGroupsPerStepZero) {
+  const TttRun per_group = RunTtt("interval", {3, 7}, 1), per_iteration = RunTtt("interval", {3, 7}, 0);
+  int used = 0, iterations_used = 0, used_per_group = 0;
+  for (const auto& m : per_iteration.metrics) {
+    used += m.groups_used;
+    iterations_used += m.groups_used > 0;
+  }
+  for (const auto& m : per_group.metrics) used_per_group += m.groups_used;
+  ASSERT_GT(used, iterations_used) << "no iteration used two groups: the test would show nothing";
+  EXPECT_EQ(per_iteration.version, iterations_used) << "one step per iteration";
+  EXPECT_EQ(per_group.version, used_per_group) << "one step per group";
+  // Synchronous: the first iteration samples with the starting weights either way.
+  EXPECT_EQ(per_group.metrics[0].mean_reward, per_iteration.metrics[0].mean_reward);
+  EXPECT_NE(per_group.after, per_iteration.after);
 }
 
 TEST(LocalTtt, BadOptionsAreRejected) {

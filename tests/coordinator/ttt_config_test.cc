@@ -65,6 +65,10 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   EXPECT_NE(e.find("'tasks'"), std::string::npos) << e;
   e = ErrorOf(R"({"retransmit_first_s": 2, "retransmit_max_s": 1})");
   EXPECT_NE(e.find("retransmit_max_s"), std::string::npos) << e;
+  e = ErrorOf(R"({"synchronous": false, "groups_per_step": 0})");
+  EXPECT_NE(e.find("groups_per_step 0 needs a synchronous run"), std::string::npos) << e;
+  e = ErrorOf(R"({"synchronous": "yes"})");
+  EXPECT_NE(e.find("'synchronous'"), std::string::npos) << e;
   EXPECT_NE(ErrorOf("[1, 2]").find("JSON object"), std::string::npos);
   EXPECT_NE(ErrorOf("{oops").find("not valid JSON"), std::string::npos);
 }
