@@ -3,6 +3,7 @@
 // another, or one Slurm job per cell), `report` writes docs/RESULTS.md from the results.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -210,9 +211,25 @@ int Report(int argc, char** argv) {
   AddCommon(&flags);
   flags.Add("md", "docs/RESULTS.md", "the report");
   flags.Add("figures", "docs/figures", "folder of its plots");
+  flags.Add("specs", "docs/experiments", "folder of experiment JSON files reported after the built-in ones (without --spec)");
   if (!flags.Parse(argc, argv)) return 0;
   std::vector<ExperimentSpec> specs = BuiltinExperiments();
-  if (!flags.Get("spec").empty()) specs = {Resolve("", flags, "evolve experiment report")};
+  if (!flags.Get("spec").empty()) {
+    specs = {Resolve("", flags, "evolve experiment report")};
+  } else if (fs::is_directory(flags.Get("specs"))) {
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(flags.Get("specs")))
+      if (e.path().extension() == ".json") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const fs::path& f : files) {
+      std::ifstream in(f);
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      ExperimentSpec s;
+      std::string error;
+      if (!ParseExperimentSpec(text, f.string(), &s, &error)) throw UsageError("evolve experiment report: " + error);
+      specs.push_back(s);
+    }
+  }
   const fs::path md = flags.Get("md"), figures = flags.Get("figures");
   const std::string link = fs::relative(fs::absolute(figures), fs::absolute(md).parent_path()).string();
   WriteExperimentReport(specs, flags.Get("out"), md.string(), figures.string(), link);
