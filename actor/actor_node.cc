@@ -1,5 +1,7 @@
 #include "actor/actor_node.h"
 
+#include <optional>
+
 #include <stdexcept>
 #include <thread>
 
@@ -43,7 +45,7 @@ ActorNode::ActorNode(lcm::LCM* lcm, ActorNodeOptions options)
 }
 
 std::map<std::string, double> ActorNode::Counters() const {
-  return {{"jobs_done", double(jobs_done_)},
+  std::map<std::string, double> c = {{"jobs_done", double(jobs_done_)},
           {"jobs_queued", double(jobs_.size())},
           {"jobs_duplicate", double(jobs_duplicate_)},
           {"jobs_refused", double(jobs_refused_)},
@@ -60,6 +62,8 @@ std::map<std::string, double> ActorNode::Counters() const {
           {"dropped_forged_role", double(MessageAuth::forged_role())},
           {"dropped_foreign_sender", double(foreign_sender_)},
           {"oracle_calls", double(OracleCalls())}};
+  times_.AddCounters(&c);
+  return c;
 }
 
 void ActorNode::OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t* m) {
@@ -153,6 +157,7 @@ void ActorNode::FetchWeights() {
 
 bool ActorNode::AdoptNewestWeights() {
   if (newest_version_ <= version_) return version_ >= 0;
+  auto t = times_.Measure("weights");
   std::string arch, error;
   nn::Vec params;
   if (!DecodeWeights(newest_bytes_, &arch, &params, &error)) {
@@ -220,6 +225,7 @@ void ActorNode::RunJob(const job_t& job) {
   ro.tau = job.tau;
   ro.done_checks = options_.done_checks;
   ro.commit_final = options_.commit_final;
+  ro.times = &times_;
   const std::string instruction = scene.env->task().instruction;
   CriticFn critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int image) {
     std::vector<CriticClient::Pair> p;
@@ -228,6 +234,7 @@ void ActorNode::RunJob(const job_t& job) {
   };
   const ScoredRollout r = RunScoredRollout(*policy_, params_.data(), *scene.env, *scene.renderer, ro,
                                            job.reward_mode == "oracle" ? CriticFn() : critic, [&] { Service(0); });
+  auto send_time = std::make_optional<TimeShares::Scope>(&times_, "rollout_send");
   rollout_t m{};
   m.utime = NowMicros();
   m.run_id = options_.run_id;
@@ -252,7 +259,11 @@ void ActorNode::RunJob(const job_t& job) {
   const int64_t seq = next_seq_++;
   auto chunks = std::make_shared<std::vector<chunk_t>>(
       SplitIntoChunks({options_.run_id, options_.sender, seq, "rollout", job.job_id}, bytes, options_.chunk_bytes));
-  retransmit_.Add(seq, [this, chunks] { PublishChunks(lcm_, rollout_channel_, *chunks, {}, options_.pace_bytes_per_s); });
+  send_time.reset();  // Add sends at once, under its own scope
+  retransmit_.Add(seq, [this, chunks] {
+    auto t = times_.Measure("rollout_send");
+    PublishChunks(lcm_, rollout_channel_, *chunks, {}, options_.pace_bytes_per_s);
+  });
   ++rollouts_sent_;
   ++jobs_done_;
   busy_ = false;

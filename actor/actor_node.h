@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "lcmtypes/time_shares.h"
 #include "actor/job_check.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/sim_env.h"
@@ -118,6 +119,7 @@ class ActorNode {
        foreign_ = 0, acks_unknown_ = 0;
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;
+  TimeShares times_;  // physics, render, policy, critic, lcm, weights, rollout_send; the rest waits
 };
 
 }  // namespace evolve

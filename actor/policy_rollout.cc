@@ -1,5 +1,7 @@
 #include "actor/policy_rollout.h"
 
+#include <optional>
+
 #include "learner/instruction_tokenizer.h"
 #include "learner/sft_dataset.h"
 
@@ -27,12 +29,16 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
   if (o.record_chunks) VlaPolicy::ResizeBatch(0, image, &r.chunks);
   GraspCycleCounter cycles;  // the policy's phase input (VlaPolicyConfig::phase)
   while (r.steps < o.max_steps) {
-    renderer_.Render(env_.data(), "agentview", &agentview_);
-    renderer_.Render(env_.data(), "eye_in_hand", &eye_);
+    {
+      auto t = MeasureIf(o.times, "render");
+      renderer_.Render(env_.data(), "agentview", &agentview_);
+      renderer_.Render(env_.data(), "eye_in_hand", &eye_);
+    }
     if (o.on_chunk && o.on_chunk(r.steps, agentview_.data(), eye_.data(), S)) {
       r.stopped = true;
       return r;
     }
+    auto policy_time = std::make_optional<TimeShares::Scope>(o.times, "policy");
     const Proprio pr = env_.GetProprio();
     PolicyObservation obs;
     obs.agentview = agentview_.data();
@@ -56,14 +62,20 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
       for (int j = 0; j < kTokens; ++j) r.chunk_logp.push_back(lp(0, j));
     }
     const std::vector<double> actions = VlaPolicy::TokensToActions(tokens.data());
+    policy_time.reset();
     for (int k = 0; k < o.execute_steps && r.steps < o.max_steps; ++k) {
       if (o.record_frames) {
+        auto t = MeasureIf(o.times, "render");
         if (k > 0) renderer_.Render(env_.data(), "agentview", &agentview_);
         r.frames.push_back(agentview_);
       }
       Action a;
       for (int j = 0; j < kActionDims; ++j) a[j] = actions[k * kActionDims + j];
-      const StepStatus st = env_.Step(a);
+      StepStatus st;
+      {
+        auto t = MeasureIf(o.times, "physics");
+        st = env_.Step(a);
+      }
       cycles.Add(a[6]);
       ++r.steps;
       if (st == StepStatus::kUnstable) {
@@ -78,8 +90,11 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
   }
   // The horizon is reached: the hook sees the last frame too (the estimate at H_max).
   if (o.on_chunk) {
-    renderer_.Render(env_.data(), "agentview", &agentview_);
-    renderer_.Render(env_.data(), "eye_in_hand", &eye_);
+    {
+      auto t = MeasureIf(o.times, "render");
+      renderer_.Render(env_.data(), "agentview", &agentview_);
+      renderer_.Render(env_.data(), "eye_in_hand", &eye_);
+    }
     r.stopped = o.on_chunk(r.steps, agentview_.data(), eye_.data(), S);
   }
   return r;

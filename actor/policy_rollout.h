@@ -14,6 +14,7 @@
 
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/sim_env.h"
+#include "lcmtypes/time_shares.h"
 #include "learner/rollout_record.h"
 #include "learner/vla_policy.h"
 
@@ -32,6 +33,9 @@ struct RolloutOptions {
   /// Called at every chunk boundary, before the policy acts, with the step count so far and
   /// the frames just rendered (S x S x 3 each); returning true ends the rollout there.
   std::function<bool(int, const uint8_t*, const uint8_t*, int)> on_chunk;
+  /// When set: seconds spent rendering ("render"), in the policy ("policy") and stepping
+  /// the simulator ("physics") are added to it (on_chunk's own time is its caller's).
+  TimeShares* times = nullptr;
 };
 
 class PolicyRollout {

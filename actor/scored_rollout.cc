@@ -34,23 +34,38 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
   ro.temperature = o.temperature;
   ro.seed = o.seed;
   ro.record_chunks = true;
+  ro.times = o.times;
   if (oracle) {
     ro.on_chunk = [&](int, const uint8_t*, const uint8_t*, int) {
-      if (service) service();
+      if (service) {
+        auto t = MeasureIf(o.times, "lcm");
+        service();
+      }
       return success = TaskSucceeded(env);
     };
   } else {
     ro.on_chunk = [&](int t, const uint8_t* a, const uint8_t* e, int S) {
-      if (service) service();
+      if (service) {
+        auto m = MeasureIf(o.times, "lcm");
+        service();
+      }
       auto& f = frames[t];
       f.resize(2 * half);
-      DownsampleImage(a, S, s, f.data());
-      DownsampleImage(e, S, s, f.data() + half);
+      {
+        auto m = MeasureIf(o.times, "render");
+        DownsampleImage(a, S, s, f.data());
+        DownsampleImage(e, S, s, f.data() + half);
+      }
       const auto q = estimator->Queries(t);
       if (q.empty()) return estimator->done();
       std::vector<std::pair<const uint8_t*, const uint8_t*>> pairs;
       for (const auto& [ta, tb] : q) pairs.emplace_back(frames.at(ta).data(), frames.at(tb).data());
-      return estimator->Update(t, critic(pairs, s));
+      std::vector<double> values;
+      {
+        auto m = MeasureIf(o.times, "critic");
+        values = critic(pairs, s);
+      }
+      return estimator->Update(t, values);
     };
   }
   PolicyRollout rollout(policy, env, renderer);

@@ -31,6 +31,9 @@ struct ScoredRolloutOptions {
   double tau = 0.95;
   int done_checks = 1;         ///< ProgressOptions::done_checks
   bool commit_final = false;   ///< TttConfig::commit_final
+  /// When set: render, policy and physics seconds (RolloutOptions::times), "critic" (asking
+  /// the critic, request to answer) and "lcm" (the service hook) are added to it.
+  TimeShares* times = nullptr;
 };
 
 /// The critic's answers c in [-100, 100] for frame pairs; each frame is agentview

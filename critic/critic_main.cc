@@ -8,6 +8,7 @@
 
 #include "critic/critic_worker.h"
 #include "deploy/cli/flag_parser.h"
+#include "deploy/cli/process_summary.h"
 #include "lcmtypes/lcm_names.h"
 #include "lcmtypes/message_auth.h"
 #include "learner/nn/checkpoint.h"
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   flags.Add("max-batch", "32", "largest batch, [1, 1024]");
   flags.Add("max-wait-ms", "2", "longest wait for a batch to fill, milliseconds");
   flags.Add("max-queue", "256", "requests held at most; beyond it the newest are shed (the client resends), [1, 65536]");
+  flags.Add("out", "", "run directory: at exit the worker's counters and time shares go to OUT/processes/<id>.json");
   flags.Add("encoding-cache", "256", "frame encodings kept so each frame is encoded once, [0, 65536] (0: both frames of every pair)");
   flags.AddSwitch("insecure", "run without a run key ($EVOLVE_AUTH_KEY_FILE) even where the LCM URL leaves the host");
   try {
@@ -54,6 +56,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "evolve-critic %s: serving run %s\n", id.c_str(), flags.Get("run-id").c_str());
     while (!g_stop) worker.Poll(100);
     worker.PublishHeartbeat("stopping");
+    if (!flags.Get("out").empty()) WriteProcessSummary(flags.Get("out"), id, "critic", true, -1, 0, worker.Counters());
     std::fprintf(stderr, "evolve-critic %s: stopped after %ld requests in %ld batches\n", id.c_str(), worker.requests(),
                  worker.batches());
     return 0;

@@ -55,7 +55,10 @@ void CriticWorker::Flush() {
     const critic_request_t& m = queue_[i].msg;
     pairs[i] = {m.frame_a.data(), m.frame_b.data(), &m.instruction};
   }
-  scorer_.Score(pairs, &values_);
+  {
+    auto t = times_.Measure("score");
+    scorer_.Score(pairs, &values_);
+  }
   for (int i = 0; i < n; ++i) {
     const critic_request_t& m = queue_[i].msg;
     critic_reply_t r{};
@@ -100,7 +103,17 @@ void CriticWorker::PublishHeartbeat(const std::string& state) {
   const double period = options_.heartbeat_s;
   h.load = static_cast<float>(std::min(1.0, busy_s_ / std::max(1e-3, period)));
   busy_s_ = 0;
-  const std::pair<const char*, double> counters[] = {
+  for (const auto& [name, value] : Counters()) {
+    h.counter_names.push_back(name);
+    h.counter_values.push_back(value);
+  }
+  h.num_counters = static_cast<int32_t>(h.counter_names.size());
+  PublishSigned(lcm_, heartbeat_channel_, h);
+  last_heartbeat_ = Clock::now();
+}
+
+std::map<std::string, double> CriticWorker::Counters() const {
+  std::map<std::string, double> c = {
       {"requests", static_cast<double>(requests_)},
       {"batches", static_cast<double>(batches_)},
       {"mean_batch_size", batches_ ? static_cast<double>(requests_) / batches_ : 0.0},
@@ -114,13 +127,8 @@ void CriticWorker::PublishHeartbeat(const std::string& state) {
       {"shed", static_cast<double>(shed_)},
       {"frames_encoded", static_cast<double>(scorer_.frames_encoded())},
       {"encoding_cache_hits", static_cast<double>(scorer_.cache().hits())}};
-  for (const auto& [name, value] : counters) {
-    h.counter_names.push_back(name);
-    h.counter_values.push_back(value);
-  }
-  h.num_counters = static_cast<int32_t>(h.counter_names.size());
-  PublishSigned(lcm_, heartbeat_channel_, h);
-  last_heartbeat_ = Clock::now();
+  times_.AddCounters(&c);
+  return c;
 }
 
 void CriticWorker::Poll(int timeout_ms) {

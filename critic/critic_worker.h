@@ -15,12 +15,14 @@
 
 #include <chrono>
 #include <deque>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "critic/pair_scorer.h"
 #include "critic/progress_critic.h"
 #include "evolve/critic_request_t.hpp"
+#include "lcmtypes/time_shares.h"
 
 namespace evolve {
 
@@ -45,6 +47,9 @@ class CriticWorker {
   /// Publishes a heartbeat now (Poll does so every heartbeat_s).
   void PublishHeartbeat(const std::string& state = "idle");
 
+  /// Requests, batches, latency percentiles, drops, encodings, and the time shares
+  /// ("score": scoring batches; the rest is waiting), as heartbeats carry them.
+  std::map<std::string, double> Counters() const;
   long requests() const { return requests_; }
   long batches() const { return batches_; }
   long dropped() const { return dropped_; }
@@ -72,6 +77,7 @@ class CriticWorker {
   std::vector<double> latencies_ms_;  // recent, bounded
   Clock::time_point last_heartbeat_;
   double busy_s_ = 0, window_start_s_ = 0;
+  TimeShares times_;
 };
 
 }  // namespace evolve

@@ -52,7 +52,7 @@ LearnerNode::LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params,
 }
 
 std::map<std::string, double> LearnerNode::Counters() const {
-  return {{"updates", double(adam_.steps())},
+  std::map<std::string, double> c = {{"updates", double(adam_.steps())},
           {"rollouts_accepted", double(accepted_)},
           {"rollouts_duplicate", double(duplicate_)},
           {"rollouts_stale", double(stale_)},
@@ -69,6 +69,8 @@ std::map<std::string, double> LearnerNode::Counters() const {
           {"resend_rebroadcasts", double(resends_.rebroadcasts())},
           {"weight_chunks_sent", double(sender_->chunks_sent())},
           {"groups_open", double(groups_.size())}};
+  times_.AddCounters(&c);
+  return c;
 }
 
 void LearnerNode::OnChunk(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* m) {
@@ -79,6 +81,7 @@ void LearnerNode::OnChunk(const lcm::ReceiveBuffer*, const std::string&, const c
 }
 
 void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::string& sender, int64_t seq) {
+  auto t = times_.Measure("receive");
   // Acknowledged whatever it holds: the sender stops resending.
   PublishAck(lcm_, ack_channel_, options_.run_id, options_.sender, sender, seq);
   rollout_t m{};
@@ -270,14 +273,17 @@ void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
     updating_steps_.back().push_back(ids[i]);
   }
   update_ = std::async(std::launch::async, [this, batches] {
+    const auto start = TimeShares::Clock::now();
     for (const auto& [members, temperature] : batches)
       GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_);
+    update_seconds_ = std::chrono::duration<double>(TimeShares::Clock::now() - start).count();
   });
 }
 
 void LearnerNode::FinishUpdate() {
   if (!update_.valid() || update_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
   update_.get();  // rethrows a failure of the update
+  times_.Add("update", update_seconds_);
   for (const std::vector<int64_t>& step : updating_steps_) {
     ++version_;
     for (int64_t id : step) {
@@ -304,6 +310,7 @@ void LearnerNode::FinishUpdate() {
 }
 
 void LearnerNode::Broadcast() {
+  auto t = times_.Measure("broadcast");
   const std::vector<uint8_t> bytes = EncodeWeights(policy_.architecture(), params_);
   weight_chunks_ = std::make_shared<const std::vector<chunk_t>>(
       SplitIntoChunks({options_.run_id, options_.sender, next_seq_++, "weights", version_}, bytes, options_.chunk_bytes));
@@ -371,6 +378,7 @@ void LearnerNode::PublishStatus() {
 
 void LearnerNode::WriteCheckpoint() {
   if (options_.out_dir.empty()) return;
+  auto t = times_.Measure("checkpoint");
   nlohmann::json done = nlohmann::json::array();
   for (const Done& d : done_)
     done.push_back({d.group, d.used, d.reward_sum, d.rollouts, d.critic_calls, d.version});

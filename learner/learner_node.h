@@ -42,6 +42,7 @@
 #include "lcmtypes/heartbeat_publisher.h"
 #include "lcmtypes/paced_sender.h"
 #include "lcmtypes/resend_coalescer.h"
+#include "lcmtypes/time_shares.h"
 #include "learner/nn/adam.h"
 #include "learner/rollout_log.h"
 #include "learner/rollout_record.h"
@@ -155,6 +156,8 @@ class LearnerNode {
   std::map<int64_t, Group> groups_;
   std::deque<int64_t> ready_;          // complete groups waiting for the update worker
   std::future<void> update_;           // the update in flight
+  double update_seconds_ = 0;          // its duration, written by the worker (read after get())
+  TimeShares times_;  // receive, update (on the worker), broadcast; the rest waits
   std::vector<std::vector<int64_t>> updating_steps_;  // its Adam steps' groups, in the order applied
   // Synchronous runs: the iteration being gathered, and per slot task: resolved, and the
   // used group held for the iteration's update (-1: resolved by a drop at the last refill).

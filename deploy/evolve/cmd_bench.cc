@@ -27,10 +27,6 @@
 
 namespace evolve::cli {
 
-namespace {
-
-// Control steps per second of `steps` expert-driven steps, rendering agentview at every
-// `render_every`-th step (0: physics only). Episodes restart when they end.
 double SimStepsPerSecond(const TaskSpec& task, int steps, int render_every, int size) {
   std::string error;
   auto env = SimEnv::Create(task, &error, size);
@@ -56,6 +52,10 @@ double SimStepsPerSecond(const TaskSpec& task, int steps, int render_every, int 
   }
   return steps / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
+
+
+namespace {
+
 
 int BenchSim(int argc, char** argv) {
   FlagParser flags("evolve bench sim", "Control steps per second, one core: physics only, and with agentview rendering.");

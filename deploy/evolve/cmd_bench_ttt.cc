@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "actor/sim/suites.h"
@@ -18,6 +19,48 @@
 #include "learner/nn/checkpoint.h"
 
 namespace evolve::cli {
+namespace {
+
+// The profile of a finished run from its processes/*.json: per role, the share of the
+// processes' wall time under each TimeShares name (summed over the role's processes), and
+// the control steps the actors ran with the seconds they spent in physics.
+void PrintProfile(const std::string& run, double run_seconds, double physics_one_core) {
+  namespace fs = std::filesystem;
+  std::map<std::string, std::map<std::string, double>> seconds;  // role -> name -> s
+  std::map<std::string, int> count;
+  for (const auto& e : fs::directory_iterator(run + "/processes")) {
+    std::ifstream in(e.path());
+    const nlohmann::json s = nlohmann::json::parse(in, nullptr, false);
+    if (s.is_discarded() || !s.contains("counters")) continue;
+    const std::string role = s.value("role", "?");
+    ++count[role];
+    for (const auto& [k, v] : s["counters"].items())
+      if (k.rfind("time_", 0) == 0 && v.is_number()) seconds[role][k.substr(5, k.size() - 7)] += v.get<double>();
+  }
+  long steps = 0;
+  std::ifstream log(run + "/rollouts.jsonl");
+  for (std::string line; std::getline(log, line);) {
+    const nlohmann::json r = nlohmann::json::parse(line, nullptr, false);
+    if (!r.is_discarded()) steps += r.value("steps", 0);
+  }
+  std::printf("profile (share of each process's wall time, summed over the processes of a role):\n");
+  for (const auto& [role, names] : seconds) {
+    const double wall = names.count("wall") ? names.at("wall") : 0;
+    if (wall <= 0) continue;
+    std::printf("  %-12s x%d:", role.c_str(), count[role]);
+    for (const auto& [name, s] : names)
+      if (name != "wall" && name != "wait") std::printf(" %s %.1f%%,", name.c_str(), 100 * s / wall);
+    std::printf(" waiting %.1f%%\n", 100 * (names.count("wait") ? names.at("wait") : 0) / wall);
+  }
+  if (steps > 0 && run_seconds > 0) {
+    const double end_to_end = steps / run_seconds;
+    std::printf("control steps/s: %.0f end to end (%ld steps in %.1f s); physics alone %.0f on one core, measured "
+                "before the run; ratio %.2f (target >= 0.8)\n",
+                end_to_end, steps, run_seconds, physics_one_core, end_to_end / physics_one_core);
+  }
+}
+
+}  // namespace
 
 int BenchTtt(int argc, char** argv) {
   const std::string prog = "evolve bench ttt";
@@ -84,6 +127,9 @@ int BenchTtt(int argc, char** argv) {
   std::printf("  %ld rollouts in %.1f s: %.2f rollouts/s, peak memory %.0f MB (one process)\n", local_rollouts,
               local_seconds, local_rate, ru.ru_maxrss / 1024.0);
 
+  // Physics alone, one core, the first task's scene (random actions).
+  const double physics_one_core = SimStepsPerSecond(FindSuite(c.suite).tasks.at(c.tasks.empty() ? 0 : c.tasks[0]), 4000, 0, 128);
+
   // 2. The distributed system, same configuration.
   TttLaunch l;
   l.config = c;
@@ -108,6 +154,7 @@ int BenchTtt(int argc, char** argv) {
     total += p.peak_rss_kb / 1024.0;
   }
   std::printf(" all %.0f MB\n", total);
+  PrintProfile(l.out, r.seconds, physics_one_core);
   std::printf("rollout throughput distributed / single process: %.2fx (target >= 0.8) on %ld cores\n",
               dist_rate / local_rate, sysconf(_SC_NPROCESSORS_ONLN));
   if (!keep) std::filesystem::remove_all(dir);

@@ -4,6 +4,10 @@
 /// name, returns the process exit status, and throws UsageError for bad flags (exit 2) or
 /// std::exception for failures (exit 1); main() prints the message.
 
+namespace evolve {
+struct TaskSpec;
+}
+
 namespace evolve::cli {
 
 int Suites(int argc, char** argv);
@@ -12,6 +16,10 @@ int Demos(int argc, char** argv);
 int Replay(int argc, char** argv);
 int Bench(int argc, char** argv);
 int BenchTtt(int argc, char** argv);  ///< `evolve bench ttt`
+/// Control steps per second of `steps` expert-driven steps of `task` on this thread,
+/// rendering agentview at every `render_every`-th step at `size` pixels (0: physics only).
+/// Episodes restart when they end.
+double SimStepsPerSecond(const TaskSpec& task, int steps, int render_every, int size);
 int BenchAuth(int argc, char** argv);  ///< `evolve bench auth`
 int Sft(int argc, char** argv);
 int Eval(int argc, char** argv);

@@ -311,6 +311,15 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
   // The offline audit replays every rollout the learner accepted, from the run directory alone.
   const auto counters = SummedCounters();
   ASSERT_GT(counters.at("learner.rollouts_accepted"), 0);
+  // The profile of issue 15 §2: where each role's wall time went, in processes/*.json.
+  for (const char* k : {"actor.time_physics_s", "actor.time_render_s", "actor.time_policy_s", "actor.time_critic_s",
+                        "actor.time_wall_s", "critic.time_score_s", "learner.time_update_s", "learner.time_receive_s"})
+    EXPECT_GT(counters.count(k) ? counters.at(k) : 0.0, 0) << k;
+  EXPECT_GT(counters.count("critic.requests") ? counters.at("critic.requests") : 0.0, 0)
+      << "the critic workers write their summaries too";
+  if (counters.count("actor.time_wall_s"))
+    EXPECT_LT(counters.at("actor.time_physics_s") + counters.at("actor.time_render_s") + counters.at("actor.time_policy_s"),
+              counters.at("actor.time_wall_s"));
   EXPECT_EQ(counters.at("learner.rollouts_logged"), counters.at("learner.rollouts_accepted"));
   EXPECT_EQ(counters.at("learner.rollout_log_failures"), 0);
   ProcessGroup audit;
