@@ -61,8 +61,8 @@ void PlotSeries(const std::map<std::string, std::map<int, std::vector<double>>>&
   f.close();
   const std::string partial = PartialPath(png);
   const std::string script = "set terminal pngcairo size 900,560 font 'sans,11'\nset output '" + partial +
-                             "'\nset title \"" + title + "\" noenhanced\nset xlabel 'TTT iteration'\nset ylabel '" + ylabel +
-                             "'\nset grid\nset key below\n" + plot + "\n";
+                             "'\nset title \"" + title + "\" noenhanced\nset xlabel 'TTT iteration'\nset ylabel \"" + ylabel +
+                             "\" noenhanced\nset grid\nset key below\n" + plot + "\n";
   std::string error;
   if (!RunGnuplot(script, partial, png, &error)) throw std::runtime_error("evolve experiment report: " + error);
   fs::remove(data);
@@ -101,7 +101,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
     const bool with_critic = e.critic_eval;
     md << "| row | suite | SFT | after TTT | gain (points) | runs (seed: after) |" << (with_critic ? " critic calls / rollout, F1 |" : "")
        << " paper |\n|---|---|---|---|---|---|" << (with_critic ? "---|" : "") << "---|\n";
-    std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series;
+    std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series, success_series;
     bool any_async = false;
     for (const auto& [row, suite] : keys) {
       std::vector<double> sft, ttt, gain;
@@ -126,9 +126,12 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
         const std::string group = row + " (" + suite + ")";
         for (const auto& x : r["reward_by_iteration"])
           if (x["mean_reward"].is_number()) reward_series[group][x["iteration"].get<int>()].push_back(x["mean_reward"]);
-        for (const auto& x : r["audit_by_iteration"])
-          if (x["hacking"].is_number() && x["iteration"].get<int>() >= 0)
-            hacking_series[group][x["iteration"].get<int>()].push_back(x["hacking"]);
+        for (const auto& x : r["audit_by_iteration"]) {
+          if (x["iteration"].get<int>() < 0) continue;
+          if (x["hacking"].is_number()) hacking_series[group][x["iteration"].get<int>()].push_back(x["hacking"]);
+          if (x.contains("oracle_success") && x["oracle_success"].is_number())
+            success_series[group][x["iteration"].get<int>()].push_back(x["oracle_success"]);
+        }
       }
       const Stats s = Of(sft), t = Of(ttt), g = Of(gain);
       const auto paper = e.paper.find(row + "|" + suite);
@@ -152,7 +155,16 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
                    "of the rollouts the critic ended as done, the share the oracle failed", figures_dir + "/" + hacking_png);
         md << "\n![" << e.name << " hacking](" << figures_link << "/" << hacking_png << ")\n";
       }
-      md << "\nSuccess against TTT iteration is not measured (each run is evaluated before and after only).\n";
+      if (!success_series.empty()) {
+        const std::string success_png = "results_" + e.name + "_success.png";
+        PlotSeries(success_series,
+                   e.name + ": success of the TTT rollouts per iteration (sampled, as trained on; the oracle asked offline by the audit)",
+                   "share of the rollouts of each iteration the oracle calls successes", figures_dir + "/" + success_png);
+        md << "\n![" << e.name << " success](" << figures_link << "/" << success_png << ")\n";
+      }
+      md << "\nThe success plot is of the rollouts TTT sampled (temperature, horizon stage and init states of each "
+            "iteration), judged offline by the audit; the greedy policy is evaluated on the 50 fixed init states per "
+            "task before and after only.\n";
     }
     bool builtin = false;
     for (const auto& b : BuiltinExperiments()) builtin |= b.name == e.name;
