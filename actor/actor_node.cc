@@ -46,6 +46,8 @@ ActorNode::ActorNode(lcm::LCM* lcm, ActorNodeOptions options)
 
 std::map<std::string, double> ActorNode::Counters() const {
   std::map<std::string, double> c = {{"jobs_done", double(jobs_done_)},
+          {"actions_clamped", double(actions_clamped_)},
+          {"rollouts_unsafe", double(rollouts_unsafe_)},
           {"jobs_queued", double(jobs_.size())},
           {"jobs_duplicate", double(jobs_duplicate_)},
           {"jobs_refused", double(jobs_refused_)},
@@ -226,6 +228,7 @@ void ActorNode::RunJob(const job_t& job) {
   ro.done_checks = options_.done_checks;
   ro.commit_final = options_.commit_final;
   ro.times = &times_;
+  ro.limits = options_.safety_limits ? &scene.env->task().limits : nullptr;
   const std::string instruction = scene.env->task().instruction;
   CriticFn critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int image) {
     std::vector<CriticClient::Pair> p;
@@ -253,6 +256,14 @@ void ActorNode::RunJob(const job_t& job) {
   m.reward = r.reward;
   m.reward_mode = job.reward_mode;
   m.critic_calls = r.critic_calls;
+  m.clamped_actions = options_.safety_limits ? r.result.clamped_actions : -1;  // -1: no limits (the audit replays none)
+  m.unsafe = r.result.unsafe;
+  if (r.result.unsafe) {
+    ++rollouts_unsafe_;
+    std::fprintf(stderr, "%s: job %lld ended unsafe at step %d: %s\n", options_.sender.c_str(),
+                 static_cast<long long>(job.job_id), r.result.steps, r.result.unsafe_reason.c_str());
+  }
+  actions_clamped_ += r.result.clamped_actions;
   EncodeRolloutChunks(r.result, policy_->config().image, options_.render_size, &m);
   std::vector<uint8_t> bytes(m.getEncodedSize());
   m.encode(bytes.data(), 0, static_cast<int>(bytes.size()));

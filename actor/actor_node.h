@@ -56,6 +56,7 @@ struct ActorNodeOptions {
   JobLimits limits;
   int done_checks = 1;  ///< TttConfig::done_checks
   bool commit_final = false;  ///< TttConfig::commit_final
+  bool safety_limits = false;  ///< TttConfig::safety_limits: clamp to the task's SafetyLimits, end unsafe rollouts
 };
 
 class ActorNode {
@@ -119,6 +120,7 @@ class ActorNode {
        foreign_ = 0, acks_unknown_ = 0;
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;
+  long actions_clamped_ = 0, rollouts_unsafe_ = 0;  // safety limits (issue 18 §4)
   TimeShares times_;  // physics, render, policy, critic, lcm, weights, rollout_send; the rest waits
 };
 

@@ -2,6 +2,7 @@
 
 #include <optional>
 
+#include "actor/sim/safety.h"
 #include "learner/instruction_tokenizer.h"
 #include "learner/sft_dataset.h"
 
@@ -71,6 +72,7 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
       }
       Action a;
       for (int j = 0; j < kActionDims; ++j) a[j] = actions[k * kActionDims + j];
+      if (o.limits && ClampAction(*o.limits, env_.GetProprio().ee_pos, &a)) ++r.clamped_actions;
       StepStatus st;
       {
         auto t = MeasureIf(o.times, "physics");
@@ -81,6 +83,13 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
       if (st == StepStatus::kUnstable) {
         r.unstable = true;
         return r;
+      }
+      if (o.limits) {
+        r.unsafe_reason = SafetyViolation(*o.limits, env_);
+        if (!r.unsafe_reason.empty()) {
+          r.unsafe = true;
+          return r;
+        }
       }
       if (stop && stop(env_)) {
         r.stopped = true;

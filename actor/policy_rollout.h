@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "actor/sim/safety_limits.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/sim_env.h"
 #include "lcmtypes/time_shares.h"
@@ -36,6 +37,9 @@ struct RolloutOptions {
   /// When set: seconds spent rendering ("render"), in the policy ("policy") and stepping
   /// the simulator ("physics") are added to it (on_chunk's own time is its caller's).
   TimeShares* times = nullptr;
+  /// When set: every action is clamped to them before it is stepped (counted in
+  /// clamped_actions), and a state that breaks them ends the rollout as unsafe.
+  const SafetyLimits* limits = nullptr;
 };
 
 class PolicyRollout {

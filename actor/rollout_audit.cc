@@ -16,6 +16,8 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
     row.mean_reward += r->reward;
     row.mean_staleness += r->staleness;
     row.mean_steps += r->steps;
+    row.clamped_actions += r->clamped_actions;
+    row.unsafe += r->unsafe;
     successes += r->oracle_success;
     if (r->reward >= tau) {
       ++row.critic_done;

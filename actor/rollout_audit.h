@@ -18,6 +18,8 @@ struct AuditedRollout {
   bool oracle_success = false;
   double oracle_progress = 0;  ///< fraction of goal predicates at the end (1 on success)
   int steps = 0;
+  int clamped_actions = 0;  ///< actions the safety limits changed
+  bool unsafe = false;      ///< ended by a safety limit
 };
 
 struct AuditRow {
@@ -31,6 +33,8 @@ struct AuditRow {
   double correlation = 0;     ///< Pearson of reward with oracle_progress (0 when either is constant)
   double mean_staleness = 0;
   double mean_steps = 0;
+  long clamped_actions = 0;  ///< actions the safety limits changed, summed
+  int unsafe = 0;            ///< rollouts a safety limit ended
 };
 
 /// Pearson correlation of two equally long series; 0 when either has no variance.

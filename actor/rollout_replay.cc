@@ -5,6 +5,7 @@
 #include <string>
 
 #include "actor/sim/goal_oracle.h"
+#include "actor/sim/safety.h"
 #include "learner/vla_policy.h"
 
 namespace evolve {
@@ -25,7 +26,8 @@ uint64_t StateHash(const SimEnv& env) {
   return h;
 }
 
-ReplayOutcome ReplayRollout(SimEnv& env, uint64_t init_seed, const std::vector<int>& tokens, int steps) {
+ReplayOutcome ReplayRollout(SimEnv& env, uint64_t init_seed, const std::vector<int>& tokens, int steps,
+                            const SafetyLimits* limits) {
   const int per_chunk = kChunk * kActionDims;
   if (steps < 0 || tokens.size() % per_chunk != 0 ||
       static_cast<size_t>((steps + kChunk - 1) / kChunk) * per_chunk > tokens.size()) {
@@ -43,6 +45,7 @@ ReplayOutcome ReplayRollout(SimEnv& env, uint64_t init_seed, const std::vector<i
     if (s % kChunk == 0) actions = VlaPolicy::TokensToActions(tokens.data() + (s / kChunk) * per_chunk);
     Action a;
     for (int j = 0; j < kActionDims; ++j) a[j] = actions[(s % kChunk) * kActionDims + j];
+    if (limits) ClampAction(*limits, env.GetProprio().ee_pos, &a);
     ++out.steps;
     if (env.Step(a) == StepStatus::kUnstable) {
       out.unstable = true;

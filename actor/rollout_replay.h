@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "actor/sim/safety_limits.h"
 #include "actor/sim/sim_env.h"
 
 namespace evolve {
@@ -31,6 +32,8 @@ uint64_t StateHash(const SimEnv& env);
 /// Resets `env` to `init_seed` and executes the first `steps` actions of `action_tokens`
 /// (56 bins per chunk, VlaPolicy::TokensToActions). Throws std::invalid_argument when the
 /// tokens hold fewer than `steps` actions or a bin outside [0, 256).
-ReplayOutcome ReplayRollout(SimEnv& env, uint64_t init_seed, const std::vector<int>& action_tokens, int steps);
+/// `limits`, when given, clamp every action as the actor did (actor/sim/safety.h).
+ReplayOutcome ReplayRollout(SimEnv& env, uint64_t init_seed, const std::vector<int>& action_tokens, int steps,
+                            const SafetyLimits* limits = nullptr);
 
 }  // namespace evolve

@@ -35,6 +35,7 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
   ro.seed = o.seed;
   ro.record_chunks = true;
   ro.times = o.times;
+  ro.limits = o.limits;
   if (oracle) {
     ro.on_chunk = [&](int, const uint8_t*, const uint8_t*, int) {
       if (service) {
@@ -78,6 +79,7 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
     out.reward = o.commit_final && !binary && !estimator->done() ? estimator->latest() : estimator->reward();
     out.critic_calls = estimator->critic_calls();
   }
+  if (out.result.unsafe) out.reward = 0.0;
   return out;
 }
 

@@ -34,6 +34,8 @@ struct ScoredRolloutOptions {
   /// When set: render, policy and physics seconds (RolloutOptions::times), "critic" (asking
   /// the critic, request to answer) and "lcm" (the service hook) are added to it.
   TimeShares* times = nullptr;
+  /// RolloutOptions::limits; a rollout they end as unsafe is rewarded 0 in every mode.
+  const SafetyLimits* limits = nullptr;
 };
 
 /// The critic's answers c in [-100, 100] for frame pairs; each frame is agentview

@@ -80,6 +80,12 @@ const std::map<std::string, Field>& Fields() {
                              c->horizon.enabled = v.get<bool>();
                            },
                            [](const TttConfig& c) { return json(c.horizon.enabled); }};
+    f["safety_limits"] = {"true or false",
+                          [](const json& v, TttConfig* c) {
+                            if (!v.is_boolean()) throw std::invalid_argument("wrong type");
+                            c->safety_limits = v.get<bool>();
+                          },
+                          [](const TttConfig& c) { return json(c.safety_limits); }};
     f["synchronous"] = {"true or false",
                         [](const json& v, TttConfig* c) {
                           if (!v.is_boolean()) throw std::invalid_argument("wrong type");

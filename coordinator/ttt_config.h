@@ -26,6 +26,12 @@ struct TttConfig {
   /// its last check instead of the value committed at its last milestone (the steps after
   /// the milestone count too).
   bool commit_final = false;
+  /// Actors clamp every action to the task's SafetyLimits and end a rollout that leaves the
+  /// workspace or pushes a contact past the force limit as unsafe, rewarded 0 (issue 18
+  /// §4). Off by default: at the task defaults it ended 14 of 24 (and 119 of 176) object
+  /// TTT rollouts of the 1-demo policy, at 400-640 N, and its effect on the gain is not yet
+  /// measured; the published figures were made without it.
+  bool safety_limits = false;
   /// Consecutive checks above tau before a rollout ends as done (ProgressOptions::done_checks).
   int done_checks = 1;
   /// 1.0, not the 1.6 of 7B VLAs: at 1.6 this small policy's samples succeed far less often

@@ -176,6 +176,8 @@ void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::st
     e.critic_calls = m.critic_calls;
     e.steps = m.steps;
     e.unstable = m.unstable;
+    e.clamped_actions = m.clamped_actions;
+    e.unsafe = m.unsafe;
     e.action_tokens.assign(m.action_tokens.begin(), m.action_tokens.end());
     rollout_log_->Append(e);
   }

@@ -38,7 +38,8 @@ std::string RolloutLog::Format(const RolloutLogEntry& e) {
                             {"task", e.task}, {"init_seed", e.init_seed}, {"weight_version", e.weight_version},
                             {"learner_version", e.learner_version}, {"temperature", e.temperature},
                             {"reward", e.reward}, {"reward_mode", e.reward_mode}, {"critic_calls", e.critic_calls},
-                            {"steps", e.steps}, {"unstable", e.unstable}, {"actions", actions}};
+                            {"steps", e.steps}, {"unstable", e.unstable}, {"clamped_actions", e.clamped_actions},
+                            {"unsafe", e.unsafe}, {"actions", actions}};
   return j.dump();
 }
 
@@ -63,6 +64,8 @@ bool RolloutLog::Parse(const std::string& line, RolloutLogEntry* e, std::string*
     e->critic_calls = j.at("critic_calls").get<int>();
     e->steps = j.at("steps").get<int>();
     e->unstable = j.at("unstable").get<bool>();
+    e->clamped_actions = j.value("clamped_actions", -1);
+    e->unsafe = j.value("unsafe", false);
     const std::string hex = j.at("actions").get<std::string>();
     if (hex.size() % 2) {
       *error = "actions has an odd number of hex digits (" + std::to_string(hex.size()) + ")";

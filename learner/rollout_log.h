@@ -31,6 +31,10 @@ struct RolloutLogEntry {
   std::string reward_mode;
   int critic_calls = 0, steps = 0;
   bool unstable = false;
+  /// Actions the safety limits changed (-1: not recorded, a run from before the limits;
+  /// its replay applies none) and whether a limit ended the rollout.
+  int clamped_actions = -1;
+  bool unsafe = false;
   std::vector<int> action_tokens;  ///< in [0, 256)
 };
 

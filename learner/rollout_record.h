@@ -7,6 +7,7 @@
 /// lives with the actor (actor/policy_rollout.h). Not thread-safe; copy to share.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "learner/vla_policy.h"
@@ -17,6 +18,9 @@ struct RolloutResult {
   int steps = 0;
   bool unstable = false;
   bool stopped = false;  ///< the rollout's `stop` returned true
+  int clamped_actions = 0;  ///< control steps whose action the safety limits changed
+  bool unsafe = false;      ///< ended by a safety limit (the reason in unsafe_reason)
+  std::string unsafe_reason;
   std::vector<std::vector<uint8_t>> frames;  ///< agentview at every step when recorded
   std::vector<int> chunk_tokens;  ///< 56 tokens per chunk executed
   VlaPolicy::Batch chunks;          ///< one row per chunk when record_chunks

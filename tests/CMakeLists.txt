@@ -9,7 +9,7 @@ function(evolve_test name)
 endfunction()
 
 evolve_test(sim_test actor/sim/scenes_test.cc actor/sim/goal_oracle_test.cc actor/sim/sim_env_test.cc
-  actor/sim/expert_test.cc actor/sim/init_states_test.cc)
+  actor/sim/expert_test.cc actor/sim/init_states_test.cc actor/sim/safety_test.cc)
 target_link_libraries(sim_test PRIVATE evolve_sim)
 
 evolve_test(render_test actor/sim/scene_renderer_test.cc)

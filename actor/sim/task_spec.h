@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "actor/sim/safety_limits.h"
+
 namespace evolve {
 
 /// Kinds of free (graspable or pushable) objects, all built from primitives.
@@ -84,6 +86,7 @@ struct TaskSpec {
   std::vector<ObjectSpec> objects;
   std::vector<Predicate> goal;     ///< conjunction
   std::vector<Skill> plan;         ///< the expert's skills, in order
+  SafetyLimits limits;             ///< what exploration may command (actor/sim/safety.h)
 };
 
 struct SuiteSpec {

@@ -96,7 +96,9 @@ int Audit(int argc, char** argv) {
       env = SimEnv::Create(*task, &error);
       if (!env) throw std::runtime_error(error);
     }
-    const ReplayOutcome out = ReplayRollout(*env, static_cast<uint64_t>(e.init_seed), e.action_tokens, e.steps);
+    // Clamped as the actor did, when the run recorded the limits (an older run had none).
+    const ReplayOutcome out = ReplayRollout(*env, static_cast<uint64_t>(e.init_seed), e.action_tokens, e.steps,
+                                            e.clamped_actions >= 0 ? &env->task().limits : nullptr);
     unstable_mismatch += out.unstable != e.unstable;
     AuditedRollout a;
     a.iteration = TttIterationOfInitSeed(config.seed, static_cast<uint64_t>(e.init_seed));
@@ -105,6 +107,8 @@ int Audit(int argc, char** argv) {
     a.oracle_success = out.success_any;
     a.oracle_progress = out.success_any ? 1.0 : out.final_progress;
     a.steps = e.steps;
+    a.clamped_actions = std::max(0, e.clamped_actions);
+    a.unsafe = e.unsafe;
     audited.push_back(a);
     bar.Add();
   }
@@ -112,17 +116,18 @@ int Audit(int argc, char** argv) {
   const std::vector<AuditRow> rows = AuditTable(audited, tau);
   std::printf("audit of %s: %zu rollouts (%d torn line%s skipped), reward mode %s, tau %.2f\n", run.c_str(),
               entries.size(), torn, torn == 1 ? "" : "s", config.reward.c_str(), tau);
-  std::printf("%9s %8s %8s %8s %8s %9s %8s %8s %9s\n", "iteration", "rollouts", "reward", "oracle", "done",
-              "hacking", "missed", "corr", "staleness");
+  std::printf("%9s %8s %8s %8s %8s %9s %8s %8s %9s %8s %7s\n", "iteration", "rollouts", "reward", "oracle", "done",
+              "hacking", "missed", "corr", "staleness", "clamped", "unsafe");
   nlohmann::json table = nlohmann::json::array();
   for (const auto& r : rows) {
-    std::printf("%9s %8d %8.3f %8.3f %8d %9.3f %8.3f %8.3f %9.2f\n",
+    std::printf("%9s %8d %8.3f %8.3f %8d %9.3f %8.3f %8.3f %9.2f %8ld %7d\n",
                 r.iteration < 0 ? "all" : std::to_string(r.iteration).c_str(), r.rollouts, r.mean_reward,
-                r.oracle_success, r.critic_done, r.hacking, r.missed, r.correlation, r.mean_staleness);
+                r.oracle_success, r.critic_done, r.hacking, r.missed, r.correlation, r.mean_staleness,
+                r.clamped_actions, r.unsafe);
     table.push_back({{"iteration", r.iteration}, {"rollouts", r.rollouts}, {"mean_reward", r.mean_reward},
                      {"oracle_success", r.oracle_success}, {"critic_done", r.critic_done}, {"hacking", r.hacking},
                      {"missed", r.missed}, {"correlation", r.correlation}, {"mean_staleness", r.mean_staleness},
-                     {"mean_steps", r.mean_steps}});
+                     {"mean_steps", r.mean_steps}, {"clamped_actions", r.clamped_actions}, {"unsafe", r.unsafe}});
   }
   if (unstable_mismatch) {
     std::printf("warning: %d replays ended unstable where the run did not, or the other way round: the replay "

@@ -12,17 +12,27 @@
 namespace evolve {
 namespace {
 
-TEST(RolloutReplay, ReproducesTheFinalStateBitForBit) {
-  std::string error;
-  auto env = SimEnv::Create(FindTask("object", 2), &error, 64);
-  ASSERT_TRUE(env) << error;
-  auto renderer = SceneRenderer::Create(env->model(), 64, &error);
-  ASSERT_TRUE(renderer) << error;
-  VlaPolicy policy(VlaPolicy::Config{64, 16});
+// Object task 2 at 64 pixels with a random small policy, reset to a test-time init state.
+class RolloutReplayTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string error;
+    env = SimEnv::Create(FindTask("object", 2), &error, 64);
+    ASSERT_TRUE(env) << error;
+    renderer = SceneRenderer::Create(env->model(), 64, &error);
+    ASSERT_TRUE(renderer) << error;
+    policy.Init(&p, 3);
+    env->Reset(init);
+  }
+  std::unique_ptr<SimEnv> env;
+  std::unique_ptr<SceneRenderer> renderer;
+  VlaPolicy policy{VlaPolicy::Config{64, 16}};
   nn::Vec p;
-  policy.Init(&p, 3);
   const uint64_t init = InitSeed(SeedUse::kTtt, 17);
-  env->Reset(init);
+};
+
+TEST_F(RolloutReplayTest, ReproducesTheFinalStateBitForBit) {
+  std::string error;
   ScoredRolloutOptions o;
   o.horizon = 45;  // not a whole number of chunks: the last chunk is cut short
   o.temperature = 1.0f;
@@ -46,6 +56,43 @@ TEST(RolloutReplay, ReproducesTheFinalStateBitForBit) {
   std::vector<int> changed = live.result.chunk_tokens;
   changed[kTokens + 3] = (changed[kTokens + 3] + 40) % kBins;
   EXPECT_NE(ReplayRollout(*fresh, init, changed, live.result.steps).state_hash, live_hash);
+}
+
+TEST_F(RolloutReplayTest, UnderSafetyLimitsClampsAsTheLiveRolloutDidAndAnUnsafeEndIsRewardedZero) {
+  std::string error;
+  // A 3 cm box around the start: the random policy's actions are clamped at its faces.
+  SafetyLimits limits;
+  const auto start = env->GetProprio().ee_pos;
+  for (int i = 0; i < 3; ++i) {
+    limits.workspace_lo[i] = start[i] - 0.03;
+    limits.workspace_hi[i] = start[i] + 0.03;
+  }
+  limits.workspace_margin = 1.0;  // clamped, never unsafe
+  ScoredRolloutOptions o;
+  o.horizon = 64;
+  o.temperature = 1.0f;
+  o.seed = 5;
+  o.reward = "oracle";
+  o.limits = &limits;
+  const ScoredRollout live = RunScoredRollout(policy, p.data(), *env, *renderer, o, {});
+  EXPECT_GT(live.result.clamped_actions, 0);
+  EXPECT_FALSE(live.result.unsafe);
+  const uint64_t live_hash = StateHash(*env);
+  auto fresh = SimEnv::Create(FindTask("object", 2), &error, 64);
+  ASSERT_TRUE(fresh) << error;
+  EXPECT_EQ(ReplayRollout(*fresh, init, live.result.chunk_tokens, live.result.steps, &limits).state_hash, live_hash);
+  EXPECT_NE(ReplayRollout(*fresh, init, live.result.chunk_tokens, live.result.steps).state_hash, live_hash)
+      << "without the limits the same bins go elsewhere";
+
+  // A box the hand starts outside of: unsafe after the first step, reward 0.
+  limits.workspace_margin = 0.0;
+  limits.workspace_hi[2] = start[2] - 0.05;
+  env->Reset(init);
+  const ScoredRollout unsafe = RunScoredRollout(policy, p.data(), *env, *renderer, o, {});
+  EXPECT_TRUE(unsafe.result.unsafe);
+  EXPECT_EQ(unsafe.result.steps, 1);
+  EXPECT_EQ(unsafe.reward, 0.0);
+  EXPECT_NE(unsafe.result.unsafe_reason.find("axis z"), std::string::npos) << unsafe.result.unsafe_reason;
 }
 
 TEST(RolloutReplay, RefusesTooFewActionsAndBadBins) {
