@@ -75,12 +75,20 @@ int BenchTtt(int argc, char** argv) {
   flags.Add("actors", "3", "actor processes of the distributed run, [1, 64]");
   flags.Add("critics", "2", "critic worker processes of the distributed run, [1, 16]");
   flags.Add("lcm-url", "udpm://239.255.76.95:7795?ttl=0&recv_buf_size=16777216", "LCM URL of the benchmark");
+  flags.Add("config", "", "a run configuration (JSON, as evolve ttt takes) for both runs, e.g. {\"synchronous\": false}; --suite, --tasks and --iterations, when given, override it");
   flags.Add("out", "", "folder for the runs (default: a temporary folder, removed)");
   if (!flags.Parse(argc, argv)) return 0;
   TttConfig c;
-  c.suite = SuiteFlag(flags, prog).name;
-  c.tasks = TaskList(flags.Get("tasks"), FindSuite(c.suite), prog);
-  c.iterations = static_cast<int>(flags.GetInt("iterations", 1, 1000));
+  if (!flags.Get("config").empty()) {
+    try {
+      c = TttConfig::FromFile(flags.Get("config"));
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(prog + ": --config: " + e.what());
+    }
+  }
+  if (flags.Has("suite") || flags.Get("config").empty()) c.suite = SuiteFlag(flags, prog).name;
+  if (flags.Has("tasks") || flags.Get("config").empty()) c.tasks = TaskList(flags.Get("tasks"), FindSuite(c.suite), prog);
+  if (flags.Has("iterations") || flags.Get("config").empty()) c.iterations = static_cast<int>(flags.GetInt("iterations", 1, 1000));
   const bool keep = !flags.Get("out").empty();
   const std::string dir =
       keep ? flags.Get("out") : (std::filesystem::temp_directory_path() / ("bench_ttt_" + std::to_string(getpid()))).string();
