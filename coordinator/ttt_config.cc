@@ -38,6 +38,16 @@ Field Number(T TttConfig::*member, double lo, double hi) {
           [=](const TttConfig& c) { return json(c.*member); }};
 }
 
+// A true-or-false key held in `member`.
+Field Bool(bool TttConfig::*member) {
+  return {"true or false",
+          [=](const json& v, TttConfig* c) {
+            if (!v.is_boolean()) throw std::invalid_argument("wrong type");
+            c->*member = v.get<bool>();
+          },
+          [=](const TttConfig& c) { return json(c.*member); }};
+}
+
 const std::map<std::string, Field>& Fields() {
   static const std::map<std::string, Field> fields = [] {
     std::map<std::string, Field> f;
@@ -80,24 +90,9 @@ const std::map<std::string, Field>& Fields() {
                              c->horizon.enabled = v.get<bool>();
                            },
                            [](const TttConfig& c) { return json(c.horizon.enabled); }};
-    f["safety_limits"] = {"true or false",
-                          [](const json& v, TttConfig* c) {
-                            if (!v.is_boolean()) throw std::invalid_argument("wrong type");
-                            c->safety_limits = v.get<bool>();
-                          },
-                          [](const TttConfig& c) { return json(c.safety_limits); }};
-    f["synchronous"] = {"true or false",
-                        [](const json& v, TttConfig* c) {
-                          if (!v.is_boolean()) throw std::invalid_argument("wrong type");
-                          c->synchronous = v.get<bool>();
-                        },
-                        [](const TttConfig& c) { return json(c.synchronous); }};
-    f["commit_final"] = {"true or false",
-                         [](const json& v, TttConfig* c) {
-                           if (!v.is_boolean()) throw std::invalid_argument("wrong type");
-                           c->commit_final = v.get<bool>();
-                         },
-                         [](const TttConfig& c) { return json(c.commit_final); }};
+    f["safety_limits"] = Bool(&TttConfig::safety_limits);
+    f["synchronous"] = Bool(&TttConfig::synchronous);
+    f["commit_final"] = Bool(&TttConfig::commit_final);
     f["horizon_fractions"] = {"a list of fractions increasing strictly to 1.0",
                               [](const json& v, TttConfig* c) {
                                 if (!v.is_array() || v.empty()) throw std::invalid_argument("wrong type");
