@@ -31,7 +31,9 @@ ActorNode::ActorNode(lcm::LCM* lcm, ActorNodeOptions options)
       resend_channel_(RunChannel(options_.run_id, "RESEND")),
       heartbeat_(lcm, options_.run_id, "actor", options_.sender, options_.heartbeat_period_s),
       critic_(lcm, options_.run_id, options_.sender),
-      retransmit_(options_.retransmit) {
+      retransmit_(options_.retransmit),
+      estop_(lcm, options_.run_id, options_.sender, &malformed_, &foreign_) {
+  critic_.set_interrupt([this] { return Halted(); }, "the actor is halted");
   subscriptions_.push_back(std::make_shared<TypedSubscription<job_t>>(
       lcm_, RunChannel(options_.run_id, "JOB"), [this](const job_t& m) { OnJob(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<ack_t>>(
@@ -48,6 +50,9 @@ std::map<std::string, double> ActorNode::Counters() const {
   std::map<std::string, double> c = {{"jobs_done", double(jobs_done_)},
           {"actions_clamped", double(actions_clamped_)},
           {"rollouts_unsafe", double(rollouts_unsafe_)},
+          {"rollouts_halted", double(rollouts_halted_)},
+          {"estop_changes", double(estop_.changes())},
+          {"deadman_halts", double(deadman_halts_)},
           {"jobs_queued", double(jobs_.size())},
           {"jobs_duplicate", double(jobs_duplicate_)},
           {"jobs_refused", double(jobs_refused_)},
@@ -69,6 +74,7 @@ std::map<std::string, double> ActorNode::Counters() const {
 }
 
 void ActorNode::OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t* m) {
+  coordinator_heard_ = Clock::now();  // a job for anyone says the coordinator is there
   if (m->target != options_.sender) return;
   // Every copy is acknowledged: the first ack may be lost.
   PublishAck(lcm_, ack_channel_, options_.run_id, options_.sender, m->sender, m->seq);
@@ -99,7 +105,7 @@ void ActorNode::OnWeights(const lcm::ReceiveBuffer*, const std::string&, const c
     ++foreign_sender_;  // only the learner this actor follows may send it weights
     return;
   }
-  last_weight_chunk_ = Clock::now();
+  last_weight_chunk_ = learner_heard_ = Clock::now();
   std::vector<uint8_t> bytes;
   if (weight_chunks_.Add(*m, &bytes) != ChunkAssembler::Result::kComplete) return;
   newest_bytes_ = std::move(bytes);
@@ -121,7 +127,7 @@ void ActorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const le
     learner_ = m->sender;
     announced_version_ = -1;
   }
-  last_status_ = Clock::now();
+  last_status_ = learner_heard_ = Clock::now();
   if (m->weight_version >= announced_version_) {
     announced_version_ = m->weight_version;
     announced_checksum_ = m->weight_checksum;
@@ -129,6 +135,7 @@ void ActorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const le
 }
 
 void ActorNode::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
+  coordinator_heard_ = Clock::now();
   if (m->done) {
     done_ = true;
     // The coordinator's end carries the final version: the learner's last status may come
@@ -197,7 +204,41 @@ void ActorNode::Service(int timeout_ms) {
   if (timeout_ms > 0) lcm_->handleTimeout(timeout_ms);
   retransmit_.Poll();
   FetchWeights();
-  heartbeat_.Maybe(busy_ ? "busy" : "idle", version_, busy_ ? 1.0f : 0.0f, Counters());
+  UpdateDeadman();
+  heartbeat_.Maybe(State(), version_, busy_ ? 1.0f : 0.0f, Counters());
+}
+
+void ActorNode::UpdateDeadman() {
+  if (options_.deadman_s <= 0 || done_) {
+    deadman_ = false;
+    return;
+  }
+  auto silent = [&](Clock::time_point t) { return t != Clock::time_point{} && SecondsSince(t) > options_.deadman_s; };
+  const bool learner = silent(learner_heard_), coordinator = silent(coordinator_heard_);
+  const bool expired = learner || coordinator;
+  if (expired && !deadman_) {
+    ++deadman_halts_;
+    std::fprintf(stderr, "%s: dead-man: no word from the %s for %.1f s; halted until it is heard again\n",
+                 options_.sender.c_str(), learner && coordinator ? "learner and the coordinator" : learner ? "learner" : "coordinator",
+                 options_.deadman_s);
+  } else if (!expired && deadman_) {
+    std::fprintf(stderr, "%s: dead-man: the learner and the coordinator are heard again; going on\n", options_.sender.c_str());
+  }
+  if (expired != deadman_) {
+    deadman_ = expired;
+    heartbeat_.Maybe(State(), version_, 0.0f, Counters(), true);
+  }
+}
+
+bool ActorNode::Halted() {
+  UpdateDeadman();
+  return estop_.stopped() || deadman_;
+}
+
+const char* ActorNode::State() {
+  if (estop_.stopped()) return "estop";
+  if (deadman_) return "deadman";
+  return busy_ ? "busy" : "idle";
 }
 
 ActorNode::Scene& ActorNode::SceneFor(const std::string& suite, int task) {
@@ -229,14 +270,36 @@ void ActorNode::RunJob(const job_t& job) {
   ro.commit_final = options_.commit_final;
   ro.times = &times_;
   ro.limits = options_.safety_limits ? &scene.env->task().limits : nullptr;
+  ro.halt = [this] {
+    while (lcm_->handleTimeout(0) > 0) {
+    }
+    return Halted();
+  };
   const std::string instruction = scene.env->task().instruction;
   CriticFn critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int image) {
     std::vector<CriticClient::Pair> p;
     for (const auto& [a, b] : pairs) p.push_back({a, b});
     return critic_.Score(p, image, instruction, job.job_id);  // one rollout, one worker: its milestones stay encoded
   };
-  const ScoredRollout r = RunScoredRollout(*policy_, params_.data(), *scene.env, *scene.renderer, ro,
-                                           job.reward_mode == "oracle" ? CriticFn() : critic, [&] { Service(0); });
+  ScoredRollout r;
+  try {
+    r = RunScoredRollout(*policy_, params_.data(), *scene.env, *scene.renderer, ro,
+                         job.reward_mode == "oracle" ? CriticFn() : critic, [&] { Service(0); });
+  } catch (const ScoreInterrupted&) {
+    r.result.halted = true;  // halted while the critic was asked: nothing moved meanwhile
+  }
+  if (r.result.halted) {
+    // Abandoned where it stood: never sent, never trained on. The job runs again, from its
+    // start, once the stop is lifted (the same seeds and weights: the same rollout).
+    ++rollouts_halted_;
+    std::fprintf(stderr, "%s: job %lld abandoned at step %d: %s\n", options_.sender.c_str(),
+                 static_cast<long long>(job.job_id), r.result.steps,
+                 estop_.stopped() ? "emergency stop" : "dead-man timer");
+    jobs_.push_front(job);
+    busy_ = false;
+    heartbeat_.Maybe(State(), version_, 0.0f, Counters(), true);
+    return;
+  }
   auto send_time = std::make_optional<TimeShares::Scope>(&times_, "rollout_send");
   rollout_t m{};
   m.utime = NowMicros();
@@ -284,22 +347,25 @@ void ActorNode::RunJob(const job_t& job) {
 bool ActorNode::Run(const std::function<bool()>& stop) {
   heartbeat_.Maybe("starting", version_, 0.0f, Counters(), true);
   while (!stop()) {
-    Service(jobs_.empty() ? 20 : 0);
+    Service(jobs_.empty() || Halted() ? 20 : 0);
     if (done_) break;
-    if (jobs_.empty()) continue;
+    if (jobs_.empty() || Halted()) continue;
     const job_t& job = jobs_.front();
     AdoptNewestWeights();
     if (version_ < job.weight_version) continue;  // wait for the weights the job asks for
     const job_t j = job;
     jobs_.pop_front();
+    estop_.HoldAcks(true);  // a stop is acknowledged once this rollout has halted
     try {
       RunJob(j);
+      estop_.HoldAcks(false);
     } catch (const std::runtime_error& e) {
       // No critic answered (the pool is restarting, the network is down): keep the job,
       // wait, try again; the coordinator reissues it elsewhere if this takes too long.
       std::fprintf(stderr, "%s: job %lld put back: %s\n", options_.sender.c_str(), static_cast<long long>(j.job_id),
                    e.what());
       busy_ = false;
+      estop_.HoldAcks(false);
       jobs_.push_front(j);
       const auto until = Clock::now() + std::chrono::seconds(1);
       while (Clock::now() < until && !stop()) Service(20);

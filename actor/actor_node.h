@@ -11,7 +11,14 @@
 ///
 /// The simulator's success is read only for jobs whose reward mode is "oracle" (see
 /// scored_rollout.h), and a job is run only when CheckJob finds it within the actor's own
-/// configuration (job_check.h): a job cannot ask for the oracle or an evaluation state. One thread: every LCM handler runs inside Run().
+/// configuration (job_check.h): a job cannot ask for the oracle or an evaluation state.
+///
+/// Halting (issue 18 §3): an emergency stop (EstopListener, `evolve stop`) or the dead-man
+/// timer (learner or coordinator silent for deadman_s) is checked before every simulator
+/// step and while the critic is asked; the rollout in progress is abandoned there (never
+/// sent, never trained on; counted in rollouts_halted), its job goes back to the front of
+/// the queue, and no job runs until the stop is lifted. The stop's acknowledgement leaves
+/// only once the motion has halted. One thread: every LCM handler runs inside Run().
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -36,6 +43,7 @@
 #include "evolve/stage_t.hpp"
 #include "lcmtypes/chunking.h"
 #include "lcmtypes/dedup_window.h"
+#include "lcmtypes/estop_listener.h"
 #include "lcmtypes/heartbeat_publisher.h"
 #include "lcmtypes/retransmit_queue.h"
 #include "learner/vla_policy.h"
@@ -57,6 +65,9 @@ struct ActorNodeOptions {
   int done_checks = 1;  ///< TttConfig::done_checks
   bool commit_final = false;  ///< TttConfig::commit_final
   bool safety_limits = false;  ///< TttConfig::safety_limits: clamp to the task's SafetyLimits, end unsafe rollouts
+  /// TttConfig::deadman_s: once heard from, the learner or the coordinator silent for this
+  /// long halts the actor (as an emergency stop does) until both are heard again; 0: off.
+  double deadman_s = 0;
 };
 
 class ActorNode {
@@ -88,6 +99,12 @@ class ActorNode {
   void FetchWeights();
   bool AdoptNewestWeights();
   void RunJob(const job_t& job);
+  /// True while an emergency stop or the dead-man timer holds this actor.
+  bool Halted();
+  /// Starts or ends a dead-man halt from the time since the learner and the coordinator were heard.
+  void UpdateDeadman();
+  /// The heartbeat state: estop, deadman, busy or idle.
+  const char* State();
   Scene& SceneFor(const std::string& suite, int task);
 
   lcm::LCM* lcm_;
@@ -121,6 +138,10 @@ class ActorNode {
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;
   long actions_clamped_ = 0, rollouts_unsafe_ = 0;  // safety limits (issue 18 §4)
+  EstopListener estop_;
+  std::chrono::steady_clock::time_point learner_heard_{}, coordinator_heard_{};  // epoch: not yet
+  bool deadman_ = false;
+  long rollouts_halted_ = 0, deadman_halts_ = 0;
   TimeShares times_;  // physics, render, policy, critic, lcm, weights, rollout_send; the rest waits
 };
 

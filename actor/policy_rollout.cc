@@ -70,6 +70,10 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
         if (k > 0) renderer_.Render(env_.data(), "agentview", &agentview_);
         r.frames.push_back(agentview_);
       }
+      if (o.halt && o.halt()) {
+        r.halted = true;
+        return r;
+      }
       Action a;
       for (int j = 0; j < kActionDims; ++j) a[j] = actions[k * kActionDims + j];
       if (o.limits && ClampAction(*o.limits, env_.GetProprio().ee_pos, &a)) ++r.clamped_actions;

@@ -40,6 +40,9 @@ struct RolloutOptions {
   /// When set: every action is clamped to them before it is stepped (counted in
   /// clamped_actions), and a state that breaks them ends the rollout as unsafe.
   const SafetyLimits* limits = nullptr;
+  /// When set: asked before every simulator step; true abandons the rollout there, before
+  /// the step is taken (`halted`; an emergency stop: nothing more is commanded).
+  std::function<bool()> halt;
 };
 
 class PolicyRollout {

@@ -36,6 +36,7 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
   ro.record_chunks = true;
   ro.times = o.times;
   ro.limits = o.limits;
+  ro.halt = o.halt;
   if (oracle) {
     ro.on_chunk = [&](int, const uint8_t*, const uint8_t*, int) {
       if (service) {
@@ -72,6 +73,7 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
   PolicyRollout rollout(policy, env, renderer);
   ScoredRollout out;
   out.result = rollout.Run(params, ro, nullptr);
+  if (out.result.halted) return out;
   if (oracle) {
     out.reward = success ? 1.0 : 0.0;
   } else {

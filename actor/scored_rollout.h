@@ -36,6 +36,9 @@ struct ScoredRolloutOptions {
   TimeShares* times = nullptr;
   /// RolloutOptions::limits; a rollout they end as unsafe is rewarded 0 in every mode.
   const SafetyLimits* limits = nullptr;
+  /// RolloutOptions::halt (an emergency stop); a halted rollout is abandoned: its
+  /// result.halted is set and its reward means nothing.
+  std::function<bool()> halt;
 };
 
 /// The critic's answers c in [-100, 100] for frame pairs; each frame is agentview

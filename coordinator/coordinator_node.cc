@@ -30,6 +30,7 @@ CoordinatorNode::CoordinatorNode(lcm::LCM* lcm, CoordinatorNodeOptions options)
       plan_(config_, options_.run_id, options_.sender),
       state_(options_.out_dir) {
   plan_.set_on_cancel([this](int64_t seq) { retransmit_.Drop(seq); });
+  estop_ = std::make_unique<EstopListener>(lcm_, options_.run_id, options_.sender, &malformed_, &foreign_);
   subscriptions_.push_back(std::make_shared<TypedSubscription<ack_t>>(
       lcm_, RunChannel(options_.run_id, "ACK"), [this](const ack_t& m) { OnAck(m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
@@ -65,11 +66,21 @@ void CoordinatorNode::OnAck(const ack_t& m) {
 }
 
 void CoordinatorNode::OnHeartbeat(const heartbeat_t& m) {
-  if (m.role == "actor") plan_.ActorHeard(m.sender, m.state == "stopping", Clock::now());
+  if (m.role == "actor") plan_.ActorHeard(m.sender, m.state == "stopping", PlanNow());
 }
 
 void CoordinatorNode::OnStatus(const learner_status_t& s) {
-  if (plan_.LearnerStatus(s, Clock::now()) && s.num_done > 0) SaveState();
+  if (plan_.LearnerStatus(s, PlanNow()) && s.num_done > 0) SaveState();
+}
+
+CoordinatorNode::Clock::time_point CoordinatorNode::PlanNow() {
+  const auto now = Clock::now();
+  if (estop_->stopped() != paused_) {
+    paused_ = estop_->stopped();
+    if (paused_) pause_start_ = now;
+    else paused_total_ += now - pause_start_;
+  }
+  return (paused_ ? pause_start_ : now) - paused_total_;
 }
 
 void CoordinatorNode::SaveState() {
@@ -130,20 +141,22 @@ bool CoordinatorNode::Run(const std::function<bool()>& stop,
     metrics_.open(options_.out_dir + "/metrics.jsonl", resumed_ ? std::ios::app : std::ios::trunc);
     if (!metrics_) throw std::runtime_error("cannot write " + options_.out_dir + "/metrics.jsonl");
   }
-  if (!resumed_) plan_.MaybeStartIteration(Clock::now());
+  if (!resumed_) plan_.MaybeStartIteration(PlanNow());
   SaveState();
   PublishStage(false);
   while (!stop()) {
     lcm_->handleTimeout(10);
-    const auto now = Clock::now();
+    const auto now = PlanNow();
     plan_.CheckLiveness(now);
-    if (plan_.MaybeStartIteration(now)) SaveState();
-    for (const job_t& msg : plan_.Dispatch(now, NowMicros()))
-      retransmit_.Add(msg.seq, [this, msg] { PublishSigned(lcm_, job_channel_, msg); });
+    if (!paused_) {  // stopped: nothing new starts or goes out
+      if (plan_.MaybeStartIteration(now)) SaveState();
+      for (const job_t& msg : plan_.Dispatch(now, NowMicros()))
+        retransmit_.Add(msg.seq, [this, msg] { PublishSigned(lcm_, job_channel_, msg); });
+    }
     retransmit_.Poll();
-    heartbeat_.Maybe("busy", plan_.learner_version(), 0.0f, Counters());
+    heartbeat_.Maybe(paused_ ? "paused" : "busy", plan_.learner_version(), 0.0f, Counters());
     if (Since(last_stage_) >= config_.status_period_s) PublishStage(false);
-    const std::optional<CoordinatorIteration> done = plan_.TakeFinishedIteration(Clock::now());
+    const std::optional<CoordinatorIteration> done = plan_.TakeFinishedIteration(PlanNow());
     if (!done) continue;
     const CoordinatorIteration& m = *done;
     if (metrics_.is_open()) {

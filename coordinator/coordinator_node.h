@@ -8,6 +8,10 @@
 /// it), republishes the stage (iteration, stage, horizon, weight version, done), and writes
 /// metrics.jsonl (one line per iteration) and run_state.json into the run directory.
 ///
+/// An emergency stop (`evolve stop`) pauses it: no job is handed out and no iteration
+/// starts, and the plan's clock stands still (no actor is declared lost, no job times out)
+/// until the resume; the run then goes on from where it stood.
+///
 /// The coordinator never sees a rollout or a reward of its own: only the learner's group
 /// sums. One thread: every handler runs inside Run().
 
@@ -30,6 +34,7 @@
 #include "evolve/heartbeat_t.hpp"
 #include "evolve/job_t.hpp"
 #include "evolve/learner_status_t.hpp"
+#include "lcmtypes/estop_listener.h"
 #include "lcmtypes/heartbeat_publisher.h"
 #include "lcmtypes/retransmit_queue.h"
 
@@ -68,6 +73,8 @@ class CoordinatorNode {
   void SaveState();
   void PublishStage(bool done);
   void WriteRunState(bool done);
+  /// The plan's clock: steady time less the time spent stopped.
+  Clock::time_point PlanNow();
 
   lcm::LCM* lcm_;
   CoordinatorNodeOptions options_;
@@ -84,6 +91,10 @@ class CoordinatorNode {
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;
   long write_failures_ = 0;
+  std::unique_ptr<EstopListener> estop_;
+  bool paused_ = false;
+  Clock::time_point pause_start_{};
+  Clock::duration paused_total_{};
 };
 
 }  // namespace evolve

@@ -1,5 +1,6 @@
 #include "coordinator/ttt_config.h"
 
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -122,6 +123,7 @@ const std::map<std::string, Field>& Fields() {
     f["clip_norm"] = Number(&TttConfig::clip_norm, 0, 1e6);
     f["max_staleness"] = Number(&TttConfig::max_staleness, 0, 1000);
     f["actor_timeout_s"] = Number(&TttConfig::actor_timeout_s, 0.1, 3600);
+    f["deadman_s"] = Number(&TttConfig::deadman_s, 0, 3600);
     f["job_timeout_s"] = Number(&TttConfig::job_timeout_s, 1, 86400);
     f["jobs_per_actor"] = Number(&TttConfig::jobs_per_actor, 1, 16);
     f["chunk_bytes"] = Number(&TttConfig::chunk_bytes, 1024, 65000);
@@ -200,6 +202,14 @@ void TttConfig::Validate() const {
   if (retransmit_max_s < retransmit_first_s)
     throw std::invalid_argument("retransmit_max_s must be >= retransmit_first_s, got " +
                                 std::to_string(retransmit_max_s) + " < " + std::to_string(retransmit_first_s));
+  if (deadman_s > 0 && deadman_s < 4 * status_period_s) {
+    char why[200];
+    std::snprintf(why, sizeof why,
+                  "deadman_s must be 0 (off) or at least 4 status periods (%g s: the learner and the coordinator "
+                  "republish every %g s), got %g",
+                  4 * status_period_s, status_period_s, deadman_s);
+    throw std::invalid_argument(why);
+  }
 }
 
 }  // namespace evolve

@@ -63,6 +63,10 @@ struct TttConfig {
   std::vector<int> SlotTasks() const;
   // The coordinator.
   double actor_timeout_s = 3.0;  ///< an actor unheard of for this long is dead; its jobs go to others
+  /// The actors' dead-man timer: an actor that has not heard the learner or the
+  /// coordinator for this long halts (abandons its rollout, runs no job) until both are
+  /// heard again (issue 18 §3); 0 turns it off.
+  double deadman_s = 10.0;
   double job_timeout_s = 60.0;   ///< a job unfinished for this long is issued again
   int jobs_per_actor = 2;        ///< jobs an actor holds at once (one running, the rest queued)
   // Delivery and liveness.

@@ -47,7 +47,13 @@ std::vector<double> CriticClient::Score(const std::vector<Pair>& pairs, int imag
                                         int64_t affinity) {
   const auto wait_until =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.wait_for_workers_s));
-  while (LiveWorkers().empty() && Clock::now() < wait_until) lcm_->handleTimeout(50);
+  auto check_interrupt = [&] {
+    if (interrupt_ && interrupt_()) throw ScoreInterrupted("critic request abandoned: " + interrupt_reason_);
+  };
+  while (LiveWorkers().empty() && Clock::now() < wait_until) {
+    lcm_->handleTimeout(50);
+    check_interrupt();
+  }
   if (LiveWorkers().empty()) throw std::runtime_error("no critic worker of run " + run_id_ + " is alive");
   const int frame = image * image * 6;
   struct Out {
@@ -94,6 +100,7 @@ std::vector<double> CriticClient::Score(const std::vector<Pair>& pairs, int imag
   std::vector<bool> done(pairs.size(), false);
   while (answered < pairs.size()) {
     lcm_->handleTimeout(5);
+    check_interrupt();
     for (size_t k = 0; k < pairs.size(); ++k) {
       if (done[k]) continue;
       auto it = replies_.find(outstanding[k].id);

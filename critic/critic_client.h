@@ -12,8 +12,10 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,11 @@ struct CriticClientOptions {
   int max_attempts = 6;
   double liveness_s = 2.0;        ///< a worker unheard of for this long is dead
   double wait_for_workers_s = 5;  ///< how long Score waits for a first heartbeat
+};
+
+/// Thrown by CriticClient::Score when its interrupt says so (an emergency stop).
+struct ScoreInterrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 class CriticClient {
@@ -47,6 +54,13 @@ class CriticClient {
   /// max_attempts.
   std::vector<double> Score(const std::vector<Pair>& pairs, int image, const std::string& instruction,
                             int64_t affinity = -1);
+
+  /// Asked while Score waits (after each LCM wake-up); true abandons the call with
+  /// ScoreInterrupted naming `reason`. Empty: never.
+  void set_interrupt(std::function<bool()> interrupt, std::string reason) {
+    interrupt_ = std::move(interrupt);
+    interrupt_reason_ = std::move(reason);
+  }
 
   /// Workers heard from within liveness_s.
   std::vector<std::string> LiveWorkers() const;
@@ -70,6 +84,8 @@ class CriticClient {
   std::vector<std::string> answered_by_;
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;
+  std::function<bool()> interrupt_;
+  std::string interrupt_reason_;
 };
 
 }  // namespace evolve

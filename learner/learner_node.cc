@@ -36,6 +36,7 @@ LearnerNode::LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params,
       ack_channel_(RunChannel(options_.run_id, "ACK")),
       heartbeat_(lcm, options_.run_id, "learner", options_.sender, options_.heartbeat_period_s),
       resends_(options_.resend_interval_s),
+      estop_(std::make_unique<EstopListener>(lcm, options_.run_id, options_.sender, &malformed_, &foreign_)),
       sender_(std::make_unique<PacedSender>(lcm, options_.pace_bytes_per_s)) {
   if (params_.size() != policy.num_params())
     throw std::invalid_argument("learner parameters: " + std::to_string(params_.size()) + " != the policy's " +
@@ -454,9 +455,10 @@ bool LearnerNode::Run(const std::function<bool()>& stop) {
     lcm_->handleTimeout(timeout_ms);
     ServeResends();
     FinishUpdate();
-    StartUpdateIfReady();
+    if (!estop_->stopped()) StartUpdateIfReady();
     if (std::chrono::duration<double>(Clock::now() - last_status_).count() >= options_.status_period_s) PublishStatus();
-    heartbeat_.Maybe(update_.valid() ? "busy" : "idle", version_, update_.valid() ? 1.0f : 0.0f, Counters());
+    heartbeat_.Maybe(estop_->stopped() ? "paused" : update_.valid() ? "busy" : "idle", version_,
+                     update_.valid() ? 1.0f : 0.0f, Counters());
   };
   while (!stop() && !run_done_) service(10);
   if (update_.valid()) update_.wait();

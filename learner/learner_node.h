@@ -16,6 +16,9 @@
 /// applies them in slot (task) order, one Adam step each, and broadcasts once: the weights
 /// are then a function of the rollouts alone, not of the order they arrived in.
 ///
+/// An emergency stop (`evolve stop`) pauses it: no update starts until the resume (an
+/// update in flight finishes); rollouts are still received and acknowledged.
+///
 /// The LCM handlers and all bookkeeping run on the thread that calls Run(); the update
 /// worker touches only the parameters and the optimizer, and only while an update is in
 /// flight.
@@ -39,6 +42,7 @@
 #include "evolve/stage_t.hpp"
 #include "lcmtypes/chunking.h"
 #include "lcmtypes/dedup_window.h"
+#include "lcmtypes/estop_listener.h"
 #include "lcmtypes/heartbeat_publisher.h"
 #include "lcmtypes/paced_sender.h"
 #include "lcmtypes/resend_coalescer.h"
@@ -175,6 +179,7 @@ class LearnerNode {
   std::chrono::steady_clock::time_point last_status_{};
   std::vector<std::shared_ptr<void>> subscriptions_;  // decoding ones, counting malformed messages
   long malformed_ = 0;
+  std::unique_ptr<EstopListener> estop_;  // while stopped: no update starts (ready groups wait)
   std::unique_ptr<PacedSender> sender_;  // last: stops (after sending what is queued) before the rest goes
 };
 

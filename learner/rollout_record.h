@@ -20,6 +20,7 @@ struct RolloutResult {
   bool stopped = false;  ///< the rollout's `stop` returned true
   int clamped_actions = 0;  ///< control steps whose action the safety limits changed
   bool unsafe = false;      ///< ended by a safety limit (the reason in unsafe_reason)
+  bool halted = false;      ///< abandoned by an emergency stop (RolloutOptions::halt): never a training sample
   std::string unsafe_reason;
   std::vector<std::vector<uint8_t>> frames;  ///< agentview at every step when recorded
   std::vector<int> chunk_tokens;  ///< 56 tokens per chunk executed

@@ -28,6 +28,7 @@ const Command kCommands[] = {
     {"eval", evolve::cli::Eval, "success rates of a policy on a suite's evaluation init states"},
     {"ttt-local", evolve::cli::TttLocal, "test-time training in one process (the reference loop)"},
     {"monitor", evolve::cli::Monitor, "live dashboard of a run from its LCM traffic (or a played-back log)"},
+    {"stop", evolve::cli::Stop, "emergency stop of a run: every actor halts, the run pauses; --resume goes on"},
     {"ttt", evolve::cli::Ttt, "distributed test-time training: every role its own process over LCM, evaluation before and after"},
     {"bench", evolve::cli::Bench, "benchmarks: `evolve bench sim`, `evolve bench policy`"},
     {"experiment", evolve::cli::Experiment, "the paper's experiments: `list`, `run NAME` (resumable, --slurm), `report` (docs/RESULTS.md)"},

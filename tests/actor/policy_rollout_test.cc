@@ -2,6 +2,8 @@
 // the checks on its options).
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include "actor/policy_rollout.h"
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
@@ -10,32 +12,71 @@
 namespace evolve {
 namespace {
 
-TEST(PolicyRollout, PlansAgainAfterTheExecutedSteps) {
-  std::string error;
-  auto env = SimEnv::Create(FindTask("object", 0), &error, 64);
-  ASSERT_TRUE(env) << error;
-  auto renderer = SceneRenderer::Create(env->model(), 64, &error);
-  ASSERT_TRUE(renderer) << error;
-  VlaPolicy policy(VlaPolicy::Config{64, 16});
-  nn::Vec p;
-  policy.Init(&p, 1);
-  PolicyRollout rollout(policy, *env, *renderer);
+// One object scene at 64x64 and a small random policy.
+class PolicyRolloutTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string error;
+    env_ = SimEnv::Create(FindTask("object", 0), &error, 64);
+    ASSERT_TRUE(env_) << error;
+    renderer_ = SceneRenderer::Create(env_->model(), 64, &error);
+    ASSERT_TRUE(renderer_) << error;
+    policy_.Init(&p_, 1);
+    rollout_ = std::make_unique<PolicyRollout>(policy_, *env_, *renderer_);
+  }
+  std::unique_ptr<SimEnv> env_;
+  std::unique_ptr<SceneRenderer> renderer_;
+  VlaPolicy policy_{VlaPolicy::Config{64, 16}};
+  nn::Vec p_;
+  std::unique_ptr<PolicyRollout> rollout_;
+};
+
+TEST_F(PolicyRolloutTest, PlansAgainAfterTheExecutedSteps) {
   for (int execute : {8, 3, 1}) {
-    env->Reset(InitSeed(SeedUse::kEval, 0));
+    env_->Reset(InitSeed(SeedUse::kEval, 0));
     RolloutOptions o;
     o.max_steps = 24;
     o.execute_steps = execute;
-    const RolloutResult r = rollout.Run(p.data(), o, nullptr);
+    const RolloutResult r = rollout_->Run(p_.data(), o, nullptr);
     EXPECT_EQ(r.steps, 24);
     EXPECT_EQ(r.chunk_tokens.size(), static_cast<size_t>(kTokens * ((24 + execute - 1) / execute))) << execute;
   }
   RolloutOptions bad;
   bad.max_steps = 8;
   bad.execute_steps = 0;
-  EXPECT_THROW(rollout.Run(p.data(), bad, nullptr), std::invalid_argument);
+  EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
   bad.execute_steps = 4;
   bad.record_chunks = true;  // GRPO needs every token of a chunk executed
-  EXPECT_THROW(rollout.Run(p.data(), bad, nullptr), std::invalid_argument);
+  EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
+}
+
+// An emergency stop: the halt hook is asked before every step, and the step it refuses is
+// never taken (the simulator state is the one after the last step it allowed).
+TEST_F(PolicyRolloutTest, AHaltAbandonsTheRolloutBeforeTheNextStep) {
+  // Reference: 11 steps, nothing asked.
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  RolloutOptions o;
+  o.max_steps = 11;
+  rollout_->Run(p_.data(), o, nullptr);
+  const std::vector<double> qpos_after_11(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
+  // Halted when asked the 12th time: 11 steps taken, the 12th never.
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  o.max_steps = 40;
+  int asked = 0;
+  o.halt = [&] { return ++asked == 12; };
+  const RolloutResult r = rollout_->Run(p_.data(), o, nullptr);
+  EXPECT_TRUE(r.halted);
+  EXPECT_FALSE(r.stopped);
+  EXPECT_EQ(r.steps, 11);
+  EXPECT_EQ(asked, 12);
+  const std::vector<double> qpos(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
+  EXPECT_EQ(qpos, qpos_after_11) << "the refused step moved the scene";
+  // Never halted: runs to its horizon.
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  o.halt = [] { return false; };
+  const RolloutResult full = rollout_->Run(p_.data(), o, nullptr);
+  EXPECT_FALSE(full.halted);
+  EXPECT_EQ(full.steps, 40);
 }
 
 }  // namespace

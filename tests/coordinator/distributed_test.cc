@@ -27,6 +27,8 @@
 #include "lcmtypes/chunking.h"
 #include "lcmtypes/lcm_names.h"
 #include "lcmtypes/message_auth.h"
+#include "lcmtypes/typed_subscription.h"
+#include "evolve/heartbeat_t.hpp"
 #include "lcmtypes/role_keys.h"
 #include "deploy/cli/process_group.h"
 #include "learner/nn/checkpoint.h"
@@ -184,6 +186,26 @@ class DistributedTest : public ::testing::Test {
         if (s["counters"].contains(k)) total += s["counters"][k].get<double>();
     }
     return total;
+  }
+
+  // `evolve ttt-local` (one process) on this test's config and checkpoints must end on the
+  // weights of the run in `out`, parameter for parameter.
+  void ExpectTheWeightsOfTttLocal(const std::string& out) {
+    ProcessGroup local;
+    const size_t l = local.Spawn("ttt-local",
+                                 {EVOLVE_BIN_DIR "/evolve", "ttt-local", "--suite", "object", "--policy", dir_ / "policy.ckpt",
+                                  "--critic", dir_ / "critic.ckpt", "--config", dir_ / "config.json", "--out", dir_ / "local"},
+                                 dir_ / "ttt_local.log");
+    ASSERT_TRUE(local.Wait(l, 300));
+    ASSERT_EQ(ProcessGroup::Describe(local.processes()[l]), "exit 0") << "see " << dir_ / "ttt_local.log";
+    nn::Checkpoint cd, cl;
+    std::string error;
+    ASSERT_TRUE(nn::LoadCheckpoint(dir_ / out / "policy_latest.ckpt", "", &cd, &error)) << error;
+    ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "local" / "policy_latest.ckpt", "", &cl, &error)) << error;
+    ASSERT_EQ(cd.params.size(), cl.params.size());
+    long differ = 0;
+    for (Eigen::Index i = 0; i < cd.params.size(); ++i) differ += cd.params[i] != cl.params[i];
+    EXPECT_EQ(differ, 0) << "of " << cd.params.size() << " parameters, the run in " << out << " against one process";
   }
 
   void RunWithLoss(double probability);
@@ -389,21 +411,7 @@ TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadOrTheP
   EXPECT_EQ(ra, rb);
   // And the single-process loop on the same config: the same weights, with no LCM, no
   // pool, no wire in between.
-  ProcessGroup local;
-  const size_t l = local.Spawn("ttt-local",
-                               {EVOLVE_BIN_DIR "/evolve", "ttt-local", "--suite", "object", "--policy", dir_ / "policy.ckpt",
-                                "--critic", dir_ / "critic.ckpt", "--config", dir_ / "config.json", "--out", dir_ / "local"},
-                               dir_ / "ttt_local.log");
-  ASSERT_TRUE(local.Wait(l, 240));
-  ASSERT_EQ(ProcessGroup::Describe(local.processes()[l]), "exit 0") << "see " << dir_ / "ttt_local.log";
-  nn::Checkpoint ca, cl;
-  std::string error;
-  ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "run_a" / "policy_latest.ckpt", "", &ca, &error)) << error;
-  ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "local" / "policy_latest.ckpt", "", &cl, &error)) << error;
-  ASSERT_EQ(ca.params.size(), cl.params.size());
-  long differ = 0;
-  for (Eigen::Index i = 0; i < ca.params.size(); ++i) differ += ca.params[i] != cl.params[i];
-  EXPECT_EQ(differ, 0) << "of " << ca.params.size() << " parameters, distributed against one process";
+  ExpectTheWeightsOfTttLocal("run_a");
 }
 
 TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {
@@ -437,7 +445,7 @@ TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {
 
 TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppliedTwice) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1, 2}}, {"iterations", 4}, {"max_horizon", 72},
-               {"horizon_stages", false}, {"actor_timeout_s", 2.0}});
+               {"horizon_stages", false}, {"actor_timeout_s", 2.0}, {"deadman_s", 1.0}});
   const fs::path run = dir_ / "run";
   fs::create_directories(run / "logs");
   auto args = [&](const std::string& exe, std::vector<std::string> extra) { return RoleArgs(exe, extra); };
@@ -458,7 +466,10 @@ TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppli
   g.Signal(learner, SIGKILL);
   const size_t killed_learner = learner;
   ASSERT_TRUE(g.Wait(learner, 5));
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  // The actors' dead-man timer (deadman_s 1) halts them while no learner is heard.
+  for (int i = 0; i < 2; ++i)
+    EXPECT_TRUE(WaitForText(run / ("logs/actor" + std::to_string(i) + ".log"), "dead-man: no word from the learner", 10))
+        << "actor " << i << " did not halt without its learner";
   learner = g.Spawn("learner-restarted", learner_args, run / "logs/learner_restarted.log");
   ASSERT_TRUE(g.Wait(coordinator, 240)) << "the run did not finish after the restart";
   EXPECT_EQ(ProcessGroup::Describe(g.processes()[coordinator]), "exit 0");
@@ -471,6 +482,8 @@ TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppli
   // every actor on the restarted learner's final weights.
   RecordExits(g, run, {killed_learner});
   CheckRun(4, 3, 2);
+  for (int i = 0; i < 2; ++i)
+    EXPECT_NE(TextOf(run / ("logs/actor" + std::to_string(i) + ".log")).find("heard again; going on"), std::string::npos);
 }
 
 TEST_F(DistributedTest, ActorsKilledEveryFewSecondsAndReplacedLoseNothing) {
@@ -520,6 +533,96 @@ TEST_F(DistributedTest, ActorsKilledEveryFewSecondsAndReplacedLoseNothing) {
   std::printf("%d actors killed, %d jobs reissued\n", killed, state["jobs_reissued"].get<int>());
   RecordExits(g, run, killed_ids);
   CheckRun(4, 3, 1);
+}
+
+// The run's processes' latest heartbeat states, heard on the run's network by this test.
+class StateWatch {
+ public:
+  StateWatch(const std::string& url, const std::string& run_id)
+      : lcm_(url), sub_(&lcm_, RunChannel(run_id, "HEARTBEAT"), [this](const heartbeat_t& h) { states_[h.sender] = {h.role, h.state}; },
+                        nullptr, RunScope{run_id}) {}
+  // Waits until at least `n` processes of `role` report `state` in heartbeats sent from
+  // now on (what queued before is read and forgotten); false after `timeout_s`.
+  bool WaitFor(const std::string& role, const std::string& state, size_t n, double timeout_s) {
+    while (lcm_.handleTimeout(0) > 0) {
+    }
+    states_.clear();
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < deadline) {
+      lcm_.handleTimeout(20);
+      size_t k = 0;
+      for (const auto& [id, rs] : states_) k += rs.first == role && rs.second == state;
+      if (k >= n) return true;
+    }
+    return false;
+  }
+
+ private:
+  lcm::LCM lcm_;
+  std::map<std::string, std::pair<std::string, std::string>> states_;  // sender -> (role, state)
+  TypedSubscription<heartbeat_t> sub_;
+};
+
+// Issue 18 §3: `evolve stop` halts every actor mid-rollout (the rollout abandoned, never
+// sent), pauses the coordinator and the learner, and after `--resume` the run finishes with
+// no group lost, on the very weights the single-process loop reaches on the same config:
+// an abandoned rollout runs again from its start and comes out the same. A stop without
+// the run key is dropped by every process and obeyed by none.
+TEST_F(DistributedTest, AnEmergencyStopHaltsEveryActorMidRolloutAndTheResumedRunLosesNothing) {
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1, 2}}, {"iterations", 3}, {"max_horizon", 160},
+               {"horizon_stages", false}});
+  StateWatch watch(Url(), run_id_);
+  ProcessGroup g;
+  const size_t ttt = g.Spawn("ttt", TttArgs(3, 2), dir_ / "ttt.log");
+  const fs::path run = dir_ / "run";
+  ASSERT_TRUE(FirstIterationEnds(g, ttt, run / "metrics.jsonl", 180)) << "the run ended early, see " << dir_ / "ttt.log";
+  auto stop = [&](const std::vector<std::string>& extra, const std::string& log) {
+    std::vector<std::string> a = {EVOLVE_BIN_DIR "/evolve", "stop", "--run-id", run_id_, "--lcm-url", Url()};
+    a.insert(a.end(), extra.begin(), extra.end());
+    ProcessGroup s;
+    const size_t k = s.Spawn("stop", a, dir_ / log);
+    EXPECT_TRUE(s.Wait(k, 60));
+    return ProcessGroup::Describe(s.processes()[k]);
+  };
+  // Without the key: heard by nobody (every process drops it), so nobody acknowledges.
+  ASSERT_TRUE(watch.WaitFor("actor", "busy", 2, 60)) << "no actor got busy";
+  EXPECT_EQ(stop({"--insecure", "--timeout", "1.5", "--discover", "1", "--json", dir_ / "forged.json"}, "forged.log"),
+            "exit 1");
+  EXPECT_EQ(Read(dir_ / "forged.json")["unacknowledged"].size(), 5u) << TextOf(dir_ / "forged.log");
+  // With the run's key, while actors are mid-rollout.
+  ASSERT_TRUE(watch.WaitFor("actor", "busy", 2, 60)) << "no actor got busy";
+  ASSERT_EQ(stop({"--run-dir", run.string(), "--reason", "test", "--json", dir_ / "stop.json"}, "stop.log"), "exit 0")
+      << TextOf(dir_ / "stop.log");
+  const json st = Read(dir_ / "stop.json");
+  EXPECT_EQ(st["actors"].get<int>(), 3) << st.dump();
+  EXPECT_TRUE(st["unacknowledged"].empty()) << st.dump();
+  // A timed bound far above the benchmark's (a halt is checked before every simulator step):
+  // an actor that finished its rollout first would take a whole rollout.
+  EXPECT_LT(st["halted_ms_max"].get<double>(), 1000) << st.dump();
+  std::fprintf(stderr, "stop: actors halted p50 %.1f ms, max %.1f ms\n", st["halted_ms_p50"].get<double>(),
+               st["halted_ms_max"].get<double>());
+  EXPECT_TRUE(watch.WaitFor("actor", "estop", 3, 5));
+  EXPECT_TRUE(watch.WaitFor("learner", "paused", 1, 5));
+  EXPECT_TRUE(watch.WaitFor("coordinator", "paused", 1, 5));
+  // Nothing moves while stopped: no rollout reaches the learner.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const int before = LinesOf(run / "rollouts.jsonl");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  EXPECT_EQ(LinesOf(run / "rollouts.jsonl"), before) << "a rollout arrived during the stop";
+  ASSERT_EQ(stop({"--resume", "--run-dir", run.string(), "--json", dir_ / "resume.json"}, "resume.log"), "exit 0")
+      << TextOf(dir_ / "resume.log");
+  ASSERT_TRUE(g.Wait(ttt, 300)) << "the run did not finish after the resume";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  CheckRun(3, 3, 3);
+  const auto c = SummedCounters();
+  EXPECT_GE(c.at("actor.rollouts_halted"), 1) << "no actor was mid-rollout at the stop";
+  EXPECT_EQ(c.at("actor.estop_changes"), 3 * 2) << "each actor obeyed one stop and one resume, not the forged one";
+  EXPECT_GE(c.at("actor.dropped_unauthenticated"), 3) << "the forged stop was dropped";
+  for (const auto& e : fs::directory_iterator(run / "logs"))
+    if (e.path().filename().string().rfind("actor", 0) == 0)
+      EXPECT_NE(TextOf(e.path()).find("EMERGENCY STOP by stop-"), std::string::npos) << e.path();
+  // The same weights as the single-process loop: the abandoned rollouts ran again, the same.
+  ExpectTheWeightsOfTttLocal("run");
 }
 
 TEST_F(DistributedTest, ACoordinatorKilledAndRestartedResumesWithNoGroupLostOrCountedTwice) {

@@ -67,6 +67,11 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   EXPECT_NE(e.find("retransmit_max_s"), std::string::npos) << e;
   e = ErrorOf(R"({"synchronous": false, "groups_per_step": 0})");
   EXPECT_NE(e.find("groups_per_step 0 needs a synchronous run"), std::string::npos) << e;
+  e = ErrorOf(R"({"deadman_s": 0.5})");  // below 4 status periods of 0.25 s: it would fire in a healthy run
+  EXPECT_NE(e.find("deadman_s must be 0 (off) or at least 4 status periods (1 s"), std::string::npos) << e;
+  EXPECT_NE(e.find("got 0.5"), std::string::npos) << e;
+  EXPECT_EQ(ErrorOf(R"({"deadman_s": 0})"), "");
+  EXPECT_EQ(ErrorOf(R"({"deadman_s": 1})"), "");
   e = ErrorOf(R"({"synchronous": "yes"})");
   EXPECT_NE(e.find("'synchronous'"), std::string::npos) << e;
   EXPECT_NE(ErrorOf("[1, 2]").find("JSON object"), std::string::npos);
