@@ -7,12 +7,14 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${EVOLVE_BUILD_DIR:-$here/build}"
 
+# default-jre: lcm-spy's window (the headless JRE has no AWT); xvfb and tesseract-ocr: the
+# test that opens it on a virtual display and reads its field view.
 packages=(build-essential cmake pkg-config
   liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev
   libmujoco-dev libqhull-dev libeigen3-dev libopencv-dev libsodium-dev
   libegl-dev libegl-mesa0 libgl-dev libgl1-mesa-dri
   libhdf5-dev nlohmann-json3-dev
-  libgtest-dev libbenchmark-dev default-jdk-headless
+  libgtest-dev libbenchmark-dev default-jdk-headless default-jre xvfb tesseract-ocr
   iproute2 iptables clang gnuplot-nox
   slurmctld slurmd slurm-client munge)
 

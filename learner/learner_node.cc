@@ -5,6 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "evolve/ack_t.hpp"
 #include "evolve/rollout_t.hpp"
@@ -14,6 +15,7 @@
 #include "lcmtypes/typed_subscription.h"
 #include "actor/sim/init_states.h"
 #include "learner/grpo_update.h"
+#include "learner/nn/atomic_file.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/rollout_codec.h"
 #include "learner/weights_payload.h"
@@ -240,7 +242,7 @@ void LearnerNode::StartSynchronousUpdate() {
     // Dropped: at the last refill that resolves the slot, which the checkpoint remembers
     // (a restarted learner must not wait for it) before the coordinator hears of it.
     if (attempt >= options_.refills) sync_resolved_[task] = -1;
-    WriteCheckpoint();
+    WriteState();  // small: the weights did not change
     PublishStatus();
   }
   if (update_.valid()) return;
@@ -252,7 +254,7 @@ void LearnerNode::StartSynchronousUpdate() {
   if (used.empty()) {  // every slot dropped: nothing to learn this iteration
     ++sync_iteration_;
     sync_resolved_.clear();
-    WriteCheckpoint();
+    WriteState();
     PublishStatus();
     return;
   }
@@ -379,9 +381,7 @@ void LearnerNode::PublishStatus() {
   last_status_ = Clock::now();
 }
 
-void LearnerNode::WriteCheckpoint() {
-  if (options_.out_dir.empty()) return;
-  auto t = times_.Measure("checkpoint");
+nlohmann::json LearnerNode::StateJson() const {
   nlohmann::json done = nlohmann::json::array();
   for (const Done& d : done_)
     done.push_back({d.group, d.used, d.reward_sum, d.rollouts, d.critic_calls, d.version});
@@ -398,18 +398,36 @@ void LearnerNode::WriteCheckpoint() {
   std::vector<int> dropped;
   for (const auto& [task, group] : sync_resolved_)
     if (group < 0) dropped.push_back(task);
-  nlohmann::json meta = {{"kind", "policy"},
-                         {"run_id", options_.run_id},
-                         {"weight_version", version_},
-                         {"updates", adam_.steps()},
-                         {"learner_state", {{"done", done}, {"accepted_jobs", accepted}, {"rollouts_accepted", static_cast<long>(accepted.size())},
-                                            {"sync_iteration", sync_iteration_}, {"sync_dropped", dropped}}}};
+  return {{"done", done}, {"accepted_jobs", accepted}, {"rollouts_accepted", static_cast<long>(accepted.size())},
+          {"sync_iteration", sync_iteration_}, {"sync_dropped", dropped}};
+}
+
+void LearnerNode::WriteState() {
+  if (options_.out_dir.empty()) return;
+  auto t = times_.Measure("checkpoint");
+  const nlohmann::json j = {{"run_id", options_.run_id}, {"weight_version", version_}, {"learner_state", StateJson()}};
   std::string error;
-  // One file, written to a temporary name and renamed: a reader (or a restarted learner)
-  // never sees half of it, nor weights without the state that produced them.
-  if (!nn::SaveCheckpoint(options_.out_dir + "/policy_latest.ckpt",
-                          {policy_.architecture(), params_, {adam_.State()}, meta.dump()}, &error))
-    std::fprintf(stderr, "%s: checkpoint not written: %s\n", options_.sender.c_str(), error.c_str());
+  if (!nn::AtomicWriteFile(options_.out_dir + "/learner_state.json", j.dump() + "\n", &error))
+    std::fprintf(stderr, "%s: learner state not written: %s\n", options_.sender.c_str(), error.c_str());
+}
+
+void LearnerNode::WriteCheckpoint() {
+  if (options_.out_dir.empty()) return;
+  {
+    auto t = times_.Measure("checkpoint");
+    nlohmann::json meta = {{"kind", "policy"},
+                           {"run_id", options_.run_id},
+                           {"weight_version", version_},
+                           {"updates", adam_.steps()},
+                           {"learner_state", StateJson()}};
+    std::string error;
+    // One file, written to a temporary name and renamed: a reader (or a restarted learner)
+    // never sees half of it, nor weights without the state that produced them.
+    if (!nn::SaveCheckpoint(options_.out_dir + "/policy_latest.ckpt",
+                            {policy_.architecture(), params_, {adam_.State()}, meta.dump()}, &error))
+      std::fprintf(stderr, "%s: checkpoint not written: %s\n", options_.sender.c_str(), error.c_str());
+  }
+  WriteState();  // the same state: an older learner_state.json must not outlive these weights
 }
 
 bool LearnerNode::Resume(std::string* error) {
@@ -434,7 +452,18 @@ bool LearnerNode::Resume(std::string* error) {
   params_ = ckpt.params;
   adam_.SetState(ckpt.extra[0]);
   version_ = meta["weight_version"].get<int64_t>();
-  const auto& st = meta["learner_state"];
+  // Between updates the state moves on without new weights (groups dropped, slots
+  // resolved): learner_state.json holds the newest state for these weights.
+  nlohmann::json side;
+  {
+    std::ifstream f(options_.out_dir + "/learner_state.json");
+    std::stringstream text;
+    text << f.rdbuf();
+    side = nlohmann::json::parse(text.str(), nullptr, false);
+  }
+  const bool fresh = side.is_object() && side.value("run_id", "") == options_.run_id &&
+                     side.value("weight_version", int64_t{-1}) == version_ && side.contains("learner_state");
+  const auto& st = fresh ? side["learner_state"] : meta["learner_state"];
   done_.clear();
   for (const auto& d : st["done"])
     done_.push_back({d[0].get<int64_t>(), d[1].get<bool>(), d[2].get<double>(), d[3].get<int>(), d[4].get<int>(),

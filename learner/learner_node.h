@@ -24,6 +24,7 @@
 /// flight.
 
 #include <lcm/lcm-cpp.hpp>
+#include <nlohmann/json.hpp>
 
 #include <memory>
 
@@ -143,7 +144,14 @@ class LearnerNode {
   void Broadcast();
   void ServeResends();
   void PublishStatus();
+  /// policy_latest.ckpt (weights, optimizer, and the state below), then learner_state.json.
   void WriteCheckpoint();
+  /// learner_state.json alone (atomic, a few kB): what changes between updates (groups
+  /// dropped, slots resolved), for a restarted learner at the same weight version.
+  void WriteState();
+  /// Finished groups, accepted jobs (of closed groups), the synchronous iteration and its
+  /// slots resolved by a drop.
+  nlohmann::json StateJson() const;
 
   lcm::LCM* lcm_;
   const VlaPolicy& policy_;

@@ -95,7 +95,11 @@ add_custom_target(decode_run_java ALL DEPENDS ${decode_run_classes}/DecodeRun.cl
 add_dependencies(distributed_test decode_run_java)
 target_compile_definitions(distributed_test PRIVATE
   EVOLVE_JAVA_CLASSPATH="${LCM_JAR}:${CMAKE_BINARY_DIR}/evolve_lcmtypes.jar:${decode_run_classes}"
-  EVOLVE_JAVA="${Java_JAVA_EXECUTABLE}")
+  EVOLVE_JAVA="${Java_JAVA_EXECUTABLE}"
+  EVOLVE_LCM_SPY="${CMAKE_SOURCE_DIR}/deploy/lcm-spy"
+  EVOLVE_BUILD_DIR="${CMAKE_BINARY_DIR}"
+  EVOLVE_FIGURES_OUT="${CMAKE_CURRENT_BINARY_DIR}/figures")
+add_dependencies(distributed_test evolve_spy_capture)
 
 # The lcmtypes decoders under libFuzzer (clang) for a bounded time.
 find_program(CLANGXX clang++)

@@ -484,6 +484,11 @@ TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppli
   CheckRun(4, 3, 2);
   for (int i = 0; i < 2; ++i)
     EXPECT_NE(TextOf(run / ("logs/actor" + std::to_string(i) + ".log")).find("heard again; going on"), std::string::npos);
+  // The small state file (written on every drop instead of the whole checkpoint) goes with
+  // the final weights.
+  const json side = Read(run / "learner_state.json");
+  EXPECT_EQ(side["weight_version"], Read(run / "run_state.json")["weight_version"]);
+  EXPECT_EQ(side["run_id"], run_id_);
 }
 
 TEST_F(DistributedTest, ActorsKilledEveryFewSecondsAndReplacedLoseNothing) {
@@ -1048,6 +1053,81 @@ TEST_F(DistributedTest, JavaTypesDecodeEveryChannelOfALiveRun) {
     EXPECT_EQ(counts[ch].first, counts[ch].second) << ch << ": some messages did not decode in Java";
   }
   for (const auto& [ch, c] : counts) EXPECT_EQ(c.first, c.second) << ch;
+}
+
+// Issue 18 §1: deploy/lcm-spy in a real window (an X server of the test's own, Xvfb) on a
+// live run: the window's channel table lists every channel of the run with its decoded
+// type, messages and none undecodable, the periodic ones at a non-zero rate; the field view
+// of a heartbeat is readable (OCR of its screenshot finds the field names). The screenshots
+// are left in build/tests/figures/ (docs/figures/lcm_spy*.png come from there).
+TEST_F(DistributedTest, LcmSpyShowsEveryChannelOfALiveRunInARealWindow) {
+  ASSERT_TRUE(Sh("command -v Xvfb && command -v tesseract")) << "Xvfb or tesseract missing: run deploy/setup.sh";
+  const std::string display = ":" + std::to_string(200 + getpid() % 500);
+  ProcessGroup x;
+  x.Spawn("xvfb", {"/usr/bin/Xvfb", display, "-screen", "0", "1280x900x24", "-nolisten", "tcp"}, dir_ / "xvfb.log");
+  const std::string socket = "/tmp/.X11-unix/X" + display.substr(1);
+  for (int i = 0; i < 100 && !fs::exists(socket); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_TRUE(fs::exists(socket)) << "Xvfb did not start, see " << dir_ / "xvfb.log";
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 4}, {"max_horizon", 96}, {"horizon_stages", false}});
+  ProcessGroup g;
+  const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
+  ASSERT_TRUE(FirstIterationEnds(g, ttt, dir_ / "run" / "metrics.jsonl", 180)) << "see " << dir_ / "ttt.log";
+  const fs::path cap = dir_ / "spy";
+  ProcessGroup spy;
+  const size_t s = spy.Spawn("lcm-spy",
+                             {"/usr/bin/env", "DISPLAY=" + display, "EVOLVE_BUILD_DIR=" EVOLVE_BUILD_DIR, EVOLVE_LCM_SPY,
+                              "--lcm-url", Url(), "--capture", cap.string(), "--after", "6", "--fields", "HEARTBEAT"},
+                             dir_ / "spy.log");
+  ASSERT_TRUE(spy.Wait(s, 90));
+  ASSERT_EQ(ProcessGroup::Describe(spy.processes()[s]), "exit 0") << TextOf(dir_ / "spy.log");
+  ASSERT_TRUE(g.Wait(ttt, 240));
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  // The table, as the window held it.
+  std::ifstream f(cap / "channels.tsv");
+  std::string header;
+  ASSERT_TRUE(std::getline(f, header)) << "no channel table";
+  std::vector<std::string> cols;
+  {
+    std::istringstream in(header);
+    for (std::string c; std::getline(in, c, '\t');) cols.push_back(c);
+  }
+  auto col = [&](const std::string& name) { return std::find(cols.begin(), cols.end(), name) - cols.begin(); };
+  ASSERT_LT(col("Hz"), static_cast<long>(cols.size())) << header;
+  std::map<std::string, std::vector<std::string>> rows;
+  for (std::string line; std::getline(f, line);) {
+    std::vector<std::string> cells;
+    std::istringstream in(line);
+    for (std::string c; std::getline(in, c, '\t');) cells.push_back(c);
+    if (!cells.empty()) rows[cells[0]] = cells;
+  }
+  std::string run = run_id_;
+  for (auto& c : run) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  const std::map<std::string, std::string> types = {
+      {"JOB", "job_t"},         {"ACK", "ack_t"},         {"ROLLOUT", "chunk_t"},         {"WEIGHTS", "chunk_t"},
+      {"STATUS", "learner_status_t"}, {"STAGE", "stage_t"}, {"HEARTBEAT", "heartbeat_t"},
+      {"CRITIC_REQ", "critic_request_t"}, {"CRITIC_REP", "critic_reply_t"}};
+  for (const auto& [noun, type] : types) {
+    const std::string ch = "EVOLVE_" + run + "_" + noun;
+    ASSERT_TRUE(rows.count(ch)) << ch << " is not in lcm-spy's table";
+    const auto& r = rows[ch];
+    ASSERT_EQ(r.size(), cols.size()) << ch;
+    EXPECT_NE(r[col("Type")].find(type), std::string::npos) << ch << " shown as type '" << r[col("Type")] << "'";
+    EXPECT_GT(std::stod(r[col("Num Msgs")]), 0) << ch;
+    EXPECT_EQ(r[col("Undecodable")], "0") << ch;
+    if (noun == "HEARTBEAT" || noun == "STATUS" || noun == "STAGE")  // periodic: a rate at any moment
+      EXPECT_GT(std::stod(r[col("Hz")]), 0) << ch;
+  }
+  // The field view of a heartbeat, read back from the display by OCR.
+  ASSERT_TRUE(fs::exists(cap / "fields_HEARTBEAT.png"));
+  ASSERT_TRUE(Sh("tesseract " + (cap / "fields_HEARTBEAT.png").string() + " " + (dir_ / "ocr").string()));
+  const std::string ocr = TextOf(dir_ / "ocr.txt");
+  for (const char* field : {"weight_version", "counter_names", "state"})
+    EXPECT_NE(ocr.find(field), std::string::npos) << field << " not read in the field view:\n" << ocr;
+  fs::create_directories(EVOLVE_FIGURES_OUT);
+  fs::copy_file(cap / "spy.png", fs::path(EVOLVE_FIGURES_OUT) / "lcm_spy.png", fs::copy_options::overwrite_existing);
+  fs::copy_file(cap / "fields_HEARTBEAT.png", fs::path(EVOLVE_FIGURES_OUT) / "lcm_spy_heartbeat.png",
+                fs::copy_options::overwrite_existing);
+  x.StopAll();
 }
 
 TEST_F(DistributedTest, WithASharedKeyAStrangerCannotInjectWeightsJobsOrRewards) {
