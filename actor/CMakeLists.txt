@@ -15,9 +15,10 @@ target_include_directories(evolve_validation PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_validation PUBLIC evolve_rollout)
 
 # evolve-actor: the actor process of a distributed run.
-add_library(evolve_actor actor_node.cc job_check.cc)
+add_library(evolve_actor actor_node.cc job_check.cc frame_publisher.cc)
 target_include_directories(evolve_actor PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(evolve_actor PUBLIC evolve_rollout evolve_critic_pool evolve_wire evolve_lcm)
+target_link_libraries(evolve_actor PUBLIC evolve_rollout evolve_critic_pool evolve_wire evolve_lcm PRIVATE opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(evolve_actor PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_executable(evolve-actor actor_main.cc)
 target_link_libraries(evolve-actor PRIVATE evolve_cpu_check evolve_actor evolve_role)
 set_target_properties(evolve-actor PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -32,7 +32,8 @@ ActorNode::ActorNode(lcm::LCM* lcm, ActorNodeOptions options)
       heartbeat_(lcm, options_.run_id, "actor", options_.sender, options_.heartbeat_period_s),
       critic_(lcm, options_.run_id, options_.sender),
       retransmit_(options_.retransmit),
-      estop_(lcm, options_.run_id, options_.sender, &malformed_, &foreign_) {
+      estop_(lcm, options_.run_id, options_.sender, &malformed_, &foreign_),
+      frames_(lcm, options_.run_id, options_.sender, options_.frames_hz) {
   critic_.set_interrupt([this] { return Halted(); }, "the actor is halted");
   subscriptions_.push_back(std::make_shared<TypedSubscription<job_t>>(
       lcm_, RunChannel(options_.run_id, "JOB"), [this](const job_t& m) { OnJob(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
@@ -53,6 +54,7 @@ std::map<std::string, double> ActorNode::Counters() const {
           {"rollouts_halted", double(rollouts_halted_)},
           {"estop_changes", double(estop_.changes())},
           {"deadman_halts", double(deadman_halts_)},
+          {"frames_published", double(frames_.published())},
           {"jobs_queued", double(jobs_.size())},
           {"jobs_duplicate", double(jobs_duplicate_)},
           {"jobs_refused", double(jobs_refused_)},
@@ -270,6 +272,10 @@ void ActorNode::RunJob(const job_t& job) {
   ro.commit_final = options_.commit_final;
   ro.times = &times_;
   ro.limits = options_.safety_limits ? &scene.env->task().limits : nullptr;
+  if (options_.frames_hz > 0)
+    ro.on_frame = [&](int step, const uint8_t* rgb, int size, double progress) {
+      frames_.Maybe(job.suite, job.task, job.job_id, step, rgb, size, progress);
+    };
   ro.halt = [this] {
     while (lcm_->handleTimeout(0) > 0) {
     }

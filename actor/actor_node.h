@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "lcmtypes/time_shares.h"
+#include "actor/frame_publisher.h"
 #include "actor/job_check.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/sim_env.h"
@@ -68,6 +69,7 @@ struct ActorNodeOptions {
   /// TttConfig::deadman_s: once heard from, the learner or the coordinator silent for this
   /// long halts the actor (as an emergency stop does) until both are heard again; 0: off.
   double deadman_s = 0;
+  double frames_hz = 0;  ///< TttConfig::frames_hz: camera frames published per second (frame_t), 0 none
 };
 
 class ActorNode {
@@ -139,6 +141,7 @@ class ActorNode {
   long malformed_ = 0;
   long actions_clamped_ = 0, rollouts_unsafe_ = 0;  // safety limits (issue 18 §4)
   EstopListener estop_;
+  FramePublisher frames_;
   std::chrono::steady_clock::time_point learner_heard_{}, coordinator_heard_{};  // epoch: not yet
   bool deadman_ = false;
   long rollouts_halted_ = 0, deadman_halts_ = 0;

@@ -38,11 +38,12 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
   ro.limits = o.limits;
   ro.halt = o.halt;
   if (oracle) {
-    ro.on_chunk = [&](int, const uint8_t*, const uint8_t*, int) {
+    ro.on_chunk = [&](int t, const uint8_t* a, const uint8_t*, int S) {
       if (service) {
-        auto t = MeasureIf(o.times, "lcm");
+        auto m = MeasureIf(o.times, "lcm");
         service();
       }
+      if (o.on_frame) o.on_frame(t, a, S, -1.0);
       return success = TaskSucceeded(env);
     };
   } else {
@@ -51,6 +52,7 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
         auto m = MeasureIf(o.times, "lcm");
         service();
       }
+      if (o.on_frame) o.on_frame(t, a, S, estimator->latest());
       auto& f = frames[t];
       f.resize(2 * half);
       {

@@ -39,6 +39,10 @@ struct ScoredRolloutOptions {
   /// RolloutOptions::halt (an emergency stop); a halted rollout is abandoned: its
   /// result.halted is set and its reward means nothing.
   std::function<bool()> halt;
+  /// When set: called at every chunk boundary with the step count, the agentview frame just
+  /// rendered (size x size x 3, RGB, upright) and the critic's latest progress estimate in
+  /// [0, 1] (-1 in oracle mode); for watching a run (frame_t), never for the reward.
+  std::function<void(int step, const uint8_t* agentview, int size, double progress)> on_frame;
 };
 
 /// The critic's answers c in [-100, 100] for frame pairs; each frame is agentview

@@ -124,6 +124,7 @@ const std::map<std::string, Field>& Fields() {
     f["max_staleness"] = Number(&TttConfig::max_staleness, 0, 1000);
     f["actor_timeout_s"] = Number(&TttConfig::actor_timeout_s, 0.1, 3600);
     f["deadman_s"] = Number(&TttConfig::deadman_s, 0, 3600);
+    f["frames_hz"] = Number(&TttConfig::frames_hz, 0, 30);
     f["job_timeout_s"] = Number(&TttConfig::job_timeout_s, 1, 86400);
     f["jobs_per_actor"] = Number(&TttConfig::jobs_per_actor, 1, 16);
     f["chunk_bytes"] = Number(&TttConfig::chunk_bytes, 1024, 65000);

@@ -67,6 +67,9 @@ struct TttConfig {
   /// coordinator for this long halts (abandons its rollout, runs no job) until both are
   /// heard again (issue 18 §3); 0 turns it off.
   double deadman_s = 10.0;
+  /// Camera frames each actor publishes per second for watching (frame_t on
+  /// EVOLVE_<RUN>_FRAME, shown by `evolve monitor --http` and lcm-spy); 0: none.
+  double frames_hz = 0;
   double job_timeout_s = 60.0;   ///< a job unfinished for this long is issued again
   int jobs_per_actor = 2;        ///< jobs an actor holds at once (one running, the rest queued)
   // Delivery and liveness.

@@ -8,13 +8,14 @@ here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${EVOLVE_BUILD_DIR:-$here/build}"
 
 # default-jre: lcm-spy's window (the headless JRE has no AWT); xvfb and tesseract-ocr: the
-# test that opens it on a virtual display and reads its field view.
+# test that opens it on a virtual display and reads its field view; chromium: the test that
+# loads `evolve monitor --http` in a real browser.
 packages=(build-essential cmake pkg-config
   liblcm-dev liblcm-bin liblcm-java libjchart2d-java libglib2.0-dev
   libmujoco-dev libqhull-dev libeigen3-dev libopencv-dev libsodium-dev
   libegl-dev libegl-mesa0 libgl-dev libgl1-mesa-dri
-  libhdf5-dev nlohmann-json3-dev
-  libgtest-dev libbenchmark-dev default-jdk-headless default-jre xvfb tesseract-ocr
+  libhdf5-dev nlohmann-json3-dev libcpp-httplib-dev
+  libgtest-dev libbenchmark-dev default-jdk-headless default-jre xvfb tesseract-ocr chromium
   iproute2 iptables clang gnuplot-nox
   slurmctld slurmd slurm-client munge)
 

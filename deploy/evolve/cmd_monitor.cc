@@ -9,6 +9,7 @@
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 #include "learner/nn/atomic_file.h"
+#include "deploy/evolve/dashboard_server.h"
 #include "deploy/evolve/run_monitor.h"
 #include "lcmtypes/lcm_names.h"
 
@@ -17,7 +18,7 @@ namespace evolve::cli {
 int Monitor(int argc, char** argv) {
   const std::string prog = "evolve monitor";
   FlagParser flags(prog,
-                   "A live dashboard of a run from its LCM traffic: every process (role, host, pid, state, last "
+                   "A live dashboard of a run from its LCM traffic (in the terminal; with --http also in a browser): every process (role, host, pid, state, last "
                    "heartbeat, throughput), iteration, stage, horizon, weight version, reward; silent processes "
                    "marked. Works from any machine on the network, or on a log played back with lcm-logplayer.");
   flags.Add("run-id", "", "run to watch (default: every run heard)");
@@ -26,6 +27,8 @@ int Monitor(int argc, char** argv) {
   flags.Add("refresh", "1", "seconds between redraws, [0.1, 60]");
   flags.Add("duration", "0", "stop after this many seconds and print the last view (0: until Ctrl-C)");
   flags.Add("json", "", "write the last view as JSON to this file when stopping");
+  flags.Add("http", "", "also serve the dashboard in a browser on this port (http://BIND:PORT/)");
+  flags.Add("bind", "127.0.0.1", "address the --http server listens on (0.0.0.0: every interface)");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string run_id = flags.Get("run-id");
   if (!run_id.empty()) {
@@ -43,6 +46,13 @@ int Monitor(int argc, char** argv) {
   lcm::LCM lcm(url);
   if (!lcm.good()) throw std::runtime_error("LCM did not start on '" + url + "'");
   RunMonitor monitor(&lcm, run_id, flags.GetDouble("silent-after", 0.1, 3600));
+  DashboardServer dashboard(&monitor);
+  if (flags.Has("http")) {
+    const int port = static_cast<int>(flags.GetInt("http", 1, 65535));
+    const std::string error = dashboard.Start(flags.Get("bind"), port);
+    if (!error.empty()) throw std::runtime_error(prog + ": --http: " + error);
+    std::fprintf(stderr, "evolve monitor: dashboard on http://%s:%d/\n", flags.Get("bind").c_str(), port);
+  }
   InstallStopSignals();
   // Subscribed from here on: the line a script (or a test) can wait for.
   std::fprintf(stderr, "evolve monitor: listening for %s on %s\n", run_id.empty() ? "every run" : ("run " + run_id).c_str(),

@@ -63,6 +63,7 @@ int Ttt(int argc, char** argv) {
   flags.Add("actors", "3", "actor processes, [1, 64]");
   flags.Add("critics", "2", "critic worker processes, [1, 16] (0 with --reward oracle)");
   flags.Add("iterations", "", "TTT iterations (default: the configuration's)");
+  flags.Add("frames", "", "camera frames per second each actor publishes for `evolve monitor --http` (default: the configuration's, 0)");
   flags.Add("reward", "", "interval, vanilla, uniform-K, binary, or oracle (a baseline only) (default: the configuration's)");
   flags.Add("tasks", "", "task indices, 'all' or e.g. 0,3,7 (default: the configuration's)");
   flags.Add("config", "", "run configuration, JSON (see evolve-coordinator --print-config)");
@@ -88,6 +89,7 @@ int Ttt(int argc, char** argv) {
   if (flags.Has("suite")) c.suite = SuiteFlag(flags, prog).name;
   if (flags.Has("iterations")) c.iterations = static_cast<int>(flags.GetInt("iterations", 1, 100000));
   if (flags.Has("reward")) c.reward = flags.Get("reward");
+  if (flags.Has("frames")) c.frames_hz = flags.GetDouble("frames", 0, 30);
   if (flags.Has("tasks")) {
     c.tasks = TaskList(flags.Get("tasks"), FindSuite(c.suite), prog);
     if (static_cast<int>(c.tasks.size()) == static_cast<int>(FindSuite(c.suite).tasks.size())) c.tasks.clear();

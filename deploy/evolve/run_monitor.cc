@@ -39,6 +39,31 @@ RunMonitor::RunMonitor(lcm::LCM* lcm, std::string run_id, double silent_after_s)
   subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
       lcm, channel("STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_,
       RunScope{run_id_, nullptr}));
+  subscriptions_.push_back(std::make_shared<TypedSubscription<frame_t>>(
+      lcm, channel("FRAME"), [this](const frame_t& m) { OnFrame(m); }, &malformed_, RunScope{run_id_, nullptr}));
+}
+
+long RunMonitor::messages() const {
+  std::lock_guard<std::mutex> l(mu_);
+  return messages_;
+}
+
+void RunMonitor::OnFrame(const frame_t& m) {
+  std::lock_guard<std::mutex> l(mu_);
+  Seen(m.utime);
+  if (m.format != "jpeg" || m.size != static_cast<int32_t>(m.data.size())) return;
+  frame_t& f = runs_[m.run_id].frames[m.sender];
+  if (m.utime >= f.utime) f = m;
+}
+
+bool RunMonitor::Frame(const std::string& run_id, const std::string& sender, std::string* jpeg) const {
+  std::lock_guard<std::mutex> l(mu_);
+  auto r = runs_.find(run_id);
+  if (r == runs_.end()) return false;
+  auto f = r->second.frames.find(sender);
+  if (f == r->second.frames.end()) return false;
+  jpeg->assign(f->second.data.begin(), f->second.data.end());
+  return true;
 }
 
 void RunMonitor::Seen(int64_t utime) {
@@ -47,6 +72,7 @@ void RunMonitor::Seen(int64_t utime) {
 }
 
 void RunMonitor::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* m) {
+  std::lock_guard<std::mutex> l(mu_);
   Seen(m->utime);
   Process& p = runs_[m->run_id].processes[m->sender];
   if (p.first_utime == 0) {
@@ -57,20 +83,39 @@ void RunMonitor::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, cons
 }
 
 void RunMonitor::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
+  std::lock_guard<std::mutex> l(mu_);
   Seen(m->utime);
   Run& r = runs_[m->run_id];
+  if (!r.iteration_start.count(m->iteration)) r.iteration_start[m->iteration] = m->utime;
   if (!r.has_stage || m->utime >= r.stage.utime) r.stage = *m;
   r.has_stage = true;
 }
 
 void RunMonitor::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m) {
+  std::lock_guard<std::mutex> l(mu_);
   Seen(m->utime);
   Run& r = runs_[m->run_id];
+  // Groups finished since the last status count towards the iteration the stage says now.
+  const int it = r.has_stage ? std::min(r.stage.iteration, r.stage.done ? r.stage.iteration - 1 : r.stage.iteration) : 0;
+  for (int i = 0; i < m->num_done; ++i) {
+    if (!r.counted_groups.insert(m->done_group[i]).second) continue;
+    Point& p = r.history[std::max(it, 0)];
+    if (p.start_utime == 0) p.start_utime = r.iteration_start.count(it) ? r.iteration_start.at(it) : m->utime;
+    p.reward_sum += m->done_reward_sum[i];
+    p.rollouts += m->done_rollouts[i];
+    p.critic_calls += m->done_critic_calls[i];
+    p.end_utime = m->utime;
+  }
   if (!r.has_status || m->utime >= r.status.utime) r.status = *m;
   r.has_status = true;
 }
 
 nlohmann::json RunMonitor::Snapshot() const {
+  std::lock_guard<std::mutex> l(mu_);
+  return SnapshotLocked();
+}
+
+nlohmann::json RunMonitor::SnapshotLocked() const {
   nlohmann::json out = {{"runs", nlohmann::json::object()}};
   for (const auto& [id, r] : runs_) {
     nlohmann::json run = {{"iteration", r.has_stage ? r.stage.iteration : -1},
@@ -108,6 +153,20 @@ nlohmann::json RunMonitor::Snapshot() const {
                                   {"rate", rate},
                                   {"rate_counter", counter}});
     }
+    run["history"] = nlohmann::json::array();
+    for (const auto& [it, p] : r.history) {
+      if (r.has_stage && !r.stage.done && it >= r.stage.iteration) continue;  // still running
+      const double span = (p.end_utime - p.start_utime) * 1e-6;
+      run["history"].push_back({{"iteration", it},
+                                {"mean_reward", p.rollouts ? p.reward_sum / p.rollouts : 0.0},
+                                {"critic_calls", p.critic_calls},
+                                {"rollouts", p.rollouts},
+                                {"rollouts_per_s", span > 0 ? p.rollouts / span : 0.0}});
+    }
+    run["frames"] = nlohmann::json::array();
+    for (const auto& [sender, f] : r.frames)
+      run["frames"].push_back({{"sender", sender}, {"suite", f.suite}, {"task", f.task}, {"step", f.step},
+                               {"progress", f.progress}, {"age_s", (now_utime_ - f.utime) * 1e-6}, {"bytes", f.size}});
     out["runs"][id] = run;
   }
   return out;

@@ -5,19 +5,25 @@
 /// every process with its role, host, pid, state, age of its last heartbeat, weight version
 /// and throughput; the run's iteration, stage, horizon, weight version, recent mean reward
 /// and critic calls; processes that went silent are marked. Times are taken from the
-/// messages' own utime, so a played-back log shows what was shown live. One thread: the
-/// handlers run inside the caller's lcm.handle().
+/// messages' own utime, so a played-back log shows what was shown live. Per iteration it
+/// keeps the curves (mean reward, critic calls, rollouts/s of the groups the learner
+/// finished while the coordinator's stage said that iteration), and per actor the latest
+/// camera frame (frame_t, when the run publishes them). The handlers run inside the caller's
+/// lcm.handle(); Snapshot, Render and Frame may be called from other threads (a mutex).
 
 #include <lcm/lcm-cpp.hpp>
 
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "evolve/frame_t.hpp"
 #include "evolve/heartbeat_t.hpp"
 #include "evolve/learner_status_t.hpp"
 #include "evolve/stage_t.hpp"
@@ -34,8 +40,12 @@ class RunMonitor {
   /// The same as JSON: {"runs": {run: {"iteration", "stage", "horizon", "weight_version",
   /// "mean_reward", "critic_calls", "done", "processes": [{sender, role, host, pid, state,
   /// silent, last_heartbeat_age_s, weight_version, rate, rate_counter}]}}}.
+  /// Also "history": [{iteration, mean_reward, critic_calls, rollouts, rollouts_per_s}] and
+  /// "frames": [{sender, suite, task, step, progress, age_s, bytes}] per run.
   nlohmann::json Snapshot() const;
-  long messages() const { return messages_; }
+  /// The latest JPEG of actor `sender` of run `run_id`; false when there is none.
+  bool Frame(const std::string& run_id, const std::string& sender, std::string* jpeg) const;
+  long messages() const;
 
  private:
   struct Process {
@@ -43,8 +53,17 @@ class RunMonitor {
     int64_t first_utime = 0;
     double first_value = 0;  // of the rate counter, at the first heartbeat
   };
+  struct Point {  // one iteration's curves
+    double reward_sum = 0;
+    long rollouts = 0, critic_calls = 0;
+    int64_t start_utime = 0, end_utime = 0;
+  };
   struct Run {
     std::map<std::string, Process> processes;
+    std::map<int, Point> history;
+    std::set<int64_t> counted_groups;
+    std::map<int, int64_t> iteration_start;  // utime the stage first said it
+    std::map<std::string, frame_t> frames;  // latest per actor
     stage_t stage{};
     bool has_stage = false;
     learner_status_t status{};
@@ -53,6 +72,8 @@ class RunMonitor {
   void OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* m);
   void OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m);
   void OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m);
+  void OnFrame(const frame_t& m);
+  nlohmann::json SnapshotLocked() const;
   void Seen(int64_t utime);
 
   std::string run_id_;
@@ -60,6 +81,7 @@ class RunMonitor {
   std::map<std::string, Run> runs_;
   int64_t now_utime_ = 0;  // the newest utime of any message
   long messages_ = 0, malformed_ = 0;
+  mutable std::mutex mu_;
   std::vector<std::shared_ptr<void>> subscriptions_;
 };
 

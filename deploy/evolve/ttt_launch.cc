@@ -147,7 +147,7 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
     std::string run = l.run_id;
     for (auto& ch : run) ch = static_cast<char>(std::toupper(static_cast<unsigned char>(ch)));
     const std::string channels = l.log_all ? "EVOLVE_" + run + "_.*"
-                                           : "EVOLVE_" + run + "_(HEARTBEAT|STAGE|STATUS|JOB|ACK|RESEND|CRITIC_REP)";
+                                           : "EVOLVE_" + run + "_(HEARTBEAT|STAGE|STATUS|JOB|ACK|RESEND|CRITIC_REP|ESTOP|ESTOP_ACK|FRAME)";
     g.Spawn("lcm-logger", {LcmLoggerPath(), "-q", "-f", "--lcm-url=" + l.lcm_url, "--channel=" + channels, l.out + "/lcm.log"},
             l.out + "/logs/lcm-logger.log");
   }

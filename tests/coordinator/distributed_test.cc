@@ -18,6 +18,7 @@
 #include <set>
 #include <atomic>
 #include <random>
+#include <regex>
 #include <thread>
 
 #include "critic/progress_critic.h"
@@ -982,7 +983,8 @@ TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheO
 
 TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
-               {"horizon_stages", false}});
+               {"horizon_stages", false}, {"frames_hz", 4}});
+  const int http = 20000 + (getpid() + 7) % 20000;
   const std::string replay_url = "udpm://239.255.76.98:" + std::to_string(port_) + "?ttl=0&recv_buf_size=8388608";
   ProcessGroup g;
   const size_t live = g.Spawn("monitor-live",
@@ -1001,7 +1003,7 @@ TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
   ASSERT_TRUE(fs::exists(dir_ / "run" / "lcm.log"));
   const size_t replayed = g.Spawn("monitor-replay",
                                   {EVOLVE_BIN_DIR "/evolve", "monitor", "--lcm-url", replay_url, "--run-id", run_id_,
-                                   "--json", dir_ / "replay.json"},
+                                   "--json", dir_ / "replay.json", "--http", std::to_string(http)},
                                   dir_ / "replay.txt");
   ASSERT_TRUE(WaitForText(dir_ / "replay.txt", "evolve monitor: listening", 30)) << "the replay monitor never subscribed";
   const size_t player = g.Spawn("lcm-logplayer",
@@ -1009,6 +1011,12 @@ TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
                                 dir_ / "player.txt");
   ASSERT_TRUE(g.Wait(player, 120));
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // The browser page of the played-back run, as during the run (issue 18 §2).
+  const bool browser = Sh("command -v chromium");
+  if (browser)
+    ASSERT_EQ(std::system(("chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=4000 --dump-dom http://127.0.0.1:" +
+                           std::to_string(http) + "/ > " + (dir_ / "dom.html").string() + " 2>/dev/null").c_str()),
+              0);
   g.Signal(replayed, SIGINT);
   ASSERT_TRUE(g.Wait(replayed, 10));
   const json a = Read(dir_ / "live.json")["runs"][run_id_], b = Read(dir_ / "replay.json")["runs"][run_id_];
@@ -1022,6 +1030,19 @@ TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
   for (size_t i = 0; i < a["processes"].size(); ++i)
     for (const char* k : {"sender", "role", "host", "pid", "state", "weight_version", "silent"})
       EXPECT_EQ(a["processes"][i][k], b["processes"][i][k]) << a["processes"][i]["sender"] << " " << k;
+  // The curves per iteration and the camera frames come back too.
+  ASSERT_EQ(a["history"].size(), 2u) << a.dump();
+  ASSERT_EQ(b["history"].size(), a["history"].size()) << b.dump();
+  for (size_t i = 0; i < a["history"].size(); ++i)
+    for (const char* k : {"iteration", "mean_reward", "critic_calls", "rollouts", "rollouts_per_s"})
+      EXPECT_EQ(a["history"][i][k], b["history"][i][k]) << i << " " << k;
+  EXPECT_EQ(a["frames"].size(), 2u);
+  EXPECT_EQ(b["frames"].size(), a["frames"].size());
+  ASSERT_TRUE(browser) << "chromium missing: run deploy/setup.sh";
+  const std::string dom = TextOf(dir_ / "dom.html");
+  EXPECT_NE(dom.find("data-role=\"learner\""), std::string::npos) << dom;
+  EXPECT_NE(dom.find("data-title=\"mean reward\" data-points=\"2\""), std::string::npos) << dom;
+  EXPECT_NE(dom.find("data-loaded=\"128\""), std::string::npos) << dom;
 }
 
 TEST_F(DistributedTest, JavaTypesDecodeEveryChannelOfALiveRun) {
@@ -1128,6 +1149,57 @@ TEST_F(DistributedTest, LcmSpyShowsEveryChannelOfALiveRunInARealWindow) {
   fs::copy_file(cap / "fields_HEARTBEAT.png", fs::path(EVOLVE_FIGURES_OUT) / "lcm_spy_heartbeat.png",
                 fs::copy_options::overwrite_existing);
   x.StopAll();
+}
+
+// Issue 18 §2: `evolve monitor --http` in a real browser (headless Chromium) during a run
+// whose actors publish camera frames: the page lists every process, draws the curves of
+// the finished iterations and shows the actors' frames (each decoded by the browser); a
+// screenshot is left in build/tests/figures/dashboard.png.
+TEST_F(DistributedTest, TheBrowserDashboardShowsProcessesCurvesAndCameraFramesOfALiveRun) {
+  ASSERT_TRUE(Sh("command -v chromium")) << "chromium missing: run deploy/setup.sh";
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 5}, {"max_horizon", 96},
+               {"horizon_stages", false}, {"frames_hz", 4}});
+  const int http = 20000 + getpid() % 20000;
+  const std::string page = "http://127.0.0.1:" + std::to_string(http) + "/";
+  ProcessGroup g;
+  g.Spawn("monitor", {EVOLVE_BIN_DIR "/evolve", "monitor", "--run-id", run_id_, "--lcm-url", Url(), "--http",
+                      std::to_string(http), "--duration", "600"},
+          dir_ / "monitor.log");
+  ASSERT_TRUE(WaitForText(dir_ / "monitor.log", "dashboard on http://127.0.0.1", 30)) << TextOf(dir_ / "monitor.log");
+  const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(240);
+  while (LinesOf(dir_ / "run" / "metrics.jsonl") < 3 && std::chrono::steady_clock::now() < deadline) {
+    ASSERT_FALSE(g.Wait(ttt, 0.1)) << "the run ended early, see " << dir_ / "ttt.log";
+  }
+  const std::string chromium = "chromium --headless --no-sandbox --disable-gpu --hide-scrollbars "
+                               "--virtual-time-budget=5000 ";
+  ASSERT_EQ(std::system((chromium + "--dump-dom " + page + " > " + (dir_ / "dom.html").string() + " 2> " +
+                         (dir_ / "chromium.log").string()).c_str()), 0)
+      << TextOf(dir_ / "chromium.log");
+  const std::string dom = TextOf(dir_ / "dom.html");
+  auto count = [&](const std::string& needle) {
+    size_t n = 0;
+    for (size_t at = dom.find(needle); at != std::string::npos; at = dom.find(needle, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("data-role=\"actor\""), 2u) << dom;
+  EXPECT_EQ(count("data-role=\"critic\""), 1u);
+  EXPECT_EQ(count("data-role=\"learner\""), 1u);
+  EXPECT_EQ(count("data-role=\"coordinator\""), 1u);
+  for (const char* curve : {"mean reward", "critic calls", "rollouts/s"}) {
+    std::smatch m;
+    const std::regex re(std::string("data-title=\"") + curve + "\" data-points=\"([0-9]+)\"");
+    ASSERT_TRUE(std::regex_search(dom, m, re)) << curve << " not drawn:\n" << dom;
+    EXPECT_GE(std::stoi(m[1]), 2) << curve << ": the finished iterations are not all on it";
+  }
+  EXPECT_GE(count("data-loaded=\"128\""), 1u) << "no camera frame decoded in the browser:\n" << dom;
+  fs::create_directories(EVOLVE_FIGURES_OUT);
+  EXPECT_TRUE(Sh("cd " + dir_.string() + " && " + chromium + "--window-size=1120,900 --screenshot=" +
+                 (fs::path(EVOLVE_FIGURES_OUT) / "dashboard.png").string() + " " + page));
+  ASSERT_TRUE(g.Wait(ttt, 240));
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  EXPECT_GT(SummedCounters().at("actor.frames_published"), 0);
+  g.StopAll();
 }
 
 TEST_F(DistributedTest, WithASharedKeyAStrangerCannotInjectWeightsJobsOrRewards) {
