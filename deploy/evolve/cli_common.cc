@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -166,6 +167,12 @@ void MoveIntoPlace(const std::string& from, const std::string& to) {
     std::remove(from.c_str());
     throw std::runtime_error("could not move " + from + " to " + to);
   }
+}
+
+double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
 
 }  // namespace evolve::cli

@@ -36,6 +36,9 @@ std::string DefaultText(double value);
 /// Splits a comma-separated flag value ("a.hdf5,b.hdf5") into its items.
 std::vector<std::string> SplitList(const std::string& text);
 
+/// The `p` quantile (0..1) of `values`, nearest rank; 0 for none.
+double Percentile(std::vector<double> values, double p);
+
 /// Optimisation flags shared by the training commands.
 struct TrainingFlags {
   int steps, batch, threads;

@@ -38,12 +38,6 @@ struct Process {
   double round_trip_ms = 0;  // first publish to the acknowledgement's arrival here
 };
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
-}
-
 }  // namespace
 
 int Stop(int argc, char** argv) {

@@ -28,7 +28,8 @@ int CriticEval(int argc, char** argv);
 int TttLocal(int argc, char** argv);
 int Ttt(int argc, char** argv);
 int Monitor(int argc, char** argv);
-int Stop(int argc, char** argv);  ///< `evolve stop`: emergency stop (or resume) of a run
+int Stop(int argc, char** argv);
+int Netcheck(int argc, char** argv);  ///< `evolve netcheck`: LCM loss, latency, bandwidth between two hosts  ///< `evolve stop`: emergency stop (or resume) of a run
 int Audit(int argc, char** argv);  ///< `evolve audit`: replay a run's rollouts, oracle offline
 int Doctor(int argc, char** argv);  ///< `evolve doctor`: is this host ready for a run
 int Experiment(int argc, char** argv);  ///< `evolve experiment list|run|report`: the paper's tables

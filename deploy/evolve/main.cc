@@ -25,6 +25,7 @@ const Command kCommands[] = {
     {"critic-eval", evolve::cli::CriticEval, "F1 / calls / correlation of progress-estimation strategies, and a plot"},
     {"audit", evolve::cli::Audit, "replay a TTT run's rollouts and set the critic's reward against the oracle, offline"},
     {"doctor", evolve::cli::Doctor, "check this host for a run: EGL, UDP buffers, multicast, auth key, disk, CPU"},
+    {"netcheck", evolve::cli::Netcheck, "LCM between two hosts: ping loss, latency p50/p99, a weight-sized burst's loss and MB/s"},
     {"eval", evolve::cli::Eval, "success rates of a policy on a suite's evaluation init states"},
     {"ttt-local", evolve::cli::TttLocal, "test-time training in one process (the reference loop)"},
     {"monitor", evolve::cli::Monitor, "live dashboard of a run from its LCM traffic (or a played-back log)"},
