@@ -14,6 +14,9 @@
 #include "evolve/job_t.hpp"
 #include "evolve/learner_status_t.hpp"
 #include "evolve/resend_t.hpp"
+#include "evolve/estop_t.hpp"
+#include "evolve/frame_t.hpp"
+#include "evolve/netcheck_t.hpp"
 #include "evolve/rollout_t.hpp"
 #include "evolve/stage_t.hpp"
 #include "lcmtypes/chunking.h"
@@ -42,7 +45,7 @@ evolve::ChunkAssembler& Assembler() {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
-  const uint8_t which = data[0] % 12;
+  const uint8_t which = data[0] % 15;
   const uint8_t* msg = data + 1;
   const size_t n = size - 1;
   switch (which) {
@@ -56,6 +59,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     case 7: Decode<evolve::resend_t>(msg, n); break;
     case 8: Decode<evolve::rollout_t>(msg, n); break;
     case 9: Decode<evolve::stage_t>(msg, n); break;
+    case 12: Decode<evolve::estop_t>(msg, n); break;
+    case 13: Decode<evolve::frame_t>(msg, n); break;
+    case 14: Decode<evolve::netcheck_t>(msg, n); break;
     case 10: {
       evolve::chunk_t c{};
       if (!evolve::SafeDecode(msg, n, &c)) break;
@@ -141,6 +147,9 @@ int main(int argc, char** argv) {
   Write(dir, 9, Encoded(Named<evolve::stage_t>()));
   Write(dir, 10, Encoded(chunks[0]));
   Write(dir, 11, payload);
+  Write(dir, 12, Encoded(Named<evolve::estop_t>()));
+  Write(dir, 13, Encoded(Named<evolve::frame_t>()));
+  Write(dir, 14, Encoded(Named<evolve::netcheck_t>()));
   return 0;
 }
 #endif

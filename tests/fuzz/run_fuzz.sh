@@ -18,6 +18,6 @@ clang++ "${flags[@]}" -O1 -DEVOLVE_FUZZ_SEED_WRITER "$src/tests/fuzz/lcm_decoder
   "${libs[@]}" -o "$work/seeds"
 mkdir -p "$work/corpus"
 "$work/seeds" "$work/corpus"
-[ "$(ls "$work/corpus" | wc -l)" -eq 12 ] || { echo "the seed writer wrote $(ls "$work/corpus" | wc -l) seeds, not 12"; exit 1; }
+[ "$(ls "$work/corpus" | wc -l)" -eq 15 ] || { echo "the seed writer wrote $(ls "$work/corpus" | wc -l) seeds, not 15 (one per case of the fuzzer)"; exit 1; }
 "$work/fuzzer" -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=64 -max_len=70000 -print_final_stats=1 -artifact_prefix="$work/" "$work/corpus" > "$work/log" 2>&1 || { tail -30 "$work/log"; exit 1; }
 tail -8 "$work/log"

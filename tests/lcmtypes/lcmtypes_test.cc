@@ -7,9 +7,12 @@
 #include "evolve/chunk_t.hpp"
 #include "evolve/critic_reply_t.hpp"
 #include "evolve/critic_request_t.hpp"
+#include "evolve/estop_t.hpp"
+#include "evolve/frame_t.hpp"
 #include "evolve/heartbeat_t.hpp"
 #include "evolve/job_t.hpp"
 #include "evolve/learner_status_t.hpp"
+#include "evolve/netcheck_t.hpp"
 #include "evolve/resend_t.hpp"
 #include "evolve/rollout_t.hpp"
 #include "evolve/stage_t.hpp"
@@ -237,6 +240,53 @@ TEST(LcmTypes, CriticRequestAndReply) {
   EXPECT_FLOAT_EQ(RoundTrip(r).progress, -12.5f);
 }
 
+TEST(LcmTypes, Estop) {
+  estop_t m{};
+  m.utime = 1700000000000000;
+  m.run_id = "r";
+  m.sender = "stop-host-1";
+  m.seq = 5;
+  m.stop = true;
+  m.reason = "gripper jammed";
+  const estop_t b = RoundTrip(m);
+  EXPECT_TRUE(b.stop);
+  EXPECT_EQ(b.reason, m.reason);
+}
+
+TEST(LcmTypes, Frame) {
+  frame_t m{};
+  m.run_id = "r";
+  m.sender = "actor-1";
+  m.suite = "object";
+  m.task = 3;
+  m.step = 48;
+  m.progress = 0.25f;
+  m.camera = "agentview";
+  m.width = m.height = 128;
+  m.format = "jpeg";
+  m.data = {0xff, 0xd8, 0xff, 0xd9};
+  m.size = static_cast<int32_t>(m.data.size());
+  const frame_t b = RoundTrip(m);
+  EXPECT_EQ(b.data, m.data);
+  EXPECT_FLOAT_EQ(b.progress, 0.25f);
+}
+
+TEST(LcmTypes, Netcheck) {
+  netcheck_t m{};
+  m.run_id = "r";
+  m.sender = "task0";
+  m.target = "task1";
+  m.kind = "report";
+  m.seq = 9;
+  m.chunks = 120;
+  m.chunks_sent = 125;
+  m.span_us = 70000;
+  m.bytes = 7200000;
+  const netcheck_t b = RoundTrip(m);
+  EXPECT_EQ(b.chunks, 120);
+  EXPECT_EQ(b.bytes, 7200000);
+}
+
 TEST(LcmTypes, HostileLengthsAreRefusedWithoutAllocatingOrThrowing) {
   // Found by the fuzzer. A count field far beyond the bytes present: refused before any
   // allocation (harden_decoders.sh) instead of sizing a vector of 2^31 elements.
@@ -264,7 +314,8 @@ TEST(LcmTypes, EveryGeneratedTypeIsCovered) {
   // Fingerprints differ per type: a type added to lcmtypes/ must get a test above.
   const int64_t hashes[] = {heartbeat_t::getHash(), ack_t::getHash(), chunk_t::getHash(), job_t::getHash(),
                             stage_t::getHash(), critic_request_t::getHash(), critic_reply_t::getHash(),
-                            rollout_t::getHash(), learner_status_t::getHash(), resend_t::getHash()};
+                            rollout_t::getHash(), learner_status_t::getHash(), resend_t::getHash(),
+                            estop_t::getHash(), frame_t::getHash(), netcheck_t::getHash()};
   for (size_t i = 0; i < std::size(hashes); ++i)
     for (size_t j = i + 1; j < std::size(hashes); ++j) EXPECT_NE(hashes[i], hashes[j]);
   EXPECT_EQ(std::size(hashes), static_cast<size_t>(EVOLVE_NUM_LCM_TYPES));
