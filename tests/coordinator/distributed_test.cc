@@ -340,9 +340,10 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
     EXPECT_GT(counters.count(k) ? counters.at(k) : 0.0, 0) << k;
   EXPECT_GT(counters.count("critic.requests") ? counters.at("critic.requests") : 0.0, 0)
       << "the critic workers write their summaries too";
-  if (counters.count("actor.time_wall_s"))
+  if (counters.count("actor.time_wall_s")) {
     EXPECT_LT(counters.at("actor.time_physics_s") + counters.at("actor.time_render_s") + counters.at("actor.time_policy_s"),
               counters.at("actor.time_wall_s"));
+  }
   EXPECT_EQ(counters.at("learner.rollouts_logged"), counters.at("learner.rollouts_accepted"));
   EXPECT_EQ(counters.at("learner.rollout_log_failures"), 0);
   ProcessGroup audit;
@@ -1050,10 +1051,11 @@ TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   // The browser page of the played-back run, as during the run (issue 18 §2).
   const bool browser = Sh("command -v chromium");
-  if (browser)
+  if (browser) {
     ASSERT_EQ(std::system(("chromium --headless --no-sandbox --disable-gpu --virtual-time-budget=4000 --dump-dom http://127.0.0.1:" +
                            std::to_string(http) + "/ > " + (dir_ / "dom.html").string() + " 2>/dev/null").c_str()),
               0);
+  }
   g.Signal(replayed, SIGINT);
   ASSERT_TRUE(g.Wait(replayed, 10));
   const json a = Read(dir_ / "live.json")["runs"][run_id_], b = Read(dir_ / "replay.json")["runs"][run_id_];
@@ -1172,8 +1174,9 @@ TEST_F(DistributedTest, LcmSpyShowsEveryChannelOfALiveRunInARealWindow) {
     EXPECT_NE(r[col("Type")].find(type), std::string::npos) << ch << " shown as type '" << r[col("Type")] << "'";
     EXPECT_GT(std::stod(r[col("Num Msgs")]), 0) << ch;
     EXPECT_EQ(r[col("Undecodable")], "0") << ch;
-    if (noun == "HEARTBEAT" || noun == "STATUS" || noun == "STAGE")  // periodic: a rate at any moment
+    if (noun == "HEARTBEAT" || noun == "STATUS" || noun == "STAGE") {  // periodic: a rate at any moment
       EXPECT_GT(std::stod(r[col("Hz")]), 0) << ch;
+    }
   }
   // The field view of a heartbeat, read back from the display by OCR.
   ASSERT_TRUE(fs::exists(cap / "fields_HEARTBEAT.png"));
