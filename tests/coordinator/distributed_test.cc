@@ -625,9 +625,11 @@ TEST_F(DistributedTest, AnEmergencyStopHaltsEveryActorMidRolloutAndTheResumedRun
   EXPECT_GE(c.at("actor.rollouts_halted"), 1) << "no actor was mid-rollout at the stop";
   EXPECT_EQ(c.at("actor.estop_changes"), 3 * 2) << "each actor obeyed one stop and one resume, not the forged one";
   EXPECT_GE(c.at("actor.dropped_unauthenticated"), 3) << "the forged stop was dropped";
-  for (const auto& e : fs::directory_iterator(run / "logs"))
-    if (e.path().filename().string().rfind("actor", 0) == 0)
+  for (const auto& e : fs::directory_iterator(run / "logs")) {
+    if (e.path().filename().string().rfind("actor", 0) == 0) {
       EXPECT_NE(TextOf(e.path()).find("EMERGENCY STOP by stop-"), std::string::npos) << e.path();
+    }
+  }
   // The same weights as the single-process loop: the abandoned rollouts ran again, the same.
   ExpectTheWeightsOfTttLocal("run");
 }
