@@ -199,10 +199,14 @@ bool ActorNode::AdoptNewestWeights() {
   return true;
 }
 
-void ActorNode::Service(int timeout_ms) {
-  // Handle everything that is waiting, then at most one blocking wait.
+void ActorNode::DrainLcm() {
   while (lcm_->handleTimeout(0) > 0) {
   }
+}
+
+void ActorNode::Service(int timeout_ms) {
+  // Handle everything that is waiting, then at most one blocking wait.
+  DrainLcm();
   if (timeout_ms > 0) lcm_->handleTimeout(timeout_ms);
   retransmit_.Poll();
   FetchWeights();
@@ -277,8 +281,7 @@ void ActorNode::RunJob(const job_t& job) {
       frames_.Maybe(job.suite, job.task, job.job_id, step, rgb, size, progress);
     };
   ro.halt = [this] {
-    while (lcm_->handleTimeout(0) > 0) {
-    }
+    DrainLcm();  // a stop that arrived during the last step
     return Halted();
   };
   const std::string instruction = scene.env->task().instruction;

@@ -93,6 +93,8 @@ class ActorNode {
     std::unique_ptr<SceneRenderer> renderer;
   };
   void Service(int timeout_ms);
+  /// Handles every LCM message already waiting, without blocking.
+  void DrainLcm();
   void OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t* msg);
   void OnAck(const lcm::ReceiveBuffer*, const std::string&, const ack_t* msg);
   void OnWeights(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* msg);
