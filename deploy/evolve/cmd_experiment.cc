@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -111,6 +112,23 @@ int List(int argc, char** argv) {
   return 0;
 }
 
+// The last lines of each slurm-*.out in `dir` on stderr: why a cell's job ended without a result.
+void PrintSlurmLogTails(const std::string& dir, size_t lines = 15) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("slurm-", 0) != 0) continue;
+    std::ifstream in(e.path());
+    std::deque<std::string> tail;
+    for (std::string l; std::getline(in, l);) {
+      tail.push_back(l);
+      if (tail.size() > lines) tail.pop_front();
+    }
+    std::fprintf(stderr, "  last %zu lines of %s:\n", tail.size(), e.path().c_str());
+    for (const auto& l : tail) std::fprintf(stderr, "    %s\n", l.c_str());
+  }
+}
+
 // One Slurm job per cell that is not done; waits until they have all left the queue.
 int RunSlurm(const ExperimentSpec& spec, ExperimentRunner& runner, const FlagParser& flags) {
   std::vector<std::pair<std::string, std::string>> jobs;  // (job id, cell id)
@@ -140,6 +158,7 @@ int RunSlurm(const ExperimentSpec& spec, ExperimentRunner& runner, const FlagPar
   for (const auto& [j, c] : jobs) ids += (ids.empty() ? "" : ",") + j;
   ProgressBar bar("slurm " + spec.name, static_cast<long>(jobs.size()));
   size_t left = jobs.size();
+  int squeue_failures = 0;
   while (left > 0) {
     if (StopRequested()) {
       std::system(("scancel " + ids).c_str());
@@ -150,7 +169,14 @@ int RunSlurm(const ExperimentSpec& spec, ExperimentRunner& runner, const FlagPar
     size_t queued = 0;
     char line[128];
     while (p && std::fgets(line, sizeof(line), p)) ++queued;
-    if (p) pclose(p);
+    // A squeue that failed (a busy or restarting slurmctld) prints nothing: that says
+    // nothing about the jobs, so it is asked again rather than read as "all finished".
+    if (!p || pclose(p) != 0) {
+      if (++squeue_failures * 2 > 120)
+        throw std::runtime_error("squeue has failed for 2 minutes (jobs " + ids + "); the jobs go on; run again to wait for them");
+      continue;
+    }
+    squeue_failures = 0;
     if (queued < left) bar.Add(static_cast<long>(left - queued));
     left = queued;
   }
@@ -159,6 +185,7 @@ int RunSlurm(const ExperimentSpec& spec, ExperimentRunner& runner, const FlagPar
   for (const auto& c : spec.cells)
     if (!runner.CellDone(c)) {
       std::fprintf(stderr, "cell %s has no result; see %s/slurm-*.out\n", c.Id().c_str(), runner.CellDir(c).c_str());
+      PrintSlurmLogTails(runner.CellDir(c));
       ++failed;
     }
   return failed ? 1 : 0;

@@ -68,5 +68,35 @@ sed 's/"0,1"/"7"/' "$tmp/tiny.json" > "$tmp/other.json"
 before=$(find "$res/tiny" -name result.json -exec md5sum {} + | sort)
 expect_exit "another experiment's folder" 2 "holds cells of another experiment named tiny" "$evolve" experiment run --spec "$tmp/other.json" --out "$res"
 [ "$(find "$res/tiny" -name result.json -exec md5sum {} + | sort)" = "$before" ] && ok "nothing overwritten" || bad "results changed"
+# --slurm against a squeue that fails now and then (a busy slurmctld, seen in CI with three
+# Slurm clusters on two cores): the runner asks again instead of reading an empty answer as
+# "every job has finished". sbatch and squeue are fakes on PATH (the I/O boundary only);
+# the cell itself runs for real.
+fake="$tmp/fakeslurm"; mkdir -p "$fake"
+cat > "$fake/sbatch" <<'SH'
+#!/usr/bin/env bash
+# sbatch --parsable --job-name=X --output=DIR/slurm-%j.out --wrap 'CMD': runs CMD in the background.
+out=""; wrap=""
+for a in "$@"; do case "$a" in --output=*) out="${a#--output=}";; esac; done
+while [ $# -gt 0 ]; do [ "$1" = "--wrap" ] && wrap="$2"; shift; done
+id=$(( $(cat "$FAKE_SLURM/next" 2>/dev/null || echo 100) + 1 )); echo $id > "$FAKE_SLURM/next"
+setsid bash -c "$wrap" > "${out//%j/$id}" 2>&1 < /dev/null &
+echo $! > "$FAKE_SLURM/job_$id"
+echo "$id"
+SH
+cat > "$fake/squeue" <<'SH'
+#!/usr/bin/env bash
+# squeue -h -o %i -j IDS: fails on calls 1-3 and on every 4th after, else lists the live jobs.
+n=$(( $(cat "$FAKE_SLURM/calls" 2>/dev/null || echo 0) + 1 )); echo $n > "$FAKE_SLURM/calls"
+if [ $n -le 3 ] || [ $((n % 4)) -eq 0 ]; then exit 1; fi
+ids=""; while [ $# -gt 0 ]; do [ "$1" = "-j" ] && ids="$2"; shift; done
+for id in ${ids//,/ }; do kill -0 "$(cat "$FAKE_SLURM/job_$id")" 2>/dev/null && echo "$id"; done
+exit 0
+SH
+chmod +x "$fake/sbatch" "$fake/squeue"
+sed 's/"0,1"/"3"/' "$tmp/tiny.json" > "$tmp/one.json"
+FAKE_SLURM="$fake" PATH="$fake:$PATH" "$evolve" experiment run --spec "$tmp/one.json" --out "$tmp/res_slurm" --slurm > "$tmp/slurm.log" 2>&1 \
+  && [ -f "$tmp/res_slurm/tiny/object_1demo_interval_s3/result.json" ] && [ "$(cat "$fake/calls")" -gt 3 ] \
+  && ok "--slurm waits through failing squeue calls" || { bad "--slurm with a failing squeue"; cat "$tmp/slurm.log"; }
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
