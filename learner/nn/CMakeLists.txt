@@ -6,3 +6,4 @@ target_link_libraries(evolve_nn PUBLIC Eigen3::Eigen)
 # The network library and what uses it contract a * b + c into FMA (as when it alone was
 # built for x86-64-v3); the rest of the build does not (see the top CMakeLists.txt).
 target_compile_options(evolve_nn PUBLIC -ffp-contract=fast)
+set_source_files_properties(conv2d.cc PROPERTIES COMPILE_OPTIONS -O3)

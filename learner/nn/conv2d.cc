@@ -1,7 +1,9 @@
 #include "learner/nn/conv2d.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "learner/nn/check.h"
 
@@ -27,34 +29,86 @@ void Conv2d::Init(float* params, std::mt19937_64& rng) const {
   for (int i = 0; i < cout_; ++i) params[b_off_ + i] = 0.0f;
 }
 
+// The output columns ox whose input column ox * stride - pad + kx lies inside [0, w):
+// [*lo, *hi). Outside it the patch reads the zero padding.
+void Conv2d::ValidColumns(int kx, int* lo, int* hi) const {
+  const int shift = kx - pad_;  // input column of output column 0
+  *lo = shift >= 0 ? 0 : (-shift + stride_ - 1) / stride_;
+  const int last = w_ - 1 - shift;  // ox * stride <= last
+  *hi = last < 0 ? 0 : std::min(wo_, last / stride_ + 1);
+  *lo = std::min(*lo, *hi);
+}
+
+// Row by row: the padding's zeros written in runs and the inside copied without a bounds
+// test per element (the same values as the naive loop, so the GEMM's result is unchanged
+// to the bit). For stride > 1 the input is first split by column phase (column j * stride
+// + p of a row goes to position j of phase p), so every patch row is a contiguous copy.
+// The naive loop spent about 70% of the first convolution's time here.
 void Conv2d::Im2Col(const float* x, Mat* cols) const {
   cols->resize(cin_ * k_ * k_, ho_ * wo_);
+  const int phase_w = (w_ + stride_ - 1) / stride_;
+  thread_local std::vector<float> split;  // reused: no allocation or zeroing per frame
+  if (stride_ > 1) {
+    split.resize(static_cast<size_t>(stride_) * cin_ * h_ * phase_w);
+    const size_t plane = static_cast<size_t>(cin_) * h_ * phase_w;  // one phase
+    for (int r = 0; r < cin_ * h_; ++r) {
+      const float* in = x + r * w_;
+      float* out = split.data() + static_cast<size_t>(r) * phase_w;
+      if (stride_ == 2 && w_ % 2 == 0) {  // both phases in one pass (vectorises as a de-interleave)
+        float* odd = out + plane;
+        for (int j = 0; j < w_ / 2; ++j) {
+          out[j] = in[2 * j];
+          odd[j] = in[2 * j + 1];
+        }
+        continue;
+      }
+      for (int p = 0; p < stride_; ++p) {
+        const int n = (w_ - p + stride_ - 1) / stride_;  // columns of phase p
+        for (int j = 0; j < n; ++j) out[p * plane + j] = in[j * stride_ + p];
+      }
+    }
+  }
   for (int c = 0; c < cin_; ++c)
     for (int ky = 0; ky < k_; ++ky)
       for (int kx = 0; kx < k_; ++kx) {
         float* row = cols->data() + ((c * k_ + ky) * k_ + kx) * ho_ * wo_;
+        int lo, hi;
+        ValidColumns(kx, &lo, &hi);
+        const int shift = kx - pad_;  // input column of output column ox: ox * stride + shift
+        const int phase = ((shift % stride_) + stride_) % stride_, base = (shift - phase) / stride_;
         for (int oy = 0; oy < ho_; ++oy) {
+          float* out = row + oy * wo_;
           const int iy = oy * stride_ - pad_ + ky;
-          for (int ox = 0; ox < wo_; ++ox) {
-            const int ix = ox * stride_ - pad_ + kx;
-            row[oy * wo_ + ox] = (iy >= 0 && iy < h_ && ix >= 0 && ix < w_) ? x[(c * h_ + iy) * w_ + ix] : 0.0f;
+          if (iy < 0 || iy >= h_) {
+            std::fill(out, out + wo_, 0.0f);
+            continue;
           }
+          // in[ox] is the input under output column ox
+          const float* in = stride_ == 1 ? x + (c * h_ + iy) * w_ + shift
+                                         : split.data() + (static_cast<size_t>(phase) * cin_ * h_ + c * h_ + iy) * phase_w + base;
+          for (int ox = 0; ox < lo; ++ox) out[ox] = 0.0f;  // a few columns of padding at most
+          // Eigen's packets inline: a call to memmove per row of 32 floats cost more than the copy.
+          VecMap(out + lo, hi - lo) = ConstVecMap(in + lo, hi - lo);
+          for (int ox = hi; ox < wo_; ++ox) out[ox] = 0.0f;
         }
       }
 }
 
+// The adjoint of Im2Col, in the same element order as the naive loop (so sums round alike).
 void Conv2d::Col2ImAdd(const Mat& cols, float* dx) const {
   for (int c = 0; c < cin_; ++c)
     for (int ky = 0; ky < k_; ++ky)
       for (int kx = 0; kx < k_; ++kx) {
         const float* row = cols.data() + ((c * k_ + ky) * k_ + kx) * ho_ * wo_;
+        int lo, hi;
+        ValidColumns(kx, &lo, &hi);
+        const int shift = kx - pad_;
         for (int oy = 0; oy < ho_; ++oy) {
           const int iy = oy * stride_ - pad_ + ky;
           if (iy < 0 || iy >= h_) continue;
-          for (int ox = 0; ox < wo_; ++ox) {
-            const int ix = ox * stride_ - pad_ + kx;
-            if (ix >= 0 && ix < w_) dx[(c * h_ + iy) * w_ + ix] += row[oy * wo_ + ox];
-          }
+          const float* in = row + oy * wo_;
+          float* out = dx + (c * h_ + iy) * w_ + shift;
+          for (int ox = lo; ox < hi; ++ox) out[ox * stride_] += in[ox];
         }
       }
 }
@@ -64,12 +118,12 @@ void Conv2d::Forward(const float* params, const Mat& x, Mat* y) const {
   ConstMatMap W(params + w_off_, cout_, cin_ * k_ * k_);
   ConstVecMap b(params + b_off_, cout_);
   y->resize(x.rows(), out_size());
-  Mat cols;
+  thread_local Mat cols;  // reused across calls: a fresh 600 kB per frame cost page faults
   for (int i = 0; i < x.rows(); ++i) {
     Im2Col(x.data() + i * x.cols(), &cols);
     MatMap out(y->data() + i * y->cols(), cout_, ho_ * wo_);
     out.noalias() = W * cols;
-    out.colwise() += b;
+    for (int r = 0; r < cout_; ++r) out.row(r).array() += b[r];  // contiguous rows: vectorised
   }
 }
 

@@ -27,6 +27,7 @@ class Conv2d {
 
  private:
   void Im2Col(const float* x, Mat* cols) const;
+  void ValidColumns(int kx, int* lo, int* hi) const;
   void Col2ImAdd(const Mat& cols, float* dx) const;
   int cin_, cout_, h_, w_, k_, stride_, pad_, ho_, wo_, w_off_, b_off_;
 };

@@ -136,6 +136,48 @@ TEST(Conv2d, StridePaddingShapes) {
   EXPECT_THROW(Conv2d(&layout, "bad", 1, 1, 2, 2, 5, 1, 0), std::invalid_argument);
 }
 
+// The im2col path (padding in runs, stride-split rows) against the convolution computed
+// directly from its definition, in double, on shapes that reach every branch: stride 1,
+// 2 (even and odd widths) and 3, padding wider than a kernel's reach, no padding.
+TEST(Conv2d, ForwardAndInputGradientMatchTheDirectConvolutionOnEveryShape) {
+  struct Shape { int cin, cout, h, w, k, stride, pad; };
+  for (const Shape s : {Shape{6, 4, 12, 12, 5, 2, 2}, Shape{2, 3, 9, 11, 3, 2, 1}, Shape{3, 2, 10, 7, 3, 1, 1},
+                        Shape{2, 2, 11, 10, 5, 3, 2}, Shape{1, 2, 8, 9, 4, 2, 0}, Shape{2, 1, 6, 6, 3, 1, 3}}) {
+    std::mt19937_64 rng(11);
+    ParameterLayout layout;
+    Conv2d c(&layout, "conv", s.cin, s.cout, s.h, s.w, s.k, s.stride, s.pad);
+    Vec p(layout.total());
+    c.Init(p.data(), rng);
+    for (int i = 0; i < s.cout; ++i) p[p.size() - s.cout + i] = 0.1f * (i + 1);  // a bias per channel
+    const Mat x = Random(2, c.in_size(), rng), dy = Random(2, c.out_size(), rng);
+    Mat y, dx;
+    c.Forward(p.data(), x, &y);
+    Vec g = Vec::Zero(p.size());
+    c.Backward(p.data(), x, dy, &dx, g.data());
+    const int ho = c.out_h(), wo = c.out_w();
+    for (int n = 0; n < 2; ++n) {
+      std::vector<double> dx_ref(c.in_size(), 0.0);
+      for (int co = 0; co < s.cout; ++co)
+        for (int oy = 0; oy < ho; ++oy)
+          for (int ox = 0; ox < wo; ++ox) {
+            double acc = p[p.size() - s.cout + co];
+            for (int ci = 0; ci < s.cin; ++ci)
+              for (int ky = 0; ky < s.k; ++ky)
+                for (int kx = 0; kx < s.k; ++kx) {
+                  const int iy = oy * s.stride - s.pad + ky, ix = ox * s.stride - s.pad + kx;
+                  if (iy < 0 || iy >= s.h || ix < 0 || ix >= s.w) continue;
+                  const double w = p[((co * s.cin + ci) * s.k + ky) * s.k + kx];
+                  const int in = (ci * s.h + iy) * s.w + ix;
+                  acc += w * x(n, in);
+                  dx_ref[in] += w * dy(n, (co * ho + oy) * wo + ox);
+                }
+            ASSERT_NEAR(y(n, (co * ho + oy) * wo + ox), acc, 1e-4) << "shape k" << s.k << " s" << s.stride << " p" << s.pad;
+          }
+      for (int i = 0; i < c.in_size(); ++i) ASSERT_NEAR(dx(n, i), dx_ref[i], 1e-4) << "input " << i;
+    }
+  }
+}
+
 TEST(Conv2d, GradientsMatchCentralDifferences) {
   std::mt19937_64 rng(4);
   ParameterLayout layout;
