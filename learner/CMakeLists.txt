@@ -25,3 +25,6 @@ target_link_libraries(evolve_learner PUBLIC evolve_wire evolve_lcm)
 add_executable(evolve-learner learner_main.cc)
 target_link_libraries(evolve-learner PRIVATE evolve_cpu_check evolve_learner evolve_role)
 set_target_properties(evolve-learner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# observation.cc (the frames' down-sampling, per pair in the critic) at -O3, as conv2d.cc:
+# its loops vectorise and its values are those of -O2 to the bit.
+set_source_files_properties(observation.cc PROPERTIES COMPILE_OPTIONS -O3)

@@ -31,6 +31,8 @@ set(EVOLVE_BIN $<TARGET_FILE:evolve>)
 add_test(NAME evolve_cli.commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/evolve_cli_test.sh ${EVOLVE_BIN} ${CMAKE_SOURCE_DIR}/deploy/lcm-spy)
 add_test(NAME evolve_experiment.resumes_after_a_kill COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/experiment_test.sh ${EVOLVE_BIN})
 set_tests_properties(evolve_experiment.resumes_after_a_kill PROPERTIES TIMEOUT 600)
+add_test(NAME golden.published_numbers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/golden_weights.sh ${EVOLVE_BIN} ${EVOLVE_ARCH})
+set_tests_properties(golden.published_numbers PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
 set_tests_properties(evolve_cli.commands PROPERTIES TIMEOUT 600
   ENVIRONMENT EVOLVE_TYPES_JAR=${CMAKE_BINARY_DIR}/evolve_lcmtypes.jar)
 
