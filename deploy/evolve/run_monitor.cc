@@ -9,6 +9,9 @@
 
 namespace evolve::cli {
 namespace {
+// Counted group ids kept per run: 16 times the learner status's window of 256.
+constexpr size_t kCountedKept = 4096;
+
 double CounterOf(const heartbeat_t& h, const std::string& name) {
   for (int i = 0; i < h.num_counters; ++i)
     if (h.counter_names[i] == name) return h.counter_values[i];
@@ -99,6 +102,11 @@ void RunMonitor::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const l
   const int it = r.has_stage ? std::min(r.stage.iteration, r.stage.done ? r.stage.iteration - 1 : r.stage.iteration) : 0;
   for (int i = 0; i < m->num_done; ++i) {
     if (!r.counted_groups.insert(m->done_group[i]).second) continue;
+    r.counted_order.push_back(m->done_group[i]);
+    if (r.counted_order.size() > kCountedKept) {
+      r.counted_groups.erase(r.counted_order.front());
+      r.counted_order.pop_front();
+    }
     Point& p = r.history[std::max(it, 0)];
     if (p.start_utime == 0) p.start_utime = r.iteration_start.count(it) ? r.iteration_start.at(it) : m->utime;
     p.reward_sum += m->done_reward_sum[i];

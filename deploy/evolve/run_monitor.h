@@ -14,6 +14,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -61,7 +62,11 @@ class RunMonitor {
   struct Run {
     std::map<std::string, Process> processes;
     std::map<int, Point> history;
+    // Group ids already counted, the newest 4096 only (run_monitor.cc): a learner's status lists its
+    // last 256 finished groups, so an id older than that never comes again (bounded memory
+    // on a run of any length).
     std::set<int64_t> counted_groups;
+    std::deque<int64_t> counted_order;
     std::map<int, int64_t> iteration_start;  // utime the stage first said it
     std::map<std::string, frame_t> frames;  // latest per actor
     stage_t stage{};
