@@ -31,6 +31,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.lr = c.lr;
   o.epochs = c.epochs;
   o.advantage_std_floor = c.advantage_std_floor;
+  o.kl_beta = c.kl_beta;
   o.synchronous = c.synchronous;
   o.groups_per_step = c.groups_per_step;
   o.refills = c.refills;
@@ -57,6 +58,7 @@ LocalTtt::LocalTtt(const SuiteSpec& suite, const VlaPolicy& policy, nn::Vec* par
   if (options_.group < 2) throw std::invalid_argument("group must be >= 2, got " + std::to_string(options_.group));
   if (options_.tasks.empty())
     for (size_t t = 0; t < suite.tasks.size(); ++t) options_.tasks.push_back(static_cast<int>(t));
+  if (options_.kl_beta > 0) ref_params_ = *params_;  // the SFT start, the KL penalty's reference
 }
 
 void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report) {
@@ -134,7 +136,8 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
       }
       std::vector<GroupMember> members;
       for (size_t gi = 0; gi < group.size(); ++gi) members.push_back({&group[gi].result, (*adv)[gi]});
-      GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws);
+      GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws, {.kl_beta = options_.kl_beta},
+                 ref_params_.data());
       ++version_;
     }
     const size_t per = options_.groups_per_step > 0 ? static_cast<size_t>(options_.groups_per_step) : held.size();
@@ -142,7 +145,8 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
       std::vector<GroupMember> members;
       for (size_t h = first; h < std::min(held.size(), first + per); ++h)
         for (size_t gi = 0; gi < held[h].first.size(); ++gi) members.push_back({&held[h].first[gi].result, held[h].second[gi]});
-      GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws);
+      GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws, {.kl_beta = options_.kl_beta},
+                 ref_params_.data());
       ++version_;
     }
     m.weight_version = version_;

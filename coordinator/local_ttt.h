@@ -39,6 +39,7 @@ struct LocalTttOptions {
   float lr = 3e-5f;  ///< 1e-4 degraded the policy in the first runs, even with the oracle reward
   int epochs = 1;        ///< Adam steps per group (PPO-style epochs, the ratio clip bounds them)
   double advantage_std_floor = 0.0;  ///< see TttConfig::advantage_std_floor
+  double kl_beta = 0.0;  ///< see TttConfig::kl_beta; the reference is *params at construction
   int refills = 2;       ///< dynamic sampling: new groups tried when all rewards are equal
   /// See TttConfig::synchronous: all of an iteration's groups sampled with the weights it
   /// started with, then applied in task order (false: each group applied before the next is
@@ -74,6 +75,7 @@ class LocalTtt {
   const SuiteSpec& suite_;
   const VlaPolicy& policy_;
   nn::Vec* params_;
+  nn::Vec ref_params_;  // *params_ at construction, kept when kl_beta > 0
   const ProgressCritic* critic_;
   const nn::Vec* critic_params_;
   LocalTttOptions options_;

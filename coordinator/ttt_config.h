@@ -49,6 +49,9 @@ struct TttConfig {
   int groups_per_step = 1;
   /// GRPO advantages divide by max(std of the group's rewards, this) (0: plain GRPO).
   double advantage_std_floor = 0.0;
+  /// Weight of the GRPO loss's KL penalty to the SFT policy the run started from (grpo.h;
+  /// 0: none, as in the paper).
+  double kl_beta = 0.0;
   float clip_norm = 1.0f;
   int max_staleness = 8;        ///< rollouts more versions old than this are rejected (and reissued; asynchronous runs)
   /// Synchronous GRPO: every rollout of iteration i is sampled with the weights at the end

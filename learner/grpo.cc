@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace evolve {
 
@@ -40,6 +41,23 @@ double ClippedSurrogate(const std::vector<double>& logp, const std::vector<doubl
     }
   }
   return loss / n;
+}
+
+double KlPenalty(const std::vector<double>& logp, const std::vector<double>& ref, double beta,
+                 std::vector<double>* dlogp) {
+  const size_t n = logp.size();
+  if (ref.size() != n || dlogp->size() != n) {
+    throw std::invalid_argument("KL penalty: " + std::to_string(n) + " log-probabilities, " + std::to_string(ref.size()) +
+                                " reference ones, " + std::to_string(dlogp->size()) + " gradients");
+  }
+  if (n == 0 || beta == 0) return 0.0;
+  double kl = 0;
+  for (size_t i = 0; i < n; ++i) {
+    const double r = ref[i] - logp[i], e = std::exp(r);
+    kl += e - r - 1;
+    (*dlogp)[i] += beta * (1 - e) / n;
+  }
+  return beta * kl / n;
 }
 
 }  // namespace evolve

@@ -2,8 +2,9 @@
 /// @file
 /// GRPO (DESIGN.md section 5.2) as pure functions: group-normalised advantages with
 /// dynamic sampling, and the clipped per-token surrogate with its gradient with respect to
-/// the current log-probabilities. No KL term, no entropy bonus (SimpleVLA-RL, RLinf
-/// defaults). Stateless; thread-safe.
+/// the current log-probabilities. No entropy bonus; a KL penalty to the reference (SFT)
+/// policy is an option, off by default (SimpleVLA-RL, RLinf defaults have none).
+/// Stateless; thread-safe.
 
 #include <optional>
 #include <vector>
@@ -18,6 +19,11 @@ struct GrpoOptions {
   /// by critic noise alone (a spread of 0.01) otherwise become advantages of +-1, a full
   /// step on noise; with a floor f such a group moves the policy spread / f as much.
   double std_floor = 0.0;
+  /// Weight of the KL penalty to the reference policy, beta * mean over tokens of
+  /// exp(r) - r - 1 with r = logp_ref - logp (the k3 estimator, >= 0, zero on the
+  /// reference); 0: none. It holds the policy near its SFT start against a reward the
+  /// policy learns to fool.
+  double kl_beta = 0.0;
 };
 
 /// A_i = (R_i - mean(R)) / (max(std(R), std_floor) + eps), population std. Returns nothing when every
@@ -29,5 +35,11 @@ std::optional<std::vector<double>> GroupAdvantages(const std::vector<double>& re
 double ClippedSurrogate(const std::vector<double>& logp, const std::vector<double>& logp_old,
                         const std::vector<double>& advantage, std::vector<double>* dlogp,
                         const GrpoOptions& options = {});
+
+/// beta * mean over tokens of exp(r) - r - 1, r = logp_ref - logp; adds its derivative
+/// with respect to logp, beta * (1 - exp(r)) / n, to `dlogp` (same length as logp).
+/// Throws std::invalid_argument when the lengths differ.
+double KlPenalty(const std::vector<double>& logp, const std::vector<double>& logp_ref, double beta,
+                 std::vector<double>* dlogp);
 
 }  // namespace evolve

@@ -19,7 +19,14 @@ double GrpoLossAndGradient(const VlaPolicy& policy, const float* params, const G
       logp[i * kTokens + j] = lp(i, j);
       adv[i * kTokens + j] = b.advantage[i];
     }
-  const double loss = ClippedSurrogate(logp, b.logp_old, adv, &dlogp, options);
+  double loss = ClippedSurrogate(logp, b.logp_old, adv, &dlogp, options);
+  if (options.kl_beta > 0) {
+    if (static_cast<int>(b.logp_ref.size()) != n * kTokens)
+      throw std::invalid_argument("GRPO batch: kl_beta " + std::to_string(options.kl_beta) + " needs " +
+                                  std::to_string(n * kTokens) + " reference log-probabilities, got " +
+                                  std::to_string(b.logp_ref.size()));
+    loss += KlPenalty(logp, b.logp_ref, options.kl_beta, &dlogp);
+  }
   nn::Mat weight(n, kTokens);
   for (int i = 0; i < n * kTokens; ++i) weight.data()[i] = static_cast<float>(dlogp[i]);
   nn::Mat dlogits;

@@ -18,9 +18,10 @@ struct GrpoBatch {
   std::vector<int> tokens;        ///< n * 56 sampled bins
   std::vector<double> logp_old;   ///< n * 56 log-probabilities under the sampling policy
   std::vector<double> advantage;  ///< n, one per row (the rollout's advantage)
+  std::vector<double> logp_ref;   ///< n * 56 under the reference policy; needed when options.kl_beta > 0
 };
 
-/// Returns the loss; adds d(loss)/d(params) to `grads` (num_params floats). `ws` is the
+/// Returns the loss (with options.kl_beta > 0, plus the KL penalty to batch.logp_ref); adds d(loss)/d(params) to `grads` (num_params floats). `ws` is the
 /// caller's workspace (one per thread).
 double GrpoLossAndGradient(const VlaPolicy& policy, const float* params, const GrpoBatch& batch, float temperature,
                            const GrpoOptions& options, VlaPolicy::Workspace* ws, float* grads);

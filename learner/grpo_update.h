@@ -23,14 +23,18 @@ struct GroupMember {
 };
 
 /// Adds d(loss)/d(params) of the group's loss to `grads` (num_params floats) and returns
-/// the loss. Rows are processed in slices of at most 64 to bound activation memory.
+/// the loss. Rows are processed in slices of at most 64 to bound activation memory. With
+/// options.kl_beta > 0 the loss includes the KL penalty to the policy at `ref_params`
+/// (num_params floats, required then; the SFT start), at the same temperature.
 double GroupGradient(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& members,
-                     float temperature, VlaPolicy::Workspace* ws, float* grads);
+                     float temperature, VlaPolicy::Workspace* ws, float* grads, const GrpoOptions& options = {},
+                     const float* ref_params = nullptr);
 
 /// `epochs` Adam steps on the group's loss (epoch e > 0 recomputes the gradient at the
 /// updated parameters; the ratio clip bounds how far they move). Returns the first loss.
 /// Throws std::invalid_argument for epochs < 1 or an empty group.
 double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
-                  float temperature, int epochs, VlaPolicy::Workspace* ws);
+                  float temperature, int epochs, VlaPolicy::Workspace* ws, const GrpoOptions& options = {},
+                  const float* ref_params = nullptr);
 
 }  // namespace evolve

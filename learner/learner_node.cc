@@ -43,6 +43,7 @@ LearnerNode::LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params,
   if (params_.size() != policy.num_params())
     throw std::invalid_argument("learner parameters: " + std::to_string(params_.size()) + " != the policy's " +
                                 std::to_string(policy.num_params()));
+  if (options_.kl_beta > 0) ref_params_ = params_;  // before Resume replaces params_
   subscriptions_.push_back(std::make_shared<TypedSubscription<chunk_t>>(
       lcm_, RunChannel(options_.run_id, "ROLLOUT"), [this](const chunk_t& m) { OnChunk(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<resend_t>>(
@@ -280,7 +281,8 @@ void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
   update_ = std::async(std::launch::async, [this, batches] {
     const auto start = TimeShares::Clock::now();
     for (const auto& [members, temperature] : batches)
-      GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_);
+      GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_, {.kl_beta = options_.kl_beta},
+                 ref_params_.data());
     update_seconds_ = std::chrono::duration<double>(TimeShares::Clock::now() - start).count();
   });
 }

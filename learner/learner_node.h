@@ -63,6 +63,7 @@ struct LearnerNodeOptions {
   float clip_norm = 1.0f;
   int epochs = 1;
   double advantage_std_floor = 0.0;  ///< TttConfig::advantage_std_floor
+  double kl_beta = 0.0;  ///< TttConfig::kl_beta; the reference is the params given at construction
   int max_staleness = 4;
   /// Synchronous GRPO (TttConfig::synchronous): `slot_tasks` (TttConfig::SlotTasks) and
   /// `refills` say when an iteration's slots are all resolved.
@@ -156,6 +157,7 @@ class LearnerNode {
   lcm::LCM* lcm_;
   const VlaPolicy& policy_;
   nn::Vec params_;
+  nn::Vec ref_params_;  // the params given at construction (the SFT start), kept when kl_beta > 0
   LearnerNodeOptions options_;
   nn::Adam adam_;
   VlaPolicy::Workspace ws_;

@@ -416,6 +416,39 @@ TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadOrTheP
   ExpectTheWeightsOfTttLocal("run_a");
 }
 
+// The KL penalty to the SFT start (kl_beta): the learner process applies it as the
+// single-process loop does (the same weights, parameter for parameter), against the SFT
+// weights it was started from; and it is applied at all: the same config without it ends on
+// other weights.
+TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyAsOneProcessDoes) {
+  const json config = {{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 64},
+                       {"horizon_stages", false}, {"kl_beta", 0.5}};
+  WriteConfig(config);
+  ProcessGroup g;
+  const size_t t = g.Spawn("ttt", TttArgs(1, 1, run_id_, "run"), dir_ / "ttt.log");
+  ASSERT_TRUE(g.Wait(t, 240)) << "the run did not finish in 240 s";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[t]), "exit 0") << "see " << dir_ / "ttt.log";
+  CheckRun(2, 2, 1);
+  ExpectTheWeightsOfTttLocal("run");
+  json without = config;
+  without.erase("kl_beta");
+  std::ofstream(dir_ / "config_nokl.json") << without.dump();
+  ProcessGroup local;
+  const size_t l = local.Spawn("ttt-local",
+                               {EVOLVE_BIN_DIR "/evolve", "ttt-local", "--suite", "object", "--policy", dir_ / "policy.ckpt",
+                                "--critic", dir_ / "critic.ckpt", "--config", dir_ / "config_nokl.json", "--out", dir_ / "nokl"},
+                               dir_ / "nokl.log");
+  ASSERT_TRUE(local.Wait(l, 300));
+  ASSERT_EQ(ProcessGroup::Describe(local.processes()[l]), "exit 0") << "see " << dir_ / "nokl.log";
+  nn::Checkpoint with_kl, no_kl;
+  std::string error;
+  ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "run" / "policy_latest.ckpt", "", &with_kl, &error)) << error;
+  ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "nokl" / "policy_latest.ckpt", "", &no_kl, &error)) << error;
+  long differ = 0;
+  for (Eigen::Index i = 0; i < with_kl.params.size(); ++i) differ += with_kl.params[i] != no_kl.params[i];
+  EXPECT_GT(differ, 0) << "kl_beta 0.5 left every weight where the run without it ends";
+}
+
 TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1, 2}}, {"iterations", 4}, {"max_horizon", 64},
                {"horizon_stages", false}, {"actor_timeout_s", 1.5}});

@@ -72,6 +72,9 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   EXPECT_NE(e.find("got 0.5"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"deadman_s": 0})"), "");
   EXPECT_EQ(ErrorOf(R"({"deadman_s": 1})"), "");
+  e = ErrorOf(R"({"kl_beta": 11})");
+  EXPECT_NE(e.find("'kl_beta'"), std::string::npos) << e;
+  EXPECT_EQ(ErrorOf(R"({"kl_beta": 0.05})"), "");
   e = ErrorOf(R"({"synchronous": "yes"})");
   EXPECT_NE(e.find("'synchronous'"), std::string::npos) << e;
   EXPECT_NE(ErrorOf("[1, 2]").find("JSON object"), std::string::npos);

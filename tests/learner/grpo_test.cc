@@ -85,6 +85,40 @@ TEST(Grpo, SurrogateGradientMatchesCentralDifferences) {
   }
 }
 
+// The KL penalty to the reference, by hand: logp = log 0.5, logp_ref = log 0.25, so r = -ln 2,
+// exp(r) = 0.5, the k3 value 0.5 + ln 2 - 1 and the derivative beta * (1 - 0.5).
+TEST(Grpo, KlPenaltyMatchesHandComputedAndIsZeroOnTheReference) {
+  std::vector<double> d(1, 0.0);
+  EXPECT_NEAR(KlPenalty({std::log(0.5)}, {std::log(0.25)}, 0.1, &d), 0.1 * (0.5 + std::log(2.0) - 1), 1e-12);
+  EXPECT_NEAR(d[0], 0.1 * 0.5, 1e-12);
+  std::vector<double> z(3, 0.0);
+  EXPECT_EQ(KlPenalty({-1.0, -2.0, -0.5}, {-1.0, -2.0, -0.5}, 0.3, &z), 0.0);
+  EXPECT_EQ(z, std::vector<double>(3, 0.0));
+  std::vector<double> wrong(2, 0.0);
+  EXPECT_THROW(KlPenalty({-1.0}, {-1.0, -2.0}, 0.1, &wrong), std::invalid_argument);
+}
+
+TEST(Grpo, KlPenaltyGradientMatchesCentralDifferences) {
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> n(0.0, 0.3);
+  std::vector<double> logp(16), ref(16);
+  for (int i = 0; i < 16; ++i) {
+    ref[i] = -2.0 + n(rng);
+    logp[i] = ref[i] + n(rng);
+  }
+  std::vector<double> d(16, 0.0), dd(16, 0.0);
+  KlPenalty(logp, ref, 0.2, &d);
+  for (int i = 0; i < 16; ++i) {
+    auto x = logp;
+    const double eps = 1e-6;
+    x[i] += eps;
+    const double up = KlPenalty(x, ref, 0.2, &dd);
+    x[i] -= 2 * eps;
+    const double down = KlPenalty(x, ref, 0.2, &dd);
+    EXPECT_NEAR(d[i], (up - down) / (2 * eps), 1e-7) << i;
+  }
+}
+
 }  // namespace
 }  // namespace evolve
 
@@ -144,6 +178,48 @@ TEST(GrpoLoss, AStepAlongMinusTheGradientRaisesPositiveAdvantageChunks) {
   const nn::Vec stepped = params - 0.01f * grads / grads.norm();
   EXPECT_GT(chunk_logp(stepped, 0), chunk_logp(params, 0)) << "advantage +1: more likely";
   EXPECT_LT(chunk_logp(stepped, 1), chunk_logp(params, 1)) << "advantage -0.7: less likely";
+}
+
+}  // namespace
+}  // namespace evolve
+
+namespace evolve {
+namespace {
+
+// With kl_beta > 0 the parameter gradient includes the penalty's (central differences), and
+// descending the penalty alone (advantages 0) brings a perturbed policy back towards its
+// reference: the KL falls by more than half in 40 steps.
+TEST(GrpoLoss, TheKlPenaltyHasTheRightGradientAndPullsThePolicyBackToItsReference) {
+  VlaPolicy policy(VlaPolicy::Config{16, 16});
+  nn::Vec ref;
+  policy.Init(&ref, 7);
+  std::mt19937_64 rng(8);
+  GrpoBatch b = MakeGrpoBatch(policy, ref, rng);
+  VlaPolicy::Workspace ws;
+  policy.Forward(ref.data(), b.observations, &ws);
+  const nn::Mat lp = policy.head().LogProb(ws.logits, b.tokens, 1.6f);
+  b.logp_ref.assign(lp.data(), lp.data() + lp.size());
+  nn::Vec params = ref + nn::Vec::Random(ref.size()) * 0.05f;
+  const GrpoOptions kl{.kl_beta = 0.5};
+  nn::Vec grads = nn::Vec::Zero(params.size()), scratch(params.size());
+  GrpoLossAndGradient(policy, params.data(), b, 1.6f, kl, &ws, grads.data());
+  auto loss = [&] { scratch.setZero(); return GrpoLossAndGradient(policy, params.data(), b, 1.6f, kl, &ws, scratch.data()); };
+  std::uniform_int_distribution<int> pick(0, params.size() - 1);
+  std::vector<int> which;
+  for (int k = 0; k < 60; ++k) which.push_back(pick(rng));
+  EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 1e-3f, which), 5e-2);
+  b.advantage = {0.0, 0.0};
+  b.logp_old = b.logp_ref;
+  const double first = loss();
+  ASSERT_GT(first, 0);
+  for (int step = 0; step < 40; ++step) {
+    grads.setZero();
+    GrpoLossAndGradient(policy, params.data(), b, 1.6f, kl, &ws, grads.data());
+    params -= 0.05f * grads / std::max(grads.norm(), 1e-12f);
+  }
+  EXPECT_LT(loss(), 0.5 * first) << "from " << first;
+  b.logp_ref.clear();
+  EXPECT_THROW(loss(), std::invalid_argument) << "kl_beta without reference log-probabilities";
 }
 
 }  // namespace
