@@ -13,8 +13,11 @@ EstopListener::EstopListener(lcm::LCM* lcm, std::string run_id, std::string send
       run_id_(std::move(run_id)),
       sender_(std::move(sender)),
       ack_channel_(RunChannel(run_id_, "ESTOP_ACK")) {
+  // A stop needs the run key only; a resume also the operator's signature (where the role
+  // keys are known), else it is dropped and counted (dropped_forged_role).
   subscription_ = std::make_shared<TypedSubscription<estop_t>>(
-      lcm_, RunChannel(run_id_, "ESTOP"), [this](const estop_t& m) { On(m); }, malformed, RunScope{run_id_, foreign});
+      lcm_, RunChannel(run_id_, "ESTOP"), [this](const estop_t& m) { On(m); }, malformed, RunScope{run_id_, foreign},
+      "operator", [](const estop_t& m) { return !m.stop; });
 }
 
 EstopListener::~EstopListener() = default;

@@ -6,6 +6,10 @@
 /// acknowledges every copy it receives on EVOLVE_<RUN>_ESTOP_ACK. An actor holds the
 /// acknowledgements of a stop while a rollout is still moving (HoldAcks) and releases them
 /// once it has halted, so that an acknowledgement means "halted", and its utime says when.
+/// Any holder of the run key may stop the run (the safe direction); only a resume signed
+/// with the operator's key (keys/operator.sign.key, which `evolve stop --run-dir` uses) is
+/// obeyed where the role keys are known, so a process that holds only the run key (a
+/// compromised actor) cannot restart a stopped run.
 ///
 /// Handlers run on the thread that handles `lcm`; not thread-safe. The lcm::LCM must
 /// outlive the listener.

@@ -1,8 +1,8 @@
 #pragma once
 /// @file
 /// Role keys: the Ed25519 key pairs of the roles others must trust (the learner, whose
-/// weights and status every actor follows, and the coordinator, whose jobs and stages they
-/// run). A run directory holds `keys/<role>.sign.key` (the secret key, mode 0600, handed
+/// weights and status every actor follows, the coordinator, whose jobs and stages they
+/// run, and the operator, whose `evolve stop --resume` alone lifts an emergency stop). A run directory holds `keys/<role>.sign.key` (the secret key, mode 0600, handed
 /// only to that role's process with --sign-key) and `keys/<role>.sign.pub`; every process
 /// of the run finds the public keys through $EVOLVE_ROLE_KEYS_DIR, and a subscription that
 /// names a role drops what that role's key did not sign. Files hold hex text. Loading is
@@ -15,7 +15,7 @@
 namespace evolve {
 
 /// The roles whose messages are signed.
-inline constexpr const char* kSignedRoles[] = {"learner", "coordinator"};
+inline constexpr const char* kSignedRoles[] = {"learner", "coordinator", "operator"};
 
 /// Writes a new key pair for `role` into `dir` (keys/ of a run directory), unless both
 /// files are there already. Returns "" or the reason.
@@ -35,7 +35,7 @@ std::string WriteNewFile(const std::string& path, const std::string& text, unsig
 
 /// Everything a new run directory needs: run.key (the shared MAC key; not with
 /// `with_run_key` false, when the user gave one) and keys/ with the learner's and the
-/// coordinator's key pairs; existing files are kept (a resumed run). Returns "" or the reason.
+/// coordinator's and the operator's key pairs; existing files are kept (a resumed run). Returns "" or the reason.
 std::string MakeRunKeys(const std::string& run_dir, bool with_run_key = true);
 
 }  // namespace evolve

@@ -49,14 +49,18 @@ class TypedSubscription {
   /// `malformed` (may be null) counts the messages that failed to decode; it must outlive
   /// the subscription. `scope` drops other runs' messages (see RunScope). With `signed_by` ("learner", "coordinator") and that role's public
   /// key known ($EVOLVE_ROLE_KEYS_DIR, role_keys.h), a message not signed by the role is
-  /// dropped and counted (dropped_forged_role).
+  /// dropped and counted (dropped_forged_role). With `signed_when` as well, only the
+  /// messages it returns true for need the role's signature (the others need the run key
+  /// alone); such a subscription decodes an unsigned message before it can judge it.
   TypedSubscription(lcm::LCM* lcm, const std::string& channel, Handler handler, long* malformed,
-                    RunScope scope = {}, const std::string& signed_by = "")
+                    RunScope scope = {}, const std::string& signed_by = "",
+                    std::function<bool(const T&)> signed_when = nullptr)
       : lcm_(lcm),
         handler_(std::move(handler)),
         malformed_(malformed),
         scope_(std::move(scope)),
-        role_key_(signed_by.empty() ? nullptr : TrustedRoleKey(signed_by)) {
+        role_key_(signed_by.empty() ? nullptr : TrustedRoleKey(signed_by)),
+        signed_when_(std::move(signed_when)) {
     sub_ = lcm_->subscribe(channel, &TypedSubscription::On, this);
   }
   ~TypedSubscription() { lcm_->unsubscribe(sub_); }
@@ -72,13 +76,18 @@ class TypedSubscription {
       MessageAuth::CountRejected();  // a run with a key: unsigned, forged or garbage
       return;
     }
-    if (role_key_ && auth.enabled() && !MessageAuth::VerifyRole(data, opened, role_key_)) {
+    const bool unsigned_by_role = role_key_ && auth.enabled() && !MessageAuth::VerifyRole(data, opened, role_key_);
+    if (unsigned_by_role && !signed_when_) {
       MessageAuth::CountForgedRole();  // holds the run key, but not the role's signing key
       return;
     }
     T msg;
     if (!SafeDecode(rb->data, opened.body, &msg)) {
       if (malformed_) ++*malformed_;
+      return;
+    }
+    if (unsigned_by_role && signed_when_(msg)) {
+      MessageAuth::CountForgedRole();
       return;
     }
     if (!scope_.run_id.empty() && msg.run_id != scope_.run_id) {
@@ -101,6 +110,7 @@ class TypedSubscription {
   RunScope scope_;
   lcm::Subscription* sub_ = nullptr;
   const uint8_t* role_key_;  ///< Ed25519 public key of the role that must sign, or null
+  std::function<bool(const T&)> signed_when_;  ///< null: every message needs the signature
   ReplayGuard guard_;
 };
 

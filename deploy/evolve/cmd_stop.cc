@@ -4,7 +4,12 @@
 // heartbeats) has acknowledged it, and prints who halted when. An actor acknowledges a
 // stop only once its motion has halted, so "halted" is the time from the first publish
 // to that acknowledgement, on the actor's clock (one host: exact; several hosts: plus
-// their clock offset, so the local round trip is shown too).
+// their clock offset, so the local round trip is shown too). With --run-dir the command is
+// also signed with the operator's key (keys/operator.sign.key): processes of a run with
+// role keys obey a resume only when it is, so a process that holds only the run key can
+// stop the run but never restart it.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -51,7 +56,7 @@ int Stop(int argc, char** argv) {
   flags.AddSwitch("resume", "lift the stop instead");
   flags.Add("reason", "", "a line every process logs with the stop");
   flags.Add("lcm-url", "", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");
-  flags.Add("run-dir", "", "the run's directory: its run.key authenticates the stop (when $EVOLVE_AUTH_KEY_FILE is not set)");
+  flags.Add("run-dir", "", "the run's directory: its run.key authenticates the stop (when $EVOLVE_AUTH_KEY_FILE is not set) and keys/operator.sign.key signs it (a resume must be signed)");
   flags.AddSwitch("insecure", "send without a run key even where the LCM URL leaves the host (a run with a key drops it)");
   flags.Add("discover", "1.5", "seconds to listen for the run's processes (their heartbeats) before finishing, [0.1, 60]");
   flags.Add("timeout", "10", "seconds to keep repeating before giving up on a silent process, [0.5, 600]");
@@ -75,6 +80,12 @@ int Stop(int argc, char** argv) {
     if (!why.empty()) throw UsageError(prog + ": --run-dir: " + why);
     setenv("EVOLVE_AUTH_KEY_FILE", key.c_str(), 1);
   }
+  const std::string operator_key = run_dir.empty() ? "" : run_dir + "/keys/operator.sign.key";
+  if (!operator_key.empty() && access(operator_key.c_str(), F_OK) == 0 && !std::getenv("EVOLVE_SIGN_KEY_FILE"))
+    setenv("EVOLVE_SIGN_KEY_FILE", operator_key.c_str(), 1);
+  else if (flags.Switch("resume") && !std::getenv("EVOLVE_SIGN_KEY_FILE"))
+    std::fprintf(stderr, "%s: warning: no operator key (RUN_DIR/keys/operator.sign.key; give --run-dir): a run with role "
+                 "keys ignores an unsigned resume\n", prog.c_str());
   const std::string url = ResolveLcmUrl(flags.Get("lcm-url"));
   RequireKeyOrInsecure(url, flags.Switch("insecure"), prog);
   lcm::LCM lcm(url);

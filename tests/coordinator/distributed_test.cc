@@ -607,7 +607,8 @@ class StateWatch {
 // sent), pauses the coordinator and the learner, and after `--resume` the run finishes with
 // no group lost, on the very weights the single-process loop reaches on the same config:
 // an abandoned rollout runs again from its start and comes out the same. A stop without
-// the run key is dropped by every process and obeyed by none.
+// the run key, and a resume with it but without the operator's signature, are dropped by
+// every process and obeyed by none.
 TEST_F(DistributedTest, AnEmergencyStopHaltsEveryActorMidRolloutAndTheResumedRunLosesNothing) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1, 2}}, {"iterations", 3}, {"max_horizon", 160},
                {"horizon_stages", false}});
@@ -649,6 +650,17 @@ TEST_F(DistributedTest, AnEmergencyStopHaltsEveryActorMidRolloutAndTheResumedRun
   const int before = LinesOf(run / "rollouts.jsonl");
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   EXPECT_EQ(LinesOf(run / "rollouts.jsonl"), before) << "a rollout arrived during the stop";
+  // A resume sealed with the run key but not signed with the operator's key (what a
+  // compromised actor could send): acknowledged by nobody, obeyed by nobody.
+  setenv("EVOLVE_AUTH_KEY_FILE", (run / "run.key").c_str(), 1);
+  const std::string forged_resume =
+      stop({"--resume", "--timeout", "1.5", "--discover", "1", "--json", dir_ / "forged_resume.json"}, "forged_resume.log");
+  unsetenv("EVOLVE_AUTH_KEY_FILE");
+  EXPECT_EQ(forged_resume, "exit 1") << TextOf(dir_ / "forged_resume.log");
+  EXPECT_EQ(Read(dir_ / "forged_resume.json")["unacknowledged"].size(), 5u) << TextOf(dir_ / "forged_resume.log");
+  EXPECT_NE(TextOf(dir_ / "forged_resume.log").find("no operator key"), std::string::npos);
+  EXPECT_TRUE(watch.WaitFor("actor", "estop", 3, 2)) << "an unsigned resume restarted an actor";
+  EXPECT_EQ(LinesOf(run / "rollouts.jsonl"), before) << "a rollout arrived after the unsigned resume";
   ASSERT_EQ(stop({"--resume", "--run-dir", run.string(), "--json", dir_ / "resume.json"}, "resume.log"), "exit 0")
       << TextOf(dir_ / "resume.log");
   ASSERT_TRUE(g.Wait(ttt, 300)) << "the run did not finish after the resume";
@@ -658,6 +670,7 @@ TEST_F(DistributedTest, AnEmergencyStopHaltsEveryActorMidRolloutAndTheResumedRun
   EXPECT_GE(c.at("actor.rollouts_halted"), 1) << "no actor was mid-rollout at the stop";
   EXPECT_EQ(c.at("actor.estop_changes"), 3 * 2) << "each actor obeyed one stop and one resume, not the forged one";
   EXPECT_GE(c.at("actor.dropped_unauthenticated"), 3) << "the forged stop was dropped";
+  EXPECT_GE(c.at("actor.dropped_forged_role"), 3) << "the unsigned resume was dropped";
   for (const auto& e : fs::directory_iterator(run / "logs")) {
     if (e.path().filename().string().rfind("actor", 0) == 0) {
       EXPECT_NE(TextOf(e.path()).find("EMERGENCY STOP by stop-"), std::string::npos) << e.path();

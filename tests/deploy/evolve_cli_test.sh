@@ -125,7 +125,7 @@ expect_fail "group-readable key" "open.key: readable by group or others (mode 06
 printf 'short' > "$tmp/short.key"; chmod 600 "$tmp/short.key"
 expect_fail "short key" "short.key: holds 5 bytes; a run key needs at least 32" env EVOLVE_AUTH_KEY_FILE="$tmp/short.key" "$bin/evolve-learner" --run-id r --policy "$tmp/p.ckpt" --lcm-url "udpm://239.255.76.99:7799?ttl=0"
 "$evolve" keys --out "$tmp/keys_run" > /dev/null && [ "$(stat -c %a "$tmp/keys_run/run.key")" = 600 ] && [ "$(stat -c %a "$tmp/keys_run/keys/learner.sign.key")" = 600 ] \
-  && [ -s "$tmp/keys_run/keys/coordinator.sign.pub" ] && ok "evolve keys" || bad "evolve keys"
+  && [ -s "$tmp/keys_run/keys/coordinator.sign.pub" ] && [ "$(stat -c %a "$tmp/keys_run/keys/operator.sign.key")" = 600 ] && ok "evolve keys" || bad "evolve keys"
 # evolve doctor: ready on this host; a key file others can read, a run directory that is
 # not there and a receive buffer above the kernel's cap are each a FAIL naming the fix.
 doctor_url="udpm://239.255.76.98:7797?ttl=0&recv_buf_size=8388608"
