@@ -8,7 +8,9 @@
 #   golden_weights.sh EVOLVE_BINARY EVOLVE_ARCH [--print]
 # The sums are the same from the builds of 2026-12-16 and 2026-12-17 (before and after the
 # faster im2col), which made the oneshot, oracle and lever tables.
-# Exits 77 (skipped) for a build level other than the default x86-64-v3: its numbers differ.
+# The sums hold for Debian 12's packages (Eigen, MuJoCo 2.2, Mesa's llvmpipe, which renders the
+# demonstrations): a machine set up by deploy/setup.sh. Exits 77 (skipped) for a build level
+# other than the default x86-64-v3: its numbers differ.
 set -u
 evolve="$(readlink -f "$1")"; arch="$2"; print="${3:-}"
 if [ "$arch" != "x86-64-v3" ]; then echo "skipped: the sums are those of an x86-64-v3 build, this is $arch"; exit 77; fi
