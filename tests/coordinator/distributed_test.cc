@@ -610,8 +610,10 @@ class StateWatch {
 // the run key, and a resume with it but without the operator's signature, are dropped by
 // every process and obeyed by none.
 TEST_F(DistributedTest, AnEmergencyStopHaltsEveryActorMidRolloutAndTheResumedRunLosesNothing) {
-  WriteConfig({{"suite", "object"}, {"tasks", {0, 1, 2}}, {"iterations", 3}, {"max_horizon", 160},
-               {"horizon_stages", false}});
+  // Six iterations leave room for the retried stops below; heartbeats every 50 ms keep a
+  // "busy" heard fresh.
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1, 2}}, {"iterations", 6}, {"max_horizon", 160},
+               {"horizon_stages", false}, {"heartbeat_period_s", 0.05}});
   StateWatch watch(Url(), run_id_);
   ProcessGroup g;
   const size_t ttt = g.Spawn("ttt", TttArgs(3, 2), dir_ / "ttt.log");
@@ -630,10 +632,27 @@ TEST_F(DistributedTest, AnEmergencyStopHaltsEveryActorMidRolloutAndTheResumedRun
   EXPECT_EQ(stop({"--insecure", "--timeout", "1.5", "--discover", "1", "--json", dir_ / "forged.json"}, "forged.log"),
             "exit 1");
   EXPECT_EQ(Read(dir_ / "forged.json")["unacknowledged"].size(), 5u) << TextOf(dir_ / "forged.log");
-  // With the run's key, while actors are mid-rollout.
-  ASSERT_TRUE(watch.WaitFor("actor", "busy", 2, 60)) << "no actor got busy";
-  ASSERT_EQ(stop({"--run-dir", run.string(), "--reason", "test", "--json", dir_ / "stop.json"}, "stop.log"), "exit 0")
-      << TextOf(dir_ / "stop.log");
+  // With the run's key, while actors are mid-rollout. "Busy" also covers a job's set-up and
+  // the rollout's transfer, where nothing is stepped; a stop that lands there halts no
+  // rollout (about half the time once the policy got faster), so the stop is resumed and
+  // sent again, up to 6 times, until one finds an actor mid-rollout.
+  auto abandoned = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(run / "logs"))
+      if (e.path().filename().string().rfind("actor", 0) == 0) n += TextOf(e.path()).find("abandoned at step") != std::string::npos;
+    return n;
+  };
+  int cycles = 0;
+  for (;;) {
+    ASSERT_TRUE(watch.WaitFor("actor", "busy", 2, 60)) << "no actor got busy";
+    ++cycles;
+    ASSERT_EQ(stop({"--run-dir", run.string(), "--reason", "test", "--json", dir_ / "stop.json"}, "stop.log"), "exit 0")
+        << TextOf(dir_ / "stop.log");
+    ASSERT_TRUE(watch.WaitFor("actor", "estop", 3, 5));
+    if (abandoned() > 0 || cycles == 6) break;
+    ASSERT_EQ(stop({"--resume", "--run-dir", run.string()}, "resume_retry.log"), "exit 0") << TextOf(dir_ / "resume_retry.log");
+  }
+  std::fprintf(stderr, "stop: %d stop(s) until one found an actor mid-rollout\n", cycles);
   const json st = Read(dir_ / "stop.json");
   EXPECT_EQ(st["actors"].get<int>(), 3) << st.dump();
   EXPECT_TRUE(st["unacknowledged"].empty()) << st.dump();
@@ -665,10 +684,10 @@ TEST_F(DistributedTest, AnEmergencyStopHaltsEveryActorMidRolloutAndTheResumedRun
       << TextOf(dir_ / "resume.log");
   ASSERT_TRUE(g.Wait(ttt, 300)) << "the run did not finish after the resume";
   ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
-  CheckRun(3, 3, 3);
+  CheckRun(6, 3, 3);
   const auto c = SummedCounters();
   EXPECT_GE(c.at("actor.rollouts_halted"), 1) << "no actor was mid-rollout at the stop";
-  EXPECT_EQ(c.at("actor.estop_changes"), 3 * 2) << "each actor obeyed one stop and one resume, not the forged one";
+  EXPECT_EQ(c.at("actor.estop_changes"), 3 * 2 * cycles) << "each actor obeyed every stop and resume, not the forged ones";
   EXPECT_GE(c.at("actor.dropped_unauthenticated"), 3) << "the forged stop was dropped";
   EXPECT_GE(c.at("actor.dropped_forged_role"), 3) << "the unsigned resume was dropped";
   for (const auto& e : fs::directory_iterator(run / "logs")) {
