@@ -189,24 +189,34 @@ class DistributedTest : public ::testing::Test {
     return total;
   }
 
-  // `evolve ttt-local` (one process) on this test's config and checkpoints must end on the
-  // weights of the run in `out`, parameter for parameter.
-  void ExpectTheWeightsOfTttLocal(const std::string& out) {
+  // The weights `evolve ttt-local` (one process) ends on for `config` and this test's
+  // checkpoints, run into dir_ / out.
+  nn::Vec TttLocalWeights(const fs::path& config, const std::string& out) {
     ProcessGroup local;
     const size_t l = local.Spawn("ttt-local",
                                  {EVOLVE_BIN_DIR "/evolve", "ttt-local", "--suite", "object", "--policy", dir_ / "policy.ckpt",
-                                  "--critic", dir_ / "critic.ckpt", "--config", dir_ / "config.json", "--out", dir_ / "local"},
-                                 dir_ / "ttt_local.log");
-    ASSERT_TRUE(local.Wait(l, 300));
-    ASSERT_EQ(ProcessGroup::Describe(local.processes()[l]), "exit 0") << "see " << dir_ / "ttt_local.log";
-    nn::Checkpoint cd, cl;
+                                  "--critic", dir_ / "critic.ckpt", "--config", config, "--out", dir_ / out},
+                                 dir_ / (out + ".log"));
+    EXPECT_TRUE(local.Wait(l, 300));
+    EXPECT_EQ(ProcessGroup::Describe(local.processes()[l]), "exit 0") << "see " << dir_ / (out + ".log");
+    return RunWeights(out);
+  }
+  // The final weights of the run in dir_ / out.
+  nn::Vec RunWeights(const std::string& out) {
+    nn::Checkpoint c;
     std::string error;
-    ASSERT_TRUE(nn::LoadCheckpoint(dir_ / out / "policy_latest.ckpt", "", &cd, &error)) << error;
-    ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "local" / "policy_latest.ckpt", "", &cl, &error)) << error;
-    ASSERT_EQ(cd.params.size(), cl.params.size());
+    EXPECT_TRUE(nn::LoadCheckpoint(dir_ / out / "policy_latest.ckpt", "", &c, &error)) << error;
+    return c.params;
+  }
+
+  // `evolve ttt-local` on this test's config and checkpoints must end on the weights of the
+  // run in `out`, parameter for parameter.
+  void ExpectTheWeightsOfTttLocal(const std::string& out) {
+    const nn::Vec local = TttLocalWeights(dir_ / "config.json", "local"), run = RunWeights(out);
+    ASSERT_EQ(run.size(), local.size());
     long differ = 0;
-    for (Eigen::Index i = 0; i < cd.params.size(); ++i) differ += cd.params[i] != cl.params[i];
-    EXPECT_EQ(differ, 0) << "of " << cd.params.size() << " parameters, the run in " << out << " against one process";
+    for (Eigen::Index i = 0; i < run.size(); ++i) differ += run[i] != local[i];
+    EXPECT_EQ(differ, 0) << "of " << run.size() << " parameters, the run in " << out << " against one process";
   }
 
   void RunWithLoss(double probability);
@@ -433,19 +443,10 @@ TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyAsOneProcessDoes) {
   json without = config;
   without.erase("kl_beta");
   std::ofstream(dir_ / "config_nokl.json") << without.dump();
-  ProcessGroup local;
-  const size_t l = local.Spawn("ttt-local",
-                               {EVOLVE_BIN_DIR "/evolve", "ttt-local", "--suite", "object", "--policy", dir_ / "policy.ckpt",
-                                "--critic", dir_ / "critic.ckpt", "--config", dir_ / "config_nokl.json", "--out", dir_ / "nokl"},
-                               dir_ / "nokl.log");
-  ASSERT_TRUE(local.Wait(l, 300));
-  ASSERT_EQ(ProcessGroup::Describe(local.processes()[l]), "exit 0") << "see " << dir_ / "nokl.log";
-  nn::Checkpoint with_kl, no_kl;
-  std::string error;
-  ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "run" / "policy_latest.ckpt", "", &with_kl, &error)) << error;
-  ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "nokl" / "policy_latest.ckpt", "", &no_kl, &error)) << error;
+  const nn::Vec with_kl = RunWeights("run"), no_kl = TttLocalWeights(dir_ / "config_nokl.json", "nokl");
+  ASSERT_EQ(with_kl.size(), no_kl.size());
   long differ = 0;
-  for (Eigen::Index i = 0; i < with_kl.params.size(); ++i) differ += with_kl.params[i] != no_kl.params[i];
+  for (Eigen::Index i = 0; i < with_kl.size(); ++i) differ += with_kl[i] != no_kl[i];
   EXPECT_GT(differ, 0) << "kl_beta 0.5 left every weight where the run without it ends";
 }
 
