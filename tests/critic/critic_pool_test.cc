@@ -29,21 +29,26 @@
 namespace evolve {
 namespace {
 
-// A receive buffer large enough for a burst of requests (deploy/setup.sh raises rmem_max).
-constexpr const char* kUrl = "udpm://239.255.76.91:7791?ttl=0&recv_buf_size=8388608";
-
-// One run id per test process: ctest runs these tests in parallel on the same LCM URL, and
-// run-scoped channels keep them apart (as they keep real runs apart).
+// One run id per test process (run-scoped channels keep runs apart) and one port too:
+// ctest runs these tests in parallel, and the flood test's 100,000 requests on a shared
+// port filled the other test's receive buffers (its requests went unanswered; seen with
+// two of these tests at once beside an experiment). A receive buffer large enough for a
+// burst of requests (deploy/setup.sh raises rmem_max).
 const std::string& RunId() {
   static const std::string id = "pooltest_" + std::to_string(getpid());
   return id;
 }
+const char* Url() {
+  static const std::string url =
+      "udpm://239.255.76.91:" + std::to_string(9100 + (getpid() % 400) * 2) + "?ttl=0&recv_buf_size=8388608";
+  return url.c_str();
+}
 
 pid_t StartWorker(const std::string& ckpt, const std::string& id, const char* max_queue = "256") {
-  const std::string run = RunId();  // in the parent: the child's pid would differ
+  const std::string run = RunId(), url = Url();  // in the parent: the child's pid would differ
   const pid_t pid = fork();
   if (pid == 0) {
-    execl(EVOLVE_CRITIC_BIN, EVOLVE_CRITIC_BIN, "--lcm-url", kUrl, "--run-id", run.c_str(), "--critic", ckpt.c_str(),
+    execl(EVOLVE_CRITIC_BIN, EVOLVE_CRITIC_BIN, "--lcm-url", url.c_str(), "--run-id", run.c_str(), "--critic", ckpt.c_str(),
           "--id", id.c_str(), "--max-wait-ms", "2", "--max-queue", max_queue, static_cast<char*>(nullptr));
     _exit(127);
   }
@@ -97,7 +102,7 @@ class CriticPoolTest : public ::testing::Test {
 };
 
 TEST_F(CriticPoolTest, SpreadsOverWorkersAndFailsOverWhenOneDies) {
-  lcm::LCM lcm(kUrl);
+  lcm::LCM lcm(Url());
   ASSERT_TRUE(lcm.good());
   CriticClientOptions o;
   o.timeout_ms = 200;
@@ -129,7 +134,7 @@ TEST_F(CriticPoolTest, SpreadsOverWorkersAndFailsOverWhenOneDies) {
 }
 
 TEST_F(CriticPoolTest, MalformedRequestsAreDroppedNotAnswered) {
-  lcm::LCM lcm(kUrl);
+  lcm::LCM lcm(Url());
   CriticClientOptions o;
   o.timeout_ms = 100;
   o.max_attempts = 2;
@@ -148,7 +153,7 @@ TEST_F(CriticPoolTest, MalformedRequestsAreDroppedNotAnswered) {
 // new milestone every 4 checks) with an affinity key: every check goes to one worker, and
 // that worker encodes each frame once (its heartbeat counts the encodings).
 TEST_F(CriticPoolTest, OneRolloutsChecksMeetOneWorkerThatEncodesEachFrameOnce) {
-  lcm::LCM lcm(kUrl);
+  lcm::LCM lcm(Url());
   CriticClient client(&lcm, RunId(), "actor-interval");
   for (int i = 0; i < 100 && client.LiveWorkers().size() < 2; ++i) lcm.handleTimeout(50);
   ASSERT_EQ(client.LiveWorkers().size(), 2u);
@@ -200,7 +205,7 @@ TEST_F(CriticPoolTest, AFloodOfRequestsIsShedWithinBoundedMemoryAndTheWorkerGoes
   kill(workers_[0], SIGKILL);
   waitpid(workers_[0], nullptr, 0);
   workers_[0] = StartWorker(ckpt_, "critic-a", "32");
-  lcm::LCM lcm(kUrl);
+  lcm::LCM lcm(Url());
   CriticClientOptions o;
   o.timeout_ms = 300;
   CriticClient client(&lcm, RunId(), "actor-flood", o);
