@@ -4,10 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <random>
-#include <thread>
 
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/adam.h"
+#include "learner/nn/sharded_gradient.h"
 
 namespace evolve {
 
@@ -60,9 +60,7 @@ float CriticTrainer::Train(nn::Vec* params, const std::function<void(int, float)
   std::uniform_int_distribution<int> shift(-options_.max_shift, options_.max_shift);
   std::vector<ProgressCritic::Workspace> ws(threads);
   std::vector<ProgressCritic::Batch> batches(threads);
-  std::vector<nn::Vec> grads(threads, nn::Vec::Zero(critic_.num_params()));
-  std::vector<float> losses(threads);
-  nn::Vec total(critic_.num_params());
+  nn::ShardedGradient gradient(threads, critic_.num_params());
   double recent = 0;
   int recent_n = 0;
   const auto start = std::chrono::steady_clock::now();
@@ -117,8 +115,7 @@ float CriticTrainer::Train(nn::Vec* params, const std::function<void(int, float)
       pr = {fa.agentview.data(), fa.eye_in_hand.data(), fb.agentview.data(), fb.eye_in_hand.data(), tokens,
             shift(rng), shift(rng), label};
     }
-    auto work = [&](int th) {
-      const int lo = B * th / threads, hi = B * (th + 1) / threads, n = hi - lo;
+    const float loss = gradient.Compute(B, [&](int th, int lo, int n, float* grad) {
       ProgressCritic::ResizeBatch(n, img, &batches[th]);
       nn::Mat target(n, 1);
       for (int k = 0; k < n; ++k) {
@@ -130,22 +127,12 @@ float CriticTrainer::Train(nn::Vec* params, const std::function<void(int, float)
       }
       critic_.Forward(params->data(), batches[th], &ws[th]);
       const nn::Mat err = (ws[th].value - target) / 100.0f;
-      losses[th] = err.squaredNorm() / std::max(1, n);
+      const float shard_loss = err.squaredNorm() / std::max(1, n);
       const nn::Mat dvalue = err * (2.0f / (100.0f * B));
-      grads[th].setZero();
-      critic_.Backward(params->data(), batches[th], &ws[th], dvalue, grads[th].data());
-    };
-    std::vector<std::thread> pool;
-    for (int th = 1; th < threads; ++th) pool.emplace_back(work, th);
-    work(0);
-    for (auto& th : pool) th.join();
-    total.setZero();
-    float loss = 0;
-    for (int th = 0; th < threads; ++th) {
-      total += grads[th];
-      loss += losses[th] * (B * (th + 1) / threads - B * th / threads) / static_cast<float>(B);
-    }
-    adam.Step(params, &total);
+      critic_.Backward(params->data(), batches[th], &ws[th], dvalue, grad);
+      return shard_loss;
+    });
+    adam.Step(params, gradient.total());
     if (step >= options_.steps - 50) {
       recent += loss;
       ++recent_n;

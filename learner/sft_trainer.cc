@@ -4,7 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <random>
-#include <thread>
+
+#include "learner/nn/sharded_gradient.h"
 
 namespace evolve {
 
@@ -28,9 +29,7 @@ float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& 
   std::uniform_int_distribution<int> shift(-options_.max_shift, options_.max_shift);
   std::vector<VlaPolicy::Workspace> ws(threads);
   std::vector<VlaPolicy::Batch> batches(threads);
-  std::vector<nn::Vec> grads(threads, nn::Vec::Zero(policy_.num_params()));
-  std::vector<float> losses(threads);
-  nn::Vec total(policy_.num_params());
+  nn::ShardedGradient gradient(threads, policy_.num_params());
   nn::Vec average;  // the moving average, when one is kept
   if (options_.ema > 0) average = *params;
   double recent = 0;
@@ -43,8 +42,7 @@ float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& 
     struct Pick { size_t frame; int sx, sy; };
     std::vector<Pick> picks(B);
     for (auto& p : picks) p = {pick(rng), shift(rng), shift(rng)};
-    auto work = [&](int t) {
-      const int lo = B * t / threads, hi = B * (t + 1) / threads, n = hi - lo;
+    const float loss = gradient.Compute(B, [&](int t, int lo, int n, float* grad) {
       VlaPolicy::ResizeBatch(n, img, &batches[t]);
       std::vector<int> target(n * kTokens);
       for (int i = 0; i < n; ++i) {
@@ -60,22 +58,12 @@ float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& 
       }
       policy_.Forward(params->data(), batches[t], &ws[t]);
       nn::Mat dlogits;
-      losses[t] = policy_.head().CrossEntropy(ws[t].logits, target, &dlogits, options_.smooth_bins);
+      const float shard_loss = policy_.head().CrossEntropy(ws[t].logits, target, &dlogits, options_.smooth_bins);
       dlogits *= static_cast<float>(n) / B;  // the mean over the whole batch
-      grads[t].setZero();
-      policy_.Backward(params->data(), batches[t], &ws[t], dlogits, grads[t].data());
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-    work(0);
-    for (auto& th : pool) th.join();
-    total.setZero();
-    float loss = 0;  // each shard's mean loss, weighted by its share of the batch
-    for (int t = 0; t < threads; ++t) {
-      total += grads[t];
-      loss += losses[t] * (B * (t + 1) / threads - B * t / threads) / static_cast<float>(B);
-    }
-    adam.Step(params, &total);
+      policy_.Backward(params->data(), batches[t], &ws[t], dlogits, grad);
+      return shard_loss;
+    });
+    adam.Step(params, gradient.total());
     if (options_.ema > 0) {
       const float d = std::min(options_.ema, (1.0f + step) / (10.0f + step));
       average = d * average + (1 - d) * *params;
