@@ -37,9 +37,6 @@ struct AuditRow {
   int unsafe = 0;            ///< rollouts a safety limit ended
 };
 
-/// Pearson correlation of two equally long series; 0 when either has no variance.
-double PearsonCorrelation(const std::vector<double>& a, const std::vector<double>& b);
-
 /// One row per iteration present, in increasing order; the last row (iteration -1) is
 /// the whole run.
 std::vector<AuditRow> AuditTable(const std::vector<AuditedRollout>& rollouts, double tau);

@@ -12,8 +12,8 @@
 
 #include "actor/sim/suites.h"
 #include "critic/progress_critic.h"
+#include "critic/detection_metrics.h"
 #include "critic/progress_estimator.h"
-#include "actor/rollout_audit.h"
 #include "actor/validation_set.h"
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
@@ -163,15 +163,13 @@ int CriticEval(int argc, char** argv) {
   std::printf("  %-24s %10s %8s %10s %8s %12s  %s\n", "strategy", "calls/roll", "F1", "precision", "recall",
               "correlation", "failures called successes, by kind");
   for (size_t s = 0; s < strategies.size(); ++s) {
-    int tp = 0, fp = 0, fn = 0;
+    DoneDetection detection;
     std::map<std::string, std::pair<int, int>> fooled;  // failure kind -> (called a success, all)
     double calls = 0;
     std::vector<double> est, truth;
     for (size_t r = 0; r < set.size(); ++r) {
       const Scored& sc = scores[r][s];
-      tp += sc.predicted && set[r].success;
-      fp += sc.predicted && !set[r].success;
-      fn += !sc.predicted && set[r].success;
+      detection.Add(sc.predicted, set[r].success);
       if (!set[r].success) {
         fooled[set[r].kind].first += sc.predicted;
         ++fooled[set[r].kind].second;
@@ -180,9 +178,7 @@ int CriticEval(int argc, char** argv) {
       est.push_back(sc.estimate);
       truth.push_back(set[r].final_progress);
     }
-    const double precision = tp + fp ? static_cast<double>(tp) / (tp + fp) : 0.0;
-    const double recall = tp + fn ? static_cast<double>(tp) / (tp + fn) : 0.0;
-    const double f1 = precision + recall > 0 ? 2 * precision * recall / (precision + recall) : 0.0;
+    const double precision = detection.precision(), recall = detection.recall(), f1 = detection.f1();
     const double corr = PearsonCorrelation(est, truth);
     calls /= set.size();
     std::printf("  %-24s %10.1f %8.3f %10.3f %8.3f %12.3f", strategies[s].c_str(), calls, f1, precision, recall, corr);

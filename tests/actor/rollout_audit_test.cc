@@ -39,11 +39,5 @@ TEST(RolloutAudit, HackingMissesAndCorrelationByHand) {
   EXPECT_NEAR(rows[1].correlation, cov / std::sqrt(va * vb), 1e-12);
 }
 
-TEST(RolloutAudit, ConstantSeriesHaveNoCorrelation) {
-  EXPECT_EQ(PearsonCorrelation({1, 1, 1}, {0, 1, 2}), 0.0);
-  EXPECT_EQ(PearsonCorrelation({1}, {2}), 0.0);
-  EXPECT_NEAR(PearsonCorrelation({1, 2, 3}, {2, 4, 6}), 1.0, 1e-12);
-}
-
 }  // namespace
 }  // namespace evolve
