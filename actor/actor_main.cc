@@ -8,6 +8,7 @@
 #include "deploy/cli/process_summary.h"
 #include "deploy/cli/role_flags.h"
 #include "deploy/cli/stop_signal.h"
+#include "deploy/cli/run_main.h"
 
 int main(int argc, char** argv) {
   using namespace evolve;
@@ -16,7 +17,7 @@ int main(int argc, char** argv) {
                    "scores them through the critic pool, sends them to the learner.");
   AddRoleFlags(&flags);
   flags.Add("id", "", "actor id (default actor-<host>-<pid>)");
-  try {
+  return RunMain("evolve-actor", [&]() -> int {
     if (!flags.Parse(argc, argv)) return 0;
     RoleSetup setup;
     if (!SetUpRole(flags, "evolve-actor", &setup)) return 0;
@@ -46,11 +47,5 @@ int main(int argc, char** argv) {
                  finished ? "run finished" : "stopped", node.jobs_done(),
                  static_cast<long long>(node.weight_version()));
     return 0;
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "evolve-actor: error: %s\n", e.what());
-    return 1;
-  }
+  });
 }

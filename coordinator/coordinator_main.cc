@@ -10,13 +10,14 @@
 #include "deploy/cli/process_summary.h"
 #include "deploy/cli/role_flags.h"
 #include "deploy/cli/stop_signal.h"
+#include "deploy/cli/run_main.h"
 
 int main(int argc, char** argv) {
   using namespace evolve;
   FlagParser flags("evolve-coordinator",
                    "The coordinator of a TTT run: horizon stages, rollout jobs to live actors, liveness, metrics.");
   AddRoleFlags(&flags);
-  try {
+  return RunMain("evolve-coordinator", [&]() -> int {
     if (!flags.Parse(argc, argv)) return 0;
     RoleSetup setup;
     if (!SetUpRole(flags, "evolve-coordinator", &setup)) return 0;
@@ -52,11 +53,5 @@ int main(int argc, char** argv) {
     // Stopped before the run finished (a signal, a lost learner): not a result to evaluate.
     if (!finished) std::fprintf(stderr, "evolve-coordinator: stopped before the run finished\n");
     return finished ? 0 : 3;
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "evolve-coordinator: error: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -1,22 +1,16 @@
 // evolve-critic: one worker of the critic pool. Thin main: parse flags, load the critic,
 // serve until SIGINT/SIGTERM.
-#include <unistd.h>
-
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 
 #include "critic/critic_worker.h"
 #include "deploy/cli/flag_parser.h"
 #include "deploy/cli/process_summary.h"
+#include "deploy/cli/run_main.h"
+#include "deploy/cli/stop_signal.h"
+#include "lcmtypes/heartbeat_publisher.h"
 #include "lcmtypes/lcm_names.h"
 #include "lcmtypes/message_auth.h"
 #include "learner/nn/checkpoint.h"
-
-namespace {
-std::atomic<bool> g_stop{false};
-void OnSignal(int) { g_stop = true; }
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace evolve;
@@ -31,7 +25,7 @@ int main(int argc, char** argv) {
   flags.Add("out", "", "run directory: at exit the worker's counters and time shares go to OUT/processes/<id>.json");
   flags.Add("encoding-cache", "256", "frame encodings kept so each frame is encoded once, [0, 65536] (0: both frames of every pair)");
   flags.AddSwitch("insecure", "run without a run key ($EVOLVE_AUTH_KEY_FILE) even where the LCM URL leaves the host");
-  try {
+  return RunMain("evolve-critic", [&]() -> int {
     if (!flags.Parse(argc, argv)) return 0;
     ValidateRunId(flags.Get("run-id"));
     nn::Checkpoint ckpt;
@@ -42,29 +36,20 @@ int main(int argc, char** argv) {
     RequireKeyOrInsecure(ResolveLcmUrl(flags.Get("lcm-url")), flags.Switch("insecure"), "evolve-critic");
     lcm::LCM lcm(ResolveLcmUrl(flags.Get("lcm-url")));
     if (!lcm.good()) throw std::runtime_error("LCM did not start on '" + ResolveLcmUrl(flags.Get("lcm-url")) + "'");
-    char host[128] = "";
-    gethostname(host, sizeof(host) - 1);
-    const std::string id = flags.Get("id").empty() ? "critic-" + std::string(host) + "-" + std::to_string(getpid()) : flags.Get("id");
+    const std::string id = flags.Get("id").empty() ? ProcessId("critic") : flags.Get("id");
     CriticWorkerOptions o;
     o.max_batch = static_cast<int>(flags.GetInt("max-batch", 1, 1024));
     o.max_wait_ms = flags.GetDouble("max-wait-ms", 0, 1000);
     o.encoding_cache = static_cast<int>(flags.GetInt("encoding-cache", 0, 65536));
     o.max_queue = static_cast<int>(flags.GetInt("max-queue", 1, 65536));
     CriticWorker worker(&lcm, flags.Get("run-id"), id, critic, ckpt.params, o);
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
+    InstallStopSignals();
     std::fprintf(stderr, "evolve-critic %s: serving run %s\n", id.c_str(), flags.Get("run-id").c_str());
-    while (!g_stop) worker.Poll(100);
+    while (!StopRequested()) worker.Poll(100);
     worker.PublishHeartbeat("stopping");
     if (!flags.Get("out").empty()) WriteProcessSummary(flags.Get("out"), id, "critic", true, -1, 0, worker.Counters());
     std::fprintf(stderr, "evolve-critic %s: stopped after %ld requests in %ld batches\n", id.c_str(), worker.requests(),
                  worker.batches());
     return 0;
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "evolve-critic: error: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -1,41 +1,34 @@
 #include "critic/critic_worker.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 
 #include "evolve/critic_reply_t.hpp"
-#include "evolve/heartbeat_t.hpp"
 #include "lcmtypes/lcm_names.h"
 #include "lcmtypes/message_auth.h"
 #include "lcmtypes/typed_subscription.h"
 
 namespace evolve {
 namespace {
-int64_t NowMicros() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
 constexpr size_t kLatencyWindow = 4096;
 }  // namespace
 
 CriticWorker::CriticWorker(lcm::LCM* lcm, std::string run_id, std::string worker_id, const ProgressCritic& critic,
                            const nn::Vec& params, CriticWorkerOptions options)
     : lcm_(lcm), run_id_(std::move(run_id)), id_(std::move(worker_id)), critic_(critic),
-      options_(options), scorer_(critic, params, options.encoding_cache) {
+      options_(options), scorer_(critic, params, options.encoding_cache),
+      heartbeat_(lcm, run_id_, "critic", id_, options.heartbeat_s) {
   reply_channel_ = RunChannel(run_id_, "CRITIC_REP");
-  heartbeat_channel_ = RunChannel(run_id_, "HEARTBEAT");
   subscription_ = std::make_unique<TypedSubscription<critic_request_t>>(
-      lcm_, RunChannel(run_id_, "CRITIC_REQ"), [this](const critic_request_t& m) { OnRequest(nullptr, "", &m); },
+      lcm_, RunChannel(run_id_, "CRITIC_REQ"), [this](const critic_request_t& m) { OnRequest(m); },
       &dropped_, RunScope{run_id_, &foreign_});
-  last_heartbeat_ = Clock::now() - std::chrono::hours(1);
 }
 
-void CriticWorker::OnRequest(const lcm::ReceiveBuffer*, const std::string&, const critic_request_t* msg) {
-  if (msg->worker != id_) return;  // addressed to another worker of the pool
+void CriticWorker::OnRequest(const critic_request_t& m) {
+  if (m.worker != id_) return;  // addressed to another worker of the pool
   const int s = critic_.config().image;
-  if (msg->height != s || msg->width != s || msg->channels != 6 ||
-      msg->frame_size != s * s * 6 || static_cast<int>(msg->frame_a.size()) != msg->frame_size ||
-      static_cast<int>(msg->frame_b.size()) != msg->frame_size) {
+  if (m.height != s || m.width != s || m.channels != 6 ||
+      m.frame_size != s * s * 6 || static_cast<int>(m.frame_a.size()) != m.frame_size ||
+      static_cast<int>(m.frame_b.size()) != m.frame_size) {
     ++dropped_;
     return;
   }
@@ -43,7 +36,7 @@ void CriticWorker::OnRequest(const lcm::ReceiveBuffer*, const std::string&, cons
     ++shed_;  // the client resends, to this or another worker
     return;
   }
-  queue_.push_back({*msg, Clock::now()});
+  queue_.push_back({m, Clock::now()});
 }
 
 void CriticWorker::Flush() {
@@ -88,28 +81,9 @@ double CriticWorker::Percentile(double q) const {
 }
 
 void CriticWorker::PublishHeartbeat(const std::string& state) {
-  heartbeat_t h{};
-  h.utime = NowMicros();
-  h.run_id = run_id_;
-  h.role = "critic";
-  h.sender = id_;
-  char host[256] = "";
-  gethostname(host, sizeof(host) - 1);
-  h.host = host;
-  h.pid = getpid();
-  h.state = state;
-  h.seq = heartbeats_++;
-  h.weight_version = -1;
-  const double period = options_.heartbeat_s;
-  h.load = static_cast<float>(std::min(1.0, busy_s_ / std::max(1e-3, period)));
+  const float load = static_cast<float>(std::min(1.0, busy_s_ / std::max(1e-3, options_.heartbeat_s)));
   busy_s_ = 0;
-  for (const auto& [name, value] : Counters()) {
-    h.counter_names.push_back(name);
-    h.counter_values.push_back(value);
-  }
-  h.num_counters = static_cast<int32_t>(h.counter_names.size());
-  PublishSigned(lcm_, heartbeat_channel_, h);
-  last_heartbeat_ = Clock::now();
+  heartbeat_.Maybe(state, -1, load, Counters(), /*force=*/true);
 }
 
 std::map<std::string, double> CriticWorker::Counters() const {
@@ -135,8 +109,7 @@ void CriticWorker::Poll(int timeout_ms) {
   const auto deadline = Clock::now() + std::chrono::milliseconds(timeout_ms);
   while (true) {
     const auto now = Clock::now();
-    if (now - last_heartbeat_ > std::chrono::duration<double>(options_.heartbeat_s))
-      PublishHeartbeat(queue_.empty() ? "idle" : "busy");
+    if (heartbeat_.Due()) PublishHeartbeat(queue_.empty() ? "idle" : "busy");
     // A batch is due when full, or when its oldest request has waited max_wait.
     const bool due = !queue_.empty() &&
                      (static_cast<int>(queue_.size()) >= options_.max_batch ||

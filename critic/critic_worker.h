@@ -22,6 +22,7 @@
 #include "critic/pair_scorer.h"
 #include "critic/progress_critic.h"
 #include "evolve/critic_request_t.hpp"
+#include "lcmtypes/heartbeat_publisher.h"
 #include "lcmtypes/time_shares.h"
 
 namespace evolve {
@@ -61,22 +62,22 @@ class CriticWorker {
     critic_request_t msg{};
     Clock::time_point arrived;
   };
-  void OnRequest(const lcm::ReceiveBuffer*, const std::string&, const critic_request_t* msg);
+  void OnRequest(const critic_request_t& msg);
   void Flush();
   double Percentile(double q) const;
 
   lcm::LCM* lcm_;
-  std::string run_id_, id_, reply_channel_, heartbeat_channel_;
+  std::string run_id_, id_, reply_channel_;
   const ProgressCritic& critic_;
   CriticWorkerOptions options_;
   std::deque<Pending> queue_;
   PairScorer scorer_;
   std::vector<float> values_;
-  long requests_ = 0, batches_ = 0, dropped_ = 0, heartbeats_ = 0, shed_ = 0, foreign_ = 0;
+  long requests_ = 0, batches_ = 0, dropped_ = 0, shed_ = 0, foreign_ = 0;
   std::shared_ptr<void> subscription_;  // decodes itself: undecodable requests count as dropped
   std::vector<double> latencies_ms_;  // recent, bounded
-  Clock::time_point last_heartbeat_;
-  double busy_s_ = 0, window_start_s_ = 0;
+  HeartbeatPublisher heartbeat_;  // the shared liveness stream, role "critic"
+  double busy_s_ = 0;  // scoring seconds since the last heartbeat (its load)
   TimeShares times_;
 };
 

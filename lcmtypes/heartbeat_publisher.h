@@ -28,6 +28,8 @@ class HeartbeatPublisher {
   /// Publishes when a period has passed since the last one (or `force`).
   void Maybe(const std::string& state, int64_t weight_version, float load, const std::map<std::string, double>& counters,
              bool force = false);
+  /// True when a period has passed since the last heartbeat (Maybe would publish).
+  bool Due() const { return std::chrono::steady_clock::now() - last_ >= period_; }
   const std::string& sender() const { return sender_; }
 
  private:

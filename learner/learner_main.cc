@@ -7,6 +7,7 @@
 #include "deploy/cli/process_summary.h"
 #include "deploy/cli/role_flags.h"
 #include "deploy/cli/stop_signal.h"
+#include "deploy/cli/run_main.h"
 #include "lcmtypes/heartbeat_publisher.h"
 #include "learner/learner_node.h"
 #include "learner/nn/checkpoint.h"
@@ -18,7 +19,7 @@ int main(int argc, char** argv) {
                    "checkpoints.");
   AddRoleFlags(&flags);
   flags.Add("policy", "", "policy checkpoint to start from (required unless --print-config)");
-  try {
+  return RunMain("evolve-learner", [&]() -> int {
     if (!flags.Parse(argc, argv)) return 0;
     RoleSetup setup;
     if (!SetUpRole(flags, "evolve-learner", &setup)) return 0;
@@ -65,11 +66,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "evolve-learner %s: %s at weight version %lld\n", o.sender.c_str(),
                  finished ? "run finished" : "stopped", static_cast<long long>(node.weight_version()));
     return 0;
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "evolve-learner: error: %s\n", e.what());
-    return 1;
-  }
+  });
 }

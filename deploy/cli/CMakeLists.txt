@@ -1,5 +1,5 @@
 # deploy/cli/: the command-line helpers every process main shares (flags, progress bar, stop signals, process groups and summaries).
-add_library(evolve_cli flag_parser.cc progress_bar.cc stop_signal.cc process_summary.cc process_group.cc)
+add_library(evolve_cli flag_parser.cc progress_bar.cc run_main.cc stop_signal.cc process_summary.cc process_group.cc)
 target_include_directories(evolve_cli PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_cli PUBLIC evolve_nn)  # process summaries are written with nn::AtomicWriteFile
 

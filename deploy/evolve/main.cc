@@ -5,6 +5,7 @@
 #include <string>
 
 #include "deploy/cli/flag_parser.h"
+#include "deploy/cli/run_main.h"
 #include "deploy/evolve/commands.h"
 
 namespace {
@@ -50,15 +51,7 @@ int main(int argc, char** argv) {
   }
   for (const auto& c : kCommands) {
     if (std::strcmp(argv[1], c.name) != 0) continue;
-    try {
-      return c.run(argc - 1, argv + 1);
-    } catch (const evolve::UsageError& e) {
-      std::fprintf(stderr, "%s\n", e.what());
-      return 2;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "evolve %s: error: %s\n", c.name, e.what());
-      return 1;
-    }
+    return evolve::RunMain(std::string("evolve ") + c.name, [&] { return c.run(argc - 1, argv + 1); });
   }
   std::fprintf(stderr, "evolve: unknown command '%s'\n", argv[1]);
   Usage(stderr);
