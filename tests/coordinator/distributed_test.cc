@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <nlohmann/json.hpp>
 #include <queue>
@@ -333,6 +334,30 @@ bool FirstIterationEnds(ProcessGroup& g, size_t watched, const fs::path& metrics
   return true;
 }
 
+// Waits, in place of a fixed sleep, until a run is inside its second iteration: the first
+// iteration has ended (metrics.jsonl has a line) and a rollout of the next one has reached
+// the learner (rollouts.jsonl grew past its length at that moment). False when `watched`
+// exits first or after limit_s.
+bool SecondIterationUnderway(ProcessGroup& g, size_t watched, const fs::path& run, int limit_s) {
+  if (!FirstIterationEnds(g, watched, run / "metrics.jsonl", limit_s)) return false;
+  const int first = LinesOf(run / "rollouts.jsonl");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(limit_s);
+  while (LinesOf(run / "rollouts.jsonl") <= first) {
+    if (std::chrono::steady_clock::now() >= deadline || g.Wait(watched, 0.02)) return false;
+  }
+  return true;
+}
+
+// Polls `ready` every 50 ms for up to limit_s (a readiness signal in place of a fixed sleep).
+bool WaitUntil(const std::function<bool()>& ready, double limit_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  while (!ready()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return true;
+}
+
 TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWeightSet) {
   WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 72},
                {"horizon_stages", false}});
@@ -497,8 +522,7 @@ TEST_F(DistributedTest, ALearnerKilledAndRestartedResumesWithNoUpdateLostOrAppli
                              run / ("logs/actor" + std::to_string(i) + ".log")));
   const size_t coordinator =
       g.Spawn("coordinator", args("evolve-coordinator", {"--config", cfg, "--out", run}), run / "logs/coordinator.log");
-  ASSERT_TRUE(FirstIterationEnds(g, coordinator, run / "metrics.jsonl", 120)) << "the run ended early";
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // into the second iteration
+  ASSERT_TRUE(SecondIterationUnderway(g, coordinator, run, 120)) << "the run ended early";
   g.Signal(learner, SIGKILL);
   const size_t killed_learner = learner;
   ASSERT_TRUE(g.Wait(learner, 5));
@@ -718,12 +742,10 @@ TEST_F(DistributedTest, ACoordinatorKilledAndRestartedResumesWithNoGroupLostOrCo
                              run / ("logs/actor" + std::to_string(i) + ".log")));
   const std::vector<std::string> coordinator_args = args("evolve-coordinator", {"--config", cfg, "--out", run});
   size_t coordinator = g.Spawn("coordinator", coordinator_args, run / "logs/coordinator.log");
-  ASSERT_TRUE(FirstIterationEnds(g, coordinator, run / "metrics.jsonl", 120)) << "the run ended early";
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // into the second iteration
+  ASSERT_TRUE(SecondIterationUnderway(g, coordinator, run, 120)) << "the run ended early";
   g.Signal(coordinator, SIGKILL);
   const size_t killed_coordinator = coordinator;
   ASSERT_TRUE(g.Wait(coordinator, 5));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
   coordinator = g.Spawn("coordinator-restarted", coordinator_args, run / "logs/coordinator_restarted.log");
   ASSERT_TRUE(g.Wait(coordinator, 240)) << "the run did not finish after the restart";
   EXPECT_EQ(ProcessGroup::Describe(g.processes()[coordinator]), "exit 0");
@@ -817,9 +839,10 @@ bool StartSlurm(const fs::path& dir, ProcessGroup& daemons) {
                            "--log-file=" + (s / "log/munged.log").string(),
                            "--seed-file=" + (s / "munge/munged.seed").string()},
                 s / "log/munged.out");
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // Each daemon once the one before it answers, not after a fixed sleep.
+  if (!WaitUntil([&] { return fs::exists(s / "munge/munge.socket"); }, 30)) return false;
   daemons.Spawn("slurmctld", {"/usr/sbin/slurmctld", "-D", "-f", (s / "slurm.conf").string()}, s / "log/slurmctld.out");
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  if (!WaitUntil([] { return Sh("scontrol ping | grep -q UP"); }, 30)) return false;
   daemons.Spawn("slurmd", {"/usr/sbin/slurmd", "-D", "-f", (s / "slurm.conf").string()}, s / "log/slurmd.out");
   bool idle = false;
   for (int i = 0; i < 60 && !idle; ++i) {

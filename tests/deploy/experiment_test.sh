@@ -34,13 +34,15 @@ expect_exit "bad spec key" 2 "'iters': unknown key" sh -c "echo '{\"name\":\"x\"
 "$evolve" experiment run --spec "$tmp/tiny.json" --out "$res" > "$tmp/run1.log" 2>&1 &
 pid=$!
 second="$res/tiny/object_1demo_interval_s1"
-for i in $(seq 1 600); do [ -f "$second/run/run.json" ] && break; sleep 0.2; done
-sleep 1
+# Readiness, not a fixed sleep: the second cell's run has a coordinator state to resume from.
+for i in $(seq 1 600); do [ -f "$second/run/run.json" ] && [ -f "$second/run/coordinator_state.json" ] && break; sleep 0.2; done
 kill -KILL $pid; wait $pid 2>/dev/null
 [ -f "$res/tiny/object_1demo_interval_s0/result.json" ] && [ ! -f "$second/result.json" ] && ok "killed in the middle of the second cell" \
   || { bad "kill timing: first $(ls $res/tiny/object_1demo_interval_s0) second $(ls $second 2>&1)"; cat "$tmp/run1.log"; }
 first_sum=$(md5sum < "$res/tiny/object_1demo_interval_s0/result.json")
-sleep 3  # the stage's processes stop on their parent's death (PR_SET_PDEATHSIG)
+# The stage's processes stop on their parent's death (PR_SET_PDEATHSIG): wait until none is left.
+for i in $(seq 1 150); do pgrep -f -- "$second/run" > /dev/null || break; sleep 0.2; done
+pgrep -f -- "$second/run" > /dev/null && bad "processes of the killed cell still running: $(pgrep -af -- "$second/run")"
 "$evolve" experiment run --spec "$tmp/tiny.json" --out "$res" > "$tmp/run2.log" 2>&1 && ok "restart finishes" || { bad "restart"; cat "$tmp/run2.log"; }
 grep -q "1 cell(s) run, 1 done before" "$tmp/run2.log" && ok "the finished cell is not run again" || { bad "rerun count"; cat "$tmp/run2.log"; }
 [ "$(md5sum < "$res/tiny/object_1demo_interval_s0/result.json")" = "$first_sum" ] && ok "the first cell's result untouched" || bad "first result changed"
