@@ -32,6 +32,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.epochs = c.epochs;
   o.advantage_std_floor = c.advantage_std_floor;
   o.kl_beta = c.kl_beta;
+  o.freeze_encoder = c.freeze_encoder;
   o.synchronous = c.synchronous;
   o.groups_per_step = c.groups_per_step;
   o.refills = c.refills;
@@ -136,7 +137,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
       }
       std::vector<GroupMember> members;
       for (size_t gi = 0; gi < group.size(); ++gi) members.push_back({&group[gi].result, (*adv)[gi]});
-      GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws, {.kl_beta = options_.kl_beta},
+      GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws, UpdateOptions(),
                  ref_params_.data());
       ++version_;
     }
@@ -145,7 +146,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
       std::vector<GroupMember> members;
       for (size_t h = first; h < std::min(held.size(), first + per); ++h)
         for (size_t gi = 0; gi < held[h].first.size(); ++gi) members.push_back({&held[h].first[gi].result, held[h].second[gi]});
-      GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws, {.kl_beta = options_.kl_beta},
+      GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws, UpdateOptions(),
                  ref_params_.data());
       ++version_;
     }

@@ -94,6 +94,7 @@ const std::map<std::string, Field>& Fields() {
     f["safety_limits"] = Bool(&TttConfig::safety_limits);
     f["synchronous"] = Bool(&TttConfig::synchronous);
     f["commit_final"] = Bool(&TttConfig::commit_final);
+    f["freeze_encoder"] = Bool(&TttConfig::freeze_encoder);
     f["horizon_fractions"] = {"a list of fractions increasing strictly to 1.0",
                               [](const json& v, TttConfig* c) {
                                 if (!v.is_array() || v.empty()) throw std::invalid_argument("wrong type");

@@ -52,6 +52,9 @@ struct TttConfig {
   /// Weight of the GRPO loss's KL penalty to the SFT policy the run started from (grpo.h;
   /// 0: none, as in the paper).
   double kl_beta = 0.0;
+  /// Test-time training moves the action head only: the vision-language encoder keeps its
+  /// SFT weights (GrpoOptions::frozen_params); false: every parameter trains, as in the paper.
+  bool freeze_encoder = false;
   float clip_norm = 1.0f;
   int max_staleness = 8;        ///< rollouts more versions old than this are rejected (and reissued; asynchronous runs)
   /// Synchronous GRPO: every rollout of iteration i is sampled with the weights at the end

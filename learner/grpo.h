@@ -24,6 +24,10 @@ struct GrpoOptions {
   /// reference); 0: none. It holds the policy near its SFT start against a reward the
   /// policy learns to fool.
   double kl_beta = 0.0;
+  /// The first `frozen_params` parameters are held where they are: their gradient is zeroed
+  /// before each Adam step (VlaPolicy::encoder_params() freezes the vision-language encoder,
+  /// so test-time training moves the action head only); 0: every parameter trains.
+  int frozen_params = 0;
 };
 
 /// A_i = (R_i - mean(R)) / (max(std(R), std_floor) + eps), population std. Returns nothing when every

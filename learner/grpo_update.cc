@@ -56,12 +56,16 @@ double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, cons
                   const float* ref_params) {
   if (epochs < 1) throw std::invalid_argument("epochs must be >= 1, got " + std::to_string(epochs));
   if (members.empty()) throw std::invalid_argument("a GRPO group needs members");
+  if (options.frozen_params < 0 || options.frozen_params > policy.num_params())
+    throw std::invalid_argument("frozen_params must be in [0, " + std::to_string(policy.num_params()) + "], got " +
+                                std::to_string(options.frozen_params));
   nn::Vec grads(policy.num_params());
   double first = 0;
   for (int e = 0; e < epochs; ++e) {
     grads.setZero();
     const double loss = GroupGradient(policy, params->data(), members, temperature, ws, grads.data(), options, ref_params);
     if (e == 0) first = loss;
+    grads.head(options.frozen_params).setZero();  // before the step: the clip norm is the trained part's
     adam->Step(params, &grads);
   }
   return first;

@@ -31,8 +31,10 @@ double GroupGradient(const VlaPolicy& policy, const float* params, const std::ve
                      const float* ref_params = nullptr);
 
 /// `epochs` Adam steps on the group's loss (epoch e > 0 recomputes the gradient at the
-/// updated parameters; the ratio clip bounds how far they move). Returns the first loss.
-/// Throws std::invalid_argument for epochs < 1 or an empty group.
+/// updated parameters; the ratio clip bounds how far they move); options.frozen_params
+/// leading parameters are left unchanged. Returns the first loss. Throws
+/// std::invalid_argument for epochs < 1, an empty group or frozen_params outside
+/// [0, num_params].
 double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
                   float temperature, int epochs, VlaPolicy::Workspace* ws, const GrpoOptions& options = {},
                   const float* ref_params = nullptr);

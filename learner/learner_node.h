@@ -64,6 +64,7 @@ struct LearnerNodeOptions {
   int epochs = 1;
   double advantage_std_floor = 0.0;  ///< TttConfig::advantage_std_floor
   double kl_beta = 0.0;  ///< TttConfig::kl_beta; the reference is the params given at construction
+  bool freeze_encoder = false;  ///< TttConfig::freeze_encoder
   int max_staleness = 4;
   /// Synchronous GRPO (TttConfig::synchronous): `slot_tasks` (TttConfig::SlotTasks) and
   /// `refills` say when an iteration's slots are all resolved.

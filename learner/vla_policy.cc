@@ -28,6 +28,7 @@ constexpr int kEmbed = VisionLanguageEncoder::kEmbed;
 VlaPolicy::VlaPolicy(Config c)
     : config_(c),
       encoder_(&layout_, c.image, c.views),
+      encoder_params_(layout_.total()),
       fc1_(&layout_, "fc1", encoder_.keypoint_size() + kEmbed + kBodyProprioDims + (c.phase ? 1 : 0), c.hidden),
       fc2_(&layout_, "fc2", c.hidden, kTokens * kBins),
       norm_(&layout_, "norm", c.hidden),

@@ -70,6 +70,9 @@ class VlaPolicy {
   VlaPolicy() : VlaPolicy(Config()) {}
   explicit VlaPolicy(Config config);
   int num_params() const { return layout_.total(); }
+  /// The leading parameters [0, encoder_params()) are the vision-language encoder's (image
+  /// towers, instruction embedding, FiLM, keypoints); the rest are the action head's.
+  int encoder_params() const { return encoder_params_; }
   /// Architecture text stored in checkpoints; loading requires it to match.
   std::string architecture() const;
   /// The configuration named in an architecture text; throws std::invalid_argument.
@@ -95,6 +98,7 @@ class VlaPolicy {
   Config config_;
   nn::ParameterLayout layout_;
   VisionLanguageEncoder encoder_;
+  int encoder_params_;  // layout_.total() once the encoder registered (declared before fc1_)
   nn::Linear fc1_, fc2_;
   nn::LayerNorm norm_;
   std::vector<nn::Linear> deep_fc_;     // hidden layers 2..depth

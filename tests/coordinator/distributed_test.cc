@@ -455,9 +455,12 @@ TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadOrTheP
 // single-process loop does (the same weights, parameter for parameter), against the SFT
 // weights it was started from; and it is applied at all: the same config without it ends on
 // other weights.
-TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyAsOneProcessDoes) {
+// The KL penalty and the frozen encoder (two levers of issue 16 §4) in the learner process,
+// one run for both: the same weights as ttt-local, the encoder's to the bit those of the SFT
+// start, and other weights than without the penalty.
+TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyAndTheFrozenEncoderAsOneProcessDoes) {
   const json config = {{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 64},
-                       {"horizon_stages", false}, {"kl_beta", 0.5}};
+                       {"horizon_stages", false}, {"kl_beta", 0.5}, {"freeze_encoder", true}};
   WriteConfig(config);
   ProcessGroup g;
   const size_t t = g.Spawn("ttt", TttArgs(1, 1, run_id_, "run"), dir_ / "ttt.log");
@@ -473,6 +476,15 @@ TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyAsOneProcessDoes) {
   long differ = 0;
   for (Eigen::Index i = 0; i < with_kl.size(); ++i) differ += with_kl[i] != no_kl[i];
   EXPECT_GT(differ, 0) << "kl_beta 0.5 left every weight where the run without it ends";
+  nn::Checkpoint start;
+  std::string error;
+  ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "policy.ckpt", "", &start, &error)) << error;
+  const int enc = VlaPolicy(VlaPolicy::ConfigFromArchitecture(start.architecture)).encoder_params();
+  ASSERT_EQ(start.params.size(), with_kl.size());
+  long encoder_moved = 0, head_moved = 0;
+  for (Eigen::Index i = 0; i < with_kl.size(); ++i) (i < enc ? encoder_moved : head_moved) += with_kl[i] != start.params[i];
+  EXPECT_EQ(encoder_moved, 0) << "freeze_encoder: an encoder weight moved";
+  EXPECT_GT(head_moved, 0) << "the head did not train";
 }
 
 TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {

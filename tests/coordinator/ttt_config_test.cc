@@ -75,6 +75,9 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   e = ErrorOf(R"({"kl_beta": 11})");
   EXPECT_NE(e.find("'kl_beta'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"kl_beta": 0.05})"), "");
+  e = ErrorOf(R"({"freeze_encoder": 1})");
+  EXPECT_NE(e.find("'freeze_encoder'"), std::string::npos) << e;
+  EXPECT_EQ(ErrorOf(R"({"freeze_encoder": true})"), "");
   e = ErrorOf(R"({"synchronous": "yes"})");
   EXPECT_NE(e.find("'synchronous'"), std::string::npos) << e;
   EXPECT_NE(ErrorOf("[1, 2]").find("JSON object"), std::string::npos);

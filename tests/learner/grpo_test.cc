@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 namespace evolve {
@@ -220,6 +221,66 @@ TEST(GrpoLoss, TheKlPenaltyHasTheRightGradientAndPullsThePolicyBackToItsReferenc
   EXPECT_LT(loss(), 0.5 * first) << "from " << first;
   b.logp_ref.clear();
   EXPECT_THROW(loss(), std::invalid_argument) << "kl_beta without reference log-probabilities";
+}
+
+}  // namespace
+}  // namespace evolve
+
+#include "learner/grpo_update.h"
+
+namespace evolve {
+namespace {
+
+// One rollout per row of a GrpoBatch, with that row's advantage.
+std::vector<RolloutResult> RolloutsOf(const GrpoBatch& b, int image) {
+  std::vector<RolloutResult> out(b.observations.size());
+  for (int row = 0; row < b.observations.size(); ++row) {
+    RolloutResult& r = out[row];
+    VlaPolicy::ResizeBatch(1, image, &r.chunks);
+    r.chunks.images.row(0) = b.observations.images.row(row);
+    r.chunks.proprio.row(0) = b.observations.proprio.row(row);
+    r.chunks.tokens[0] = b.observations.tokens[row];
+    r.chunk_tokens.assign(b.tokens.begin() + row * kTokens, b.tokens.begin() + (row + 1) * kTokens);
+    r.chunk_logp.assign(b.logp_old.begin() + row * kTokens, b.logp_old.begin() + (row + 1) * kTokens);
+  }
+  return out;
+}
+
+// TttConfig::freeze_encoder: with frozen_params = encoder_params() an update leaves every
+// encoder parameter where it was, to the bit, still moves the head, and the head's step
+// follows the same loss (the chunk of advantage +1 becomes more likely, the other less).
+TEST(GrpoUpdate, AFrozenEncoderStaysToTheBitWhileTheHeadTrains) {
+  VlaPolicy policy(VlaPolicy::Config{16, 16});
+  nn::Vec start;
+  policy.Init(&start, 9);
+  ASSERT_GT(policy.encoder_params(), 0);
+  ASSERT_LT(policy.encoder_params(), policy.num_params());
+  std::mt19937_64 rng(10);
+  const GrpoBatch b = MakeGrpoBatch(policy, start, rng);
+  const std::vector<RolloutResult> rollouts = RolloutsOf(b, policy.config().image);
+  const std::vector<GroupMember> members = {{&rollouts[0], 1.0}, {&rollouts[1], -0.7}};
+  VlaPolicy::Workspace ws;
+  const int enc = policy.encoder_params();
+  nn::Vec frozen = start, free = start;
+  nn::Adam adam_frozen(start.size(), {.lr = 1e-3f}), adam_free(start.size(), {.lr = 1e-3f});
+  GrpoUpdate(policy, &frozen, &adam_frozen, members, 1.6f, 3, &ws, {.frozen_params = enc});
+  GrpoUpdate(policy, &free, &adam_free, members, 1.6f, 3, &ws, {});
+  EXPECT_EQ(std::memcmp(frozen.data(), start.data(), sizeof(float) * enc), 0) << "an encoder weight moved";
+  EXPECT_NE(std::memcmp(free.data(), start.data(), sizeof(float) * enc), 0) << "unfrozen, the encoder trains";
+  long head_moved = 0;
+  for (int i = enc; i < start.size(); ++i) head_moved += frozen[i] != start[i];
+  EXPECT_GT(head_moved, (start.size() - enc) / 2) << "the head barely trained";
+  auto chunk_logp = [&](const nn::Vec& p, int row) {
+    policy.Forward(p.data(), b.observations, &ws);
+    return policy.head().LogProb(ws.logits, b.tokens, 1.6f).row(row).sum();
+  };
+  EXPECT_GT(chunk_logp(frozen, 0), chunk_logp(start, 0));
+  EXPECT_LT(chunk_logp(frozen, 1), chunk_logp(start, 1));
+  nn::Vec p = start;
+  EXPECT_THROW(GrpoUpdate(policy, &p, &adam_free, members, 1.6f, 1, &ws, {.frozen_params = -1}), std::invalid_argument);
+  EXPECT_THROW(GrpoUpdate(policy, &p, &adam_free, members, 1.6f, 1, &ws, {.frozen_params = policy.num_params() + 1}),
+               std::invalid_argument);
+  EXPECT_EQ(p, start) << "a refused update changed nothing";
 }
 
 }  // namespace
