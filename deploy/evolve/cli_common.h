@@ -75,6 +75,9 @@ struct LoadedCritic {
 };
 LoadedCritic LoadCriticFlag(const std::string& path, const std::string& program, const std::string& flag);
 
+/// The median wall time of `reps` >= 1 calls of `f`, in seconds (the benchmarks' figure).
+double MedianSeconds(int reps, const std::function<void()>& f);
+
 /// Renames `from` onto `to`; throws std::runtime_error on failure.
 void MoveIntoPlace(const std::string& from, const std::string& to);
 

@@ -269,11 +269,12 @@ int Bench(int argc, char** argv) {
   if (argc >= 2 && std::string(argv[1]) == "critic") return BenchCritic(argc - 1, argv + 1);
   if (argc >= 2 && std::string(argv[1]) == "ttt") return BenchTtt(argc - 1, argv + 1);
   if (argc >= 2 && std::string(argv[1]) == "auth") return BenchAuth(argc - 1, argv + 1);
+  if (argc >= 2 && std::string(argv[1]) == "learner") return BenchLearner(argc - 1, argv + 1);
   if (argc >= 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::printf("usage: evolve bench sim|policy|critic|ttt|auth [flags]\n  sim      control steps/s of one scene per suite\n  policy   policy forward latency and throughput\n  critic   critic batching gain and pool latency\n  ttt      distributed TTT throughput against one process, and peak memory\n  auth     cost of the MAC and the role signatures per message and per weight set\n");
+    std::printf("usage: evolve bench sim|policy|critic|ttt|auth|learner [flags]\n  sim      control steps/s of one scene per suite\n  policy   policy forward latency and throughput\n  critic   critic batching gain and pool latency\n  ttt      distributed TTT throughput against one process, and peak memory\n  auth     cost of the MAC and the role signatures per message and per weight set\n  learner  the learner's cost per rollout, the bytes a run moves, the actors one learner serves\n");
     return 0;
   }
-  throw UsageError("evolve bench: expected a benchmark name; accepted: sim, policy, critic, ttt, auth");
+  throw UsageError("evolve bench: expected a benchmark name; accepted: sim, policy, critic, ttt, auth, learner");
 }
 
 }  // namespace evolve::cli

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "deploy/cli/flag_parser.h"
+#include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
 #include "lcmtypes/chunking.h"
 #include "lcmtypes/message_auth.h"
@@ -20,18 +21,10 @@
 namespace evolve::cli {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
+// Median wall time of `reps` calls, in microseconds.
 template <typename F>
 double MedianMicros(int reps, F&& f) {
-  std::vector<double> t;
-  for (int r = 0; r < reps; ++r) {
-    const auto a = Clock::now();
-    f();
-    t.push_back(std::chrono::duration<double, std::micro>(Clock::now() - a).count());
-  }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
+  return 1e6 * MedianSeconds(reps, f);
 }
 
 }  // namespace

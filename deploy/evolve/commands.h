@@ -21,6 +21,7 @@ int BenchTtt(int argc, char** argv);  ///< `evolve bench ttt`
 /// Episodes restart when they end.
 double SimStepsPerSecond(const TaskSpec& task, int steps, int render_every, int size);
 int BenchAuth(int argc, char** argv);  ///< `evolve bench auth`
+int BenchLearner(int argc, char** argv);  ///< `evolve bench learner`
 int Sft(int argc, char** argv);
 int Eval(int argc, char** argv);
 int CriticTrain(int argc, char** argv);

@@ -80,6 +80,9 @@ expect_fail "critic-eval bad strategy" "unknown progress strategy" "$evolve" cri
 
 "$evolve" bench sim --steps 100 | grep -q "physics/s" && ok "bench sim runs" || bad "bench sim"
 "$evolve" bench policy --iterations 10 | grep -q "batch  1" && ok "bench policy runs" || bad "bench policy"
+"$evolve" bench learner --reps 1 --steps 16 --group 2 > "$tmp/bl.txt" && grep -q "saturates at" "$tmp/bl.txt" && grep -q "^ *512 " "$tmp/bl.txt" \
+  && ok "bench learner runs" || { bad "bench learner"; cat "$tmp/bl.txt"; }
+expect_fail "bench learner bad steps" "steps must be in \\[8, 4096\\], got 0" "$evolve" bench learner --steps 0
 "$evolve" bench critic --iterations 5 --requests 20 --lcm-url "udpm://239.255.76.93:7793?ttl=0&recv_buf_size=8388608" 2>/dev/null | grep -q "p99" && ok "bench critic runs" || bad "bench critic"
 "$spy" --check >/dev/null && ok "lcm-spy class path" || bad "lcm-spy class path"
 
