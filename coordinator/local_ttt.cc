@@ -33,6 +33,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.advantage_std_floor = c.advantage_std_floor;
   o.kl_beta = c.kl_beta;
   o.freeze_encoder = c.freeze_encoder;
+  o.update_threads = c.update_threads;
   o.synchronous = c.synchronous;
   o.groups_per_step = c.groups_per_step;
   o.refills = c.refills;

@@ -41,6 +41,7 @@ struct LocalTttOptions {
   double advantage_std_floor = 0.0;  ///< see TttConfig::advantage_std_floor
   double kl_beta = 0.0;  ///< see TttConfig::kl_beta; the reference is *params at construction
   bool freeze_encoder = false;  ///< see TttConfig::freeze_encoder
+  int update_threads = 1;  ///< see TttConfig::update_threads
   int refills = 2;       ///< dynamic sampling: new groups tried when all rewards are equal
   /// See TttConfig::synchronous: all of an iteration's groups sampled with the weights it
   /// started with, then applied in task order (false: each group applied before the next is
@@ -73,9 +74,11 @@ class LocalTtt {
   int64_t weight_version() const { return version_; }
 
  private:
-  /// The GRPO options of every update: the KL penalty and the frozen encoder.
+  /// The GRPO options of every update: the KL penalty, the frozen encoder, the threads.
   GrpoOptions UpdateOptions() const {
-    return {.kl_beta = options_.kl_beta, .frozen_params = options_.freeze_encoder ? policy_.encoder_params() : 0};
+    return {.kl_beta = options_.kl_beta,
+            .frozen_params = options_.freeze_encoder ? policy_.encoder_params() : 0,
+            .threads = options_.update_threads};
   }
   const SuiteSpec& suite_;
   const VlaPolicy& policy_;

@@ -122,6 +122,7 @@ const std::map<std::string, Field>& Fields() {
     f["done_checks"] = Number(&TttConfig::done_checks, 1, 16);
     f["advantage_std_floor"] = Number(&TttConfig::advantage_std_floor, 0, 1);
     f["kl_beta"] = Number(&TttConfig::kl_beta, 0, 10);
+    f["update_threads"] = Number(&TttConfig::update_threads, 1, 64);
     f["clip_norm"] = Number(&TttConfig::clip_norm, 0, 1e6);
     f["max_staleness"] = Number(&TttConfig::max_staleness, 0, 1000);
     f["actor_timeout_s"] = Number(&TttConfig::actor_timeout_s, 0.1, 3600);

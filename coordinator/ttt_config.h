@@ -55,6 +55,9 @@ struct TttConfig {
   /// Test-time training moves the action head only: the vision-language encoder keeps its
   /// SFT weights (GrpoOptions::frozen_params); false: every parameter trains, as in the paper.
   bool freeze_encoder = false;
+  /// Threads of the learner's GRPO update (GrpoOptions::threads); 1, the default, is what
+  /// the published figures used (another count changes the weights in the last bits).
+  int update_threads = 1;
   float clip_norm = 1.0f;
   int max_staleness = 8;        ///< rollouts more versions old than this are rejected (and reissued; asynchronous runs)
   /// Synchronous GRPO: every rollout of iteration i is sampled with the weights at the end

@@ -28,6 +28,11 @@ struct GrpoOptions {
   /// before each Adam step (VlaPolicy::encoder_params() freezes the vision-language encoder,
   /// so test-time training moves the action head only); 0: every parameter trains.
   int frozen_params = 0;
+  /// Threads of the update's gradient (GroupGradient), [1, 256]: the group's row slices
+  /// split into contiguous runs, one per thread, summed in order. 1: one thread, the
+  /// published figures; another count gives other weights in the last bits (deterministic
+  /// for that count).
+  int threads = 1;
 };
 
 /// A_i = (R_i - mean(R)) / (max(std(R), std_floor) + eps), population std. Returns nothing when every

@@ -5,10 +5,45 @@
 #include <string>
 
 #include "learner/grpo_loss.h"
+#include "learner/nn/sharded_gradient.h"
 
 namespace evolve {
 namespace {
 constexpr int kUpdateRows = 64;  // rows per gradient pass, bounding activation memory
+
+// The rows [lo, lo + n) of one member's chunks, a unit of the gradient's work.
+struct Slice {
+  const GroupMember* member;
+  int lo, n;
+};
+
+// Adds w * d(loss)/d(params) of one slice to `acc` and returns w * its loss, w = n / rows
+// (the mean over all the group's tokens); `part` is scratch of num_params floats.
+double SliceGradient(const VlaPolicy& policy, const float* params, const Slice& s, int rows, float temperature,
+                     const GrpoOptions& options, const float* ref_params, VlaPolicy::Workspace* ws, GrpoBatch* batch,
+                     nn::Vec* part, Eigen::Map<nn::Vec>* acc) {
+  const RolloutResult& r = *s.member->rollout;
+  const int lo = s.lo, n = s.n;
+  VlaPolicy::ResizeBatch(n, policy.config().image, &batch->observations);
+  batch->observations.images = r.chunks.images.middleRows(lo, n);
+  batch->observations.proprio = r.chunks.proprio.middleRows(lo, n);
+  batch->observations.tokens.assign(r.chunks.tokens.begin() + lo, r.chunks.tokens.begin() + lo + n);
+  batch->tokens.assign(r.chunk_tokens.begin() + lo * kTokens, r.chunk_tokens.begin() + (lo + n) * kTokens);
+  batch->logp_old.assign(r.chunk_logp.begin() + lo * kTokens, r.chunk_logp.begin() + (lo + n) * kTokens);
+  batch->advantage.assign(n, s.member->advantage);
+  if (options.kl_beta > 0) {  // the reference's log-probabilities of the sampled tokens
+    policy.Forward(ref_params, batch->observations, ws);
+    const nn::Mat lp = policy.head().LogProb(ws->logits, batch->tokens, temperature);
+    batch->logp_ref.resize(static_cast<size_t>(n) * kTokens);
+    for (int i = 0; i < n * kTokens; ++i) batch->logp_ref[i] = lp.data()[i];
+  }
+  part->setZero();
+  const double l = GrpoLossAndGradient(policy, params, *batch, temperature, options, ws, part->data());
+  const float w = static_cast<float>(n) / rows;
+  *acc += *part * w;
+  return l * w;
+}
+
 }  // namespace
 
 double GroupGradient(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& members,
@@ -16,38 +51,41 @@ double GroupGradient(const VlaPolicy& policy, const float* params, const std::ve
                      const float* ref_params) {
   if (options.kl_beta > 0 && !ref_params)
     throw std::invalid_argument("kl_beta " + std::to_string(options.kl_beta) + " needs the reference parameters");
+  if (options.threads < 1 || options.threads > 256)
+    throw std::invalid_argument("GRPO update threads must be in [1, 256], got " + std::to_string(options.threads));
   int rows = 0;
-  for (const auto& m : members) rows += m.rollout->chunks.size();
-  if (rows == 0) return 0;
-  const int image = policy.config().image;
-  GrpoBatch batch;
-  nn::Vec part(policy.num_params());
-  Eigen::Map<nn::Vec> total(grads, policy.num_params());
-  double loss = 0;
+  std::vector<Slice> slices;
   for (const auto& m : members) {
-    const RolloutResult& r = *m.rollout;
-    for (int lo = 0; lo < r.chunks.size(); lo += kUpdateRows) {
-      const int n = std::min(kUpdateRows, r.chunks.size() - lo);
-      VlaPolicy::ResizeBatch(n, image, &batch.observations);
-      batch.observations.images = r.chunks.images.middleRows(lo, n);
-      batch.observations.proprio = r.chunks.proprio.middleRows(lo, n);
-      batch.observations.tokens.assign(r.chunks.tokens.begin() + lo, r.chunks.tokens.begin() + lo + n);
-      batch.tokens.assign(r.chunk_tokens.begin() + lo * kTokens, r.chunk_tokens.begin() + (lo + n) * kTokens);
-      batch.logp_old.assign(r.chunk_logp.begin() + lo * kTokens, r.chunk_logp.begin() + (lo + n) * kTokens);
-      batch.advantage.assign(n, m.advantage);
-      if (options.kl_beta > 0) {  // the reference's log-probabilities of the sampled tokens
-        policy.Forward(ref_params, batch.observations, ws);
-        const nn::Mat lp = policy.head().LogProb(ws->logits, batch.tokens, temperature);
-        batch.logp_ref.resize(static_cast<size_t>(n) * kTokens);
-        for (int i = 0; i < n * kTokens; ++i) batch.logp_ref[i] = lp.data()[i];
-      }
-      part.setZero();
-      const double l = GrpoLossAndGradient(policy, params, batch, temperature, options, ws, part.data());
-      const float w = static_cast<float>(n) / rows;  // the mean over all the group's tokens
-      total += part * w;
-      loss += l * w;
-    }
+    rows += m.rollout->chunks.size();
+    for (int lo = 0; lo < m.rollout->chunks.size(); lo += kUpdateRows)
+      slices.push_back({&m, lo, std::min(kUpdateRows, m.rollout->chunks.size() - lo)});
   }
+  if (rows == 0) return 0;
+  Eigen::Map<nn::Vec> total(grads, policy.num_params());
+  const int threads = std::min<int>(options.threads, static_cast<int>(slices.size()));
+  if (threads == 1) {  // the published figures: every slice in order on the caller's thread
+    GrpoBatch batch;
+    nn::Vec part(policy.num_params());
+    double loss = 0;
+    for (const Slice& s : slices)
+      loss += SliceGradient(policy, params, s, rows, temperature, options, ref_params, ws, &batch, &part, &total);
+    return loss;
+  }
+  // Contiguous runs of slices per thread, summed in thread order: deterministic for a
+  // given thread count (not bit-equal across counts: the sums associate differently).
+  std::vector<VlaPolicy::Workspace> own(threads - 1);
+  nn::ShardedGradient sharded(threads, policy.num_params());
+  const double loss = sharded.ComputeSummed(static_cast<int>(slices.size()), [&](int t, int lo, int n, float* grad) {
+    GrpoBatch batch;
+    nn::Vec part(policy.num_params());
+    Eigen::Map<nn::Vec> acc(grad, policy.num_params());
+    double l = 0;
+    for (int k = lo; k < lo + n; ++k)
+      l += SliceGradient(policy, params, slices[k], rows, temperature, options, ref_params, t == 0 ? ws : &own[t - 1],
+                         &batch, &part, &acc);
+    return static_cast<float>(l);
+  });
+  total += *sharded.total();
   return loss;
 }
 

@@ -41,6 +41,7 @@ int main(int argc, char** argv) {
     o.advantage_std_floor = c.advantage_std_floor;
     o.kl_beta = c.kl_beta;
     o.freeze_encoder = c.freeze_encoder;
+    o.update_threads = c.update_threads;
     o.max_staleness = c.max_staleness;
     o.synchronous = c.synchronous;
     o.slot_tasks = c.SlotTasks();

@@ -281,7 +281,9 @@ void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
   update_ = std::async(std::launch::async, [this, batches] {
     const auto start = TimeShares::Clock::now();
     for (const auto& [members, temperature] : batches)
-      GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_, {.kl_beta = options_.kl_beta, .frozen_params = options_.freeze_encoder ? policy_.encoder_params() : 0},
+      GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_, {.kl_beta = options_.kl_beta,
+                  .frozen_params = options_.freeze_encoder ? policy_.encoder_params() : 0,
+                  .threads = options_.update_threads},
                  ref_params_.data());
     update_seconds_ = std::chrono::duration<double>(TimeShares::Clock::now() - start).count();
   });

@@ -65,6 +65,7 @@ struct LearnerNodeOptions {
   double advantage_std_floor = 0.0;  ///< TttConfig::advantage_std_floor
   double kl_beta = 0.0;  ///< TttConfig::kl_beta; the reference is the params given at construction
   bool freeze_encoder = false;  ///< TttConfig::freeze_encoder
+  int update_threads = 1;  ///< TttConfig::update_threads
   int max_staleness = 4;
   /// Synchronous GRPO (TttConfig::synchronous): `slot_tasks` (TttConfig::SlotTasks) and
   /// `refills` say when an iteration's slots are all resolved.

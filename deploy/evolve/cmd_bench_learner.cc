@@ -67,6 +67,7 @@ int BenchLearner(int argc, char** argv) {
   flags.Add("actor-rollouts-per-s", "3.7",
             "rollouts per second one actor produces on one core (measured: `evolve bench ttt`, object, 7.33 rollouts/s "
             "on this machine's two cores), (0, 1000]");
+  flags.Add("threads", "1", "threads of the GRPO update (TttConfig::update_threads), [1, 64]");
   flags.Add("reps", "5", "repetitions of each timing (the median is used), [1, 1000]");
   if (!flags.Parse(argc, argv)) return 0;
   const int steps = static_cast<int>(flags.GetInt("steps", 8, 4096));
@@ -75,6 +76,7 @@ int BenchLearner(int argc, char** argv) {
   const int T = static_cast<int>(flags.GetInt("tasks", 1, 100));
   const double actor_rate = flags.GetDouble("actor-rollouts-per-s", 1e-6, 1000);
   const int reps = static_cast<int>(flags.GetInt("reps", 1, 1000));
+  const int threads = static_cast<int>(flags.GetInt("threads", 1, 64));
   const std::string prog = "evolve bench learner";
 
   std::unique_ptr<VlaPolicy> policy;
@@ -126,7 +128,7 @@ int BenchLearner(int argc, char** argv) {
   nn::Adam adam(params.size(), {.lr = 3e-5f});
   VlaPolicy::Workspace ws;
   nn::Vec trained = params;
-  const double update_s = MedianSeconds(reps, [&] { GrpoUpdate(*policy, &trained, &adam, members, 1.0f, 1, &ws); });
+  const double update_s = MedianSeconds(reps, [&] { GrpoUpdate(*policy, &trained, &adam, members, 1.0f, 1, &ws, {.threads = threads}); });
   const double encode_s = MedianSeconds(reps, [&] { (void)EncodeWeights(architecture, trained); });
   const std::string ckpt =
       (std::filesystem::temp_directory_path() / ("evolve_bench_learner_" + std::to_string(getpid()) + ".ckpt")).string();
@@ -138,7 +140,7 @@ int BenchLearner(int argc, char** argv) {
   const double per_rollout_s = decode_s + update_s / G + (encode_s + checkpoint_s) / (static_cast<double>(T) * G);
   const double capacity = 1.0 / per_rollout_s;  // rollouts/s one learner thread absorbs
   const double saturation = capacity / actor_rate;
-  std::printf("inputs (one thread, medians of %d):\n", reps);
+  std::printf("inputs (medians of %d; the GRPO update on %d thread(s), the rest on one):\n", reps, threads);
   std::printf("  rollout: %d steps, %d chunks, %.1f KB on the wire; critic traffic %.1f calls x %.1f KB\n", steps,
               chunks, rollout_bytes / 1e3, calls, critic_bytes / 1e3);
   std::printf("  weight set: %.2f MB (%d parameters), one multicast per iteration of %d groups x %d rollouts\n",

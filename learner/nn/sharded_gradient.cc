@@ -15,7 +15,7 @@ ShardedGradient::ShardedGradient(int threads, int num_params)
   if (num_params < 0) throw std::invalid_argument("num_params must be >= 0, got " + std::to_string(num_params));
 }
 
-float ShardedGradient::Compute(int batch, const ShardFn& shard) {
+void ShardedGradient::Run(int batch, const ShardFn& shard) {
   if (batch < 1) throw std::invalid_argument("batch must be >= 1, got " + std::to_string(batch));
   const int T = threads();
   std::vector<std::exception_ptr> errors(T);
@@ -35,11 +35,20 @@ float ShardedGradient::Compute(int batch, const ShardFn& shard) {
     if (e) std::rethrow_exception(e);
   }
   total_.setZero();
+  for (int t = 0; t < T; ++t) total_ += grads_[t];
+}
+
+float ShardedGradient::Compute(int batch, const ShardFn& shard) {
+  Run(batch, shard);
   float loss = 0;  // each shard's mean loss, weighted by its share of the batch
-  for (int t = 0; t < T; ++t) {
-    total_ += grads_[t];
-    loss += losses_[t] * ShardSize(batch, t) / static_cast<float>(batch);
-  }
+  for (int t = 0; t < threads(); ++t) loss += losses_[t] * ShardSize(batch, t) / static_cast<float>(batch);
+  return loss;
+}
+
+double ShardedGradient::ComputeSummed(int batch, const ShardFn& shard) {
+  Run(batch, shard);
+  double loss = 0;
+  for (int t = 0; t < threads(); ++t) loss += losses_[t];
   return loss;
 }
 

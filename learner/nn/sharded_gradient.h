@@ -30,6 +30,9 @@ class ShardedGradient {
   /// total(). Returns the shards' losses weighted by their share of the batch. An exception
   /// thrown by a shard is rethrown here, after every thread has joined.
   float Compute(int batch, const ShardFn& shard);
+  /// As Compute, for shards whose losses are already weighted parts of the whole: returns
+  /// their plain sum, in shard order.
+  double ComputeSummed(int batch, const ShardFn& shard);
 
   /// The summed gradient of the last Compute() (num_params floats).
   Vec* total() { return &total_; }
@@ -39,6 +42,8 @@ class ShardedGradient {
   int ShardSize(int batch, int t) const { return ShardBegin(batch, t + 1) - ShardBegin(batch, t); }
 
  private:
+  /// Runs the shards and sums their gradients into total_; the losses stay in losses_.
+  void Run(int batch, const ShardFn& shard);
   std::vector<Vec> grads_;
   std::vector<float> losses_;
   Vec total_;

@@ -455,12 +455,13 @@ TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadOrTheP
 // single-process loop does (the same weights, parameter for parameter), against the SFT
 // weights it was started from; and it is applied at all: the same config without it ends on
 // other weights.
-// The KL penalty and the frozen encoder (two levers of issue 16 §4) in the learner process,
-// one run for both: the same weights as ttt-local, the encoder's to the bit those of the SFT
-// start, and other weights than without the penalty.
-TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyAndTheFrozenEncoderAsOneProcessDoes) {
+// The KL penalty, the frozen encoder (two levers of issue 16 §4) and a two-thread update in
+// the learner process, one run for all three: the same weights as ttt-local, the encoder's
+// to the bit those of the SFT start, and other weights than without the penalty or with a
+// one-thread update.
+TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyTheFrozenEncoderAndItsThreadsAsOneProcessDoes) {
   const json config = {{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 64},
-                       {"horizon_stages", false}, {"kl_beta", 0.5}, {"freeze_encoder", true}};
+                       {"horizon_stages", false}, {"kl_beta", 0.5}, {"freeze_encoder", true}, {"update_threads", 2}};
   WriteConfig(config);
   ProcessGroup g;
   const size_t t = g.Spawn("ttt", TttArgs(1, 1, run_id_, "run"), dir_ / "ttt.log");
@@ -485,6 +486,13 @@ TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyAndTheFrozenEncoderAsOnePro
   for (Eigen::Index i = 0; i < with_kl.size(); ++i) (i < enc ? encoder_moved : head_moved) += with_kl[i] != start.params[i];
   EXPECT_EQ(encoder_moved, 0) << "freeze_encoder: an encoder weight moved";
   EXPECT_GT(head_moved, 0) << "the head did not train";
+  json one_thread = config;
+  one_thread.erase("update_threads");
+  std::ofstream(dir_ / "config_1thread.json") << one_thread.dump();
+  const nn::Vec single = TttLocalWeights(dir_ / "config_1thread.json", "one_thread");
+  long associated = 0;
+  for (Eigen::Index i = 0; i < with_kl.size(); ++i) associated += with_kl[i] != single[i];
+  EXPECT_GT(associated, 0) << "update_threads 2 gave the one-thread weights to the bit: the threads never ran";
 }
 
 TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {

@@ -78,6 +78,9 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   e = ErrorOf(R"({"freeze_encoder": 1})");
   EXPECT_NE(e.find("'freeze_encoder'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"freeze_encoder": true})"), "");
+  e = ErrorOf(R"({"update_threads": 0})");
+  EXPECT_NE(e.find("'update_threads'"), std::string::npos) << e;
+  EXPECT_EQ(ErrorOf(R"({"update_threads": 2})"), "");
   e = ErrorOf(R"({"synchronous": "yes"})");
   EXPECT_NE(e.find("'synchronous'"), std::string::npos) << e;
   EXPECT_NE(ErrorOf("[1, 2]").find("JSON object"), std::string::npos);

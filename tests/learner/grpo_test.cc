@@ -285,3 +285,43 @@ TEST(GrpoUpdate, AFrozenEncoderStaysToTheBitWhileTheHeadTrains) {
 
 }  // namespace
 }  // namespace evolve
+
+namespace evolve {
+namespace {
+
+// GrpoOptions::threads: the gradient of 2 or 3 threads is the one-thread gradient up to
+// float association, the same to the bit on every call for a given count, and a count out
+// of range is refused.
+TEST(GrpoUpdate, ThreadedGradientsMatchOneThreadAndRepeatExactly) {
+  VlaPolicy policy(VlaPolicy::Config{16, 16});
+  nn::Vec params;
+  policy.Init(&params, 11);
+  std::mt19937_64 rng(12);
+  std::vector<RolloutResult> rollouts;
+  for (int b = 0; b < 2; ++b)
+    for (auto& r : RolloutsOf(MakeGrpoBatch(policy, params, rng), policy.config().image)) rollouts.push_back(r);
+  std::vector<GroupMember> members;
+  for (size_t i = 0; i < rollouts.size(); ++i) members.push_back({&rollouts[i], i % 2 ? -0.8 : 1.1});
+  VlaPolicy::Workspace ws;
+  auto gradient = [&](int threads, double* loss) {
+    nn::Vec g = nn::Vec::Zero(params.size());
+    *loss = GroupGradient(policy, params.data(), members, 1.6f, &ws, g.data(), {.threads = threads});
+    return g;
+  };
+  double l1, l2, l3, l2b;
+  const nn::Vec g1 = gradient(1, &l1), g2 = gradient(2, &l2), g3 = gradient(3, &l3), g2b = gradient(2, &l2b);
+  ASSERT_GT(g1.norm(), 0);
+  EXPECT_LT((g2 - g1).norm(), 1e-5 * g1.norm());
+  EXPECT_LT((g3 - g1).norm(), 1e-5 * g1.norm());
+  EXPECT_NEAR(l2, l1, 1e-5 * std::abs(l1) + 1e-7);
+  EXPECT_NEAR(l3, l1, 1e-5 * std::abs(l1) + 1e-7);
+  EXPECT_EQ(std::memcmp(g2.data(), g2b.data(), sizeof(float) * g2.size()), 0) << "2 threads, two calls";
+  nn::Vec g = nn::Vec::Zero(params.size());
+  EXPECT_THROW(GroupGradient(policy, params.data(), members, 1.6f, &ws, g.data(), {.threads = 0}), std::invalid_argument);
+  // More threads than slices: as many threads as slices.
+  const nn::Vec g8 = gradient(8, &l2);
+  EXPECT_LT((g8 - g1).norm(), 1e-5 * g1.norm());
+}
+
+}  // namespace
+}  // namespace evolve
