@@ -183,8 +183,7 @@ double MedianSeconds(int reps, const std::function<void()>& f) {
     f();
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
   }
-  std::sort(t.begin(), t.end());
-  return t[t.size() / 2];
+  return Percentile(std::move(t), 0.5);  // element n/2 of the sorted times, as before
 }
 
 }  // namespace evolve::cli

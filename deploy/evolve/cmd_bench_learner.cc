@@ -7,7 +7,6 @@
 // run at 8, 64 and 512 actors against 1 GbE and 10 GbE. The model's inputs are all printed;
 // only the per-actor rate is taken from a flag (measured by `evolve bench ttt`).
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -34,8 +33,8 @@
 namespace evolve::cli {
 namespace {
 
-// A rollout as an actor records it: `chunks` rows of network input, the tokens sampled at
-// `temperature` from the policy and their log-probabilities.
+// A rollout as an actor records it: `chunks` rows of network input, the tokens the policy
+// samples at temperature 1.0 and their log-probabilities.
 RolloutResult SampledRollout(const VlaPolicy& policy, const nn::Vec& params, int chunks, std::mt19937_64& rng) {
   RolloutResult r;
   const int image = policy.config().image;
