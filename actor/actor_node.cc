@@ -36,15 +36,15 @@ ActorNode::ActorNode(lcm::LCM* lcm, ActorNodeOptions options)
       frames_(lcm, options_.run_id, options_.sender, options_.frames_hz) {
   critic_.set_interrupt([this] { return Halted(); }, "the actor is halted");
   subscriptions_.push_back(std::make_shared<TypedSubscription<job_t>>(
-      lcm_, RunChannel(options_.run_id, "JOB"), [this](const job_t& m) { OnJob(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
+      lcm_, RunChannel(options_.run_id, "JOB"), [this](const job_t& m) { OnJob(m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<ack_t>>(
-      lcm_, ack_channel_, [this](const ack_t& m) { OnAck(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
+      lcm_, ack_channel_, [this](const ack_t& m) { OnAck(m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<chunk_t>>(
-      lcm_, RunChannel(options_.run_id, "WEIGHTS"), [this](const chunk_t& m) { OnWeights(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "learner"));
+      lcm_, RunChannel(options_.run_id, "WEIGHTS"), [this](const chunk_t& m) { OnWeights(m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "learner"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
-      lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "learner"));
+      lcm_, RunChannel(options_.run_id, "STATUS"), [this](const learner_status_t& m) { OnStatus(m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "learner"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
-      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
+      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
 }
 
 std::map<std::string, double> ActorNode::Counters() const {
@@ -75,74 +75,74 @@ std::map<std::string, double> ActorNode::Counters() const {
   return c;
 }
 
-void ActorNode::OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t* m) {
+void ActorNode::OnJob(const job_t& m) {
   coordinator_heard_ = Clock::now();  // a job for anyone says the coordinator is there
-  if (m->target != options_.sender) return;
+  if (m.target != options_.sender) return;
   // Every copy is acknowledged: the first ack may be lost.
-  PublishAck(lcm_, ack_channel_, options_.run_id, options_.sender, m->sender, m->seq);
+  PublishAck(lcm_, ack_channel_, options_.run_id, options_.sender, m.sender, m.seq);
   // A retransmission of one dispatch carries its sequence number; a job issued again (its
   // first rollout was lost, rejected, or died with a learner) carries a new one and runs again.
-  if (!seen_jobs_.Insert({m->sender, m->seq})) {
+  if (!seen_jobs_.Insert({m.sender, m.seq})) {
     ++jobs_duplicate_;
     return;
   }
-  const std::string refusal = CheckJob(*m, options_.limits);
+  const std::string refusal = CheckJob(m, options_.limits);
   if (!refusal.empty()) {
     ++jobs_refused_;
-    std::fprintf(stderr, "%s: job %lld refused: %s\n", options_.sender.c_str(), static_cast<long long>(m->job_id),
+    std::fprintf(stderr, "%s: job %lld refused: %s\n", options_.sender.c_str(), static_cast<long long>(m.job_id),
                  refusal.c_str());
     return;
   }
-  jobs_.push_back(*m);
+  jobs_.push_back(m);
 }
 
-void ActorNode::OnAck(const lcm::ReceiveBuffer*, const std::string&, const ack_t* m) {
-  if (m->target != options_.sender) return;
-  if (!retransmit_.Ack(m->seq)) ++acks_unknown_;
+void ActorNode::OnAck(const ack_t& m) {
+  if (m.target != options_.sender) return;
+  if (!retransmit_.Ack(m.seq)) ++acks_unknown_;
 }
 
-void ActorNode::OnWeights(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* m) {
-  if (m->kind != "weights" || m->object_id <= newest_version_) return;
-  if (!learner_.empty() && m->sender != learner_) {
+void ActorNode::OnWeights(const chunk_t& m) {
+  if (m.kind != "weights" || m.object_id <= newest_version_) return;
+  if (!learner_.empty() && m.sender != learner_) {
     ++foreign_sender_;  // only the learner this actor follows may send it weights
     return;
   }
   last_weight_chunk_ = learner_heard_ = Clock::now();
   std::vector<uint8_t> bytes;
-  if (weight_chunks_.Add(*m, &bytes) != ChunkAssembler::Result::kComplete) return;
+  if (weight_chunks_.Add(m, &bytes) != ChunkAssembler::Result::kComplete) return;
   newest_bytes_ = std::move(bytes);
-  newest_version_ = m->object_id;
-  newest_checksum_ = m->checksum;
-  learner_ = m->sender;
-  weight_chunks_.ForgetOlder(m->sender, "weights", newest_version_ + 1);
+  newest_version_ = m.object_id;
+  newest_checksum_ = m.checksum;
+  learner_ = m.sender;
+  weight_chunks_.ForgetOlder(m.sender, "weights", newest_version_ + 1);
   fetch_wait_s_ = 0.2;
 }
 
-void ActorNode::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m) {
+void ActorNode::OnStatus(const learner_status_t& m) {
   // Follow one learner; another sender is taken only when that one has been silent for
   // a while (a restarted learner), never alongside it.
-  if (!learner_.empty() && m->sender != learner_ && SecondsSince(last_status_) < kLearnerSilentS) {
+  if (!learner_.empty() && m.sender != learner_ && SecondsSince(last_status_) < kLearnerSilentS) {
     ++foreign_sender_;
     return;
   }
-  if (m->sender != learner_) {
-    learner_ = m->sender;
+  if (m.sender != learner_) {
+    learner_ = m.sender;
     announced_version_ = -1;
   }
   last_status_ = learner_heard_ = Clock::now();
-  if (m->weight_version >= announced_version_) {
-    announced_version_ = m->weight_version;
-    announced_checksum_ = m->weight_checksum;
+  if (m.weight_version >= announced_version_) {
+    announced_version_ = m.weight_version;
+    announced_checksum_ = m.weight_checksum;
   }
 }
 
-void ActorNode::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
+void ActorNode::OnStage(const stage_t& m) {
   coordinator_heard_ = Clock::now();
-  if (m->done) {
+  if (m.done) {
     done_ = true;
     // The coordinator's end carries the final version: the learner's last status may come
     // later than the end (a reordering network), and the actor must not leave on an older one.
-    announced_version_ = std::max(announced_version_, m->weight_version);
+    announced_version_ = std::max(announced_version_, m.weight_version);
   }
 }
 

@@ -95,11 +95,11 @@ class ActorNode {
   void Service(int timeout_ms);
   /// Handles every LCM message already waiting, without blocking.
   void DrainLcm();
-  void OnJob(const lcm::ReceiveBuffer*, const std::string&, const job_t* msg);
-  void OnAck(const lcm::ReceiveBuffer*, const std::string&, const ack_t* msg);
-  void OnWeights(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* msg);
-  void OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* msg);
-  void OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* msg);
+  void OnJob(const job_t& msg);
+  void OnAck(const ack_t& msg);
+  void OnWeights(const chunk_t& msg);
+  void OnStatus(const learner_status_t& msg);
+  void OnStage(const stage_t& msg);
   void FetchWeights();
   bool AdoptNewestWeights();
   void RunJob(const job_t& job);

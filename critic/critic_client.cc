@@ -14,25 +14,25 @@ CriticClient::CriticClient(lcm::LCM* lcm, std::string run_id, std::string sender
     : lcm_(lcm), run_id_(std::move(run_id)), sender_(std::move(sender)), options_(options) {
   request_channel_ = RunChannel(run_id_, "CRITIC_REQ");
   subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
-      lcm_, RunChannel(run_id_, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); },
+      lcm_, RunChannel(run_id_, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(m); },
       &malformed_, RunScope{run_id_, nullptr}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<critic_reply_t>>(
-      lcm_, RunChannel(run_id_, "CRITIC_REP"), [this](const critic_reply_t& m) { OnReply(nullptr, "", &m); },
+      lcm_, RunChannel(run_id_, "CRITIC_REP"), [this](const critic_reply_t& m) { OnReply(m); },
       &malformed_, RunScope{run_id_, nullptr}));
 }
 
-void CriticClient::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* msg) {
-  if (msg->role != "critic") return;
-  if (msg->state == "stopping") {
-    workers_.erase(msg->sender);
+void CriticClient::OnHeartbeat(const heartbeat_t& msg) {
+  if (msg.role != "critic") return;
+  if (msg.state == "stopping") {
+    workers_.erase(msg.sender);
     return;
   }
-  workers_[msg->sender] = Clock::now();
+  workers_[msg.sender] = Clock::now();
 }
 
-void CriticClient::OnReply(const lcm::ReceiveBuffer*, const std::string&, const critic_reply_t* msg) {
-  if (msg->target != sender_) return;
-  replies_.emplace(msg->request_id, std::make_pair(static_cast<double>(msg->progress), msg->worker));
+void CriticClient::OnReply(const critic_reply_t& msg) {
+  if (msg.target != sender_) return;
+  replies_.emplace(msg.request_id, std::make_pair(static_cast<double>(msg.progress), msg.worker));
 }
 
 std::vector<std::string> CriticClient::LiveWorkers() const {

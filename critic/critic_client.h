@@ -70,8 +70,8 @@ class CriticClient {
 
  private:
   using Clock = std::chrono::steady_clock;
-  void OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* msg);
-  void OnReply(const lcm::ReceiveBuffer*, const std::string&, const critic_reply_t* msg);
+  void OnHeartbeat(const heartbeat_t& msg);
+  void OnReply(const critic_reply_t& msg);
 
   lcm::LCM* lcm_;
   std::string run_id_, sender_, request_channel_;

@@ -45,13 +45,13 @@ LearnerNode::LearnerNode(lcm::LCM* lcm, const VlaPolicy& policy, nn::Vec params,
                                 std::to_string(policy.num_params()));
   if (options_.kl_beta > 0) ref_params_ = params_;  // before Resume replaces params_
   subscriptions_.push_back(std::make_shared<TypedSubscription<chunk_t>>(
-      lcm_, RunChannel(options_.run_id, "ROLLOUT"), [this](const chunk_t& m) { OnChunk(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
+      lcm_, RunChannel(options_.run_id, "ROLLOUT"), [this](const chunk_t& m) { OnChunk(m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<resend_t>>(
-      lcm_, RunChannel(options_.run_id, "RESEND"), [this](const resend_t& m) { OnResend(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
+      lcm_, RunChannel(options_.run_id, "RESEND"), [this](const resend_t& m) { OnResend(m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
-      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
+      lcm_, RunChannel(options_.run_id, "STAGE"), [this](const stage_t& m) { OnStage(m); }, &malformed_, RunScope{options_.run_id, &foreign_}, "coordinator"));
   subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
-      lcm_, RunChannel(options_.run_id, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
+      lcm_, RunChannel(options_.run_id, "HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(m); }, &malformed_, RunScope{options_.run_id, &foreign_}));
   if (!options_.out_dir.empty()) rollout_log_ = std::make_unique<RolloutLog>(options_.out_dir + "/rollouts.jsonl");
 }
 
@@ -77,11 +77,11 @@ std::map<std::string, double> LearnerNode::Counters() const {
   return c;
 }
 
-void LearnerNode::OnChunk(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* m) {
-  if (m->kind != "rollout") return;
+void LearnerNode::OnChunk(const chunk_t& m) {
+  if (m.kind != "rollout") return;
   std::vector<uint8_t> bytes;
-  if (rollouts_.Add(*m, &bytes) != ChunkAssembler::Result::kComplete) return;
-  AcceptRollout(bytes, m->sender, m->seq);
+  if (rollouts_.Add(m, &bytes) != ChunkAssembler::Result::kComplete) return;
+  AcceptRollout(bytes, m.sender, m.seq);
 }
 
 void LearnerNode::AcceptRollout(const std::vector<uint8_t>& bytes, const std::string& sender, int64_t seq) {
@@ -328,11 +328,11 @@ void LearnerNode::Broadcast() {
   sender_->Enqueue(weights_channel_, weight_chunks_);  // paced on the sender thread, never here
 }
 
-void LearnerNode::OnResend(const lcm::ReceiveBuffer*, const std::string&, const resend_t* m) {
-  if (m->target != options_.sender || m->kind != "weights" || !weight_chunks_) return;
+void LearnerNode::OnResend(const resend_t& m) {
+  if (m.target != options_.sender || m.kind != "weights" || !weight_chunks_) return;
   // Coalesced: answered with every other request of the interval (ServeResends). Only the
   // newest version is kept: an actor asking for an older one gets the newest whole.
-  resends_.Request(m->object_id, m->missing, Clock::now());
+  resends_.Request(m.object_id, m.missing, Clock::now());
 }
 
 void LearnerNode::ServeResends() {
@@ -340,18 +340,18 @@ void LearnerNode::ServeResends() {
   if (weight_chunks_ && resends_.Due(Clock::now(), &indices)) sender_->Enqueue(weights_channel_, weight_chunks_, indices);
 }
 
-void LearnerNode::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
-  if (m->done) run_done_ = true;
+void LearnerNode::OnStage(const stage_t& m) {
+  if (m.done) run_done_ = true;
 }
 
-void LearnerNode::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* m) {
-  if (m->role != "actor") return;
-  if (m->state == "stopping") {
-    actor_seen_.erase(m->sender);
+void LearnerNode::OnHeartbeat(const heartbeat_t& m) {
+  if (m.role != "actor") return;
+  if (m.state == "stopping") {
+    actor_seen_.erase(m.sender);
     return;
   }
-  actor_versions_[m->sender] = m->weight_version;
-  actor_seen_[m->sender] = Clock::now();
+  actor_versions_[m.sender] = m.weight_version;
+  actor_seen_[m.sender] = Clock::now();
 }
 
 void LearnerNode::PublishStatus() {

@@ -129,10 +129,10 @@ class LearnerNode {
     int rollouts, critic_calls;
     int64_t version;
   };
-  void OnChunk(const lcm::ReceiveBuffer*, const std::string&, const chunk_t* msg);
-  void OnResend(const lcm::ReceiveBuffer*, const std::string&, const resend_t* msg);
-  void OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* msg);
-  void OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* msg);
+  void OnChunk(const chunk_t& msg);
+  void OnResend(const resend_t& msg);
+  void OnStage(const stage_t& msg);
+  void OnHeartbeat(const heartbeat_t& msg);
   void AcceptRollout(const std::vector<uint8_t>& bytes, const std::string& sender, int64_t seq);
   /// Pops the next complete group: true when GRPO can learn from it (its advantages set);
   /// a group of equal rewards is recorded as dropped and erased. `task` and `attempt` say

@@ -34,13 +34,13 @@ RunMonitor::RunMonitor(lcm::LCM* lcm, std::string run_id, double silent_after_s)
     return run_id_.empty() ? "EVOLVE_.*_" + noun : RunChannel(run_id_, noun);
   };
   subscriptions_.push_back(std::make_shared<TypedSubscription<heartbeat_t>>(
-      lcm, channel("HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(nullptr, "", &m); }, &malformed_,
+      lcm, channel("HEARTBEAT"), [this](const heartbeat_t& m) { OnHeartbeat(m); }, &malformed_,
       RunScope{run_id_, nullptr}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<stage_t>>(
-      lcm, channel("STAGE"), [this](const stage_t& m) { OnStage(nullptr, "", &m); }, &malformed_,
+      lcm, channel("STAGE"), [this](const stage_t& m) { OnStage(m); }, &malformed_,
       RunScope{run_id_, nullptr}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<learner_status_t>>(
-      lcm, channel("STATUS"), [this](const learner_status_t& m) { OnStatus(nullptr, "", &m); }, &malformed_,
+      lcm, channel("STATUS"), [this](const learner_status_t& m) { OnStatus(m); }, &malformed_,
       RunScope{run_id_, nullptr}));
   subscriptions_.push_back(std::make_shared<TypedSubscription<frame_t>>(
       lcm, channel("FRAME"), [this](const frame_t& m) { OnFrame(m); }, &malformed_, RunScope{run_id_, nullptr}));
@@ -74,47 +74,47 @@ void RunMonitor::Seen(int64_t utime) {
   now_utime_ = std::max(now_utime_, utime);
 }
 
-void RunMonitor::OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* m) {
+void RunMonitor::OnHeartbeat(const heartbeat_t& m) {
   std::lock_guard<std::mutex> l(mu_);
-  Seen(m->utime);
-  Process& p = runs_[m->run_id].processes[m->sender];
+  Seen(m.utime);
+  Process& p = runs_[m.run_id].processes[m.sender];
   if (p.first_utime == 0) {
-    p.first_utime = m->utime;
-    p.first_value = CounterOf(*m, RateCounter(m->role));
+    p.first_utime = m.utime;
+    p.first_value = CounterOf(m, RateCounter(m.role));
   }
-  if (m->utime >= p.last.utime) p.last = *m;
+  if (m.utime >= p.last.utime) p.last = m;
 }
 
-void RunMonitor::OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m) {
+void RunMonitor::OnStage(const stage_t& m) {
   std::lock_guard<std::mutex> l(mu_);
-  Seen(m->utime);
-  Run& r = runs_[m->run_id];
-  if (!r.iteration_start.count(m->iteration)) r.iteration_start[m->iteration] = m->utime;
-  if (!r.has_stage || m->utime >= r.stage.utime) r.stage = *m;
+  Seen(m.utime);
+  Run& r = runs_[m.run_id];
+  if (!r.iteration_start.count(m.iteration)) r.iteration_start[m.iteration] = m.utime;
+  if (!r.has_stage || m.utime >= r.stage.utime) r.stage = m;
   r.has_stage = true;
 }
 
-void RunMonitor::OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m) {
+void RunMonitor::OnStatus(const learner_status_t& m) {
   std::lock_guard<std::mutex> l(mu_);
-  Seen(m->utime);
-  Run& r = runs_[m->run_id];
+  Seen(m.utime);
+  Run& r = runs_[m.run_id];
   // Groups finished since the last status count towards the iteration the stage says now.
   const int it = r.has_stage ? std::min(r.stage.iteration, r.stage.done ? r.stage.iteration - 1 : r.stage.iteration) : 0;
-  for (int i = 0; i < m->num_done; ++i) {
-    if (!r.counted_groups.insert(m->done_group[i]).second) continue;
-    r.counted_order.push_back(m->done_group[i]);
+  for (int i = 0; i < m.num_done; ++i) {
+    if (!r.counted_groups.insert(m.done_group[i]).second) continue;
+    r.counted_order.push_back(m.done_group[i]);
     if (r.counted_order.size() > kCountedKept) {
       r.counted_groups.erase(r.counted_order.front());
       r.counted_order.pop_front();
     }
     Point& p = r.history[std::max(it, 0)];
-    if (p.start_utime == 0) p.start_utime = r.iteration_start.count(it) ? r.iteration_start.at(it) : m->utime;
-    p.reward_sum += m->done_reward_sum[i];
-    p.rollouts += m->done_rollouts[i];
-    p.critic_calls += m->done_critic_calls[i];
-    p.end_utime = m->utime;
+    if (p.start_utime == 0) p.start_utime = r.iteration_start.count(it) ? r.iteration_start.at(it) : m.utime;
+    p.reward_sum += m.done_reward_sum[i];
+    p.rollouts += m.done_rollouts[i];
+    p.critic_calls += m.done_critic_calls[i];
+    p.end_utime = m.utime;
   }
-  if (!r.has_status || m->utime >= r.status.utime) r.status = *m;
+  if (!r.has_status || m.utime >= r.status.utime) r.status = m;
   r.has_status = true;
 }
 

@@ -74,9 +74,9 @@ class RunMonitor {
     learner_status_t status{};
     bool has_status = false;
   };
-  void OnHeartbeat(const lcm::ReceiveBuffer*, const std::string&, const heartbeat_t* m);
-  void OnStage(const lcm::ReceiveBuffer*, const std::string&, const stage_t* m);
-  void OnStatus(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m);
+  void OnHeartbeat(const heartbeat_t& m);
+  void OnStage(const stage_t& m);
+  void OnStatus(const learner_status_t& m);
   void OnFrame(const frame_t& m);
   nlohmann::json SnapshotLocked() const;
   void Seen(int64_t utime);

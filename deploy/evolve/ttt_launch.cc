@@ -31,9 +31,9 @@ namespace {
 struct StatusWatch {
   long long accepted = 0;
   int64_t version = 0;
-  void On(const lcm::ReceiveBuffer*, const std::string&, const learner_status_t* m) {
-    accepted = std::max<long long>(accepted, m->rollouts_accepted);
-    version = std::max(version, m->weight_version);
+  void On(const learner_status_t& m) {
+    accepted = std::max<long long>(accepted, m.rollouts_accepted);
+    version = std::max(version, m.weight_version);
   }
 };
 
@@ -170,7 +170,7 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
   std::unique_ptr<TypedSubscription<learner_status_t>> status;
   if (lcm.good())
     status = std::make_unique<TypedSubscription<learner_status_t>>(
-        &lcm, RunChannel(l.run_id, "STATUS"), [&](const learner_status_t& m) { watch.On(nullptr, "", &m); },
+        &lcm, RunChannel(l.run_id, "STATUS"), [&](const learner_status_t& m) { watch.On(m); },
         &malformed, RunScope{l.run_id, nullptr}, "learner");
   std::unique_ptr<ProgressBar> bar;
   if (verbose) bar = std::make_unique<ProgressBar>("ttt " + l.config.suite, l.config.iterations);
