@@ -37,9 +37,7 @@ void Plot(const std::vector<AuditRow>& rows, const std::string& title, const std
   }
   const std::string partial = PartialPath(png);
   const std::string script =
-      "set terminal pngcairo size 900,600 font 'sans,11'\n"
-      "set output '" + partial + "'\n"
-      "set title \"" + title + "\" noenhanced\n"
+      PngPreamble(partial, title, 900, 600) +
       "set xlabel 'TTT iteration'\n"
       "set yrange [-0.05:1.05]\nset grid\nset key below maxrows 3\n"
       "plot '" + data + "' using 1:2 with linespoints lw 2 title 'reward hacking (critic done, oracle failed)', \\\n"

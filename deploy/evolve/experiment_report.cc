@@ -60,8 +60,7 @@ void PlotSeries(const std::map<std::string, std::map<int, std::vector<double>>>&
   }
   f.close();
   const std::string partial = PartialPath(png);
-  const std::string script = "set terminal pngcairo size 900,560 font 'sans,11'\nset output '" + partial +
-                             "'\nset title \"" + title + "\" noenhanced\nset xlabel 'TTT iteration'\nset ylabel \"" + ylabel +
+  const std::string script = PngPreamble(partial, title, 900, 560) + "set xlabel 'TTT iteration'\nset ylabel \"" + ylabel +
                              "\" noenhanced\nset grid\nset key below\n" + plot + "\n";
   std::string error;
   if (!RunGnuplot(script, partial, png, &error)) throw std::runtime_error("evolve experiment report: " + error);

@@ -9,6 +9,11 @@
 
 namespace evolve::cli {
 
+std::string PngPreamble(const std::string& partial_png, const std::string& title, int width, int height) {
+  return "set terminal pngcairo size " + std::to_string(width) + "," + std::to_string(height) +
+         " font 'sans,11'\nset output '" + partial_png + "'\nset title \"" + title + "\" noenhanced\n";
+}
+
 bool RunGnuplot(const std::string& script, const std::string& partial_png, const std::string& png, std::string* error) {
   const std::string script_path = png + ".gp";
   {

@@ -83,6 +83,9 @@ expect_fail "critic-eval bad strategy" "unknown progress strategy" "$evolve" cri
 "$evolve" bench learner --reps 1 --steps 16 --group 2 > "$tmp/bl.txt" && grep -q "saturates at" "$tmp/bl.txt" && grep -q "^ *512 " "$tmp/bl.txt" \
   && ok "bench learner runs" || { bad "bench learner"; cat "$tmp/bl.txt"; }
 expect_fail "bench learner bad steps" "steps must be in \\[8, 4096\\], got 0" "$evolve" bench learner --steps 0
+expect_fail "bench ttt actors not increasing" "counts must increase, got 4,2" "$evolve" bench ttt --actors 4,2
+expect_fail "bench ttt actors bad count" "'0' in '0,2' is not a count in \\[1, 64\\]" "$evolve" bench ttt --actors 0,2
+expect_fail "bench ttt plot not png" "must end with .png" "$evolve" bench ttt --actors 1,2 --plot "$tmp/sweep.txt"
 "$evolve" bench critic --iterations 5 --requests 20 --lcm-url "udpm://239.255.76.93:7793?ttl=0&recv_buf_size=8388608" 2>/dev/null | grep -q "p99" && ok "bench critic runs" || bad "bench critic"
 "$spy" --check >/dev/null && ok "lcm-spy class path" || bad "lcm-spy class path"
 
