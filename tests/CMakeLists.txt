@@ -48,7 +48,7 @@ target_link_libraries(rollout_test PRIVATE evolve_rollout)
 evolve_test(critic_failures_test actor/critic_failures_test.cc)
 target_link_libraries(critic_failures_test PRIVATE evolve_validation)
 
-evolve_test(progress_test critic/progress_estimator_test.cc critic/detection_metrics_test.cc)
+evolve_test(progress_test critic/progress_estimator_test.cc critic/detection_metrics_test.cc critic/critic_ensemble_test.cc)
 target_link_libraries(progress_test PRIVATE evolve_progress)
 
 evolve_test(critic_test critic/progress_critic_test.cc critic/pair_scorer_test.cc)

@@ -1,16 +1,20 @@
 // evolve critic-eval: how good the progress estimate is (the paper's Table 3 for this
 // benchmark): F1, precision, recall, critic calls and correlation per strategy on a
-// balanced set of successful and failed rollouts, and a picture of the estimates.
+// balanced set of successful and failed rollouts, and a picture of the estimates. With
+// several critics (--critic a,b,c) every member is scored alone and as an ensemble
+// (issue 16 §3), on the same rollouts.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "actor/sim/suites.h"
+#include "critic/critic_ensemble.h"
 #include "critic/progress_critic.h"
 #include "critic/detection_metrics.h"
 #include "critic/progress_estimator.h"
@@ -77,7 +81,9 @@ void DrawPlot(const std::string& path, const std::vector<const ValidationRollout
 int CriticEval(int argc, char** argv) {
   const std::string prog = "evolve critic-eval";
   FlagParser flags(prog, "Score progress-estimation strategies on a balanced set of successful and failed rollouts.");
-  flags.Add("critic", "", "critic checkpoint", true);
+  flags.Add("critic", "", "critic checkpoint, or several (comma-separated): each scored alone and as an ensemble", true);
+  flags.Add("ensemble", "min", "with several critics, how their answers become one: min, mean, or mean-std (the mean less k standard deviations)");
+  flags.Add("ensemble-k", "1", "the k of --ensemble mean-std, [0, 10]");
   flags.Add("suite", "", "suite: spatial, object, goal, long", true);
   flags.Add("successes", "100", "successful rollouts in the set");
   flags.Add("failures", "100", "failed rollouts in the set");
@@ -107,10 +113,29 @@ int CriticEval(int argc, char** argv) {
       options.back().done_checks = static_cast<int>(flags.GetInt("done-checks", 1, 16));
     }
   }
-  const LoadedCritic loaded = LoadCriticFlag(flags.Get("critic"), prog, "critic");
-  const ProgressCritic& critic = *loaded.critic;
-  const nn::Checkpoint& ckpt = loaded.checkpoint;
-  const ProgressCritic::Config config = critic.config();
+  std::vector<LoadedCritic> members;
+  const std::vector<std::string> critic_paths = SplitList(flags.Get("critic"));
+  if (critic_paths.empty() || critic_paths.size() > 8)
+    throw UsageError(prog + ": --critic: 1 to 8 checkpoints expected, got '" + flags.Get("critic") + "'");
+  for (const auto& path : critic_paths) members.push_back(LoadCriticFlag(path, prog, "critic"));
+  const ProgressCritic::Config config = members[0].critic->config();
+  for (size_t m = 1; m < members.size(); ++m)
+    if (members[m].critic->architecture() != members[0].critic->architecture())
+      throw UsageError(prog + ": --critic: " + critic_paths[m] + " is a " + members[m].critic->architecture() + ", " +
+                       critic_paths[0] + " a " + members[0].critic->architecture() + ": an ensemble needs one architecture");
+  EnsembleRule rule;
+  try {
+    rule = EnsembleRule::FromName(flags.Get("ensemble"), flags.GetDouble("ensemble-k", 0.0, 10.0));
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(prog + ": --ensemble: " + e.what());
+  }
+  // The scorers, one row of the table per scorer and strategy: each member alone, then
+  // (with several) the ensemble.
+  std::vector<std::string> scorer_names;
+  for (size_t m = 0; m < members.size(); ++m)
+    scorer_names.push_back(members.size() == 1 ? "" : "critic " + std::to_string(m + 1));
+  if (members.size() > 1)
+    scorer_names.push_back("ensemble " + rule.name() + (rule.kind == EnsembleRule::Kind::kMeanMinusStd ? " k=" + DefaultText(rule.k) : ""));
   ValidationOptions vo;
   vo.successes = static_cast<int>(flags.GetInt("successes", 1, 10000));
   vo.failures = static_cast<int>(flags.GetInt("failures", 1, 10000));
@@ -128,47 +153,63 @@ int CriticEval(int argc, char** argv) {
     ProgressBar bar("rollouts " + suite.name, vo.successes + vo.failures);
     set = BuildValidationSet(suite, vo, [&](int, int) { bar.Add(1); });
   }
-  // Score every strategy on every rollout; critic answers are cached per rollout.
-  std::vector<std::vector<Scored>> scores(set.size(), std::vector<Scored>(strategies.size()));
+  // Score every strategy with every scorer on every rollout; each member's answers are
+  // cached per rollout (the ensemble combines the members' cached answers).
+  const size_t rows = scorer_names.size() * strategies.size();
+  std::vector<std::vector<Scored>> scores(set.size(), std::vector<Scored>(rows));
   ProgressCritic::Workspace ws;
   ProgressCritic::Batch batch;
   ProgressBar bar("critic " + suite.name, static_cast<long>(set.size()));
   for (size_t r = 0; r < set.size(); ++r) {
     const ValidationRollout& ro = set[r];
-    std::map<std::pair<int, int>, double> cache;
+    std::vector<std::map<std::pair<int, int>, double>> cache(members.size());
     const auto tokens = InstructionTokenizer::Benchmark().Encode(ro.instruction);
-    auto score = [&](int i, int j) {
-      auto it = cache.find({i, j});
-      if (it != cache.end()) return it->second;
+    auto member_score = [&](size_t m, int i, int j) {
+      auto it = cache[m].find({i, j});
+      if (it != cache[m].end()) return it->second;
       ProgressCritic::ResizeBatch(1, config.image, &batch);
+      const ProgressCritic& critic = *members[m].critic;
       critic.SetFrame(ro.agentview[i].data(), ro.eye_in_hand[i].data(), ro.image, &batch, 0, 0);
       critic.SetFrame(ro.agentview[j].data(), ro.eye_in_hand[j].data(), ro.image, &batch, 0, 1);
       batch.tokens[0] = tokens;
-      critic.Forward(ckpt.params.data(), batch, &ws);
-      return cache[{i, j}] = ws.value(0, 0);
+      critic.Forward(members[m].checkpoint.params.data(), batch, &ws);
+      return cache[m][{i, j}] = ws.value(0, 0);
     };
-    for (size_t s = 0; s < strategies.size(); ++s) {
-      ProgressEstimator e(options[s]);
-      RunProgressEstimator(&e, ro.steps(), score);
-      scores[r][s] = {e.done(), e.progress(), e.critic_calls(), e.trace()};
+    for (size_t k = 0; k < scorer_names.size(); ++k) {
+      std::function<double(int, int)> score = [&, k](int i, int j) { return member_score(k, i, j); };
+      if (k == members.size())
+        score = [&](int i, int j) {
+          std::vector<double> v;
+          for (size_t m = 0; m < members.size(); ++m) v.push_back(member_score(m, i, j));
+          return rule.Combine(v);
+        };
+      for (size_t s = 0; s < strategies.size(); ++s) {
+        ProgressEstimator e(options[s]);
+        RunProgressEstimator(&e, ro.steps(), score);
+        scores[r][k * strategies.size() + s] = {e.done(), e.progress(), e.critic_calls(), e.trace()};
+      }
     }
     bar.Add(1);
   }
   bar.Finish();
   nlohmann::json out = {{"suite", suite.name}, {"successes", vo.successes}, {"failures", vo.failures},
                         {"tau", options[0].tau}, {"critic", flags.Get("critic")}};
+  if (members.size() > 1) out["ensemble"] = {{"rule", rule.name()}, {"k", rule.k}, {"members", critic_paths}};
   out["strategies"] = nlohmann::json::array();
   std::printf("\n%s: progress estimation on %d successful + %d failed rollouts (tau %.2f)\n", suite.name.c_str(),
               vo.successes, vo.failures, options[0].tau);
-  std::printf("  %-24s %10s %8s %10s %8s %12s  %s\n", "strategy", "calls/roll", "F1", "precision", "recall",
+  std::printf("  %-34s %10s %8s %10s %8s %12s  %s\n", "strategy", "calls/roll", "F1", "precision", "recall",
               "correlation", "failures called successes, by kind");
-  for (size_t s = 0; s < strategies.size(); ++s) {
+  for (size_t row = 0; row < rows; ++row) {
+    const size_t s = row % strategies.size();
+    const std::string& scorer = scorer_names[row / strategies.size()];
+    const std::string label = scorer.empty() ? strategies[s] : strategies[s] + " [" + scorer + "]";
     DoneDetection detection;
     std::map<std::string, std::pair<int, int>> fooled;  // failure kind -> (called a success, all)
     double calls = 0;
     std::vector<double> est, truth;
     for (size_t r = 0; r < set.size(); ++r) {
-      const Scored& sc = scores[r][s];
+      const Scored& sc = scores[r][row];
       detection.Add(sc.predicted, set[r].success);
       if (!set[r].success) {
         fooled[set[r].kind].first += sc.predicted;
@@ -181,14 +222,14 @@ int CriticEval(int argc, char** argv) {
     const double precision = detection.precision(), recall = detection.recall(), f1 = detection.f1();
     const double corr = PearsonCorrelation(est, truth);
     calls /= set.size();
-    std::printf("  %-24s %10.1f %8.3f %10.3f %8.3f %12.3f", strategies[s].c_str(), calls, f1, precision, recall, corr);
+    std::printf("  %-34s %10.1f %8.3f %10.3f %8.3f %12.3f", label.c_str(), calls, f1, precision, recall, corr);
     nlohmann::json false_positives = nlohmann::json::object();
     for (const auto& [kind, counts] : fooled) {
       std::printf("  %s %d/%d", kind.c_str(), counts.first, counts.second);
       false_positives[kind] = {{"called_success", counts.first}, {"rollouts", counts.second}};
     }
     std::printf("\n");
-    out["strategies"].push_back({{"name", strategies[s]}, {"critic_calls_per_rollout", calls}, {"f1", f1},
+    out["strategies"].push_back({{"name", strategies[s]}, {"scorer", scorer.empty() ? "critic" : scorer}, {"critic_calls_per_rollout", calls}, {"f1", f1},
                                  {"precision", precision}, {"recall", recall}, {"correlation", corr},
                                  {"false_positives_by_kind", false_positives}});
   }
@@ -213,7 +254,8 @@ int CriticEval(int argc, char** argv) {
         if (!take) continue;
         if (set[r].success) ++s_count; else kinds_shown.push_back(set[r].kind);
         shown.push_back(&set[r]);
-        shown_scores.push_back(scores[r]);
+        // The plot shows the last scorer's strategies: the ensemble where there is one.
+        shown_scores.emplace_back(scores[r].end() - strategies.size(), scores[r].end());
       }
     }
     DrawPlot(plot_path, shown, strategies, shown_scores);

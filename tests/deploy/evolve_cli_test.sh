@@ -73,6 +73,16 @@ expect_fail "eval trials range" "must be in \[1, 50\]" "$evolve" eval --policy "
 "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --successes 1 --failures 4 --strategies interval --policy "$tmp/p.ckpt" --json "$tmp/cep.json" > "$tmp/cep.txt" 2>&1 && \
   python3 -c "import json; d=json.load(open('$tmp/cep.json')); k=d['strategies'][0]['false_positives_by_kind']; assert sorted(k)==['drop','policy','stall','wrong-target'], k; assert all(v['rollouts']==1 for v in k.values()), k" && \
   ok "critic-eval with a weak policy's failures" || { bad "critic-eval --policy"; cat "$tmp/cep.txt"; }
+# Two copies of one critic: each member's rows and the ensemble's are the same numbers.
+"$evolve" critic-eval --critic "$tmp/c.ckpt,$tmp/c.ckpt" --suite object --successes 2 --failures 2 --strategies interval --ensemble mean-std --json "$tmp/cee.json" > "$tmp/cee.txt" 2>&1 && \
+  python3 -c "
+import json; d=json.load(open('$tmp/cee.json')); s=d['strategies']
+assert [x['scorer'] for x in s]==['critic 1','critic 2','ensemble mean-std k=1'], s
+assert d['ensemble']['members']==['$tmp/c.ckpt']*2
+for k in ('f1','precision','recall','correlation','critic_calls_per_rollout'): assert s[0][k]==s[1][k]==s[2][k], k" && \
+  ok "critic-eval of an ensemble" || { bad "critic-eval ensemble"; cat "$tmp/cee.txt"; }
+expect_fail "critic-eval unknown ensemble rule" "unknown ensemble rule 'max' (accepted: min, mean, mean-std)" "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --ensemble max
+expect_fail "critic-eval ensemble of a critic and a policy" "expected a evolve.progress_critic/v1 checkpoint" "$evolve" critic-eval --critic "$tmp/c.ckpt,$tmp/p.ckpt" --suite object
 expect_fail "critic-eval weak policy is a critic" "expected a evolve.vla_policy/v1 checkpoint" "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --policy "$tmp/c.ckpt"
 expect_fail "critic-eval with a policy checkpoint" "expected a evolve.progress_critic/v1 checkpoint" "$evolve" critic-eval --critic "$tmp/p.ckpt" --suite object
 expect_fail "critic-train bad exclude" "unknown suite" "$evolve" critic-train --data "$tmp/d.hdf5" --exclude-suite moon --out "$tmp/c2.ckpt"
