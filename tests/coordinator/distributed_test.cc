@@ -1114,10 +1114,40 @@ TEST_F(DistributedTest, GarbageAndStrangersAreDroppedAndCountedAndNeverReachTheO
                     {}, 20e6);
     }
   }
+  // A flood of 10,000 chunk claims (issue 13 §6), one 1000-byte piece each: half claim a
+  // 1 TiB payload (over the assembler's limit: refused), half a 200 MB one that the pieces
+  // tile (kept as partials, evicted oldest first). A receiver that allocated what a header
+  // claims would hold gigabytes; one that keeps what arrived holds at most 64 pieces.
+  std::vector<chunk_t> claims;
+  for (int k = 0; k < 10000; ++k) {
+    chunk_t c{};
+    c.run_id = run_id_;
+    c.sender = "actor-rogue-2";
+    c.seq = 100 + k;
+    c.kind = "rollout";
+    c.object_id = 5000000 + k;
+    c.index = 0;
+    c.total_size = k % 2 ? (int64_t{1} << 40) : int64_t{200000000};
+    c.count = k % 2 ? 2000000 : 200000;  // 199,999 pieces of 1000 bytes < 200 MB <= 200,000 of them
+    c.checksum = k;
+    c.data.assign(1000, static_cast<uint8_t>(k));
+    c.size = 1000;
+    claims.push_back(std::move(c));
+  }
+  PublishChunks(&rogue, RunChannel(run_id_, "ROLLOUT"), claims, {}, 4e6);
   ASSERT_TRUE(g.Wait(ttt, 240)) << "the run did not finish";
   ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
   CheckRun(3, 2, 2);
   std::map<std::string, double> sum = SummedCounters();
+  // Most of the 5,000 over-limit claims reached the learner and were refused (some
+  // datagrams may be lost), and its memory stayed where a run's is (about 170-250 MB).
+  EXPECT_GE(sum["learner.rollouts_invalid"], 2500);
+  for (const auto& p : Read(dir_ / "run" / "processes.json"))
+    if (p["name"] == "learner") {
+      std::printf("flood: the learner refused %.0f payloads, peak memory %.0f MB\n", sum["learner.rollouts_invalid"],
+                  p["peak_rss_mb"].get<double>());
+      EXPECT_LT(p["peak_rss_mb"].get<double>(), 500) << p.dump();
+    }
   EXPECT_GT(sum["actor.dropped_malformed"], 0);
   EXPECT_GT(sum["learner.dropped_malformed"], 0);
   EXPECT_GT(sum["coordinator.dropped_malformed"], 0);
