@@ -156,10 +156,10 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
   };
   if (!j.is_object()) return fail("", "expected an object");
   static const std::set<std::string> known = {"name", "title", "cells", "seeds", "paper", "critic_eval", "record_per_task",
-                                              "sft_steps", "critic_steps", "critic_failures_per_task", "trials",
-                                              "actors", "critics", "ttt"};
+                                              "sft_steps", "critic_steps", "critic_failures_per_task", "critic_members",
+                                              "trials", "actors", "critics", "ttt"};
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (!known.count(it.key())) return fail(it.key(), "unknown key; accepted: name, title, cells, seeds, paper, critic_eval, record_per_task, sft_steps, critic_steps, critic_failures_per_task, trials, actors, critics, ttt");
+    if (!known.count(it.key())) return fail(it.key(), "unknown key; accepted: name, title, cells, seeds, paper, critic_eval, record_per_task, sft_steps, critic_steps, critic_failures_per_task, critic_members, trials, actors, critics, ttt");
   ExperimentSpec s;
   try {
     if (!j.contains("name") || !j["name"].is_string() || j["name"].get<std::string>().empty())
@@ -178,6 +178,7 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
     if (!int_key("record_per_task", 0, 300, &s.record_per_task) || !int_key("sft_steps", 0, 1000000, &s.sft_steps) ||
         !int_key("critic_steps", 1, 1000000, &s.critic_steps) ||
         !int_key("critic_failures_per_task", -1, 1000, &s.critic_failures_per_task) ||
+        !int_key("critic_members", 1, 4, &s.critic_members) ||
         !int_key("trials", 1, 50, &s.trials) || !int_key("actors", 1, 64, &s.actors) || !int_key("critics", 1, 16, &s.critics))
       return false;
     s.critic_eval = j.value("critic_eval", false);

@@ -38,6 +38,9 @@ struct ExperimentSpec {
   int sft_steps = 0;              ///< 0: evolve sft's own choice from the data
   int critic_steps = 2000;        ///< evolve critic-train --steps
   int critic_failures_per_task = -1;  ///< -1: critic-train's default
+  /// Critics of the cell's ensemble (TttConfig::critic_ensemble combines them): the first is
+  /// the one every cell shares; member k >= 1 is trained with --seed k --failure-seed k.
+  int critic_members = 1;
   int trials = 50;                ///< evaluation trials per task
   int actors = 3, critics = 2;
   /// Extra keys of the TTT configuration (JSON object text), e.g. iterations or tasks.
@@ -54,8 +57,8 @@ const std::vector<ExperimentSpec>& BuiltinExperiments();
 /// Reads an experiment from JSON text (`source` names it in errors). Keys: name, title,
 /// cells (each suite and optional row, sft_suite, critic_suite, demos_per_task, reward,
 /// horizon_stages, seed), seeds (copies every cell for each), paper, critic_eval,
-/// record_per_task, sft_steps, critic_steps, critic_failures_per_task, trials, actors,
-/// critics, ttt (an object of TTT configuration keys). Returns false with the reason in
+/// record_per_task, sft_steps, critic_steps, critic_failures_per_task, critic_members [1, 4],
+/// trials, actors, critics, ttt (an object of TTT configuration keys). Returns false with the reason in
 /// *error (the key, what it held and what is accepted).
 bool ParseExperimentSpec(const std::string& text, const std::string& source, ExperimentSpec* spec, std::string* error);
 

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "actor/sim/suites.h"
+#include "critic/critic_ensemble.h"
 #include "critic/progress_estimator.h"
 
 namespace evolve {
@@ -120,6 +121,14 @@ const std::map<std::string, Field>& Fields() {
     f["epochs"] = Number(&TttConfig::epochs, 1, 16);
     f["groups_per_step"] = Number(&TttConfig::groups_per_step, 0, 1000);
     f["done_checks"] = Number(&TttConfig::done_checks, 1, 16);
+    f["critic_ensemble"] = {"min, mean or mean-std",
+                            [](const json& v, TttConfig* c) {
+                              if (!v.is_string()) throw std::invalid_argument("wrong type");
+                              EnsembleRule::FromName(v.get<std::string>());  // throws naming the rules
+                              c->critic_ensemble = v.get<std::string>();
+                            },
+                            [](const TttConfig& c) { return json(c.critic_ensemble); }};
+    f["critic_ensemble_k"] = Number(&TttConfig::critic_ensemble_k, 0, 10);
     f["advantage_std_floor"] = Number(&TttConfig::advantage_std_floor, 0, 1);
     f["kl_beta"] = Number(&TttConfig::kl_beta, 0, 10);
     f["update_threads"] = Number(&TttConfig::update_threads, 1, 64);

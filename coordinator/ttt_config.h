@@ -34,6 +34,11 @@ struct TttConfig {
   bool safety_limits = false;
   /// Consecutive checks above tau before a rollout ends as done (ProgressOptions::done_checks).
   int done_checks = 1;
+  /// With several critic checkpoints (`evolve ttt --critic a,b,c`): how each critic worker
+  /// makes their answers one (EnsembleRule: min, mean or mean-std) and the k of mean-std.
+  /// One checkpoint, the default, is that critic alone whatever the rule.
+  std::string critic_ensemble = "min";
+  double critic_ensemble_k = 1.0;
   /// 1.0, not the 1.6 of 7B VLAs: at 1.6 this small policy's samples succeed far less often
   /// than its argmax, and TTT from them degraded it (see README, measured figures).
   float temperature = 1.0f;

@@ -1,7 +1,11 @@
 // evolve-critic: one worker of the critic pool. Thin main: parse flags, load the critic,
 // serve until SIGINT/SIGTERM.
+#include <algorithm>
 #include <cstdio>
+#include <memory>
+#include <vector>
 
+#include "coordinator/ttt_config.h"
 #include "critic/critic_worker.h"
 #include "deploy/cli/flag_parser.h"
 #include "deploy/cli/process_summary.h"
@@ -17,7 +21,10 @@ int main(int argc, char** argv) {
   FlagParser flags("evolve-critic", "A critic worker: batches the run's critic requests and answers them.");
   flags.Add("lcm-url", "", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");
   flags.Add("run-id", "", "run id", true);
-  flags.Add("critic", "", "critic checkpoint", true);
+  flags.Add("critic", "", "critic checkpoint, or several (comma-separated): an ensemble of one architecture", true);
+  flags.Add("config", "", "the run's configuration (JSON): its critic_ensemble and critic_ensemble_k apply to several critics");
+  flags.Add("ensemble", "min", "with several critics, how their answers become one: min, mean or mean-std (default: the --config's, else min)");
+  flags.Add("ensemble-k", "1", "the k of --ensemble mean-std (standard deviations subtracted), [0, 10] (default: the --config's, else 1)");
   flags.Add("id", "", "worker id (default critic-<host>-<pid>)");
   flags.Add("max-batch", "32", "largest batch, [1, 1024]");
   flags.Add("max-wait-ms", "2", "longest wait for a batch to fill, milliseconds");
@@ -28,11 +35,26 @@ int main(int argc, char** argv) {
   return RunMain("evolve-critic", [&]() -> int {
     if (!flags.Parse(argc, argv)) return 0;
     ValidateRunId(flags.Get("run-id"));
-    nn::Checkpoint ckpt;
-    std::string error;
-    if (!nn::LoadCheckpoint(flags.Get("critic"), "", &ckpt, &error)) throw UsageError("evolve-critic: --critic: " + error);
-    ProgressCritic critic(ProgressCritic::ConfigFromArchitecture(ckpt.architecture));
-    if (critic.architecture() != ckpt.architecture) throw UsageError("evolve-critic: --critic: architecture mismatch");
+    // One critic, or an ensemble of several of one architecture.
+    std::vector<nn::Checkpoint> ckpts;
+    std::vector<std::unique_ptr<ProgressCritic>> critics;
+    std::vector<EnsembleScorer::Member> members;
+    std::string list = flags.Get("critic");
+    for (size_t start = 0; start <= list.size();) {
+      const size_t comma = std::min(list.find(',', start), list.size());
+      const std::string path = list.substr(start, comma - start);
+      start = comma + 1;
+      nn::Checkpoint ckpt;
+      std::string error;
+      if (!nn::LoadCheckpoint(path, "", &ckpt, &error)) throw UsageError("evolve-critic: --critic: " + error);
+      auto critic = std::make_unique<ProgressCritic>(ProgressCritic::ConfigFromArchitecture(ckpt.architecture));
+      if (critic->architecture() != ckpt.architecture)
+        throw UsageError("evolve-critic: --critic: " + path + ": architecture mismatch");
+      ckpts.push_back(std::move(ckpt));
+      critics.push_back(std::move(critic));
+    }
+    if (critics.size() > 8) throw UsageError("evolve-critic: --critic: at most 8 checkpoints, got " + std::to_string(critics.size()));
+    for (size_t m = 0; m < critics.size(); ++m) members.push_back({critics[m].get(), &ckpts[m].params});
     RequireKeyOrInsecure(ResolveLcmUrl(flags.Get("lcm-url")), flags.Switch("insecure"), "evolve-critic");
     lcm::LCM lcm(ResolveLcmUrl(flags.Get("lcm-url")));
     if (!lcm.good()) throw std::runtime_error("LCM did not start on '" + ResolveLcmUrl(flags.Get("lcm-url")) + "'");
@@ -42,7 +64,27 @@ int main(int argc, char** argv) {
     o.max_wait_ms = flags.GetDouble("max-wait-ms", 0, 1000);
     o.encoding_cache = static_cast<int>(flags.GetInt("encoding-cache", 0, 65536));
     o.max_queue = static_cast<int>(flags.GetInt("max-queue", 1, 65536));
-    CriticWorker worker(&lcm, flags.Get("run-id"), id, critic, ckpt.params, o);
+    std::string rule = "min";
+    double k = 1.0;
+    if (!flags.Get("config").empty()) {
+      try {
+        const TttConfig c = TttConfig::FromFile(flags.Get("config"));
+        rule = c.critic_ensemble;
+        k = c.critic_ensemble_k;
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(std::string("evolve-critic: --config: ") + e.what());
+      }
+    }
+    if (flags.Has("ensemble")) rule = flags.Get("ensemble");
+    if (flags.Has("ensemble-k")) k = flags.GetDouble("ensemble-k", 0, 10);
+    try {
+      o.ensemble = EnsembleRule::FromName(rule, k);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("evolve-critic: --ensemble: ") + e.what());
+    }
+    if (members.size() > 1)
+      std::fprintf(stderr, "evolve-critic: an ensemble of %zu critics, rule %s (k %g)\n", members.size(), o.ensemble.name().c_str(), o.ensemble.k);
+    CriticWorker worker(&lcm, flags.Get("run-id"), id, members, o);
     InstallStopSignals();
     std::fprintf(stderr, "evolve-critic %s: serving run %s\n", id.c_str(), flags.Get("run-id").c_str());
     while (!StopRequested()) worker.Poll(100);

@@ -1,5 +1,7 @@
 #include "critic/critic_worker.h"
 
+#include <stdexcept>
+
 #include <algorithm>
 
 #include "evolve/critic_reply_t.hpp"
@@ -14,8 +16,13 @@ constexpr size_t kLatencyWindow = 4096;
 
 CriticWorker::CriticWorker(lcm::LCM* lcm, std::string run_id, std::string worker_id, const ProgressCritic& critic,
                            const nn::Vec& params, CriticWorkerOptions options)
-    : lcm_(lcm), run_id_(std::move(run_id)), id_(std::move(worker_id)), critic_(critic),
-      options_(options), scorer_(critic, params, options.encoding_cache),
+    : CriticWorker(lcm, std::move(run_id), std::move(worker_id), {{&critic, &params}}, options) {}
+
+CriticWorker::CriticWorker(lcm::LCM* lcm, std::string run_id, std::string worker_id,
+                           const std::vector<EnsembleScorer::Member>& members, CriticWorkerOptions options)
+    : lcm_(lcm), run_id_(std::move(run_id)), id_(std::move(worker_id)),
+      critic_(*(members.empty() ? throw std::invalid_argument("a critic worker needs a critic") : members[0].critic)),
+      options_(options), scorer_(members, options.ensemble, options.encoding_cache),
       heartbeat_(lcm, run_id_, "critic", id_, options.heartbeat_s) {
   reply_channel_ = RunChannel(run_id_, "CRITIC_REP");
   subscription_ = std::make_unique<TypedSubscription<critic_request_t>>(
@@ -100,7 +107,8 @@ std::map<std::string, double> CriticWorker::Counters() const {
       {"queue", static_cast<double>(queue_.size())},
       {"shed", static_cast<double>(shed_)},
       {"frames_encoded", static_cast<double>(scorer_.frames_encoded())},
-      {"encoding_cache_hits", static_cast<double>(scorer_.cache().hits())}};
+      {"encoding_cache_hits", static_cast<double>(scorer_.cache_hits())},
+      {"ensemble_members", static_cast<double>(scorer_.size())}};
   times_.AddCounters(&c);
   return c;
 }

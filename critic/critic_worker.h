@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "critic/ensemble_scorer.h"
 #include "critic/pair_scorer.h"
 #include "critic/progress_critic.h"
 #include "evolve/critic_request_t.hpp"
@@ -37,12 +38,18 @@ struct CriticWorkerOptions {
   /// Frame encodings kept (EncodingCache, about 25 KB each at 64x64), so a milestone that
   /// later checks compare against is encoded once; 0 encodes both frames of every pair.
   int encoding_cache = 256;
+  /// With several critics: how their answers become one (EnsembleScorer).
+  EnsembleRule ensemble;
 };
 
 class CriticWorker {
  public:
   CriticWorker(lcm::LCM* lcm, std::string run_id, std::string worker_id, const ProgressCritic& critic,
                const nn::Vec& params, CriticWorkerOptions options);
+  /// An ensemble of critics of one architecture (each member's answer combined by
+  /// options.ensemble); one member is the constructor above.
+  CriticWorker(lcm::LCM* lcm, std::string run_id, std::string worker_id, const std::vector<EnsembleScorer::Member>& members,
+               CriticWorkerOptions options);
   /// Handles traffic for up to `timeout_ms`, answering every batch that is due.
   void Poll(int timeout_ms);
   /// Publishes a heartbeat now (Poll does so every heartbeat_s).
@@ -71,7 +78,7 @@ class CriticWorker {
   const ProgressCritic& critic_;
   CriticWorkerOptions options_;
   std::deque<Pending> queue_;
-  PairScorer scorer_;
+  EnsembleScorer scorer_;
   std::vector<float> values_;
   long requests_ = 0, batches_ = 0, dropped_ = 0, shed_ = 0, foreign_ = 0;
   std::shared_ptr<void> subscription_;  // decodes itself: undecodable requests count as dropped

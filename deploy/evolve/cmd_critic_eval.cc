@@ -82,7 +82,7 @@ int CriticEval(int argc, char** argv) {
   const std::string prog = "evolve critic-eval";
   FlagParser flags(prog, "Score progress-estimation strategies on a balanced set of successful and failed rollouts.");
   flags.Add("critic", "", "critic checkpoint, or several (comma-separated): each scored alone and as an ensemble", true);
-  flags.Add("ensemble", "min", "with several critics, how their answers become one: min, mean, or mean-std (the mean less k standard deviations)");
+  flags.Add("ensemble", "min", "with several critics, how their answers become one: min, mean, or mean-std (the mean less k standard deviations); several comma-separated: a row for each");
   flags.Add("ensemble-k", "1", "the k of --ensemble mean-std, [0, 10]");
   flags.Add("suite", "", "suite: spatial, object, goal, long", true);
   flags.Add("successes", "100", "successful rollouts in the set");
@@ -123,19 +123,23 @@ int CriticEval(int argc, char** argv) {
     if (members[m].critic->architecture() != members[0].critic->architecture())
       throw UsageError(prog + ": --critic: " + critic_paths[m] + " is a " + members[m].critic->architecture() + ", " +
                        critic_paths[0] + " a " + members[0].critic->architecture() + ": an ensemble needs one architecture");
-  EnsembleRule rule;
+  std::vector<EnsembleRule> rules;
   try {
-    rule = EnsembleRule::FromName(flags.Get("ensemble"), flags.GetDouble("ensemble-k", 0.0, 10.0));
+    for (const std::string& name : SplitList(flags.Get("ensemble")))
+      rules.push_back(EnsembleRule::FromName(name, flags.GetDouble("ensemble-k", 0.0, 10.0)));
   } catch (const std::invalid_argument& e) {
     throw UsageError(prog + ": --ensemble: " + e.what());
   }
+  if (rules.empty()) throw UsageError(prog + ": --ensemble: at least one rule expected (min, mean, mean-std)");
   // The scorers, one row of the table per scorer and strategy: each member alone, then
-  // (with several) the ensemble.
+  // (with several) the ensemble under each rule.
   std::vector<std::string> scorer_names;
   for (size_t m = 0; m < members.size(); ++m)
     scorer_names.push_back(members.size() == 1 ? "" : "critic " + std::to_string(m + 1));
   if (members.size() > 1)
-    scorer_names.push_back("ensemble " + rule.name() + (rule.kind == EnsembleRule::Kind::kMeanMinusStd ? " k=" + DefaultText(rule.k) : ""));
+    for (const EnsembleRule& rule : rules)
+      scorer_names.push_back("ensemble " + rule.name() +
+                             (rule.kind == EnsembleRule::Kind::kMeanMinusStd ? " k=" + DefaultText(rule.k) : ""));
   ValidationOptions vo;
   vo.successes = static_cast<int>(flags.GetInt("successes", 1, 10000));
   vo.failures = static_cast<int>(flags.GetInt("failures", 1, 10000));
@@ -177,11 +181,11 @@ int CriticEval(int argc, char** argv) {
     };
     for (size_t k = 0; k < scorer_names.size(); ++k) {
       std::function<double(int, int)> score = [&, k](int i, int j) { return member_score(k, i, j); };
-      if (k == members.size())
-        score = [&](int i, int j) {
+      if (k >= members.size())
+        score = [&, k](int i, int j) {
           std::vector<double> v;
           for (size_t m = 0; m < members.size(); ++m) v.push_back(member_score(m, i, j));
-          return rule.Combine(v);
+          return rules[k - members.size()].Combine(v);
         };
       for (size_t s = 0; s < strategies.size(); ++s) {
         ProgressEstimator e(options[s]);
@@ -194,7 +198,10 @@ int CriticEval(int argc, char** argv) {
   bar.Finish();
   nlohmann::json out = {{"suite", suite.name}, {"successes", vo.successes}, {"failures", vo.failures},
                         {"tau", options[0].tau}, {"critic", flags.Get("critic")}};
-  if (members.size() > 1) out["ensemble"] = {{"rule", rule.name()}, {"k", rule.k}, {"members", critic_paths}};
+  if (members.size() > 1) {
+    out["ensemble"] = {{"k", rules[0].k}, {"members", critic_paths}, {"rules", nlohmann::json::array()}};
+    for (const EnsembleRule& rule : rules) out["ensemble"]["rules"].push_back(rule.name());
+  }
   out["strategies"] = nlohmann::json::array();
   std::printf("\n%s: progress estimation on %d successful + %d failed rollouts (tau %.2f)\n", suite.name.c_str(),
               vo.successes, vo.failures, options[0].tau);

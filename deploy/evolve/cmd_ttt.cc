@@ -59,7 +59,7 @@ int Ttt(int argc, char** argv) {
                    "coordinator as separate processes over LCM; evaluation before and after.");
   flags.Add("suite", "", "suite: spatial, object, goal, long (default: the configuration's)");
   flags.Add("policy", "", "policy checkpoint to start from (SFT)", true);
-  flags.Add("critic", "", "progress critic checkpoint (not needed with --reward oracle)");
+  flags.Add("critic", "", "progress critic checkpoint, or several (comma-separated: an ensemble, combined by the config's critic_ensemble) (not needed with --reward oracle)");
   flags.Add("actors", "3", "actor processes, [1, 64]");
   flags.Add("critics", "2", "critic worker processes, [1, 16] (0 with --reward oracle)");
   flags.Add("iterations", "", "TTT iterations (default: the configuration's)");
@@ -106,7 +106,7 @@ int Ttt(int argc, char** argv) {
   launch.critic = flags.Get("critic");
   if (c.reward != "oracle" && launch.critic.empty()) throw UsageError(prog + ": --critic is required with --reward " + c.reward);
   LoadPolicyFlag(launch.policy, prog, "policy");  // checks it before anything starts
-  if (!launch.critic.empty()) LoadCriticFlag(launch.critic, prog, "critic");
+  for (const std::string& path : SplitList(launch.critic)) LoadCriticFlag(path, prog, "critic");  // an ensemble: several
   launch.out = flags.Get("out");
   launch.resume = flags.Switch("resume");
   launch.insecure = flags.Switch("insecure");

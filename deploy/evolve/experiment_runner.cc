@@ -164,7 +164,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
         sh + "/eval_sft_" + tag + "_on_" + c.suite + ".log", true);
   // The critic, trained on the critic suite's demonstrations (never on a TTT rollout).
   const bool oracle = c.reward == "oracle";
-  std::string critic, critic_eval;
+  std::string critic, critic_eval, members;
   if (!oracle) {
     const std::string critic_demos = demos(c.critic_suite);
     critic = sh + "/critic_" + c.critic_suite + "_" + std::to_string(spec_.RecordPerTask(c)) + ".ckpt";
@@ -173,6 +173,17 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     if (spec_.critic_failures_per_task >= 0)
       ct.insert(ct.end(), {"--failures-per-task", std::to_string(spec_.critic_failures_per_task)});
     Stage("critic " + c.critic_suite, critic, PartialPath(critic), ct, critic + ".log", true);
+    // Further members of an ensemble: the same data and steps, their own seeds.
+    members = critic;
+    for (int k = 1; k < spec_.critic_members; ++k) {
+      const std::string member = fs::path(critic).replace_extension("").string() + "_m" + std::to_string(k) + ".ckpt";
+      std::vector<std::string> mt = {evolve_, "critic-train", "--data", critic_demos, "--steps", std::to_string(spec_.critic_steps), "--seed",
+            std::to_string(k), "--failure-seed", std::to_string(k), "--out", PartialPath(member)};
+      if (spec_.critic_failures_per_task >= 0)
+        mt.insert(mt.end(), {"--failures-per-task", std::to_string(spec_.critic_failures_per_task)});
+      Stage("critic " + c.critic_suite + " member " + std::to_string(k + 1), member, PartialPath(member), mt, member + ".log", true);
+      members += "," + member;
+    }
     if (spec_.critic_eval) {
       critic_eval = fs::path(critic).replace_extension("").string() + "_eval_on_" + c.suite + ".json";
       Stage("critic-eval " + c.suite, critic_eval, PartialPath(critic_eval),
@@ -192,7 +203,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   std::vector<std::string> ttt = {evolve_, "ttt", "--suite", c.suite, "--policy", policy, "--config", cell + "/config.json",
                                   "--out", run, "--trials", std::to_string(spec_.trials), "--eval-before", eval_before,
                                   "--actors", std::to_string(spec_.actors), "--critics", oracle ? "0" : std::to_string(spec_.critics)};
-  if (!oracle) ttt.insert(ttt.end(), {"--critic", critic});
+  if (!oracle) ttt.insert(ttt.end(), {"--critic", members});
   if (fs::exists(run + "/run.json")) ttt.push_back("--resume");
   Stage("ttt", run + "/eval_after.json", "", ttt, logs + "/ttt.log", false);
   Stage("audit", cell + "/audit.json", PartialPath(cell + "/audit.json"),

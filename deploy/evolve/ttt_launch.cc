@@ -152,7 +152,7 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
             l.out + "/logs/lcm-logger.log");
   }
   for (int i = 0; i < l.critics; ++i)
-    critics.push_back(g.Spawn("critic-" + std::to_string(i), args("evolve-critic", {"--critic", l.critic, "--out", l.out}),
+    critics.push_back(g.Spawn("critic-" + std::to_string(i), args("evolve-critic", {"--critic", l.critic, "--config", config, "--out", l.out}),
                               l.out + "/logs/critic-" + std::to_string(i) + ".log"));
   const size_t learner =
       g.Spawn("learner", args("evolve-learner", signing("learner", {"--config", config, "--out", l.out, "--policy", l.policy})),

@@ -47,7 +47,7 @@ common=(--lcm-url "$url" --run-id "$run_id")
 step() { srun --overlap --overcommit --nodes=1 --ntasks=1 --nodelist="$first" "$@"; }
 pids=()
 for i in $(seq 1 "$critics"); do
-  step "$bin/evolve-critic" "${common[@]}" --critic "$critic" > "$out/logs/critic-$i.log" 2>&1 & pids+=($!)
+  step "$bin/evolve-critic" "${common[@]}" --critic "$critic" --config "$out/config.json" > "$out/logs/critic-$i.log" 2>&1 & pids+=($!)
 done
 step "$bin/evolve-learner" "${common[@]}" --config "$out/config.json" --out "$out" --policy "$policy" \
   --sign-key "$out/keys/learner.sign.key" \

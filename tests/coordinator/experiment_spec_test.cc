@@ -50,6 +50,10 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
   EXPECT_EQ(e.cells[3].Id(), "long_50demo_binary_fullhorizon_s1");
   EXPECT_EQ(e.trials, 1);
   EXPECT_EQ(e.ttt_overrides, R"({"iterations":1})");
+  EXPECT_EQ(e.critic_members, 1);
+  ASSERT_TRUE(ParseExperimentSpec(R"({"name": "ens", "critic_members": 3, "cells": [{"suite": "long"}]})", "ens.json", &e,
+                                  &error)) << error;
+  EXPECT_EQ(e.critic_members, 3);
   const std::pair<const char*, const char*> bad[] = {
       {R"({"cells": [{"suite": "object"}]})", "'name': a non-empty string is required"},
       {R"({"name": "x y", "cells": [{"suite": "object"}]})", "letters, digits"},
@@ -57,6 +61,7 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
       {R"({"name": "x", "cells": [{"suite": "kitchen"}]})", "'cells[0]': an object with suite spatial, object, goal or long"},
       {R"({"name": "x", "trials": 80, "cells": [{"suite": "object"}]})", "'trials': an integer in [1, 50] is required, got 80"},
       {R"({"name": "x", "iters": 3, "cells": [{"suite": "object"}]})", "'iters': unknown key"},
+      {R"({"name": "x", "critic_members": 5, "cells": [{"suite": "object"}]})", "'critic_members': an integer in [1, 4] is required, got 5"},
       {R"({"name": "x", "seeds": "a", "cells": [{"suite": "object"}]})", "'seeds': seed list 'a' does not parse"},
       {R"({"name": "x", "cells": [{"suite": "object"}, {"suite": "object"}]})", "appears twice"},
       {"{not json", "tiny.json: not JSON"}};

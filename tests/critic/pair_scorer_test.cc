@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "critic/encoding_cache.h"
+#include "critic/ensemble_scorer.h"
 #include "critic/pair_scorer.h"
 #include <map>
 #include "learner/instruction_tokenizer.h"
@@ -163,6 +164,43 @@ TEST_F(PairScorerTest, APairsValueDoesNotDependOnItsBatchOrOnTheCache) {
     s.Score(batch, &v);
     EXPECT_EQ(v[trial % (batch.size() - 1)], expected) << "trial " << trial;
   }
+}
+
+TEST_F(PairScorerTest, AnEnsembleOfOneIsThatCriticAndOfSeveralItsRuleOverEachMembersOwnAnswer) {
+  std::mt19937_64 rng(6);
+  const std::string instr = "put the bowl on the plate";
+  std::vector<std::vector<uint8_t>> f;
+  for (int i = 0; i < 5; ++i) f.push_back(RandomFrame(16, rng));
+  std::vector<PairScorer::Pair> batch;
+  for (int i = 1; i < 5; ++i) batch.push_back({f[0].data(), f[i].data(), &instr});
+  // A second member: the same architecture, other weights.
+  nn::Vec other = params_ + nn::Vec::Random(params_.size()) * 0.05f;
+  PairScorer alone(critic_, params_, 16), alone2(critic_, other, 16);
+  std::vector<float> a, a2;
+  alone.Score(batch, &a);
+  alone2.Score(batch, &a2);
+  EnsembleScorer one({{&critic_, &params_}}, EnsembleRule::FromName("mean-std", 2.0), 16);
+  std::vector<float> v;
+  one.Score(batch, &v);
+  ASSERT_EQ(v.size(), a.size());
+  for (size_t i = 0; i < v.size(); ++i) EXPECT_EQ(v[i], a[i]) << i;  // bit for bit, whatever the rule
+  for (const char* rule : {"min", "mean", "mean-std"}) {
+    EnsembleScorer two({{&critic_, &params_}, {&critic_, &other}}, EnsembleRule::FromName(rule), 16);
+    two.Score(batch, &v);
+    bool differs = false;
+    for (size_t i = 0; i < v.size(); ++i) {
+      EXPECT_EQ(v[i], static_cast<float>(EnsembleRule::FromName(rule).Combine({a[i], a2[i]}))) << rule << " " << i;
+      differs |= a[i] != a2[i];
+    }
+    EXPECT_TRUE(differs) << "the members should disagree somewhere for the rule to matter";
+    EXPECT_EQ(two.size(), 2);
+    EXPECT_EQ(two.frames_encoded(), 2 * 5);  // each member encodes each frame once
+  }
+  ProgressCritic wide(ProgressCritic::Config{32, 16});
+  nn::Vec wide_params;
+  wide.Init(&wide_params, 1);
+  EXPECT_THROW(EnsembleScorer({{&critic_, &params_}, {&wide, &wide_params}}, EnsembleRule(), 16), std::invalid_argument);
+  EXPECT_THROW(EnsembleScorer({}, EnsembleRule(), 16), std::invalid_argument);
 }
 
 }  // namespace
