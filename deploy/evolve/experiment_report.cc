@@ -68,6 +68,60 @@ void PlotSeries(const std::map<std::string, std::map<int, std::vector<double>>>&
   fs::remove(png + ".gp");
 }
 
+// One row per experiment whose suites have one row each: the gains of its runs per suite.
+struct GlanceRow {
+  std::string name;
+  std::map<std::string, std::vector<double>> gains;  // suite -> gain of each run, points
+};
+
+const char* const kSuites[] = {"spatial", "object", "goal", "long"};
+const char* const kColours[] = {"#9400d3", "#009e73", "#56b4e9", "#e69f00"};  // one per suite, whichever are drawn
+
+// Mean gain per experiment and suite as clustered bars with the sd as error bars.
+void PlotGlance(const std::vector<GlanceRow>& rows, const std::string& png) {
+  const std::string data = png + ".dat";
+  std::ofstream f(data, std::ios::trunc);
+  f << "# experiment";
+  for (const char* suite : kSuites) f << " " << suite << "_mean " << suite << "_sd";
+  f << "\n";
+  for (const auto& r : rows) {
+    f << "\"" << r.name << "\"";
+    for (const char* suite : kSuites) {
+      auto it = r.gains.find(suite);
+      if (it == r.gains.end() || it->second.empty()) {
+        f << " NaN NaN";
+        continue;
+      }
+      const Stats st = Of(it->second);
+      f << " " << st.mean << " " << st.sd;
+    }
+    f << "\n";
+  }
+  f.close();
+  const std::string partial = PartialPath(png);
+  // Only the suites some experiment measured: gnuplot refuses a histogram with no valid point.
+  std::string plot = "plot ";
+  bool first = true;
+  for (int k = 0; k < 4; ++k) {
+    bool any = false;
+    for (const auto& r : rows) any |= r.gains.count(kSuites[k]) && !r.gains.at(kSuites[k]).empty();
+    if (!any) continue;
+    plot += std::string(first ? "" : ", \\\n     ") + "'" + data + "' using " + std::to_string(2 + 2 * k) + ":" +
+            std::to_string(3 + 2 * k) + (first ? ":xtic(1)" : "") + " title '" + kSuites[k] + "' lc rgb '" + kColours[k] + "'";
+    first = false;
+  }
+  const std::string script =
+      PngPreamble(partial, "gain of TTT over its SFT start per experiment and suite (mean over seeds, sd as bars)",
+                  1400, 620) +
+      "set ylabel 'points'\nset grid ytics\nset key top left\nset style data histograms\n"
+      "set style histogram errorbars gap 2 lw 1\nset style fill solid 0.8 border -1\nset boxwidth 0.9\n"
+      "set xtics rotate by -30 noenhanced font ',9'\nset xzeroaxis lt -1\n" + plot + "\n";
+  std::string error;
+  if (!RunGnuplot(script, partial, png, &error)) throw std::runtime_error("evolve experiment report: " + error);
+  fs::remove(data);
+  fs::remove(png + ".gp");
+}
+
 }  // namespace
 
 void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::string& out, const std::string& md_path,
@@ -80,6 +134,8 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
         "listed; the paper's figures are OpenVLA-OFT on LIBERO, ours a 1.9-3.8 M-parameter policy on this benchmark's "
         "MuJoCo tasks, so they are read side by side, not as equals. Cells not yet run are listed as such.\n";
   fs::create_directories(figures_dir);
+  std::vector<GlanceRow> glance;
+  std::ostringstream body;
   for (const ExperimentSpec& e : specs) {
     std::map<std::string, nlohmann::json> results;  // by cell id
     for (const auto& c : e.cells) {
@@ -88,19 +144,22 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
       std::ifstream in(p);
       results[c.Id()] = nlohmann::json::parse(in);
     }
-    md << "\n## " << e.name << ": " << e.title << "\n\n";
+    body << "\n## " << e.name << ": " << e.title << "\n\n";
     double cpu = 0;
     for (const auto& [id, r] : results) cpu += r.value("cpu_s", 0.0);
-    md << "Cells done: " << results.size() << " of " << e.cells.size() << "; CPU time spent on them: "
+    body << "Cells done: " << results.size() << " of " << e.cells.size() << "; CPU time spent on them: "
        << Fmt("%.2f", cpu / 3600) << " h (stages shared between cells are counted in the cell that ran them).\n\n";
     // Rows in the spec's order.
     std::vector<std::pair<std::string, std::string>> keys;
     for (const auto& c : e.cells)
       if (std::find(keys.begin(), keys.end(), std::make_pair(c.row, c.suite)) == keys.end()) keys.push_back({c.row, c.suite});
     const bool with_critic = e.critic_eval;
-    md << "| row | suite | SFT | after TTT | gain (points) | runs (seed: after) |" << (with_critic ? " critic calls / rollout, F1 |" : "")
+    body << "| row | suite | SFT | after TTT | gain (points) | runs (seed: after) |" << (with_critic ? " critic calls / rollout, F1 |" : "")
        << " paper |\n|---|---|---|---|---|---|" << (with_critic ? "---|" : "") << "---|\n";
     std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series, success_series;
+    std::map<std::string, std::vector<double>> glance_gains;  // suite -> gains
+    std::map<std::string, int> rows_of_suite;
+    for (const auto& [row, suite] : keys) ++rows_of_suite[suite];
     bool any_async = false;
     for (const auto& [row, suite] : keys) {
       std::vector<double> sft, ttt, gain;
@@ -133,43 +192,76 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
         }
       }
       const Stats s = Of(sft), t = Of(ttt), g = Of(gain);
+      if (!gain.empty()) glance_gains[suite].insert(glance_gains[suite].end(), gain.begin(), gain.end());
       const auto paper = e.paper.find(row + "|" + suite);
-      md << "| " << row << " | " << suite << " | " << (s.n ? Fmt("%.1f", s.mean) : "-") << " | "
+      body << "| " << row << " | " << suite << " | " << (s.n ? Fmt("%.1f", s.mean) : "-") << " | "
          << (t.n ? Fmt("%.1f ± %.1f", t.mean, t.sd) + " (n = " + std::to_string(t.n) + ")" : "not run") << " | "
          << (g.n ? Fmt("%+.1f ± %.1f", g.mean, g.sd) : "-") << " | " << runs << " |"
          << (with_critic ? " " + (critic.empty() ? std::string("-") : critic) + " |" : "") << " "
          << (paper != e.paper.end() ? paper->second : "-") << " |\n";
     }
+    bool one_row_each = true;
+    for (const auto& [suite, n] : rows_of_suite) one_row_each &= n == 1;
+    if (one_row_each && !glance_gains.empty()) glance.push_back({e.name, glance_gains});
     if (any_async)
-      md << "\n(async): a run of the asynchronous pipeline (`\"synchronous\": false`, the default before "
+      body << "\n(async): a run of the asynchronous pipeline (`\"synchronous\": false`, the default before "
             "synchronous GRPO), whose result depends on the machine's load; every other run is synchronous and "
             "reproduces bit for bit from its seeds.\n";
     if (!results.empty()) {
       const std::string reward_png = "results_" + e.name + "_reward.png", hacking_png = "results_" + e.name + "_hacking.png";
       PlotSeries(reward_series, e.name + ": the critic's mean reward per TTT iteration (mean over seeds)", "mean reward",
                  figures_dir + "/" + reward_png);
-      md << "\n![" << e.name << " reward](" << figures_link << "/" << reward_png << ")\n";
+      body << "\n![" << e.name << " reward](" << figures_link << "/" << reward_png << ")\n";
       if (!hacking_series.empty()) {
         PlotSeries(hacking_series, e.name + ": reward hacking (critic done, oracle failed) per TTT iteration, offline audit",
                    "of the rollouts the critic ended as done, the share the oracle failed", figures_dir + "/" + hacking_png);
-        md << "\n![" << e.name << " hacking](" << figures_link << "/" << hacking_png << ")\n";
+        body << "\n![" << e.name << " hacking](" << figures_link << "/" << hacking_png << ")\n";
       }
       if (!success_series.empty()) {
         const std::string success_png = "results_" + e.name + "_success.png";
         PlotSeries(success_series,
                    e.name + ": success of the TTT rollouts per iteration (sampled, as trained on; the oracle asked offline by the audit)",
                    "share of the rollouts of each iteration the oracle calls successes", figures_dir + "/" + success_png);
-        md << "\n![" << e.name << " success](" << figures_link << "/" << success_png << ")\n";
+        body << "\n![" << e.name << " success](" << figures_link << "/" << success_png << ")\n";
       }
-      md << "\nThe success plot is of the rollouts TTT sampled (temperature, horizon stage and init states of each "
+      body << "\nThe success plot is of the rollouts TTT sampled (temperature, horizon stage and init states of each "
             "iteration), judged offline by the audit; the greedy policy is evaluated on the 50 fixed init states per "
             "task before and after only.\n";
     }
     bool builtin = false;
     for (const auto& b : BuiltinExperiments()) builtin |= b.name == e.name;
-    md << "\nTo run: `evolve experiment run " << (builtin ? e.name : "--spec <its JSON file>")
+    body << "\nTo run: `evolve experiment run " << (builtin ? e.name : "--spec <its JSON file>")
        << "` (resumes where it stopped; `--slurm` for one job per cell).\n";
   }
+  if (!glance.empty()) {
+    md << "\n## Every experiment at a glance\n\n"
+       << "Gain of TTT over its SFT start in points, mean ± sample sd over the runs done (n), for each experiment "
+          "whose suites have one row each; the mean is over the suites measured, the worst is the worst single run. "
+          "The sections below list every run.\n\n"
+       << "| experiment | spatial | object | goal | long | mean over suites | worst run |\n|---|---|---|---|---|---|---|\n";
+    for (const auto& r : glance) {
+      md << "| " << r.name << " |";
+      double sum = 0, worst = 1e9;
+      int suites = 0;
+      for (const char* suite : kSuites) {
+        auto it = r.gains.find(suite);
+        if (it == r.gains.end() || it->second.empty()) {
+          md << " - |";
+          continue;
+        }
+        const Stats st = Of(it->second);
+        md << " " << Fmt("%+.1f", st.mean) << (st.n > 1 ? Fmt(" ± %.1f", st.sd) : "") << " (n = " << st.n << ") |";
+        sum += st.mean;
+        ++suites;
+        for (double g : it->second) worst = std::min(worst, g);
+      }
+      md << " " << Fmt("%+.1f", sum / suites) << " (" << suites << (suites == 1 ? " suite) | " : " suites) | ") << Fmt("%+.1f", worst) << " |\n";
+    }
+    const std::string png = "results_glance.png";
+    PlotGlance(glance, figures_dir + "/" + png);
+    md << "\n![every experiment at a glance](" << figures_link << "/" << png << ")\n";
+  }
+  md << body.str();
   std::string error;
   if (!nn::AtomicWriteFile(md_path, md.str(), &error)) throw std::runtime_error(error);
 }

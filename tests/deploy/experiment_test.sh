@@ -64,7 +64,9 @@ PY
   cmp -s "$tmp/first.md" "$tmp/docs/RESULTS.md" && grep -q "Cells done: 2 of 2" "$tmp/docs/RESULTS.md" && \
   grep -q "| SFT + TTT | object | .* (n = 2) | .* | 0: .*, 1: .* | 40.1 -> 70.0 |" "$tmp/docs/RESULTS.md" && \
   python3 -c "assert open('$tmp/docs/figures/results_tiny_reward.png','rb').read(8)==b'\x89PNG\r\n\x1a\n'" && \
-  ok "report complete, the same twice, with its plot" || { bad "report"; cat "$tmp/docs/RESULTS.md"; }
+  grep -q "^| tiny | - | [+-][0-9.]* ± [0-9.]* (n = 2) | - | - | [+-][0-9.]* (1 suite) | [+-][0-9.]* |$" "$tmp/docs/RESULTS.md" && \
+  python3 -c "assert open('$tmp/docs/figures/results_glance.png','rb').read(8)==b'\x89PNG\r\n\x1a\n'" && \
+  ok "report complete, the same twice, with its plots and the table at a glance" || { bad "report"; cat "$tmp/docs/RESULTS.md"; }
 # An output folder holding another experiment named tiny: refused, nothing overwritten.
 sed 's/"0,1"/"7"/' "$tmp/tiny.json" > "$tmp/other.json"
 before=$(find "$res/tiny" -name result.json -exec md5sum {} + | sort)
