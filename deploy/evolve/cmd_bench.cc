@@ -1,6 +1,8 @@
 // evolve bench: measured throughput figures.
 #include <chrono>
 #include <cstdio>
+#include <random>
+#include <cstring>
 
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
@@ -82,8 +84,12 @@ int BenchSim(int argc, char** argv) {
 }
 
 int BenchPolicy(int argc, char** argv) {
-  FlagParser flags("evolve bench policy", "VLA policy forward latency at batch 1 and throughput at batch 32, one thread.");
-  flags.Add("iterations", "300", "forward passes per measurement");
+  FlagParser flags("evolve bench policy",
+                   "VLA policy forward latency at batch 1 and the cost per row at batches 2 to 32 (one thread), and "
+                   "whether a batched forward gives each row the bits a batch-1 forward gives it (what an actor "
+                   "stepping several environments with one forward would need for results that do not depend on "
+                   "its environment count).");
+  flags.Add("iterations", "300", "forward passes per measurement at batch 1 (fewer at larger batches, the same rows)");
   AddPolicyShapeFlags(&flags);
   if (!flags.Parse(argc, argv)) return 0;
   const int iters = static_cast<int>(flags.GetInt("iterations", 10, 100000));
@@ -91,23 +97,52 @@ int BenchPolicy(int argc, char** argv) {
   VlaPolicy policy(config);
   nn::Vec params;
   policy.Init(&params, 1);
-  std::vector<uint8_t> img(64 * 64 * 3, 100);
-  PolicyObservation obs;
-  obs.agentview = obs.eye_in_hand = img.data();
-  obs.image_size = 64;
-  obs.tokens = {1, 2, 3};
-  for (int batch : {1, 32}) {
+  // 32 different observations (random frames and proprioception), the rows of every batch.
+  constexpr int kRows = 32;
+  std::mt19937 rng(7);
+  std::vector<std::vector<uint8_t>> agent(kRows, std::vector<uint8_t>(64 * 64 * 3)), eye = agent;
+  std::vector<PolicyObservation> obs(kRows);
+  for (int i = 0; i < kRows; ++i) {
+    for (auto& x : agent[i]) x = static_cast<uint8_t>(rng());
+    for (auto& x : eye[i]) x = static_cast<uint8_t>(rng());
+    obs[i].agentview = agent[i].data();
+    obs[i].eye_in_hand = eye[i].data();
+    obs[i].image_size = 64;
+    obs[i].tokens = {1, 2, 3};
+    for (auto& v : obs[i].proprio) v = std::uniform_real_distribution<float>(-1, 1)(rng);
+  }
+  // Each row's logits from a batch-1 forward: the reference.
+  std::vector<nn::Mat> alone(kRows);
+  {
+    VlaPolicy::Batch b;
+    VlaPolicy::Workspace ws;
+    VlaPolicy::ResizeBatch(1, 64, &b);
+    for (int i = 0; i < kRows; ++i) {
+      policy.AddToBatch(obs[i], &b, 0);
+      policy.Forward(params.data(), b, &ws);
+      alone[i] = ws.logits;
+    }
+  }
+  double per_row_1 = 0;
+  for (int batch : {1, 2, 4, 8, 32}) {
     VlaPolicy::Batch b;
     VlaPolicy::ResizeBatch(batch, 64, &b);
-    for (int i = 0; i < batch; ++i) policy.AddToBatch(obs, &b, i);
+    for (int i = 0; i < batch; ++i) policy.AddToBatch(obs[i], &b, i);
     VlaPolicy::Workspace ws;
     policy.Forward(params.data(), b, &ws);
-    const auto start = std::chrono::steady_clock::now();
-    for (int i = 0; i < iters; ++i) policy.Forward(params.data(), b, &ws);
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("batch %2d: %.3f ms per forward, %.0f samples/s\n", batch, 1e3 * secs / iters, batch * iters / secs);
+    int same = 0;
+    for (int i = 0; i < batch; ++i)
+      same += std::memcmp(ws.logits.row(i).data(), alone[i].data(), sizeof(float) * alone[i].size()) == 0;
+    const int reps = std::max(5, iters / batch);
+    const double secs = MedianSeconds(5, [&] {
+      for (int i = 0; i < reps; ++i) policy.Forward(params.data(), b, &ws);
+    }) / reps;
+    if (batch == 1) per_row_1 = secs;
+    std::printf("batch %2d: %.3f ms per forward, %.3f ms per row (%.2fx batch 1's), %.0f samples/s; rows bit for bit "
+                "as at batch 1: %d of %d\n",
+                batch, 1e3 * secs, 1e3 * secs / batch, secs / batch / per_row_1, batch / secs, same, batch);
   }
-  std::printf("(hidden %d, %d view(s), %d parameters; target: batch-1 forward <= 2 ms on one core)\n", config.hidden,
+  std::printf("(hidden %d, %d view(s), %d parameters; targets: batch-1 forward <= 0.25 ms, issue 15)\n", config.hidden,
               config.views, policy.num_params());
   return 0;
 }
