@@ -47,23 +47,24 @@ int main(int argc, char** argv) {
       nn::Checkpoint ckpt;
       std::string error;
       if (!nn::LoadCheckpoint(path, "", &ckpt, &error)) throw UsageError("evolve-critic: --critic: " + error);
-      auto critic = std::make_unique<ProgressCritic>(ProgressCritic::ConfigFromArchitecture(ckpt.architecture));
+      std::unique_ptr<ProgressCritic> critic;
+      try {
+        critic = std::make_unique<ProgressCritic>(ProgressCritic::ConfigFromArchitecture(ckpt.architecture));
+      } catch (const std::invalid_argument& e) {
+        throw UsageError("evolve-critic: --critic: " + path + ": " + e.what());
+      }
       if (critic->architecture() != ckpt.architecture)
         throw UsageError("evolve-critic: --critic: " + path + ": architecture mismatch");
+      if (!critics.empty() && critic->architecture() != critics[0]->architecture())
+        throw UsageError("evolve-critic: --critic: " + path + " is a " + critic->architecture() + ", the first a " +
+                         critics[0]->architecture() + ": an ensemble needs one architecture");
       ckpts.push_back(std::move(ckpt));
       critics.push_back(std::move(critic));
     }
     if (critics.size() > 8) throw UsageError("evolve-critic: --critic: at most 8 checkpoints, got " + std::to_string(critics.size()));
     for (size_t m = 0; m < critics.size(); ++m) members.push_back({critics[m].get(), &ckpts[m].params});
-    RequireKeyOrInsecure(ResolveLcmUrl(flags.Get("lcm-url")), flags.Switch("insecure"), "evolve-critic");
-    lcm::LCM lcm(ResolveLcmUrl(flags.Get("lcm-url")));
-    if (!lcm.good()) throw std::runtime_error("LCM did not start on '" + ResolveLcmUrl(flags.Get("lcm-url")) + "'");
-    const std::string id = flags.Get("id").empty() ? ProcessId("critic") : flags.Get("id");
-    CriticWorkerOptions o;
-    o.max_batch = static_cast<int>(flags.GetInt("max-batch", 1, 1024));
-    o.max_wait_ms = flags.GetDouble("max-wait-ms", 0, 1000);
-    o.encoding_cache = static_cast<int>(flags.GetInt("encoding-cache", 0, 65536));
-    o.max_queue = static_cast<int>(flags.GetInt("max-queue", 1, 65536));
+    // The ensemble rule: the run's configuration, unless the flags say otherwise.
+    EnsembleRule ensemble;
     std::string rule = "min";
     double k = 1.0;
     if (!flags.Get("config").empty()) {
@@ -78,10 +79,20 @@ int main(int argc, char** argv) {
     if (flags.Has("ensemble")) rule = flags.Get("ensemble");
     if (flags.Has("ensemble-k")) k = flags.GetDouble("ensemble-k", 0, 10);
     try {
-      o.ensemble = EnsembleRule::FromName(rule, k);
+      ensemble = EnsembleRule::FromName(rule, k);
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("evolve-critic: --ensemble: ") + e.what());
     }
+    RequireKeyOrInsecure(ResolveLcmUrl(flags.Get("lcm-url")), flags.Switch("insecure"), "evolve-critic");
+    lcm::LCM lcm(ResolveLcmUrl(flags.Get("lcm-url")));
+    if (!lcm.good()) throw std::runtime_error("LCM did not start on '" + ResolveLcmUrl(flags.Get("lcm-url")) + "'");
+    const std::string id = flags.Get("id").empty() ? ProcessId("critic") : flags.Get("id");
+    CriticWorkerOptions o;
+    o.ensemble = ensemble;
+    o.max_batch = static_cast<int>(flags.GetInt("max-batch", 1, 1024));
+    o.max_wait_ms = flags.GetDouble("max-wait-ms", 0, 1000);
+    o.encoding_cache = static_cast<int>(flags.GetInt("encoding-cache", 0, 65536));
+    o.max_queue = static_cast<int>(flags.GetInt("max-queue", 1, 65536));
     if (members.size() > 1)
       std::fprintf(stderr, "evolve-critic: an ensemble of %zu critics, rule %s (k %g)\n", members.size(), o.ensemble.name().c_str(), o.ensemble.k);
     CriticWorker worker(&lcm, flags.Get("run-id"), id, members, o);

@@ -136,6 +136,10 @@ expect_fail "ttt resume of nothing" "holds no run to continue" "$evolve" ttt --s
 # private and long enough (checked before anything starts).
 expect_fail "keyless on ttl=1" "can leave this host and no run key is set" env -u EVOLVE_AUTH_KEY_FILE "$bin/evolve-actor" --run-id r --lcm-url "udpm://239.255.76.99:7799?ttl=1"
 expect_fail "critic keyless on ttl=1" "can leave this host" env -u EVOLVE_AUTH_KEY_FILE "$bin/evolve-critic" --run-id r --critic "$tmp/c.ckpt" --lcm-url "udpm://239.255.76.99:7799?ttl=1"
+expect_fail "critic unknown ensemble rule" "unknown ensemble rule 'max' (accepted: min, mean, mean-std)" "$bin/evolve-critic" --run-id r --critic "$tmp/c.ckpt,$tmp/c.ckpt" --ensemble max --lcm-url "memq://"
+echo '{"critic_ensemble": "median"}' > "$tmp/bad_ensemble.json"
+expect_fail "critic ensemble rule from the config" "key 'critic_ensemble'" "$bin/evolve-critic" --run-id r --critic "$tmp/c.ckpt" --config "$tmp/bad_ensemble.json" --lcm-url "memq://"
+expect_fail "critic ensemble of a critic and a policy" "evolve-critic: --critic" "$bin/evolve-critic" --run-id r --critic "$tmp/c.ckpt,$tmp/p.ckpt" --lcm-url "memq://"
 head -c 40 /dev/urandom | od -An -tx1 | tr -d ' \n' > "$tmp/open.key"; chmod 644 "$tmp/open.key"
 expect_fail "group-readable key" "open.key: readable by group or others (mode 0644)" env EVOLVE_AUTH_KEY_FILE="$tmp/open.key" "$bin/evolve-actor" --run-id r --lcm-url "udpm://239.255.76.99:7799?ttl=0"
 printf 'short' > "$tmp/short.key"; chmod 600 "$tmp/short.key"
