@@ -26,6 +26,8 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.reward = c.reward;
   o.tau = c.tau;
   o.done_checks = c.done_checks;
+  o.critic_ensemble = c.critic_ensemble;
+  o.critic_ensemble_k = c.critic_ensemble_k;
   o.commit_final = c.commit_final;
   o.horizon = c.horizon;
   o.lr = c.lr;
@@ -45,17 +47,23 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
 
 LocalTtt::LocalTtt(const SuiteSpec& suite, const VlaPolicy& policy, nn::Vec* params, const ProgressCritic* critic,
                    const nn::Vec* critic_params, LocalTttOptions options)
+    : LocalTtt(suite, policy, params,
+               critic && critic_params ? std::vector<EnsembleScorer::Member>{{critic, critic_params}}
+                                       : std::vector<EnsembleScorer::Member>{},
+               std::move(options)) {}
+
+LocalTtt::LocalTtt(const SuiteSpec& suite, const VlaPolicy& policy, nn::Vec* params,
+                   std::vector<EnsembleScorer::Member> critics, LocalTttOptions options)
     : suite_(suite),
       policy_(policy),
       params_(params),
-      critic_(critic),
-      critic_params_(critic_params),
+      critics_(std::move(critics)),
       options_(options),
       adam_(policy.num_params(), {.lr = options.lr, .clip_norm = 1.0f}) {
   options_.horizon.Validate();
   if (options_.reward != "oracle") {
     ProgressOptions::FromName(options_.reward);  // validates the name
-    if (!critic_ || !critic_params_) throw std::invalid_argument("reward mode " + options_.reward + " needs a critic");
+    if (critics_.empty()) throw std::invalid_argument("reward mode " + options_.reward + " needs a critic");
   }
   if (options_.group < 2) throw std::invalid_argument("group must be >= 2, got " + std::to_string(options_.group));
   if (options_.tasks.empty())
@@ -80,8 +88,10 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
   }
   VlaPolicy::Workspace ws;
   // Each frame encoded once, as in the critic pool (Forward's values to float rounding).
-  std::unique_ptr<PairScorer> scorer;
-  if (critic_) scorer = std::make_unique<PairScorer>(*critic_, *critic_params_, 256);
+  std::unique_ptr<EnsembleScorer> scorer;
+  if (!critics_.empty())
+    scorer = std::make_unique<EnsembleScorer>(
+        critics_, EnsembleRule::FromName(options_.critic_ensemble, options_.critic_ensemble_k), 256);
   for (int it = 0; it < options_.iterations; ++it) {
     const auto start = std::chrono::steady_clock::now();
     TttIterationMetrics m{it, options_.horizon.Stage(it), 0, version_, 0, 0, 0, 0, 0, 0};
@@ -96,7 +106,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
       const int horizon = options_.horizon.Horizon(it, max_steps);
       m.horizon = std::max(m.horizon, horizon);
       CriticFn critic;
-      if (critic_) {
+      if (scorer) {
         critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int s) {
           std::vector<PairScorer::Pair> p;
           for (const auto& [a, b] : pairs) p.push_back({a, b, &spec.instruction});

@@ -19,6 +19,7 @@
 #include "actor/sim/task_spec.h"
 #include "coordinator/horizon_schedule.h"
 #include "coordinator/ttt_config.h"
+#include "critic/ensemble_scorer.h"
 #include "critic/progress_critic.h"
 #include "critic/progress_estimator.h"
 #include "learner/grpo.h"
@@ -34,6 +35,8 @@ struct LocalTttOptions {
   std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
   double tau = 0.95;
   int done_checks = 1;  ///< see TttConfig::done_checks
+  std::string critic_ensemble = "min";  ///< see TttConfig::critic_ensemble (several critics only)
+  double critic_ensemble_k = 1.0;       ///< see TttConfig::critic_ensemble_k
   bool commit_final = false;  ///< see TttConfig::commit_final
   HorizonSchedule horizon;
   float lr = 3e-5f;  ///< 1e-4 degraded the policy in the first runs, even with the oracle reward
@@ -69,6 +72,11 @@ class LocalTtt {
  public:
   LocalTtt(const SuiteSpec& suite, const VlaPolicy& policy, nn::Vec* policy_params, const ProgressCritic* critic,
            const nn::Vec* critic_params, LocalTttOptions options);
+  /// A critic ensemble (EnsembleScorer, combined by options.critic_ensemble), as the critic
+  /// workers of `evolve ttt --critic a,b,c` answer; empty only with the oracle reward. The
+  /// critics and their parameters outlive the object.
+  LocalTtt(const SuiteSpec& suite, const VlaPolicy& policy, nn::Vec* policy_params,
+           std::vector<EnsembleScorer::Member> critics, LocalTttOptions options);
   /// Runs every iteration, calling `report` after each.
   void Run(const std::function<void(const TttIterationMetrics&)>& report);
   int64_t weight_version() const { return version_; }
@@ -84,8 +92,7 @@ class LocalTtt {
   const VlaPolicy& policy_;
   nn::Vec* params_;
   nn::Vec ref_params_;  // *params_ at construction, kept when kl_beta > 0
-  const ProgressCritic* critic_;
-  const nn::Vec* critic_params_;
+  std::vector<EnsembleScorer::Member> critics_;
   LocalTttOptions options_;
   nn::Adam adam_;
   int64_t version_ = 0;

@@ -18,7 +18,7 @@ int TttLocal(int argc, char** argv) {
   FlagParser flags(prog, "Test-time training in one process: groups of sampled rollouts scored by the progress critic, GRPO, horizon stages.");
   flags.Add("suite", "", "suite: spatial, object, goal, long", true);
   flags.Add("policy", "", "policy checkpoint to start from (SFT)", true);
-  flags.Add("critic", "", "progress critic checkpoint (not needed with --reward oracle)");
+  flags.Add("critic", "", "progress critic checkpoint, or several (comma-separated: an ensemble, combined by the --config's critic_ensemble) (not needed with --reward oracle)");
   flags.Add("iterations", "12", "TTT iterations (each: one group per task), [1, 100000]");
   flags.Add("group", "8", "rollouts per group (G), [2, 64]");
   flags.Add("reward", "interval", "interval, vanilla, uniform-K, binary, or oracle (a baseline only)");
@@ -73,12 +73,18 @@ int TttLocal(int argc, char** argv) {
   LoadedPolicy loaded = LoadPolicyFlag(flags.Get("policy"), prog, "policy");
   const VlaPolicy& policy = *loaded.policy;
   const nn::Checkpoint& pck = loaded.checkpoint;
-  LoadedCritic critic_loaded;
-  if (o.reward != "oracle") critic_loaded = LoadCriticFlag(flags.Get("critic"), prog, "critic");
-  const ProgressCritic* critic = critic_loaded.critic.get();
-  const nn::Checkpoint& cck = critic_loaded.checkpoint;
+  // One critic, or an ensemble (as evolve ttt's critic workers take it).
+  std::vector<LoadedCritic> critics_loaded;
+  std::vector<EnsembleScorer::Member> critics;
+  if (o.reward != "oracle")
+    for (const std::string& path : SplitList(flags.Get("critic"))) critics_loaded.push_back(LoadCriticFlag(path, prog, "critic"));
+  for (const auto& c : critics_loaded) {
+    if (c.critic->architecture() != critics_loaded[0].critic->architecture())
+      throw UsageError(prog + ": --critic: the checkpoints are of different architectures; an ensemble needs one");
+    critics.push_back({c.critic.get(), &c.checkpoint.params});
+  }
   nn::Vec params = pck.params;
-  LocalTtt ttt(suite, policy, &params, critic, critic ? &cck.params : nullptr, o);
+  LocalTtt ttt(suite, policy, &params, critics, o);
   std::ofstream metrics(out + "/metrics.jsonl", std::ios::trunc);
   std::printf("ttt-local %s: reward %s, G %d, %d tasks, %d iterations\n", suite.name.c_str(), o.reward.c_str(), o.group,
               static_cast<int>(o.tasks.size()), o.iterations);

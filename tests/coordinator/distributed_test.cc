@@ -192,11 +192,12 @@ class DistributedTest : public ::testing::Test {
 
   // The weights `evolve ttt-local` (one process) ends on for `config` and this test's
   // checkpoints, run into dir_ / out.
-  nn::Vec TttLocalWeights(const fs::path& config, const std::string& out) {
+  nn::Vec TttLocalWeights(const fs::path& config, const std::string& out, const std::string& critics = "") {
     ProcessGroup local;
     const size_t l = local.Spawn("ttt-local",
                                  {EVOLVE_BIN_DIR "/evolve", "ttt-local", "--suite", "object", "--policy", dir_ / "policy.ckpt",
-                                  "--critic", dir_ / "critic.ckpt", "--config", config, "--out", dir_ / out},
+                                  "--critic", critics.empty() ? (dir_ / "critic.ckpt").string() : critics, "--config", config,
+                                  "--out", dir_ / out},
                                  dir_ / (out + ".log"));
     EXPECT_TRUE(local.Wait(l, 300));
     EXPECT_EQ(ProcessGroup::Describe(local.processes()[l]), "exit 0") << "see " << dir_ / (out + ".log");
@@ -493,6 +494,41 @@ TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyTheFrozenEncoderAndItsThrea
   long associated = 0;
   for (Eigen::Index i = 0; i < with_kl.size(); ++i) associated += with_kl[i] != single[i];
   EXPECT_GT(associated, 0) << "update_threads 2 gave the one-thread weights to the bit: the threads never ran";
+}
+
+// A critic ensemble (issue 16 §3): critic workers given two checkpoints answer with the
+// rule of the run's config, and one process with the same two ends on the same weights; the
+// second critic changed them (the ensemble was used, not its first member alone).
+TEST_F(DistributedTest, ACriticEnsembleEndsOnTheWeightsOfTheSameEnsembleInOneProcess) {
+  nn::Checkpoint first;
+  std::string error;
+  ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "critic.ckpt", "", &first, &error)) << error;
+  nn::Vec second = first.params;
+  ProgressCritic(ProgressCritic::ConfigFromArchitecture(first.architecture)).Init(&second, 6);
+  second[second.size() - 1] = 0.2f;
+  ASSERT_TRUE(nn::SaveCheckpoint(dir_ / "critic2.ckpt", {first.architecture, second, {}, "{}"}, &error)) << error;
+  const std::string both = (dir_ / "critic.ckpt").string() + "," + (dir_ / "critic2.ckpt").string();
+  const json config = {{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 64},
+                       {"horizon_stages", false}, {"critic_ensemble", "mean-std"}, {"critic_ensemble_k", 0.5}};
+  WriteConfig(config);
+  std::vector<std::string> args = TttArgs(1, 1, run_id_, "run");
+  *(std::find(args.begin(), args.end(), "--critic") + 1) = both;
+  ProcessGroup g;
+  const size_t t = g.Spawn("ttt", args, dir_ / "ttt.log");
+  ASSERT_TRUE(g.Wait(t, 240)) << "the run did not finish in 240 s";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[t]), "exit 0") << "see " << dir_ / "ttt.log";
+  CheckRun(2, 2, 1);
+  EXPECT_EQ(SummedCounters()["critic.ensemble_members"], 2);
+  const nn::Vec run = RunWeights("run"), local = TttLocalWeights(dir_ / "config.json", "local", both),
+                alone = TttLocalWeights(dir_ / "config.json", "alone");
+  ASSERT_EQ(run.size(), local.size());
+  long differ = 0, from_alone = 0;
+  for (Eigen::Index i = 0; i < run.size(); ++i) {
+    differ += run[i] != local[i];
+    from_alone += run[i] != alone[i];
+  }
+  EXPECT_EQ(differ, 0) << "of " << run.size() << " parameters, the ensemble run against one process";
+  EXPECT_GT(from_alone, 0) << "the second critic changed nothing: the ensemble was not used";
 }
 
 TEST_F(DistributedTest, AnActorKilledMidIterationLosesNoGroup) {
