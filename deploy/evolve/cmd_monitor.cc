@@ -26,7 +26,7 @@ int Monitor(int argc, char** argv) {
   flags.Add("silent-after", "3", "seconds without a heartbeat after which a process is marked silent");
   flags.Add("refresh", "1", "seconds between redraws, [0.1, 60]");
   flags.Add("duration", "0", "stop after this many seconds and print the last view (0: until Ctrl-C)");
-  flags.Add("json", "", "write the last view as JSON to this file when stopping");
+  flags.Add("json", "", "write the view as JSON to this file every refresh period (atomically) and when stopping");
   flags.Add("http", "", "also serve the dashboard in a browser on this port (http://BIND:PORT/)");
   flags.Add("bind", "127.0.0.1", "address the --http server listens on (0.0.0.0: every interface)");
   if (!flags.Parse(argc, argv)) return 0;
@@ -57,9 +57,14 @@ int Monitor(int argc, char** argv) {
   // Subscribed from here on: the line a script (or a test) can wait for.
   std::fprintf(stderr, "evolve monitor: listening for %s on %s\n", run_id.empty() ? "every run" : ("run " + run_id).c_str(),
                url.c_str());
+  auto write_json = [&] {
+    std::string error;
+    if (!nn::AtomicWriteFile(json_path, monitor.Snapshot().dump(2) + "\n", &error))
+      throw std::runtime_error("evolve monitor: --json: " + error);
+  };
   const bool tty = isatty(1);
   const auto start = std::chrono::steady_clock::now();
-  auto last_draw = start;
+  auto last_draw = start, last_json = start;
   while (!StopRequested()) {
     lcm.handleTimeout(50);
     const auto now = std::chrono::steady_clock::now();
@@ -69,13 +74,14 @@ int Monitor(int argc, char** argv) {
       std::fflush(stdout);
       last_draw = now;
     }
+    // The snapshot, every refresh period (atomically: a reader never sees half a file).
+    if (!json_path.empty() && std::chrono::duration<double>(now - last_json).count() >= refresh) {
+      write_json();
+      last_json = now;
+    }
   }
   std::printf("%s", monitor.Render().c_str());
-  if (!json_path.empty()) {
-    std::string error;
-    if (!nn::AtomicWriteFile(json_path, monitor.Snapshot().dump(2) + "\n", &error))
-      throw std::runtime_error("evolve monitor: --json: " + error);
-  }
+  if (!json_path.empty()) write_json();
   return 0;
 }
 

@@ -1212,7 +1212,21 @@ TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
   const size_t ttt = g.Spawn("ttt", args, dir_ / "ttt.log");
   ASSERT_TRUE(g.Wait(ttt, 240));
   ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // The monitor rewrites its snapshot every refresh period: once it shows the run done and
+  // every process's last word (all five of them stopping), it has heard everything.
+  auto run_of = [&](const fs::path& p) {
+    std::ifstream f(p);
+    const json j = json::parse(f, nullptr, false);
+    return j.is_discarded() || !j.contains("runs") || !j["runs"].contains(run_id_) ? json() : j["runs"][run_id_];
+  };
+  auto finished = [&](const json& r) {
+    if (r.is_null() || !r.value("done", false) || r["processes"].size() != 5u) return false;
+    for (const auto& p : r["processes"])
+      if (p["state"] != "stopping") return false;
+    return true;
+  };
+  EXPECT_TRUE(WaitUntil([&] { return finished(run_of(dir_ / "live.json")); }, 10))
+      << "the live monitor never showed the finished run: " << run_of(dir_ / "live.json").dump();
   g.Signal(live, SIGINT);
   ASSERT_TRUE(g.Wait(live, 10));
   ASSERT_TRUE(fs::exists(dir_ / "run" / "lcm.log"));
@@ -1225,7 +1239,8 @@ TEST_F(DistributedTest, ALoggedRunPlayedBackShowsTheMonitorWhatItShowedLive) {
                                 {"/usr/bin/lcm-logplayer", "--lcm-url=" + replay_url, dir_ / "run" / "lcm.log"},
                                 dir_ / "player.txt");
   ASSERT_TRUE(g.Wait(player, 120));
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_TRUE(WaitUntil([&] { return finished(run_of(dir_ / "replay.json")); }, 10))
+      << "the replay never showed the finished run: " << run_of(dir_ / "replay.json").dump();
   // The browser page of the played-back run, as during the run (issue 18 §2).
   const bool browser = Sh("command -v chromium");
   if (browser) {
