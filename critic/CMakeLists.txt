@@ -3,7 +3,7 @@ add_library(evolve_progress progress_estimator.cc detection_metrics.cc critic_en
 target_include_directories(evolve_progress PUBLIC ${CMAKE_SOURCE_DIR})
 
 # The critic model: no simulator (evolve-critic links neither MuJoCo nor EGL nor HDF5).
-add_library(evolve_critic progress_critic.cc encoding_cache.cc pair_scorer.cc ensemble_scorer.cc)
+add_library(evolve_critic progress_critic.cc encoding_cache.cc pair_scorer.cc ensemble_scorer.cc critic_checkpoints.cc)
 target_include_directories(evolve_critic PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_critic PUBLIC evolve_policy evolve_progress)
 

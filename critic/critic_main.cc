@@ -1,11 +1,10 @@
 // evolve-critic: one worker of the critic pool. Thin main: parse flags, load the critic,
 // serve until SIGINT/SIGTERM.
-#include <algorithm>
 #include <cstdio>
-#include <memory>
 #include <vector>
 
 #include "coordinator/ttt_config.h"
+#include "critic/critic_checkpoints.h"
 #include "critic/critic_worker.h"
 #include "deploy/cli/flag_parser.h"
 #include "deploy/cli/process_summary.h"
@@ -36,33 +35,10 @@ int main(int argc, char** argv) {
     if (!flags.Parse(argc, argv)) return 0;
     ValidateRunId(flags.Get("run-id"));
     // One critic, or an ensemble of several of one architecture.
-    std::vector<nn::Checkpoint> ckpts;
-    std::vector<std::unique_ptr<ProgressCritic>> critics;
-    std::vector<EnsembleScorer::Member> members;
-    std::string list = flags.Get("critic");
-    for (size_t start = 0; start <= list.size();) {
-      const size_t comma = std::min(list.find(',', start), list.size());
-      const std::string path = list.substr(start, comma - start);
-      start = comma + 1;
-      nn::Checkpoint ckpt;
-      std::string error;
-      if (!nn::LoadCheckpoint(path, "", &ckpt, &error)) throw UsageError("evolve-critic: --critic: " + error);
-      std::unique_ptr<ProgressCritic> critic;
-      try {
-        critic = std::make_unique<ProgressCritic>(ProgressCritic::ConfigFromArchitecture(ckpt.architecture));
-      } catch (const std::invalid_argument& e) {
-        throw UsageError("evolve-critic: --critic: " + path + ": " + e.what());
-      }
-      if (critic->architecture() != ckpt.architecture)
-        throw UsageError("evolve-critic: --critic: " + path + ": architecture mismatch");
-      if (!critics.empty() && critic->architecture() != critics[0]->architecture())
-        throw UsageError("evolve-critic: --critic: " + path + " is a " + critic->architecture() + ", the first a " +
-                         critics[0]->architecture() + ": an ensemble needs one architecture");
-      ckpts.push_back(std::move(ckpt));
-      critics.push_back(std::move(critic));
-    }
-    if (critics.size() > 8) throw UsageError("evolve-critic: --critic: at most 8 checkpoints, got " + std::to_string(critics.size()));
-    for (size_t m = 0; m < critics.size(); ++m) members.push_back({critics[m].get(), &ckpts[m].params});
+    CriticCheckpoints critics;
+    const std::string load_error = LoadCriticCheckpoints(flags.Get("critic"), &critics);
+    if (!load_error.empty()) throw UsageError("evolve-critic: --critic: " + load_error);
+    const std::vector<EnsembleScorer::Member> members = critics.Members();
     // The ensemble rule: the run's configuration, unless the flags say otherwise.
     EnsembleRule ensemble;
     std::string rule = "min";

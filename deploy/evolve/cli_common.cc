@@ -163,6 +163,13 @@ LoadedCritic LoadCriticFlag(const std::string& path, const std::string& program,
   return out;
 }
 
+CriticCheckpoints LoadCriticsFlag(const std::string& list, const std::string& program, const std::string& flag) {
+  CriticCheckpoints out;
+  const std::string error = LoadCriticCheckpoints(list, &out);
+  if (!error.empty()) throw UsageError(program + ": --" + flag + ": " + error);
+  return out;
+}
+
 void MoveIntoPlace(const std::string& from, const std::string& to) {
   if (std::rename(from.c_str(), to.c_str()) != 0) {
     std::remove(from.c_str());

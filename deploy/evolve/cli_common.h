@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "actor/sim/task_spec.h"
+#include "critic/critic_checkpoints.h"
 #include "critic/progress_critic.h"
 #include "deploy/cli/flag_parser.h"
 #include "deploy/cli/progress_bar.h"
@@ -74,6 +75,9 @@ struct LoadedCritic {
   nn::Checkpoint checkpoint;
 };
 LoadedCritic LoadCriticFlag(const std::string& path, const std::string& program, const std::string& flag);
+/// One critic or an ensemble ("a.ckpt[,b.ckpt,...]", one architecture) from a flag; throws
+/// UsageError naming the flag, the path and what was wrong.
+CriticCheckpoints LoadCriticsFlag(const std::string& list, const std::string& program, const std::string& flag);
 
 /// The median wall time of `reps` >= 1 calls of `f`, in seconds (the benchmarks' figure).
 double MedianSeconds(int reps, const std::function<void()>& f);

@@ -113,16 +113,10 @@ int CriticEval(int argc, char** argv) {
       options.back().done_checks = static_cast<int>(flags.GetInt("done-checks", 1, 16));
     }
   }
-  std::vector<LoadedCritic> members;
-  const std::vector<std::string> critic_paths = SplitList(flags.Get("critic"));
-  if (critic_paths.empty() || critic_paths.size() > 8)
-    throw UsageError(prog + ": --critic: 1 to 8 checkpoints expected, got '" + flags.Get("critic") + "'");
-  for (const auto& path : critic_paths) members.push_back(LoadCriticFlag(path, prog, "critic"));
+  const CriticCheckpoints loaded = LoadCriticsFlag(flags.Get("critic"), prog, "critic");
+  const std::vector<EnsembleScorer::Member> members = loaded.Members();
+  const std::vector<std::string>& critic_paths = loaded.paths;
   const ProgressCritic::Config config = members[0].critic->config();
-  for (size_t m = 1; m < members.size(); ++m)
-    if (members[m].critic->architecture() != members[0].critic->architecture())
-      throw UsageError(prog + ": --critic: " + critic_paths[m] + " is a " + members[m].critic->architecture() + ", " +
-                       critic_paths[0] + " a " + members[0].critic->architecture() + ": an ensemble needs one architecture");
   std::vector<EnsembleRule> rules;
   try {
     for (const std::string& name : SplitList(flags.Get("ensemble")))
@@ -176,7 +170,7 @@ int CriticEval(int argc, char** argv) {
       critic.SetFrame(ro.agentview[i].data(), ro.eye_in_hand[i].data(), ro.image, &batch, 0, 0);
       critic.SetFrame(ro.agentview[j].data(), ro.eye_in_hand[j].data(), ro.image, &batch, 0, 1);
       batch.tokens[0] = tokens;
-      critic.Forward(members[m].checkpoint.params.data(), batch, &ws);
+      critic.Forward(members[m].params->data(), batch, &ws);
       return cache[m][{i, j}] = ws.value(0, 0);
     };
     for (size_t k = 0; k < scorer_names.size(); ++k) {

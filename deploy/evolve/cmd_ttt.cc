@@ -106,7 +106,7 @@ int Ttt(int argc, char** argv) {
   launch.critic = flags.Get("critic");
   if (c.reward != "oracle" && launch.critic.empty()) throw UsageError(prog + ": --critic is required with --reward " + c.reward);
   LoadPolicyFlag(launch.policy, prog, "policy");  // checks it before anything starts
-  for (const std::string& path : SplitList(launch.critic)) LoadCriticFlag(path, prog, "critic");  // an ensemble: several
+  if (!launch.critic.empty()) LoadCriticsFlag(launch.critic, prog, "critic");  // one, or an ensemble
   launch.out = flags.Get("out");
   launch.resume = flags.Switch("resume");
   launch.insecure = flags.Switch("insecure");

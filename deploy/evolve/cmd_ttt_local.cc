@@ -74,15 +74,9 @@ int TttLocal(int argc, char** argv) {
   const VlaPolicy& policy = *loaded.policy;
   const nn::Checkpoint& pck = loaded.checkpoint;
   // One critic, or an ensemble (as evolve ttt's critic workers take it).
-  std::vector<LoadedCritic> critics_loaded;
-  std::vector<EnsembleScorer::Member> critics;
-  if (o.reward != "oracle")
-    for (const std::string& path : SplitList(flags.Get("critic"))) critics_loaded.push_back(LoadCriticFlag(path, prog, "critic"));
-  for (const auto& c : critics_loaded) {
-    if (c.critic->architecture() != critics_loaded[0].critic->architecture())
-      throw UsageError(prog + ": --critic: the checkpoints are of different architectures; an ensemble needs one");
-    critics.push_back({c.critic.get(), &c.checkpoint.params});
-  }
+  CriticCheckpoints critics_loaded;
+  if (o.reward != "oracle") critics_loaded = LoadCriticsFlag(flags.Get("critic"), prog, "critic");
+  const std::vector<EnsembleScorer::Member> critics = critics_loaded.Members();
   nn::Vec params = pck.params;
   LocalTtt ttt(suite, policy, &params, critics, o);
   std::ofstream metrics(out + "/metrics.jsonl", std::ios::trunc);

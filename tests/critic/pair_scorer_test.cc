@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "critic/critic_checkpoints.h"
 #include "critic/encoding_cache.h"
 #include "critic/ensemble_scorer.h"
 #include "critic/pair_scorer.h"
@@ -201,6 +202,29 @@ TEST_F(PairScorerTest, AnEnsembleOfOneIsThatCriticAndOfSeveralItsRuleOverEachMem
   wide.Init(&wide_params, 1);
   EXPECT_THROW(EnsembleScorer({{&critic_, &params_}, {&wide, &wide_params}}, EnsembleRule(), 16), std::invalid_argument);
   EXPECT_THROW(EnsembleScorer({}, EnsembleRule(), 16), std::invalid_argument);
+}
+
+TEST_F(PairScorerTest, ACriticListLoadsOneArchitectureOrSaysWhichPathIsWrong) {
+  const std::string dir = ::testing::TempDir();
+  const std::string a = dir + "/ens_a.ckpt", b = dir + "/ens_b.ckpt", wide = dir + "/ens_wide.ckpt";
+  std::string error;
+  ASSERT_TRUE(nn::SaveCheckpoint(a, {critic_.architecture(), params_, {}, "{}"}, &error)) << error;
+  ASSERT_TRUE(nn::SaveCheckpoint(b, {critic_.architecture(), params_ * 0.5f, {}, "{}"}, &error)) << error;
+  ProgressCritic w(ProgressCritic::Config{32, 16});
+  nn::Vec wp;
+  w.Init(&wp, 1);
+  ASSERT_TRUE(nn::SaveCheckpoint(wide, {w.architecture(), wp, {}, "{}"}, &error)) << error;
+  CriticCheckpoints c;
+  ASSERT_EQ(LoadCriticCheckpoints(a + "," + b, &c), "");
+  ASSERT_EQ(c.size(), 2);
+  EXPECT_EQ(c.paths, (std::vector<std::string>{a, b}));
+  const auto m = c.Members();
+  EXPECT_EQ((*m[1].params)[0], params_[0] * 0.5f);
+  EXPECT_NE(LoadCriticCheckpoints(a + "," + wide, &c).find(wide + " is a "), std::string::npos);
+  EXPECT_NE(LoadCriticCheckpoints(a + "," + dir + "/missing.ckpt", &c).find("missing.ckpt"), std::string::npos);
+  std::string nine = a;
+  for (int k = 0; k < 8; ++k) nine += "," + a;
+  EXPECT_NE(LoadCriticCheckpoints(nine, &c).find("at most 8 checkpoints"), std::string::npos);
 }
 
 }  // namespace
