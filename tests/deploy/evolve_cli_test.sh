@@ -130,6 +130,8 @@ expect_fail "ttt into a previous run" "holds a previous run (run.json); give --r
 expect_fail "ttt resume of another run" "holds run 'old_run', not 'new_run'" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --critic "$tmp/c.ckpt" --out "$tmp/prev" --resume --run-id new_run
 mkdir -p "$tmp/empty"
 expect_fail "ttt resume of nothing" "holds no run to continue" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --critic "$tmp/c.ckpt" --out "$tmp/empty" --resume
+# The oracle baseline needs no critic: it gets past the critic check to the run directory's.
+expect_fail "ttt oracle without a critic" "holds no run to continue" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --reward oracle --out "$tmp/empty" --resume
 [ ! -e "$tmp/prev/config.json" ] && ok "a refused run directory is left untouched" || bad "the refused run directory was written"
 
 # Without a run key a process refuses a URL that can leave the host; a key file must be
