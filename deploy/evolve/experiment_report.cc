@@ -72,6 +72,11 @@ void PlotSeries(const std::map<std::string, std::map<int, std::vector<double>>>&
 struct GlanceRow {
   std::string name;
   std::map<std::string, std::vector<double>> gains;  // suite -> gain of each run, points
+  /// The gains of `suite`'s runs; nullptr when none ran.
+  const std::vector<double>* GainsOf(const std::string& suite) const {
+    auto it = gains.find(suite);
+    return it == gains.end() || it->second.empty() ? nullptr : &it->second;
+  }
 };
 
 const char* const kSuites[] = {"spatial", "object", "goal", "long"};
@@ -87,12 +92,12 @@ void PlotGlance(const std::vector<GlanceRow>& rows, const std::string& png) {
   for (const auto& r : rows) {
     f << "\"" << r.name << "\"";
     for (const char* suite : kSuites) {
-      auto it = r.gains.find(suite);
-      if (it == r.gains.end() || it->second.empty()) {
+      const std::vector<double>* g = r.GainsOf(suite);
+      if (!g) {
         f << " NaN NaN";
         continue;
       }
-      const Stats st = Of(it->second);
+      const Stats st = Of(*g);
       f << " " << st.mean << " " << st.sd;
     }
     f << "\n";
@@ -104,7 +109,7 @@ void PlotGlance(const std::vector<GlanceRow>& rows, const std::string& png) {
   bool first = true;
   for (int k = 0; k < 4; ++k) {
     bool any = false;
-    for (const auto& r : rows) any |= r.gains.count(kSuites[k]) && !r.gains.at(kSuites[k]).empty();
+    for (const auto& r : rows) any |= r.GainsOf(kSuites[k]) != nullptr;
     if (!any) continue;
     plot += std::string(first ? "" : ", \\\n     ") + "'" + data + "' using " + std::to_string(2 + 2 * k) + ":" +
             std::to_string(3 + 2 * k) + (first ? ":xtic(1)" : "") + " title '" + kSuites[k] + "' lc rgb '" + kColours[k] + "'";
@@ -244,16 +249,16 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
       double sum = 0, worst = 1e9;
       int suites = 0;
       for (const char* suite : kSuites) {
-        auto it = r.gains.find(suite);
-        if (it == r.gains.end() || it->second.empty()) {
+        const std::vector<double>* gains = r.GainsOf(suite);
+        if (!gains) {
           md << " - |";
           continue;
         }
-        const Stats st = Of(it->second);
+        const Stats st = Of(*gains);
         md << " " << Fmt("%+.1f", st.mean) << (st.n > 1 ? Fmt(" ± %.1f", st.sd) : "") << " (n = " << st.n << ") |";
         sum += st.mean;
         ++suites;
-        for (double g : it->second) worst = std::min(worst, g);
+        for (double g : *gains) worst = std::min(worst, g);
       }
       md << " " << Fmt("%+.1f", sum / suites) << " (" << suites << (suites == 1 ? " suite) | " : " suites) | ") << Fmt("%+.1f", worst) << " |\n";
     }
