@@ -41,6 +41,11 @@ struct ExperimentSpec {
   /// Critics of the cell's ensemble (TttConfig::critic_ensemble combines them): the first is
   /// the one every cell shares; member k >= 1 is trained with --seed k --failure-seed k.
   int critic_members = 1;
+  /// Rollouts per task of the cell's own SFT policy (sampled, critic init states, labelled
+  /// offline by goal predicates) added to every member's training data; 0: none.
+  int critic_policy_rollouts = 0;
+  /// evolve critic-train --failure-fraction; negative: its default.
+  double critic_failure_fraction = -1;
   int trials = 50;                ///< evaluation trials per task
   int actors = 3, critics = 2;
   /// Extra keys of the TTT configuration (JSON object text), e.g. iterations or tasks.
@@ -58,7 +63,7 @@ const std::vector<ExperimentSpec>& BuiltinExperiments();
 /// cells (each suite and optional row, sft_suite, critic_suite, demos_per_task, reward,
 /// horizon_stages, seed), seeds (copies every cell for each), paper, critic_eval,
 /// record_per_task, sft_steps, critic_steps, critic_failures_per_task, critic_members [1, 4],
-/// trials, actors, critics, ttt (an object of TTT configuration keys). Returns false with the reason in
+/// critic_policy_rollouts [0, 1000], critic_failure_fraction [0, 0.9], trials, actors, critics, ttt (an object of TTT configuration keys). Returns false with the reason in
 /// *error (the key, what it held and what is accepted).
 bool ParseExperimentSpec(const std::string& text, const std::string& source, ExperimentSpec* spec, std::string* error);
 

@@ -1,5 +1,5 @@
 # critic/: progress estimation (pure logic), the progress critic model and its training, and the critic worker pool over LCM.
-add_library(evolve_progress progress_estimator.cc detection_metrics.cc critic_ensemble.cc)
+add_library(evolve_progress progress_estimator.cc detection_metrics.cc critic_ensemble.cc predicate_progress.cc)
 target_include_directories(evolve_progress PUBLIC ${CMAKE_SOURCE_DIR})
 
 # The critic model: no simulator (evolve-critic links neither MuJoCo nor EGL nor HDF5).

@@ -1,11 +1,12 @@
-// evolve critic-train: the progress critic, from demonstrations and (optionally) labelled
-// perturbed-expert failures of the critic's own init states.
+// evolve critic-train: the progress critic, from demonstrations, labelled perturbed-expert
+// failures and (with --policy) the policy's own rollouts labelled by goal predicates.
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <map>
 #include <set>
 
 #include "actor/critic_failures.h"
+#include "actor/policy_critic_rollouts.h"
 #include "actor/sim/demo_dataset.h"
 
 #include "actor/sim/suites.h"
@@ -29,9 +30,15 @@ int CriticTrain(int argc, char** argv) {
             "labelled rollouts per task of each suite of the data, from the critic's init states, the kinds taking "
             "turns: perturbed experts that stall, drop or misplace, and successes held past the finish; 0: "
             "demonstrations only, [0, 1000]");
-  flags.Add("failure-fraction", "0.3", "share of pairs drawn from the failures, [0, 0.9]");
+  flags.Add("failure-fraction", "0.3", "share of pairs drawn from the failures and the policy rollouts together (each rollout equally likely), [0, 0.9]");
   flags.Add("mismatch-fraction", "0", "share of pairs under another task's instruction (label 0), [0, 0.5]");
   flags.Add("failure-seed", "0", "selects the failures' init states and perturbations, [0, 3]");
+  flags.Add("policy", "",
+            "a policy checkpoint (the SFT policy TTT will start from): its own sampled rollouts of every task, from "
+            "critic init states, labelled offline by the oracle's goal predicates, join the failures' pairs");
+  flags.Add("policy-rollouts-per-task", "16", "with --policy: rollouts per task, [1, 1000]");
+  flags.Add("policy-temperature", "1.0", "with --policy: sampling temperature (TTT's default), (0, 10]");
+  flags.Add("policy-stride", "4", "with --policy: every n-th frame of a rollout is kept, [1, 64]");
   AddTrainingFlags(&flags, "4000");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string out = flags.Get("out");
@@ -72,7 +79,21 @@ int CriticTrain(int argc, char** argv) {
   // The suites of the data (less the excluded one) get failure rollouts of their own tasks.
   std::vector<LabelledRollout> failures;
   std::set<std::string> suites;
-  if (failures_per_task > 0) {
+  const std::string policy_path = flags.Get("policy");
+  LoadedPolicy weak;
+  PolicyCriticRolloutOptions policy_options;
+  int policy_rollouts = 0;
+  if (!policy_path.empty()) {
+    weak = LoadPolicyFlag(policy_path, prog, "policy");
+    policy_options = {.per_task = static_cast<int>(flags.GetInt("policy-rollouts-per-task", 1, 1000)),
+                      .image = critic.config().image,
+                      .seed = failure_seed,
+                      .temperature = static_cast<float>(flags.GetDouble("policy-temperature", 1e-3, 10.0)),
+                      .stride = static_cast<int>(flags.GetInt("policy-stride", 1, 64)),
+                      .policy = weak.policy.get(),
+                      .params = weak.checkpoint.params.data()};
+  }
+  if (failures_per_task > 0 || !policy_path.empty()) {
     for (const auto& path : paths) {
       std::string error;
       auto reader = DemoReader::Open(path, &error);
@@ -83,23 +104,36 @@ int CriticTrain(int argc, char** argv) {
       }
       if (info["suite"] != exclude) suites.insert(info["suite"].get<std::string>());
     }
-    for (const auto& name : suites) {
-      const SuiteSpec& suite = FindSuite(name);
-      ProgressBar fbar("critic failures " + name, failures_per_task * static_cast<long>(suite.tasks.size()));
-      auto made = BuildCriticFailures(suite, {.per_task = failures_per_task, .image = critic.config().image,
-                                              .seed = failure_seed},
-                                      [&](int, int) { fbar.Add(); });
-      fbar.Finish();
+    // What a source made: its rollouts, frames and kinds, on one line.
+    auto summarize = [&](const std::string& what, const std::string& suite, std::vector<LabelledRollout>* made) {
       std::map<std::string, int> kinds;
       size_t frames = 0;
-      for (const auto& r : made) {
+      for (const auto& r : *made) {
         ++kinds[r.kind];
         frames += r.frames();
       }
-      std::printf("critic-train: %s failures: %zu rollouts, %zu frames (", name.c_str(), made.size(), frames);
+      std::printf("critic-train: %s %s: %zu rollouts, %zu frames (", suite.c_str(), what.c_str(), made->size(), frames);
       for (const auto& [kind, n] : kinds) std::printf(" %s %d", kind.c_str(), n);
       std::printf(" )\n");
-      for (auto& r : made) failures.push_back(std::move(r));
+      for (auto& r : *made) failures.push_back(std::move(r));
+    };
+    for (const auto& name : suites) {
+      const SuiteSpec& suite = FindSuite(name);
+      if (failures_per_task > 0) {
+        ProgressBar fbar("critic failures " + name, failures_per_task * static_cast<long>(suite.tasks.size()));
+        auto made = BuildCriticFailures(suite, {.per_task = failures_per_task, .image = critic.config().image,
+                                                .seed = failure_seed},
+                                        [&](int, int) { fbar.Add(); });
+        fbar.Finish();
+        summarize("failures", name, &made);
+      }
+      if (weak.policy) {
+        ProgressBar pbar("policy rollouts " + name, policy_options.per_task * static_cast<long>(suite.tasks.size()));
+        auto made = BuildPolicyCriticRollouts(suite, policy_options, [&](int, int) { pbar.Add(); });
+        pbar.Finish();
+        policy_rollouts += static_cast<int>(made.size());
+        summarize("policy rollouts", name, &made);
+      }
     }
   }
   nn::Vec params;
@@ -112,7 +146,8 @@ int CriticTrain(int argc, char** argv) {
                          {"steps", o.steps}, {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_mse", final_loss},
                          {"failures_per_task", failures_per_task}, {"failure_rollouts", failures.size()},
                          {"failure_fraction", o.failure_fraction}, {"failure_seed", failure_seed},
-                         {"mismatch_fraction", o.mismatch_fraction}};
+                         {"mismatch_fraction", o.mismatch_fraction}, {"policy", policy_path},
+                         {"policy_rollouts", policy_rollouts}};
   std::string error;
   if (!nn::SaveCheckpoint(out, {critic.architecture(), params, {}, meta.dump()}, &error)) throw std::runtime_error(error);
   std::printf("critic-train: final mse %.4f (of c/100), %.0f pairs/s on %d threads; wrote %s\n", final_loss,

@@ -167,21 +167,37 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   std::string critic, critic_eval, members;
   if (!oracle) {
     const std::string critic_demos = demos(c.critic_suite);
-    critic = sh + "/critic_" + c.critic_suite + "_" + std::to_string(spec_.RecordPerTask(c)) + ".ckpt";
-    std::vector<std::string> ct = {evolve_, "critic-train", "--data", critic_demos, "--steps", std::to_string(spec_.critic_steps),
-                                   "--out", PartialPath(critic)};
-    if (spec_.critic_failures_per_task >= 0)
-      ct.insert(ct.end(), {"--failures-per-task", std::to_string(spec_.critic_failures_per_task)});
-    Stage("critic " + c.critic_suite, critic, PartialPath(critic), ct, critic + ".log", true);
-    // Further members of an ensemble: the same data and steps, their own seeds.
+    // A critic that saw the cell's own SFT policy is the cell's policy's, and named after it.
+    std::string base = sh + "/critic_" + c.critic_suite + "_" + std::to_string(spec_.RecordPerTask(c));
+    if (spec_.critic_policy_rollouts > 0) base += "_pol" + std::to_string(spec_.critic_policy_rollouts) + "_" + tag;
+    if (spec_.critic_failure_fraction >= 0) {
+      std::ostringstream ff;
+      ff << "_ff" << spec_.critic_failure_fraction;
+      base += ff.str();
+    }
+    critic = base + ".ckpt";
+    // Member k (0: the one every such cell shares): the same data and steps, seed k.
+    auto critic_train = [&](int k, const std::string& out) {
+      std::vector<std::string> a = {evolve_, "critic-train", "--data", critic_demos, "--steps", std::to_string(spec_.critic_steps)};
+      if (k > 0) a.insert(a.end(), {"--seed", std::to_string(k), "--failure-seed", std::to_string(k)});
+      a.insert(a.end(), {"--out", PartialPath(out)});
+      if (spec_.critic_failures_per_task >= 0)
+        a.insert(a.end(), {"--failures-per-task", std::to_string(spec_.critic_failures_per_task)});
+      if (spec_.critic_policy_rollouts > 0)
+        a.insert(a.end(), {"--policy", policy, "--policy-rollouts-per-task", std::to_string(spec_.critic_policy_rollouts)});
+      if (spec_.critic_failure_fraction >= 0) {
+        std::ostringstream ff;
+        ff << spec_.critic_failure_fraction;
+        a.insert(a.end(), {"--failure-fraction", ff.str()});
+      }
+      return a;
+    };
+    Stage("critic " + c.critic_suite, critic, PartialPath(critic), critic_train(0, critic), critic + ".log", true);
     members = critic;
     for (int k = 1; k < spec_.critic_members; ++k) {
-      const std::string member = fs::path(critic).replace_extension("").string() + "_m" + std::to_string(k) + ".ckpt";
-      std::vector<std::string> mt = {evolve_, "critic-train", "--data", critic_demos, "--steps", std::to_string(spec_.critic_steps), "--seed",
-            std::to_string(k), "--failure-seed", std::to_string(k), "--out", PartialPath(member)};
-      if (spec_.critic_failures_per_task >= 0)
-        mt.insert(mt.end(), {"--failures-per-task", std::to_string(spec_.critic_failures_per_task)});
-      Stage("critic " + c.critic_suite + " member " + std::to_string(k + 1), member, PartialPath(member), mt, member + ".log", true);
+      const std::string member = base + "_m" + std::to_string(k) + ".ckpt";
+      Stage("critic " + c.critic_suite + " member " + std::to_string(k + 1), member, PartialPath(member),
+            critic_train(k, member), member + ".log", true);
       members += "," + member;
     }
     if (spec_.critic_eval) {

@@ -54,6 +54,13 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
   ASSERT_TRUE(ParseExperimentSpec(R"({"name": "ens", "critic_members": 3, "cells": [{"suite": "long"}]})", "ens.json", &e,
                                   &error)) << error;
   EXPECT_EQ(e.critic_members, 3);
+  EXPECT_EQ(e.critic_policy_rollouts, 0);
+  EXPECT_EQ(e.critic_failure_fraction, -1);
+  ASSERT_TRUE(ParseExperimentSpec(
+      R"({"name": "pol", "critic_policy_rollouts": 16, "critic_failure_fraction": 0.4, "cells": [{"suite": "long"}]})",
+      "pol.json", &e, &error)) << error;
+  EXPECT_EQ(e.critic_policy_rollouts, 16);
+  EXPECT_DOUBLE_EQ(e.critic_failure_fraction, 0.4);
   const std::pair<const char*, const char*> bad[] = {
       {R"({"cells": [{"suite": "object"}]})", "'name': a non-empty string is required"},
       {R"({"name": "x y", "cells": [{"suite": "object"}]})", "letters, digits"},
@@ -62,6 +69,8 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
       {R"({"name": "x", "trials": 80, "cells": [{"suite": "object"}]})", "'trials': an integer in [1, 50] is required, got 80"},
       {R"({"name": "x", "iters": 3, "cells": [{"suite": "object"}]})", "'iters': unknown key"},
       {R"({"name": "x", "critic_members": 5, "cells": [{"suite": "object"}]})", "'critic_members': an integer in [1, 4] is required, got 5"},
+      {R"({"name": "x", "critic_policy_rollouts": -1, "cells": [{"suite": "object"}]})", "'critic_policy_rollouts': an integer in [0, 1000] is required, got -1"},
+      {R"({"name": "x", "critic_failure_fraction": 0.95, "cells": [{"suite": "object"}]})", "'critic_failure_fraction': a number in [0, 0.9] is required, got 0.95"},
       {R"({"name": "x", "seeds": "a", "cells": [{"suite": "object"}]})", "'seeds': seed list 'a' does not parse"},
       {R"({"name": "x", "cells": [{"suite": "object"}, {"suite": "object"}]})", "appears twice"},
       {"{not json", "tiny.json: not JSON"}};
