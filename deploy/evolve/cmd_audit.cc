@@ -46,7 +46,7 @@ void Plot(const std::vector<AuditRow>& rows, const std::string& title, const std
       "     '' using 1:5 with lines dt 2 lw 2 title 'critic mean reward', \\\n"
       "     '' using 1:6 with lines dt 3 lw 2 title 'oracle success rate'\n";
   std::string error;
-  if (!RunGnuplot(script, partial, png, &error)) throw std::runtime_error("evolve audit: --plot: " + error);
+  if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve audit: --plot: " + error);
 }
 
 }  // namespace

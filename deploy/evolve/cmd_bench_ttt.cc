@@ -109,7 +109,7 @@ void PlotSweep(const std::vector<SweepPoint>& points, double local_rate, const s
       "plot '" + data + "' using 1:2 with linespoints lw 2 pt 7 title 'distributed', \\\n"
       "     " + std::to_string(local_rate) + " with lines dt 2 lw 2 title 'one process'\n";
   std::string error;
-  if (!RunGnuplot(script, partial, png, &error)) throw std::runtime_error("evolve bench ttt: --plot: " + error);
+  if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve bench ttt: --plot: " + error);
 }
 
 }  // namespace

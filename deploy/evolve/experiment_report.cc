@@ -63,9 +63,7 @@ void PlotSeries(const std::map<std::string, std::map<int, std::vector<double>>>&
   const std::string script = PngPreamble(partial, title, 900, 560) + "set xlabel 'TTT iteration'\nset ylabel \"" + ylabel +
                              "\" noenhanced\nset grid\nset key below\n" + plot + "\n";
   std::string error;
-  if (!RunGnuplot(script, partial, png, &error)) throw std::runtime_error("evolve experiment report: " + error);
-  fs::remove(data);
-  fs::remove(png + ".gp");
+  if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve experiment report: " + error);
 }
 
 // One row per experiment whose suites have one row each: the gains of its runs per suite.
@@ -122,9 +120,7 @@ void PlotGlance(const std::vector<GlanceRow>& rows, const std::string& png) {
       "set style histogram errorbars gap 2 lw 1\nset style fill solid 0.8 border -1\nset boxwidth 0.9\n"
       "set xtics rotate by -30 noenhanced font ',9'\nset xzeroaxis lt -1\n" + plot + "\n";
   std::string error;
-  if (!RunGnuplot(script, partial, png, &error)) throw std::runtime_error("evolve experiment report: " + error);
-  fs::remove(data);
-  fs::remove(png + ".gp");
+  if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve experiment report: " + error);
 }
 
 }  // namespace

@@ -14,7 +14,8 @@ std::string PngPreamble(const std::string& partial_png, const std::string& title
          " font 'sans,11'\nset output '" + partial_png + "'\nset title \"" + title + "\" noenhanced\n";
 }
 
-bool RunGnuplot(const std::string& script, const std::string& partial_png, const std::string& png, std::string* error) {
+bool RunGnuplot(const std::string& script, const std::string& partial_png, const std::string& png, std::string* error,
+                const std::vector<std::string>& data_files) {
   const std::string script_path = png + ".gp";
   {
     std::ofstream f(script_path, std::ios::trunc);
@@ -51,6 +52,8 @@ bool RunGnuplot(const std::string& script, const std::string& partial_png, const
     *error = "cannot move " + partial_png + " to " + png + ": " + ec.message();
     return false;
   }
+  std::filesystem::remove(script_path, ec);
+  for (const auto& f : data_files) std::filesystem::remove(f, ec);
   return true;
 }
 

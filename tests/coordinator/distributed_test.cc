@@ -396,6 +396,8 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
   EXPECT_EQ(rows.back()["iteration"].get<int>(), -1);
   EXPECT_EQ(rows.back()["rollouts"].get<double>(), counters.at("learner.rollouts_accepted"));
   EXPECT_TRUE(fs::file_size(dir_ / "run" / "audit.png") > 1000) << "the plot is drawn";
+  for (const char* left : {"audit.png.gp", "audit.png.dat"})
+    EXPECT_FALSE(fs::exists(dir_ / "run" / left)) << left << ": only the plot is left beside it";
 }
 
 // Synchronous GRPO (the default): a run is a function of its seeds alone. The same run on
