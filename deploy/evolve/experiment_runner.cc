@@ -201,11 +201,23 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
       members += "," + member;
     }
     if (spec_.critic_eval) {
-      critic_eval = fs::path(critic).replace_extension("").string() + "_eval_on_" + c.suite + ".json";
-      Stage("critic-eval " + c.suite, critic_eval, PartialPath(critic_eval),
-            {evolve_, "critic-eval", "--critic", critic, "--suite", c.suite, "--strategies",
-             "vanilla,uniform-4,uniform-8,interval", "--json", PartialPath(critic_eval)},
-            critic_eval + ".log", true);
+      // Every member, and with several the ensemble under the run's rule (the reward TTT
+      // gets); the policy's own failures are a kind of failure of the set. Named after what
+      // it scores: the critic or the ensemble and its rule, the policy, the suite.
+      const nlohmann::json overrides = nlohmann::json::parse(spec_.ttt_overrides);
+      const std::string rule = overrides.value("critic_ensemble", std::string("min"));
+      std::ostringstream k;
+      k << overrides.value("critic_ensemble_k", 1.0);
+      std::vector<std::string> ce = {evolve_, "critic-eval", "--critic", members, "--suite", c.suite, "--strategies",
+                                     "vanilla,uniform-4,uniform-8,interval", "--policy", policy};
+      std::string ensemble;
+      if (spec_.critic_members > 1) {
+        ce.insert(ce.end(), {"--ensemble", rule, "--ensemble-k", k.str()});
+        ensemble = "_x" + std::to_string(spec_.critic_members) + "_" + rule + (rule == "mean-std" ? "_k" + k.str() : "");
+      }
+      critic_eval = base + ensemble + "_eval_" + tag + "_on_" + c.suite + ".json";
+      ce.insert(ce.end(), {"--json", PartialPath(critic_eval)});
+      Stage("critic-eval " + c.suite, critic_eval, PartialPath(critic_eval), ce, critic_eval + ".log", true);
     }
   }
   // The TTT run, resumed if it was cut off.
@@ -271,8 +283,14 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
                            {"cpu_s", total_cpu}, {"cpu_s_this_attempt", cpu_s_},
                            {"wall_s_this_attempt", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
   if (!critic_eval.empty()) {
-    for (const auto& s : ReadJson(critic_eval)["strategies"])
-      if (s["name"] == c.reward) result["critic_eval"] = {{"f1", s["f1"]}, {"critic_calls_per_rollout", s["critic_calls_per_rollout"]}};
+    // The last row of the cell's strategy: the ensemble's where there are several critics.
+    // (Held in a variable: a range-for over ReadJson(...)["strategies"] would iterate a
+    // member of a temporary destroyed before the loop began.)
+    const nlohmann::json scored = ReadJson(critic_eval);
+    for (const auto& s : scored["strategies"])
+      if (s["name"] == c.reward)
+        result["critic_eval"] = {{"f1", s["f1"]}, {"critic_calls_per_rollout", s["critic_calls_per_rollout"]},
+                                 {"scorer", s.value("scorer", std::string("critic 1"))}};
   }
   WriteJson(ResultPath(c), result);
 }
