@@ -41,6 +41,9 @@ int CriticTrain(int argc, char** argv) {
   flags.Add("policy-stride", "4", "with --policy: every n-th frame of a rollout is kept, [1, 64]");
   AddTrainingFlags(&flags, "4000");
   if (!flags.Parse(argc, argv)) return 0;
+  for (const char* f : {"policy-rollouts-per-task", "policy-temperature", "policy-stride"})
+    if (flags.Get("policy").empty() && flags.Has(f))
+      throw UsageError(prog + ": --" + f + " needs --policy (the policy to roll out)");
   const std::string out = flags.Get("out");
   CheckOutputPath(out, ".ckpt", prog);
   const std::string exclude = flags.Get("exclude-suite");
