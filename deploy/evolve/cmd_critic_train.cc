@@ -149,8 +149,12 @@ int CriticTrain(int argc, char** argv) {
                          {"steps", o.steps}, {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_mse", final_loss},
                          {"failures_per_task", failures_per_task}, {"failure_rollouts", failures.size()},
                          {"failure_fraction", o.failure_fraction}, {"failure_seed", failure_seed},
-                         {"mismatch_fraction", o.mismatch_fraction}, {"policy", policy_path},
-                         {"policy_rollouts", policy_rollouts}};
+                         {"mismatch_fraction", o.mismatch_fraction}};
+  // Only when given: a critic made without a policy keeps the bytes of the published build.
+  if (!policy_path.empty()) {
+    meta["policy"] = policy_path;
+    meta["policy_rollouts"] = policy_rollouts;
+  }
   std::string error;
   if (!nn::SaveCheckpoint(out, {critic.architecture(), params, {}, meta.dump()}, &error)) throw std::runtime_error(error);
   std::printf("critic-train: final mse %.4f (of c/100), %.0f pairs/s on %d threads; wrote %s\n", final_loss,
