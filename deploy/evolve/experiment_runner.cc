@@ -164,17 +164,23 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
         sh + "/eval_sft_" + tag + "_on_" + c.suite + ".log", true);
   // The critic, trained on the critic suite's demonstrations (never on a TTT rollout).
   const bool oracle = c.reward == "oracle";
+  // The spec's TTT overrides, read once: the critic-eval stage takes the run's ensemble rule
+  // from them and the run's config is made from them.
+  const nlohmann::json overrides = nlohmann::json::parse(spec_.ttt_overrides);
+  // The failure fraction as written in the critic's name and on its command line (one text for both).
+  std::string failure_fraction;
+  if (spec_.critic_failure_fraction >= 0) {
+    std::ostringstream ff;
+    ff << spec_.critic_failure_fraction;
+    failure_fraction = ff.str();
+  }
   std::string critic, critic_eval, members;
   if (!oracle) {
     const std::string critic_demos = demos(c.critic_suite);
     // A critic that saw the cell's own SFT policy is the cell's policy's, and named after it.
     std::string base = sh + "/critic_" + c.critic_suite + "_" + std::to_string(spec_.RecordPerTask(c));
     if (spec_.critic_policy_rollouts > 0) base += "_pol" + std::to_string(spec_.critic_policy_rollouts) + "_" + tag;
-    if (spec_.critic_failure_fraction >= 0) {
-      std::ostringstream ff;
-      ff << "_ff" << spec_.critic_failure_fraction;
-      base += ff.str();
-    }
+    if (!failure_fraction.empty()) base += "_ff" + failure_fraction;
     critic = base + ".ckpt";
     // Member k (0: the one every such cell shares): the same data and steps, seed k.
     auto critic_train = [&](int k, const std::string& out) {
@@ -185,11 +191,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
         a.insert(a.end(), {"--failures-per-task", std::to_string(spec_.critic_failures_per_task)});
       if (spec_.critic_policy_rollouts > 0)
         a.insert(a.end(), {"--policy", policy, "--policy-rollouts-per-task", std::to_string(spec_.critic_policy_rollouts)});
-      if (spec_.critic_failure_fraction >= 0) {
-        std::ostringstream ff;
-        ff << spec_.critic_failure_fraction;
-        a.insert(a.end(), {"--failure-fraction", ff.str()});
-      }
+      if (!failure_fraction.empty()) a.insert(a.end(), {"--failure-fraction", failure_fraction});
       return a;
     };
     Stage("critic " + c.critic_suite, critic, PartialPath(critic), critic_train(0, critic), critic + ".log", true);
@@ -204,7 +206,6 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
       // Every member, and with several the ensemble under the run's rule (the reward TTT
       // gets); the policy's own failures are a kind of failure of the set. Named after what
       // it scores: the critic or the ensemble and its rule, the policy, the suite.
-      const nlohmann::json overrides = nlohmann::json::parse(spec_.ttt_overrides);
       const std::string rule = overrides.value("critic_ensemble", std::string("min"));
       std::ostringstream k;
       k << overrides.value("critic_ensemble_k", 1.0);
@@ -221,7 +222,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     }
   }
   // The TTT run, resumed if it was cut off.
-  nlohmann::json config = nlohmann::json::parse(spec_.ttt_overrides);
+  nlohmann::json config = overrides;
   config["seed"] = c.seed;
   config["reward"] = c.reward;
   config["horizon_stages"] = c.horizon_stages;
