@@ -18,6 +18,17 @@ constexpr int kRenderSize = 128;
 
 enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
 
+// A finished task stays finished: keep observing the still scene (gripper closed) for 32
+// more steps, two more checks, as a deployed rollout would until its estimate stops it.
+void HoldStill(SimEnv& env, FrameRecorder& recorder) {
+  Action hold{};
+  hold[6] = -1;
+  for (int k = 0; k < 32; ++k) {
+    env.Step(hold);
+    recorder.Record(env);
+  }
+}
+
 // One rollout of the weak policy, sampled, every frame recorded; the oracle labels it.
 ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init_seed,
                                    const ValidationOptions& o) {
@@ -39,6 +50,7 @@ ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_
     recorder.Record(e);
     return r.success = TaskSucceeded(e);
   });
+  if (r.success) HoldStill(env, recorder);
   r.final_progress = (r.success ? 1.0 : GoalProgress(env));
   return r;
 }
@@ -94,16 +106,7 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
       break;
     }
   }
-  // A finished task stays finished: keep observing the still scene for two more checks,
-  // as a deployed rollout would until its estimate stops it.
-  if (r.success) {
-    Action hold{};
-    hold[6] = -1;
-    for (int k = 0; k < 32; ++k) {
-      env.Step(hold);
-      record();
-    }
-  }
+  if (r.success) HoldStill(env, recorder);
   r.final_progress = (r.success ? 1.0 : GoalProgress(env));
   return r;
 }
@@ -113,6 +116,15 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
 std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const ValidationOptions& o,
                                                   const std::function<void(int, int)>& progress) {
   if (o.policy && !o.policy_params) throw std::invalid_argument("validation set: a policy was given without its parameters");
+  if (o.policy_successes < 0 || o.policy_successes > o.successes)
+    throw std::invalid_argument("validation set: policy successes must be in [0, successes = " +
+                                std::to_string(o.successes) + "], got " + std::to_string(o.policy_successes));
+  if (o.policy_success_tries < 1)
+    throw std::invalid_argument("validation set: policy success tries must be at least 1, got " +
+                                std::to_string(o.policy_success_tries));
+  if (o.policy_successes > 0 && !o.policy)
+    throw std::invalid_argument("validation set: " + std::to_string(o.policy_successes) +
+                                " policy successes were asked for without a policy");
   std::vector<ValidationRollout> out;
   const int tasks = static_cast<int>(suite.tasks.size());
   const int total = o.successes + o.failures;
@@ -126,6 +138,17 @@ std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const 
     const int want_ok = o.successes / tasks + (t < o.successes % tasks);
     const int want_fail = o.failures / tasks + (t < o.failures % tasks);
     int ok = 0, fail = 0, attempts = 0;
+    // First the policy's own successes, from init states of their own turn in the same
+    // stream; its failures here are not kept (the failure kinds keep their shares).
+    const int want_policy_ok = o.policy_successes / tasks + (t < o.policy_successes % tasks);
+    for (int tries = 0; ok < want_policy_ok && tries < o.policy_success_tries * want_policy_ok; ++tries) {
+      const uint64_t init = InitSeed(SeedUse::kCritic, o.seed * 100000 + t * 5000 + next_init++);
+      ValidationRollout r = RunPolicyEpisode(*env, *renderer, init, o);
+      if (!r.success) continue;
+      ++ok;
+      out.push_back(std::move(r));
+      if (progress) progress(static_cast<int>(out.size()), total);
+    }
     while ((ok < want_ok || fail < want_fail) && attempts < 20 * (want_ok + want_fail) + 20) {
       ++attempts;
       const uint64_t init = InitSeed(SeedUse::kCritic, o.seed * 100000 + t * 5000 + next_init++);

@@ -1,9 +1,10 @@
 #pragma once
 /// @file
 /// The critic's validation set (issue: "how good is the estimate"): for one suite, a
-/// balanced set of successful rollouts (the scripted expert) and failed rollouts (perturbed
-/// experts that drop the object, aim at a wrong target, or stall, and, when a weak policy is
-/// given, that policy's own failed rollouts), labelled by the oracle —
+/// balanced set of successful rollouts (the scripted expert's, and optionally a weak
+/// policy's own) and failed rollouts (perturbed experts that drop the object, aim at a
+/// wrong target, or stall, and, when a weak policy is given, that policy's own failed
+/// rollouts), labelled by the oracle —
 /// the only place the oracle is used in critic validation. Every frame of every rollout is
 /// kept (both cameras, downsampled to the critic's input), so any strategy can be scored
 /// offline. Built on the calling thread (it renders).
@@ -39,10 +40,19 @@ struct ValidationOptions {
   const VlaPolicy* policy = nullptr;
   const float* policy_params = nullptr;
   float policy_temperature = 1.0f;
+  /// With a policy: up to this many of the `successes` are the policy's own sampled
+  /// successes (kind "policy", spread over the tasks like the rest, each held still for
+  /// the same 32 steps as an expert's), the successes test-time training must recognise.
+  /// A task whose policy has not succeeded after `policy_success_tries` tries per wanted
+  /// success has the rest of its share filled by the expert. 0: every success is the expert's.
+  int policy_successes = 0;
+  int policy_success_tries = 30;
 };
 
 /// Builds the set for `suite`. `progress(done, total)` reports progress. Throws
-/// std::runtime_error when a scene fails to build or rendering is unavailable.
+/// std::invalid_argument for a policy without parameters, or policy successes without a
+/// policy or more of them than `successes`; std::runtime_error when a scene fails to build
+/// or rendering is unavailable.
 std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const ValidationOptions& options,
                                                   const std::function<void(int, int)>& progress);
 

@@ -95,7 +95,13 @@ int CriticEval(int argc, char** argv) {
   flags.Add("seed", "0", "selects the critic-range init states");
   flags.Add("policy", "", "a weak policy checkpoint: its failed rollouts become a fourth kind of failure");
   flags.Add("policy-temperature", "1.0", "sampling temperature of the weak policy's rollouts, (0, 10]");
+  flags.Add("policy-successes", "0",
+            "with --policy: this many of --successes are the weak policy's own sampled successes (a task's "
+            "shortfall after 30 tries per wanted success is made up by the expert), [0, --successes]");
   if (!flags.Parse(argc, argv)) return 0;
+  for (const char* f : {"policy-temperature", "policy-successes"})
+    if (flags.Get("policy").empty() && flags.Has(f))
+      throw UsageError(prog + ": --" + f + " needs --policy (the weak policy whose rollouts it concerns)");
   const SuiteSpec& suite = SuiteFlag(flags, prog);
   const std::string json_path = flags.Get("json"), plot_path = flags.Get("plot");
   if (!json_path.empty()) CheckOutputPath(json_path, ".json", prog);
@@ -145,6 +151,7 @@ int CriticEval(int argc, char** argv) {
     vo.policy = weak.policy.get();
     vo.policy_params = weak.checkpoint.params.data();
     vo.policy_temperature = static_cast<float>(flags.GetDouble("policy-temperature", 1e-3, 10.0));
+    vo.policy_successes = static_cast<int>(flags.GetInt("policy-successes", 0, vo.successes));
   }
   std::vector<ValidationRollout> set;
   {
@@ -192,6 +199,16 @@ int CriticEval(int argc, char** argv) {
   bar.Finish();
   nlohmann::json out = {{"suite", suite.name}, {"successes", vo.successes}, {"failures", vo.failures},
                         {"tau", options[0].tau}, {"critic", flags.Get("critic")}};
+  std::map<std::string, int> success_kinds;  // where the successes came from
+  for (const ValidationRollout& ro : set)
+    if (ro.success) ++success_kinds[ro.kind];
+  if (vo.policy_successes > 0) {
+    out["policy_successes_asked"] = vo.policy_successes;
+    out["successes_by_kind"] = success_kinds;
+    std::printf("\nsuccesses by kind:");
+    for (const auto& [kind, n] : success_kinds) std::printf(" %s %d", kind.c_str(), n);
+    std::printf(" (%d of the policy's asked)\n", vo.policy_successes);
+  }
   if (members.size() > 1) {
     out["ensemble"] = {{"k", rules[0].k}, {"members", critic_paths}, {"rules", nlohmann::json::array()}};
     for (const EnsembleRule& rule : rules) out["ensemble"]["rules"].push_back(rule.name());
@@ -207,6 +224,7 @@ int CriticEval(int argc, char** argv) {
     const std::string label = scorer.empty() ? strategies[s] : strategies[s] + " [" + scorer + "]";
     DoneDetection detection;
     std::map<std::string, std::pair<int, int>> fooled;  // failure kind -> (called a success, all)
+    std::map<std::string, std::pair<int, int>> missed;  // success kind -> (not called a success, all)
     double calls = 0;
     std::vector<double> est, truth;
     for (size_t r = 0; r < set.size(); ++r) {
@@ -215,6 +233,9 @@ int CriticEval(int argc, char** argv) {
       if (!set[r].success) {
         fooled[set[r].kind].first += sc.predicted;
         ++fooled[set[r].kind].second;
+      } else {
+        missed[set[r].kind].first += !sc.predicted;
+        ++missed[set[r].kind].second;
       }
       calls += sc.calls;
       est.push_back(sc.estimate);
@@ -229,10 +250,16 @@ int CriticEval(int argc, char** argv) {
       std::printf("  %s %d/%d", kind.c_str(), counts.first, counts.second);
       false_positives[kind] = {{"called_success", counts.first}, {"rollouts", counts.second}};
     }
+    nlohmann::json false_negatives = nlohmann::json::object();
+    for (const auto& [kind, counts] : missed) {
+      if (missed.size() > 1) std::printf("  missed %s %d/%d", kind.c_str(), counts.first, counts.second);
+      false_negatives[kind] = {{"missed", counts.first}, {"rollouts", counts.second}};
+    }
     std::printf("\n");
     out["strategies"].push_back({{"name", strategies[s]}, {"scorer", scorer.empty() ? "critic" : scorer}, {"critic_calls_per_rollout", calls}, {"f1", f1},
                                  {"precision", precision}, {"recall", recall}, {"correlation", corr},
-                                 {"false_positives_by_kind", false_positives}});
+                                 {"false_positives_by_kind", false_positives},
+                                 {"false_negatives_by_kind", false_negatives}});
   }
   if (!json_path.empty()) {
     std::string error;  // a full disk or a lost folder is an error, never a silently empty file

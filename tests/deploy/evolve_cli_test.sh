@@ -89,6 +89,8 @@ for k in ('f1','precision','recall','correlation','critic_calls_per_rollout'): a
   ok "critic-eval of an ensemble" || { bad "critic-eval ensemble"; cat "$tmp/cee.txt"; }
 expect_fail "critic-eval unknown ensemble rule" "unknown ensemble rule 'max' (accepted: min, mean, mean-std)" "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --ensemble max
 expect_fail "critic-eval ensemble of a critic and a policy" "expected a evolve.progress_critic/v1 checkpoint" "$evolve" critic-eval --critic "$tmp/c.ckpt,$tmp/p.ckpt" --suite object
+expect_fail "critic-eval policy successes without a policy" "--policy-successes needs --policy" "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --policy-successes 1
+expect_fail "critic-eval policy successes range" "must be in \[0, 2\]" "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --successes 2 --policy "$tmp/p.ckpt" --policy-successes 3
 expect_fail "critic-eval weak policy is a critic" "expected a evolve.vla_policy/v1 checkpoint" "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --policy "$tmp/c.ckpt"
 expect_fail "critic-eval with a policy checkpoint" "expected a evolve.progress_critic/v1 checkpoint" "$evolve" critic-eval --critic "$tmp/p.ckpt" --suite object
 expect_fail "critic-train bad exclude" "unknown suite" "$evolve" critic-train --data "$tmp/d.hdf5" --exclude-suite moon --out "$tmp/c2.ckpt"
