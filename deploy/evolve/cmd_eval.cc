@@ -80,7 +80,8 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
 // Evaluates the (task, trial) pairs with index % workers == worker; writes one line per
 // trial ("task trial success steps") to `fd`.
 void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSpec& suite, int trials, int worker,
-                   int workers, const std::string& video_dir, int videos_per_task, int execute_steps, int fd) {
+                   int workers, const std::string& video_dir, int videos_per_task, int execute_steps, float temperature,
+                   int fd) {
   for (size_t t = 0; t < suite.tasks.size(); ++t) {
     std::string error;
     auto env = SimEnv::Create(suite.tasks[t], &error, kRenderSize);
@@ -93,7 +94,11 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
       env->Reset(InitSeed(SeedUse::kEval, k));
       RolloutOptions o;
       o.max_steps = suite.tasks[t].max_steps;
-      o.greedy = true;
+      // Argmax actions, or sampled at `temperature` from a seed of the task and the trial
+      // (the same trial samples the same actions every time).
+      o.greedy = temperature == 0;
+      o.temperature = o.greedy ? o.temperature : temperature;
+      o.seed = (static_cast<uint64_t>(t) << 32 | static_cast<uint64_t>(k)) ^ 0x5a3b1e7d;
       o.execute_steps = execute_steps;
       o.record_frames = !video_dir.empty() && k < videos_per_task;
       // Which goal predicates hold after every step: success is all of them; the masks say
@@ -124,7 +129,7 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
 
 int Eval(int argc, char** argv) {
   const std::string prog = "evolve eval";
-  FlagParser flags(prog, "Evaluate a policy on a suite's fixed evaluation init states (argmax actions, suite max steps).");
+  FlagParser flags(prog, "Evaluate a policy on a suite's fixed evaluation init states (argmax actions unless --temperature, suite max steps).");
   flags.Add("policy", "", "policy checkpoint", true);
   flags.Add("suite", "", "suite: spatial, object, goal, long", true);
   flags.Add("trials", "50", "trials per task, [1, 50] (the fixed evaluation init states)");
@@ -133,8 +138,12 @@ int Eval(int argc, char** argv) {
   flags.Add("videos-per-task", "1", "videos per task when --video is given");
   flags.Add("workers", "2", "worker processes, [1, 64]");
   flags.Add("execute", std::to_string(kChunk), "steps of each 8-step chunk executed before planning again, [1, 8]");
+  flags.Add("temperature", "0",
+            "0: argmax actions (how every success rate here is measured); T in (0, 10]: actions sampled at T, as "
+            "test-time training samples them, seeded by task and trial");
   if (!flags.Parse(argc, argv)) return 0;
   const int execute_steps = static_cast<int>(flags.GetInt("execute", 1, kChunk));
+  const double temperature = flags.GetDouble("temperature", 0.0, 10.0);
   const SuiteSpec& suite = SuiteFlag(flags, prog);
   const int trials = static_cast<int>(flags.GetInt("trials", 1, kEvalInitStates));
   const int workers = static_cast<int>(flags.GetInt("workers", 1, 64));
@@ -161,7 +170,8 @@ int Eval(int argc, char** argv) {
       close(fds[0]);
       int status = 0;
       try {
-        EvaluateShard(policy, ckpt.params, suite, trials, w, workers, video_dir, videos_per_task, execute_steps, fds[1]);
+        EvaluateShard(policy, ckpt.params, suite, trials, w, workers, video_dir, videos_per_task, execute_steps,
+                      static_cast<float>(temperature), fds[1]);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
         status = 1;
@@ -203,6 +213,7 @@ int Eval(int argc, char** argv) {
   }
   nlohmann::json out = {{"suite", suite.name}, {"trials_per_task", trials}, {"policy", flags.Get("policy")},
                         {"execute_steps", execute_steps}};
+  if (temperature > 0) out["temperature"] = temperature;  // absent: argmax, as every earlier file
   out["tasks"] = nlohmann::json::array();
   std::printf("\n%s: success per task (%d trials each, evaluation init states 0..%d)\n", suite.name.c_str(), trials, trials - 1);
   std::sort(results.begin(), results.end(),

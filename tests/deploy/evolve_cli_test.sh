@@ -60,6 +60,13 @@ expect_fail "sft bad depth" "must be in \[1, 4\]" "$evolve" sft --data "$tmp/d.h
 expect_fail "sft missing data" "cannot open" "$evolve" sft --data "$tmp/none.hdf5" --out "$tmp/q.ckpt"
 expect_fail "sft wrong extension" "must end with .ckpt" "$evolve" sft --data "$tmp/d.hdf5" --out "$tmp/q.pt"
 head -c 200 "$tmp/p.ckpt" > "$tmp/trunc.ckpt"
+# Sampled evaluation: seeded by task and trial (the same frames twice), other frames than argmax's.
+for k in 1 2; do "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --temperature 1 --json "$tmp/es$k.json" --video "$tmp/vs$k" > "$tmp/evals.txt" 2>&1 || bad "eval --temperature"; done
+python3 -c "import json; d=json.load(open('$tmp/es1.json')); assert d['temperature']==1.0; assert 'temperature' not in json.load(open('$tmp/e.json'))" && \
+  cmp -s "$tmp/vs1/$(ls "$tmp/vs1" | grep png | head -1)" "$tmp/vs2/$(ls "$tmp/vs2" | grep png | head -1)" && \
+  ! cmp -s "$tmp/vs1/$(ls "$tmp/vs1" | grep png | head -1)" "$tmp/vid/$(ls "$tmp/vid" | grep png | head -1)" && \
+  ok "eval --temperature samples, the same actions each time" || { bad "eval --temperature"; cat "$tmp/evals.txt"; }
+expect_fail "eval temperature range" "must be in \[0, 10\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --temperature 11
 expect_fail "eval truncated policy" "truncated" "$evolve" eval --policy "$tmp/trunc.ckpt" --suite object --trials 1
 expect_fail "eval foreign policy" "bad magic" "$evolve" eval --policy "$tmp/d.hdf5" --suite object --trials 1
 expect_fail "eval execute range" "must be in \[1, 8\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --execute 9
