@@ -31,6 +31,10 @@ std::vector<LabelledRollout> BuildPolicyCriticRollouts(const SuiteSpec& suite, c
   if (!(o.temperature > 0)) {
     throw std::invalid_argument("policy critic rollouts: temperature must be > 0, got " + std::to_string(o.temperature));
   }
+  if (o.success_hold < 0 || o.success_hold > 64) {
+    throw std::invalid_argument("policy critic rollouts: success_hold must be in [0, 64], got " +
+                                std::to_string(o.success_hold));
+  }
   if (!o.policy || !o.params) throw std::invalid_argument("policy critic rollouts: no policy or no parameters given");
   std::vector<LabelledRollout> out;
   const int tasks = static_cast<int>(suite.tasks.size()), total = o.per_task * tasks;
@@ -67,6 +71,18 @@ std::vector<LabelledRollout> BuildPolicyCriticRollouts(const SuiteSpec& suite, c
       ro.temperature = o.temperature;
       ro.seed = init ^ 0x5eed;
       rollout.Run(o.params, ro, record);
+      if (success && o.success_hold > 0) {
+        // Finished: the gripper open and still, as the experts' successes are held.
+        Action hold{};
+        hold[6] = -1;
+        for (int k = 1; k <= o.success_hold; ++k) {
+          if (env.Step(hold) == StepStatus::kUnstable) break;
+          if (k % o.stride == 0 || k == o.success_hold) {
+            recorder.Record(env);
+            fraction.push_back(TaskSucceeded(env) ? 1.0f : static_cast<float>(GoalProgress(env)));
+          }
+        }
+      }
       if (fraction.size() < 2) continue;  // unstable at once: nothing to learn from
       r.kind = success ? "policy-success" : "policy-failure";
       r.progress = PredicateProgressLabels(fraction);

@@ -28,6 +28,11 @@ struct PolicyCriticRolloutOptions {
   uint64_t seed = 0;               ///< selects the init states and the sampling, [0, 4)
   float temperature = 1.0f;        ///< as a test-time rollout samples (TttConfig::temperature)
   int stride = 4;                  ///< every stride-th frame is kept (and the last), [1, 64]
+  /// After a success: this many steps with the gripper open and still, every stride-th
+  /// frame kept at full progress, [0, 64]. The experts' successes in the critic's data are
+  /// held 32 steps; without a hold a policy success ends on its one finished frame, and a
+  /// critic trained on it learns that the policy's own rollouts never look finished.
+  int success_hold = 0;
   /// The policy and its parameters (not owned; they outlive the call).
   const VlaPolicy* policy = nullptr;
   const float* params = nullptr;

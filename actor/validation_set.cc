@@ -18,7 +18,7 @@ constexpr int kRenderSize = 128;
 
 enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
 
-// A finished task stays finished: keep observing the still scene (gripper closed) for 32
+// A finished task stays finished: keep observing the still scene (gripper open) for 32
 // more steps, two more checks, as a deployed rollout would until its estimate stops it.
 void HoldStill(SimEnv& env, FrameRecorder& recorder) {
   Action hold{};

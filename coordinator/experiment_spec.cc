@@ -157,9 +157,9 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
   if (!j.is_object()) return fail("", "expected an object");
   static const std::set<std::string> known = {"name", "title", "cells", "seeds", "paper", "critic_eval", "record_per_task",
                                               "sft_steps", "critic_steps", "critic_failures_per_task", "critic_members",
-                                              "critic_policy_rollouts", "critic_failure_fraction", "trials", "actors", "critics", "ttt"};
+                                              "critic_policy_rollouts", "critic_policy_success_hold", "critic_failure_fraction", "trials", "actors", "critics", "ttt"};
   for (auto it = j.begin(); it != j.end(); ++it)
-    if (!known.count(it.key())) return fail(it.key(), "unknown key; accepted: name, title, cells, seeds, paper, critic_eval, record_per_task, sft_steps, critic_steps, critic_failures_per_task, critic_members, critic_policy_rollouts, critic_failure_fraction, trials, actors, critics, ttt");
+    if (!known.count(it.key())) return fail(it.key(), "unknown key; accepted: name, title, cells, seeds, paper, critic_eval, record_per_task, sft_steps, critic_steps, critic_failures_per_task, critic_members, critic_policy_rollouts, critic_policy_success_hold, critic_failure_fraction, trials, actors, critics, ttt");
   ExperimentSpec s;
   try {
     if (!j.contains("name") || !j["name"].is_string() || j["name"].get<std::string>().empty())
@@ -180,8 +180,11 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
         !int_key("critic_failures_per_task", -1, 1000, &s.critic_failures_per_task) ||
         !int_key("critic_members", 1, 4, &s.critic_members) ||
         !int_key("critic_policy_rollouts", 0, 1000, &s.critic_policy_rollouts) ||
+        !int_key("critic_policy_success_hold", 0, 64, &s.critic_policy_success_hold) ||
         !int_key("trials", 1, 50, &s.trials) || !int_key("actors", 1, 64, &s.actors) || !int_key("critics", 1, 16, &s.critics))
       return false;
+    if (s.critic_policy_success_hold > 0 && s.critic_policy_rollouts == 0)
+      return fail("critic_policy_success_hold", "holds the policy's successful rollouts, so critic_policy_rollouts > 0 is required, got 0");
     if (j.contains("critic_failure_fraction")) {
       const auto& f = j["critic_failure_fraction"];
       if (!f.is_number() || f.get<double>() < 0 || f.get<double>() > 0.9)

@@ -39,9 +39,12 @@ int CriticTrain(int argc, char** argv) {
   flags.Add("policy-rollouts-per-task", "16", "with --policy: rollouts per task, [1, 1000]");
   flags.Add("policy-temperature", "1.0", "with --policy: sampling temperature (TTT's default), (0, 10]");
   flags.Add("policy-stride", "4", "with --policy: every n-th frame of a rollout is kept, [1, 64]");
+  flags.Add("policy-success-hold", "0",
+            "with --policy: steps a successful rollout is held still after it finishes, labelled finished (the "
+            "experts' successes are held 32), [0, 64]");
   AddTrainingFlags(&flags, "4000");
   if (!flags.Parse(argc, argv)) return 0;
-  for (const char* f : {"policy-rollouts-per-task", "policy-temperature", "policy-stride"})
+  for (const char* f : {"policy-rollouts-per-task", "policy-temperature", "policy-stride", "policy-success-hold"})
     if (flags.Get("policy").empty() && flags.Has(f))
       throw UsageError(prog + ": --" + f + " needs --policy (the policy to roll out)");
   const std::string out = flags.Get("out");
@@ -93,6 +96,7 @@ int CriticTrain(int argc, char** argv) {
                       .seed = failure_seed,
                       .temperature = static_cast<float>(flags.GetDouble("policy-temperature", 1e-3, 10.0)),
                       .stride = static_cast<int>(flags.GetInt("policy-stride", 1, 64)),
+                      .success_hold = static_cast<int>(flags.GetInt("policy-success-hold", 0, 64)),
                       .policy = weak.policy.get(),
                       .params = weak.checkpoint.params.data()};
   }
@@ -154,6 +158,7 @@ int CriticTrain(int argc, char** argv) {
   if (!policy_path.empty()) {
     meta["policy"] = policy_path;
     meta["policy_rollouts"] = policy_rollouts;
+    if (policy_options.success_hold > 0) meta["policy_success_hold"] = policy_options.success_hold;
   }
   std::string error;
   if (!nn::SaveCheckpoint(out, {critic.architecture(), params, {}, meta.dump()}, &error)) throw std::runtime_error(error);

@@ -180,6 +180,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     // A critic that saw the cell's own SFT policy is the cell's policy's, and named after it.
     std::string base = sh + "/critic_" + c.critic_suite + "_" + std::to_string(spec_.RecordPerTask(c));
     if (spec_.critic_policy_rollouts > 0) base += "_pol" + std::to_string(spec_.critic_policy_rollouts) + "_" + tag;
+    if (spec_.critic_policy_success_hold > 0) base += "_hold" + std::to_string(spec_.critic_policy_success_hold);
     if (!failure_fraction.empty()) base += "_ff" + failure_fraction;
     critic = base + ".ckpt";
     // Member k (0: the one every such cell shares): the same data and steps, seed k.
@@ -191,6 +192,8 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
         a.insert(a.end(), {"--failures-per-task", std::to_string(spec_.critic_failures_per_task)});
       if (spec_.critic_policy_rollouts > 0)
         a.insert(a.end(), {"--policy", policy, "--policy-rollouts-per-task", std::to_string(spec_.critic_policy_rollouts)});
+      if (spec_.critic_policy_success_hold > 0)
+        a.insert(a.end(), {"--policy-success-hold", std::to_string(spec_.critic_policy_success_hold)});
       if (!failure_fraction.empty()) a.insert(a.end(), {"--failure-fraction", failure_fraction});
       return a;
     };

@@ -75,12 +75,39 @@ TEST_F(PolicyCriticRolloutsTest, TheSameSeedMakesTheSameRolloutsAndAnotherOtherO
   EXPECT_NE(c[0].agentview[0], a[0].agentview[0]);
 }
 
+TEST_F(PolicyCriticRolloutsTest, ASuccessIsHeldStillAtFullProgressWhenAsked) {
+  // goal's task 0 with a goal that holds from the start (the bottom drawer closed): the
+  // untrained policy succeeds at its first step.
+  SuiteSpec goal = FindSuite("goal");
+  goal.tasks = {goal.tasks[0]};
+  goal.tasks[0].goal = {{PredicateKind::kClosed, "cabinet_bottom_drawer", ""}};
+  o.per_task = 1;
+  const auto plain = BuildPolicyCriticRollouts(goal, o, {});
+  ASSERT_EQ(plain.size(), 1u);
+  ASSERT_EQ(plain[0].kind, "policy-success");
+  o.success_hold = 32;
+  const auto held = BuildPolicyCriticRollouts(goal, o, {});
+  ASSERT_EQ(held.size(), 1u);
+  ASSERT_EQ(held[0].kind, "policy-success");
+  // The same rollout, then a frame every 4 steps of the hold, each at full progress.
+  ASSERT_EQ(held[0].frames(), plain[0].frames() + 32 / 4);
+  EXPECT_EQ(held[0].agentview[plain[0].frames() - 1], plain[0].agentview.back());
+  for (int t = plain[0].frames(); t < held[0].frames(); ++t) EXPECT_EQ(held[0].progress[t], 1.0f) << "hold frame " << t;
+  // A failure is not held: object's task 0 runs to the horizon either way.
+  const auto failure = BuildPolicyCriticRollouts(suite, o, {});
+  ASSERT_EQ(failure.size(), 1u);
+  ASSERT_EQ(failure[0].kind, "policy-failure");
+  const int max_steps = suite.tasks[0].max_steps;
+  EXPECT_EQ(failure[0].frames(), max_steps / 4 + 1 + (max_steps % 4 != 0));
+}
+
 TEST_F(PolicyCriticRolloutsTest, BadOptionsAreRefusedWithTheirValues) {
   const std::pair<PolicyCriticRolloutOptions, const char*> bad[] = {
       {{.per_task = -1, .policy = &policy, .params = p.data()}, "per_task must be in [0, 1000], got -1"},
       {{.seed = 4, .policy = &policy, .params = p.data()}, "seed must be in [0, 4), got 4"},
       {{.stride = 0, .policy = &policy, .params = p.data()}, "stride must be in [1, 64], got 0"},
       {{.temperature = 0, .policy = &policy, .params = p.data()}, "temperature must be > 0"},
+      {{.success_hold = 65, .policy = &policy, .params = p.data()}, "success_hold must be in [0, 64], got 65"},
       {{.policy = nullptr}, "no policy or no parameters"}};
   for (const auto& [options, want] : bad) {
     try {

@@ -61,6 +61,11 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
       "pol.json", &e, &error)) << error;
   EXPECT_EQ(e.critic_policy_rollouts, 16);
   EXPECT_DOUBLE_EQ(e.critic_failure_fraction, 0.4);
+  EXPECT_EQ(e.critic_policy_success_hold, 0);
+  ASSERT_TRUE(ParseExperimentSpec(
+      R"({"name": "hold", "critic_policy_rollouts": 16, "critic_policy_success_hold": 32, "cells": [{"suite": "long"}]})",
+      "hold.json", &e, &error)) << error;
+  EXPECT_EQ(e.critic_policy_success_hold, 32);
   const std::pair<const char*, const char*> bad[] = {
       {R"({"cells": [{"suite": "object"}]})", "'name': a non-empty string is required"},
       {R"({"name": "x y", "cells": [{"suite": "object"}]})", "letters, digits"},
@@ -70,6 +75,8 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
       {R"({"name": "x", "iters": 3, "cells": [{"suite": "object"}]})", "'iters': unknown key"},
       {R"({"name": "x", "critic_members": 5, "cells": [{"suite": "object"}]})", "'critic_members': an integer in [1, 4] is required, got 5"},
       {R"({"name": "x", "critic_policy_rollouts": -1, "cells": [{"suite": "object"}]})", "'critic_policy_rollouts': an integer in [0, 1000] is required, got -1"},
+      {R"({"name": "x", "critic_policy_success_hold": 32, "cells": [{"suite": "object"}]})", "'critic_policy_success_hold': holds the policy's successful rollouts, so critic_policy_rollouts > 0 is required"},
+      {R"({"name": "x", "critic_policy_rollouts": 4, "critic_policy_success_hold": 65, "cells": [{"suite": "object"}]})", "'critic_policy_success_hold': an integer in [0, 64] is required, got 65"},
       {R"({"name": "x", "critic_failure_fraction": 0.95, "cells": [{"suite": "object"}]})", "'critic_failure_fraction': a number in [0, 0.9] is required, got 0.95"},
       {R"({"name": "x", "seeds": "a", "cells": [{"suite": "object"}]})", "'seeds': seed list 'a' does not parse"},
       {R"({"name": "x", "cells": [{"suite": "object"}, {"suite": "object"}]})", "appears twice"},

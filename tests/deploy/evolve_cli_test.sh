@@ -79,6 +79,8 @@ expect_fail "eval trials range" "must be in \[1, 50\]" "$evolve" eval --policy "
   && ok "critic-train with the policy's own rollouts" || { bad "critic-train --policy"; cat "$tmp/ctp.txt"; }
 expect_fail "critic-train policy is a critic" "expected a evolve.vla_policy/v1 checkpoint" "$evolve" critic-train --data "$tmp/d.hdf5" --policy "$tmp/c.ckpt" --out "$tmp/c3.ckpt"
 expect_fail "critic-train policy flag without a policy" "--policy-stride needs --policy" "$evolve" critic-train --data "$tmp/d.hdf5" --policy-stride 2 --out "$tmp/c3.ckpt"
+expect_fail "critic-train success hold without a policy" "--policy-success-hold needs --policy" "$evolve" critic-train --data "$tmp/d.hdf5" --policy-success-hold 32 --out "$tmp/c3.ckpt"
+expect_fail "critic-train success hold range" "must be in \[0, 64\]" "$evolve" critic-train --data "$tmp/d.hdf5" --policy "$tmp/p.ckpt" --policy-success-hold 65 --out "$tmp/c3.ckpt"
 expect_fail "critic-train policy stride" "must be in \[1, 64\]" "$evolve" critic-train --data "$tmp/d.hdf5" --policy "$tmp/p.ckpt" --policy-stride 0 --out "$tmp/c3.ckpt"
 "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --successes 2 --failures 2 --json "$tmp/ce.json" --plot "$tmp/ce.png" > "$tmp/ce.txt" 2>&1 && \
   python3 -c "import json; d=json.load(open('$tmp/ce.json')); n=[s['name'] for s in d['strategies']]; assert n==['interval','vanilla','uniform-4','uniform-8'], n; assert all(0<=s['f1']<=1 and s['critic_calls_per_rollout']>0 for s in d['strategies'])" && \
