@@ -199,10 +199,10 @@ int CriticEval(int argc, char** argv) {
   bar.Finish();
   nlohmann::json out = {{"suite", suite.name}, {"successes", vo.successes}, {"failures", vo.failures},
                         {"tau", options[0].tau}, {"critic", flags.Get("critic")}};
-  std::map<std::string, int> success_kinds;  // where the successes came from
-  for (const ValidationRollout& ro : set)
-    if (ro.success) ++success_kinds[ro.kind];
   if (vo.policy_successes > 0) {
+    std::map<std::string, int> success_kinds;  // where the successes came from
+    for (const ValidationRollout& ro : set)
+      if (ro.success) ++success_kinds[ro.kind];
     out["policy_successes_asked"] = vo.policy_successes;
     out["successes_by_kind"] = success_kinds;
     std::printf("\nsuccesses by kind:");
