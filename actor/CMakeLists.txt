@@ -9,8 +9,9 @@ target_link_libraries(evolve_rollout PUBLIC evolve_policy evolve_sim evolve_prog
 
 # The critic's validation set: expert, perturbed-expert and weak-policy rollouts labelled
 # by the oracle (offline only); and the critic's training failures (perturbed experts with
-# per-frame progress labels, from their own init states).
-add_library(evolve_validation validation_set.cc critic_failures.cc policy_critic_rollouts.cc)
+# per-frame progress labels, from their own init states); and recovery demonstrations (the
+# expert taking over from where the policy left a scene).
+add_library(evolve_validation validation_set.cc critic_failures.cc policy_critic_rollouts.cc takeover_recorder.cc)
 target_include_directories(evolve_validation PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_validation PUBLIC evolve_rollout)
 

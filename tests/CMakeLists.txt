@@ -45,7 +45,8 @@ target_link_libraries(policy_test PRIVATE evolve_sft)
 evolve_test(rollout_test actor/policy_rollout_test.cc actor/rollout_replay_test.cc actor/rollout_audit_test.cc)
 target_link_libraries(rollout_test PRIVATE evolve_rollout)
 
-evolve_test(critic_failures_test actor/critic_failures_test.cc actor/policy_critic_rollouts_test.cc actor/validation_set_test.cc)
+evolve_test(critic_failures_test actor/critic_failures_test.cc actor/policy_critic_rollouts_test.cc actor/validation_set_test.cc
+  actor/takeover_recorder_test.cc)
 target_link_libraries(critic_failures_test PRIVATE evolve_validation)
 
 evolve_test(progress_test critic/progress_estimator_test.cc critic/detection_metrics_test.cc critic/critic_ensemble_test.cc critic/predicate_progress_test.cc)

@@ -4,22 +4,29 @@
 
 namespace evolve {
 
+void StartDemo(const TaskSpec& task, uint64_t init_seed, int image_size, Demo* demo) {
+  *demo = Demo();
+  demo->task_index = task.index;
+  demo->task_name = task.name;
+  demo->instruction = task.instruction;
+  demo->init_seed = init_seed;
+  demo->image_size = image_size;
+}
+
 EpisodeOutcome RecordExpertEpisode(SimEnv& env, SceneRenderer* renderer, uint64_t init_seed,
                                    uint64_t expert_seed, Demo* demo, const ScriptedExpert::Options& options) {
   env.Reset(init_seed);
-  ScriptedExpert expert(env, expert_seed, options);
   const TaskSpec& task = env.task();
-  if (demo) {
-    *demo = Demo();
-    demo->task_index = task.index;
-    demo->task_name = task.name;
-    demo->instruction = task.instruction;
-    demo->init_seed = init_seed;
-    demo->image_size = renderer ? renderer->size() : 0;
-  }
+  if (demo) StartDemo(task, init_seed, renderer ? renderer->size() : 0, demo);
+  return ContinueExpertEpisode(env, renderer, expert_seed, task.max_steps, demo, options);
+}
+
+EpisodeOutcome ContinueExpertEpisode(SimEnv& env, SceneRenderer* renderer, uint64_t expert_seed, int max_steps,
+                                     Demo* demo, const ScriptedExpert::Options& options) {
+  ScriptedExpert expert(env, expert_seed, options);
   EpisodeOutcome out;
   const size_t frame = renderer ? static_cast<size_t>(renderer->size()) * renderer->size() * 3 : 0;
-  for (int t = 0; t < task.max_steps; ++t) {
+  for (int t = 0; t < max_steps; ++t) {
     const Action a = expert.Act();
     if (demo && renderer) {
       const Proprio p = env.GetProprio();

@@ -28,4 +28,13 @@ EpisodeOutcome RecordExpertEpisode(SimEnv& env, SceneRenderer* renderer, uint64_
                                    uint64_t expert_seed, Demo* demo,
                                    const ScriptedExpert::Options& options = ScriptedExpert::Options());
 
+/// Clears `demo` and fills its header: the task, `init_seed` and the image size.
+void StartDemo(const TaskSpec& task, uint64_t init_seed, int image_size, Demo* demo);
+
+/// Runs a new expert seeded with `expert_seed` from the current state of `env` (no reset)
+/// for at most `max_steps` steps, appending its frames to `demo` when `renderer` is given;
+/// the caller fills the demo's header. `steps` counts this call's steps only.
+EpisodeOutcome ContinueExpertEpisode(SimEnv& env, SceneRenderer* renderer, uint64_t expert_seed, int max_steps,
+                                     Demo* demo, const ScriptedExpert::Options& options);
+
 }  // namespace evolve

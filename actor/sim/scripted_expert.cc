@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
+#include "actor/sim/goal_oracle.h"
 #include "actor/sim/mjcf_builder.h"
 
 namespace evolve {
@@ -10,7 +13,24 @@ namespace evolve {
 ScriptedExpert::ScriptedExpert(const SimEnv& env, uint64_t seed) : ScriptedExpert(env, seed, Options()) {}
 
 ScriptedExpert::ScriptedExpert(const SimEnv& env, uint64_t seed, Options options)
-    : env_(env), options_(options), plan_(options_.plan.empty() ? env.task().plan : options_.plan), rng_(seed) {}
+    : env_(env), options_(options), plan_(options_.plan.empty() ? env.task().plan : options_.plan), rng_(seed) {
+  if (options_.retries < 0) throw std::invalid_argument("ScriptedExpert: retries " + std::to_string(options_.retries) + " < 0");
+  if (options_.retries > 0 && (!options_.plan.empty() || env.task().goal.size() != plan_.size())) {
+    throw std::invalid_argument("ScriptedExpert: retries need the task's own plan with one goal predicate per skill; task " +
+                                env.task().name + " has " + std::to_string(plan_.size()) + " skills and " +
+                                std::to_string(env.task().goal.size()) + " predicates" +
+                                (options_.plan.empty() ? "" : ", and a replaced plan was given"));
+  }
+}
+
+size_t ScriptedExpert::NextSkill(size_t finished) const {
+  if (options_.retries == 0) return finished + 1;
+  if (skill_runs_ >= static_cast<int>(plan_.size()) + options_.retries) return plan_.size();
+  const auto& goal = env_.task().goal;
+  for (size_t i = 0; i < goal.size(); ++i)
+    if (!PredicateHolds(goal[i], env_)) return i;
+  return plan_.size();
+}
 
 ScriptedExpert::Vec3 ScriptedExpert::Ee() const { return env_.GetProprio().ee_pos; }
 
@@ -159,15 +179,22 @@ void ScriptedExpert::PlanSkill() {
 
 Action ScriptedExpert::Act() {
   Action a{};
+  if (!started_) {
+    started_ = true;
+    if (options_.retries > 0) skill_ = NextSkill(0);
+  }
   for (int guard = 0; guard < 64; ++guard) {
     if (done()) {
       a[6] = -1;
       command_ = a;
       return a;
     }
-    if (phases_.empty()) PlanSkill();
+    if (phases_.empty()) {
+      PlanSkill();
+      ++skill_runs_;
+    }
     if (phase_ >= phases_.size()) {
-      ++skill_;
+      skill_ = NextSkill(skill_);
       phases_.clear();
       continue;
     }

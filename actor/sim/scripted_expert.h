@@ -5,7 +5,10 @@
 /// stove, push) as a sequence of waypoint phases; each phase fixes its target from the state
 /// when it starts, and a proportional controller turns the remaining error into the
 /// 7-number action. Gaussian action noise and per-waypoint offsets make demonstrations
-/// differ. Reads the SimEnv it was given (which must outlive it); one thread.
+/// differ. With `retries` > 0 it closes the loop over its skills: it runs the first skill
+/// of the plan whose goal predicate does not hold, so it skips what is already done (taking
+/// over from another controller) and tries a missed grasp or placement again. Reads the
+/// SimEnv it was given (which must outlive it); one thread.
 
 #include <array>
 #include <cstdint>
@@ -25,6 +28,11 @@ class ScriptedExpert {
     double waypoint_noise = 0.003; ///< std of per-waypoint target offsets, metres
     /// Replaces the task's plan when not empty (perturbed experts for validation sets).
     std::vector<Skill> plan;
+    /// 0: run the plan's skills once each, in order. N > 0: after every skill (and before
+    /// the first) pick the first skill whose goal predicate (the task's goal[i] for plan[i])
+    /// does not hold, done when all hold, giving up after N skill runs beyond the plan's
+    /// length. Needs the task's own plan with one goal predicate per skill.
+    int retries = 0;
   };
 
   ScriptedExpert(const SimEnv& env, uint64_t seed);
@@ -40,6 +48,8 @@ class ScriptedExpert {
   bool done() const { return skill_ >= plan_.size(); }
   /// Index into the plan of the skill behind the last Act() (the plan's size once done()).
   size_t skill_index() const { return skill_; }
+  /// Skills started so far (more than the plan's length only when a skill was retried).
+  int skill_runs() const { return skill_runs_; }
   /// Name of the current phase, for debugging ("pick_place:descend").
   std::string phase_name() const;
 
@@ -54,6 +64,9 @@ class ScriptedExpert {
     int max_steps = 60;             // the phase ends after this many steps regardless
   };
   void PlanSkill();
+  // The skill to run next: the next in order, or with retries the first whose predicate
+  // does not hold (the plan's size when none is left).
+  size_t NextSkill(size_t finished) const;
   void PlanPickPlace(const struct Skill& s);
   void PlanDrawer(const struct Skill& s, bool open);
   void PlanTurnOn(const struct Skill& s);
@@ -66,6 +79,8 @@ class ScriptedExpert {
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
   size_t skill_ = 0;
+  int skill_runs_ = 0;
+  bool started_ = false;
   std::vector<Phase> phases_;
   size_t phase_ = 0;
   bool phase_started_ = false;

@@ -2,7 +2,10 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include <random>
+
 #include "actor/sim/expert_recorder.h"
+#include "actor/takeover_recorder.h"
 #include "actor/sim/init_states.h"
 #include "actor/sim/suites.h"
 #include "deploy/cli/progress_bar.h"
@@ -16,6 +19,9 @@ namespace {
 // range, task t the block of 1000 from K * 10000 + t * 1000.
 constexpr int kMaxSeedFlag = 99;
 constexpr int kPerTaskBlock = 1000;
+// --takeover auto leaves the expert this many steps (a long task's demonstration is
+// about 100).
+constexpr int kAutoExpertSteps = 150;
 }  // namespace
 
 int Demos(int argc, char** argv) {
@@ -29,6 +35,16 @@ int Demos(int argc, char** argv) {
   flags.Add("action-noise", DefaultText(ScriptedExpert::Options().action_noise),
             "std of the Gaussian noise on each executed position action, [0, 1] (the labels in expert_actions "
             "are the commands before it)");
+  flags.Add("retries", "auto",
+            "skill runs the expert may add to retry a sub-goal whose predicate does not hold, [0, 8], or auto "
+            "(2 with --policy, else 0: the expert runs its plan once)");
+  flags.Add("policy", "",
+            "recovery demonstrations: this policy checkpoint runs first and the expert takes over from where it "
+            "left the scene (only the expert's part is recorded; attempts the policy finishes are skipped)");
+  flags.Add("takeover", "auto", "with --policy: the policy's steps before the takeover, drawn uniformly per attempt "
+            "from A:B (0 <= A <= B < the shortest task's max steps), or auto (0 to the task's max steps less "
+            "150, which leaves the expert time to finish)");
+  flags.Add("policy-temperature", "0", "with --policy: 0 for argmax actions, T in (0, 10] to sample at T");
   flags.Add("out", "", "output HDF5 file", true);
   if (!flags.Parse(argc, argv)) return 0;
   const SuiteSpec& suite = SuiteFlag(flags, prog);
@@ -38,9 +54,34 @@ int Demos(int argc, char** argv) {
   const std::vector<int> tasks = TaskList(flags.Get("tasks"), suite, prog);
   ScriptedExpert::Options expert_options;
   expert_options.action_noise = flags.GetDouble("action-noise", 0.0, 1.0);
+  const std::string policy_path = flags.Get("policy");
+  const bool takeover = !policy_path.empty();
+  expert_options.retries = flags.Get("retries") == "auto" ? (takeover ? 2 : 0)
+                                                          : static_cast<int>(flags.GetInt("retries", 0, 8));
+  int takeover_min = 0, takeover_max = -1;  // -1: auto, per task
+  float policy_temperature = 0.0f;
+  LoadedPolicy loaded;
+  if (takeover) {
+    const std::string range = flags.Get("takeover");
+    char tail = 0;
+    int min_steps = suite.max_steps;
+    for (int t : tasks) min_steps = std::min(min_steps, suite.tasks[t].max_steps);
+    if (range != "auto" &&
+        (std::sscanf(range.c_str(), "%d:%d%c", &takeover_min, &takeover_max, &tail) != 2 || takeover_min < 0 ||
+         takeover_max < takeover_min || takeover_max >= min_steps)) {
+      throw UsageError(prog + ": --takeover '" + range + "' is not A:B with 0 <= A <= B < " +
+                       std::to_string(min_steps) + " (the shortest task's max steps)");
+    }
+    if (expert_options.retries == 0) {
+      throw UsageError(prog + ": --policy needs --retries >= 1 (the expert must skip the sub-goals the policy finished)");
+    }
+    policy_temperature = static_cast<float>(flags.GetDouble("policy-temperature", 0.0, 10.0));
+    loaded = LoadPolicyFlag(policy_path, prog, "policy");
+  }
   const std::string out = flags.Get("out");
   CheckOutputPath(out, ".hdf5", prog);
-  const int max_attempts = 3 * per_task + 10;
+  // A policy that often finishes before its takeover leaves attempts without a demonstration.
+  const int max_attempts = (takeover ? 8 : 3) * per_task + 10;
 
   nlohmann::json problem = {{"suite", suite.name}, {"domain_name", "evolve_tabletop"}};
   problem["tasks"] = nlohmann::json::array();
@@ -51,11 +92,21 @@ int Demos(int argc, char** argv) {
   nlohmann::json env_args = {{"control_hz", 20}, {"image_size", size}, {"cameras", {"agentview", "eye_in_hand"}},
                              {"action", "delta ee position (3), delta rotation (3), gripper (1), each in [-1, 1]"},
                              {"seed_block", seed}, {"expert_action_noise", expert_options.action_noise}};
+  if (expert_options.retries > 0) env_args["expert_retries"] = expert_options.retries;
+  if (takeover) {
+    env_args["takeover_policy"] = policy_path;
+    if (takeover_max < 0) {
+      env_args["takeover_steps"] = "0 to max steps - 150";
+    } else {
+      env_args["takeover_steps"] = {takeover_min, takeover_max};
+    }
+    env_args["takeover_policy_temperature"] = policy_temperature;
+  }
   std::string error;
   auto writer = DemoWriter::Create(out, problem.dump(), env_args.dump(), &error);
   if (!writer) throw std::runtime_error(error);
 
-  struct Row { int task, ok, attempts, unstable; };
+  struct Row { int task, ok, attempts, unstable, policy_finished; };
   std::vector<Row> rows;
   ProgressBar bar("demos " + suite.name, static_cast<long>(per_task * tasks.size()));
   for (int t : tasks) {
@@ -63,13 +114,33 @@ int Demos(int argc, char** argv) {
     if (!env) throw std::runtime_error(error);
     auto renderer = SceneRenderer::Create(env->model(), size, &error);
     if (!renderer) throw std::runtime_error(error);
-    Row row{t, 0, 0, 0};
+    std::unique_ptr<PolicyRollout> rollout;
+    if (takeover) rollout = std::make_unique<PolicyRollout>(*loaded.policy, *env, *renderer);
+    Row row{t, 0, 0, 0, 0};
     Demo demo;
     while (row.ok < per_task && row.attempts < max_attempts) {
       const uint64_t init = InitSeed(SeedUse::kDemo, static_cast<uint64_t>(seed) * 10 * kPerTaskBlock +
                                                          static_cast<uint64_t>(t) * kPerTaskBlock + row.attempts);
-      const EpisodeOutcome o = RecordExpertEpisode(*env, renderer.get(), init, init ^ 0x5eedULL, &demo, expert_options);
-      ++row.attempts;
+      EpisodeOutcome o;
+      if (takeover) {
+        // The takeover step and the policy's samples are fixed by the init state.
+        std::mt19937_64 rng(init ^ 0x7a6e0e5ULL);
+        TakeoverOptions to;
+        const int last = takeover_max >= 0 ? takeover_max : std::max(0, suite.tasks[t].max_steps - kAutoExpertSteps);
+        to.takeover_step = std::uniform_int_distribution<int>(takeover_min, last)(rng);
+        to.temperature = policy_temperature;
+        to.policy_seed = rng();
+        to.expert = expert_options;
+        const TakeoverOutcome r = RecordTakeoverEpisode(*env, *renderer, *rollout, loaded.checkpoint.params.data(),
+                                                        init, init ^ 0x5eedULL, to, &demo);
+        ++row.attempts;
+        row.policy_finished += r.policy_finished;
+        if (r.policy_finished) continue;
+        o = r.expert;
+      } else {
+        o = RecordExpertEpisode(*env, renderer.get(), init, init ^ 0x5eedULL, &demo, expert_options);
+        ++row.attempts;
+      }
       row.unstable += o.unstable;
       if (!o.success) continue;
       writer->Write(demo);
@@ -81,18 +152,23 @@ int Demos(int argc, char** argv) {
   bar.Finish();
   if (!writer->Close(&error)) throw std::runtime_error(error);
 
-  std::printf("\nexpert success per task (%s):\n  task  success  attempts  unstable  instruction\n", suite.name.c_str());
-  int total_ok = 0, total_attempts = 0;
+  // With --policy, "success" is the expert's over the attempts it took over (the policy
+  // finished the others itself).
+  std::printf("\nexpert success per task (%s%s):\n  task  success  attempts  unstable%s  instruction\n",
+              suite.name.c_str(), takeover ? ", after the policy's takeover" : "", takeover ? "  policy done" : "");
+  int total_ok = 0, total_taken = 0;
   bool short_of_target = false;
   for (const Row& r : rows) {
-    std::printf("  %4d  %6.1f%%  %8d  %8d  %s\n", r.task, 100.0 * r.ok / r.attempts, r.attempts, r.unstable,
-                suite.tasks[r.task].instruction.c_str());
+    const int taken = r.attempts - r.policy_finished;
+    std::printf("  %4d  %6.1f%%  %8d  %8d", r.task, taken > 0 ? 100.0 * r.ok / taken : 0.0, r.attempts, r.unstable);
+    if (takeover) std::printf("  %11d", r.policy_finished);
+    std::printf("  %s\n", suite.tasks[r.task].instruction.c_str());
     total_ok += r.ok;
-    total_attempts += r.attempts;
+    total_taken += taken;
     short_of_target |= r.ok < per_task;
   }
-  std::printf("  all   %6.1f%%  %8d\nwrote %d demonstrations to %s\n", 100.0 * total_ok / total_attempts,
-              total_attempts, writer->count(), out.c_str());
+  std::printf("  all   %6.1f%%  %8d\nwrote %d demonstrations to %s\n", total_taken > 0 ? 100.0 * total_ok / total_taken : 0.0,
+              total_taken, writer->count(), out.c_str());
   if (short_of_target) {
     std::fprintf(stderr, "evolve demos: warning: some tasks got fewer than %d demonstrations in %d attempts\n",
                  per_task, max_attempts);

@@ -59,6 +59,13 @@ expect_fail "sft bad depth" "must be in \[1, 4\]" "$evolve" sft --data "$tmp/d.h
 [ "$(ls "$tmp/vid"/*.mp4 2>/dev/null | wc -l)" -eq 10 ] && [ "$(ls "$tmp/vid"/*.png 2>/dev/null | wc -l)" -eq 10 ] && python3 -c "import glob; assert all(open(f,'rb').read(8)==b'\x89PNG\r\n\x1a\n' for f in glob.glob('$tmp/vid/*.png'))" && ok "eval videos and contact sheets" || bad "eval videos"
 expect_fail "sft missing data" "cannot open" "$evolve" sft --data "$tmp/none.hdf5" --out "$tmp/q.ckpt"
 expect_fail "sft wrong extension" "must end with .ckpt" "$evolve" sft --data "$tmp/d.hdf5" --out "$tmp/q.pt"
+# Recovery demonstrations: the policy runs first, the retrying expert takes over.
+"$evolve" demos --suite object --tasks 1 --per-task 2 --size 64 --policy "$tmp/p.ckpt" --takeover 20:40 --out "$tmp/r.hdf5" > "$tmp/rdemos.txt" 2>&1 && \
+  grep -q "wrote 2 demonstrations" "$tmp/rdemos.txt" && grep -q "after the policy's takeover" "$tmp/rdemos.txt" && \
+  "$evolve" sft --data "$tmp/d.hdf5,$tmp/r.hdf5" --steps 2 --batch 4 --out "$tmp/pr.ckpt" > /dev/null 2>&1 && \
+  ok "demos --policy (recovery demonstrations), and sft reads them" || { bad "demos --policy"; cat "$tmp/rdemos.txt"; }
+expect_fail "demos bad takeover" "--takeover '40:20' is not A:B with 0 <= A <= B < 280" "$evolve" demos --suite object --policy "$tmp/p.ckpt" --takeover 40:20 --out "$tmp/e.hdf5"
+expect_fail "demos policy without retries" "--policy needs --retries >= 1" "$evolve" demos --suite object --policy "$tmp/p.ckpt" --retries 0 --out "$tmp/e.hdf5"
 head -c 200 "$tmp/p.ckpt" > "$tmp/trunc.ckpt"
 # Sampled evaluation: seeded by task and trial (the same frames twice), other frames than argmax's.
 for k in 1 2; do "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --temperature 1 --json "$tmp/es$k.json" --video "$tmp/vs$k" > "$tmp/evals.txt" 2>&1 || bad "eval --temperature"; done

@@ -2,8 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "actor/sim/expert_recorder.h"
+#include "actor/sim/goal_oracle.h"
 #include "actor/sim/init_states.h"
 #include "actor/sim/scripted_expert.h"
 #include "actor/sim/suites.h"
@@ -80,6 +83,86 @@ TEST(Expert, RecordsItsCommandBesideTheNoisyExecutedAction) {
   ASSERT_GT(unsaturated, 20);
   const double noise_std = std::sqrt(pos_diff / unsaturated);
   EXPECT_NEAR(noise_std, ScriptedExpert::Options().action_noise, 0.02) << "the label is the command before noise";
+}
+
+// Runs a retrying (or not) expert on object's task 0 and puts the object back where it
+// started as soon as its placement succeeds: the placement is undone.
+struct UndoneRun {
+  bool success = false;
+  int skill_runs = 0;
+  bool undone = false;
+};
+UndoneRun RunWithPlacementUndone(int retries) {
+  auto env = testing::MakeEnv("object", 0);
+  UndoneRun out;
+  if (!env) return out;
+  env->Reset(InitSeed(SeedUse::kDemo, 501));
+  const std::string obj = env->task().plan[0].object;
+  const auto start = env->BodyPos(obj);
+  ScriptedExpert::Options o;
+  o.retries = retries;
+  ScriptedExpert expert(*env, 3, o);
+  for (int t = 0; t < env->task().max_steps && !out.success; ++t) {
+    env->Step(expert.Act());
+    if (!out.undone && TaskSucceeded(*env)) {
+      env->SetObjectPosition(obj, start);
+      out.undone = true;
+      continue;
+    }
+    out.success = out.undone && TaskSucceeded(*env);
+  }
+  out.skill_runs = expert.skill_runs();
+  return out;
+}
+
+TEST(Expert, RetriesASubGoalThatWasUndone) {
+  const UndoneRun retrying = RunWithPlacementUndone(1);
+  ASSERT_TRUE(retrying.undone);
+  EXPECT_TRUE(retrying.success);
+  EXPECT_EQ(retrying.skill_runs, 2) << "the pick-place ran again";
+  const UndoneRun once = RunWithPlacementUndone(0);
+  ASSERT_TRUE(once.undone);
+  EXPECT_FALSE(once.success) << "without retries the expert stops after its plan";
+  EXPECT_EQ(once.skill_runs, 1);
+}
+
+TEST(Expert, SkipsASubGoalThatAlreadyHolds) {
+  // long's task 4: the white mug is put on the left plate before the expert starts.
+  auto env = testing::MakeEnv("long", 4);
+  ASSERT_NE(env, nullptr);
+  env->Reset(InitSeed(SeedUse::kDemo, 502));
+  const auto plate = env->BodyPos("left_plate");
+  const auto mug = env->ObjectHalf("white_mug");
+  env->SetObjectPosition("white_mug", {plate[0], plate[1], plate[2] + env->ObjectHalf("left_plate")[2] + mug[2] + 0.002});
+  Action still{};
+  still[6] = -1;
+  for (int t = 0; t < 20; ++t) env->Step(still);
+  ASSERT_TRUE(PredicateHolds(env->task().goal[0], *env));
+  ASSERT_FALSE(PredicateHolds(env->task().goal[1], *env));
+  ScriptedExpert::Options o;
+  o.retries = 1;
+  ScriptedExpert retrying(*env, 4, o);
+  retrying.Act();
+  EXPECT_EQ(retrying.skill_index(), 1u) << "the first sub-goal holds: the expert starts on the second";
+  ScriptedExpert in_order(*env, 4);
+  in_order.Act();
+  EXPECT_EQ(in_order.skill_index(), 0u);
+}
+
+TEST(Expert, RetriesAreRefusedWithoutOnePredicatePerSkill) {
+  auto env = testing::MakeEnv("object", 0);
+  ASSERT_NE(env, nullptr);
+  ScriptedExpert::Options o;
+  o.retries = -1;
+  EXPECT_THROW(ScriptedExpert(*env, 1, o), std::invalid_argument);
+  o.retries = 1;
+  o.plan = env->task().plan;  // a replaced plan, even an equal one, has no predicates of its own
+  try {
+    ScriptedExpert expert(*env, 1, o);
+    FAIL() << "a replaced plan with retries was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("1 skills and 1 predicates"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
