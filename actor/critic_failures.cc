@@ -8,6 +8,7 @@
 
 #include "actor/frame_recorder.h"
 #include "actor/sim/goal_oracle.h"
+#include "actor/sim/hold_still.h"
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/scripted_expert.h"
@@ -43,14 +44,10 @@ bool RunSuccess(SimEnv& env, SceneRenderer& renderer, uint64_t init, int expert_
     r->progress.push_back(done ? 1.0f : static_cast<float>(std::min(0.999, (t + 1) / denom)));
   }
   if (!done) return false;
-  Action hold{};
-  hold[6] = -1;
-  for (int k = 0; k < kHoldSteps; ++k) {
-    if (env.Step(hold) == StepStatus::kUnstable) return false;
+  return HoldStill(env, kHoldSteps, [&](int) {
     recorder.Record(env);
     r->progress.push_back(1.0f);
-  }
-  return true;
+  });
 }
 
 // The unperturbed expert's run from `init`: its length when it succeeds, else 0.

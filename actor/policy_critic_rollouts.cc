@@ -6,6 +6,7 @@
 #include "actor/frame_recorder.h"
 #include "actor/policy_rollout.h"
 #include "actor/sim/goal_oracle.h"
+#include "actor/sim/hold_still.h"
 #include "actor/sim/init_states.h"
 #include "critic/predicate_progress.h"
 
@@ -73,15 +74,12 @@ std::vector<LabelledRollout> BuildPolicyCriticRollouts(const SuiteSpec& suite, c
       rollout.Run(o.params, ro, record);
       if (success && o.success_hold > 0) {
         // Finished: the gripper open and still, as the experts' successes are held.
-        Action hold{};
-        hold[6] = -1;
-        for (int k = 1; k <= o.success_hold; ++k) {
-          if (env.Step(hold) == StepStatus::kUnstable) break;
+        HoldStill(env, o.success_hold, [&](int k) {
           if (k % o.stride == 0 || k == o.success_hold) {
             recorder.Record(env);
             fraction.push_back(TaskSucceeded(env) ? 1.0f : static_cast<float>(GoalProgress(env)));
           }
-        }
+        });
       }
       if (fraction.size() < 2) continue;  // unstable at once: nothing to learn from
       r.kind = success ? "policy-success" : "policy-failure";

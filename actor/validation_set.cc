@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "actor/sim/goal_oracle.h"
+#include "actor/sim/hold_still.h"
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/scripted_expert.h"
@@ -20,18 +21,14 @@ enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
 
 // A finished task stays finished: keep observing the still scene (gripper open) for 32
 // more steps, two more checks, as a deployed rollout would until its estimate stops it.
-void HoldStill(SimEnv& env, FrameRecorder& recorder) {
-  Action hold{};
-  hold[6] = -1;
-  for (int k = 0; k < 32; ++k) {
-    env.Step(hold);
-    recorder.Record(env);
-  }
+void HoldSuccess(SimEnv& env, FrameRecorder& recorder) {
+  HoldStill(env, 32, [&](int) { recorder.Record(env); });
 }
 
-// One rollout of the weak policy, sampled, every frame recorded; the oracle labels it.
+// One rollout of the weak policy, sampled, every frame recorded; the oracle labels it. A
+// success is held only when `hold_success` says it will be kept (a failure turn drops it).
 ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init_seed,
-                                   const ValidationOptions& o) {
+                                   const ValidationOptions& o, bool hold_success) {
   env.Reset(init_seed);
   ValidationRollout r;
   r.task = env.task().index;
@@ -50,7 +47,7 @@ ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_
     recorder.Record(e);
     return r.success = TaskSucceeded(e);
   });
-  if (r.success) HoldStill(env, recorder);
+  if (r.success && hold_success) HoldSuccess(env, recorder);
   r.final_progress = (r.success ? 1.0 : GoalProgress(env));
   return r;
 }
@@ -106,7 +103,7 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
       break;
     }
   }
-  if (r.success) HoldStill(env, recorder);
+  if (r.success) HoldSuccess(env, recorder);
   r.final_progress = (r.success ? 1.0 : GoalProgress(env));
   return r;
 }
@@ -143,7 +140,7 @@ std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const 
     const int want_policy_ok = o.policy_successes / tasks + (t < o.policy_successes % tasks);
     for (int tries = 0; ok < want_policy_ok && tries < o.policy_success_tries * want_policy_ok; ++tries) {
       const uint64_t init = InitSeed(SeedUse::kCritic, o.seed * 100000 + t * 5000 + next_init++);
-      ValidationRollout r = RunPolicyEpisode(*env, *renderer, init, o);
+      ValidationRollout r = RunPolicyEpisode(*env, *renderer, init, o, true);
       if (!r.success) continue;
       ++ok;
       out.push_back(std::move(r));
@@ -156,7 +153,8 @@ std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const 
       // Failure kinds take turns over the whole set, so each is about equally common; a kind
       // that fails to produce a failure three times in a row gives up its turn.
       if (ok >= want_ok) kind = static_cast<Perturbation>(1 + failure_turn % (o.policy ? 4 : 3));
-      ValidationRollout r = kind == Perturbation::kPolicy ? RunPolicyEpisode(*env, *renderer, init, o)
+      // A policy turn wants a failure (ok >= want_ok): its success is dropped, unheld.
+      ValidationRollout r = kind == Perturbation::kPolicy ? RunPolicyEpisode(*env, *renderer, init, o, false)
                                                           : RunEpisode(*env, *renderer, init, kind, rng, o.image);
       if (r.success && ok < want_ok) {
         ++ok;
