@@ -78,6 +78,18 @@ void ScriptedExpert::PlanPickPlace(const Skill& s) {
   phases_.push_back({"place:lower", [=, this] { auto d = dest(); return Vec3{d[0], d[1], surface_z() + grasp_offset_ + 0.012}; }, closed, 0.006, 0, 40});
   phases_.push_back({"place:release", [=, this] { return Ee(); }, open, 1.0, 5, 5});
   phases_.push_back({"place:retreat", [=, this] { auto e = Ee(); return Vec3{e[0], e[1], e[2] + 0.07}; }, open, 0.015, 0, 20});
+  // A retrying expert resumes a pick that is under way rather than start it over: with the
+  // object already in its grasp it lifts and carries (starting over would open the hand
+  // and drop it), and right above the object with the hand open it descends.
+  if (options_.retries > 0) {
+    const auto e = Ee();
+    const auto p = env_.BodyPos(obj);
+    if (env_.Grasped(obj)) {
+      phase_ = 4;  // pick:lift
+    } else if (std::hypot(e[0] - p[0], e[1] - p[1]) < 0.01 && e[2] < hover_z() && e[2] > grasp_z()) {
+      phase_ = 2;  // pick:descend
+    }
+  }
 }
 
 void ScriptedExpert::PlanDrawer(const Skill& s, bool open) {

@@ -247,6 +247,20 @@ std::array<double, 3> SimEnv::BodyPos(const std::string& body) const {
   const double* p = data_->xpos + 3 * id;
   return {p[0], p[1], p[2]};
 }
+bool SimEnv::Grasped(const std::string& object) const {
+  const mjModel* m = model_.get();
+  const int obj = Lookup(m, mjOBJ_BODY, object, "body");
+  const int left = Lookup(m, mjOBJ_BODY, "finger_l", "body"), right = Lookup(m, mjOBJ_BODY, "finger_r", "body");
+  bool touch_left = false, touch_right = false;
+  for (int i = 0; i < data_->ncon; ++i) {
+    const int a = m->geom_bodyid[data_->contact[i].geom1], b = m->geom_bodyid[data_->contact[i].geom2];
+    if (a != obj && b != obj) continue;
+    const int other = a == obj ? b : a;
+    touch_left |= other == left;
+    touch_right |= other == right;
+  }
+  return touch_left && touch_right;
+}
 std::array<double, 3> SimEnv::SitePos(const std::string& site) const {
   const int id = Lookup(model_.get(), mjOBJ_SITE, site, "site");
   const double* p = data_->site_xpos + 3 * id;

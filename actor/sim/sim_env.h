@@ -81,6 +81,8 @@ class SimEnv {
   /// Half extents of a free object of the task.
   std::array<double, 3> ObjectHalf(const std::string& object) const;
   bool HasSite(const std::string& site) const;
+  /// True when both fingers touch free object `object` (it is held in the grasp).
+  bool Grasped(const std::string& object) const;
 
   // Building states by hand (tests, fault injection); each ends with mj_forward.
   /// Moves free object `object` to `pos` (metres), upright and at rest.

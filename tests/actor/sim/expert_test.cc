@@ -149,6 +149,34 @@ TEST(Expert, SkipsASubGoalThatAlreadyHolds) {
   EXPECT_EQ(in_order.skill_index(), 0u);
 }
 
+TEST(Expert, ARetryingExpertKeepsAnObjectAlreadyInTheGrasp) {
+  // The expert carries object's task 0 until it has lifted the object; a new expert then
+  // takes over. One that retries lifts and carries on; one that does not starts its pick
+  // over (which opens the hand first).
+  auto env = testing::MakeEnv("object", 0);
+  ASSERT_NE(env, nullptr);
+  env->Reset(InitSeed(SeedUse::kDemo, 503));
+  const std::string obj = env->task().plan[0].object;
+  EXPECT_FALSE(env->Grasped(obj));
+  ScriptedExpert first(*env, 6);
+  int lifting = 0;
+  for (int t = 0; t < env->task().max_steps && lifting < 5; ++t) {
+    env->Step(first.Act());
+    if (first.phase_name() == "pick:lift") ++lifting;
+  }
+  ASSERT_EQ(lifting, 5);
+  EXPECT_TRUE(env->Grasped(obj)) << "both fingers on the object while it is lifted";
+  ScriptedExpert::Options o;
+  o.retries = 1;
+  ScriptedExpert resuming(*env, 7, o);
+  const Action a = resuming.Act();
+  EXPECT_EQ(resuming.phase_name(), "pick:lift");
+  EXPECT_EQ(a[6], 1.0) << "the hand stays closed";
+  ScriptedExpert restarting(*env, 7);
+  EXPECT_EQ(restarting.Act()[6], -1.0);
+  EXPECT_EQ(restarting.phase_name(), "pick:rise");
+}
+
 TEST(Expert, RetriesAreRefusedWithoutOnePredicatePerSkill) {
   auto env = testing::MakeEnv("object", 0);
   ASSERT_NE(env, nullptr);
