@@ -1,5 +1,8 @@
 #include "actor/takeover_recorder.h"
 
+#include <algorithm>
+#include <array>
+#include <deque>
 #include <stdexcept>
 #include <string>
 
@@ -15,7 +18,11 @@ TakeoverOutcome RecordTakeoverEpisode(SimEnv& env, SceneRenderer& renderer, Poli
     throw std::invalid_argument("RecordTakeoverEpisode: takeover step " + std::to_string(options.takeover_step) +
                                 " outside [0, " + std::to_string(task.max_steps) + ") for task " + task.name);
   }
-  if (options.takeover_step > 0 && options.expert.retries <= 0) {
+  if (options.stall_window < 0 || options.stall_window >= task.max_steps) {
+    throw std::invalid_argument("RecordTakeoverEpisode: stall window " + std::to_string(options.stall_window) +
+                                " outside [0, " + std::to_string(task.max_steps) + ") for task " + task.name);
+  }
+  if ((options.takeover_step > 0 || options.stall_window > 0) && options.expert.retries <= 0) {
     throw std::invalid_argument("RecordTakeoverEpisode: an expert taking over at step " +
                                 std::to_string(options.takeover_step) +
                                 " needs retries > 0 (to skip what the policy finished); got " +
@@ -23,16 +30,41 @@ TakeoverOutcome RecordTakeoverEpisode(SimEnv& env, SceneRenderer& renderer, Poli
   }
   env.Reset(init_seed);
   TakeoverOutcome out;
-  if (options.takeover_step > 0) {
+  if (options.takeover_step > 0 || options.stall_window > 0) {
     RolloutOptions ro;
-    ro.max_steps = options.takeover_step;
+    ro.max_steps = options.stall_window > 0 ? task.max_steps : options.takeover_step;
     ro.greedy = options.temperature == 0.0f;
     if (!ro.greedy) ro.temperature = options.temperature;
     ro.seed = options.policy_seed;
-    const RolloutResult r = rollout.Run(params, ro, [](const SimEnv& e) { return TaskSucceeded(e); });
+    // The hand's positions and the goal predicates of the last stall_window steps.
+    std::deque<std::array<double, 3>> hand;
+    std::deque<unsigned> held;
+    bool stalled = false, success = false;
+    const RolloutResult r = rollout.Run(params, ro, [&](const SimEnv& e) {
+      if ((success = TaskSucceeded(e))) return true;
+      if (options.stall_window == 0) return false;
+      unsigned mask = 0;
+      for (size_t g = 0; g < task.goal.size(); ++g) mask |= PredicateHolds(task.goal[g], e) ? 1u << g : 0u;
+      hand.push_back(e.GetProprio().ee_pos);
+      held.push_back(mask);
+      if (static_cast<int>(hand.size()) > options.stall_window) {
+        hand.pop_front();
+        held.pop_front();
+      }
+      if (static_cast<int>(hand.size()) < options.stall_window) return false;
+      double reach = 0;
+      for (int i = 0; i < 3; ++i) {
+        const auto [lo, hi] = std::minmax_element(hand.begin(), hand.end(),
+                                                  [i](const auto& a, const auto& b) { return a[i] < b[i]; });
+        reach = std::max(reach, (*hi)[i] - (*lo)[i]);
+      }
+      stalled = reach < options.stall_reach && std::all_of(held.begin(), held.end(), [&](unsigned m) { return m == mask; });
+      return stalled;
+    });
     out.policy_steps = r.steps;
-    out.policy_finished = r.unstable || r.stopped;
-    if (out.policy_finished) return out;
+    out.policy_finished = r.unstable || success;
+    out.no_stall = options.stall_window > 0 && !out.policy_finished && !stalled;
+    if (out.policy_finished || out.no_stall || out.policy_steps >= task.max_steps) return out;
   }
   if (demo) StartDemo(task, init_seed, renderer.size(), demo);
   out.expert = ContinueExpertEpisode(env, &renderer, expert_seed, task.max_steps - out.policy_steps, demo,

@@ -22,6 +22,8 @@ constexpr int kPerTaskBlock = 1000;
 // --takeover auto leaves the expert this many steps (a long task's demonstration is
 // about 100).
 constexpr int kAutoExpertSteps = 150;
+// --takeover stall: the steps the hand must stay within 3 cm.
+constexpr int kStallWindow = 40;
 }  // namespace
 
 int Demos(int argc, char** argv) {
@@ -42,8 +44,9 @@ int Demos(int argc, char** argv) {
             "recovery demonstrations: this policy checkpoint runs first and the expert takes over from where it "
             "left the scene (only the expert's part is recorded; attempts the policy finishes are skipped)");
   flags.Add("takeover", "auto", "with --policy: the policy's steps before the takeover, drawn uniformly per attempt "
-            "from A:B (0 <= A <= B < the shortest task's max steps), or auto (0 to the task's max steps less "
-            "150, which leaves the expert time to finish)");
+            "from A:B (0 <= A <= B < the shortest task's max steps), auto (0 to the task's max steps less "
+            "150, which leaves the expert time to finish), or stall (where the policy stalls: 40 steps with the "
+            "hand inside 3 cm and no sub-goal changing; episodes without one are skipped)");
   flags.Add("policy-temperature", "0", "with --policy: 0 for argmax actions, T in (0, 10] to sample at T");
   flags.Add("out", "", "output HDF5 file", true);
   if (!flags.Parse(argc, argv)) return 0;
@@ -59,6 +62,7 @@ int Demos(int argc, char** argv) {
   expert_options.retries = flags.Get("retries") == "auto" ? (takeover ? 2 : 0)
                                                           : static_cast<int>(flags.GetInt("retries", 0, 8));
   int takeover_min = 0, takeover_max = -1;  // -1: auto, per task
+  const bool stall = takeover && flags.Get("takeover") == "stall";
   float policy_temperature = 0.0f;
   LoadedPolicy loaded;
   if (takeover) {
@@ -66,7 +70,7 @@ int Demos(int argc, char** argv) {
     char tail = 0;
     int min_steps = suite.max_steps;
     for (int t : tasks) min_steps = std::min(min_steps, suite.tasks[t].max_steps);
-    if (range != "auto" &&
+    if (range != "auto" && range != "stall" &&
         (std::sscanf(range.c_str(), "%d:%d%c", &takeover_min, &takeover_max, &tail) != 2 || takeover_min < 0 ||
          takeover_max < takeover_min || takeover_max >= min_steps)) {
       throw UsageError(prog + ": --takeover '" + range + "' is not A:B with 0 <= A <= B < " +
@@ -95,7 +99,9 @@ int Demos(int argc, char** argv) {
   if (expert_options.retries > 0) env_args["expert_retries"] = expert_options.retries;
   if (takeover) {
     env_args["takeover_policy"] = policy_path;
-    if (takeover_max < 0) {
+    if (stall) {
+      env_args["takeover_steps"] = "stall: " + std::to_string(kStallWindow) + " steps within 3 cm";
+    } else if (takeover_max < 0) {
       env_args["takeover_steps"] = "0 to max steps - 150";
     } else {
       env_args["takeover_steps"] = {takeover_min, takeover_max};
@@ -128,14 +134,18 @@ int Demos(int argc, char** argv) {
         TakeoverOptions to;
         const int last = takeover_max >= 0 ? takeover_max : std::max(0, suite.tasks[t].max_steps - kAutoExpertSteps);
         to.takeover_step = std::uniform_int_distribution<int>(takeover_min, last)(rng);
+        if (stall) {
+          to.takeover_step = 0;
+          to.stall_window = kStallWindow;
+        }
         to.temperature = policy_temperature;
         to.policy_seed = rng();
         to.expert = expert_options;
         const TakeoverOutcome r = RecordTakeoverEpisode(*env, *renderer, *rollout, loaded.checkpoint.params.data(),
                                                         init, init ^ 0x5eedULL, to, &demo);
         ++row.attempts;
-        row.policy_finished += r.policy_finished;
-        if (r.policy_finished) continue;
+        row.policy_finished += r.policy_finished || r.no_stall;
+        if (r.policy_finished || r.no_stall) continue;
         o = r.expert;
       } else {
         o = RecordExpertEpisode(*env, renderer.get(), init, init ^ 0x5eedULL, &demo, expert_options);
@@ -155,13 +165,13 @@ int Demos(int argc, char** argv) {
   // With --policy, "success" is the expert's over the attempts it took over (the policy
   // finished the others itself).
   std::printf("\nexpert success per task (%s%s):\n  task  success  attempts  unstable%s  instruction\n",
-              suite.name.c_str(), takeover ? ", after the policy's takeover" : "", takeover ? "  policy done" : "");
+              suite.name.c_str(), takeover ? ", after the policy's takeover" : "", takeover ? (stall ? "  done/no stall" : "  policy done") : "");
   int total_ok = 0, total_taken = 0;
   bool short_of_target = false;
   for (const Row& r : rows) {
     const int taken = r.attempts - r.policy_finished;
     std::printf("  %4d  %6.1f%%  %8d  %8d", r.task, taken > 0 ? 100.0 * r.ok / taken : 0.0, r.attempts, r.unstable);
-    if (takeover) std::printf("  %11d", r.policy_finished);
+    if (takeover) std::printf(stall ? "  %14d" : "  %11d", r.policy_finished);
     std::printf("  %s\n", suite.tasks[r.task].instruction.c_str());
     total_ok += r.ok;
     total_taken += taken;

@@ -1,6 +1,7 @@
 // Recovery demonstrations: taking over at step 0 is the expert's own demonstration byte for
-// byte; taking over later records only the expert's part, from the state the policy left,
-// and still finishes the task; bad takeovers are refused with their values.
+// byte; taking over later, or where the policy stalls, records only the expert's part, from
+// the state the policy left, and still finishes the task; bad takeovers are refused with
+// their values.
 #include "actor/takeover_recorder.h"
 
 #include <gtest/gtest.h>
@@ -68,6 +69,26 @@ TEST_F(TakeoverRecorderTest, LaterItRecordsTheExpertFromThePolicysState) {
   EXPECT_EQ(demo.agentview.size(), static_cast<size_t>(demo.num_samples()) * 64 * 64 * 3);
 }
 
+TEST_F(TakeoverRecorderTest, AtAStallTheExpertTakesOverWhereThePolicyStopped) {
+  // The untrained policy's argmax drives the hand to a limit of its reach and keeps it
+  // there: a stall, 20 steps within 3 cm with no sub-goal changing.
+  o.stall_window = 20;
+  Demo demo;
+  const TakeoverOutcome t = RecordTakeoverEpisode(*env, *renderer, *rollout, params.data(), init, 11, o, &demo);
+  ASSERT_FALSE(t.policy_finished);
+  ASSERT_FALSE(t.no_stall) << "the policy ran " << t.policy_steps << " steps without a stall";
+  EXPECT_GE(t.policy_steps, 20);
+  EXPECT_LT(t.policy_steps, env->task().max_steps);
+  EXPECT_TRUE(t.expert.success);
+  ASSERT_EQ(demo.num_samples(), t.expert.steps);
+  // With a reach of zero no hand keeps still enough: the policy runs the whole episode
+  // without a stall, and nothing is recorded.
+  o.stall_reach = 0.0;
+  const TakeoverOutcome none = RecordTakeoverEpisode(*env, *renderer, *rollout, params.data(), init, 11, o, &demo);
+  EXPECT_TRUE(none.no_stall);
+  EXPECT_EQ(none.policy_steps, env->task().max_steps);
+}
+
 TEST_F(TakeoverRecorderTest, BadTakeoversAreRefusedWithTheirValues) {
   Demo demo;
   o.takeover_step = env->task().max_steps;
@@ -77,6 +98,11 @@ TEST_F(TakeoverRecorderTest, BadTakeoversAreRefusedWithTheirValues) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(std::to_string(env->task().max_steps)), std::string::npos) << e.what();
   }
+  o.takeover_step = 0;
+  o.stall_window = -1;
+  EXPECT_THROW(RecordTakeoverEpisode(*env, *renderer, *rollout, params.data(), init, 11, o, &demo),
+               std::invalid_argument);
+  o.stall_window = 0;
   o.takeover_step = 10;
   o.expert.retries = 0;
   EXPECT_THROW(RecordTakeoverEpisode(*env, *renderer, *rollout, params.data(), init, 11, o, &demo),
