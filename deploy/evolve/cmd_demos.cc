@@ -65,6 +65,9 @@ int Demos(int argc, char** argv) {
   const bool stall = takeover && flags.Get("takeover") == "stall";
   float policy_temperature = 0.0f;
   LoadedPolicy loaded;
+  for (const char* f : {"takeover", "policy-temperature"}) {
+    if (!takeover && flags.Has(f)) throw UsageError(prog + ": --" + f + " needs --policy (it shapes recovery demonstrations)");
+  }
   if (takeover) {
     const std::string range = flags.Get("takeover");
     char tail = 0;
@@ -166,7 +169,7 @@ int Demos(int argc, char** argv) {
   // finished the others itself).
   std::printf("\nexpert success per task (%s%s):\n  task  success  attempts  unstable%s  instruction\n",
               suite.name.c_str(), takeover ? ", after the policy's takeover" : "", takeover ? (stall ? "  done/no stall" : "  policy done") : "");
-  int total_ok = 0, total_taken = 0;
+  int total_ok = 0, total_taken = 0, total_attempts = 0;
   bool short_of_target = false;
   for (const Row& r : rows) {
     const int taken = r.attempts - r.policy_finished;
@@ -175,10 +178,11 @@ int Demos(int argc, char** argv) {
     std::printf("  %s\n", suite.tasks[r.task].instruction.c_str());
     total_ok += r.ok;
     total_taken += taken;
+    total_attempts += r.attempts;
     short_of_target |= r.ok < per_task;
   }
   std::printf("  all   %6.1f%%  %8d\nwrote %d demonstrations to %s\n", total_taken > 0 ? 100.0 * total_ok / total_taken : 0.0,
-              total_taken, writer->count(), out.c_str());
+              total_attempts, writer->count(), out.c_str());
   if (short_of_target) {
     std::fprintf(stderr, "evolve demos: warning: some tasks got fewer than %d demonstrations in %d attempts\n",
                  per_task, max_attempts);

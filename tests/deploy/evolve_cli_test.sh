@@ -65,6 +65,7 @@ expect_fail "sft wrong extension" "must end with .ckpt" "$evolve" sft --data "$t
   "$evolve" sft --data "$tmp/d.hdf5,$tmp/r.hdf5" --steps 2 --batch 4 --out "$tmp/pr.ckpt" > /dev/null 2>&1 && \
   ok "demos --policy (recovery demonstrations), and sft reads them" || { bad "demos --policy"; cat "$tmp/rdemos.txt"; }
 expect_fail "demos bad takeover" "--takeover '40:20' is not A:B with 0 <= A <= B < 280" "$evolve" demos --suite object --policy "$tmp/p.ckpt" --takeover 40:20 --out "$tmp/e.hdf5"
+expect_fail "demos takeover without policy" "--takeover needs --policy" "$evolve" demos --suite object --takeover stall --out "$tmp/e.hdf5"
 expect_fail "demos policy without retries" "--policy needs --retries >= 1" "$evolve" demos --suite object --policy "$tmp/p.ckpt" --retries 0 --out "$tmp/e.hdf5"
 head -c 200 "$tmp/p.ckpt" > "$tmp/trunc.ckpt"
 # Sampled evaluation: seeded by task and trial (the same frames twice), other frames than argmax's.
