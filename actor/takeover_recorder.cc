@@ -36,21 +36,21 @@ TakeoverOutcome RecordTakeoverEpisode(SimEnv& env, SceneRenderer& renderer, Poli
     ro.greedy = options.temperature == 0.0f;
     if (!ro.greedy) ro.temperature = options.temperature;
     ro.seed = options.policy_seed;
-    // The hand's positions and the goal predicates of the last stall_window steps.
+    // The hand's positions over the last stall_window steps, and for how many steps the
+    // goal predicates have held as they hold now.
+    const unsigned all = (1u << task.goal.size()) - 1;
     std::deque<std::array<double, 3>> hand;
-    std::deque<unsigned> held;
+    unsigned last_mask = 0;
+    int unchanged = 0;
     bool stalled = false, success = false;
     const RolloutResult r = rollout.Run(params, ro, [&](const SimEnv& e) {
-      if ((success = TaskSucceeded(e))) return true;
+      const unsigned mask = GoalHeldMask(e);  // each predicate evaluated once per step
+      if ((success = !e.unstable() && mask == all)) return true;  // TaskSucceeded
       if (options.stall_window == 0) return false;
-      unsigned mask = 0;
-      for (size_t g = 0; g < task.goal.size(); ++g) mask |= PredicateHolds(task.goal[g], e) ? 1u << g : 0u;
+      unchanged = mask == last_mask && !hand.empty() ? unchanged + 1 : 1;
+      last_mask = mask;
       hand.push_back(e.GetProprio().ee_pos);
-      held.push_back(mask);
-      if (static_cast<int>(hand.size()) > options.stall_window) {
-        hand.pop_front();
-        held.pop_front();
-      }
+      if (static_cast<int>(hand.size()) > options.stall_window) hand.pop_front();
       if (static_cast<int>(hand.size()) < options.stall_window) return false;
       double reach = 0;
       for (int i = 0; i < 3; ++i) {
@@ -58,7 +58,7 @@ TakeoverOutcome RecordTakeoverEpisode(SimEnv& env, SceneRenderer& renderer, Poli
                                                   [i](const auto& a, const auto& b) { return a[i] < b[i]; });
         reach = std::max(reach, (*hi)[i] - (*lo)[i]);
       }
-      stalled = reach < options.stall_reach && std::all_of(held.begin(), held.end(), [&](unsigned m) { return m == mask; });
+      stalled = reach < options.stall_reach && unchanged >= options.stall_window;
       return stalled;
     });
     out.policy_steps = r.steps;

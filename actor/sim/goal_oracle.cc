@@ -59,6 +59,14 @@ bool TaskSucceeded(const SimEnv& env) {
   return true;
 }
 
+unsigned GoalHeldMask(const SimEnv& env) {
+  const auto& goal = env.task().goal;
+  unsigned mask = 0;
+  for (size_t g = 0; g < goal.size(); ++g)
+    if (PredicateHolds(goal[g], env)) mask |= 1u << g;
+  return mask;
+}
+
 double GoalProgress(const SimEnv& env) {
   if (TaskSucceeded(env)) return 1.0;
   int holding = 0;

@@ -21,6 +21,9 @@ std::string DescribePredicate(const Predicate& p);
 /// True when every predicate of the task's goal holds.
 bool TaskSucceeded(const SimEnv& env);
 
+/// Which of the goal's predicates hold: bit g is set when goal[g] does.
+unsigned GoalHeldMask(const SimEnv& env);
+
 /// The fraction of the goal's predicates that hold, in [0, 1] (1 exactly on success).
 double GoalProgress(const SimEnv& env);
 

@@ -108,9 +108,7 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
       unsigned now = 0, ever = 0;
       bool success = false;
       const RolloutResult r = rollout.Run(params.data(), o, [&](const SimEnv& e) {
-        now = 0;
-        for (size_t g = 0; g < goal.size(); ++g)
-          if (PredicateHolds(goal[g], e)) now |= 1u << g;
+        now = GoalHeldMask(e);
         ever |= now;
         return success = now == all;
       });
