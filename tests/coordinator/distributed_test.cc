@@ -1322,7 +1322,10 @@ TEST_F(DistributedTest, LcmSpyShowsEveryChannelOfALiveRunInARealWindow) {
   const std::string socket = "/tmp/.X11-unix/X" + display.substr(1);
   for (int i = 0; i < 100 && !fs::exists(socket); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_TRUE(fs::exists(socket)) << "Xvfb did not start, see " << dir_ / "xvfb.log";
-  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 4}, {"max_horizon", 96}, {"horizon_stages", false}});
+  // Many iterations, stopped by Ctrl-C once the window is captured: the run must still be
+  // live while lcm-spy listens (a short run could end under load before the capture, and
+  // the learner's status rate would then read 0).
+  WriteConfig({{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 50}, {"max_horizon", 96}, {"horizon_stages", false}});
   ProcessGroup g;
   const size_t ttt = g.Spawn("ttt", TttArgs(2, 1), dir_ / "ttt.log");
   ASSERT_TRUE(FirstIterationEnds(g, ttt, dir_ / "run" / "metrics.jsonl", 180)) << "see " << dir_ / "ttt.log";
@@ -1334,8 +1337,10 @@ TEST_F(DistributedTest, LcmSpyShowsEveryChannelOfALiveRunInARealWindow) {
                              dir_ / "spy.log");
   ASSERT_TRUE(spy.Wait(s, 90));
   ASSERT_EQ(ProcessGroup::Describe(spy.processes()[s]), "exit 0") << TextOf(dir_ / "spy.log");
-  ASSERT_TRUE(g.Wait(ttt, 240));
-  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 0") << "see " << dir_ / "ttt.log";
+  ASSERT_FALSE(g.Wait(ttt, 0)) << "the run ended before lcm-spy's capture did, see " << dir_ / "ttt.log";
+  g.Signal(ttt, SIGINT);
+  ASSERT_TRUE(g.Wait(ttt, 60));
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[ttt]), "exit 130") << "see " << dir_ / "ttt.log";
   // The table, as the window held it.
   std::ifstream f(cap / "channels.tsv");
   std::string header;
