@@ -161,7 +161,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
     std::map<std::string, std::vector<double>> glance_gains;  // suite -> gains
     std::map<std::string, int> rows_of_suite;
     for (const auto& [row, suite] : keys) ++rows_of_suite[suite];
-    bool any_async = false;
+    bool any_async = false, any_reused = false;
     for (const auto& [row, suite] : keys) {
       std::vector<double> sft, ttt, gain;
       std::string runs, critic;
@@ -176,9 +176,12 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
         sft.push_back(100 * r["sft_success"].get<double>());
         ttt.push_back(100 * r["ttt_success"].get<double>());
         gain.push_back(ttt.back() - sft.back());
+        const std::string reused = r.value("reused_from", std::string());
         runs += (runs.empty() ? "" : ", ") + std::to_string(c.seed) + ": " + Fmt("%.1f", ttt.back()) +
-                (r.value("synchronous", false) ? "" : " (async)");
+                (r.value("synchronous", false) ? "" : " (async)") +
+                (reused.empty() ? "" : " (= " + reused.substr(0, reused.find('/')) + ")");
         any_async |= !r.value("synchronous", false);
+        any_reused |= !reused.empty();
         if (r.contains("critic_eval"))
           critic = Fmt("%.1f", r["critic_eval"]["critic_calls_per_rollout"].get<double>()) + ", " +
                    Fmt("%.3f", r["critic_eval"]["f1"].get<double>());
@@ -208,6 +211,9 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
       body << "\n(async): a run of the asynchronous pipeline (`\"synchronous\": false`, the default before "
             "synchronous GRPO), whose result depends on the machine's load; every other run is synchronous and "
             "reproduces bit for bit from its seeds.\n";
+    if (any_reused)
+      body << "\n(= X): the same TTT run as experiment X's cell (the same configuration, policy, critics and "
+              "evaluation), whose figures it takes instead of running it again.\n";
     if (!results.empty()) {
       const std::string reward_png = "results_" + e.name + "_reward.png", hacking_png = "results_" + e.name + "_hacking.png";
       PlotSeries(reward_series, e.name + ": the critic's mean reward per TTT iteration (mean over seeds)", "mean reward",

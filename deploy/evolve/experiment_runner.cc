@@ -236,10 +236,33 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
                                   "--out", run, "--trials", std::to_string(spec_.trials), "--eval-before", eval_before,
                                   "--actors", std::to_string(spec_.actors), "--critics", oracle ? "0" : std::to_string(spec_.critics)};
   if (!oracle) ttt.insert(ttt.end(), {"--critic", members});
-  if (fs::exists(run + "/run.json")) ttt.push_back("--resume");
-  Stage("ttt", run + "/eval_after.json", "", ttt, logs + "/ttt.log", false);
-  Stage("audit", cell + "/audit.json", PartialPath(cell + "/audit.json"),
-        {evolve_, "audit", "--run", run, "--json", PartialPath(cell + "/audit.json")}, logs + "/audit.log", false);
+  // What decides the run's outcome (its configuration, policy, critics, evaluation): a cell of
+  // another experiment in this folder with the same key has made this very run already.
+  const nlohmann::json run_key = {{"config", config},           {"policy", policy},
+                                  {"critic", members},          {"eval_before", eval_before},
+                                  {"trials", spec_.trials},     {"actors", spec_.actors},
+                                  {"critics", oracle ? 0 : spec_.critics}};
+  nlohmann::json result;
+  std::string source;
+  if (!fs::exists(run + "/run.json")) source = FindSameRun(run_key, &result);
+  if (source.empty()) {
+    if (fs::exists(run + "/run.json")) ttt.push_back("--resume");
+    Stage("ttt", run + "/eval_after.json", "", ttt, logs + "/ttt.log", false);
+    Stage("audit", cell + "/audit.json", PartialPath(cell + "/audit.json"),
+          {evolve_, "audit", "--run", run, "--json", PartialPath(cell + "/audit.json")}, logs + "/audit.log", false);
+    result = RunResult(c, run, eval_before, cell + "/audit.json");
+    result["commands"] = commands_;
+  } else {
+    // The figures are that run's, and so are the commands that made them; what this cell ran
+    // (shared stages its source did not need) is listed apart.
+    if (!result.contains("reused_from")) result["reused_from"] = source;
+    result["commands_this_attempt"] = commands_;
+    result.erase("critic_eval");
+  }
+  result["experiment"] = spec_.name;
+  result["cell"] = c.Id();
+  result["row"] = c.row;
+  result["run_key"] = run_key;
 
   double total_cpu = 0;
   {
@@ -252,6 +275,46 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
       }
     }
   }
+  result["cpu_s"] = total_cpu;
+  result["cpu_s_this_attempt"] = cpu_s_;
+  result["wall_s_this_attempt"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!critic_eval.empty()) {
+    // The last row of the cell's strategy: the ensemble's where there are several critics.
+    // (Held in a variable: a range-for over ReadJson(...)["strategies"] would iterate a
+    // member of a temporary destroyed before the loop began.)
+    const nlohmann::json scored = ReadJson(critic_eval);
+    for (const auto& s : scored["strategies"])
+      if (s["name"] == c.reward)
+        result["critic_eval"] = {{"f1", s["f1"]}, {"critic_calls_per_rollout", s["critic_calls_per_rollout"]},
+                                 {"scorer", s.value("scorer", std::string("critic 1"))}};
+  }
+  WriteJson(ResultPath(c), result);
+}
+
+std::string ExperimentRunner::FindSameRun(const nlohmann::json& run_key, nlohmann::json* result) const {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(out_, ec)) {
+    const std::string experiment = e.path().filename().string();
+    if (!e.is_directory() || experiment == "shared" || experiment == spec_.name) continue;
+    for (const auto& d : fs::directory_iterator(e.path(), ec)) {
+      const fs::path p = d.path() / "result.json";
+      if (!fs::exists(p)) continue;
+      nlohmann::json r;
+      try {
+        r = ReadJson(p.string());
+      } catch (const std::exception&) {  // not a result this runner wrote: not a source
+        continue;
+      }
+      if (r.value("run_key", nlohmann::json()) != run_key) continue;
+      *result = r;
+      return experiment + "/" + d.path().filename().string();
+    }
+  }
+  return "";
+}
+
+nlohmann::json ExperimentRunner::RunResult(const ExperimentCell& c, const std::string& run, const std::string& eval_before,
+                                           const std::string& audit_path) const {
   // The result: what the report reads (small; committed).
   const nlohmann::json before = ReadJson(eval_before), after = ReadJson(run + "/eval_after.json");
   nlohmann::json tasks = nlohmann::json::array();
@@ -270,33 +333,20 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
       }
     }
   }
-  const nlohmann::json audit = ReadJson(cell + "/audit.json");
+  const nlohmann::json audit = ReadJson(audit_path);
   nlohmann::json audit_iterations = nlohmann::json::array();
   for (const auto& it : audit["iterations"])
     if (it["iteration"].get<int>() >= 0)  // -1 is the whole run's row
       audit_iterations.push_back({{"iteration", it["iteration"]}, {"hacking", it["hacking"]}, {"missed", it["missed"]},
                                 {"correlation", it["correlation"]}, {"oracle_success", it["oracle_success"]}});
-  nlohmann::json result = {{"experiment", spec_.name}, {"cell", c.Id()}, {"row", c.row}, {"suite", c.suite},
-                           {"sft_suite", c.sft_suite}, {"critic_suite", c.critic_suite}, {"demos_per_task", c.demos_per_task},
-                           {"reward", c.reward}, {"horizon_stages", c.horizon_stages}, {"seed", c.seed},
-                           // The run's own configuration says (a run before the key existed was asynchronous).
-                           {"synchronous", ReadJson(run + "/config.json").value("synchronous", false)},
-                           {"trials_per_task", spec_.trials}, {"sft_success", before["success_rate"]},
-                           {"ttt_success", after["success_rate"]}, {"tasks", tasks}, {"reward_by_iteration", rewards},
-                           {"audit_by_iteration", audit_iterations}, {"commands", commands_},
-                           {"cpu_s", total_cpu}, {"cpu_s_this_attempt", cpu_s_},
-                           {"wall_s_this_attempt", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
-  if (!critic_eval.empty()) {
-    // The last row of the cell's strategy: the ensemble's where there are several critics.
-    // (Held in a variable: a range-for over ReadJson(...)["strategies"] would iterate a
-    // member of a temporary destroyed before the loop began.)
-    const nlohmann::json scored = ReadJson(critic_eval);
-    for (const auto& s : scored["strategies"])
-      if (s["name"] == c.reward)
-        result["critic_eval"] = {{"f1", s["f1"]}, {"critic_calls_per_rollout", s["critic_calls_per_rollout"]},
-                                 {"scorer", s.value("scorer", std::string("critic 1"))}};
-  }
-  WriteJson(ResultPath(c), result);
+  return {{"suite", c.suite}, {"sft_suite", c.sft_suite}, {"critic_suite", c.critic_suite},
+          {"demos_per_task", c.demos_per_task}, {"reward", c.reward}, {"horizon_stages", c.horizon_stages},
+          {"seed", c.seed},
+          // The run's own configuration says (a run before the key existed was asynchronous).
+          {"synchronous", ReadJson(run + "/config.json").value("synchronous", false)},
+          {"trials_per_task", spec_.trials}, {"sft_success", before["success_rate"]},
+          {"ttt_success", after["success_rate"]}, {"tasks", tasks}, {"reward_by_iteration", rewards},
+          {"audit_by_iteration", audit_iterations}};
 }
 
 }  // namespace evolve::cli

@@ -8,9 +8,13 @@
 /// cell's own files live in OUT/<experiment>/<cell id>/. Every output is written under a
 /// partial name and renamed when its command exits 0, so a stage whose output exists is
 /// done: a cell cut off anywhere goes on where it stopped (its TTT run with --resume), and a
-/// cell whose result.json exists is not run again. One thread.
+/// cell whose result.json exists is not run again. A cell whose TTT run is the same run as
+/// a finished cell of another experiment in OUT (the same configuration, policy, critics and
+/// evaluation: its `run_key`) takes that cell's figures instead of running it again, and
+/// says so (`reused_from`). One thread.
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -37,6 +41,12 @@ class ExperimentRunner {
 
  private:
   std::string Shared() const;
+  // The "<experiment>/<cell>" of a finished cell of another experiment in out_ whose run_key
+  // is `run_key`, with its result in `*result`; "" when there is none.
+  std::string FindSameRun(const nlohmann::json& run_key, nlohmann::json* result) const;
+  // The figures of a finished TTT run: the evaluations before and after, rewards and audit.
+  nlohmann::json RunResult(const ExperimentCell& c, const std::string& run, const std::string& eval_before,
+                           const std::string& audit_path) const;
   // Runs argv (output to `log`) unless `output` exists; the command writes `partial`, renamed
   // to `output` when it exits 0. Shared outputs are made under a lock.
   void Stage(const std::string& name, const std::string& output, const std::string& partial,

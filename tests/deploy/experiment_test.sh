@@ -93,6 +93,27 @@ assert len(ev) == 1, glob.glob(res + "/shared/*/*eval*")
 kinds = json.load(open(ev[0]))["strategies"][0]["false_positives_by_kind"]
 assert "policy" in kinds, kinds
 PY
+# An experiment whose cell is the very run of a finished cell of another (twin: tiny under
+# another name) takes that cell's figures and runs no TTT; ens above (other critics) ran its own.
+sed 's/"name": "tiny"/"name": "twin"/; s/"0,1"/"0"/' "$tmp/tiny.json" > "$tmp/twin.json"
+"$evolve" experiment run --spec "$tmp/twin.json" --out "$res" > "$tmp/twin.log" 2>&1 && python3 - "$res" <<'PY' && ok "a cell that is another experiment's run is not run again" || { bad "reuse of the same run"; cat "$tmp/twin.log"; }
+import json, sys
+res = sys.argv[1]
+t = json.load(open(res + "/twin/object_1demo_interval_s0/result.json"))
+s = json.load(open(res + "/tiny/object_1demo_interval_s0/result.json"))
+e = json.load(open(res + "/ens/object_1demo_interval_s0/result.json"))
+assert t["reused_from"] == "tiny/object_1demo_interval_s0", t.get("reused_from")
+assert t["experiment"] == "twin" and t["run_key"] == s["run_key"]
+for k in ("sft_success", "ttt_success", "tasks", "reward_by_iteration", "audit_by_iteration", "commands"):
+    assert t[k] == s[k], k
+assert not any(x.startswith("evolve ttt") for x in t["commands_this_attempt"]), t["commands_this_attempt"]
+assert "reused_from" not in e and e["run_key"] != s["run_key"], "ens has other critics: its own run"
+assert any(x.startswith("evolve ttt") for x in e["commands"])
+PY
+[ ! -d "$res/twin/object_1demo_interval_s0/run" ] && ok "no run directory for the reused cell" || bad "the reused cell ran"
+"$evolve" experiment report --spec "$tmp/twin.json" --out "$res" --md "$tmp/twin.md" --figures "$tmp/twin_figures" > /dev/null 2>&1 && \
+  grep -q "| 0: [0-9.]* (= tiny) |" "$tmp/twin.md" && grep -q "^(= X): the same TTT run" "$tmp/twin.md" && \
+  ok "the report marks the reused run" || { bad "report of the reused run"; cat "$tmp/twin.md"; }
 # An output folder holding another experiment named tiny: refused, nothing overwritten.
 sed 's/"0,1"/"7"/' "$tmp/tiny.json" > "$tmp/other.json"
 before=$(find "$res/tiny" -name result.json -exec md5sum {} + | sort)
