@@ -662,8 +662,30 @@ TEST_F(DistributedTest, ActorsKilledEveryFewSecondsAndReplacedLoseNothing) {
 class StateWatch {
  public:
   StateWatch(const std::string& url, const std::string& run_id)
-      : lcm_(url), sub_(&lcm_, RunChannel(run_id, "HEARTBEAT"), [this](const heartbeat_t& h) { states_[h.sender] = {h.role, h.state}; },
-                        nullptr, RunScope{run_id}) {}
+      : lcm_(url),
+        sub_(&lcm_, RunChannel(run_id, "HEARTBEAT"),
+             [this](const heartbeat_t& h) {
+               states_[h.sender] = {h.role, h.state};
+               beats_[h.sender] = h.state == beats_state_ ? beats_[h.sender] + 1 : 0;
+             },
+             nullptr, RunScope{run_id}) {}
+  // Waits until `n` processes of `role` have each sent `beats` heartbeats in a row in
+  // `state` from now on: a window measured in the processes' own beats, not in seconds.
+  bool WaitForBeats(const std::string& role, const std::string& state, size_t n, int beats, double timeout_s) {
+    while (lcm_.handleTimeout(0) > 0) {
+    }
+    states_.clear();
+    beats_.clear();
+    beats_state_ = state;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < deadline) {
+      lcm_.handleTimeout(20);
+      size_t k = 0;
+      for (const auto& [id, rs] : states_) k += rs.first == role && beats_[id] >= beats;
+      if (k >= n) return true;
+    }
+    return false;
+  }
   // Waits until at least `n` processes of `role` report `state` in heartbeats sent from
   // now on (what queued before is read and forgotten); false after `timeout_s`.
   bool WaitFor(const std::string& role, const std::string& state, size_t n, double timeout_s) {
@@ -683,6 +705,8 @@ class StateWatch {
  private:
   lcm::LCM lcm_;
   std::map<std::string, std::pair<std::string, std::string>> states_;  // sender -> (role, state)
+  std::map<std::string, int> beats_;  // sender -> heartbeats in a row in beats_state_
+  std::string beats_state_;
   TypedSubscription<heartbeat_t> sub_;
 };
 
@@ -747,10 +771,12 @@ TEST_F(DistributedTest, AnEmergencyStopHaltsEveryActorMidRolloutAndTheResumedRun
   EXPECT_TRUE(watch.WaitFor("actor", "estop", 3, 5));
   EXPECT_TRUE(watch.WaitFor("learner", "paused", 1, 5));
   EXPECT_TRUE(watch.WaitFor("coordinator", "paused", 1, 5));
-  // Nothing moves while stopped: no rollout reaches the learner.
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // Nothing moves while stopped: no rollout reaches the learner. The window is counted in
+  // the actors' own heartbeats (every 50 ms here), each of them still stopped: 10 to let a
+  // rollout already on the wire land, then 30 more that must bring none.
+  ASSERT_TRUE(watch.WaitForBeats("actor", "estop", 3, 10, 30)) << "an actor left the stop, or fell silent";
   const int before = LinesOf(run / "rollouts.jsonl");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_TRUE(watch.WaitForBeats("actor", "estop", 3, 30, 60)) << "an actor left the stop, or fell silent";
   EXPECT_EQ(LinesOf(run / "rollouts.jsonl"), before) << "a rollout arrived during the stop";
   // A resume sealed with the run key but not signed with the operator's key (what a
   // compromised actor could send): acknowledged by nobody, obeyed by nobody.

@@ -212,14 +212,21 @@ TEST_F(CriticPoolTest, AFloodOfRequestsIsShedWithinBoundedMemoryAndTheWorkerGoes
   for (int i = 0; i < 100 && client.LiveWorkers().size() < 2; ++i) lcm.handleTimeout(50);
   ASSERT_EQ(client.LiveWorkers().size(), 2u);
   const long before_kb = PeakRssKb(workers_[0]);
-  double shed = 0;
+  // critic-a's heartbeats: its shed count, and how many in a row found its queue empty with
+  // nothing taken in since the one before (the flood is over for it).
+  double shed = 0, taken = -1;
+  int settled = 0;
   long malformed = 0;
   TypedSubscription<heartbeat_t> heartbeats(
       &lcm, RunChannel(RunId(), "HEARTBEAT"),
       [&](const heartbeat_t& h) {
         if (h.sender != "critic-a") return;
-        for (int i = 0; i < h.num_counters; ++i)
-          if (h.counter_names[i] == "shed") shed = std::max(shed, static_cast<double>(h.counter_values[i]));
+        std::map<std::string, double> c;
+        for (int i = 0; i < h.num_counters; ++i) c[h.counter_names[i]] = h.counter_values[i];
+        shed = std::max(shed, c["shed"]);
+        const double now_taken = c["requests"] + c["shed"];
+        settled = c["queue"] == 0 && now_taken == taken ? settled + 1 : 0;
+        taken = now_taken;
       },
       &malformed);
   critic_request_t m{};
@@ -238,7 +245,10 @@ TEST_F(CriticPoolTest, AFloodOfRequestsIsShedWithinBoundedMemoryAndTheWorkerGoes
     m.frame_b[1] = static_cast<uint8_t>(i >> 8);
     PublishSigned(&lcm, RunChannel(RunId(), "CRITIC_REQ"), m);
   }
-  std::this_thread::sleep_for(std::chrono::seconds(1));
+  // Readiness, not a fixed settle: two heartbeats in a row with the queue empty and nothing
+  // new taken in (the worker has read and handled, or shed, all of the flood that reached it).
+  for (int i = 0; i < 600 && settled < 2; ++i) lcm.handleTimeout(50);
+  ASSERT_GE(settled, 2) << "the flooded worker never settled (shed " << shed << ", taken " << taken << ")";
   const long after_kb = PeakRssKb(workers_[0]);
   ASSERT_GT(before_kb, 0);
   EXPECT_LT(after_kb, before_kb + 64 * 1024) << "peak memory grew from " << before_kb << " to " << after_kb << " kB";
@@ -246,7 +256,6 @@ TEST_F(CriticPoolTest, AFloodOfRequestsIsShedWithinBoundedMemoryAndTheWorkerGoes
   ASSERT_EQ(values.size(), 4u) << "the flooded worker and its peer still answer";
   EXPECT_NEAR(values[0], Local(0, 1), 1e-3);
   EXPECT_EQ(waitpid(workers_[0], nullptr, WNOHANG), 0) << "the flooded worker is alive";
-  for (int i = 0; i < 40 && shed == 0; ++i) lcm.handleTimeout(50);
   EXPECT_GT(shed, 0) << "the queue bound was never reached: the flood did not test it";
   std::printf("flood: peak memory %ld -> %ld kB, %.0f requests shed\n", before_kb, after_kb, shed);
 }
