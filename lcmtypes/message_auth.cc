@@ -38,14 +38,45 @@ uint64_t NewIncarnation() {
   return (ms << 16) | (static_cast<uint64_t>(r[0]) << 8) | r[1];
 }
 
+// Opens `path` once, checks what was opened (a regular file, mode without group or other
+// bits, at least kMinKeyBytes) and reads the key from the same descriptor, so the file
+// checked is the file read. Returns "" and `*key`, or the reason, naming the path.
+std::string ReadCheckedKey(const std::string& path, std::string* key) {
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) return path + ": cannot read it (" + std::strerror(errno) + ")";
+  struct Closer {
+    int fd;
+    ~Closer() { close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (fstat(fd, &st) != 0) return path + ": cannot read it (" + std::strerror(errno) + ")";
+  if (!S_ISREG(st.st_mode)) return path + ": not a regular file";
+  if (st.st_mode & 077) {
+    char mode[8];
+    std::snprintf(mode, sizeof(mode), "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    return path + ": readable by group or others (mode " + mode + "); a run key must be mode 0600 (chmod 600 " +
+           path + ")";
+  }
+  key->clear();
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = read(fd, buf, sizeof(buf));
+    if (n < 0) return path + ": cannot read it (" + std::strerror(errno) + ")";
+    if (n == 0) break;
+    key->append(buf, static_cast<size_t>(n));
+    if (key->size() > (1 << 20)) return path + ": larger than 1 MiB; not a run key";
+  }
+  while (!key->empty() && (key->back() == '\n' || key->back() == '\r')) key->pop_back();
+  if (key->size() < kMinKeyBytes)
+    return path + ": holds " + std::to_string(key->size()) + " bytes; a run key needs at least " +
+           std::to_string(kMinKeyBytes);
+  return "";
+}
+
 std::string ReadKeyFile(const std::string& path) {
-  const std::string why = MessageAuth::CheckKeyFile(path);
+  std::string key;
+  const std::string why = ReadCheckedKey(path, &key);
   if (!why.empty()) throw std::runtime_error("EVOLVE_AUTH_KEY_FILE: " + why);
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  std::string key = ss.str();
-  while (!key.empty() && (key.back() == '\n' || key.back() == '\r')) key.pop_back();
   return key;
 }
 
@@ -82,23 +113,8 @@ const MessageAuth& MessageAuth::Get() {
 }
 
 std::string MessageAuth::CheckKeyFile(const std::string& path) {
-  struct stat st {};
-  if (stat(path.c_str(), &st) != 0) return path + ": cannot read it (" + std::strerror(errno) + ")";
-  if (!S_ISREG(st.st_mode)) return path + ": not a regular file";
-  if (st.st_mode & 077) {
-    char mode[8];
-    std::snprintf(mode, sizeof(mode), "%04o", static_cast<unsigned>(st.st_mode & 07777));
-    return path + ": readable by group or others (mode " + mode + "); a run key must be mode 0600 (chmod 600 " +
-           path + ")";
-  }
-  if (access(path.c_str(), R_OK) != 0) return path + ": cannot read it (" + std::strerror(errno) + ")";
-  std::ifstream f(path, std::ios::binary);
-  std::string key((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  while (!key.empty() && (key.back() == '\n' || key.back() == '\r')) key.pop_back();
-  if (key.size() < kMinKeyBytes)
-    return path + ": holds " + std::to_string(key.size()) + " bytes; a run key needs at least " +
-           std::to_string(kMinKeyBytes);
-  return "";
+  std::string key;
+  return ReadCheckedKey(path, &key);
 }
 
 std::string MessageAuth::WriteNewKey(const std::string& path) {
