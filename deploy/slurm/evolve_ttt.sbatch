@@ -47,7 +47,7 @@ common=(--lcm-url "$url" --run-id "$run_id")
 step() { srun --overlap --overcommit --nodes=1 --ntasks=1 --nodelist="$first" "$@"; }
 pids=()
 for i in $(seq 1 "$critics"); do
-  step "$bin/evolve-critic" "${common[@]}" --critic "$critic" --config "$out/config.json" > "$out/logs/critic-$i.log" 2>&1 & pids+=($!)
+  step --job-name="critic-$i" "$bin/evolve-critic" "${common[@]}" --critic "$critic" --config "$out/config.json" > "$out/logs/critic-$i.log" 2>&1 & pids+=($!)
 done
 step "$bin/evolve-learner" "${common[@]}" --config "$out/config.json" --out "$out" --policy "$policy" \
   --sign-key "$out/keys/learner.sign.key" \
@@ -56,12 +56,29 @@ srun --overlap --overcommit --ntasks="$actors" --distribution=cyclic "$bin/evolv
   --config "$out/config.json" --out "$out" > "$out/logs/actors.log" 2>&1 & actors_step=$!
 echo "evolve-ttt: run $run_id on $url, coordinator on $first, $actors actors over ${SLURM_JOB_NUM_NODES:-1} nodes"
 status=0
-step "$bin/evolve-coordinator" "${common[@]}" --config "$out/config.json" --out "$out" \
+# Each step's exit, as `evolve ttt` writes them: processes.json in the run directory.
+procs=()
+record() {  # record NAME STATUS (a shell status: 128+N is signal N)
+  local what="exit $2"; [ "$2" -gt 128 ] && what="signal $(( $2 - 128 ))"
+  procs+=("{\"name\": \"$1\", \"exit\": \"$what\", \"log\": \"$out/logs/$1.log\"}")
+}
+rc=0; step "$bin/evolve-coordinator" "${common[@]}" --config "$out/config.json" --out "$out" \
   --sign-key "$out/keys/coordinator.sign.key" \
-  > "$out/logs/coordinator.log" 2>&1 || status=$?
-wait "$learner" || status=$?
-wait "$actors_step" || true
-kill "${pids[@]}" 2>/dev/null || true
+  > "$out/logs/coordinator.log" 2>&1 || rc=$?
+status=$rc; record coordinator "$rc"
+rc=0; wait "$learner" || rc=$?
+[ "$rc" -ne 0 ] && status=$rc; record learner "$rc"
+rc=0; wait "$actors_step" || rc=$?
+record actors "$rc"
+# The critics stop cleanly on SIGTERM, sent to their steps' tasks (scancel --signal signals
+# and does not cancel; killing srun itself would cancel the step and report it as killed).
+for i in $(seq 1 "$critics"); do
+  id=$(squeue -h -s -j "${SLURM_JOB_ID:-0}" -o "%i %j" 2>/dev/null | awk -v n="critic-$i" '$2 == n { print $1 }')
+  if [ -n "$id" ]; then scancel --signal=TERM "$id" 2>/dev/null || kill "${pids[$((i - 1))]}" 2>/dev/null || true
+  else kill "${pids[$((i - 1))]}" 2>/dev/null || true; fi
+done
+for i in "${!pids[@]}"; do rc=0; wait "${pids[$i]}" || rc=$?; record "critic-$((i + 1))" "$rc"; done
 wait || true
-echo "evolve-ttt: coordinator exit $status; results in $out (metrics.jsonl, run_state.json, policy_latest.ckpt)"
+(IFS=,; echo "[${procs[*]}]") > "$out/processes.json.partial" && mv "$out/processes.json.partial" "$out/processes.json"
+echo "evolve-ttt: coordinator exit $status; results in $out (metrics.jsonl, run_state.json, policy_latest.ckpt, processes.json)"
 exit "$status"

@@ -962,8 +962,11 @@ TEST_F(DistributedTest, TheSlurmBatchScriptRunsATttOnARealSlurm) {
   const std::string out = TextOf(dir_ / "slurm-job.out");
   ASSERT_EQ(rc, 0) << out;
   EXPECT_NE(out.find("coordinator exit 0"), std::string::npos) << out;
-  // The batch script exits with the coordinator's and the learner's status (checked above).
-  std::ofstream(run / "processes.json") << json::array({{{"name", "evolve_ttt.sbatch"}, {"exit", "exit " + std::to_string(rc)}}}).dump();
+  // The batch script exits with the coordinator's and the learner's status (checked above),
+  // and lists every step's exit in processes.json (CheckRun wants each to be exit 0).
+  std::set<std::string> steps;
+  for (const auto& p : Read(run / "processes.json")) steps.insert(p["name"].get<std::string>());
+  EXPECT_EQ(steps, (std::set<std::string>{"coordinator", "learner", "actors", "critic-1"})) << TextOf(run / "processes.json");
   CheckRun(2, 2, 2);
 }
 
