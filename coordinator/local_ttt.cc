@@ -34,6 +34,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.epochs = c.epochs;
   o.advantage_std_floor = c.advantage_std_floor;
   o.kl_beta = c.kl_beta;
+  o.trust_region_kl = c.trust_region_kl;
   o.freeze_encoder = c.freeze_encoder;
   o.update_threads = c.update_threads;
   o.synchronous = c.synchronous;
@@ -153,12 +154,15 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
       ++version_;
     }
     const size_t per = options_.groups_per_step > 0 ? static_cast<size_t>(options_.groups_per_step) : held.size();
+    std::vector<GroupMember> guard;  // the trust region's rollouts: every group of the iteration
+    for (const auto& [group, adv] : held)
+      for (size_t gi = 0; gi < group.size(); ++gi) guard.push_back({&group[gi].result, adv[gi]});
     for (size_t first = 0; first < held.size(); first += per) {
       std::vector<GroupMember> members;
       for (size_t h = first; h < std::min(held.size(), first + per); ++h)
         for (size_t gi = 0; gi < held[h].first.size(); ++gi) members.push_back({&held[h].first[gi].result, held[h].second[gi]});
       GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws, UpdateOptions(),
-                 ref_params_.data());
+                 ref_params_.data(), &guard);
       ++version_;
     }
     m.weight_version = version_;

@@ -43,6 +43,7 @@ struct LocalTttOptions {
   int epochs = 1;        ///< Adam steps per group (PPO-style epochs, the ratio clip bounds them)
   double advantage_std_floor = 0.0;  ///< see TttConfig::advantage_std_floor
   double kl_beta = 0.0;  ///< see TttConfig::kl_beta; the reference is *params at construction
+  double trust_region_kl = 0.0;  ///< see TttConfig::trust_region_kl
   bool freeze_encoder = false;  ///< see TttConfig::freeze_encoder
   int update_threads = 1;  ///< see TttConfig::update_threads
   int refills = 2;       ///< dynamic sampling: new groups tried when all rewards are equal
@@ -86,6 +87,7 @@ class LocalTtt {
   GrpoOptions UpdateOptions() const {
     return {.kl_beta = options_.kl_beta,
             .frozen_params = options_.freeze_encoder ? policy_.encoder_params() : 0,
+            .max_kl = options_.trust_region_kl,
             .threads = options_.update_threads};
   }
   const SuiteSpec& suite_;

@@ -131,6 +131,7 @@ const std::map<std::string, Field>& Fields() {
     f["critic_ensemble_k"] = Number(&TttConfig::critic_ensemble_k, 0, 10);
     f["advantage_std_floor"] = Number(&TttConfig::advantage_std_floor, 0, 1);
     f["kl_beta"] = Number(&TttConfig::kl_beta, 0, 10);
+    f["trust_region_kl"] = Number(&TttConfig::trust_region_kl, 0, 10);
     f["update_threads"] = Number(&TttConfig::update_threads, 1, 64);
     f["clip_norm"] = Number(&TttConfig::clip_norm, 0, 1e6);
     f["max_staleness"] = Number(&TttConfig::max_staleness, 0, 1000);

@@ -57,6 +57,11 @@ struct TttConfig {
   /// Weight of the GRPO loss's KL penalty to the SFT policy the run started from (grpo.h;
   /// 0: none, as in the paper).
   double kl_beta = 0.0;
+  /// Trust region of each GRPO step (GrpoOptions::max_kl; 0: none, as the published figures):
+  /// the mean KL from the sampling policy over the sampled tokens of every group of the
+  /// update (in a synchronous run, of the whole iteration) may be at most this after a step;
+  /// a step past it is halved back, or undone.
+  double trust_region_kl = 0.0;
   /// Test-time training moves the action head only: the vision-language encoder keeps its
   /// SFT weights (GrpoOptions::frozen_params); false: every parameter trains, as in the paper.
   bool freeze_encoder = false;

@@ -1,6 +1,7 @@
 #include "learner/grpo_update.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -89,22 +90,95 @@ double GroupGradient(const VlaPolicy& policy, const float* params, const std::ve
   return loss;
 }
 
+double SampledKl(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& guard, float temperature,
+                 VlaPolicy::Workspace* ws) {
+  VlaPolicy::Batch batch;
+  std::vector<int> tokens;
+  std::vector<double> logp_old;
+  int rows = 0;  // filled rows of `batch`
+  double sum = 0;
+  long count = 0;
+  auto flush = [&] {
+    if (rows == 0) return;
+    if (rows < batch.size()) {  // the last, partial batch: keep its rows
+      batch.images.conservativeResize(rows, Eigen::NoChange);
+      batch.proprio.conservativeResize(rows, Eigen::NoChange);
+      batch.tokens.resize(rows);
+    }
+    policy.Forward(params, batch, ws);
+    const nn::Mat lp = policy.head().LogProb(ws->logits, tokens, temperature);
+    for (int i = 0; i < rows * kTokens; ++i) {
+      const double r = logp_old[i] - lp.data()[i];
+      sum += std::exp(r) - r - 1;
+    }
+    count += static_cast<long>(rows) * kTokens;
+    rows = 0;
+    tokens.clear();
+    logp_old.clear();
+  };
+  for (const GroupMember& m : guard) {
+    const RolloutResult& r = *m.rollout;
+    for (int c = 0; c < r.chunks.size(); c += kTrustStride) {
+      if (rows == 0) VlaPolicy::ResizeBatch(kUpdateRows, policy.config().image, &batch);
+      batch.images.row(rows) = r.chunks.images.row(c);
+      batch.proprio.row(rows) = r.chunks.proprio.row(c);
+      batch.tokens[rows] = r.chunks.tokens[c];
+      tokens.insert(tokens.end(), r.chunk_tokens.begin() + c * kTokens, r.chunk_tokens.begin() + (c + 1) * kTokens);
+      logp_old.insert(logp_old.end(), r.chunk_logp.begin() + c * kTokens, r.chunk_logp.begin() + (c + 1) * kTokens);
+      if (++rows == kUpdateRows) flush();
+    }
+  }
+  flush();
+  return count ? sum / count : 0.0;
+}
+
 double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
                   float temperature, int epochs, VlaPolicy::Workspace* ws, const GrpoOptions& options,
-                  const float* ref_params) {
+                  const float* ref_params, const std::vector<GroupMember>* guard, TrustRegionStats* stats) {
   if (epochs < 1) throw std::invalid_argument("epochs must be >= 1, got " + std::to_string(epochs));
   if (members.empty()) throw std::invalid_argument("a GRPO group needs members");
+  if (!(options.max_kl >= 0))
+    throw std::invalid_argument("the trust region's max_kl must be >= 0, got " + std::to_string(options.max_kl));
   if (options.frozen_params < 0 || options.frozen_params > policy.num_params())
     throw std::invalid_argument("frozen_params must be in [0, " + std::to_string(policy.num_params()) + "], got " +
                                 std::to_string(options.frozen_params));
-  nn::Vec grads(policy.num_params());
+  nn::Vec grads(policy.num_params()), before;
+  TrustRegionStats local;
+  TrustRegionStats& st = stats ? *stats : local;
+  const std::vector<GroupMember>& region = guard ? *guard : members;
   double first = 0;
   for (int e = 0; e < epochs; ++e) {
     grads.setZero();
     const double loss = GroupGradient(policy, params->data(), members, temperature, ws, grads.data(), options, ref_params);
     if (e == 0) first = loss;
     grads.head(options.frozen_params).setZero();  // before the step: the clip norm is the trained part's
+    if (options.max_kl > 0) before = *params;
     adam->Step(params, &grads);
+    ++st.steps;
+    if (options.max_kl <= 0) continue;
+    double kl = SampledKl(policy, params->data(), region, temperature, ws);
+    if (kl <= options.max_kl) {
+      st.kl_max = std::max(st.kl_max, kl);
+      continue;
+    }
+    // Back along the step (the optimizer's moments keep what the gradient taught them).
+    const nn::Vec step = *params - before;
+    float scale = 1.0f;
+    int k = 0;
+    for (; k < kTrustBacktracks && kl > options.max_kl; ++k) {
+      scale *= 0.5f;
+      *params = before + scale * step;
+      kl = SampledKl(policy, params->data(), region, temperature, ws);
+    }
+    if (kl > options.max_kl) {
+      *params = before;
+      kl = SampledKl(policy, params->data(), region, temperature, ws);
+      ++st.undone;
+    } else {
+      ++st.backtracked;
+    }
+    st.kl_max = std::max(st.kl_max, kl);
+    break;  // out of the region once: no further epoch
   }
   return first;
 }

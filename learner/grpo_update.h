@@ -30,13 +30,36 @@ double GroupGradient(const VlaPolicy& policy, const float* params, const std::ve
                      float temperature, VlaPolicy::Workspace* ws, float* grads, const GrpoOptions& options = {},
                      const float* ref_params = nullptr);
 
+/// Halvings of a step past the trust region before the step is undone.
+inline constexpr int kTrustBacktracks = 4;
+/// Every kTrustStride-th chunk of each guard rollout is a row of the trust region's KL.
+inline constexpr int kTrustStride = 4;
+
+/// Mean over the sampled tokens of every kTrustStride-th chunk of `guard` of the k3
+/// estimator exp(r) - r - 1, r = logp_old - logp (logp at `params`, logp_old as recorded
+/// at sampling): an approximate KL from the sampling policy, >= 0. 0 for no rows.
+double SampledKl(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& guard, float temperature,
+                 VlaPolicy::Workspace* ws);
+
+/// What the trust region did in one GrpoUpdate.
+struct TrustRegionStats {
+  int steps = 0;        ///< Adam steps taken
+  int backtracked = 0;  ///< of them, halved back into the region
+  int undone = 0;       ///< of them, still outside after kTrustBacktracks halvings: undone
+  double kl_max = 0;    ///< the largest KL a step ended on (after its halvings)
+};
+
 /// `epochs` Adam steps on the group's loss (epoch e > 0 recomputes the gradient at the
 /// updated parameters; the ratio clip bounds how far they move); options.frozen_params
-/// leading parameters are left unchanged. Returns the first loss. Throws
-/// std::invalid_argument for epochs < 1, an empty group or frozen_params outside
+/// leading parameters are left unchanged. With options.max_kl > 0 each step is held to the
+/// trust region measured on `guard` (nullptr: the members; the learner passes every group
+/// of the iteration, so that a step for one task may not move the policy far on another's
+/// states), and `stats` (optional) says what it did. Returns the first loss. Throws
+/// std::invalid_argument for epochs < 1, an empty group, max_kl < 0 or frozen_params outside
 /// [0, num_params].
 double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
                   float temperature, int epochs, VlaPolicy::Workspace* ws, const GrpoOptions& options = {},
-                  const float* ref_params = nullptr);
+                  const float* ref_params = nullptr, const std::vector<GroupMember>* guard = nullptr,
+                  TrustRegionStats* stats = nullptr);
 
 }  // namespace evolve

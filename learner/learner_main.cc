@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
     o.epochs = c.epochs;
     o.advantage_std_floor = c.advantage_std_floor;
     o.kl_beta = c.kl_beta;
+    o.trust_region_kl = c.trust_region_kl;
     o.freeze_encoder = c.freeze_encoder;
     o.update_threads = c.update_threads;
     o.max_staleness = c.max_staleness;

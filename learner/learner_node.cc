@@ -73,6 +73,12 @@ std::map<std::string, double> LearnerNode::Counters() const {
           {"resend_rebroadcasts", double(resends_.rebroadcasts())},
           {"weight_chunks_sent", double(sender_->chunks_sent())},
           {"groups_open", double(groups_.size())}};
+  if (options_.trust_region_kl > 0) {  // only then: every other run's counters stay as they were
+    c["trust_region_steps"] = trust_.steps;
+    c["trust_region_backtracked"] = trust_.backtracked;
+    c["trust_region_undone"] = trust_.undone;
+    c["trust_region_kl_max"] = trust_.kl_max;
+  }
   times_.AddCounters(&c);
   return c;
 }
@@ -280,11 +286,23 @@ void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
   }
   update_ = std::async(std::launch::async, [this, batches] {
     const auto start = TimeShares::Clock::now();
-    for (const auto& [members, temperature] : batches)
+    update_trust_ = {};
+    for (const auto& [members, temperature] : batches) {
+      // The trust region's rollouts: every group of this update sampled at this temperature.
+      std::vector<GroupMember> guard;
+      for (const auto& [other, t] : batches)
+        if (t == temperature) guard.insert(guard.end(), other.begin(), other.end());
+      TrustRegionStats st;
       GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_, {.kl_beta = options_.kl_beta,
                   .frozen_params = options_.freeze_encoder ? policy_.encoder_params() : 0,
+                  .max_kl = options_.trust_region_kl,
                   .threads = options_.update_threads},
-                 ref_params_.data());
+                 ref_params_.data(), &guard, &st);
+      update_trust_.steps += st.steps;
+      update_trust_.backtracked += st.backtracked;
+      update_trust_.undone += st.undone;
+      update_trust_.kl_max = std::max(update_trust_.kl_max, st.kl_max);
+    }
     update_seconds_ = std::chrono::duration<double>(TimeShares::Clock::now() - start).count();
   });
 }
@@ -293,6 +311,14 @@ void LearnerNode::FinishUpdate() {
   if (!update_.valid() || update_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
   update_.get();  // rethrows a failure of the update
   times_.Add("update", update_seconds_);
+  trust_.steps += update_trust_.steps;
+  trust_.backtracked += update_trust_.backtracked;
+  trust_.undone += update_trust_.undone;
+  trust_.kl_max = std::max(trust_.kl_max, update_trust_.kl_max);
+  if (options_.trust_region_kl > 0 && (update_trust_.backtracked || update_trust_.undone))
+    std::fprintf(stderr, "%s: trust region: %d of %d steps halved back, %d undone (largest KL %.4g, bound %.4g)\n",
+                 options_.sender.c_str(), update_trust_.backtracked, update_trust_.steps, update_trust_.undone,
+                 update_trust_.kl_max, options_.trust_region_kl);
   for (const std::vector<int64_t>& step : updating_steps_) {
     ++version_;
     for (int64_t id : step) {

@@ -48,6 +48,7 @@
 #include "lcmtypes/paced_sender.h"
 #include "lcmtypes/resend_coalescer.h"
 #include "lcmtypes/time_shares.h"
+#include "learner/grpo_update.h"
 #include "learner/nn/adam.h"
 #include "learner/rollout_log.h"
 #include "learner/rollout_record.h"
@@ -64,6 +65,7 @@ struct LearnerNodeOptions {
   int epochs = 1;
   double advantage_std_floor = 0.0;  ///< TttConfig::advantage_std_floor
   double kl_beta = 0.0;  ///< TttConfig::kl_beta; the reference is the params given at construction
+  double trust_region_kl = 0.0;  ///< TttConfig::trust_region_kl
   bool freeze_encoder = false;  ///< TttConfig::freeze_encoder
   int update_threads = 1;  ///< TttConfig::update_threads
   int max_staleness = 4;
@@ -173,6 +175,8 @@ class LearnerNode {
   std::deque<int64_t> ready_;          // complete groups waiting for the update worker
   std::future<void> update_;           // the update in flight
   double update_seconds_ = 0;          // its duration, written by the worker (read after get())
+  TrustRegionStats update_trust_;      // what its trust region did, likewise
+  TrustRegionStats trust_;             // summed over the run's updates
   TimeShares times_;  // receive, update (on the worker), broadcast; the rest waits
   std::vector<std::vector<int64_t>> updating_steps_;  // its Adam steps' groups, in the order applied
   // Synchronous runs: the iteration being gathered, and per slot task: resolved, and the

@@ -179,6 +179,32 @@ class DistributedTest : public ::testing::Test {
       }
   }
 
+  // `evolve ttt` of `config` (two iterations) with one actor and one critic worker into
+  // dir_ / "run": it finishes cleanly and ends on the weights of `evolve ttt-local`.
+  void RunOnOneActorAndMatchTttLocal(const json& config) {
+    WriteConfig(config);
+    ProcessGroup g;
+    const size_t t = g.Spawn("ttt", TttArgs(1, 1, run_id_, "run"), dir_ / "ttt.log");
+    ASSERT_TRUE(g.Wait(t, 240)) << "the run did not finish in 240 s";
+    ASSERT_EQ(ProcessGroup::Describe(g.processes()[t]), "exit 0") << "see " << dir_ / "ttt.log";
+    CheckRun(2, 2, 1);
+    ExpectTheWeightsOfTttLocal("run");
+  }
+
+  // How many parameters of the run in dir_ / "run" differ from where `evolve ttt-local` ends
+  // on `config` without `key` (a lever's run against the same run without the lever).
+  long ParamsDifferingFromLocalWithout(const json& config, const std::string& key) {
+    json without = config;
+    without.erase(key);
+    const fs::path path = dir_ / ("config_without_" + key + ".json");
+    std::ofstream(path) << without.dump();
+    const nn::Vec with = RunWeights("run"), other = TttLocalWeights(path, "without_" + key);
+    EXPECT_EQ(with.size(), other.size());
+    long differ = 0;
+    for (Eigen::Index i = 0; i < with.size() && i < other.size(); ++i) differ += with[i] != other[i];
+    return differ;
+  }
+
   // Retransmissions, weight fetches and critic resends summed over every process.
   double Recoveries() const {
     double total = 0;
@@ -465,21 +491,10 @@ TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadOrTheP
 TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyTheFrozenEncoderAndItsThreadsAsOneProcessDoes) {
   const json config = {{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 64},
                        {"horizon_stages", false}, {"kl_beta", 0.5}, {"freeze_encoder", true}, {"update_threads", 2}};
-  WriteConfig(config);
-  ProcessGroup g;
-  const size_t t = g.Spawn("ttt", TttArgs(1, 1, run_id_, "run"), dir_ / "ttt.log");
-  ASSERT_TRUE(g.Wait(t, 240)) << "the run did not finish in 240 s";
-  ASSERT_EQ(ProcessGroup::Describe(g.processes()[t]), "exit 0") << "see " << dir_ / "ttt.log";
-  CheckRun(2, 2, 1);
-  ExpectTheWeightsOfTttLocal("run");
-  json without = config;
-  without.erase("kl_beta");
-  std::ofstream(dir_ / "config_nokl.json") << without.dump();
-  const nn::Vec with_kl = RunWeights("run"), no_kl = TttLocalWeights(dir_ / "config_nokl.json", "nokl");
-  ASSERT_EQ(with_kl.size(), no_kl.size());
-  long differ = 0;
-  for (Eigen::Index i = 0; i < with_kl.size(); ++i) differ += with_kl[i] != no_kl[i];
-  EXPECT_GT(differ, 0) << "kl_beta 0.5 left every weight where the run without it ends";
+  ASSERT_NO_FATAL_FAILURE(RunOnOneActorAndMatchTttLocal(config));
+  EXPECT_GT(ParamsDifferingFromLocalWithout(config, "kl_beta"), 0)
+      << "kl_beta 0.5 left every weight where the run without it ends";
+  const nn::Vec with_kl = RunWeights("run");
   nn::Checkpoint start;
   std::string error;
   ASSERT_TRUE(nn::LoadCheckpoint(dir_ / "policy.ckpt", "", &start, &error)) << error;
@@ -496,6 +511,22 @@ TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyTheFrozenEncoderAndItsThrea
   long associated = 0;
   for (Eigen::Index i = 0; i < with_kl.size(); ++i) associated += with_kl[i] != single[i];
   EXPECT_GT(associated, 0) << "update_threads 2 gave the one-thread weights to the bit: the threads never ran";
+}
+
+// The trust region (trust_region_kl, issue 16 §4): the learner process holds every step to
+// the bound measured on the iteration's every group, as the single-process loop does (the
+// same weights, parameter for parameter); the bound binds (steps halved back or undone,
+// counted) and ends on other weights than the same run without it.
+TEST_F(DistributedTest, TheLearnerHoldsItsStepsToTheTrustRegionAsOneProcessDoes) {
+  const json config = {{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 64},
+                       {"horizon_stages", false}, {"trust_region_kl", 1e-6}};
+  ASSERT_NO_FATAL_FAILURE(RunOnOneActorAndMatchTttLocal(config));
+  const auto c = SummedCounters();
+  ASSERT_TRUE(c.count("learner.trust_region_steps")) << "the learner reports no trust region";
+  EXPECT_GT(c.at("learner.trust_region_steps"), 0);
+  EXPECT_GT(c.at("learner.trust_region_backtracked") + c.at("learner.trust_region_undone"), 0)
+      << "a bound of 1e-6 never bound";
+  EXPECT_GT(ParamsDifferingFromLocalWithout(config, "trust_region_kl"), 0) << "the trust region changed no weight";
 }
 
 // A critic ensemble (issue 16 §3): critic workers given two checkpoints answer with the

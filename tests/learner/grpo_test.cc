@@ -130,19 +130,23 @@ TEST(Grpo, KlPenaltyGradientMatchesCentralDifferences) {
 namespace evolve {
 namespace {
 
-GrpoBatch MakeGrpoBatch(const VlaPolicy& policy, const nn::Vec& params, std::mt19937_64& rng) {
+// n rows of random images whose tokens the policy at `params` sampled at `temperature`,
+// their recorded log-probabilities off by `shift`; advantages +1 and -0.7 for two rows, 0
+// otherwise.
+GrpoBatch MakeGrpoBatch(const VlaPolicy& policy, const nn::Vec& params, std::mt19937_64& rng, int n = 2,
+                        float temperature = 1.6f, double shift = -0.05) {
   GrpoBatch b;
-  VlaPolicy::ResizeBatch(2, policy.config().image, &b.observations);
+  VlaPolicy::ResizeBatch(n, policy.config().image, &b.observations);
   std::uniform_real_distribution<float> u(-0.5f, 0.5f);
   for (int i = 0; i < b.observations.images.size(); ++i) b.observations.images.data()[i] = u(rng);
   b.observations.proprio.setZero();
   for (auto& t : b.observations.tokens) t = InstructionTokenizer::Benchmark().Encode("turn on the stove");
   VlaPolicy::Workspace ws;
   policy.Forward(params.data(), b.observations, &ws);
-  b.tokens = policy.head().Sample(ws.logits, 1.6f, rng);
-  const nn::Mat lp = policy.head().LogProb(ws.logits, b.tokens, 1.6f);
-  for (int i = 0; i < lp.size(); ++i) b.logp_old.push_back(lp.data()[i] - 0.05);  // slightly off-policy
-  b.advantage = {1.0, -0.7};
+  b.tokens = policy.head().Sample(ws.logits, temperature, rng);
+  const nn::Mat lp = policy.head().LogProb(ws.logits, b.tokens, temperature);
+  for (int i = 0; i < lp.size(); ++i) b.logp_old.push_back(lp.data()[i] + shift);  // slightly off-policy
+  b.advantage = n == 2 ? std::vector<double>{1.0, -0.7} : std::vector<double>(n, 0.0);
   return b;
 }
 
@@ -321,6 +325,92 @@ TEST(GrpoUpdate, ThreadedGradientsMatchOneThreadAndRepeatExactly) {
   // More threads than slices: as many threads as slices.
   const nn::Vec g8 = gradient(8, &l2);
   EXPECT_LT((g8 - g1).norm(), 1e-5 * g1.norm());
+}
+
+}  // namespace
+}  // namespace evolve
+
+namespace evolve {
+namespace {
+
+// Rollouts of one chunk each whose recorded log-probabilities are the policy's own at
+// `params` (temperature 1), plus `shift` (an off-policy offset).
+std::vector<RolloutResult> OnPolicyRollouts(const VlaPolicy& policy, const nn::Vec& params, int n, double shift,
+                                            std::mt19937_64& rng) {
+  return RolloutsOf(MakeGrpoBatch(policy, params, rng, n, 1.0f, shift), policy.config().image);
+}
+
+// SampledKl: zero on the sampling policy itself; exp(d) - d - 1 when every recorded
+// log-probability is off by d (the k3 estimator, by hand); every row is counted (more rows
+// than one batch of the forward).
+TEST(GrpoTrustRegion, SampledKlIsZeroOnPolicyAndTheK3OfAnOffset) {
+  VlaPolicy policy(VlaPolicy::Config{16, 16});
+  nn::Vec params;
+  policy.Init(&params, 21);
+  std::mt19937_64 rng(22);
+  VlaPolicy::Workspace ws;
+  for (double d : {0.0, 0.1, -0.3}) {
+    const auto rollouts = OnPolicyRollouts(policy, params, 3, d, rng);
+    std::vector<GroupMember> guard;
+    for (const auto& r : rollouts) guard.push_back({&r, 0.0});
+    EXPECT_NEAR(SampledKl(policy, params.data(), guard, 1.0f, &ws), std::exp(d) - d - 1, 1e-5) << d;
+  }
+  std::vector<RolloutResult> many;
+  for (int k = 0; k < 30; ++k)
+    for (auto& r : OnPolicyRollouts(policy, params, 4, 0.2, rng)) many.push_back(r);
+  std::vector<GroupMember> guard;
+  for (const auto& r : many) guard.push_back({&r, 0.0});
+  EXPECT_NEAR(SampledKl(policy, params.data(), guard, 1.0f, &ws), std::exp(0.2) - 1.2, 1e-5) << "120 rows";
+  EXPECT_EQ(SampledKl(policy, params.data(), {}, 1.0f, &ws), 0.0);
+}
+
+// GrpoUpdate with max_kl: a step inside the region is the unbounded step to the bit; a step
+// past it (a large learning rate) is halved back until the KL is within the bound, or
+// undone, and counted; the KL is measured on the guard when one is given; a negative bound
+// is refused.
+TEST(GrpoTrustRegion, AStepPastTheBoundIsHalvedBackAndOneInsideIsUntouched) {
+  VlaPolicy policy(VlaPolicy::Config{16, 16});
+  nn::Vec start;
+  policy.Init(&start, 23);
+  std::mt19937_64 rng(24);
+  auto rollouts = OnPolicyRollouts(policy, start, 4, 0.0, rng);
+  const std::vector<GroupMember> members = {{&rollouts[0], 1.0}, {&rollouts[1], -1.0}, {&rollouts[2], 0.5},
+                                            {&rollouts[3], -0.5}};
+  VlaPolicy::Workspace ws;
+  auto update = [&](float lr, double max_kl, const std::vector<GroupMember>* guard, TrustRegionStats* st) {
+    nn::Vec p = start;
+    nn::Adam adam(start.size(), {.lr = lr});
+    GrpoUpdate(policy, &p, &adam, members, 1.0f, 1, &ws, {.max_kl = max_kl}, nullptr, guard, st);
+    return p;
+  };
+  TrustRegionStats loose, tight;
+  const nn::Vec free = update(1e-2f, 0.0, nullptr, nullptr);
+  const double free_kl = SampledKl(policy, free.data(), members, 1.0f, &ws);
+  ASSERT_GT(free_kl, 1e-3) << "the unbounded step hardly moved the policy";
+  EXPECT_EQ(update(1e-2f, 10 * free_kl, nullptr, &loose), free) << "a step inside the region was changed";
+  EXPECT_EQ(loose.steps, 1);
+  EXPECT_EQ(loose.backtracked + loose.undone, 0);
+  EXPECT_NEAR(loose.kl_max, free_kl, 1e-9);
+  const double bound = free_kl / 20;
+  const nn::Vec held = update(1e-2f, bound, nullptr, &tight);
+  EXPECT_EQ(tight.backtracked + tight.undone, 1);
+  EXPECT_LE(SampledKl(policy, held.data(), members, 1.0f, &ws), bound);
+  EXPECT_NEAR(tight.kl_max, SampledKl(policy, held.data(), members, 1.0f, &ws), 1e-9);
+  if (tight.backtracked) {
+    EXPECT_NE(held, start) << "halved back, yet not moved at all";
+  }
+  // Measured on a guard of other states: the bound applies there.
+  auto others = OnPolicyRollouts(policy, start, 4, 0.0, rng);
+  std::vector<GroupMember> guard;
+  for (const auto& r : others) guard.push_back({&r, 0.0});
+  TrustRegionStats on_guard;
+  const nn::Vec g = update(1e-2f, SampledKl(policy, free.data(), guard, 1.0f, &ws) / 20, &guard, &on_guard);
+  EXPECT_EQ(on_guard.backtracked + on_guard.undone, 1);
+  EXPECT_LE(on_guard.kl_max, SampledKl(policy, free.data(), guard, 1.0f, &ws) / 20 + 1e-12);
+  nn::Vec p = start;
+  nn::Adam adam(start.size(), {.lr = 1e-2f});
+  EXPECT_THROW(GrpoUpdate(policy, &p, &adam, members, 1.0f, 1, &ws, {.max_kl = -1.0}), std::invalid_argument);
+  EXPECT_EQ(p, start);
 }
 
 }  // namespace
