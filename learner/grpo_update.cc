@@ -157,6 +157,8 @@ double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, cons
     ++st.steps;
     if (options.max_kl <= 0) continue;
     double kl = SampledKl(policy, params->data(), region, temperature, ws);
+    st.step_kl_sum += kl;
+    st.step_kl_max = std::max(st.step_kl_max, kl);
     if (kl <= options.max_kl) {
       st.kl_max = std::max(st.kl_max, kl);
       continue;

@@ -47,6 +47,7 @@ struct TrustRegionStats {
   int backtracked = 0;  ///< of them, halved back into the region
   int undone = 0;       ///< of them, still outside after kTrustBacktracks halvings: undone
   double kl_max = 0;    ///< the largest KL a step ended on (after its halvings)
+  double step_kl_sum = 0, step_kl_max = 0;  ///< the KL each full step reached (to set the bound by)
 };
 
 /// `epochs` Adam steps on the group's loss (epoch e > 0 recomputes the gradient at the

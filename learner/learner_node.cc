@@ -78,6 +78,8 @@ std::map<std::string, double> LearnerNode::Counters() const {
     c["trust_region_backtracked"] = trust_.backtracked;
     c["trust_region_undone"] = trust_.undone;
     c["trust_region_kl_max"] = trust_.kl_max;
+    c["trust_region_step_kl_mean"] = trust_.steps ? trust_.step_kl_sum / trust_.steps : 0.0;
+    c["trust_region_step_kl_max"] = trust_.step_kl_max;
   }
   times_.AddCounters(&c);
   return c;
@@ -302,6 +304,8 @@ void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
       update_trust_.backtracked += st.backtracked;
       update_trust_.undone += st.undone;
       update_trust_.kl_max = std::max(update_trust_.kl_max, st.kl_max);
+      update_trust_.step_kl_sum += st.step_kl_sum;
+      update_trust_.step_kl_max = std::max(update_trust_.step_kl_max, st.step_kl_max);
     }
     update_seconds_ = std::chrono::duration<double>(TimeShares::Clock::now() - start).count();
   });
@@ -315,6 +319,8 @@ void LearnerNode::FinishUpdate() {
   trust_.backtracked += update_trust_.backtracked;
   trust_.undone += update_trust_.undone;
   trust_.kl_max = std::max(trust_.kl_max, update_trust_.kl_max);
+  trust_.step_kl_sum += update_trust_.step_kl_sum;
+  trust_.step_kl_max = std::max(trust_.step_kl_max, update_trust_.step_kl_max);
   if (options_.trust_region_kl > 0 && (update_trust_.backtracked || update_trust_.undone))
     std::fprintf(stderr, "%s: trust region: %d of %d steps halved back, %d undone (largest KL %.4g, bound %.4g)\n",
                  options_.sender.c_str(), update_trust_.backtracked, update_trust_.steps, update_trust_.undone,
