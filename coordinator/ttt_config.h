@@ -58,9 +58,10 @@ struct TttConfig {
   /// 0: none, as in the paper).
   double kl_beta = 0.0;
   /// Trust region of each GRPO step (GrpoOptions::max_kl; 0: none, as the published figures):
-  /// the mean KL from the sampling policy over the sampled tokens of every group of the
-  /// update (in a synchronous run, of the whole iteration) may be at most this after a step;
-  /// a step past it is halved back, or undone.
+  /// the mean KL from the policy before the step to the one after it, over the sampled tokens
+  /// of every group of the update (in a synchronous run, of the whole iteration, so that a
+  /// step for one task is held on the other tasks' states too), may be at most this; a step
+  /// past it is halved back, or undone.
   double trust_region_kl = 0.0;
   /// Test-time training moves the action head only: the vision-language encoder keeps its
   /// SFT weights (GrpoOptions::frozen_params); false: every parameter trains, as in the paper.

@@ -28,12 +28,12 @@ struct GrpoOptions {
   /// before each Adam step (VlaPolicy::encoder_params() freezes the vision-language encoder,
   /// so test-time training moves the action head only); 0: every parameter trains.
   int frozen_params = 0;
-  /// Trust region (GrpoUpdate; 0: none): after each Adam step the mean KL from the
-  /// sampling policy to the updated one over the guard rollouts' sampled tokens (the k3
-  /// estimator of logp_old - logp, with the log-probabilities recorded at sampling) may be at
-  /// most max_kl. A step past it is halved back towards the parameters before it until it
-  /// is not (at most kTrustBacktracks halvings, then the step is undone), and no further
-  /// epoch follows.
+  /// Trust region (GrpoUpdate; 0: none): after each Adam step the mean KL from the policy
+  /// before the update to the updated one, over the guard rollouts' sampled tokens (the k3
+  /// estimator), may be at most max_kl. A step past it is halved back towards the
+  /// parameters before it until it is not (at most kTrustBacktracks halvings, then the step
+  /// is undone), and no further epoch follows. Each update is bounded on its own, so the
+  /// groups applied one after another in an iteration get the same bound each.
   double max_kl = 0.0;
   /// Threads of the update's gradient (GroupGradient), [1, 256]: the group's row slices
   /// split into contiguous runs, one per thread, summed in order. 1: one thread, the

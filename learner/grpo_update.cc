@@ -90,14 +90,12 @@ double GroupGradient(const VlaPolicy& policy, const float* params, const std::ve
   return loss;
 }
 
-double SampledKl(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& guard, float temperature,
-                 VlaPolicy::Workspace* ws) {
+std::vector<double> GuardLogp(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& guard,
+                              float temperature, VlaPolicy::Workspace* ws) {
   VlaPolicy::Batch batch;
   std::vector<int> tokens;
-  std::vector<double> logp_old;
+  std::vector<double> out;
   int rows = 0;  // filled rows of `batch`
-  double sum = 0;
-  long count = 0;
   auto flush = [&] {
     if (rows == 0) return;
     if (rows < batch.size()) {  // the last, partial batch: keep its rows
@@ -107,14 +105,9 @@ double SampledKl(const VlaPolicy& policy, const float* params, const std::vector
     }
     policy.Forward(params, batch, ws);
     const nn::Mat lp = policy.head().LogProb(ws->logits, tokens, temperature);
-    for (int i = 0; i < rows * kTokens; ++i) {
-      const double r = logp_old[i] - lp.data()[i];
-      sum += std::exp(r) - r - 1;
-    }
-    count += static_cast<long>(rows) * kTokens;
+    out.insert(out.end(), lp.data(), lp.data() + static_cast<size_t>(rows) * kTokens);
     rows = 0;
     tokens.clear();
-    logp_old.clear();
   };
   for (const GroupMember& m : guard) {
     const RolloutResult& r = *m.rollout;
@@ -124,12 +117,39 @@ double SampledKl(const VlaPolicy& policy, const float* params, const std::vector
       batch.proprio.row(rows) = r.chunks.proprio.row(c);
       batch.tokens[rows] = r.chunks.tokens[c];
       tokens.insert(tokens.end(), r.chunk_tokens.begin() + c * kTokens, r.chunk_tokens.begin() + (c + 1) * kTokens);
-      logp_old.insert(logp_old.end(), r.chunk_logp.begin() + c * kTokens, r.chunk_logp.begin() + (c + 1) * kTokens);
       if (++rows == kUpdateRows) flush();
     }
   }
   flush();
-  return count ? sum / count : 0.0;
+  return out;
+}
+
+std::vector<double> RecordedGuardLogp(const std::vector<GroupMember>& guard) {
+  std::vector<double> out;
+  for (const GroupMember& m : guard) {
+    const RolloutResult& r = *m.rollout;
+    for (int c = 0; c < r.chunks.size(); c += kTrustStride)
+      out.insert(out.end(), r.chunk_logp.begin() + c * kTokens, r.chunk_logp.begin() + (c + 1) * kTokens);
+  }
+  return out;
+}
+
+double MeanK3(const std::vector<double>& ref, const std::vector<double>& logp) {
+  if (ref.size() != logp.size())
+    throw std::invalid_argument("MeanK3: " + std::to_string(ref.size()) + " reference log-probabilities against " +
+                                std::to_string(logp.size()));
+  if (ref.empty()) return 0.0;
+  double sum = 0;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    const double r = ref[i] - logp[i];
+    sum += std::exp(r) - r - 1;
+  }
+  return sum / static_cast<double>(ref.size());
+}
+
+double SampledKl(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& guard, float temperature,
+                 VlaPolicy::Workspace* ws) {
+  return MeanK3(RecordedGuardLogp(guard), GuardLogp(policy, params, guard, temperature, ws));
 }
 
 double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
@@ -146,6 +166,10 @@ double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, cons
   TrustRegionStats local;
   TrustRegionStats& st = stats ? *stats : local;
   const std::vector<GroupMember>& region = guard ? *guard : members;
+  // The trust region's reference: the policy before this update, on the region's tokens.
+  std::vector<double> ref;
+  if (options.max_kl > 0) ref = GuardLogp(policy, params->data(), region, temperature, ws);
+  auto kl_at = [&](const nn::Vec& p) { return MeanK3(ref, GuardLogp(policy, p.data(), region, temperature, ws)); };
   double first = 0;
   for (int e = 0; e < epochs; ++e) {
     grads.setZero();
@@ -156,7 +180,7 @@ double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, cons
     adam->Step(params, &grads);
     ++st.steps;
     if (options.max_kl <= 0) continue;
-    double kl = SampledKl(policy, params->data(), region, temperature, ws);
+    double kl = kl_at(*params);
     st.step_kl_sum += kl;
     st.step_kl_max = std::max(st.step_kl_max, kl);
     if (kl <= options.max_kl) {
@@ -166,15 +190,14 @@ double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, cons
     // Back along the step (the optimizer's moments keep what the gradient taught them).
     const nn::Vec step = *params - before;
     float scale = 1.0f;
-    int k = 0;
-    for (; k < kTrustBacktracks && kl > options.max_kl; ++k) {
+    for (int k = 0; k < kTrustBacktracks && kl > options.max_kl; ++k) {
       scale *= 0.5f;
       *params = before + scale * step;
-      kl = SampledKl(policy, params->data(), region, temperature, ws);
+      kl = kl_at(*params);
     }
     if (kl > options.max_kl) {
       *params = before;
-      kl = SampledKl(policy, params->data(), region, temperature, ws);
+      kl = kl_at(*params);
       ++st.undone;
     } else {
       ++st.backtracked;

@@ -35,9 +35,17 @@ inline constexpr int kTrustBacktracks = 4;
 /// Every kTrustStride-th chunk of each guard rollout is a row of the trust region's KL.
 inline constexpr int kTrustStride = 4;
 
-/// Mean over the sampled tokens of every kTrustStride-th chunk of `guard` of the k3
-/// estimator exp(r) - r - 1, r = logp_old - logp (logp at `params`, logp_old as recorded
-/// at sampling): an approximate KL from the sampling policy, >= 0. 0 for no rows.
+/// The log-probabilities at `params` of the sampled tokens of every kTrustStride-th chunk
+/// of `guard` (56 per chunk, rollout by rollout).
+std::vector<double> GuardLogp(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& guard,
+                              float temperature, VlaPolicy::Workspace* ws);
+/// The same tokens' log-probabilities as recorded at sampling (RolloutResult::chunk_logp).
+std::vector<double> RecordedGuardLogp(const std::vector<GroupMember>& guard);
+/// Mean of the k3 estimator exp(r) - r - 1, r = ref - logp: an approximate KL from the
+/// policy of `ref` to that of `logp` on tokens sampled near the first, >= 0; 0 when empty.
+/// Throws std::invalid_argument when the lengths differ.
+double MeanK3(const std::vector<double>& ref, const std::vector<double>& logp);
+/// MeanK3(RecordedGuardLogp(guard), GuardLogp(...)): the KL from the sampling policy.
 double SampledKl(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& guard, float temperature,
                  VlaPolicy::Workspace* ws);
 

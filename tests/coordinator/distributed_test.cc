@@ -519,13 +519,13 @@ TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyTheFrozenEncoderAndItsThrea
 // counted) and ends on other weights than the same run without it.
 TEST_F(DistributedTest, TheLearnerHoldsItsStepsToTheTrustRegionAsOneProcessDoes) {
   const json config = {{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 64},
-                       {"horizon_stages", false}, {"trust_region_kl", 1e-6}};
+                       {"horizon_stages", false}, {"lr", 1e-3}, {"trust_region_kl", 1e-6}};
   ASSERT_NO_FATAL_FAILURE(RunOnOneActorAndMatchTttLocal(config));
   const auto c = SummedCounters();
   ASSERT_TRUE(c.count("learner.trust_region_steps")) << "the learner reports no trust region";
   EXPECT_GT(c.at("learner.trust_region_steps"), 0);
   EXPECT_GT(c.at("learner.trust_region_backtracked") + c.at("learner.trust_region_undone"), 0)
-      << "a bound of 1e-6 never bound";
+      << "a bound of 1e-6 never bound (largest step KL " << c.at("learner.trust_region_step_kl_max") << ")";
   EXPECT_GT(ParamsDifferingFromLocalWithout(config, "trust_region_kl"), 0) << "the trust region changed no weight";
 }
 

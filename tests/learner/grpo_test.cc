@@ -407,10 +407,24 @@ TEST(GrpoTrustRegion, AStepPastTheBoundIsHalvedBackAndOneInsideIsUntouched) {
   const nn::Vec g = update(1e-2f, SampledKl(policy, free.data(), guard, 1.0f, &ws) / 20, &guard, &on_guard);
   EXPECT_EQ(on_guard.backtracked + on_guard.undone, 1);
   EXPECT_LE(on_guard.kl_max, SampledKl(policy, free.data(), guard, 1.0f, &ws) / 20 + 1e-12);
+  // The bound is on the update's own move, from the policy before it: rollouts sampled by
+  // an older policy (far from this one) do not make a small step look large.
+  auto stale = OnPolicyRollouts(policy, start, 4, 0.3, rng);
+  const std::vector<GroupMember> old_members = {{&stale[0], 1.0}, {&stale[1], -1.0}, {&stale[2], 0.5}, {&stale[3], -0.5}};
+  ASSERT_GT(SampledKl(policy, start.data(), old_members, 1.0f, &ws), 0.04);
+  nn::Vec small = start;
+  nn::Adam slow(start.size(), {.lr = 1e-6f});
+  TrustRegionStats small_st;
+  GrpoUpdate(policy, &small, &slow, old_members, 1.0f, 1, &ws, {.max_kl = 1e-3}, nullptr, nullptr, &small_st);
+  EXPECT_EQ(small_st.backtracked + small_st.undone, 0) << "a small step was judged by the sampling policy's distance";
+  EXPECT_LT(small_st.kl_max, 1e-3);
+  EXPECT_NE(small, start);
   nn::Vec p = start;
   nn::Adam adam(start.size(), {.lr = 1e-2f});
   EXPECT_THROW(GrpoUpdate(policy, &p, &adam, members, 1.0f, 1, &ws, {.max_kl = -1.0}), std::invalid_argument);
   EXPECT_EQ(p, start);
+  EXPECT_THROW(MeanK3({0.0, 1.0}, {0.0}), std::invalid_argument);
+  EXPECT_NEAR(MeanK3({0.5}, {0.0}), std::exp(0.5) - 1.5, 1e-12);
 }
 
 }  // namespace
