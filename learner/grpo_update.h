@@ -32,8 +32,10 @@ double GroupGradient(const VlaPolicy& policy, const float* params, const std::ve
 
 /// Halvings of a step past the trust region before the step is undone.
 inline constexpr int kTrustBacktracks = 4;
-/// Every kTrustStride-th chunk of each guard rollout is a row of the trust region's KL.
-inline constexpr int kTrustStride = 4;
+/// Every kTrustStride-th chunk of each guard rollout is a row of the trust region's KL (a
+/// sample of the iteration's states; two forwards of it per step, measured in evolve ttt's
+/// learner as time_update_s).
+inline constexpr int kTrustStride = 16;
 
 /// The log-probabilities at `params` of the sampled tokens of every kTrustStride-th chunk
 /// of `guard` (56 per chunk, rollout by rollout).

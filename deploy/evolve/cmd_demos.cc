@@ -24,6 +24,95 @@ constexpr int kPerTaskBlock = 1000;
 constexpr int kAutoExpertSteps = 150;
 // --takeover stall: the steps the hand must stay within 3 cm.
 constexpr int kStallWindow = 40;
+
+// What one recording asks for, from the flags.
+struct DemoSettings {
+  int per_task = 0, seed = 0, size = 0;
+  ScriptedExpert::Options expert;
+  // Recovery demonstrations (--policy): the policy, and where the expert takes over.
+  bool takeover = false, stall = false;
+  int takeover_min = 0, takeover_max = -1;  // -1: auto, per task
+  float policy_temperature = 0.0f;
+  int max_attempts = 0;  // per task
+};
+
+// One task's tally.
+struct TaskRow {
+  int task, ok, attempts, unstable, policy_finished;
+};
+
+// Records `s.per_task` successful demonstrations of `spec` (task `t`) into `writer`, or as
+// many as `s.max_attempts` attempts give; with a takeover, `loaded` runs first.
+TaskRow RecordTask(const TaskSpec& spec, int t, const DemoSettings& s, const LoadedPolicy& loaded, DemoWriter* writer,
+                   ProgressBar* bar) {
+  std::string error;
+  auto env = SimEnv::Create(spec, &error, s.size);
+  if (!env) throw std::runtime_error(error);
+  auto renderer = SceneRenderer::Create(env->model(), s.size, &error);
+  if (!renderer) throw std::runtime_error(error);
+  std::unique_ptr<PolicyRollout> rollout;
+  if (s.takeover) rollout = std::make_unique<PolicyRollout>(*loaded.policy, *env, *renderer);
+  TaskRow row{t, 0, 0, 0, 0};
+  Demo demo;
+  while (row.ok < s.per_task && row.attempts < s.max_attempts) {
+    const uint64_t init = InitSeed(SeedUse::kDemo, static_cast<uint64_t>(s.seed) * 10 * kPerTaskBlock +
+                                                       static_cast<uint64_t>(t) * kPerTaskBlock + row.attempts);
+    EpisodeOutcome o;
+    if (s.takeover) {
+      // The takeover step and the policy's samples are fixed by the init state. The step is
+      // drawn in stall mode too, so that the policy's seed is the same in both modes.
+      std::mt19937_64 rng(init ^ 0x7a6e0e5ULL);
+      TakeoverOptions to;
+      const int last = s.takeover_max >= 0 ? s.takeover_max : std::max(0, spec.max_steps - kAutoExpertSteps);
+      const int drawn = std::uniform_int_distribution<int>(s.takeover_min, last)(rng);
+      to.takeover_step = s.stall ? 0 : drawn;
+      if (s.stall) to.stall_window = kStallWindow;
+      to.temperature = s.policy_temperature;
+      to.policy_seed = rng();
+      to.expert = s.expert;
+      const TakeoverOutcome r = RecordTakeoverEpisode(*env, *renderer, *rollout, loaded.checkpoint.params.data(), init,
+                                                      init ^ 0x5eedULL, to, &demo);
+      ++row.attempts;
+      row.policy_finished += r.policy_finished || r.no_stall;
+      if (r.policy_finished || r.no_stall) continue;
+      o = r.expert;
+    } else {
+      o = RecordExpertEpisode(*env, renderer.get(), init, init ^ 0x5eedULL, &demo, s.expert);
+      ++row.attempts;
+    }
+    row.unstable += o.unstable;
+    if (!o.success) continue;
+    writer->Write(demo);
+    ++row.ok;
+    bar->Add(1, "task " + std::to_string(t));
+  }
+  return row;
+}
+
+// The per-task table; with a takeover, "success" is the expert's over the attempts it took
+// over (the policy finished the others itself). Returns true when a task fell short.
+bool PrintSummary(const SuiteSpec& suite, const std::vector<TaskRow>& rows, const DemoSettings& s, int written,
+                  const std::string& out) {
+  std::printf("\nexpert success per task (%s%s):\n  task  success  attempts  unstable%s  instruction\n",
+              suite.name.c_str(), s.takeover ? ", after the policy's takeover" : "",
+              s.takeover ? (s.stall ? "  done/no stall" : "  policy done") : "");
+  int total_ok = 0, total_taken = 0, total_attempts = 0;
+  bool short_of_target = false;
+  for (const TaskRow& r : rows) {
+    const int taken = r.attempts - r.policy_finished;
+    std::printf("  %4d  %6.1f%%  %8d  %8d", r.task, taken > 0 ? 100.0 * r.ok / taken : 0.0, r.attempts, r.unstable);
+    if (s.takeover) std::printf(s.stall ? "  %14d" : "  %11d", r.policy_finished);
+    std::printf("  %s\n", suite.tasks[r.task].instruction.c_str());
+    total_ok += r.ok;
+    total_taken += taken;
+    total_attempts += r.attempts;
+    short_of_target |= r.ok < s.per_task;
+  }
+  std::printf("  all   %6.1f%%  %8d\nwrote %d demonstrations to %s\n",
+              total_taken > 0 ? 100.0 * total_ok / total_taken : 0.0, total_attempts, written, out.c_str());
+  return short_of_target;
+}
+
 }  // namespace
 
 int Demos(int argc, char** argv) {
@@ -51,44 +140,42 @@ int Demos(int argc, char** argv) {
   flags.Add("out", "", "output HDF5 file", true);
   if (!flags.Parse(argc, argv)) return 0;
   const SuiteSpec& suite = SuiteFlag(flags, prog);
-  const int per_task = static_cast<int>(flags.GetInt("per-task", 1, 300));
-  const int seed = static_cast<int>(flags.GetInt("seed", 0, kMaxSeedFlag));
-  const int size = static_cast<int>(flags.GetInt("size", 16, 512));
+  DemoSettings s;
+  s.per_task = static_cast<int>(flags.GetInt("per-task", 1, 300));
+  s.seed = static_cast<int>(flags.GetInt("seed", 0, kMaxSeedFlag));
+  s.size = static_cast<int>(flags.GetInt("size", 16, 512));
   const std::vector<int> tasks = TaskList(flags.Get("tasks"), suite, prog);
-  ScriptedExpert::Options expert_options;
-  expert_options.action_noise = flags.GetDouble("action-noise", 0.0, 1.0);
+  s.expert.action_noise = flags.GetDouble("action-noise", 0.0, 1.0);
   const std::string policy_path = flags.Get("policy");
-  const bool takeover = !policy_path.empty();
-  expert_options.retries = flags.Get("retries") == "auto" ? (takeover ? 2 : 0)
-                                                          : static_cast<int>(flags.GetInt("retries", 0, 8));
-  int takeover_min = 0, takeover_max = -1;  // -1: auto, per task
-  const bool stall = takeover && flags.Get("takeover") == "stall";
-  float policy_temperature = 0.0f;
+  s.takeover = !policy_path.empty();
+  s.expert.retries = flags.Get("retries") == "auto" ? (s.takeover ? 2 : 0)
+                                                    : static_cast<int>(flags.GetInt("retries", 0, 8));
+  s.stall = s.takeover && flags.Get("takeover") == "stall";
   LoadedPolicy loaded;
   for (const char* f : {"takeover", "policy-temperature"}) {
-    if (!takeover && flags.Has(f)) throw UsageError(prog + ": --" + f + " needs --policy (it shapes recovery demonstrations)");
+    if (!s.takeover && flags.Has(f)) throw UsageError(prog + ": --" + f + " needs --policy (it shapes recovery demonstrations)");
   }
-  if (takeover) {
+  if (s.takeover) {
     const std::string range = flags.Get("takeover");
     char tail = 0;
     int min_steps = suite.max_steps;
     for (int t : tasks) min_steps = std::min(min_steps, suite.tasks[t].max_steps);
     if (range != "auto" && range != "stall" &&
-        (std::sscanf(range.c_str(), "%d:%d%c", &takeover_min, &takeover_max, &tail) != 2 || takeover_min < 0 ||
-         takeover_max < takeover_min || takeover_max >= min_steps)) {
+        (std::sscanf(range.c_str(), "%d:%d%c", &s.takeover_min, &s.takeover_max, &tail) != 2 || s.takeover_min < 0 ||
+         s.takeover_max < s.takeover_min || s.takeover_max >= min_steps)) {
       throw UsageError(prog + ": --takeover '" + range + "' is not A:B with 0 <= A <= B < " +
                        std::to_string(min_steps) + " (the shortest task's max steps)");
     }
-    if (expert_options.retries == 0) {
+    if (s.expert.retries == 0) {
       throw UsageError(prog + ": --policy needs --retries >= 1 (the expert must skip the sub-goals the policy finished)");
     }
-    policy_temperature = static_cast<float>(flags.GetDouble("policy-temperature", 0.0, 10.0));
+    s.policy_temperature = static_cast<float>(flags.GetDouble("policy-temperature", 0.0, 10.0));
     loaded = LoadPolicyFlag(policy_path, prog, "policy");
   }
   const std::string out = flags.Get("out");
   CheckOutputPath(out, ".hdf5", prog);
   // A policy that often finishes before its takeover leaves attempts without a demonstration.
-  const int max_attempts = (takeover ? 8 : 3) * per_task + 10;
+  s.max_attempts = (s.takeover ? 8 : 3) * s.per_task + 10;
 
   nlohmann::json problem = {{"suite", suite.name}, {"domain_name", "evolve_tabletop"}};
   problem["tasks"] = nlohmann::json::array();
@@ -96,96 +183,33 @@ int Demos(int argc, char** argv) {
     problem["tasks"].push_back({{"index", t}, {"name", suite.tasks[t].name},
                                 {"language_instruction", suite.tasks[t].instruction},
                                 {"max_steps", suite.tasks[t].max_steps}});
-  nlohmann::json env_args = {{"control_hz", 20}, {"image_size", size}, {"cameras", {"agentview", "eye_in_hand"}},
+  nlohmann::json env_args = {{"control_hz", 20}, {"image_size", s.size}, {"cameras", {"agentview", "eye_in_hand"}},
                              {"action", "delta ee position (3), delta rotation (3), gripper (1), each in [-1, 1]"},
-                             {"seed_block", seed}, {"expert_action_noise", expert_options.action_noise}};
-  if (expert_options.retries > 0) env_args["expert_retries"] = expert_options.retries;
-  if (takeover) {
+                             {"seed_block", s.seed}, {"expert_action_noise", s.expert.action_noise}};
+  if (s.expert.retries > 0) env_args["expert_retries"] = s.expert.retries;
+  if (s.takeover) {
     env_args["takeover_policy"] = policy_path;
-    if (stall) {
+    if (s.stall) {
       env_args["takeover_steps"] = "stall: " + std::to_string(kStallWindow) + " steps within 3 cm";
-    } else if (takeover_max < 0) {
+    } else if (s.takeover_max < 0) {
       env_args["takeover_steps"] = "0 to max steps - 150";
     } else {
-      env_args["takeover_steps"] = {takeover_min, takeover_max};
+      env_args["takeover_steps"] = {s.takeover_min, s.takeover_max};
     }
-    env_args["takeover_policy_temperature"] = policy_temperature;
+    env_args["takeover_policy_temperature"] = s.policy_temperature;
   }
   std::string error;
   auto writer = DemoWriter::Create(out, problem.dump(), env_args.dump(), &error);
   if (!writer) throw std::runtime_error(error);
 
-  struct Row { int task, ok, attempts, unstable, policy_finished; };
-  std::vector<Row> rows;
-  ProgressBar bar("demos " + suite.name, static_cast<long>(per_task * tasks.size()));
-  for (int t : tasks) {
-    auto env = SimEnv::Create(suite.tasks[t], &error, size);
-    if (!env) throw std::runtime_error(error);
-    auto renderer = SceneRenderer::Create(env->model(), size, &error);
-    if (!renderer) throw std::runtime_error(error);
-    std::unique_ptr<PolicyRollout> rollout;
-    if (takeover) rollout = std::make_unique<PolicyRollout>(*loaded.policy, *env, *renderer);
-    Row row{t, 0, 0, 0, 0};
-    Demo demo;
-    while (row.ok < per_task && row.attempts < max_attempts) {
-      const uint64_t init = InitSeed(SeedUse::kDemo, static_cast<uint64_t>(seed) * 10 * kPerTaskBlock +
-                                                         static_cast<uint64_t>(t) * kPerTaskBlock + row.attempts);
-      EpisodeOutcome o;
-      if (takeover) {
-        // The takeover step and the policy's samples are fixed by the init state.
-        std::mt19937_64 rng(init ^ 0x7a6e0e5ULL);
-        TakeoverOptions to;
-        const int last = takeover_max >= 0 ? takeover_max : std::max(0, suite.tasks[t].max_steps - kAutoExpertSteps);
-        to.takeover_step = std::uniform_int_distribution<int>(takeover_min, last)(rng);
-        if (stall) {
-          to.takeover_step = 0;
-          to.stall_window = kStallWindow;
-        }
-        to.temperature = policy_temperature;
-        to.policy_seed = rng();
-        to.expert = expert_options;
-        const TakeoverOutcome r = RecordTakeoverEpisode(*env, *renderer, *rollout, loaded.checkpoint.params.data(),
-                                                        init, init ^ 0x5eedULL, to, &demo);
-        ++row.attempts;
-        row.policy_finished += r.policy_finished || r.no_stall;
-        if (r.policy_finished || r.no_stall) continue;
-        o = r.expert;
-      } else {
-        o = RecordExpertEpisode(*env, renderer.get(), init, init ^ 0x5eedULL, &demo, expert_options);
-        ++row.attempts;
-      }
-      row.unstable += o.unstable;
-      if (!o.success) continue;
-      writer->Write(demo);
-      ++row.ok;
-      bar.Add(1, "task " + std::to_string(t));
-    }
-    rows.push_back(row);
-  }
+  std::vector<TaskRow> rows;
+  ProgressBar bar("demos " + suite.name, static_cast<long>(s.per_task * tasks.size()));
+  for (int t : tasks) rows.push_back(RecordTask(suite.tasks[t], t, s, loaded, writer.get(), &bar));
   bar.Finish();
   if (!writer->Close(&error)) throw std::runtime_error(error);
-
-  // With --policy, "success" is the expert's over the attempts it took over (the policy
-  // finished the others itself).
-  std::printf("\nexpert success per task (%s%s):\n  task  success  attempts  unstable%s  instruction\n",
-              suite.name.c_str(), takeover ? ", after the policy's takeover" : "", takeover ? (stall ? "  done/no stall" : "  policy done") : "");
-  int total_ok = 0, total_taken = 0, total_attempts = 0;
-  bool short_of_target = false;
-  for (const Row& r : rows) {
-    const int taken = r.attempts - r.policy_finished;
-    std::printf("  %4d  %6.1f%%  %8d  %8d", r.task, taken > 0 ? 100.0 * r.ok / taken : 0.0, r.attempts, r.unstable);
-    if (takeover) std::printf(stall ? "  %14d" : "  %11d", r.policy_finished);
-    std::printf("  %s\n", suite.tasks[r.task].instruction.c_str());
-    total_ok += r.ok;
-    total_taken += taken;
-    total_attempts += r.attempts;
-    short_of_target |= r.ok < per_task;
-  }
-  std::printf("  all   %6.1f%%  %8d\nwrote %d demonstrations to %s\n", total_taken > 0 ? 100.0 * total_ok / total_taken : 0.0,
-              total_attempts, writer->count(), out.c_str());
-  if (short_of_target) {
+  if (PrintSummary(suite, rows, s, writer->count(), out)) {
     std::fprintf(stderr, "evolve demos: warning: some tasks got fewer than %d demonstrations in %d attempts\n",
-                 per_task, max_attempts);
+                 s.per_task, s.max_attempts);
   }
   return 0;
 }
