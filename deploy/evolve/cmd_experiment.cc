@@ -102,8 +102,10 @@ int List(int argc, char** argv) {
       if (runner.CellDone(c)) {
         std::ifstream in(runner.ResultPath(c));
         const auto r = nlohmann::json::parse(in);
-        std::printf("  done     %-44s SFT %5.1f%% -> %5.1f%%  cpu %6.1f min\n", c.Id().c_str(), 100 * r["sft_success"].get<double>(),
-                    100 * r["ttt_success"].get<double>(), r.value("cpu_s", 0.0) / 60);
+        const std::string reused = r.value("reused_from", std::string());
+        std::printf("  done     %-44s SFT %5.1f%% -> %5.1f%%  cpu %6.1f min%s\n", c.Id().c_str(),
+                    100 * r["sft_success"].get<double>(), 100 * r["ttt_success"].get<double>(), r.value("cpu_s", 0.0) / 60,
+                    reused.empty() ? "" : ("  (the run of " + reused + ")").c_str());
       } else {
         std::printf("  %-8s %s\n", fs::exists(runner.CellDir(c)) ? "started" : "to run", c.Id().c_str());
       }

@@ -111,6 +111,8 @@ assert "reused_from" not in e and e["run_key"] != s["run_key"], "ens has other c
 assert any(x.startswith("evolve ttt") for x in e["commands"])
 PY
 [ ! -d "$res/twin/object_1demo_interval_s0/run" ] && ok "no run directory for the reused cell" || bad "the reused cell ran"
+"$evolve" experiment list --spec "$tmp/twin.json" --out "$res" | grep -q "(the run of tiny/object_1demo_interval_s0)" \
+  && ok "list names the run a cell took" || bad "list of the reused cell"
 "$evolve" experiment report --spec "$tmp/twin.json" --out "$res" --md "$tmp/twin.md" --figures "$tmp/twin_figures" > /dev/null 2>&1 && \
   grep -q "| 0: [0-9.]* (= tiny) |" "$tmp/twin.md" && grep -q "^(= X): the same TTT run" "$tmp/twin.md" && \
   ok "the report marks the reused run" || { bad "report of the reused run"; cat "$tmp/twin.md"; }
