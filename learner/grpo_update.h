@@ -7,6 +7,7 @@
 /// mean over all tokens of the group. Stateless functions; the caller owns the workspace
 /// (one per thread) and the optimizer.
 
+#include <algorithm>
 #include <vector>
 
 #include "learner/grpo.h"
@@ -58,6 +59,15 @@ struct TrustRegionStats {
   int undone = 0;       ///< of them, still outside after kTrustBacktracks halvings: undone
   double kl_max = 0;    ///< the largest KL a step ended on (after its halvings)
   double step_kl_sum = 0, step_kl_max = 0;  ///< the KL each full step reached (to set the bound by)
+  /// Adds `o`'s counts and takes the larger maxima.
+  void Add(const TrustRegionStats& o) {
+    steps += o.steps;
+    backtracked += o.backtracked;
+    undone += o.undone;
+    kl_max = std::max(kl_max, o.kl_max);
+    step_kl_sum += o.step_kl_sum;
+    step_kl_max = std::max(step_kl_max, o.step_kl_max);
+  }
 };
 
 /// `epochs` Adam steps on the group's loss (epoch e > 0 recomputes the gradient at the
@@ -65,7 +75,7 @@ struct TrustRegionStats {
 /// leading parameters are left unchanged. With options.max_kl > 0 each step is held to the
 /// trust region measured on `guard` (nullptr: the members; the learner passes every group
 /// of the iteration, so that a step for one task may not move the policy far on another's
-/// states), and `stats` (optional) says what it did. Returns the first loss. Throws
+/// states), and `stats` (optional) has what it did added to it. Returns the first loss. Throws
 /// std::invalid_argument for epochs < 1, an empty group, max_kl < 0 or frozen_params outside
 /// [0, num_params].
 double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,

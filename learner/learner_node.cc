@@ -294,18 +294,12 @@ void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
       std::vector<GroupMember> guard;
       for (const auto& [other, t] : batches)
         if (t == temperature) guard.insert(guard.end(), other.begin(), other.end());
-      TrustRegionStats st;
+      // GrpoUpdate adds to the stats it is given: update_trust_ sums this update's steps.
       GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_, {.kl_beta = options_.kl_beta,
                   .frozen_params = options_.freeze_encoder ? policy_.encoder_params() : 0,
                   .max_kl = options_.trust_region_kl,
                   .threads = options_.update_threads},
-                 ref_params_.data(), &guard, &st);
-      update_trust_.steps += st.steps;
-      update_trust_.backtracked += st.backtracked;
-      update_trust_.undone += st.undone;
-      update_trust_.kl_max = std::max(update_trust_.kl_max, st.kl_max);
-      update_trust_.step_kl_sum += st.step_kl_sum;
-      update_trust_.step_kl_max = std::max(update_trust_.step_kl_max, st.step_kl_max);
+                 ref_params_.data(), &guard, &update_trust_);
     }
     update_seconds_ = std::chrono::duration<double>(TimeShares::Clock::now() - start).count();
   });
@@ -315,12 +309,7 @@ void LearnerNode::FinishUpdate() {
   if (!update_.valid() || update_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return;
   update_.get();  // rethrows a failure of the update
   times_.Add("update", update_seconds_);
-  trust_.steps += update_trust_.steps;
-  trust_.backtracked += update_trust_.backtracked;
-  trust_.undone += update_trust_.undone;
-  trust_.kl_max = std::max(trust_.kl_max, update_trust_.kl_max);
-  trust_.step_kl_sum += update_trust_.step_kl_sum;
-  trust_.step_kl_max = std::max(trust_.step_kl_max, update_trust_.step_kl_max);
+  trust_.Add(update_trust_);
   if (options_.trust_region_kl > 0 && (update_trust_.backtracked || update_trust_.undone))
     std::fprintf(stderr, "%s: trust region: %d of %d steps halved back, %d undone (largest KL %.4g, bound %.4g)\n",
                  options_.sender.c_str(), update_trust_.backtracked, update_trust_.steps, update_trust_.undone,
