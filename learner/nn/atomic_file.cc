@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 
@@ -19,10 +20,18 @@ std::string Folder(const std::string& path) {
   return slash == 0 ? "/" : path.substr(0, slash);
 }
 
+// A temporary name no other writer uses: processes (several Slurm jobs rewriting one
+// manifest) and threads writing the same path would otherwise truncate and rename each
+// other's partial file.
+std::string PartialName(const std::string& path) {
+  static std::atomic<unsigned long> counter{0};
+  return path + ".partial." + std::to_string(::getpid()) + "." + std::to_string(counter.fetch_add(1));
+}
+
 }  // namespace
 
 bool AtomicWriteFile(const std::string& path, const std::string& bytes, std::string* error) {
-  const std::string partial = path + ".partial";
+  const std::string partial = PartialName(path);
   const int fd = ::open(partial.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) {
     *error = Reason("cannot create", partial);

@@ -3,7 +3,7 @@
 /// Checkpoint files (DESIGN.md section 6): a header — magic "EVOLVECK", format version,
 /// architecture text, parameter count, FNV-1a 64 checksum of the payload — then the
 /// parameters (float32, little-endian) and optional extra sections (optimizer state).
-/// Writes go to "<path>.partial" and are renamed into place, so a crash never leaves a
+/// Writes go to "<path>.partial.<pid>.<n>" and are renamed into place, so a crash never leaves a
 /// truncated file under the real name. Loading checks all of it and reports what is wrong.
 
 #include <string>
