@@ -39,6 +39,13 @@ EglContext* EglContext::Acquire(std::string* error) {
 }
 
 bool EglContext::Init(std::string* error) {
+  // llvmpipe rasterises on LP_NUM_THREADS helper threads (one per CPU by default). Frames
+  // here are 64-128 pixels, a few tiles each, and a TTT run or an evaluation already keeps
+  // every core busy with other processes, so handing tiles to helpers costs more than it
+  // saves: rendering in the calling thread was 10-23% faster per frame on this machine
+  // under a TTT load (README, "Measured here"), with the same pixels. A value the user set
+  // is kept. Set before the driver is loaded (eglInitialize reads it).
+  ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
   auto query_devices = reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
   auto get_platform_display =
       reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));

@@ -6,7 +6,10 @@
 /// eglGetDisplay(EGL_DEFAULT_DISPLAY) fails without a display, so it is not used.
 ///
 /// The context is created on first use and made current on the calling thread; rendering
-/// must then stay on that thread. EVOLVE_EGL_DEVICE=N picks the N-th device.
+/// must then stay on that thread. EVOLVE_EGL_DEVICE=N picks the N-th device. On llvmpipe
+/// the context rasterises in the calling thread (LP_NUM_THREADS=0 unless the environment
+/// sets it): small frames on busy cores render faster without helper threads, with the
+/// same pixels.
 
 #include <string>
 

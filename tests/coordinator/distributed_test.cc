@@ -696,7 +696,7 @@ class StateWatch {
       : lcm_(url),
         sub_(&lcm_, RunChannel(run_id, "HEARTBEAT"),
              [this](const heartbeat_t& h) {
-               states_[h.sender] = {h.role, h.state};
+               roles_[h.sender] = h.role;
                beats_[h.sender] = h.state == beats_state_ ? beats_[h.sender] + 1 : 0;
              },
              nullptr, RunScope{run_id}) {}
@@ -705,14 +705,14 @@ class StateWatch {
   bool WaitForBeats(const std::string& role, const std::string& state, size_t n, int beats, double timeout_s) {
     while (lcm_.handleTimeout(0) > 0) {
     }
-    states_.clear();
+    roles_.clear();
     beats_.clear();
     beats_state_ = state;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (std::chrono::steady_clock::now() < deadline) {
       lcm_.handleTimeout(20);
       size_t k = 0;
-      for (const auto& [id, rs] : states_) k += rs.first == role && beats_[id] >= beats;
+      for (const auto& [id, r] : roles_) k += r == role && beats_[id] >= beats;
       if (k >= n) return true;
     }
     return false;
@@ -720,22 +720,12 @@ class StateWatch {
   // Waits until at least `n` processes of `role` report `state` in heartbeats sent from
   // now on (what queued before is read and forgotten); false after `timeout_s`.
   bool WaitFor(const std::string& role, const std::string& state, size_t n, double timeout_s) {
-    while (lcm_.handleTimeout(0) > 0) {
-    }
-    states_.clear();
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (std::chrono::steady_clock::now() < deadline) {
-      lcm_.handleTimeout(20);
-      size_t k = 0;
-      for (const auto& [id, rs] : states_) k += rs.first == role && rs.second == state;
-      if (k >= n) return true;
-    }
-    return false;
+    return WaitForBeats(role, state, n, 1, timeout_s);  // a latest beat in `state` is one in a row
   }
 
  private:
   lcm::LCM lcm_;
-  std::map<std::string, std::pair<std::string, std::string>> states_;  // sender -> (role, state)
+  std::map<std::string, std::string> roles_;  // sender -> role
   std::map<std::string, int> beats_;  // sender -> heartbeats in a row in beats_state_
   std::string beats_state_;
   TypedSubscription<heartbeat_t> sub_;

@@ -23,6 +23,12 @@ for c in suites render demos replay sft eval critic-train critic-eval audit doct
 "$evolve" render --suite goal --task 7 --camera eye_in_hand --size 64 --out "$tmp/r.png" >/dev/null && \
   python3 -c "d=open('$tmp/r.png','rb').read(); assert d[:8]==b'\x89PNG\r\n\x1a\n' and int.from_bytes(d[16:20],'big')==64" && ok "render png" || bad "render png"
 [ ! -e "$tmp/r.partial.png" ] && ok "render leaves no partial file" || bad "render partial"
+# llvmpipe rasterises in the calling thread by default (egl_context.h): the pixels are those of its helper threads.
+for cam in agentview eye_in_hand; do
+  "$evolve" render --suite spatial --task 4 --camera $cam --size 128 --out "$tmp/t0.png" >/dev/null && \
+    LP_NUM_THREADS=2 "$evolve" render --suite spatial --task 4 --camera $cam --size 128 --out "$tmp/t2.png" >/dev/null && \
+    cmp -s "$tmp/t0.png" "$tmp/t2.png" && ok "render in one thread, same pixels ($cam)" || bad "render threads change $cam's pixels"
+done
 expect_fail "unknown suite" "accepted: spatial, object, goal, long" "$evolve" render --suite libero --task 0 --out "$tmp/x.png"
 expect_fail "task out of range" "must be in \[0, 9\], got 12" "$evolve" render --suite goal --task 12 --out "$tmp/x.png"
 expect_fail "impossible size" "must be in \[8, 2048\], got 0" "$evolve" render --suite goal --task 1 --size 0 --out "$tmp/x.png"

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/sim_env.h"
@@ -52,6 +54,22 @@ TEST(SceneRenderer, MovingAnObjectChangesTheFrameWhereItWas) {
   env->SetObjectPosition("bowl_target", {0, 0, -5});  // out of view, below the table
   renderer->Render(env->data(), "agentview", &without);
   EXPECT_GT(MeanAbsDiff(with, without), 0.2) << "the black bowl is visible in agentview";
+}
+
+// The context rasterises in the calling thread unless the user chose otherwise
+// (egl_context.h); evolve_cli_test.sh checks that the pixels do not depend on it.
+TEST(SceneRenderer, RendersInTheCallingThreadUnlessTheUserChoseOtherwise) {
+  const char* before = std::getenv("LP_NUM_THREADS");
+  const std::string chosen = before ? before : "";
+  std::string error;
+  auto env = SimEnv::Create(FindTask("object", 0), &error, 64);
+  ASSERT_NE(env, nullptr) << error;
+  auto renderer = SceneRenderer::Create(env->model(), 64, &error);
+  ASSERT_NE(renderer, nullptr) << error;
+  const char* after = std::getenv("LP_NUM_THREADS");
+  ASSERT_NE(after, nullptr);
+  // This process's context may have been made by an earlier test; the variable is set once.
+  EXPECT_EQ(std::string(after), chosen.empty() ? "0" : chosen);
 }
 
 TEST(SceneRenderer, RejectsSizesBeyondTheOffscreenBuffer) {
