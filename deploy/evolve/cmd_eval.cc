@@ -77,12 +77,14 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
   WriteContactSheet(path.substr(0, path.size() - 4) + ".png", frames, text, success);
 }
 
-// Evaluates the (task, trial) pairs with index % workers == worker; writes one line per
-// trial ("task trial success steps") to `fd`.
-void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSpec& suite, int trials, int worker,
-                   int workers, const std::string& video_dir, int videos_per_task, int execute_steps, float temperature,
-                   int fd) {
-  for (size_t t = 0; t < suite.tasks.size(); ++t) {
+// Evaluates the (task, trial) pairs of `tasks` with index % workers == worker (the index
+// counts over the tasks given, so every task's trials spread over the workers); writes one
+// line per trial ("task trial success steps at_end ever") to `fd`.
+void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSpec& suite, const std::vector<int>& tasks,
+                   int trials, int worker, int workers, const std::string& video_dir, int videos_per_task,
+                   int execute_steps, float temperature, int fd) {
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    const size_t t = static_cast<size_t>(tasks[i]);
     std::string error;
     auto env = SimEnv::Create(suite.tasks[t], &error, kRenderSize);
     if (!env) throw std::runtime_error(error);
@@ -90,7 +92,7 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
     if (!renderer) throw std::runtime_error(error);
     PolicyRollout rollout(policy, *env, *renderer);
     for (int k = 0; k < trials; ++k) {
-      if (static_cast<int>((t * trials + k) % workers) != worker) continue;
+      if (static_cast<int>((i * trials + k) % workers) != worker) continue;
       env->Reset(InitSeed(SeedUse::kEval, k));
       RolloutOptions o;
       o.max_steps = suite.tasks[t].max_steps;
@@ -131,6 +133,7 @@ int Eval(int argc, char** argv) {
   flags.Add("policy", "", "policy checkpoint", true);
   flags.Add("suite", "", "suite: spatial, object, goal, long", true);
   flags.Add("trials", "50", "trials per task, [1, 50] (the fixed evaluation init states)");
+  flags.Add("tasks", "all", "task indices, 'all' or e.g. 2,8 (the suite's success rate is then over these tasks)");
   flags.Add("json", "", "write the results as JSON to this file");
   flags.Add("video", "", "write rollout videos into this folder");
   flags.Add("videos-per-task", "1", "videos per task when --video is given");
@@ -144,6 +147,7 @@ int Eval(int argc, char** argv) {
   const double temperature = flags.GetDouble("temperature", 0.0, 10.0);
   const SuiteSpec& suite = SuiteFlag(flags, prog);
   const int trials = static_cast<int>(flags.GetInt("trials", 1, kEvalInitStates));
+  const std::vector<int> tasks = TaskList(flags.Get("tasks"), suite, prog);
   const int workers = static_cast<int>(flags.GetInt("workers", 1, 64));
   const int videos_per_task = static_cast<int>(flags.GetInt("videos-per-task", 0, kEvalInitStates));
   const std::string json_path = flags.Get("json"), video_dir = flags.Get("video");
@@ -168,7 +172,7 @@ int Eval(int argc, char** argv) {
       close(fds[0]);
       int status = 0;
       try {
-        EvaluateShard(policy, ckpt.params, suite, trials, w, workers, video_dir, videos_per_task, execute_steps,
+        EvaluateShard(policy, ckpt.params, suite, tasks, trials, w, workers, video_dir, videos_per_task, execute_steps,
                       static_cast<float>(temperature), fds[1]);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
@@ -185,7 +189,7 @@ int Eval(int argc, char** argv) {
     unsigned at_end, ever;
   };
   std::vector<Trial> results;
-  ProgressBar bar("eval " + suite.name, static_cast<long>(trials) * suite.tasks.size());
+  ProgressBar bar("eval " + suite.name, static_cast<long>(trials) * tasks.size());
   FILE* in = fdopen(fds[0], "r");
   int task, trial, success, steps, done = 0, ok = 0;
   unsigned at_end, ever;
@@ -205,13 +209,14 @@ int Eval(int argc, char** argv) {
     waitpid(pid, &status, 0);
     failed |= !WIFEXITED(status) || WEXITSTATUS(status) != 0;
   }
-  if (failed || done != trials * static_cast<int>(suite.tasks.size())) {
+  if (failed || done != trials * static_cast<int>(tasks.size())) {
     throw std::runtime_error("evaluation incomplete: " + std::to_string(done) + " of " +
-                             std::to_string(trials * suite.tasks.size()) + " trials reported");
+                             std::to_string(trials * tasks.size()) + " trials reported");
   }
   nlohmann::json out = {{"suite", suite.name}, {"trials_per_task", trials}, {"policy", flags.Get("policy")},
                         {"execute_steps", execute_steps}};
   if (temperature > 0) out["temperature"] = temperature;  // absent: argmax, as every earlier file
+  if (tasks.size() != suite.tasks.size()) out["task_indices"] = tasks;  // absent: every task
   out["tasks"] = nlohmann::json::array();
   std::printf("\n%s: success per task (%d trials each, evaluation init states 0..%d)\n", suite.name.c_str(), trials, trials - 1);
   std::sort(results.begin(), results.end(),

@@ -85,6 +85,11 @@ expect_fail "eval truncated policy" "truncated" "$evolve" eval --policy "$tmp/tr
 expect_fail "eval foreign policy" "bad magic" "$evolve" eval --policy "$tmp/d.hdf5" --suite object --trials 1
 expect_fail "eval execute range" "must be in \[1, 8\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --execute 9
 expect_fail "eval trials range" "must be in \[1, 50\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 51
+# A subset of the tasks: the same trials as in the whole suite's evaluation, the rate over these tasks.
+"$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 7,2 --json "$tmp/et.json" > "$tmp/evalt.txt" 2>&1 && \
+  python3 -c "import json; a=json.load(open('$tmp/e.json')); d=json.load(open('$tmp/et.json')); assert d['task_indices']==[7,2] and 'task_indices' not in a; assert [t['name'] for t in d['tasks']]==[a['tasks'][2]['name'], a['tasks'][7]['name']]; assert [x for x in d['trials']]==[x for x in a['trials'] if x['task'] in (2,7)]; assert abs(d['success_rate']-sum(x['success'] for x in d['trials'])/2)<1e-12" && \
+  ok "eval --tasks: those tasks' trials, as in the whole suite's" || { bad "eval --tasks"; cat "$tmp/evalt.txt"; }
+expect_fail "eval task out of range" "--tasks must be 'all' or indices" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 3,12
 
 "$evolve" critic-train --data "$tmp/d.hdf5" --steps 3 --batch 4 --failures-per-task 1 --out "$tmp/c.ckpt" > "$tmp/ct.txt" 2>&1 && grep -q "wrote" "$tmp/ct.txt" \
   && grep -q "object failures: 10 rollouts" "$tmp/ct.txt" && ok "critic-train with labelled failures" || { bad "critic-train"; cat "$tmp/ct.txt"; }
