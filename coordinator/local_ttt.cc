@@ -33,6 +33,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.lr = c.lr;
   o.epochs = c.epochs;
   o.advantage_std_floor = c.advantage_std_floor;
+  o.advantage_positive_only = c.advantage_positive_only;
   o.kl_beta = c.kl_beta;
   o.trust_region_kl = c.trust_region_kl;
   o.freeze_encoder = c.freeze_encoder;
@@ -138,7 +139,8 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
           reward_sum += group.back().reward;
           ++m.rollouts;
         }
-        adv = GroupAdvantages(rewards, {.std_floor = options_.advantage_std_floor});
+        adv = GroupAdvantages(rewards, {.std_floor = options_.advantage_std_floor,
+                                                .positive_only = options_.advantage_positive_only});
         if (!adv) ++m.groups_dropped;
       }
       if (!adv) continue;

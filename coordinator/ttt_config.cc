@@ -130,6 +130,7 @@ const std::map<std::string, Field>& Fields() {
                             [](const TttConfig& c) { return json(c.critic_ensemble); }};
     f["critic_ensemble_k"] = Number(&TttConfig::critic_ensemble_k, 0, 10);
     f["advantage_std_floor"] = Number(&TttConfig::advantage_std_floor, 0, 1);
+    f["advantage_positive_only"] = Bool(&TttConfig::advantage_positive_only);
     f["kl_beta"] = Number(&TttConfig::kl_beta, 0, 10);
     f["trust_region_kl"] = Number(&TttConfig::trust_region_kl, 0, 10);
     f["update_threads"] = Number(&TttConfig::update_threads, 1, 64);

@@ -54,6 +54,9 @@ struct TttConfig {
   int groups_per_step = 1;
   /// GRPO advantages divide by max(std of the group's rewards, this) (0: plain GRPO).
   double advantage_std_floor = 0.0;
+  /// GrpoOptions::positive_only: negative advantages taken as 0 (false: plain GRPO, as the
+  /// published figures).
+  bool advantage_positive_only = false;
   /// Weight of the GRPO loss's KL penalty to the SFT policy the run started from (grpo.h;
   /// 0: none, as in the paper).
   double kl_beta = 0.0;

@@ -17,6 +17,8 @@ std::optional<std::vector<double>> GroupAdvantages(const std::vector<double>& r,
   const double denom = std::max(std::sqrt(var), o.std_floor) + o.std_eps;
   std::vector<double> a(r.size());
   for (size_t i = 0; i < r.size(); ++i) a[i] = (r[i] - mean) / denom;
+  if (o.positive_only)
+    for (double& x : a) x = std::max(x, 0.0);
   return a;
 }
 

@@ -19,6 +19,12 @@ struct GrpoOptions {
   /// by critic noise alone (a spread of 0.01) otherwise become advantages of +-1, a full
   /// step on noise; with a floor f such a group moves the policy spread / f as much.
   double std_floor = 0.0;
+  /// Negative advantages are taken as 0: only the group's better-than-average rollouts are
+  /// reinforced, none is pushed down (false: plain GRPO). Long task 2 trained alone with the
+  /// oracle reward lost its argmax success through GRPO's own updates (README, "Long task 2
+  /// trained alone"); pushing down the failures' tokens moves the argmax where the failures
+  /// share it.
+  bool positive_only = false;
   /// Weight of the KL penalty to the reference policy, beta * mean over tokens of
   /// exp(r) - r - 1 with r = logp_ref - logp (the k3 estimator, >= 0, zero on the
   /// reference); 0: none. It holds the policy near its SFT start against a reward the
@@ -42,7 +48,8 @@ struct GrpoOptions {
   int threads = 1;
 };
 
-/// A_i = (R_i - mean(R)) / (max(std(R), std_floor) + eps), population std. Returns nothing when every
+/// A_i = (R_i - mean(R)) / (max(std(R), std_floor) + eps), population std (then max(A_i, 0)
+/// with positive_only). Returns nothing when every
 /// reward of the group is equal (dynamic sampling drops such groups and refills them).
 std::optional<std::vector<double>> GroupAdvantages(const std::vector<double>& rewards, const GrpoOptions& options = {});
 

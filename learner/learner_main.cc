@@ -39,6 +39,7 @@ int main(int argc, char** argv) {
     o.clip_norm = c.clip_norm;
     o.epochs = c.epochs;
     o.advantage_std_floor = c.advantage_std_floor;
+    o.advantage_positive_only = c.advantage_positive_only;
     o.kl_beta = c.kl_beta;
     o.trust_region_kl = c.trust_region_kl;
     o.freeze_encoder = c.freeze_encoder;

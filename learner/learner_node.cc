@@ -213,7 +213,8 @@ bool LearnerNode::NextReadyGroup(int64_t* id, int* task, int* attempt) {
     sum += m.reward;
     calls += m.critic_calls;
   }
-  const auto adv = GroupAdvantages(rewards, {.std_floor = options_.advantage_std_floor});
+  const auto adv = GroupAdvantages(rewards, {.std_floor = options_.advantage_std_floor,
+                                                .positive_only = options_.advantage_positive_only});
   if (adv) {
     g.advantages = *adv;
     return true;

@@ -64,6 +64,7 @@ struct LearnerNodeOptions {
   float clip_norm = 1.0f;
   int epochs = 1;
   double advantage_std_floor = 0.0;  ///< TttConfig::advantage_std_floor
+  bool advantage_positive_only = false;  ///< TttConfig::advantage_positive_only
   double kl_beta = 0.0;  ///< TttConfig::kl_beta; the reference is the params given at construction
   double trust_region_kl = 0.0;  ///< TttConfig::trust_region_kl
   bool freeze_encoder = false;  ///< TttConfig::freeze_encoder

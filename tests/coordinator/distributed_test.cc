@@ -484,16 +484,19 @@ TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadOrTheP
 // single-process loop does (the same weights, parameter for parameter), against the SFT
 // weights it was started from; and it is applied at all: the same config without it ends on
 // other weights.
-// The KL penalty, the frozen encoder (two levers of issue 16 §4) and a two-thread update in
-// the learner process, one run for all three: the same weights as ttt-local, the encoder's
-// to the bit those of the SFT start, and other weights than without the penalty or with a
-// one-thread update.
-TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyTheFrozenEncoderAndItsThreadsAsOneProcessDoes) {
-  const json config = {{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 64},
-                       {"horizon_stages", false}, {"kl_beta", 0.5}, {"freeze_encoder", true}, {"update_threads", 2}};
+// The KL penalty, the frozen encoder, positive-only advantages (levers of issue 16 §4) and a
+// two-thread update in the learner process, one run for all four: the same weights as
+// ttt-local, the encoder's to the bit those of the SFT start, and other weights than without
+// the penalty, without positive-only advantages or with a one-thread update.
+TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyTheFrozenEncoderPositiveAdvantagesAndItsThreadsAsOneProcessDoes) {
+  const json config = {{"suite", "object"},    {"tasks", {0, 1}},         {"iterations", 2},
+                       {"max_horizon", 64},    {"horizon_stages", false}, {"kl_beta", 0.5},
+                       {"freeze_encoder", true}, {"update_threads", 2},   {"advantage_positive_only", true}};
   ASSERT_NO_FATAL_FAILURE(RunOnOneActorAndMatchTttLocal(config));
   EXPECT_GT(ParamsDifferingFromLocalWithout(config, "kl_beta"), 0)
       << "kl_beta 0.5 left every weight where the run without it ends";
+  EXPECT_GT(ParamsDifferingFromLocalWithout(config, "advantage_positive_only"), 0)
+      << "advantage_positive_only left every weight where the run without it ends";
   const nn::Vec with_kl = RunWeights("run");
   nn::Checkpoint start;
   std::string error;

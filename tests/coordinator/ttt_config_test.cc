@@ -78,6 +78,9 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   e = ErrorOf(R"({"freeze_encoder": 1})");
   EXPECT_NE(e.find("'freeze_encoder'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"freeze_encoder": true})"), "");
+  e = ErrorOf(R"({"advantage_positive_only": "yes"})");
+  EXPECT_NE(e.find("'advantage_positive_only'"), std::string::npos) << e;
+  EXPECT_EQ(ErrorOf(R"({"advantage_positive_only": true})"), "");
   e = ErrorOf(R"({"update_threads": 0})");
   EXPECT_NE(e.find("'update_threads'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"update_threads": 2})"), "");

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -33,6 +34,25 @@ TEST(Grpo, AStdFloorShrinksAdvantagesOfNoiseLevelSpreads) {
   // A real spread (std 0.5, above the floor) is normalised as before.
   const auto wide = GroupAdvantages({0.0, 1.0}, {.std_floor = 0.1});
   EXPECT_NEAR((*wide)[1], 1.0, 1e-5);
+}
+
+TEST(Grpo, PositiveOnlyAdvantagesReinforceTheBetterRolloutsAndPushNoneDown) {
+  // One success in a group of four: plain GRPO gives it +sqrt(3) and the failures -1/sqrt(3)
+  // each; positive-only keeps the +sqrt(3) and leaves the failures at 0.
+  const auto plain = GroupAdvantages({0.0, 1.0, 0.0, 0.0});
+  const auto pos = GroupAdvantages({0.0, 1.0, 0.0, 0.0}, {.positive_only = true});
+  ASSERT_TRUE(plain && pos);
+  EXPECT_NEAR((*plain)[0], -1.0 / std::sqrt(3.0), 1e-5);
+  EXPECT_NEAR((*plain)[1], std::sqrt(3.0), 1e-5);
+  EXPECT_EQ(*pos, (std::vector<double>{0.0, (*plain)[1], 0.0, 0.0}));
+  // Graded rewards: those above the mean keep their plain advantage, the rest are 0.
+  const auto graded = GroupAdvantages({0.2, 0.9, 0.5, 0.6}, {.positive_only = true});
+  const auto graded_plain = GroupAdvantages({0.2, 0.9, 0.5, 0.6});
+  for (size_t i = 0; i < 4; ++i) EXPECT_EQ((*graded)[i], std::max((*graded_plain)[i], 0.0)) << i;
+  EXPECT_EQ((*graded)[0], 0.0);
+  EXPECT_GT((*graded)[1], 0.0);
+  // Equal rewards are still dropped.
+  EXPECT_FALSE(GroupAdvantages({0.4, 0.4}, {.positive_only = true}).has_value());
 }
 
 TEST(Grpo, GroupsOfEqualRewardsAreDropped) {
