@@ -140,7 +140,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
           ++m.rollouts;
         }
         adv = GroupAdvantages(rewards, {.std_floor = options_.advantage_std_floor,
-                                                .positive_only = options_.advantage_positive_only});
+                                        .positive_only = options_.advantage_positive_only});
         if (!adv) ++m.groups_dropped;
       }
       if (!adv) continue;

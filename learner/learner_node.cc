@@ -214,7 +214,7 @@ bool LearnerNode::NextReadyGroup(int64_t* id, int* task, int* attempt) {
     calls += m.critic_calls;
   }
   const auto adv = GroupAdvantages(rewards, {.std_floor = options_.advantage_std_floor,
-                                                .positive_only = options_.advantage_positive_only});
+                                             .positive_only = options_.advantage_positive_only});
   if (adv) {
     g.advantages = *adv;
     return true;

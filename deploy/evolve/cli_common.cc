@@ -38,6 +38,8 @@ std::vector<int> TaskList(const std::string& text, const SuiteSpec& suite, const
       throw UsageError(program + ": --tasks must be 'all' or indices in [0, " + std::to_string(n) +
                        ") separated by commas, got '" + text + "'");
     }
+    if (std::find(out.begin(), out.end(), static_cast<int>(v)) != out.end())
+      throw UsageError(program + ": --tasks names task " + std::to_string(v) + " twice, got '" + text + "'");
     out.push_back(static_cast<int>(v));
     if (comma == std::string::npos) break;
     pos = comma + 1;

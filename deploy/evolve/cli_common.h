@@ -21,7 +21,7 @@ namespace evolve::cli {
 /// The suite named by --suite, or UsageError listing the accepted names.
 const SuiteSpec& SuiteFlag(const FlagParser& flags, const std::string& program);
 
-/// Task indices from a "--tasks" list ("all" or "0,3,7"), each checked against the suite.
+/// Task indices from a "--tasks" list ("all" or "0,3,7"), each checked against the suite and none twice.
 std::vector<int> TaskList(const std::string& text, const SuiteSpec& suite, const std::string& program);
 
 /// Throws UsageError unless `path` ends with `extension` and its folder exists and is

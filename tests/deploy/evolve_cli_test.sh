@@ -90,6 +90,7 @@ expect_fail "eval trials range" "must be in \[1, 50\]" "$evolve" eval --policy "
   python3 -c "import json; a=json.load(open('$tmp/e.json')); d=json.load(open('$tmp/et.json')); assert d['task_indices']==[7,2] and 'task_indices' not in a; assert [t['name'] for t in d['tasks']]==[a['tasks'][2]['name'], a['tasks'][7]['name']]; assert [x for x in d['trials']]==[x for x in a['trials'] if x['task'] in (2,7)]; assert abs(d['success_rate']-sum(x['success'] for x in d['trials'])/2)<1e-12" && \
   ok "eval --tasks: those tasks' trials, as in the whole suite's" || { bad "eval --tasks"; cat "$tmp/evalt.txt"; }
 expect_fail "eval task out of range" "--tasks must be 'all' or indices" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 3,12
+expect_fail "eval task named twice" "--tasks names task 2 twice" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 2,7,2
 
 "$evolve" critic-train --data "$tmp/d.hdf5" --steps 3 --batch 4 --failures-per-task 1 --out "$tmp/c.ckpt" > "$tmp/ct.txt" 2>&1 && grep -q "wrote" "$tmp/ct.txt" \
   && grep -q "object failures: 10 rollouts" "$tmp/ct.txt" && ok "critic-train with labelled failures" || { bad "critic-train"; cat "$tmp/ct.txt"; }
