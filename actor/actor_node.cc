@@ -274,6 +274,7 @@ void ActorNode::RunJob(const job_t& job) {
   ro.tau = job.tau;
   ro.done_checks = options_.done_checks;
   ro.commit_final = options_.commit_final;
+  ro.greedy = job.member < options_.greedy_members;
   ro.times = &times_;
   ro.limits = options_.safety_limits ? &scene.env->task().limits : nullptr;
   if (options_.frames_hz > 0)

@@ -30,7 +30,7 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
   bool success = false;
   RolloutOptions ro;
   ro.max_steps = o.horizon;
-  ro.greedy = false;
+  ro.greedy = o.greedy;
   ro.temperature = o.temperature;
   ro.seed = o.seed;
   ro.record_chunks = true;

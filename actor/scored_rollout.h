@@ -31,6 +31,9 @@ struct ScoredRolloutOptions {
   double tau = 0.95;
   int done_checks = 1;         ///< ProgressOptions::done_checks
   bool commit_final = false;   ///< TttConfig::commit_final
+  /// Act with the argmax instead of sampling (TttConfig::greedy_members); the recorded
+  /// log-probabilities are still those of the tokens at `temperature`.
+  bool greedy = false;
   /// When set: render, policy and physics seconds (RolloutOptions::times), "critic" (asking
   /// the critic, request to answer) and "lcm" (the service hook) are added to it.
   TimeShares* times = nullptr;

@@ -29,6 +29,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.critic_ensemble = c.critic_ensemble;
   o.critic_ensemble_k = c.critic_ensemble_k;
   o.commit_final = c.commit_final;
+  o.greedy_members = c.greedy_members;
   o.horizon = c.horizon;
   o.lr = c.lr;
   o.epochs = c.epochs;
@@ -68,6 +69,9 @@ LocalTtt::LocalTtt(const SuiteSpec& suite, const VlaPolicy& policy, nn::Vec* par
     if (critics_.empty()) throw std::invalid_argument("reward mode " + options_.reward + " needs a critic");
   }
   if (options_.group < 2) throw std::invalid_argument("group must be >= 2, got " + std::to_string(options_.group));
+  if (options_.greedy_members < 0 || options_.greedy_members >= options_.group)
+    throw std::invalid_argument("greedy_members must be in [0, group), got " + std::to_string(options_.greedy_members) +
+                                " with group " + std::to_string(options_.group));
   if (options_.tasks.empty())
     for (size_t t = 0; t < suite.tasks.size(); ++t) options_.tasks.push_back(static_cast<int>(t));
   if (options_.kl_beta > 0) ref_params_ = *params_;  // the SFT start, the KL penalty's reference
@@ -133,6 +137,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
           ro.tau = options_.tau;
           ro.done_checks = options_.done_checks;
           ro.commit_final = options_.commit_final;
+          ro.greedy = g < options_.greedy_members;
           group.push_back(RunScoredRollout(policy_, params_->data(), *scene.env, *scene.renderer, ro, critic));
           m.critic_calls += group.back().critic_calls;
           rewards.push_back(group.back().reward);

@@ -95,6 +95,7 @@ const std::map<std::string, Field>& Fields() {
     f["safety_limits"] = Bool(&TttConfig::safety_limits);
     f["synchronous"] = Bool(&TttConfig::synchronous);
     f["commit_final"] = Bool(&TttConfig::commit_final);
+    f["greedy_members"] = Number(&TttConfig::greedy_members, 0, 63);
     f["freeze_encoder"] = Bool(&TttConfig::freeze_encoder);
     f["horizon_fractions"] = {"a list of fractions increasing strictly to 1.0",
                               [](const json& v, TttConfig* c) {
@@ -214,6 +215,9 @@ void TttConfig::Validate() const {
   if (!synchronous && groups_per_step != 1)
     throw std::invalid_argument("groups_per_step " + std::to_string(groups_per_step) +
                                 " needs a synchronous run (\"synchronous\": true); an asynchronous one updates per group");
+  if (greedy_members >= group)
+    throw std::invalid_argument("greedy_members must be less than group (a group needs a sampled member), got " +
+                                std::to_string(greedy_members) + " with group " + std::to_string(group));
   if (retransmit_max_s < retransmit_first_s)
     throw std::invalid_argument("retransmit_max_s must be >= retransmit_first_s, got " +
                                 std::to_string(retransmit_max_s) + " < " + std::to_string(retransmit_first_s));

@@ -26,6 +26,11 @@ struct TttConfig {
   /// its last check instead of the value committed at its last milestone (the steps after
   /// the milestone count too).
   bool commit_final = false;
+  /// The first this many members of every group act with the argmax (the policy evaluation
+  /// uses) instead of sampling; their tokens' log-probabilities are still taken at the
+  /// temperature, so GRPO scores them as any member. 0: every member samples, as the
+  /// published figures. At most group - 1 (a group needs a sampled member).
+  int greedy_members = 0;
   /// Actors clamp every action to the task's SafetyLimits and end a rollout that leaves the
   /// workspace or pushes a contact past the force limit as unsafe, rewarded 0 (issue 18
   /// §4). Off by default: at the task defaults it ended 14 of 24 (and 119 of 176) object

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "actor/policy_rollout.h"
+#include "actor/scored_rollout.h"
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/suites.h"
@@ -77,6 +78,40 @@ TEST_F(PolicyRolloutTest, AHaltAbandonsTheRolloutBeforeTheNextStep) {
   const RolloutResult full = rollout_->Run(p_.data(), o, nullptr);
   EXPECT_FALSE(full.halted);
   EXPECT_EQ(full.steps, 40);
+}
+
+// A greedy group member (TttConfig::greedy_members): its tokens are the argmax whatever the
+// sampling seed, and the log-probabilities it records are those of these tokens at the
+// run's temperature (what GRPO's ratio divides by); a sampled member's tokens do depend on
+// the seed.
+TEST_F(PolicyRolloutTest, AGreedyScoredRolloutTakesTheArgmaxAndRecordsItsTemperatureLogProbs) {
+  auto run = [&](bool greedy, uint64_t seed) {
+    env_->Reset(InitSeed(SeedUse::kTtt, 0));
+    ScoredRolloutOptions o;
+    o.horizon = 24;
+    o.reward = "oracle";
+    o.temperature = 0.5f;
+    o.seed = seed;
+    o.greedy = greedy;
+    return RunScoredRollout(policy_, p_.data(), *env_, *renderer_, o, nullptr).result;
+  };
+  const RolloutResult g1 = run(true, 1), g2 = run(true, 2), s1 = run(false, 1), s2 = run(false, 2);
+  EXPECT_EQ(g1.chunk_tokens, g2.chunk_tokens) << "a greedy member's tokens depend on its sampling seed";
+  EXPECT_NE(s1.chunk_tokens, s2.chunk_tokens) << "two sampling seeds, the same tokens";
+  ASSERT_EQ(g1.chunk_tokens.size(), static_cast<size_t>(3 * kTokens));
+  ASSERT_EQ(g1.chunk_logp.size(), g1.chunk_tokens.size());
+  // The first chunk again, by hand: the argmax of the policy's logits, scored at T = 0.5.
+  VlaPolicy::Workspace ws;
+  VlaPolicy::Batch first;
+  VlaPolicy::ResizeBatch(1, policy_.config().image, &first);
+  first.images.row(0) = g1.chunks.images.row(0);
+  first.proprio.row(0) = g1.chunks.proprio.row(0);
+  first.tokens[0] = g1.chunks.tokens[0];
+  policy_.Forward(p_.data(), first, &ws);
+  const std::vector<int> argmax = policy_.head().Argmax(ws.logits);
+  EXPECT_EQ(std::vector<int>(g1.chunk_tokens.begin(), g1.chunk_tokens.begin() + kTokens), argmax);
+  const nn::Mat lp = policy_.head().LogProb(ws.logits, argmax, 0.5f);
+  for (int j = 0; j < kTokens; ++j) EXPECT_FLOAT_EQ(g1.chunk_logp[j], lp(0, j)) << j;
 }
 
 }  // namespace

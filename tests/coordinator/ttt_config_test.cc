@@ -81,6 +81,13 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   e = ErrorOf(R"({"advantage_positive_only": "yes"})");
   EXPECT_NE(e.find("'advantage_positive_only'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"advantage_positive_only": true})"), "");
+  e = ErrorOf(R"({"greedy_members": 8})");  // the default group is 8: none would sample
+  EXPECT_NE(e.find("greedy_members must be less than group"), std::string::npos) << e;
+  EXPECT_NE(e.find("got 8 with group 8"), std::string::npos) << e;
+  e = ErrorOf(R"({"greedy_members": -1})");
+  EXPECT_NE(e.find("'greedy_members'"), std::string::npos) << e;
+  EXPECT_EQ(ErrorOf(R"({"greedy_members": 1})"), "");
+  EXPECT_EQ(ErrorOf(R"({"greedy_members": 3, "group": 4})"), "");
   e = ErrorOf(R"({"update_threads": 0})");
   EXPECT_NE(e.find("'update_threads'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"update_threads": 2})"), "");
