@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <set>
+#include <stdexcept>
 
 #include "actor/sim/suites.h"
 
@@ -30,6 +31,29 @@ InstructionTokenizer::InstructionTokenizer(const std::vector<std::string>& corpu
   words_.push_back("<unk>");
   words_.insert(words_.end(), all.begin(), all.end());
   for (size_t i = 0; i < words_.size(); ++i) ids_[words_[i]] = static_cast<int>(i);
+  // Bigrams numbered in sorted order of (first, second) word id, so the ids are a function
+  // of the vocabulary alone.
+  std::set<int64_t> pairs;
+  const int64_t v = vocab_size();
+  for (const auto& t : corpus) {
+    const std::vector<int> w = Encode(t);
+    for (size_t i = 1; i < w.size(); ++i) pairs.insert(w[i - 1] * v + w[i]);
+  }
+  int next = 1;
+  for (int64_t p : pairs) bigram_ids_[p] = next++;
+}
+
+std::vector<int> InstructionTokenizer::Bigrams(const std::vector<int>& words) const {
+  const int64_t v = vocab_size();
+  std::vector<int> out;
+  for (size_t i = 0; i < words.size(); ++i) {
+    if (words[i] < 0 || words[i] >= v)
+      throw std::out_of_range("word id " + std::to_string(words[i]) + " outside [0, " + std::to_string(v) + ")");
+    if (i == 0) continue;
+    auto it = bigram_ids_.find(words[i - 1] * v + words[i]);
+    out.push_back(it == bigram_ids_.end() ? 0 : it->second);
+  }
+  return out;
 }
 
 const InstructionTokenizer& InstructionTokenizer::Benchmark() {

@@ -33,12 +33,21 @@ std::vector<VisionLanguageEncoder::Tower> VisionLanguageEncoder::MakeTowers(nn::
   return towers;
 }
 
-VisionLanguageEncoder::VisionLanguageEncoder(nn::ParameterLayout* layout, int s, int views)
+VisionLanguageEncoder::VisionLanguageEncoder(nn::ParameterLayout* layout, int s, int views, bool bigrams)
     : towers_(MakeTowers(layout, s, views)),
       film_(kC2, towers_[0].conv2.out_h() * towers_[0].conv2.out_w()),
       keypoints_(kC3, towers_[0].conv3.out_h(), towers_[0].conv3.out_w()),
       embed_(layout, "embed", InstructionTokenizer::Benchmark().vocab_size(), kEmbed),
-      film_proj_(layout, "film", kEmbed, views * 2 * kC2) {}
+      film_proj_(layout, "film", kEmbed, views * 2 * kC2) {
+  if (bigrams) bigram_embed_.emplace_back(layout, "embed_bigram", InstructionTokenizer::Benchmark().bigram_vocab_size(), kEmbed);
+}
+
+nn::TokenBatch VisionLanguageEncoder::BigramBatch(const nn::TokenBatch& tokens) {
+  nn::TokenBatch out;
+  out.reserve(tokens.size());
+  for (const auto& t : tokens) out.push_back(InstructionTokenizer::Benchmark().Bigrams(t));
+  return out;
+}
 
 void VisionLanguageEncoder::Init(float* p, std::mt19937_64& rng) const {
   for (const Tower& t : towers_) {
@@ -48,10 +57,16 @@ void VisionLanguageEncoder::Init(float* p, std::mt19937_64& rng) const {
   }
   embed_.Init(p, rng);
   film_proj_.Init(p, rng, 0.1f);  // start near the identity modulation
+  for (const nn::Embedding& b : bigram_embed_) b.Init(p, rng);  // last: the draws before are those without
 }
 
 void VisionLanguageEncoder::EncodeLanguage(const float* p, const nn::TokenBatch& tokens, Mat* emb, Mat* cond) const {
   embed_.Forward(p, tokens, emb);
+  if (bigrams()) {
+    Mat b;
+    bigram_embed_[0].Forward(p, BigramBatch(tokens), &b);
+    *emb += b;
+  }
   film_proj_.Forward(p, *emb, cond);
 }
 
@@ -110,6 +125,7 @@ void VisionLanguageEncoder::BackwardLanguage(const float* p, const nn::TokenBatc
   film_proj_.Backward(p, emb, dcond, &demb, g);
   demb += demb_direct;
   embed_.Backward(tokens, demb, g);
+  if (bigrams()) bigram_embed_[0].Backward(BigramBatch(tokens), demb, g);
 }
 
 }  // namespace evolve

@@ -6,8 +6,10 @@
 /// coordinates). With one view, one tower sees both cameras stacked as 6 channels (v1);
 /// with two views, each camera (3 channels) has a tower of its own and the keypoints are
 /// concatenated (agentview first), so features of the two unrelated pixel grids are not
-/// mixed. The instruction's words are embedded and averaged (32); a linear layer of that
-/// embedding gives every tower's FiLM gamma and beta. Holds shapes and parameter offsets
+/// mixed. The instruction's words are embedded and averaged (32); with bigrams, the mean
+/// embedding of its consecutive word pairs (InstructionTokenizer::Bigrams, a table of its
+/// own) is added, so that word order counts. A linear layer of that embedding gives every
+/// tower's FiLM gamma and beta. Holds shapes and parameter offsets
 /// only; safe to share across threads, each with its own Workspace.
 
 #include <array>
@@ -36,8 +38,9 @@ class VisionLanguageEncoder {
   };
 
   /// Registers the towers' conv1..3, the embedding and the FiLM projection in `layout`, in
-  /// that order (one view: names conv1..3, the v1 layout). `views` is 1 or 2.
-  VisionLanguageEncoder(nn::ParameterLayout* layout, int image, int views = 1);
+  /// that order (one view: names conv1..3, the v1 layout), then with `bigrams` the bigram
+  /// table. `views` is 1 or 2.
+  VisionLanguageEncoder(nn::ParameterLayout* layout, int image, int views = 1, bool bigrams = false);
   /// Initialises its parameters, drawing from `rng` in registration order.
   void Init(float* params, std::mt19937_64& rng) const;
 
@@ -61,6 +64,7 @@ class VisionLanguageEncoder {
     return f;
   }
   int views() const { return static_cast<int>(towers_.size()); }
+  bool bigrams() const { return !bigram_embed_.empty(); }
   int keypoint_size() const { return views() * keypoints_.out_size(); }
   int cond_size() const { return views() * 2 * film_.channels(); }
 
@@ -69,11 +73,13 @@ class VisionLanguageEncoder {
     nn::Conv2d conv1, conv2, conv3;
   };
   static std::vector<Tower> MakeTowers(nn::ParameterLayout* layout, int image, int views);
+  static nn::TokenBatch BigramBatch(const nn::TokenBatch& tokens);
   std::vector<Tower> towers_;
   nn::Film film_;
   nn::SpatialSoftmax keypoints_;
   nn::Embedding embed_;
   nn::Linear film_proj_;
+  std::vector<nn::Embedding> bigram_embed_;  // one table with bigrams, else none
 };
 
 }  // namespace evolve

@@ -27,7 +27,7 @@ constexpr int kEmbed = VisionLanguageEncoder::kEmbed;
 
 VlaPolicy::VlaPolicy(Config c)
     : config_(c),
-      encoder_(&layout_, c.image, c.views),
+      encoder_(&layout_, c.image, c.views, c.bigrams == 1),
       encoder_params_(layout_.total()),
       fc1_(&layout_, "fc1", encoder_.keypoint_size() + kEmbed + kBodyProprioDims + (c.phase ? 1 : 0), c.hidden),
       fc2_(&layout_, "fc2", c.hidden, kTokens * kBins),
@@ -38,6 +38,8 @@ VlaPolicy::VlaPolicy(Config c)
   }
   if (c.depth < 1 || c.depth > 4) throw std::invalid_argument("policy depth must be in [1, 4], got " + std::to_string(c.depth));
   if (c.phase != 0 && c.phase != 1) throw std::invalid_argument("policy phase must be 0 or 1, got " + std::to_string(c.phase));
+  if (c.bigrams != 0 && c.bigrams != 1)
+    throw std::invalid_argument("policy bigrams must be 0 or 1, got " + std::to_string(c.bigrams));
   // Registered after the v1 parameters, so a depth-1 layout is the v1 layout.
   for (int k = 2; k <= c.depth; ++k) {
     deep_fc_.emplace_back(&layout_, "fc1_" + std::to_string(k), c.hidden, c.hidden);
@@ -53,6 +55,7 @@ std::string VlaPolicy::architecture() const {
   if (config_.views != 1) os << " views=" << config_.views;  // absent in v1 texts: one view
   if (config_.depth != 1) os << " depth=" << config_.depth;  // absent in v1 texts: one hidden layer
   if (config_.phase != 0) os << " phase=" << config_.phase;  // absent before the phase input: off
+  if (config_.bigrams != 0) os << " bigrams=" << InstructionTokenizer::Benchmark().bigram_vocab_size();  // absent: off
   os << " params=" << num_params();
   return os.str();
 }
@@ -70,6 +73,11 @@ VlaPolicy::Config VlaPolicy::ConfigFromArchitecture(const std::string& arch) {
   c.views = optional("views", 1);
   c.depth = optional("depth", 1);
   c.phase = optional("phase", 0);
+  const int bigrams = optional("bigrams", 0);
+  if (bigrams != 0 && bigrams != InstructionTokenizer::Benchmark().bigram_vocab_size())
+    throw std::invalid_argument("policy architecture: " + std::to_string(bigrams) + " bigrams, this vocabulary has " +
+                                std::to_string(InstructionTokenizer::Benchmark().bigram_vocab_size()));
+  c.bigrams = bigrams != 0 ? 1 : 0;
   return c;
 }
 

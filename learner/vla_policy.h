@@ -9,7 +9,8 @@
 ///     -> conv3x3/2 (32) -> FiLM(language) -> ReLU -> conv3x3/2 (32) -> ReLU
 ///     -> spatial softmax (64 keypoint coordinates); with views = 2, each camera has such
 ///     a tower of its own (128 keypoint coordinates)
-///   instruction words -> embedding (32, mean) -> linear -> FiLM's gamma, beta
+///   instruction words -> embedding (32, mean) [+ word pairs -> embedding (32, mean)]
+///     -> linear -> FiLM's gamma, beta
 ///   [keypoints, language, proprio (8)] -> linear (hidden) -> LayerNorm -> ReLU
 ///     -> (depth - 1) x [linear (hidden) -> LayerNorm -> ReLU] -> linear -> 56 x 256 logits
 ///
@@ -47,6 +48,10 @@ struct VlaPolicyConfig {
   /// 1: the head also reads the grasp cycles so far (the 9th proprioception value), a
   /// sign of which sub-goal of a long task it is on; 0: the first 8 values only.
   int phase = 0;
+  /// 1: the instruction embedding adds its word pairs' (VisionLanguageEncoder bigrams), so
+  /// word order counts ("turn on the stove and put the moka pot on it" against "put both moka
+  /// pots on the stove"); 0: a bag of words.
+  int bigrams = 0;
 };
 
 class VlaPolicy {

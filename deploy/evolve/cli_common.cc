@@ -112,6 +112,8 @@ void AddPolicyShapeFlags(FlagParser* flags, bool auto_hidden) {
   flags->Add("views", std::to_string(d.views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
   flags->Add("depth", std::to_string(d.depth), "hidden layers of the action head, [1, 4]");
   flags->Add("phase", std::to_string(d.phase), "1: the head also reads the grasp cycles so far (which sub-goal), 0: not");
+  flags->Add("bigrams", std::to_string(d.bigrams),
+             "1: the instruction embedding adds its word pairs' (word order counts), 0: a bag of words");
 }
 
 VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags) {
@@ -120,6 +122,7 @@ VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags) {
   c.views = static_cast<int>(flags.GetInt("views", 1, 2));
   c.depth = static_cast<int>(flags.GetInt("depth", 1, 4));
   c.phase = static_cast<int>(flags.GetInt("phase", 0, 1));
+  c.bigrams = static_cast<int>(flags.GetInt("bigrams", 0, 1));
   return c;
 }
 

@@ -2,7 +2,10 @@
 // SFT run that fits a small synthetic dataset.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <memory>
+#include <functional>
 #include <random>
 
 #include "tests/learner/grad_check.h"
@@ -38,6 +41,31 @@ VlaPolicy::Batch RandomBatch(const VlaPolicy& policy, int n, std::mt19937_64& rn
   return b;
 }
 
+// The cross-entropy against random bins as a function of *params (for central differences),
+// and its gradient by Backward at *params.
+struct CrossEntropyCheck {
+  std::function<double()> loss;
+  nn::Vec grads;
+};
+CrossEntropyCheck CrossEntropyAndGradient(const VlaPolicy& policy, nn::Vec* params, const VlaPolicy::Batch& b,
+                                          std::mt19937_64& rng, VlaPolicy::Workspace* ws) {
+  std::uniform_int_distribution<int> bin(0, kBins - 1);
+  auto target = std::make_shared<std::vector<int>>(b.size() * kTokens);
+  for (int& t : *target) t = bin(rng);
+  CrossEntropyCheck c;
+  c.loss = [&policy, params, &b, ws, target] {
+    Mat d;
+    policy.Forward(params->data(), b, ws);
+    return static_cast<double>(policy.head().CrossEntropy(ws->logits, *target, &d));
+  };
+  Mat dlogits;
+  policy.Forward(params->data(), b, ws);
+  policy.head().CrossEntropy(ws->logits, *target, &dlogits);
+  c.grads = nn::Vec::Zero(params->size());
+  policy.Backward(params->data(), b, ws, dlogits, c.grads.data());
+  return c;
+}
+
 TEST(ActionBins, RoundTripWithinHalfABin) {
   for (double a = -1.0; a <= 1.0; a += 0.01) EXPECT_NEAR(BinToAction(ActionToBin(a)), a, 1.0 / 255 + 1e-9);
   EXPECT_EQ(ActionToBin(-5), 0);
@@ -53,6 +81,93 @@ TEST(Tokenizer, KnownWordsAndUnknown) {
   EXPECT_EQ(ids[1], ids[4]);  // "the" twice
   EXPECT_GT(ids[2], 0);
   EXPECT_EQ(ids[6], 0) << "'quickly' is not in the benchmark vocabulary";
+}
+
+TEST(Tokenizer, BigramsNumberTheCorpusWordPairsInOrder) {
+  const auto& tok = InstructionTokenizer::Benchmark();
+  const auto words = tok.Encode("put both moka pots on the stove");
+  const auto pairs = tok.Bigrams(words);
+  ASSERT_EQ(pairs.size(), words.size() - 1);
+  for (int b : pairs) {
+    EXPECT_GT(b, 0) << "a pair of a benchmark instruction is unknown";
+    EXPECT_LT(b, tok.bigram_vocab_size());
+  }
+  // The same words in another order: other pairs. A pair no instruction holds is id 0.
+  const auto reversed = tok.Bigrams(tok.Encode("stove the on pots moka both put"));
+  EXPECT_NE(reversed, pairs);
+  EXPECT_EQ(tok.Bigrams(tok.Encode("stove stove")), std::vector<int>{0});
+  EXPECT_TRUE(tok.Bigrams(tok.Encode("stove")).empty());
+  EXPECT_THROW(tok.Bigrams({tok.vocab_size()}), std::out_of_range);
+  // Tasks 2 and 8 of long share five words; they share fewer pairs.
+  const auto a = tok.Bigrams(tok.Encode("turn on the stove and put the moka pot on it"));
+  int shared = 0;
+  for (int x : a) shared += std::count(pairs.begin(), pairs.end(), x) > 0;
+  EXPECT_LT(shared, 3);
+}
+
+// The bigram input (issue 19): word order reaches the policy only when asked; the
+// embedding is the words' mean plus the pairs' mean (by hand, below); named in the
+// architecture; its table's gradients match central differences.
+TEST(VlaPolicy, TheBigramInputReadsWordOrderOnlyWhenAsked) {
+  const auto& tok = InstructionTokenizer::Benchmark();
+  VlaPolicy::Config c{16, 16, 1, 1, 0};
+  const VlaPolicy off(c);
+  c.bigrams = 1;
+  const VlaPolicy on(c);
+  EXPECT_EQ(on.num_params(), off.num_params() + tok.bigram_vocab_size() * VisionLanguageEncoder::kEmbed);
+  EXPECT_EQ(off.architecture().find("bigrams"), std::string::npos) << "earlier checkpoints' text, unchanged";
+  EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(on.architecture()).bigrams, 1);
+  EXPECT_EQ(VlaPolicy::ConfigFromArchitecture(off.architecture()).bigrams, 0);
+  std::string other = on.architecture();
+  other.replace(other.find(" bigrams=") + 9, 1, "9");
+  EXPECT_THROW(VlaPolicy::ConfigFromArchitecture(other), std::invalid_argument);
+  c.bigrams = 2;
+  EXPECT_THROW(VlaPolicy{c}, std::invalid_argument);
+  // Without bigrams the parameters a seed draws are those of before, then the table.
+  nn::Vec p_off, p_on;
+  off.Init(&p_off, 4);
+  on.Init(&p_on, 4);
+  const int enc_off = off.encoder_params(), table = tok.bigram_vocab_size() * VisionLanguageEncoder::kEmbed;
+  EXPECT_EQ(on.encoder_params(), enc_off + table);
+  EXPECT_EQ(p_on.head(enc_off), p_off.head(enc_off));
+  std::mt19937_64 rng(3);
+  auto b = RandomBatch(on, 2, rng);
+  b.tokens[0] = tok.Encode("put the bowl on the plate");
+  b.tokens[1] = tok.Encode("plate the on bowl the put");  // the same bag of words
+  for (const VlaPolicy* p : {&off, &on}) {
+    const nn::Vec& params = p == &off ? p_off : p_on;
+    VlaPolicy::Workspace w;
+    p->Forward(params.data(), b, &w);
+    const float diff = (w.emb.row(0) - w.emb.row(1)).cwiseAbs().maxCoeff();
+    if (p == &off) {
+      EXPECT_LT(diff, 1e-6f) << "a bag of words reads no order (to float rounding of the sum's order)";
+    } else {
+      EXPECT_GT(diff, 1e-4f) << "bigrams read the order";
+    }
+  }
+  // By hand: mean of the words' rows plus mean of the pairs' rows.
+  VlaPolicy::Workspace w;
+  on.Forward(p_on.data(), b, &w);
+  const int E = VisionLanguageEncoder::kEmbed;
+  const float* words_table = p_on.data() + enc_off - (tok.vocab_size() * E + E * 2 * 32 + 2 * 32);
+  const float* pairs_table = p_on.data() + enc_off;
+  const auto pairs = tok.Bigrams(b.tokens[0]);
+  for (int e = 0; e < E; ++e) {
+    double x = 0, y = 0;
+    for (int t : b.tokens[0]) x += words_table[t * E + e];
+    for (int t : pairs) y += pairs_table[t * E + e];
+    EXPECT_NEAR(w.emb(0, e), x / b.tokens[0].size() + y / pairs.size(), 1e-5) << e;
+  }
+  // Gradients of the bigram table (rows of the pairs used) against central differences.
+  nn::Vec params = p_on;
+  const auto [loss, grads] = CrossEntropyAndGradient(on, &params, b, rng, &w);
+  std::vector<int> which;
+  for (int t : pairs)
+    for (int e = 0; e < E; e += 4) which.push_back(enc_off + t * E + e);
+  EXPECT_LT(nn::testing::GradError(loss, params.data(), params.size(), grads.data(), 5e-3f, which), 3e-2);
+  double used = 0;
+  for (int i : which) used += std::abs(grads[i]);
+  EXPECT_GT(used, 0.0);
 }
 
 TEST(VlaPolicy, OutputShapeAndParameterCount) {
@@ -80,20 +195,8 @@ TEST_P(VlaPolicyShapes, EndToEndGradientMatchesCentralDifferences) {
   std::uniform_real_distribution<float> jitter(-0.05f, 0.05f);
   for (int i = 0; i < params.size(); ++i) params[i] += jitter(rng);  // break symmetries of the zero biases
   auto b = RandomBatch(policy, 2, rng);
-  std::uniform_int_distribution<int> bin(0, kBins - 1);
-  std::vector<int> target(2 * kTokens);
-  for (int& t : target) t = bin(rng);
   VlaPolicy::Workspace ws;
-  auto loss = [&] {
-    Mat d;
-    policy.Forward(params.data(), b, &ws);
-    return policy.head().CrossEntropy(ws.logits, target, &d);
-  };
-  Mat dlogits;
-  policy.Forward(params.data(), b, &ws);
-  policy.head().CrossEntropy(ws.logits, target, &dlogits);
-  nn::Vec grads = nn::Vec::Zero(params.size());
-  policy.Backward(params.data(), b, &ws, dlogits, grads.data());
+  const auto [loss, grads] = CrossEntropyAndGradient(policy, &params, b, rng, &ws);
   // Check a spread of parameters, from the first conv to the head.
   std::uniform_int_distribution<int> pick(0, params.size() - 1);
   std::vector<int> which;
