@@ -28,6 +28,8 @@ declare -A cases=(
   [T0.5_lr3e-5_positive_s2]="0.5 3e-5 2 true"
   [T0.5_lr3e-5_greedy1_s0]="0.5 3e-5 0 false 1" [T0.5_lr3e-5_greedy1_s1]="0.5 3e-5 1 false 1"
   [T0.5_lr3e-5_greedy1_s2]="0.5 3e-5 2 false 1"
+  [T0.5_lr1e-5_greedy1_s0]="0.5 1e-5 0 false 1" [T0.5_lr1e-5_greedy1_s1]="0.5 1e-5 1 false 1"
+  [T0.5_lr1e-5_greedy1_s2]="0.5 1e-5 2 false 1"
   [noise_1e-5_s0]="noise 1e-5 0" [noise_1e-5_s1]="noise 1e-5 1" [noise_1e-5_s2]="noise 1e-5 2"
   [noise_1e-4_s0]="noise 1e-4 0" [noise_1e-4_s1]="noise 1e-4 1" [noise_1e-4_s2]="noise 1e-4 2"
   [sft]="sft"
