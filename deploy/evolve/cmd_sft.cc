@@ -76,9 +76,10 @@ int Sft(int argc, char** argv) {
   nlohmann::json meta = {{"kind", "policy"}, {"data", paths}, {"demos_per_task", demos_per_task},
                          {"demos", data.num_demos()}, {"frames", data.frames().size()}, {"steps", o.steps},
                          {"batch", o.batch}, {"lr", o.lr}, {"seed", o.seed}, {"final_loss", final_loss},
-                         {"hidden", pc.hidden}, {"views", pc.views}, {"depth", pc.depth}, {"bigrams", pc.bigrams}, {"smooth_bins", o.smooth_bins}, {"ema", o.ema},
+                         {"hidden", pc.hidden}, {"views", pc.views}, {"depth", pc.depth}, {"smooth_bins", o.smooth_bins}, {"ema", o.ema},
                          {"labels", flags.Get("labels")}, {"expert_labelled_demos", data.num_expert_labelled()},
                          {"weight_version", 0}};
+  if (pc.bigrams) meta["bigrams"] = pc.bigrams;  // absent when off: a default run's checkpoint keeps its bytes
   std::string error;
   if (!nn::SaveCheckpoint(out, {policy.architecture(), params, {}, meta.dump()}, &error)) throw std::runtime_error(error);
   std::printf("sft: final loss %.4f, %.0f samples/s on %d threads; wrote %s\n", final_loss,
