@@ -39,7 +39,7 @@ VisionLanguageEncoder::VisionLanguageEncoder(nn::ParameterLayout* layout, int s,
       keypoints_(kC3, towers_[0].conv3.out_h(), towers_[0].conv3.out_w()),
       embed_(layout, "embed", InstructionTokenizer::Benchmark().vocab_size(), kEmbed),
       film_proj_(layout, "film", kEmbed, views * 2 * kC2) {
-  if (bigrams) bigram_embed_.emplace_back(layout, "embed_bigram", InstructionTokenizer::Benchmark().bigram_vocab_size(), kEmbed);
+  if (bigrams) bigram_embed_.emplace(layout, "embed_bigram", InstructionTokenizer::Benchmark().bigram_vocab_size(), kEmbed);
 }
 
 nn::TokenBatch VisionLanguageEncoder::BigramBatch(const nn::TokenBatch& tokens) {
@@ -57,14 +57,14 @@ void VisionLanguageEncoder::Init(float* p, std::mt19937_64& rng) const {
   }
   embed_.Init(p, rng);
   film_proj_.Init(p, rng, 0.1f);  // start near the identity modulation
-  for (const nn::Embedding& b : bigram_embed_) b.Init(p, rng);  // last: the draws before are those without
+  if (bigram_embed_) bigram_embed_->Init(p, rng);  // last: the draws before are those without
 }
 
 void VisionLanguageEncoder::EncodeLanguage(const float* p, const nn::TokenBatch& tokens, Mat* emb, Mat* cond) const {
   embed_.Forward(p, tokens, emb);
   if (bigrams()) {
     Mat b;
-    bigram_embed_[0].Forward(p, BigramBatch(tokens), &b);
+    bigram_embed_->Forward(p, BigramBatch(tokens), &b);
     *emb += b;
   }
   film_proj_.Forward(p, *emb, cond);
@@ -125,7 +125,7 @@ void VisionLanguageEncoder::BackwardLanguage(const float* p, const nn::TokenBatc
   film_proj_.Backward(p, emb, dcond, &demb, g);
   demb += demb_direct;
   embed_.Backward(tokens, demb, g);
-  if (bigrams()) bigram_embed_[0].Backward(BigramBatch(tokens), demb, g);
+  if (bigrams()) bigram_embed_->Backward(BigramBatch(tokens), demb, g);
 }
 
 }  // namespace evolve

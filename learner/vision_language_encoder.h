@@ -13,6 +13,7 @@
 /// only; safe to share across threads, each with its own Workspace.
 
 #include <array>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -64,7 +65,7 @@ class VisionLanguageEncoder {
     return f;
   }
   int views() const { return static_cast<int>(towers_.size()); }
-  bool bigrams() const { return !bigram_embed_.empty(); }
+  bool bigrams() const { return bigram_embed_.has_value(); }
   int keypoint_size() const { return views() * keypoints_.out_size(); }
   int cond_size() const { return views() * 2 * film_.channels(); }
 
@@ -79,7 +80,7 @@ class VisionLanguageEncoder {
   nn::SpatialSoftmax keypoints_;
   nn::Embedding embed_;
   nn::Linear film_proj_;
-  std::vector<nn::Embedding> bigram_embed_;  // one table with bigrams, else none
+  std::optional<nn::Embedding> bigram_embed_;  // the word-pair table, with bigrams only
 };
 
 }  // namespace evolve

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <memory>
 #include <functional>
+#include <memory>
 #include <random>
 
 #include "tests/learner/grad_check.h"
