@@ -60,14 +60,19 @@ void VisionLanguageEncoder::Init(float* p, std::mt19937_64& rng) const {
   if (bigram_embed_) bigram_embed_->Init(p, rng);  // last: the draws before are those without
 }
 
-void VisionLanguageEncoder::EncodeLanguage(const float* p, const nn::TokenBatch& tokens, Mat* emb, Mat* cond) const {
+void VisionLanguageEncoder::EncodeLanguage(const float* p, const nn::TokenBatch& tokens, Mat* emb, Mat* cond,
+                                           bool as_alone) const {
   embed_.Forward(p, tokens, emb);
   if (bigrams()) {
     Mat b;
     bigram_embed_->Forward(p, BigramBatch(tokens), &b);
     *emb += b;
   }
-  film_proj_.Forward(p, *emb, cond);
+  if (as_alone) {
+    film_proj_.ForwardAsAlone(p, *emb, cond);
+  } else {
+    film_proj_.Forward(p, *emb, cond);
+  }
 }
 
 void VisionLanguageEncoder::EncodeImages(const float* p, const Mat& x, const Mat& cond, Workspace* w) const {

@@ -46,7 +46,10 @@ class VisionLanguageEncoder {
   void Init(float* params, std::mt19937_64& rng) const;
 
   /// emb (n, 32) and FiLM conditioning cond (n, cond_size()) of the instructions.
-  void EncodeLanguage(const float* params, const nn::TokenBatch& tokens, nn::Mat* emb, nn::Mat* cond) const;
+  /// `as_alone`: the FiLM projection gives every row a batch-1 forward's bits
+  /// (nn::Linear::ForwardAsAlone).
+  void EncodeLanguage(const float* params, const nn::TokenBatch& tokens, nn::Mat* emb, nn::Mat* cond,
+                      bool as_alone = false) const;
   /// ws->kp (n, keypoint_size()): keypoints of images x (n, 6 s s; agentview's 3 channels
   /// first) under conditioning cond.
   void EncodeImages(const float* params, const nn::Mat& x, const nn::Mat& cond, Workspace* ws) const;

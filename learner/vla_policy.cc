@@ -108,8 +108,14 @@ void VlaPolicy::AddToBatch(const PolicyObservation& obs, Batch* b, int row, int 
   b->tokens[row] = obs.tokens;
 }
 
-void VlaPolicy::Forward(const float* p, const Batch& b, Workspace* w) const {
-  encoder_.EncodeLanguage(p, b.tokens, &w->emb, &w->cond);
+void VlaPolicy::Forward(const float* p, const Batch& b, Workspace* w, Rows rows) const {
+  const bool alone = rows == Rows::kAsAlone;
+  // Every other layer computes each row on its own (convolutions per frame, norms and
+  // activations per row); only the linear layers' products round with the batch.
+  auto linear = [&](const nn::Linear& l, const nn::Mat& x, nn::Mat* y) {
+    alone ? l.ForwardAsAlone(p, x, y) : l.Forward(p, x, y);
+  };
+  encoder_.EncodeLanguage(p, b.tokens, &w->emb, &w->cond, alone);
   encoder_.EncodeImages(p, b.images, w->cond, &w->enc);
   const int np = kBodyProprioDims + (config_.phase ? 1 : 0);
   w->z.resize(b.size(), encoder_.keypoint_size() + kEmbed + np);
@@ -119,11 +125,11 @@ void VlaPolicy::Forward(const float* p, const Batch& b, Workspace* w) const {
   w->hn.resize(depth);
   w->hr.resize(depth);
   for (int k = 0; k < depth; ++k) {
-    HiddenFc(k).Forward(p, k == 0 ? w->z : w->hr[k - 1], &w->h[k]);
+    linear(HiddenFc(k), k == 0 ? w->z : w->hr[k - 1], &w->h[k]);
     HiddenNorm(k).Forward(p, w->h[k], &w->hn[k]);
     nn::Relu::Forward(w->hn[k], &w->hr[k]);
   }
-  fc2_.Forward(p, w->hr[depth - 1], &w->logits);
+  linear(fc2_, w->hr[depth - 1], &w->logits);
 }
 
 void VlaPolicy::Backward(const float* p, const Batch& b, Workspace* w, const Mat& dlogits, float* g) const {

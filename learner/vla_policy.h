@@ -89,7 +89,12 @@ class VlaPolicy {
   void AddToBatch(const PolicyObservation& obs, Batch* batch, int row, int shift_x = 0, int shift_y = 0) const;
   static void ResizeBatch(int n, int image, Batch* batch);
 
-  void Forward(const float* params, const Batch& batch, Workspace* ws) const;
+  /// How a batched forward rounds: kBatched (training: one matrix product per layer, the
+  /// bits of a row depend on the batch) or kAsAlone (every row's logits are, to the bit, a
+  /// batch-1 forward's: what acting needs, so that an actor's rollouts do not depend on how
+  /// many environments it steps at once). At batch 1 the two are the same computation.
+  enum class Rows { kBatched, kAsAlone };
+  void Forward(const float* params, const Batch& batch, Workspace* ws, Rows rows = Rows::kBatched) const;
   /// Backpropagates d(loss)/d(logits) (ws from the matching Forward); accumulates grads.
   void Backward(const float* params, const Batch& batch, Workspace* ws, const nn::Mat& dlogits, float* grads) const;
 

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -196,6 +197,21 @@ double MedianSeconds(int reps, const std::function<void()>& f) {
     t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
   }
   return Percentile(std::move(t), 0.5);  // element n/2 of the sorted times, as before
+}
+
+double MedianThreadCpuSeconds(int reps, const std::function<void()>& f) {
+  auto now = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  };
+  std::vector<double> t;
+  for (int r = 0; r < std::max(1, reps); ++r) {
+    const double a = now();
+    f();
+    t.push_back(now() - a);
+  }
+  return Percentile(std::move(t), 0.5);
 }
 
 }  // namespace evolve::cli

@@ -82,6 +82,11 @@ CriticCheckpoints LoadCriticsFlag(const std::string& list, const std::string& pr
 /// The median wall time of `reps` >= 1 calls of `f`, in seconds (the benchmarks' figure).
 double MedianSeconds(int reps, const std::function<void()>& f);
 
+/// The median CPU time of the calling thread over `reps` >= 1 calls of `f`, in seconds: on a
+/// machine whose cores other work shares, what the call itself cost (time spent waiting for
+/// a core is left out; caches shared with that work are not).
+double MedianThreadCpuSeconds(int reps, const std::function<void()>& f);
+
 /// Renames `from` onto `to`; throws std::runtime_error on failure.
 void MoveIntoPlace(const std::string& from, const std::string& to);
 

@@ -123,24 +123,32 @@ int BenchPolicy(int argc, char** argv) {
       alone[i] = ws.logits;
     }
   }
-  double per_row_1 = 0;
+  double per_row_1 = 0, cpu_row_1 = 0;
+  // Each batch twice: as training rounds (one product per layer) and with every row as alone
+  // (VlaPolicy::Rows::kAsAlone, what a batched actor would use).
   for (int batch : {1, 2, 4, 8, 32}) {
-    VlaPolicy::Batch b;
-    VlaPolicy::ResizeBatch(batch, 64, &b);
-    for (int i = 0; i < batch; ++i) policy.AddToBatch(obs[i], &b, i);
-    VlaPolicy::Workspace ws;
-    policy.Forward(params.data(), b, &ws);
-    int same = 0;
-    for (int i = 0; i < batch; ++i)
-      same += std::memcmp(ws.logits.row(i).data(), alone[i].data(), sizeof(float) * alone[i].size()) == 0;
-    const int reps = std::max(5, iters / batch);
-    const double secs = MedianSeconds(5, [&] {
-      for (int i = 0; i < reps; ++i) policy.Forward(params.data(), b, &ws);
-    }) / reps;
-    if (batch == 1) per_row_1 = secs;
-    std::printf("batch %2d: %.3f ms per forward, %.3f ms per row (%.2fx batch 1's), %.0f samples/s; rows bit for bit "
-                "as at batch 1: %d of %d\n",
-                batch, 1e3 * secs, 1e3 * secs / batch, secs / batch / per_row_1, batch / secs, same, batch);
+    for (VlaPolicy::Rows mode : {VlaPolicy::Rows::kBatched, VlaPolicy::Rows::kAsAlone}) {
+      if (batch == 1 && mode == VlaPolicy::Rows::kAsAlone) continue;  // the same computation
+      VlaPolicy::Batch b;
+      VlaPolicy::ResizeBatch(batch, 64, &b);
+      for (int i = 0; i < batch; ++i) policy.AddToBatch(obs[i], &b, i);
+      VlaPolicy::Workspace ws;
+      policy.Forward(params.data(), b, &ws, mode);
+      int same = 0;
+      for (int i = 0; i < batch; ++i)
+        same += std::memcmp(ws.logits.row(i).data(), alone[i].data(), sizeof(float) * alone[i].size()) == 0;
+      const int reps = std::max(5, iters / batch);
+      auto run = [&] {
+        for (int i = 0; i < reps; ++i) policy.Forward(params.data(), b, &ws, mode);
+      };
+      const double secs = MedianSeconds(5, run) / reps, cpu = MedianThreadCpuSeconds(5, run) / reps;
+      if (batch == 1) per_row_1 = secs, cpu_row_1 = cpu;
+      std::printf("batch %2d%s: %.3f ms per forward, %.3f ms per row (%.2fx batch 1's), %.0f samples/s; CPU %.3f ms per "
+                  "row (%.2fx); rows bit for bit as at batch 1: %d of %d\n",
+                  batch, batch == 1 ? "" : mode == VlaPolicy::Rows::kAsAlone ? ", rows as alone" : ", batched      ",
+                  1e3 * secs, 1e3 * secs / batch, secs / batch / per_row_1, batch / secs, 1e3 * cpu / batch,
+                  cpu / batch / cpu_row_1, same, batch);
+    }
   }
   std::printf("(hidden %d, %d view(s), %d parameters; targets: batch-1 forward <= 0.25 ms, issue 15)\n", config.hidden,
               config.views, policy.num_params());

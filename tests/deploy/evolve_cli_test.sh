@@ -126,7 +126,9 @@ expect_fail "critic-train bad exclude" "unknown suite" "$evolve" critic-train --
 expect_fail "critic-eval bad strategy" "unknown progress strategy" "$evolve" critic-eval --critic "$tmp/c.ckpt" --suite object --strategies interval,magic
 
 "$evolve" bench sim --steps 100 | grep -q "physics/s" && ok "bench sim runs" || bad "bench sim"
-"$evolve" bench policy --iterations 10 | grep -q "batch  1" && ok "bench policy runs" || bad "bench policy"
+"$evolve" bench policy --iterations 10 > "$tmp/bp.txt" && grep -q "batch  1" "$tmp/bp.txt" \
+  && grep -q "batch  8, rows as alone: .* rows bit for bit as at batch 1: 8 of 8" "$tmp/bp.txt" \
+  && ok "bench policy runs; a forward with rows as alone gives every row its batch-1 bits" || { bad "bench policy"; cat "$tmp/bp.txt"; }
 "$evolve" bench learner --reps 1 --steps 16 --group 2 > "$tmp/bl.txt" && grep -q "saturates at" "$tmp/bl.txt" && grep -q "^ *512 " "$tmp/bl.txt" \
   && ok "bench learner runs" || { bad "bench learner"; cat "$tmp/bl.txt"; }
 expect_fail "bench learner bad steps" "steps must be in \\[8, 4096\\], got 0" "$evolve" bench learner --steps 0

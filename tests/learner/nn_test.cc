@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -61,6 +62,39 @@ TEST(Linear, ForwardMatchesHandComputed) {
   l.Forward(p.data(), x, &y);
   EXPECT_FLOAT_EQ(y(0, 0), 3.5f);
   EXPECT_FLOAT_EQ(y(0, 1), 6.0f);
+}
+
+// Every row of ForwardAsAlone carries the bits of Forward on that row alone, for shapes
+// whose input is not a whole number of SIMD packets and whose output ends inside Eigen's
+// 8-row blocks and inside a kAsAloneBlock; and the batched Forward is not generally so
+// (otherwise the test proves nothing about the batch-1 path being the reference).
+TEST(Linear, ForwardAsAloneGivesEveryRowItsBatchOneBits) {
+  std::mt19937_64 rng(11);
+  int batched_differs = 0;
+  for (auto [in, out] : std::vector<std::pair<int, int>>{{128, 1792}, {105, 128}, {13, 37}, {32, 64}, {7, 3}, {300, 45}}) {
+    ParameterLayout layout;
+    Linear l(&layout, "fc", in, out);
+    Vec p(layout.total());
+    l.Init(p.data(), rng);
+    for (int i = 0; i < out; ++i) p[p.size() - out + i] = 0.01f * i;  // a bias, so its addition is covered
+    for (int n : {1, 2, 3, 8, 33}) {
+      const Mat x = Random(n, in, rng);
+      Mat y, batched;
+      l.ForwardAsAlone(p.data(), x, &y);
+      l.Forward(p.data(), x, &batched);
+      ASSERT_EQ(y.rows(), n);
+      ASSERT_EQ(y.cols(), out);
+      for (int r = 0; r < n; ++r) {
+        Mat row = x.row(r), alone;
+        l.Forward(p.data(), row, &alone);
+        ASSERT_EQ(std::memcmp(y.row(r).data(), alone.data(), sizeof(float) * out), 0)
+            << "in " << in << " out " << out << " batch " << n << " row " << r;
+        batched_differs += std::memcmp(batched.row(r).data(), alone.data(), sizeof(float) * out) != 0;
+      }
+      EXPECT_LT((y - batched).cwiseAbs().maxCoeff(), 1e-4f * in);  // the same product, rounded otherwise
+    }
+  }
+  EXPECT_GT(batched_differs, 0);
 }
 
 TEST(Linear, GradientsMatchCentralDifferences) {

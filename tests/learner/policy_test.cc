@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -241,6 +242,37 @@ TEST(VlaPolicy, TwoViewsKeepTheCamerasApart) {
   policy.Forward(params.data(), b, &ws);
   EXPECT_EQ(ws.enc.kp.leftCols(64), before.leftCols(64));
   EXPECT_GT((ws.enc.kp.rightCols(64) - before.rightCols(64)).norm(), 1e-3f);
+}
+
+// A forward whose rows are as alone gives each row the logits of a batch-1 forward to the bit,
+// for the default policy and for the shapes of every option (two views, depth 2, the phase
+// input, bigrams), at the batch sizes a group brings.
+TEST(VlaPolicy, RowsAsAloneCarryTheBitsOfABatchOneForward) {
+  for (const VlaPolicy::Config& c :
+       {VlaPolicy::Config{}, VlaPolicy::Config{64, 256}, VlaPolicy::Config{16, 16, 2, 2, 1, 1}}) {
+    VlaPolicy policy(c);
+    nn::Vec params;
+    policy.Init(&params, 5);
+    std::mt19937_64 rng(6);
+    std::uniform_real_distribution<float> jitter(-0.05f, 0.05f);
+    for (int i = 0; i < params.size(); ++i) params[i] += jitter(rng);  // non-zero biases everywhere
+    for (int n : {2, 8}) {
+      VlaPolicy::Batch b = RandomBatch(policy, n, rng);
+      b.tokens[n - 1] = InstructionTokenizer::Benchmark().Encode("put the bowl on the plate");  // rows differ in words
+      VlaPolicy::Workspace ws, one;
+      policy.Forward(params.data(), b, &ws, VlaPolicy::Rows::kAsAlone);
+      for (int r = 0; r < n; ++r) {
+        VlaPolicy::Batch row;
+        VlaPolicy::ResizeBatch(1, c.image, &row);
+        row.images = b.images.row(r);
+        row.proprio = b.proprio.row(r);
+        row.tokens = {b.tokens[r]};
+        policy.Forward(params.data(), row, &one);
+        ASSERT_EQ(std::memcmp(ws.logits.row(r).data(), one.logits.data(), sizeof(float) * one.logits.size()), 0)
+            << "hidden " << c.hidden << " views " << c.views << " batch " << n << " row " << r;
+      }
+    }
+  }
 }
 
 TEST(VlaPolicy, DeterministicForAGivenSeed) {
