@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <vector>
 
@@ -44,7 +45,75 @@ void Conv2d::ValidColumns(int kx, int* lo, int* hi) const {
 // to the bit). For stride > 1 the input is first split by column phase (column j * stride
 // + p of a row goes to position j of phase p), so every patch row is a contiguous copy.
 // The naive loop spent about 70% of the first convolution's time here.
+// The input split by row and column phase: plane (py, px) holds x[c][s j + py][s i + px] at
+// [c][j][i], hp x wp per channel, hp = ceil(h / s), wp = ceil(w / s). When wp == wo, a tap
+// (ky, kx) reads, for output pixel q = oy wo + ox, plane element c hp wp + (oy + dy) wp +
+// (ox + dx) (dy, dx the tap's offset in phase rows and columns): that is q plus a constant,
+// so the tap's whole row of cols is one contiguous copy, then zeros written over the
+// padding's rows and columns. The planes sit inside a margin so that the copy's reads at the
+// padded columns stay inside the buffer (those values are overwritten). Same values as the
+// row-by-row path (tests compare them exactly), about a tenth of its loop iterations.
+bool Conv2d::Im2ColByPlanes(const float* x, Mat* cols) const {
+  const int s = stride_, hp = (h_ + s - 1) / s, wp = (w_ + s - 1) / s;
+  if (wp != wo_) return false;
+  const size_t plane = static_cast<size_t>(cin_) * hp * wp, margin = static_cast<size_t>(wp) + k_ + 8;
+  thread_local std::vector<float> buf;  // reused: no allocation per frame
+  const size_t need = static_cast<size_t>(s) * s * plane + 2 * margin;
+  // Grown, never shrunk (the layers of a network share it). Plane positions past h or w are
+  // not written: the copies below read them only where zeros are then written over them.
+  if (buf.size() < need) buf.resize(need);
+  float* planes = buf.data() + margin;
+  for (int c = 0; c < cin_; ++c)
+    for (int r = 0; r < h_; ++r) {
+      const float* in = x + (static_cast<size_t>(c) * h_ + r) * w_;
+      float* row = planes + static_cast<size_t>(r % s) * s * plane + (static_cast<size_t>(c) * hp + r / s) * wp;
+      if (s == 1) {
+        std::copy(in, in + w_, row);
+      } else if (s == 2 && w_ % 2 == 0) {  // both phases in one pass (vectorises as a de-interleave)
+        float* odd = row + plane;
+        for (int j = 0; j < w_ / 2; ++j) {
+          row[j] = in[2 * j];
+          odd[j] = in[2 * j + 1];
+        }
+      } else {
+        for (int i = 0; i < w_; ++i) row[static_cast<size_t>(i % s) * plane + i / s] = in[i];
+      }
+    }
+  cols->resize(cin_ * k_ * k_, ho_ * wo_);
+  const int n = ho_ * wo_;
+  auto floor_div = [](int a, int b) { return a >= 0 ? a / b : -((-a + b - 1) / b); };
+  for (int ky = 0; ky < k_; ++ky) {
+    const int t = ky - pad_, dy = floor_div(t, s), py = t - dy * s;  // iy = s oy + t = s (oy + dy) + py
+    int oy_lo = 0, oy_hi = ho_;  // output rows whose input row is inside [0, h)
+    while (oy_lo < ho_ && oy_lo * s + t < 0) ++oy_lo;
+    while (oy_hi > oy_lo && (oy_hi - 1) * s + t >= h_) --oy_hi;
+    for (int kx = 0; kx < k_; ++kx) {
+      const int u = kx - pad_, dx = floor_div(u, s), px = u - dx * s;
+      int lo, hi;
+      ValidColumns(kx, &lo, &hi);
+      const float* phase = planes + (static_cast<size_t>(py) * s + px) * plane;
+      for (int c = 0; c < cin_; ++c) {
+        float* row = cols->data() + static_cast<size_t>((c * k_ + ky) * k_ + kx) * n;
+        const float* src = phase + static_cast<size_t>(c) * hp * wp + static_cast<ptrdiff_t>(dy) * wp + dx;
+        const int a = oy_lo * wo_, b = oy_hi * wo_;  // 0 <= a <= b <= n
+        std::fill(row, row + a, 0.0f);
+        if (b > a) std::memcpy(row + a, src + a, sizeof(float) * static_cast<size_t>(b - a));
+        std::fill(row + b, row + n, 0.0f);
+        if (lo > 0 || hi < wo_) {
+          for (int oy = oy_lo; oy < oy_hi; ++oy) {
+            float* out = row + oy * wo_;
+            for (int ox = 0; ox < lo; ++ox) out[ox] = 0.0f;
+            for (int ox = hi; ox < wo_; ++ox) out[ox] = 0.0f;
+          }
+        }
+      }
+    }
+  }
+  return true;
+}
+
 void Conv2d::Im2Col(const float* x, Mat* cols) const {
+  if (Im2ColByPlanes(x, cols)) return;
   cols->resize(cin_ * k_ * k_, ho_ * wo_);
   const int phase_w = (w_ + stride_ - 1) / stride_;
   thread_local std::vector<float> split;  // reused: no allocation or zeroing per frame

@@ -25,8 +25,15 @@ class Conv2d {
   /// Multiply-adds of one sample's forward pass, counted as 2 FLOPs each.
   int64_t flops() const { return 2LL * cout_ * cin_ * k_ * k_ * ho_ * wo_; }
 
- private:
+  /// The patch matrix of one sample x (cin h w floats, CHW): cols (cin k k, ho wo), row
+  /// (c k + ky) k + kx holding, for every output pixel, the input under that tap (0 in the
+  /// padding). Forward multiplies it by the weights. Public for its tests.
   void Im2Col(const float* x, Mat* cols) const;
+
+ private:
+  /// Im2Col when every stride phase of a row is exactly as wide as the output (wo == ceil(w
+  /// / stride): the policy's and the critic's layers): one copy per tap. False otherwise.
+  bool Im2ColByPlanes(const float* x, Mat* cols) const;
   void ValidColumns(int kx, int* lo, int* hi) const;
   void Col2ImAdd(const Mat& cols, float* dx) const;
   int cin_, cout_, h_, w_, k_, stride_, pad_, ho_, wo_, w_off_, b_off_;

@@ -212,6 +212,41 @@ TEST(Conv2d, ForwardAndInputGradientMatchTheDirectConvolutionOnEveryShape) {
   }
 }
 
+// Im2Col against the patch matrix written from its definition, value for value (the GEMM
+// after it then rounds the same way whichever path made it), on the shapes that take the
+// one-copy-per-tap path (every phase as wide as the output: the policy's and the critic's
+// layers, stride 1 "same", stride 3) and those that do not (odd widths, no padding).
+TEST(Conv2d, Im2ColIsThePatchMatrixExactlyOnEveryPath) {
+  struct Shape { int cin, h, w, k, stride, pad; };
+  for (const Shape s : {Shape{6, 64, 64, 5, 2, 2}, Shape{16, 32, 32, 3, 2, 1}, Shape{32, 16, 16, 3, 2, 1},
+                        Shape{3, 16, 16, 5, 2, 2}, Shape{2, 9, 11, 3, 2, 1}, Shape{3, 10, 7, 3, 1, 1},
+                        Shape{2, 11, 12, 5, 3, 2}, Shape{1, 8, 9, 4, 2, 0}, Shape{2, 6, 6, 3, 1, 3},
+                        Shape{2, 7, 8, 3, 2, 1}, Shape{1, 12, 12, 1, 1, 0}, Shape{2, 9, 9, 4, 3, 1}}) {
+    std::mt19937_64 rng(12);
+    ParameterLayout layout;
+    Conv2d c(&layout, "conv", s.cin, 2, s.h, s.w, s.k, s.stride, s.pad);
+    const Mat x = Random(1, c.in_size(), rng);
+    Mat cols;
+    for (int pass = 0; pass < 2; ++pass) {  // twice: a buffer reused from the call before changes nothing
+      cols.setConstant(s.cin * s.k * s.k, c.out_h() * c.out_w(), 7.0f);
+      c.Im2Col(x.data(), &cols);
+      ASSERT_EQ(cols.rows(), s.cin * s.k * s.k);
+      ASSERT_EQ(cols.cols(), c.out_h() * c.out_w());
+      for (int ci = 0; ci < s.cin; ++ci)
+        for (int ky = 0; ky < s.k; ++ky)
+          for (int kx = 0; kx < s.k; ++kx)
+            for (int oy = 0; oy < c.out_h(); ++oy)
+              for (int ox = 0; ox < c.out_w(); ++ox) {
+                const int iy = oy * s.stride - s.pad + ky, ix = ox * s.stride - s.pad + kx;
+                const float want = iy < 0 || iy >= s.h || ix < 0 || ix >= s.w ? 0.0f : x(0, (ci * s.h + iy) * s.w + ix);
+                ASSERT_EQ(cols((ci * s.k + ky) * s.k + kx, oy * c.out_w() + ox), want)
+                    << "cin " << s.cin << " " << s.h << "x" << s.w << " k" << s.k << " s" << s.stride << " p" << s.pad
+                    << " tap " << ci << "," << ky << "," << kx << " pixel " << oy << "," << ox;
+              }
+    }
+  }
+}
+
 TEST(Conv2d, GradientsMatchCentralDifferences) {
   std::mt19937_64 rng(4);
   ParameterLayout layout;
