@@ -2,7 +2,11 @@
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <cstdlib>
 #include <cstring>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
@@ -90,8 +94,21 @@ int BenchPolicy(int argc, char** argv) {
                    "stepping several environments with one forward would need for results that do not depend on "
                    "its environment count).");
   flags.Add("iterations", "300", "forward passes per measurement at batch 1 (fewer at larger batches, the same rows)");
+  flags.Add("batches", "1,2,4,8,32", "batch sizes to measure, comma-separated, each in [1, 32] (batch 1 is always measured first: the reference of the ratios)");
   AddPolicyShapeFlags(&flags);
   if (!flags.Parse(argc, argv)) return 0;
+  std::vector<int> batches = {1};
+  {
+    std::stringstream list(flags.Get("batches"));
+    for (std::string item; std::getline(list, item, ',');) {
+      char* end = nullptr;
+      const long v = std::strtol(item.c_str(), &end, 10);
+      if (item.empty() || *end != '\0' || v < 1 || v > 32)
+        throw UsageError("evolve bench policy: --batches takes batch sizes in [1, 32], comma-separated; got '" +
+                         flags.Get("batches") + "' ('" + item + "')");
+      if (v != 1) batches.push_back(static_cast<int>(v));
+    }
+  }
   const int iters = static_cast<int>(flags.GetInt("iterations", 10, 100000));
   const VlaPolicyConfig config = ReadPolicyShapeFlags(flags);
   VlaPolicy policy(config);
@@ -126,7 +143,7 @@ int BenchPolicy(int argc, char** argv) {
   double per_row_1 = 0, cpu_row_1 = 0;
   // Each batch twice: as training rounds (one product per layer) and with every row as alone
   // (VlaPolicy::Rows::kAsAlone, what a batched actor would use).
-  for (int batch : {1, 2, 4, 8, 32}) {
+  for (int batch : batches) {
     for (VlaPolicy::Rows mode : {VlaPolicy::Rows::kBatched, VlaPolicy::Rows::kAsAlone}) {
       if (batch == 1 && mode == VlaPolicy::Rows::kAsAlone) continue;  // the same computation
       VlaPolicy::Batch b;
