@@ -5,7 +5,6 @@
 
 #include "learner/nn/check.h"
 
-
 namespace evolve::nn {
 
 Linear::Linear(ParameterLayout* layout, const std::string& name, int in, int out) : in_(in), out_(out) {
