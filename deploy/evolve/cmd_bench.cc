@@ -271,6 +271,12 @@ int BenchCritic(int argc, char** argv) {
   if (!nn::SaveCheckpoint(ckpt, {critic.architecture(), params, {}, "{}"}, &error)) throw std::runtime_error(error);
   const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
   const std::string worker_bin = (std::filesystem::path(self).parent_path() / "evolve-critic").string();
+  if (access(worker_bin.c_str(), X_OK) != 0) {
+    std::filesystem::remove(ckpt);
+    throw std::runtime_error("evolve bench critic: the latency part runs the worker " + worker_bin +
+                             ", which is not there (or not executable): run the evolve of a build folder, beside its "
+                             "evolve-critic");
+  }
   const std::string url = flags.Get("lcm-url");
   const pid_t parent = getpid();
   const pid_t pid = fork();
@@ -284,27 +290,32 @@ int BenchCritic(int argc, char** argv) {
   const int requests = static_cast<int>(flags.GetInt("requests", 20, 100000));
   const double interval = flags.GetDouble("interval-ms", 0, 10000);
   std::vector<std::vector<double>> rtts(4);
+  std::vector<std::string> failures(4);  // what stopped an actor (a worker that never answered), reported after the join
   std::vector<std::thread> actors;
   for (int a = 0; a < 4; ++a) {
     actors.emplace_back([&, a] {
-      lcm::LCM lcm(url);
-      CriticClient client(&lcm, "bench", "actor-bench-" + std::to_string(a));
-      // An interval-mode stream: each request pairs a new frame with the latest milestone
-      // (a new one every 4 requests), all of one actor's requests to one worker.
-      auto frame_of = [&](int i) {
-        std::vector<uint8_t> f(64 * 64 * 6);
-        std::fill(f.begin(), f.begin() + f.size() / 2, static_cast<uint8_t>(i));
-        std::fill(f.begin() + f.size() / 2, f.end(), static_cast<uint8_t>((i >> 8) | (a << 4)));
-        return f;
-      };
-      for (int i = 0; i < requests; ++i) {
-        const auto milestone = frame_of(4 * (i / 4)), now = frame_of(i + 1);
-        const auto t0 = std::chrono::steady_clock::now();
-        client.Score({{milestone.data(), now.data()}}, 64, "turn on the stove", a);
-        const auto t1 = std::chrono::steady_clock::now();
-        if (i >= 10) rtts[a].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());  // after warm-up
-        std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                               std::chrono::duration<double, std::milli>(interval)));
+      try {
+        lcm::LCM lcm(url);
+        CriticClient client(&lcm, "bench", "actor-bench-" + std::to_string(a));
+        // An interval-mode stream: each request pairs a new frame with the latest milestone
+        // (a new one every 4 requests), all of one actor's requests to one worker.
+        auto frame_of = [&](int i) {
+          std::vector<uint8_t> f(64 * 64 * 6);
+          std::fill(f.begin(), f.begin() + f.size() / 2, static_cast<uint8_t>(i));
+          std::fill(f.begin() + f.size() / 2, f.end(), static_cast<uint8_t>((i >> 8) | (a << 4)));
+          return f;
+        };
+        for (int i = 0; i < requests; ++i) {
+          const auto milestone = frame_of(4 * (i / 4)), now = frame_of(i + 1);
+          const auto t0 = std::chrono::steady_clock::now();
+          client.Score({{milestone.data(), now.data()}}, 64, "turn on the stove", a);
+          const auto t1 = std::chrono::steady_clock::now();
+          if (i >= 10) rtts[a].push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());  // after warm-up
+          std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                 std::chrono::duration<double, std::milli>(interval)));
+        }
+      } catch (const std::exception& e) {
+        failures[a] = e.what();
       }
     });
   }
@@ -312,6 +323,8 @@ int BenchCritic(int argc, char** argv) {
   kill(pid, SIGTERM);
   waitpid(pid, nullptr, 0);
   std::filesystem::remove(ckpt);
+  for (const std::string& f : failures)
+    if (!f.empty()) throw std::runtime_error("evolve bench critic: the latency part failed: " + f);
   std::vector<double> all;
   for (auto& v : rtts) all.insert(all.end(), v.begin(), v.end());
   std::sort(all.begin(), all.end());

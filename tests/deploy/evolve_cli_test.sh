@@ -131,6 +131,8 @@ expect_fail "critic-eval bad strategy" "unknown progress strategy" "$evolve" cri
   && ok "bench policy runs; a forward with rows as alone gives every row its batch-1 bits" || { bad "bench policy"; cat "$tmp/bp.txt"; }
 "$evolve" bench learner --reps 1 --steps 16 --group 2 > "$tmp/bl.txt" && grep -q "saturates at" "$tmp/bl.txt" && grep -q "^ *512 " "$tmp/bl.txt" \
   && ok "bench learner runs" || { bad "bench learner"; cat "$tmp/bl.txt"; }
+mkdir -p "$tmp/lone" && cp "$evolve" "$tmp/lone/evolve"
+expect_fail "bench critic without its worker beside it" "evolve-critic, which is not there (or not executable)" "$tmp/lone/evolve" bench critic --requests 20
 expect_fail "bench policy bad batches" "batches takes batch sizes in \\[1, 32\\], comma-separated; got '2,64' ('64')" "$evolve" bench policy --batches 2,64
 expect_fail "bench learner bad steps" "steps must be in \\[8, 4096\\], got 0" "$evolve" bench learner --steps 0
 expect_fail "bench ttt actors not increasing" "counts must increase, got 4,2" "$evolve" bench ttt --actors 4,2
