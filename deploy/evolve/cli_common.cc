@@ -189,29 +189,22 @@ double Percentile(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
 
-double MedianSeconds(int reps, const std::function<void()>& f) {
-  std::vector<double> t;
-  for (int r = 0; r < std::max(1, reps); ++r) {
-    const auto a = std::chrono::steady_clock::now();
-    f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
-  }
-  return Percentile(std::move(t), 0.5);  // element n/2 of the sorted times, as before
-}
-
-double MedianThreadCpuSeconds(int reps, const std::function<void()>& f) {
-  auto now = [] {
+double MedianSeconds(int reps, const std::function<void()>& f, double* thread_cpu) {
+  auto cpu_now = [] {
     timespec ts{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
   };
-  std::vector<double> t;
+  std::vector<double> t, cpu;
   for (int r = 0; r < std::max(1, reps); ++r) {
-    const double a = now();
+    const double c = thread_cpu ? cpu_now() : 0.0;
+    const auto a = std::chrono::steady_clock::now();
     f();
-    t.push_back(now() - a);
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+    if (thread_cpu) cpu.push_back(cpu_now() - c);
   }
-  return Percentile(std::move(t), 0.5);
+  if (thread_cpu) *thread_cpu = Percentile(std::move(cpu), 0.5);
+  return Percentile(std::move(t), 0.5);  // element n/2 of the sorted times, as before
 }
 
 }  // namespace evolve::cli

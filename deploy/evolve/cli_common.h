@@ -80,12 +80,10 @@ LoadedCritic LoadCriticFlag(const std::string& path, const std::string& program,
 CriticCheckpoints LoadCriticsFlag(const std::string& list, const std::string& program, const std::string& flag);
 
 /// The median wall time of `reps` >= 1 calls of `f`, in seconds (the benchmarks' figure).
-double MedianSeconds(int reps, const std::function<void()>& f);
-
-/// The median CPU time of the calling thread over `reps` >= 1 calls of `f`, in seconds: on a
-/// machine whose cores other work shares, what the call itself cost (time spent waiting for
-/// a core is left out; caches shared with that work are not).
-double MedianThreadCpuSeconds(int reps, const std::function<void()>& f);
+/// With `thread_cpu`, the median CPU time of the calling thread over the same calls goes
+/// there too: on a machine whose cores other work shares, what the call itself cost (time
+/// spent waiting for a core is left out; caches shared with that work are not).
+double MedianSeconds(int reps, const std::function<void()>& f, double* thread_cpu = nullptr);
 
 /// Renames `from` onto `to`; throws std::runtime_error on failure.
 void MoveIntoPlace(const std::string& from, const std::string& to);

@@ -155,10 +155,11 @@ int BenchPolicy(int argc, char** argv) {
       for (int i = 0; i < batch; ++i)
         same += std::memcmp(ws.logits.row(i).data(), alone[i].data(), sizeof(float) * alone[i].size()) == 0;
       const int reps = std::max(5, iters / batch);
-      auto run = [&] {
+      double cpu = 0;
+      const double secs = MedianSeconds(5, [&] {
         for (int i = 0; i < reps; ++i) policy.Forward(params.data(), b, &ws, mode);
-      };
-      const double secs = MedianSeconds(5, run) / reps, cpu = MedianThreadCpuSeconds(5, run) / reps;
+      }, &cpu) / reps;
+      cpu /= reps;
       if (batch == 1) per_row_1 = secs, cpu_row_1 = cpu;
       std::printf("batch %2d%s: %.3f ms per forward, %.3f ms per row (%.2fx batch 1's), %.0f samples/s; CPU %.3f ms per "
                   "row (%.2fx); rows bit for bit as at batch 1: %d of %d\n",

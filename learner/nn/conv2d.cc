@@ -40,11 +40,6 @@ void Conv2d::ValidColumns(int kx, int* lo, int* hi) const {
   *lo = std::min(*lo, *hi);
 }
 
-// Row by row: the padding's zeros written in runs and the inside copied without a bounds
-// test per element (the same values as the naive loop, so the GEMM's result is unchanged
-// to the bit). For stride > 1 the input is first split by column phase (column j * stride
-// + p of a row goes to position j of phase p), so every patch row is a contiguous copy.
-// The naive loop spent about 70% of the first convolution's time here.
 // The input split by row and column phase: plane (py, px) holds x[c][s j + py][s i + px] at
 // [c][j][i], hp x wp per channel, hp = ceil(h / s), wp = ceil(w / s). When wp == wo, a tap
 // (ky, kx) reads, for output pixel q = oy wo + ox, plane element c hp wp + (oy + dy) wp +
@@ -112,6 +107,11 @@ bool Conv2d::Im2ColByPlanes(const float* x, Mat* cols) const {
   return true;
 }
 
+// Otherwise row by row: the padding's zeros written in runs and the inside copied without
+// a bounds test per element (the same values as the naive loop, so the GEMM's result is
+// unchanged to the bit). For stride > 1 the input is first split by column phase (column j * stride
+// + p of a row goes to position j of phase p), so every patch row is a contiguous copy.
+// The naive loop spent about 70% of the first convolution's time here.
 void Conv2d::Im2Col(const float* x, Mat* cols) const {
   if (Im2ColByPlanes(x, cols)) return;
   cols->resize(cin_ * k_ * k_, ho_ * wo_);
