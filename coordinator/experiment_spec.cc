@@ -1,5 +1,7 @@
 #include "coordinator/experiment_spec.h"
 
+#include <algorithm>
+
 #include <nlohmann/json.hpp>
 
 #include <iterator>
@@ -155,11 +157,16 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
     return false;
   };
   if (!j.is_object()) return fail("", "expected an object");
-  static const std::set<std::string> known = {"name", "title", "cells", "seeds", "paper", "critic_eval", "record_per_task",
-                                              "sft_steps", "critic_steps", "critic_failures_per_task", "critic_members",
-                                              "critic_policy_rollouts", "critic_policy_success_hold", "critic_failure_fraction", "trials", "actors", "critics", "ttt"};
-  for (auto it = j.begin(); it != j.end(); ++it)
-    if (!known.count(it.key())) return fail(it.key(), "unknown key; accepted: name, title, cells, seeds, paper, critic_eval, record_per_task, sft_steps, critic_steps, critic_failures_per_task, critic_members, critic_policy_rollouts, critic_policy_success_hold, critic_failure_fraction, trials, actors, critics, ttt");
+  static const std::vector<std::string> keys = {
+      "name", "title", "cells", "seeds", "paper", "critic_eval", "record_per_task", "sft_steps", "critic_steps",
+      "critic_failures_per_task", "critic_members", "critic_policy_rollouts", "critic_policy_success_hold",
+      "critic_policy_temperature", "critic_failure_fraction", "trials", "actors", "critics", "ttt"};
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (std::find(keys.begin(), keys.end(), it.key()) != keys.end()) continue;
+    std::string accepted;
+    for (const auto& k : keys) accepted += (accepted.empty() ? "" : ", ") + k;
+    return fail(it.key(), "unknown key; accepted: " + accepted);
+  }
   ExperimentSpec s;
   try {
     if (!j.contains("name") || !j["name"].is_string() || j["name"].get<std::string>().empty())
@@ -190,6 +197,14 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
       if (!f.is_number() || f.get<double>() < 0 || f.get<double>() > 0.9)
         return fail("critic_failure_fraction", "a number in [0, 0.9] is required, got " + f.dump());
       s.critic_failure_fraction = f;
+    }
+    if (j.contains("critic_policy_temperature")) {
+      const auto& t = j["critic_policy_temperature"];
+      if (!t.is_number() || t.get<double>() < 1e-3 || t.get<double>() > 10)
+        return fail("critic_policy_temperature", "a number in (0, 10] is required, got " + t.dump());
+      if (s.critic_policy_rollouts == 0)
+        return fail("critic_policy_temperature", "samples the policy's rollouts, so critic_policy_rollouts > 0 is required, got 0");
+      s.critic_policy_temperature = t;
     }
     s.critic_eval = j.value("critic_eval", false);
     if (j.contains("ttt")) {

@@ -47,6 +47,9 @@ struct ExperimentSpec {
   /// Steps each of those rollouts that succeeded is held still after it finishes, labelled
   /// finished (critic-train --policy-success-hold; named _hold<N> in the critic's file); 0: none.
   int critic_policy_success_hold = 0;
+  /// Temperature those rollouts are sampled at (critic-train --policy-temperature; named
+  /// _T<t> in the critic's file), e.g. the TTT run's own; negative: critic-train's default.
+  double critic_policy_temperature = -1;
   /// evolve critic-train --failure-fraction; negative: its default.
   double critic_failure_fraction = -1;
   int trials = 50;                ///< evaluation trials per task
@@ -66,8 +69,8 @@ const std::vector<ExperimentSpec>& BuiltinExperiments();
 /// cells (each suite and optional row, sft_suite, critic_suite, demos_per_task, reward,
 /// horizon_stages, seed), seeds (copies every cell for each), paper, critic_eval,
 /// record_per_task, sft_steps, critic_steps, critic_failures_per_task, critic_members [1, 4],
-/// critic_policy_rollouts [0, 1000], critic_policy_success_hold [0, 64] (with policy rollouts),
-/// critic_failure_fraction [0, 0.9], trials, actors, critics, ttt (an object of TTT configuration keys). Returns false with the reason in
+/// critic_policy_rollouts [0, 1000], critic_policy_success_hold [0, 64] and
+/// critic_policy_temperature (0, 10] (both with policy rollouts), critic_failure_fraction [0, 0.9], trials, actors, critics, ttt (an object of TTT configuration keys). Returns false with the reason in
 /// *error (the key, what it held and what is accepted).
 bool ParseExperimentSpec(const std::string& text, const std::string& source, ExperimentSpec* spec, std::string* error);
 

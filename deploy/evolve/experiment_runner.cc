@@ -174,6 +174,12 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     ff << spec_.critic_failure_fraction;
     failure_fraction = ff.str();
   }
+  std::string policy_temperature;
+  if (spec_.critic_policy_temperature > 0) {
+    std::ostringstream pt;
+    pt << spec_.critic_policy_temperature;
+    policy_temperature = pt.str();
+  }
   std::string critic, critic_eval, members;
   if (!oracle) {
     const std::string critic_demos = demos(c.critic_suite);
@@ -181,6 +187,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     std::string base = sh + "/critic_" + c.critic_suite + "_" + std::to_string(spec_.RecordPerTask(c));
     if (spec_.critic_policy_rollouts > 0) base += "_pol" + std::to_string(spec_.critic_policy_rollouts) + "_" + tag;
     if (spec_.critic_policy_success_hold > 0) base += "_hold" + std::to_string(spec_.critic_policy_success_hold);
+    if (!policy_temperature.empty()) base += "_T" + policy_temperature;
     if (!failure_fraction.empty()) base += "_ff" + failure_fraction;
     critic = base + ".ckpt";
     // Member k (0: the one every such cell shares): the same data and steps, seed k.
@@ -194,6 +201,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
         a.insert(a.end(), {"--policy", policy, "--policy-rollouts-per-task", std::to_string(spec_.critic_policy_rollouts)});
       if (spec_.critic_policy_success_hold > 0)
         a.insert(a.end(), {"--policy-success-hold", std::to_string(spec_.critic_policy_success_hold)});
+      if (!policy_temperature.empty()) a.insert(a.end(), {"--policy-temperature", policy_temperature});
       if (!failure_fraction.empty()) a.insert(a.end(), {"--failure-fraction", failure_fraction});
       return a;
     };

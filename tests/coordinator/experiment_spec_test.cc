@@ -66,6 +66,11 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
       R"({"name": "hold", "critic_policy_rollouts": 16, "critic_policy_success_hold": 32, "cells": [{"suite": "long"}]})",
       "hold.json", &e, &error)) << error;
   EXPECT_EQ(e.critic_policy_success_hold, 32);
+  EXPECT_EQ(e.critic_policy_temperature, -1);
+  ASSERT_TRUE(ParseExperimentSpec(
+      R"({"name": "t", "critic_policy_rollouts": 48, "critic_policy_temperature": 0.5, "cells": [{"suite": "long"}]})",
+      "t.json", &e, &error)) << error;
+  EXPECT_DOUBLE_EQ(e.critic_policy_temperature, 0.5);
   const std::pair<const char*, const char*> bad[] = {
       {R"({"cells": [{"suite": "object"}]})", "'name': a non-empty string is required"},
       {R"({"name": "x y", "cells": [{"suite": "object"}]})", "letters, digits"},
@@ -77,6 +82,9 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
       {R"({"name": "x", "critic_policy_rollouts": -1, "cells": [{"suite": "object"}]})", "'critic_policy_rollouts': an integer in [0, 1000] is required, got -1"},
       {R"({"name": "x", "critic_policy_success_hold": 32, "cells": [{"suite": "object"}]})", "'critic_policy_success_hold': holds the policy's successful rollouts, so critic_policy_rollouts > 0 is required"},
       {R"({"name": "x", "critic_policy_rollouts": 4, "critic_policy_success_hold": 65, "cells": [{"suite": "object"}]})", "'critic_policy_success_hold': an integer in [0, 64] is required, got 65"},
+      {R"({"name": "x", "critic_policy_temperature": 0.5, "cells": [{"suite": "object"}]})", "'critic_policy_temperature': samples the policy's rollouts, so critic_policy_rollouts > 0 is required"},
+      {R"({"name": "x", "critic_policy_rollouts": 4, "critic_policy_temperature": 0, "cells": [{"suite": "object"}]})", "'critic_policy_temperature': a number in (0, 10] is required, got 0"},
+      {R"({"name": "x", "iters": 3, "cells": [{"suite": "long"}]})", "accepted: name, title, cells, seeds, paper, critic_eval"},
       {R"({"name": "x", "critic_failure_fraction": 0.95, "cells": [{"suite": "object"}]})", "'critic_failure_fraction': a number in [0, 0.9] is required, got 0.95"},
       {R"({"name": "x", "seeds": "a", "cells": [{"suite": "object"}]})", "'seeds': seed list 'a' does not parse"},
       {R"({"name": "x", "cells": [{"suite": "object"}, {"suite": "object"}]})", "appears twice"},

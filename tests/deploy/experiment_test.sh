@@ -69,11 +69,11 @@ PY
   ok "report complete, the same twice, with its plots and the table at a glance" || { bad "report"; cat "$tmp/docs/RESULTS.md"; }
 # A critic ensemble of two members that also learned from the cell's SFT policy, scored
 # offline (critic_eval) as TTT uses it: every member and the ensemble under the run's rule,
-# with the policy's own failures in the set. Same scale as tiny: its demos and SFT are reused.
+# with the policy's own failures (sampled at 0.5) in the set. Same scale as tiny: its demos and SFT are reused.
 cat > "$tmp/ens.json" <<'JSON'
 {"name": "ens", "record_per_task": 2, "sft_steps": 30, "critic_steps": 20, "critic_failures_per_task": 1, "trials": 1,
  "actors": 1, "critics": 1, "critic_members": 2, "critic_policy_rollouts": 1, "critic_failure_fraction": 0.5,
- "critic_eval": true, "ttt": {"iterations": 1, "tasks": [0], "group": 2, "max_horizon": 48, "critic_ensemble": "mean"},
+ "critic_policy_temperature": 0.5, "critic_eval": true, "ttt": {"iterations": 1, "tasks": [0], "group": 2, "max_horizon": 48, "critic_ensemble": "mean"},
  "cells": [{"suite": "object", "demos_per_task": 1}], "seeds": "0"}
 JSON
 "$evolve" experiment run --spec "$tmp/ens.json" --out "$res" > "$tmp/ens.log" 2>&1 && python3 - "$res" <<'PY' && ok "critic_eval of a two-critic ensemble that learned from the policy" || { bad "ensemble critic_eval"; cat "$tmp/ens.log"; }
@@ -83,12 +83,12 @@ c = json.load(open(res + "/ens/object_1demo_interval_s0/result.json"))
 cmds = c["commands"]
 assert not any(x.startswith("evolve sft") or x.startswith("evolve demos") for x in cmds), "the SFT policy is tiny's"
 trains = [x for x in cmds if x.startswith("evolve critic-train")]
-assert len(trains) == 2 and all("--policy " in x and "--failure-fraction 0.5" in x for x in trains), trains
+assert len(trains) == 2 and all("--policy " in x and "--failure-fraction 0.5" in x and "--policy-temperature 0.5" in x for x in trains), trains
 ce = [x for x in cmds if x.startswith("evolve critic-eval")]
 assert len(ce) == 1 and "_m1.ckpt" in ce[0] and "--ensemble mean" in ce[0] and "--policy " in ce[0], ce
 assert c["critic_eval"]["scorer"].startswith("ensemble mean"), c["critic_eval"]
 assert 0 <= c["critic_eval"]["f1"] <= 1
-ev = glob.glob(res + "/shared/*/critic_object_2_pol1_object_1of2_ff0.5_x2_mean_eval_object_1of2_on_object.json")
+ev = glob.glob(res + "/shared/*/critic_object_2_pol1_object_1of2_T0.5_ff0.5_x2_mean_eval_object_1of2_on_object.json")
 assert len(ev) == 1, glob.glob(res + "/shared/*/*eval*")
 kinds = json.load(open(ev[0]))["strategies"][0]["false_positives_by_kind"]
 assert "policy" in kinds, kinds
