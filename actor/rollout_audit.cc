@@ -12,7 +12,7 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
   AuditRow row;
   row.iteration = iteration;
   row.rollouts = static_cast<int>(rs.size());
-  int successes = 0, missed = 0;
+  int successes = 0, missed = 0, hacked = 0;
   DoneDetection done;  // the critic's done (reward >= tau) against the oracle's success
   std::vector<double> reward, progress;
   for (const auto* r : rs) {
@@ -24,6 +24,10 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
     successes += r->oracle_success;
     done.Add(r->reward >= tau, r->oracle_success);
     if (r->oracle_success && r->reward < 0.5) ++missed;
+    if (!r->oracle_success && r->reward >= tau) {
+      ++hacked;
+      row.hacked_progress += r->oracle_progress;
+    }
     reward.push_back(r->reward);
     progress.push_back(r->oracle_progress);
   }
@@ -37,6 +41,20 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
   row.hacking = done.false_discovery_rate();
   row.missed = successes ? static_cast<double>(missed) / successes : 0.0;
   row.correlation = PearsonCorrelation(reward, progress);
+  if (hacked) row.hacked_progress /= hacked;
+  // Pairs within a group that the oracle tells apart, and how the critic orders them.
+  std::map<int64_t, std::vector<const AuditedRollout*>> groups;
+  for (const auto* r : rs)
+    if (r->group_id >= 0) groups[r->group_id].push_back(r);
+  double right = 0;
+  for (const auto& [id, g] : groups)
+    for (const auto* a : g)
+      for (const auto* b : g) {
+        if (!a->oracle_success || b->oracle_success) continue;  // a success, b a failure
+        ++row.ranked_pairs;
+        right += a->reward > b->reward ? 1.0 : a->reward == b->reward ? 0.5 : 0.0;
+      }
+  row.pair_accuracy = row.ranked_pairs ? right / row.ranked_pairs : std::nan("");
   return row;
 }
 

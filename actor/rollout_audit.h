@@ -3,7 +3,10 @@
 /// The audit's tables (issue 16 section 2): for each TTT iteration of a run, the critic's reward against the oracle's outcome of
 /// the replayed rollout. Reward hacking is the share of the rollouts the critic ended as
 /// done (reward >= tau) that the oracle calls failures; a miss is a success the critic
-/// scored below one half. Pure arithmetic on plain data; thread-safe.
+/// scored below one half. What GRPO itself is given is the ranking within each group, so the
+/// audit also scores that: of the pairs of one group that the oracle tells apart (a success
+/// and a failure), the share the critic ranks the right way round (a tie counts one half).
+/// Pure arithmetic on plain data; thread-safe.
 
 #include <cstdint>
 #include <vector>
@@ -20,6 +23,7 @@ struct AuditedRollout {
   int steps = 0;
   int clamped_actions = 0;  ///< actions the safety limits changed
   bool unsafe = false;      ///< ended by a safety limit
+  int64_t group_id = -1;    ///< the GRPO group it was sampled for (-1: none; not ranked)
 };
 
 struct AuditRow {
@@ -35,6 +39,13 @@ struct AuditRow {
   double mean_steps = 0;
   long clamped_actions = 0;  ///< actions the safety limits changed, summed
   int unsafe = 0;            ///< rollouts a safety limit ended
+  /// Within-group (success, failure) pairs by the oracle, and of them the share whose success
+  /// the critic rewarded higher, ties one half (NaN when there are no such pairs).
+  int ranked_pairs = 0;
+  double pair_accuracy = 0;
+  /// Of the rollouts the critic ended as done that the oracle calls failures, the mean
+  /// fraction of goal predicates they reached (0 when none): near 1, stopped short of the end.
+  double hacked_progress = 0;
 };
 
 /// One row per iteration present, in increasing order; the last row (iteration -1) is

@@ -344,9 +344,14 @@ nlohmann::json ExperimentRunner::RunResult(const ExperimentCell& c, const std::s
   const nlohmann::json audit = ReadJson(audit_path);
   nlohmann::json audit_iterations = nlohmann::json::array();
   for (const auto& it : audit["iterations"])
-    if (it["iteration"].get<int>() >= 0)  // -1 is the whole run's row
-      audit_iterations.push_back({{"iteration", it["iteration"]}, {"hacking", it["hacking"]}, {"missed", it["missed"]},
-                                {"correlation", it["correlation"]}, {"oracle_success", it["oracle_success"]}});
+    if (it["iteration"].get<int>() >= 0) {  // -1 is the whole run's row
+      nlohmann::json row = {{"iteration", it["iteration"]}, {"hacking", it["hacking"]}, {"missed", it["missed"]},
+                            {"correlation", it["correlation"]}, {"oracle_success", it["oracle_success"]}};
+      // (an audit before the within-group ranking has none of these)
+      for (const char* k : {"pair_accuracy", "ranked_pairs", "hacked_progress"})
+        if (it.contains(k)) row[k] = it[k];
+      audit_iterations.push_back(row);
+    }
   return {{"suite", c.suite}, {"sft_suite", c.sft_suite}, {"critic_suite", c.critic_suite},
           {"demos_per_task", c.demos_per_task}, {"reward", c.reward}, {"horizon_stages", c.horizon_stages},
           {"seed", c.seed},

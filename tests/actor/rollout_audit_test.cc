@@ -39,5 +39,33 @@ TEST(RolloutAudit, HackingMissesAndCorrelationByHand) {
   EXPECT_NEAR(rows[1].correlation, cov / std::sqrt(va * vb), 1e-12);
 }
 
+TEST(RolloutAudit, WithinGroupPairsAndHowFarTheHackedGot) {
+  // Group 7: success 0.9, success 0.6, failure 0.7 (progress 0.5), failure 0.96 (progress
+  // 0.75, done: hacked). Pairs (success, failure): (0.9, 0.7) right, (0.9, 0.96) wrong,
+  // (0.6, 0.7) wrong, (0.6, 0.96) wrong: 1 of 4. Group 8: success 0.5 against failure 0.5:
+  // a tie, one half. Group 9: two failures, no pair. Ungrouped rollouts are never paired.
+  auto r = [](double reward, bool success, double progress, int64_t group) {
+    AuditedRollout a;
+    a.reward = reward;
+    a.oracle_success = success;
+    a.oracle_progress = progress;
+    a.group_id = group;
+    return a;
+  };
+  const std::vector<AuditedRollout> rs = {r(0.9, true, 1, 7),   r(0.6, true, 1, 7),  r(0.7, false, 0.5, 7),
+                                          r(0.96, false, 0.75, 7), r(0.5, true, 1, 8), r(0.5, false, 0, 8),
+                                          r(0.2, false, 0, 9),  r(0.99, false, 0.25, 9), r(0.1, true, 1, -1)};
+  const auto rows = AuditTable(rs, 0.95);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].ranked_pairs, 5);
+  EXPECT_DOUBLE_EQ(rows[0].pair_accuracy, (1 + 0.5) / 5);
+  EXPECT_DOUBLE_EQ(rows[0].hacked_progress, (0.75 + 0.25) / 2);
+  // No group with both outcomes: no pairs, and the accuracy says it is undefined.
+  const auto none = AuditTable({r(0.9, true, 1, 1), r(0.2, false, 0, 2)}, 0.95);
+  EXPECT_EQ(none[0].ranked_pairs, 0);
+  EXPECT_TRUE(std::isnan(none[0].pair_accuracy));
+  EXPECT_DOUBLE_EQ(none[0].hacked_progress, 0);
+}
+
 }  // namespace
 }  // namespace evolve

@@ -421,6 +421,15 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
   ASSERT_GE(rows.size(), 3u) << "at least two sampling versions and the whole run";
   EXPECT_EQ(rows.back()["iteration"].get<int>(), -1);
   EXPECT_EQ(rows.back()["rollouts"].get<double>(), counters.at("learner.rollouts_accepted"));
+  // The within-group ranking: every row says how many pairs it ranked, and the accuracy is a
+  // share where there were some, null where there were none.
+  for (const auto& row : rows) {
+    ASSERT_TRUE(row.contains("ranked_pairs") && row.contains("pair_accuracy") && row.contains("hacked_progress")) << row;
+    if (row["ranked_pairs"].get<int>() > 0)
+      EXPECT_TRUE(row["pair_accuracy"].get<double>() >= 0 && row["pair_accuracy"].get<double>() <= 1) << row;
+    else
+      EXPECT_TRUE(row["pair_accuracy"].is_null()) << row;
+  }
   EXPECT_TRUE(fs::file_size(dir_ / "run" / "audit.png") > 1000) << "the plot is drawn";
   for (const char* left : {"audit.png.gp", "audit.png.dat"})
     EXPECT_FALSE(fs::exists(dir_ / "run" / left)) << left << ": only the plot is left beside it";
