@@ -157,7 +157,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
     const bool with_critic = e.critic_eval;
     body << "| row | suite | SFT | after TTT | gain (points) | runs (seed: after) |" << (with_critic ? " critic calls / rollout, F1 |" : "")
        << " paper |\n|---|---|---|---|---|---|" << (with_critic ? "---|" : "") << "---|\n";
-    std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series, success_series;
+    std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series, success_series, pair_series;
     std::map<std::string, std::vector<double>> glance_gains;  // suite -> gains
     std::map<std::string, int> rows_of_suite;
     for (const auto& [row, suite] : keys) ++rows_of_suite[suite];
@@ -193,6 +193,8 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
           if (x["hacking"].is_number()) hacking_series[group][x["iteration"].get<int>()].push_back(x["hacking"]);
           if (x.contains("oracle_success") && x["oracle_success"].is_number())
             success_series[group][x["iteration"].get<int>()].push_back(x["oracle_success"]);
+          if (x.contains("pair_accuracy") && x["pair_accuracy"].is_number())
+            pair_series[group][x["iteration"].get<int>()].push_back(x["pair_accuracy"]);
         }
       }
       const Stats s = Of(sft), t = Of(ttt), g = Of(gain);
@@ -230,6 +232,13 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
                    e.name + ": success of the TTT rollouts per iteration (sampled, as trained on; the oracle asked offline by the audit)",
                    "share of the rollouts of each iteration the oracle calls successes", figures_dir + "/" + success_png);
         body << "\n![" << e.name << " success](" << figures_link << "/" << success_png << ")\n";
+      }
+      if (!pair_series.empty()) {
+        const std::string pairs_png = "results_" + e.name + "_pairs.png";
+        PlotSeries(pair_series,
+                   e.name + ": a group's (success, failure) pairs the critic ranks as the oracle does (offline audit)",
+                   "share of pairs ranked right (ties one half; 0.5 is chance)", figures_dir + "/" + pairs_png);
+        body << "\n![" << e.name << " pairs](" << figures_link << "/" << pairs_png << ")\n";
       }
       body << "\nThe success plot is of the rollouts TTT sampled (temperature, horizon stage and init states of each "
             "iteration), judged offline by the audit; the greedy policy is evaluated on the 50 fixed init states per "
