@@ -217,29 +217,22 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
       body << "\n(= X): the same TTT run as experiment X's cell (the same configuration, policy, critics and "
               "evaluation), whose figures it takes instead of running it again.\n";
     if (!results.empty()) {
-      const std::string reward_png = "results_" + e.name + "_reward.png", hacking_png = "results_" + e.name + "_hacking.png";
-      PlotSeries(reward_series, e.name + ": the critic's mean reward per TTT iteration (mean over seeds)", "mean reward",
-                 figures_dir + "/" + reward_png);
-      body << "\n![" << e.name << " reward](" << figures_link << "/" << reward_png << ")\n";
-      if (!hacking_series.empty()) {
-        PlotSeries(hacking_series, e.name + ": reward hacking (critic done, oracle failed) per TTT iteration, offline audit",
-                   "of the rollouts the critic ended as done, the share the oracle failed", figures_dir + "/" + hacking_png);
-        body << "\n![" << e.name << " hacking](" << figures_link << "/" << hacking_png << ")\n";
-      }
-      if (!success_series.empty()) {
-        const std::string success_png = "results_" + e.name + "_success.png";
-        PlotSeries(success_series,
-                   e.name + ": success of the TTT rollouts per iteration (sampled, as trained on; the oracle asked offline by the audit)",
-                   "share of the rollouts of each iteration the oracle calls successes", figures_dir + "/" + success_png);
-        body << "\n![" << e.name << " success](" << figures_link << "/" << success_png << ")\n";
-      }
-      if (!pair_series.empty()) {
-        const std::string pairs_png = "results_" + e.name + "_pairs.png";
-        PlotSeries(pair_series,
-                   e.name + ": a group's (success, failure) pairs the critic ranks as the oracle does (offline audit)",
-                   "share of pairs ranked right (ties one half; 0.5 is chance)", figures_dir + "/" + pairs_png);
-        body << "\n![" << e.name << " pairs](" << figures_link << "/" << pairs_png << ")\n";
-      }
+      // One plot per series that has data: results_<experiment>_<what>.png, linked below the table.
+      auto plot = [&](const std::map<std::string, std::map<int, std::vector<double>>>& series, const std::string& what,
+                      const std::string& title, const std::string& ylabel) {
+        if (series.empty()) return;
+        const std::string png = "results_" + e.name + "_" + what + ".png";
+        PlotSeries(series, e.name + ": " + title, ylabel, figures_dir + "/" + png);
+        body << "\n![" << e.name << " " << what << "](" << figures_link << "/" << png << ")\n";
+      };
+      plot(reward_series, "reward", "the critic's mean reward per TTT iteration (mean over seeds)", "mean reward");
+      plot(hacking_series, "hacking", "reward hacking (critic done, oracle failed) per TTT iteration, offline audit",
+           "of the rollouts the critic ended as done, the share the oracle failed");
+      plot(success_series, "success",
+           "success of the TTT rollouts per iteration (sampled, as trained on; the oracle asked offline by the audit)",
+           "share of the rollouts of each iteration the oracle calls successes");
+      plot(pair_series, "pairs", "a group's (success, failure) pairs the critic ranks as the oracle does (offline audit)",
+           "share of pairs ranked right (ties one half; 0.5 is chance)");
       body << "\nThe success plot is of the rollouts TTT sampled (temperature, horizon stage and init states of each "
             "iteration), judged offline by the audit; the greedy policy is evaluated on the 50 fixed init states per "
             "task before and after only.\n";
