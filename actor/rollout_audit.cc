@@ -12,7 +12,7 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
   AuditRow row;
   row.iteration = iteration;
   row.rollouts = static_cast<int>(rs.size());
-  int successes = 0, missed = 0, hacked = 0;
+  int successes = 0, missed = 0;
   DoneDetection done;  // the critic's done (reward >= tau) against the oracle's success
   std::vector<double> reward, progress;
   for (const auto* r : rs) {
@@ -24,10 +24,7 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
     successes += r->oracle_success;
     done.Add(r->reward >= tau, r->oracle_success);
     if (r->oracle_success && r->reward < 0.5) ++missed;
-    if (!r->oracle_success && r->reward >= tau) {
-      ++hacked;
-      row.hacked_progress += r->oracle_progress;
-    }
+    if (!r->oracle_success && r->reward >= tau) row.hacked_progress += r->oracle_progress;
     reward.push_back(r->reward);
     progress.push_back(r->oracle_progress);
   }
@@ -41,7 +38,7 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
   row.hacking = done.false_discovery_rate();
   row.missed = successes ? static_cast<double>(missed) / successes : 0.0;
   row.correlation = PearsonCorrelation(reward, progress);
-  if (hacked) row.hacked_progress /= hacked;
+  if (done.false_positives) row.hacked_progress /= done.false_positives;  // the hacked ones
   // Pairs within a group that the oracle tells apart, and how the critic orders them.
   std::map<int64_t, std::vector<const AuditedRollout*>> groups;
   for (const auto* r : rs)

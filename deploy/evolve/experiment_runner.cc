@@ -60,6 +60,14 @@ std::string Join(const std::vector<std::string>& argv) {
   return s;
 }
 
+// A number as written in an artefact's name and on its command line (one text for both:
+// the shortest the stream gives, 0.4 and not 0.400000).
+std::string NumberText(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
 }  // namespace
 
 ExperimentRunner::ExperimentRunner(const ExperimentSpec& spec, std::string out, std::string evolve)
@@ -167,19 +175,11 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   // The spec's TTT overrides, read once: the critic-eval stage takes the run's ensemble rule
   // from them and the run's config is made from them.
   const nlohmann::json overrides = nlohmann::json::parse(spec_.ttt_overrides);
-  // The failure fraction as written in the critic's name and on its command line (one text for both).
-  std::string failure_fraction;
-  if (spec_.critic_failure_fraction >= 0) {
-    std::ostringstream ff;
-    ff << spec_.critic_failure_fraction;
-    failure_fraction = ff.str();
-  }
-  std::string policy_temperature;
-  if (spec_.critic_policy_temperature > 0) {
-    std::ostringstream pt;
-    pt << spec_.critic_policy_temperature;
-    policy_temperature = pt.str();
-  }
+  // Empty where the spec leaves critic-train's default.
+  const std::string failure_fraction =
+      spec_.critic_failure_fraction >= 0 ? NumberText(spec_.critic_failure_fraction) : "";
+  const std::string policy_temperature =
+      spec_.critic_policy_temperature > 0 ? NumberText(spec_.critic_policy_temperature) : "";
   std::string critic, critic_eval, members;
   if (!oracle) {
     const std::string critic_demos = demos(c.critic_suite);
@@ -218,14 +218,13 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
       // gets); the policy's own failures are a kind of failure of the set. Named after what
       // it scores: the critic or the ensemble and its rule, the policy, the suite.
       const std::string rule = overrides.value("critic_ensemble", std::string("min"));
-      std::ostringstream k;
-      k << overrides.value("critic_ensemble_k", 1.0);
+      const std::string k = NumberText(overrides.value("critic_ensemble_k", 1.0));
       std::vector<std::string> ce = {evolve_, "critic-eval", "--critic", members, "--suite", c.suite, "--strategies",
                                      "vanilla,uniform-4,uniform-8,interval", "--policy", policy};
       std::string ensemble;
       if (spec_.critic_members > 1) {
-        ce.insert(ce.end(), {"--ensemble", rule, "--ensemble-k", k.str()});
-        ensemble = "_x" + std::to_string(spec_.critic_members) + "_" + rule + (rule == "mean-std" ? "_k" + k.str() : "");
+        ce.insert(ce.end(), {"--ensemble", rule, "--ensemble-k", k});
+        ensemble = "_x" + std::to_string(spec_.critic_members) + "_" + rule + (rule == "mean-std" ? "_k" + k : "");
       }
       critic_eval = base + ensemble + "_eval_" + tag + "_on_" + c.suite + ".json";
       ce.insert(ce.end(), {"--json", PartialPath(critic_eval)});
