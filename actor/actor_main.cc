@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
     o.safety_limits = c.safety_limits;
     o.deadman_s = c.deadman_s;
     o.frames_hz = c.frames_hz;
+    o.envs = c.envs_per_actor;
     o.limits = {c.suite, c.tasks, c.reward, c.tau, c.temperature, 0};
     for (const TaskSpec& t : FindSuite(c.suite).tasks) o.limits.max_horizon = std::max(o.limits.max_horizon, t.max_steps);
     if (c.max_horizon > 0) o.limits.max_horizon = std::min(o.limits.max_horizon, c.max_horizon);

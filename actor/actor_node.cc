@@ -6,7 +6,7 @@
 #include <thread>
 
 #include "actor/sim/goal_oracle.h"
-#include "actor/scored_rollout.h"
+#include "actor/lockstep_rollouts.h"
 #include "actor/sim/suites.h"
 #include "evolve/resend_t.hpp"
 #include "evolve/rollout_t.hpp"
@@ -70,7 +70,9 @@ std::map<std::string, double> ActorNode::Counters() const {
           {"dropped_replay", double(MessageAuth::replays())},
           {"dropped_forged_role", double(MessageAuth::forged_role())},
           {"dropped_foreign_sender", double(foreign_sender_)},
-          {"oracle_calls", double(OracleCalls())}};
+          {"oracle_calls", double(OracleCalls())},
+          {"lockstep_batches", double(lockstep_batches_)},
+          {"lockstep_max", double(lockstep_max_)}};
   times_.AddCounters(&c);
   return c;
 }
@@ -247,8 +249,8 @@ const char* ActorNode::State() {
   return busy_ ? "busy" : "idle";
 }
 
-ActorNode::Scene& ActorNode::SceneFor(const std::string& suite, int task) {
-  auto key = std::make_pair(suite, task);
+ActorNode::Scene& ActorNode::SceneFor(const std::string& suite, int task, int slot) {
+  auto key = std::make_tuple(suite, task, slot);
   auto it = scenes_.find(key);
   if (it != scenes_.end()) return it->second;
   const TaskSpec& spec = FindTask(suite, task);
@@ -261,55 +263,86 @@ ActorNode::Scene& ActorNode::SceneFor(const std::string& suite, int task) {
   return scenes_.emplace(key, std::move(s)).first->second;
 }
 
-void ActorNode::RunJob(const job_t& job) {
+std::vector<job_t> ActorNode::TakeRunnableJobs() {
+  std::vector<job_t> jobs;
+  while (!jobs_.empty() && static_cast<int>(jobs.size()) < options_.envs) {
+    const job_t& j = jobs_.front();
+    if (version_ < j.weight_version) break;  // wait for the weights the job asks for
+    if (!jobs.empty() && (j.suite != jobs[0].suite || j.task != jobs[0].task || j.reward_mode != jobs[0].reward_mode)) break;
+    jobs.push_back(j);
+    jobs_.pop_front();
+  }
+  return jobs;
+}
+
+void ActorNode::RunJobs(const std::vector<job_t>& jobs) {
   busy_ = true;
   heartbeat_.Maybe("busy", version_, 1.0f, Counters(), true);
-  Scene& scene = SceneFor(job.suite, job.task);
-  scene.env->Reset(static_cast<uint64_t>(job.init_seed));
-  ScoredRolloutOptions ro;
-  ro.horizon = job.horizon;
-  ro.temperature = job.temperature;
-  ro.seed = static_cast<uint64_t>(job.rollout_seed);
-  ro.reward = job.reward_mode;
-  ro.tau = job.tau;
-  ro.done_checks = options_.done_checks;
-  ro.commit_final = options_.commit_final;
-  ro.greedy = job.member < options_.greedy_members;
-  ro.times = &times_;
-  ro.limits = options_.safety_limits ? &scene.env->task().limits : nullptr;
-  if (options_.frames_hz > 0)
-    ro.on_frame = [&](int step, const uint8_t* rgb, int size, double progress) {
-      frames_.Maybe(job.suite, job.task, job.job_id, step, rgb, size, progress);
+  ++lockstep_batches_;
+  lockstep_max_ = std::max<long>(lockstep_max_, static_cast<long>(jobs.size()));
+  std::vector<LockstepMember> members;
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const job_t& job = jobs[i];
+    Scene& scene = SceneFor(job.suite, job.task, static_cast<int>(i));
+    scene.env->Reset(static_cast<uint64_t>(job.init_seed));
+    LockstepMember m;
+    m.env = scene.env.get();
+    m.renderer = scene.renderer.get();
+    ScoredRolloutOptions& ro = m.options;
+    ro.horizon = job.horizon;
+    ro.temperature = job.temperature;
+    ro.seed = static_cast<uint64_t>(job.rollout_seed);
+    ro.reward = job.reward_mode;
+    ro.tau = job.tau;
+    ro.done_checks = options_.done_checks;
+    ro.commit_final = options_.commit_final;
+    ro.greedy = job.member < options_.greedy_members;
+    ro.times = &times_;
+    ro.limits = options_.safety_limits ? &scene.env->task().limits : nullptr;
+    if (options_.frames_hz > 0)
+      ro.on_frame = [this, &job](int step, const uint8_t* rgb, int size, double progress) {
+        frames_.Maybe(job.suite, job.task, job.job_id, step, rgb, size, progress);
+      };
+    ro.halt = [this] {
+      DrainLcm();  // a stop that arrived during the last step
+      return Halted();
     };
-  ro.halt = [this] {
-    DrainLcm();  // a stop that arrived during the last step
-    return Halted();
-  };
-  const std::string instruction = scene.env->task().instruction;
+    members.push_back(std::move(m));
+  }
+  const std::string instruction = members[0].env->task().instruction;
+  // One request set for every member's pairs; the first job's id keeps them on one worker
+  // for the batch's life, where its milestones stay encoded.
   CriticFn critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int image) {
     std::vector<CriticClient::Pair> p;
     for (const auto& [a, b] : pairs) p.push_back({a, b});
-    return critic_.Score(p, image, instruction, job.job_id);  // one rollout, one worker: its milestones stay encoded
+    return critic_.Score(p, image, instruction, jobs[0].job_id);
   };
-  ScoredRollout r;
+  std::vector<ScoredRollout> results;
   try {
-    r = RunScoredRollout(*policy_, params_.data(), *scene.env, *scene.renderer, ro,
-                         job.reward_mode == "oracle" ? CriticFn() : critic, [&] { Service(0); });
+    results = RunLockstepRollouts(*policy_, params_.data(), members,
+                                  jobs[0].reward_mode == "oracle" ? CriticFn() : critic, [&] { Service(0); });
   } catch (const ScoreInterrupted&) {
-    r.result.halted = true;  // halted while the critic was asked: nothing moved meanwhile
+    results.assign(jobs.size(), ScoredRollout());  // halted while the critic was asked: nothing moved meanwhile
+    for (ScoredRollout& r : results) r.result.halted = true;
   }
-  if (r.result.halted) {
-    // Abandoned where it stood: never sent, never trained on. The job runs again, from its
-    // start, once the stop is lifted (the same seeds and weights: the same rollout).
+  // Abandoned where they stood: never sent, never trained on. Their jobs run again, from
+  // their start, once the stop is lifted (the same seeds and weights: the same rollouts),
+  // in their order at the front of the queue.
+  for (size_t i = jobs.size(); i-- > 0;) {
+    if (!results[i].result.halted) continue;
     ++rollouts_halted_;
     std::fprintf(stderr, "%s: job %lld abandoned at step %d: %s\n", options_.sender.c_str(),
-                 static_cast<long long>(job.job_id), r.result.steps,
+                 static_cast<long long>(jobs[i].job_id), results[i].result.steps,
                  estop_.stopped() ? "emergency stop" : "dead-man timer");
-    jobs_.push_front(job);
-    busy_ = false;
-    heartbeat_.Maybe(State(), version_, 0.0f, Counters(), true);
-    return;
+    jobs_.push_front(jobs[i]);
   }
+  for (size_t i = 0; i < jobs.size(); ++i)
+    if (!results[i].result.halted) SendRollout(jobs[i], results[i]);
+  busy_ = false;
+  heartbeat_.Maybe(State(), version_, 0.0f, Counters(), true);
+}
+
+void ActorNode::SendRollout(const job_t& job, ScoredRollout& r) {
   auto send_time = std::make_optional<TimeShares::Scope>(&times_, "rollout_send");
   rollout_t m{};
   m.utime = NowMicros();
@@ -350,8 +383,6 @@ void ActorNode::RunJob(const job_t& job) {
   });
   ++rollouts_sent_;
   ++jobs_done_;
-  busy_ = false;
-  heartbeat_.Maybe("idle", version_, 0.0f, Counters(), true);
 }
 
 bool ActorNode::Run(const std::function<bool()>& stop) {
@@ -360,23 +391,22 @@ bool ActorNode::Run(const std::function<bool()>& stop) {
     Service(jobs_.empty() || Halted() ? 20 : 0);
     if (done_) break;
     if (jobs_.empty() || Halted()) continue;
-    const job_t& job = jobs_.front();
     AdoptNewestWeights();
-    if (version_ < job.weight_version) continue;  // wait for the weights the job asks for
-    const job_t j = job;
-    jobs_.pop_front();
-    estop_.HoldAcks(true);  // a stop is acknowledged once this rollout has halted
+    const std::vector<job_t> batch = TakeRunnableJobs();
+    if (batch.empty()) continue;  // waiting for the weights the first job asks for
+    estop_.HoldAcks(true);  // a stop is acknowledged once these rollouts have halted
     try {
-      RunJob(j);
+      RunJobs(batch);
       estop_.HoldAcks(false);
     } catch (const std::runtime_error& e) {
-      // No critic answered (the pool is restarting, the network is down): keep the job,
-      // wait, try again; the coordinator reissues it elsewhere if this takes too long.
-      std::fprintf(stderr, "%s: job %lld put back: %s\n", options_.sender.c_str(), static_cast<long long>(j.job_id),
-                   e.what());
+      // No critic answered (the pool is restarting, the network is down): keep the jobs,
+      // wait, try again; the coordinator reissues them elsewhere if this takes too long.
+      for (const job_t& j : batch)
+        std::fprintf(stderr, "%s: job %lld put back: %s\n", options_.sender.c_str(), static_cast<long long>(j.job_id),
+                     e.what());
       busy_ = false;
       estop_.HoldAcks(false);
-      jobs_.push_front(j);
+      jobs_.insert(jobs_.begin(), batch.begin(), batch.end());
       const auto until = Clock::now() + std::chrono::seconds(1);
       while (Clock::now() < until && !stop()) Service(20);
     }

@@ -5,7 +5,9 @@
 /// re-acknowledged and ignored), runs each with the newest whole, checksum-verified weights it holds (never a
 /// partial set: weights arrive as chunks and are adopted only between rollouts), asks the
 /// critic pool every Δ_check steps through CriticClient, and sends the finished rollout to
-/// the learner in paced chunks, retransmitted until the learner acknowledges it. It
+/// the learner in paced chunks, retransmitted until the learner acknowledges it. Up to
+/// `envs` queued jobs of one task run together in lockstep (LockstepRollouts), each rollout
+/// the same as it would be alone. It
 /// publishes heartbeats with its state, weight version and counters, and fetches missing
 /// weight chunks when the learner announces a version it lacks.
 ///
@@ -29,11 +31,13 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "lcmtypes/time_shares.h"
 #include "actor/frame_publisher.h"
 #include "actor/job_check.h"
+#include "actor/scored_rollout.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/sim_env.h"
 #include "critic/critic_client.h"
@@ -71,6 +75,10 @@ struct ActorNodeOptions {
   /// long halts the actor (as an emergency stop does) until both are heard again; 0: off.
   double deadman_s = 0;
   double frames_hz = 0;  ///< TttConfig::frames_hz: camera frames published per second (frame_t), 0 none
+  /// TttConfig::envs_per_actor: up to this many queued jobs of one task, whose weights it
+  /// holds, run together in lockstep (LockstepRollouts: one batched policy forward and one
+  /// critic request set per chunk boundary); the rollouts are the same whatever the count.
+  int envs = 1;
 };
 
 class ActorNode {
@@ -103,14 +111,21 @@ class ActorNode {
   void OnStage(const stage_t& msg);
   void FetchWeights();
   bool AdoptNewestWeights();
-  void RunJob(const job_t& job);
+  /// Runs `jobs` (one task, 1 to options.envs of them) in lockstep and sends each rollout.
+  void RunJobs(const std::vector<job_t>& jobs);
+  /// Sends one finished rollout to the learner (paced chunks, retransmitted until acknowledged).
+  void SendRollout(const job_t& job, ScoredRollout& r);
+  /// The jobs at the front of the queue that can run together now (its weights held):
+  /// the first, and those right behind it of the same task and reward, up to options.envs.
+  std::vector<job_t> TakeRunnableJobs();
   /// True while an emergency stop or the dead-man timer holds this actor.
   bool Halted();
   /// Starts or ends a dead-man halt from the time since the learner and the coordinator were heard.
   void UpdateDeadman();
   /// The heartbeat state: estop, deadman, busy or idle.
   const char* State();
-  Scene& SceneFor(const std::string& suite, int task);
+  /// The scene of `task` for lockstep slot `slot` (each slot its own env and renderer).
+  Scene& SceneFor(const std::string& suite, int task, int slot);
 
   lcm::LCM* lcm_;
   ActorNodeOptions options_;
@@ -121,7 +136,7 @@ class ActorNode {
   ChunkAssembler weight_chunks_{4};
   DedupWindow<std::pair<std::string, int64_t>> seen_jobs_;  // (coordinator, dispatch seq)
   std::deque<job_t> jobs_;
-  std::map<std::pair<std::string, int>, Scene> scenes_;
+  std::map<std::tuple<std::string, int, int>, Scene> scenes_;  // (suite, task, slot)
   // Weights in use (adopted between rollouts) and the newest whole set received.
   std::unique_ptr<VlaPolicy> policy_;
   std::string architecture_;
@@ -148,6 +163,7 @@ class ActorNode {
   std::chrono::steady_clock::time_point learner_heard_{}, coordinator_heard_{};  // epoch: not yet
   bool deadman_ = false;
   long rollouts_halted_ = 0, deadman_halts_ = 0;
+  long lockstep_batches_ = 0, lockstep_max_ = 0;  // RunJobs calls, and the most jobs one ran together
   TimeShares times_;  // physics, render, policy, critic, lcm, weights, rollout_send; the rest waits
 };
 

@@ -16,10 +16,29 @@ PolicyRollout::PolicyRollout(const VlaPolicy& policy, SimEnv& env, SceneRenderer
 
 RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
                                  const std::function<bool(const SimEnv&)>& stop) {
-  RolloutResult r;
-  std::mt19937_64 rng(o.seed);
-  const int S = renderer_.size();
-  const int image = policy_.config().image;
+  Begin(o, &stop);
+  while (!over_) {
+    if (at_horizon() && !o.on_chunk) {
+      Finish(false);
+      break;
+    }
+    Render();
+    const bool end = o.on_chunk && o.on_chunk(result_.steps, agentview(), eye(), renderer_.size());
+    // The horizon is reached: the hook saw the last frame too (the estimate at H_max).
+    if (at_horizon() || end) {
+      Finish(end);
+      break;
+    }
+    auto policy_time = std::make_optional<TimeShares::Scope>(o.times, "policy");
+    AddTo(&batch_, 0);
+    policy_.Forward(params, batch_, &ws_);
+    policy_time.reset();
+    Act(batch_, ws_.logits, 0);
+  }
+  return std::move(result_);
+}
+
+void PolicyRollout::Begin(const RolloutOptions& o, const std::function<bool(const SimEnv&)>* stop) {
   if (o.execute_steps < 1 || o.execute_steps > kChunk) {
     throw std::invalid_argument("execute_steps must be in [1, " + std::to_string(kChunk) + "], got " +
                                 std::to_string(o.execute_steps));
@@ -27,90 +46,97 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
   if (o.record_chunks && o.execute_steps != kChunk) {
     throw std::invalid_argument("recorded chunks must be executed whole, got execute_steps " + std::to_string(o.execute_steps));
   }
-  if (o.record_chunks) VlaPolicy::ResizeBatch(0, image, &r.chunks);
-  GraspCycleCounter cycles;  // the policy's phase input (VlaPolicyConfig::phase)
-  while (r.steps < o.max_steps) {
-    {
+  options_ = &o;
+  stop_ = stop;
+  result_ = RolloutResult();
+  rng_.seed(o.seed);
+  cycles_ = GraspCycleCounter();
+  over_ = false;
+  if (o.record_chunks) VlaPolicy::ResizeBatch(0, policy_.config().image, &result_.chunks);
+}
+
+void PolicyRollout::Render() {
+  auto t = MeasureIf(options_->times, "render");
+  renderer_.Render(env_.data(), "agentview", &agentview_);
+  renderer_.Render(env_.data(), "eye_in_hand", &eye_);
+}
+
+void PolicyRollout::Finish(bool stopped) {
+  result_.stopped = stopped;
+  over_ = true;
+}
+
+void PolicyRollout::AddTo(VlaPolicy::Batch* batch, int row) const {
+  const Proprio pr = env_.GetProprio();
+  PolicyObservation obs;
+  obs.agentview = agentview_.data();
+  obs.eye_in_hand = eye_.data();
+  obs.image_size = renderer_.size();
+  obs.proprio = PolicyProprio(pr.ee_pos.data(), pr.ee_ori.data(), pr.gripper.data(), cycles_.cycles());
+  obs.tokens = tokens_;
+  policy_.AddToBatch(obs, batch, row);
+}
+
+void PolicyRollout::Act(const VlaPolicy::Batch& batch, const nn::Mat& logits, int row) {
+  const RolloutOptions& o = *options_;
+  RolloutResult& r = result_;
+  auto policy_time = std::make_optional<TimeShares::Scope>(o.times, "policy");
+  // One row, as a batch-1 forward leaves it: sampling and scoring see the same numbers.
+  const nn::Mat mine = logits.row(row);
+  const std::vector<int> tokens = o.greedy ? policy_.head().Argmax(mine) : policy_.head().Sample(mine, o.temperature, rng_);
+  r.chunk_tokens.insert(r.chunk_tokens.end(), tokens.begin(), tokens.end());
+  if (o.record_chunks) {
+    const int n = r.chunks.size();
+    r.chunks.images.conservativeResize(n + 1, Eigen::NoChange);
+    r.chunks.images.row(n) = batch.images.row(row);
+    r.chunks.proprio.conservativeResize(n + 1, Eigen::NoChange);
+    r.chunks.proprio.row(n) = batch.proprio.row(row);
+    r.chunks.tokens.push_back(tokens_);
+    const nn::Mat lp = policy_.head().LogProb(mine, tokens, o.temperature);
+    for (int j = 0; j < kTokens; ++j) r.chunk_logp.push_back(lp(0, j));
+  }
+  const std::vector<double> actions = VlaPolicy::TokensToActions(tokens.data());
+  policy_time.reset();
+  for (int k = 0; k < o.execute_steps && r.steps < o.max_steps; ++k) {
+    if (o.record_frames) {
       auto t = MeasureIf(o.times, "render");
-      renderer_.Render(env_.data(), "agentview", &agentview_);
-      renderer_.Render(env_.data(), "eye_in_hand", &eye_);
+      if (k > 0) renderer_.Render(env_.data(), "agentview", &agentview_);
+      r.frames.push_back(agentview_);
     }
-    if (o.on_chunk && o.on_chunk(r.steps, agentview_.data(), eye_.data(), S)) {
+    if (o.halt && o.halt()) {
+      r.halted = true;
+      over_ = true;
+      return;
+    }
+    Action a;
+    for (int j = 0; j < kActionDims; ++j) a[j] = actions[k * kActionDims + j];
+    if (o.limits && ClampAction(*o.limits, env_.GetProprio().ee_pos, &a)) ++r.clamped_actions;
+    StepStatus st;
+    {
+      auto t = MeasureIf(o.times, "physics");
+      st = env_.Step(a);
+    }
+    cycles_.Add(a[6]);
+    ++r.steps;
+    if (st == StepStatus::kUnstable) {
+      r.unstable = true;
+      over_ = true;
+      return;
+    }
+    if (o.limits) {
+      r.unsafe_reason = SafetyViolation(*o.limits, env_);
+      if (!r.unsafe_reason.empty()) {
+        r.unsafe = true;
+        over_ = true;
+        return;
+      }
+    }
+    if (stop_ && *stop_ && (*stop_)(env_)) {
       r.stopped = true;
-      return r;
-    }
-    auto policy_time = std::make_optional<TimeShares::Scope>(o.times, "policy");
-    const Proprio pr = env_.GetProprio();
-    PolicyObservation obs;
-    obs.agentview = agentview_.data();
-    obs.eye_in_hand = eye_.data();
-    obs.image_size = S;
-    obs.proprio = PolicyProprio(pr.ee_pos.data(), pr.ee_ori.data(), pr.gripper.data(), cycles.cycles());
-    obs.tokens = tokens_;
-    policy_.AddToBatch(obs, &batch_, 0);
-    policy_.Forward(params, batch_, &ws_);
-    const std::vector<int> tokens =
-        o.greedy ? policy_.head().Argmax(ws_.logits) : policy_.head().Sample(ws_.logits, o.temperature, rng);
-    r.chunk_tokens.insert(r.chunk_tokens.end(), tokens.begin(), tokens.end());
-    if (o.record_chunks) {
-      const int row = r.chunks.size();
-      r.chunks.images.conservativeResize(row + 1, Eigen::NoChange);
-      r.chunks.images.row(row) = batch_.images.row(0);
-      r.chunks.proprio.conservativeResize(row + 1, Eigen::NoChange);
-      r.chunks.proprio.row(row) = batch_.proprio.row(0);
-      r.chunks.tokens.push_back(tokens_);
-      const nn::Mat lp = policy_.head().LogProb(ws_.logits, tokens, o.temperature);
-      for (int j = 0; j < kTokens; ++j) r.chunk_logp.push_back(lp(0, j));
-    }
-    const std::vector<double> actions = VlaPolicy::TokensToActions(tokens.data());
-    policy_time.reset();
-    for (int k = 0; k < o.execute_steps && r.steps < o.max_steps; ++k) {
-      if (o.record_frames) {
-        auto t = MeasureIf(o.times, "render");
-        if (k > 0) renderer_.Render(env_.data(), "agentview", &agentview_);
-        r.frames.push_back(agentview_);
-      }
-      if (o.halt && o.halt()) {
-        r.halted = true;
-        return r;
-      }
-      Action a;
-      for (int j = 0; j < kActionDims; ++j) a[j] = actions[k * kActionDims + j];
-      if (o.limits && ClampAction(*o.limits, env_.GetProprio().ee_pos, &a)) ++r.clamped_actions;
-      StepStatus st;
-      {
-        auto t = MeasureIf(o.times, "physics");
-        st = env_.Step(a);
-      }
-      cycles.Add(a[6]);
-      ++r.steps;
-      if (st == StepStatus::kUnstable) {
-        r.unstable = true;
-        return r;
-      }
-      if (o.limits) {
-        r.unsafe_reason = SafetyViolation(*o.limits, env_);
-        if (!r.unsafe_reason.empty()) {
-          r.unsafe = true;
-          return r;
-        }
-      }
-      if (stop && stop(env_)) {
-        r.stopped = true;
-        return r;
-      }
+      over_ = true;
+      return;
     }
   }
-  // The horizon is reached: the hook sees the last frame too (the estimate at H_max).
-  if (o.on_chunk) {
-    {
-      auto t = MeasureIf(o.times, "render");
-      renderer_.Render(env_.data(), "agentview", &agentview_);
-      renderer_.Render(env_.data(), "eye_in_hand", &eye_);
-    }
-    r.stopped = o.on_chunk(r.steps, agentview_.data(), eye_.data(), S);
-  }
-  return r;
 }
 
 }  // namespace evolve

@@ -16,6 +16,7 @@
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/sim_env.h"
 #include "lcmtypes/time_shares.h"
+#include "learner/observation.h"
 #include "learner/rollout_record.h"
 #include "learner/vla_policy.h"
 
@@ -55,6 +56,31 @@ class PolicyRollout {
   RolloutResult Run(const float* params, const RolloutOptions& options,
                     const std::function<bool(const SimEnv&)>& stop);
 
+  // Stepwise, for LockstepRollouts (several rollouts, one batched forward per chunk): Run is
+  // Begin, then at every chunk boundary Render, the caller's decision to end (Finish) or
+  // go on (AddTo a batch row, the batch's forward, Act with that row's logits), until over().
+
+  /// Starts a rollout from the env's current state; throws std::invalid_argument for bad
+  /// options (as Run). `options` and `stop` must outlive the rollout.
+  void Begin(const RolloutOptions& options, const std::function<bool(const SimEnv&)>* stop);
+  /// True once the rollout has ended (finished, unstable, unsafe, halted or stopped).
+  bool over() const { return over_; }
+  /// True at a boundary where the horizon is reached: the caller ends it (Finish).
+  bool at_horizon() const { return result_.steps >= options_->max_steps; }
+  /// Renders both cameras of the current state (the frames agentview() and eye() return).
+  void Render();
+  const uint8_t* agentview() const { return agentview_.data(); }
+  const uint8_t* eye() const { return eye_.data(); }
+  /// Ends the rollout here; `stopped` is recorded in the result.
+  void Finish(bool stopped);
+  /// Writes this boundary's observation into row `row` of `batch` (sized by the caller).
+  void AddTo(VlaPolicy::Batch* batch, int row) const;
+  /// Takes this rollout's logits (`logits` row `row`, from the forward of `batch`, whose row
+  /// `row` AddTo wrote), samples (or takes the argmax of) the chunk and executes it.
+  void Act(const VlaPolicy::Batch& batch, const nn::Mat& logits, int row);
+  /// The result so far; whole once over().
+  RolloutResult& result() { return result_; }
+
  private:
   const VlaPolicy& policy_;
   SimEnv& env_;
@@ -63,6 +89,13 @@ class PolicyRollout {
   VlaPolicy::Batch batch_;
   std::vector<uint8_t> agentview_, eye_;
   std::vector<int> tokens_;
+  // The rollout in progress (Begin).
+  const RolloutOptions* options_ = nullptr;
+  const std::function<bool(const SimEnv&)>* stop_ = nullptr;
+  RolloutResult result_;
+  std::mt19937_64 rng_;
+  GraspCycleCounter cycles_;  // the policy's phase input (VlaPolicyConfig::phase)
+  bool over_ = true;
 };
 
 }  // namespace evolve

@@ -1,33 +1,85 @@
 #include "actor/scored_rollout.h"
 
-#include <map>
 #include <memory>
 #include <stdexcept>
 
 #include "actor/sim/goal_oracle.h"
-#include "critic/progress_estimator.h"
 #include "learner/observation.h"
 
 namespace evolve {
 
+RolloutScorer::RolloutScorer(const ScoredRolloutOptions& o, int image, const SimEnv& env, bool has_critic)
+    : o_(o), env_(env), image_(image) {
+  if (o.horizon < 1) throw std::invalid_argument("horizon must be >= 1, got " + std::to_string(o.horizon));
+  if (o.reward == "oracle") return;
+  ProgressOptions popts = ProgressOptions::FromName(o.reward);  // throws for an unknown name
+  popts.tau = o.tau;
+  popts.done_checks = o.done_checks;
+  popts.frame_stride = kChunk;  // frames exist at chunk boundaries only
+  estimator_ = std::make_unique<ProgressEstimator>(popts);
+  if (!has_critic) throw std::invalid_argument("reward mode " + o.reward + " needs a critic");
+}
+
+const RolloutScorer::Pairs& RolloutScorer::Boundary(int t, const uint8_t* a, const uint8_t* e, int S) {
+  pairs_.clear();
+  if (o_.on_frame) o_.on_frame(t, a, S, estimator_ ? estimator_->latest() : -1.0);
+  if (!estimator_) return pairs_;
+  const size_t half = static_cast<size_t>(image_) * image_ * 3;
+  auto& f = frames_[t];
+  f.resize(2 * half);
+  {
+    auto m = MeasureIf(o_.times, "render");
+    DownsampleImage(a, S, image_, f.data());
+    DownsampleImage(e, S, image_, f.data() + half);
+  }
+  for (const auto& [ta, tb] : estimator_->Queries(t)) pairs_.emplace_back(frames_.at(ta).data(), frames_.at(tb).data());
+  return pairs_;
+}
+
+bool RolloutScorer::Decide(int t, const std::vector<double>& values) {
+  if (!estimator_) return success_ = TaskSucceeded(env_);
+  if (pairs_.empty()) return estimator_->done();
+  return estimator_->Update(t, values);
+}
+
+ScoredRollout RolloutScorer::Finish(RolloutResult result) const {
+  ScoredRollout out;
+  out.result = std::move(result);
+  if (out.result.halted) return out;
+  if (!estimator_) {
+    out.reward = success_ ? 1.0 : 0.0;
+  } else {
+    const bool binary = o_.reward == "binary";
+    out.reward = o_.commit_final && !binary && !estimator_->done() ? estimator_->latest() : estimator_->reward();
+    out.critic_calls = estimator_->critic_calls();
+  }
+  if (out.result.unsafe) out.reward = 0.0;
+  return out;
+}
+
 ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, SimEnv& env, SceneRenderer& renderer,
                                const ScoredRolloutOptions& o, const CriticFn& critic,
                                const std::function<void()>& service) {
-  if (o.horizon < 1) throw std::invalid_argument("horizon must be >= 1, got " + std::to_string(o.horizon));
-  const bool oracle = o.reward == "oracle";
-  std::unique_ptr<ProgressEstimator> estimator;
-  if (!oracle) {
-    ProgressOptions popts = ProgressOptions::FromName(o.reward);  // throws for an unknown name
-    popts.tau = o.tau;
-    popts.done_checks = o.done_checks;
-    popts.frame_stride = kChunk;  // frames exist at chunk boundaries only
-    estimator = std::make_unique<ProgressEstimator>(popts);
-    if (!critic) throw std::invalid_argument("reward mode " + o.reward + " needs a critic");
-  }
-  const int s = policy.config().image;
-  const size_t half = static_cast<size_t>(s) * s * 3;
-  std::map<int, std::vector<uint8_t>> frames;  // step -> agentview then eye_in_hand, s x s each
-  bool success = false;
+  RolloutScorer scorer(o, policy.config().image, env, static_cast<bool>(critic));
+  RolloutOptions ro = RolloutOptionsFor(o);
+  ro.on_chunk = [&](int t, const uint8_t* a, const uint8_t* e, int S) {
+    if (service) {
+      auto m = MeasureIf(o.times, "lcm");
+      service();
+    }
+    const RolloutScorer::Pairs& pairs = scorer.Boundary(t, a, e, S);
+    std::vector<double> values;
+    if (!pairs.empty()) {
+      auto m = MeasureIf(o.times, "critic");
+      values = critic(pairs, policy.config().image);
+    }
+    return scorer.Decide(t, values);
+  };
+  PolicyRollout rollout(policy, env, renderer);
+  return scorer.Finish(rollout.Run(params, ro, nullptr));
+}
+
+RolloutOptions RolloutOptionsFor(const ScoredRolloutOptions& o) {
   RolloutOptions ro;
   ro.max_steps = o.horizon;
   ro.greedy = o.greedy;
@@ -37,54 +89,7 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
   ro.times = o.times;
   ro.limits = o.limits;
   ro.halt = o.halt;
-  if (oracle) {
-    ro.on_chunk = [&](int t, const uint8_t* a, const uint8_t*, int S) {
-      if (service) {
-        auto m = MeasureIf(o.times, "lcm");
-        service();
-      }
-      if (o.on_frame) o.on_frame(t, a, S, -1.0);
-      return success = TaskSucceeded(env);
-    };
-  } else {
-    ro.on_chunk = [&](int t, const uint8_t* a, const uint8_t* e, int S) {
-      if (service) {
-        auto m = MeasureIf(o.times, "lcm");
-        service();
-      }
-      if (o.on_frame) o.on_frame(t, a, S, estimator->latest());
-      auto& f = frames[t];
-      f.resize(2 * half);
-      {
-        auto m = MeasureIf(o.times, "render");
-        DownsampleImage(a, S, s, f.data());
-        DownsampleImage(e, S, s, f.data() + half);
-      }
-      const auto q = estimator->Queries(t);
-      if (q.empty()) return estimator->done();
-      std::vector<std::pair<const uint8_t*, const uint8_t*>> pairs;
-      for (const auto& [ta, tb] : q) pairs.emplace_back(frames.at(ta).data(), frames.at(tb).data());
-      std::vector<double> values;
-      {
-        auto m = MeasureIf(o.times, "critic");
-        values = critic(pairs, s);
-      }
-      return estimator->Update(t, values);
-    };
-  }
-  PolicyRollout rollout(policy, env, renderer);
-  ScoredRollout out;
-  out.result = rollout.Run(params, ro, nullptr);
-  if (out.result.halted) return out;
-  if (oracle) {
-    out.reward = success ? 1.0 : 0.0;
-  } else {
-    const bool binary = o.reward == "binary";
-    out.reward = o.commit_final && !binary && !estimator->done() ? estimator->latest() : estimator->reward();
-    out.critic_calls = estimator->critic_calls();
-  }
-  if (out.result.unsafe) out.reward = 0.0;
-  return out;
+  return ro;
 }
 
 }  // namespace evolve

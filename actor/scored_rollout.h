@@ -13,12 +13,15 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/sim_env.h"
 #include "actor/policy_rollout.h"
+#include "critic/progress_estimator.h"
 #include "learner/vla_policy.h"
 
 namespace evolve {
@@ -58,6 +61,42 @@ struct ScoredRollout {
   double reward = 0;     ///< in [0, 1]
   int critic_calls = 0;
 };
+
+/// The reward side of one scored rollout, shared by RunScoredRollout and LockstepRollouts:
+/// at every chunk boundary it keeps the frame and names the frame pairs the critic must
+/// score (none in oracle mode, or when no check is due), then takes the critic's answers
+/// and says whether the rollout ends there; at the end it gives the reward. One thread;
+/// `options` and `env` outlive it.
+class RolloutScorer {
+ public:
+  /// Frame pairs to score, pointers into frames this scorer keeps until it is destroyed.
+  using Pairs = std::vector<std::pair<const uint8_t*, const uint8_t*>>;
+  /// `image` is the policy's (and the critic's frames') input size. Throws
+  /// std::invalid_argument for an unknown reward mode, a horizon < 1, or a critic reward
+  /// without a critic (`has_critic` false).
+  RolloutScorer(const ScoredRolloutOptions& options, int image, const SimEnv& env, bool has_critic);
+  /// At the boundary after `step` control steps, with the frames just rendered (S x S x 3
+  /// each): calls on_frame, keeps the frame, and returns the pairs to score.
+  const Pairs& Boundary(int step, const uint8_t* agentview, const uint8_t* eye, int S);
+  /// With the critic's answers to Boundary's pairs (empty when it named none): true ends
+  /// the rollout (done, or in oracle mode the task succeeded).
+  bool Decide(int step, const std::vector<double>& values);
+  /// The finished rollout's reward and critic calls, with its result moved in.
+  ScoredRollout Finish(RolloutResult result) const;
+
+ private:
+  const ScoredRolloutOptions& o_;
+  const SimEnv& env_;
+  const int image_;
+  std::unique_ptr<ProgressEstimator> estimator_;  // empty in oracle mode
+  std::map<int, std::vector<uint8_t>> frames_;    // step -> agentview then eye_in_hand, image^2 x 3 each
+  Pairs pairs_;
+  bool success_ = false;
+};
+
+/// The PolicyRollout options of a scored rollout (horizon, sampling, recorded chunks, times,
+/// limits, halt); on_chunk is the caller's.
+RolloutOptions RolloutOptionsFor(const ScoredRolloutOptions& options);
 
 /// Runs one rollout from the env's current state (the caller resets it). `critic` is not
 /// called in oracle mode and may be empty there. `service`, when given, is called at every

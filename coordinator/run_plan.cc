@@ -231,7 +231,7 @@ std::vector<job_t> RunPlan::Dispatch(Clock::time_point now, int64_t utime) {
     if (!j.done && !j.actor.empty()) ++outstanding[j.actor];
   for (size_t k = 0; k < live.size() && !queue_.empty(); ++k) {
     const std::string& actor = live[(round_robin_ + k) % live.size()];
-    while (outstanding[actor] < config_.jobs_per_actor && !queue_.empty()) {
+    while (outstanding[actor] < config_.JobsHeldPerActor() && !queue_.empty()) {
       const int64_t id = queue_.front();
       queue_.pop_front();
       Job& j = jobs_.at(id);

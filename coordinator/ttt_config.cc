@@ -142,6 +142,7 @@ const std::map<std::string, Field>& Fields() {
     f["frames_hz"] = Number(&TttConfig::frames_hz, 0, 30);
     f["job_timeout_s"] = Number(&TttConfig::job_timeout_s, 1, 86400);
     f["jobs_per_actor"] = Number(&TttConfig::jobs_per_actor, 1, 16);
+    f["envs_per_actor"] = Number(&TttConfig::envs_per_actor, 1, 16);
     f["chunk_bytes"] = Number(&TttConfig::chunk_bytes, 1024, 65000);
     f["pace_mb_per_s"] = Number(&TttConfig::pace_mb_per_s, 0.1, 10000);
     f["retransmit_first_s"] = Number(&TttConfig::retransmit_first_s, 0.01, 60);

@@ -100,6 +100,14 @@ struct TttConfig {
   double frames_hz = 0;
   double job_timeout_s = 60.0;   ///< a job unfinished for this long is issued again
   int jobs_per_actor = 2;        ///< jobs an actor holds at once (one running, the rest queued)
+  /// Environments an actor steps in lockstep (LockstepRollouts, issue 15 §3): up to this many
+  /// of its jobs of one task run together, with one batched policy forward and one critic
+  /// request set per chunk boundary. The coordinator then lets an actor hold
+  /// jobs_per_actor + envs_per_actor - 1 jobs. The rollouts, and so a synchronous run's
+  /// weights, are the same bit for bit whatever the count; 1, the default, is one at a time.
+  int envs_per_actor = 1;
+  /// The most jobs the coordinator lets one actor hold.
+  int JobsHeldPerActor() const { return jobs_per_actor + envs_per_actor - 1; }
   // Delivery and liveness.
   int chunk_bytes = 60000;
   /// Megabytes per second per large payload (weights, rollouts). 100 suits a 1 GbE link (125 MB/s

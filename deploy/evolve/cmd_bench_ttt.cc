@@ -2,7 +2,8 @@
 // loop doing the same work (same configuration, seeds, tasks and iterations), as a ratio,
 // and each process's peak memory. With a list of actor counts (--actors 1,2,4,8) the
 // distributed run is repeated for each, and the curve of rollouts/s against actors is
-// printed and, with --plot, drawn (issue 15 section 6).
+// printed and, with --plot, drawn (issue 15 section 6); with a list of environment counts
+// (--envs 1,4) the same against the environments each actor steps in lockstep (section 3).
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -70,41 +71,45 @@ void PrintProfile(const std::string& run, double run_seconds, double physics_one
   }
 }
 
-// Actor counts from "3" or "1,2,4,8": each in [1, 64], increasing, at most 8 of them.
-std::vector<int> ActorCounts(const std::string& text, const std::string& program) {
+// Counts from "3" or "1,2,4,8" for --<flag>: each in [1, max], increasing, at most 8 of them.
+std::vector<int> Counts(const std::string& text, const std::string& flag, int max, const std::string& program) {
   std::vector<int> counts;
+  const std::string range = "[1, " + std::to_string(max) + "]";
   for (const std::string& item : SplitList(text)) {
     char* end = nullptr;
     const long n = std::strtol(item.c_str(), &end, 10);
-    if (item.empty() || *end != '\0' || n < 1 || n > 64)
-      throw UsageError(program + ": --actors: '" + item + "' in '" + text + "' is not a count in [1, 64]");
+    if (item.empty() || *end != '\0' || n < 1 || n > max)
+      throw UsageError(program + ": --" + flag + ": '" + item + "' in '" + text + "' is not a count in " + range);
     if (!counts.empty() && n <= counts.back())
-      throw UsageError(program + ": --actors: counts must increase, got " + text);
+      throw UsageError(program + ": --" + flag + ": counts must increase, got " + text);
     counts.push_back(static_cast<int>(n));
   }
   if (counts.empty() || counts.size() > 8)
-    throw UsageError(program + ": --actors: 1 to 8 counts expected, got '" + text + "'");
+    throw UsageError(program + ": --" + flag + ": 1 to 8 counts expected, got '" + text + "'");
   return counts;
 }
 
 struct SweepPoint {
-  int actors = 0;
+  int actors = 0, envs = 1;
   double rollouts_per_s = 0, steps_per_s = 0;
 };
 
 // Rollouts/s against actor count, with the single-process loop as a horizontal line.
-void PlotSweep(const std::vector<SweepPoint>& points, double local_rate, const std::string& title,
+// `by_envs`: the x axis is the environments per actor, otherwise the actor processes.
+void PlotSweep(const std::vector<SweepPoint>& points, bool by_envs, double local_rate, const std::string& title,
                const std::string& png) {
   const std::string data = png + ".dat";
   {
     std::ofstream f(data, std::ios::trunc);
-    f << "# actors rollouts_per_s control_steps_per_s\n";
-    for (const auto& p : points) f << p.actors << " " << p.rollouts_per_s << " " << p.steps_per_s << "\n";
+    f << "# " << (by_envs ? "envs_per_actor" : "actors") << " rollouts_per_s control_steps_per_s\n";
+    for (const auto& p : points)
+      f << (by_envs ? p.envs : p.actors) << " " << p.rollouts_per_s << " " << p.steps_per_s << "\n";
   }
   const std::string partial = PartialPath(png);
   const std::string script =
       PngPreamble(partial, title, 800, 500) +
-      "set xlabel 'actor processes'\nset ylabel 'rollouts/s'\n"
+      "set xlabel '" + std::string(by_envs ? "environments per actor (lockstep)" : "actor processes") +
+      "'\nset ylabel 'rollouts/s'\n"
       "set logscale x 2\nset yrange [0:*]\nset grid\nset key bottom right\n"
       "plot '" + data + "' using 1:2 with linespoints lw 2 pt 7 title 'distributed', \\\n"
       "     " + std::to_string(local_rate) + " with lines dt 2 lw 2 title 'one process'\n";
@@ -125,13 +130,14 @@ int BenchTtt(int argc, char** argv) {
   flags.Add("tasks", "0,1,2", "task indices, 'all' or e.g. 0,3,7");
   flags.Add("iterations", "2", "TTT iterations of each run, [1, 1000]");
   flags.Add("actors", "3", "actor processes of the distributed run, [1, 64], or an increasing list (1,2,4,8): one run per count, and the curve");
+  flags.Add("envs", "", "environments each actor steps in lockstep (envs_per_actor), [1, 16], or an increasing list (1,4): one run per count, and the curve (default: the config's, 1)");
   flags.Add("critics", "2", "critic worker processes of the distributed run, [1, 16]");
   flags.Add("lcm-url", "udpm://239.255.76.95:7795?ttl=0&recv_buf_size=16777216", "LCM URL of the benchmark");
   flags.Add("config", "", "a run configuration (JSON, as evolve ttt takes) for both runs, e.g. {\"synchronous\": false}; --suite, --tasks and --iterations, when given, override it");
   flags.Add("out", "", "folder for the runs (default: a temporary folder, removed)");
   flags.Add("plot", "", "with a list of actor counts: draw rollouts/s against actors into this PNG (gnuplot)");
   if (!flags.Parse(argc, argv)) return 0;
-  const std::vector<int> actor_counts = ActorCounts(flags.Get("actors"), prog);
+  const std::vector<int> actor_counts = Counts(flags.Get("actors"), "actors", 64, prog);
   if (!flags.Get("plot").empty()) CheckOutputPath(flags.Get("plot"), ".png", prog);
   TttConfig c;
   if (!flags.Get("config").empty()) {
@@ -144,6 +150,12 @@ int BenchTtt(int argc, char** argv) {
   if (flags.Has("suite") || flags.Get("config").empty()) c.suite = SuiteFlag(flags, prog).name;
   if (flags.Has("tasks") || flags.Get("config").empty()) c.tasks = TaskList(flags.Get("tasks"), FindSuite(c.suite), prog);
   if (flags.Has("iterations") || flags.Get("config").empty()) c.iterations = static_cast<int>(flags.GetInt("iterations", 1, 1000));
+  const std::vector<int> env_counts =
+      flags.Get("envs").empty() ? std::vector<int>{c.envs_per_actor} : Counts(flags.Get("envs"), "envs", 16, prog);
+  if (actor_counts.size() > 1 && env_counts.size() > 1)
+    throw UsageError(prog + ": one of --actors and --envs may be a list, not both (got " + flags.Get("actors") + " and " +
+                     flags.Get("envs") + ")");
+  const bool by_envs = env_counts.size() > 1;
   const bool keep = !flags.Get("out").empty();
   const std::string dir =
       keep ? flags.Get("out") : (std::filesystem::temp_directory_path() / ("bench_ttt_" + std::to_string(getpid()))).string();
@@ -193,50 +205,57 @@ int BenchTtt(int argc, char** argv) {
   // Physics alone, one core, the first task's scene (random actions).
   const double physics_one_core = SimStepsPerSecond(FindSuite(c.suite).tasks.at(c.tasks.empty() ? 0 : c.tasks[0]), 4000, 0, 128);
 
-  // 2. The distributed system, same configuration, once per actor count.
+  // 2. The distributed system, same configuration, once per actor (or environment) count.
   std::vector<SweepPoint> sweep;
-  for (const int actors : actor_counts) {
-    TttLaunch l;
-    l.config = c;
-    l.actors = actors;
-    l.critics = static_cast<int>(flags.GetInt("critics", 1, 16));
-    l.policy = policy_path;
-    l.critic = critic_path;
-    l.out = dir + (actor_counts.size() == 1 ? std::string("/distributed") : "/distributed_" + std::to_string(actors));
-    l.run_id = "bench_" + std::to_string(getpid()) + "_" + std::to_string(actors);
-    l.lcm_url = flags.Get("lcm-url");
-    PrepareRunDirectory(l, prog);
-    std::printf("distributed: %d actors, %d critic workers, a learner and a coordinator...\n", l.actors, l.critics);
-    std::fflush(stdout);
-    const TttRunResult r = RunDistributed(l, false);
-    if (!r.finished) throw std::runtime_error("the distributed run failed: " + r.error + " (logs in " + l.out + "/logs)");
-    if (StopRequested()) return 130;
-    const double dist_rate = r.rollouts / r.seconds;
-    std::printf("  %lld rollouts in %.1f s: %.2f rollouts/s\n", r.rollouts, r.seconds, dist_rate);
-    std::printf("  peak memory per process:");
-    double total = 0;
-    for (const auto& p : r.processes) {
-      std::printf(" %s %.0f MB,", p.name.c_str(), p.peak_rss_kb / 1024.0);
-      total += p.peak_rss_kb / 1024.0;
+  for (const int actors : actor_counts)
+    for (const int envs : env_counts) {
+      TttLaunch l;
+      l.config = c;
+      l.config.envs_per_actor = envs;
+      l.actors = actors;
+      l.critics = static_cast<int>(flags.GetInt("critics", 1, 16));
+      l.policy = policy_path;
+      l.critic = critic_path;
+      const std::string name = "_" + std::to_string(actors) + (by_envs ? "x" + std::to_string(envs) : "");
+      l.out = dir + (actor_counts.size() == 1 && !by_envs ? std::string("/distributed") : "/distributed" + name);
+      l.run_id = "bench_" + std::to_string(getpid()) + name;
+      l.lcm_url = flags.Get("lcm-url");
+      PrepareRunDirectory(l, prog);
+      std::printf("distributed: %d actors stepping %d environment%s each, %d critic workers, a learner and a "
+                  "coordinator...\n",
+                  l.actors, envs, envs == 1 ? "" : "s in lockstep", l.critics);
+      std::fflush(stdout);
+      const TttRunResult r = RunDistributed(l, false);
+      if (!r.finished) throw std::runtime_error("the distributed run failed: " + r.error + " (logs in " + l.out + "/logs)");
+      if (StopRequested()) return 130;
+      const double dist_rate = r.rollouts / r.seconds;
+      std::printf("  %lld rollouts in %.1f s: %.2f rollouts/s\n", r.rollouts, r.seconds, dist_rate);
+      std::printf("  peak memory per process:");
+      double total = 0;
+      for (const auto& p : r.processes) {
+        std::printf(" %s %.0f MB,", p.name.c_str(), p.peak_rss_kb / 1024.0);
+        total += p.peak_rss_kb / 1024.0;
+      }
+      std::printf(" all %.0f MB\n", total);
+      PrintProfile(l.out, r.seconds, physics_one_core);
+      std::printf("rollout throughput distributed / single process: %.2fx (target >= 0.8) on %ld cores\n",
+                  dist_rate / local_rate, sysconf(_SC_NPROCESSORS_ONLN));
+      sweep.push_back({actors, envs, dist_rate, RunSteps(l.out) / r.seconds});
     }
-    std::printf(" all %.0f MB\n", total);
-    PrintProfile(l.out, r.seconds, physics_one_core);
-    std::printf("rollout throughput distributed / single process: %.2fx (target >= 0.8) on %ld cores\n",
-                dist_rate / local_rate, sysconf(_SC_NPROCESSORS_ONLN));
-    sweep.push_back({actors, dist_rate, RunSteps(l.out) / r.seconds});
-  }
   if (sweep.size() > 1) {
-    std::printf("\nrollouts/s against actor processes (%d critic workers, %ld cores; one process %.2f):\n",
-                static_cast<int>(flags.GetInt("critics", 1, 16)), sysconf(_SC_NPROCESSORS_ONLN), local_rate);
-    std::printf("  %6s %12s %16s %14s\n", "actors", "rollouts/s", "control steps/s", "vs 1st count");
+    std::printf("\nrollouts/s against %s (%d critic workers, %ld cores; one process %.2f):\n",
+                by_envs ? "environments per actor" : "actor processes", static_cast<int>(flags.GetInt("critics", 1, 16)),
+                sysconf(_SC_NPROCESSORS_ONLN), local_rate);
+    std::printf("  %6s %6s %12s %16s %14s\n", "actors", "envs", "rollouts/s", "control steps/s", "vs 1st count");
     for (const auto& p : sweep)
-      std::printf("  %6d %12.2f %16.0f %13.2fx\n", p.actors, p.rollouts_per_s, p.steps_per_s,
+      std::printf("  %6d %6d %12.2f %16.0f %13.2fx\n", p.actors, p.envs, p.rollouts_per_s, p.steps_per_s,
                   p.rollouts_per_s / sweep.front().rollouts_per_s);
   }
   if (!flags.Get("plot").empty()) {
-    PlotSweep(sweep, local_rate,
-              "distributed TTT, " + c.suite + ": rollouts/s against actors (" + std::to_string(sysconf(_SC_NPROCESSORS_ONLN)) +
-                  " cores)",
+    PlotSweep(sweep, by_envs, local_rate,
+              "distributed TTT, " + c.suite + ": rollouts/s against " +
+                  (by_envs ? "environments per actor" : std::string("actors")) + " (" +
+                  std::to_string(sysconf(_SC_NPROCESSORS_ONLN)) + " cores)",
               flags.Get("plot"));
     std::printf("plot: %s\n", flags.Get("plot").c_str());
   }

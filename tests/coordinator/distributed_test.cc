@@ -545,6 +545,20 @@ TEST_F(DistributedTest, TheLearnerHoldsItsStepsToTheTrustRegionAsOneProcessDoes)
   EXPECT_GT(ParamsDifferingFromLocalWithout(config, "trust_region_kl"), 0) << "the trust region changed no weight";
 }
 
+// Batched actors (envs_per_actor, issue 15 §3): an actor that steps four environments in
+// lockstep (one batched policy forward, one critic request set per chunk boundary) ends
+// the synchronous run on the weights of one process that runs its rollouts one by one;
+// and it did step several together.
+TEST_F(DistributedTest, AnActorSteppingFourEnvironmentsInLockstepEndsOnTheWeightsOfOneAtATime) {
+  const json config = {{"suite", "object"}, {"tasks", {0, 1}}, {"iterations", 2}, {"max_horizon", 64},
+                       {"horizon_stages", false}, {"envs_per_actor", 4}};
+  ASSERT_NO_FATAL_FAILURE(RunOnOneActorAndMatchTttLocal(config));
+  const auto c = SummedCounters();
+  ASSERT_TRUE(c.count("actor.lockstep_max")) << "the actor reports no lockstep batches";
+  EXPECT_EQ(c.at("actor.lockstep_max"), 4) << "the actor never stepped four environments together";
+  EXPECT_LT(c.at("actor.lockstep_batches"), c.at("actor.jobs_done") / 2);
+}
+
 // A critic ensemble (issue 16 §3): critic workers given two checkpoints answer with the
 // rule of the run's config, and one process with the same two ends on the same weights; the
 // second critic changed them (the ensemble was used, not its first member alone).

@@ -83,6 +83,24 @@ TEST_F(RunPlanTest, GroupsPerTaskDispatchedWithinTheLimitsOnceALearnerIsHeard) {
   EXPECT_EQ(plan.jobs_issued(), 4);
 }
 
+// An actor stepping several environments in lockstep (envs_per_actor) is handed that many
+// more jobs: jobs_per_actor + envs_per_actor - 1, consecutive ones of the queue, so that
+// members of one group (one task) reach it together.
+TEST(RunPlanLockstep, AnActorSteppingSeveralEnvironmentsHoldsThatManyMoreJobsOfOneGroup) {
+  TttConfig c = Config();
+  c.envs_per_actor = 3;
+  EXPECT_EQ(c.JobsHeldPerActor(), 4);
+  RunPlan plan{c, "r", "coordinator-x-1"};
+  const Clock::time_point t0 = Clock::now();
+  ASSERT_TRUE(plan.MaybeStartIteration(t0));
+  plan.ActorHeard("actor-a", false, t0);
+  ASSERT_TRUE(plan.LearnerStatus(Status("learner-1", 3), t0));
+  const auto jobs = plan.Dispatch(t0, 1);
+  ASSERT_EQ(jobs.size(), 4u) << "jobs_per_actor 2 + envs_per_actor 3 - 1";
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(jobs[k].group_id, jobs[0].group_id) << "a group's members, in order";
+  EXPECT_NE(jobs[3].group_id, jobs[0].group_id);
+}
+
 TEST_F(RunPlanTest, DroppedGroupsAreRefilledThenTheIterationReportsAndTheNextStarts) {
   plan.ActorHeard("actor-a", false, t0);
   plan.LearnerStatus(Status("learner-1", 0), t0);

@@ -91,6 +91,10 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   e = ErrorOf(R"({"update_threads": 0})");
   EXPECT_NE(e.find("'update_threads'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"update_threads": 2})"), "");
+  e = ErrorOf(R"({"envs_per_actor": 0})");
+  EXPECT_NE(e.find("'envs_per_actor'"), std::string::npos) << e;
+  EXPECT_NE(e.find("[1, 16]"), std::string::npos) << e;
+  EXPECT_EQ(ErrorOf(R"({"envs_per_actor": 4})"), "");
   e = ErrorOf(R"({"synchronous": "yes"})");
   EXPECT_NE(e.find("'synchronous'"), std::string::npos) << e;
   EXPECT_NE(ErrorOf("[1, 2]").find("JSON object"), std::string::npos);
