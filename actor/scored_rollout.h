@@ -30,7 +30,7 @@ struct ScoredRolloutOptions {
   int horizon = 0;             ///< H_max, control steps
   float temperature = 1.6f;
   uint64_t seed = 0;           ///< sampling seed
-  std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
+  std::string reward = "interval";  ///< interval, interval-start-check, vanilla, uniform-K, binary, oracle
   double tau = 0.95;
   int done_checks = 1;         ///< ProgressOptions::done_checks
   bool commit_final = false;   ///< TttConfig::commit_final

@@ -32,7 +32,7 @@ struct LocalTttOptions {
   int iterations = 12;
   int group = 8;
   float temperature = 1.0f;  ///< see TttConfig::temperature
-  std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
+  std::string reward = "interval";  ///< interval, interval-start-check, vanilla, uniform-K, binary, oracle
   double tau = 0.95;
   int done_checks = 1;  ///< see TttConfig::done_checks
   std::string critic_ensemble = "min";  ///< see TttConfig::critic_ensemble (several critics only)

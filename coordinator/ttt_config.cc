@@ -71,7 +71,7 @@ const std::map<std::string, Field>& Fields() {
                     }
                   },
                   [](const TttConfig& c) { return json(c.tasks); }};
-    f["reward"] = {"interval, vanilla, uniform-K (K >= 2), binary or oracle",
+    f["reward"] = {"interval, interval-start-check, vanilla, uniform-K (K >= 2), binary or oracle",
                    [](const json& v, TttConfig* c) {
                      if (!v.is_string()) throw std::invalid_argument("wrong type");
                      const std::string r = v.get<std::string>();

@@ -20,7 +20,7 @@ struct TttConfig {
   std::vector<int> tasks;       ///< empty: every task of the suite
   int iterations = 16;          ///< TTT iterations: one group per task each
   int group = 8;                ///< G
-  std::string reward = "interval";  ///< interval, vanilla, uniform-K, binary, oracle
+  std::string reward = "interval";  ///< interval, interval-start-check, vanilla, uniform-K, binary, oracle
   double tau = 0.95;
   /// A rollout that reaches its horizon without passing tau is rewarded with the estimate of
   /// its last check instead of the value committed at its last milestone (the steps after

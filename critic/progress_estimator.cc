@@ -16,6 +16,8 @@ ProgressOptions ProgressOptions::FromName(const std::string& name) {
     o.strategy = ProgressStrategy::kVanilla;
   } else if (name == "binary") {
     o.strategy = ProgressStrategy::kBinary;
+  } else if (name == "interval-start-check") {
+    o.strategy = ProgressStrategy::kIntervalStartCheck;
   } else if (name.rfind("uniform-", 0) == 0) {
     o.strategy = ProgressStrategy::kUniformK;
     char* end = nullptr;
@@ -24,7 +26,7 @@ ProgressOptions ProgressOptions::FromName(const std::string& name) {
     o.k = static_cast<int>(k);
   } else {
     throw std::invalid_argument("unknown progress strategy '" + name +
-                                "'; accepted: interval, interval-paper-literal, vanilla, uniform-K, binary");
+                                "'; accepted: interval, interval-paper-literal, vanilla, uniform-K, binary, interval-start-check");
   }
   return o;
 }
@@ -36,6 +38,7 @@ std::string ProgressOptions::Name() const {
     case ProgressStrategy::kVanilla: return "vanilla";
     case ProgressStrategy::kUniformK: return "uniform-" + std::to_string(k);
     case ProgressStrategy::kBinary: return "binary";
+    case ProgressStrategy::kIntervalStartCheck: return "interval-start-check";
   }
   return "?";
 }
@@ -72,6 +75,10 @@ std::vector<std::pair<int, int>> ProgressEstimator::Queries(int t) const {
       }
       return q;
     }
+    case ProgressStrategy::kIntervalStartCheck:
+      // A candidate finish (the last check passed tau) is also looked at from the start.
+      if (passed_ > 0) return {{milestones_.back(), t}, {0, t}};
+      return {{milestones_.back(), t}};
     default: return {{milestones_.back(), t}};
   }
 }
@@ -101,6 +108,28 @@ bool ProgressEstimator::Update(int t, const std::vector<double>& c) {
       for (double ci : c) v = Accumulate(v, ci);
       latest_ = v_ = v;
       done_ = confirmed(v > tau);
+      break;
+    }
+    case ProgressStrategy::kIntervalStartCheck: {
+      const double tentative = Accumulate(v_, c[0]);
+      latest_ = tentative;
+      if (t % options_.delta_milestone == 0) {
+        milestones_.push_back(t);
+        v_ = tentative;
+      }
+      const bool looked = c.size() == 2;  // this check confirms a candidate
+      if (looked && !(c[1] > tau)) {
+        // The direct look disagrees: it is believed, and accumulation goes on from it.
+        v_ = latest_ = std::clamp(c[1], 0.0, 100.0);
+        if (milestones_.back() != t) milestones_.push_back(t);
+        passed_ = 0;
+        break;
+      }
+      passed_ = tentative > tau ? passed_ + 1 : 0;
+      if (looked && passed_ >= std::max(2, options_.done_checks)) {
+        v_ = tentative;
+        done_ = true;
+      }
       break;
     }
     case ProgressStrategy::kInterval:

@@ -19,6 +19,15 @@
 ///  - kUniformK: k frames uniformly spaced over [0, t] (the last is o_t); the k - 1
 ///    consecutive pairs are accumulated with the same formula. k - 1 calls per check.
 ///  - kBinary: kInterval's tracking; R = 1 if the estimate passed tau, else 0.
+///  - kIntervalStartCheck: kInterval, with a second judgement of "done" (issue 16 §3): at a
+///    check after one whose estimate passed tau, the critic is also asked about the pair
+///    (o_0, o_t), the whole way from the start in one look, and the rollout ends as done
+///    only when the accumulated estimate still passes tau and that answer does too. When
+///    the look does not pass, it is believed: the estimate (committed and latest) becomes
+///    its answer, and accumulation goes on from a milestone there. The accumulated
+///    estimate can creep up past tau on small steps of false progress; the direct look does
+///    not accumulate. One extra call per candidate finish; a finish takes at least two
+///    checks (done_checks counts as for kInterval, at least 2).
 
 #include <functional>
 #include <string>
@@ -27,9 +36,10 @@
 
 namespace evolve {
 
-enum class ProgressStrategy { kInterval, kIntervalPaperLiteral, kVanilla, kUniformK, kBinary };
+enum class ProgressStrategy { kInterval, kIntervalPaperLiteral, kVanilla, kUniformK, kBinary, kIntervalStartCheck };
 
-/// "interval", "interval-paper-literal", "vanilla", "uniform-4" (any k >= 2), "binary".
+/// "interval", "interval-paper-literal", "vanilla", "uniform-4" (any k >= 2), "binary",
+/// "interval-start-check".
 /// Throws std::invalid_argument listing the accepted names.
 struct ProgressOptions {
   ProgressStrategy strategy = ProgressStrategy::kInterval;

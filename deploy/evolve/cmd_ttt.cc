@@ -64,7 +64,7 @@ int Ttt(int argc, char** argv) {
   flags.Add("critics", "2", "critic worker processes, [1, 16] (0 with --reward oracle)");
   flags.Add("iterations", "", "TTT iterations (default: the configuration's)");
   flags.Add("frames", "", "camera frames per second each actor publishes for `evolve monitor --http` (default: the configuration's, 0)");
-  flags.Add("reward", "", "interval, vanilla, uniform-K, binary, or oracle (a baseline only) (default: the configuration's)");
+  flags.Add("reward", "", "interval, interval-start-check, vanilla, uniform-K, binary, or oracle (a baseline only) (default: the configuration's)");
   flags.Add("tasks", "", "task indices, 'all' or e.g. 0,3,7 (default: the configuration's)");
   flags.Add("config", "", "run configuration, JSON (see evolve-coordinator --print-config)");
   flags.Add("out", "", "run directory", true);

@@ -21,7 +21,7 @@ int TttLocal(int argc, char** argv) {
   flags.Add("critic", "", "progress critic checkpoint, or several (comma-separated: an ensemble, combined by the --config's critic_ensemble) (not needed with --reward oracle)");
   flags.Add("iterations", "12", "TTT iterations (each: one group per task), [1, 100000]");
   flags.Add("group", "8", "rollouts per group (G), [2, 64]");
-  flags.Add("reward", "interval", "interval, vanilla, uniform-K, binary, or oracle (a baseline only)");
+  flags.Add("reward", "interval", "interval, interval-start-check, vanilla, uniform-K, binary, or oracle (a baseline only)");
   flags.Add("tau", "0.95", "progress threshold that ends a rollout");
   flags.Add("lr", "0.00003", "Adam learning rate (1e-4 degraded the policy in first runs)");
   flags.Add("temperature", "1.0", "sampling temperature of the rollouts, (0, 10] (1.6, the 7B-VLA default, degraded this policy)");

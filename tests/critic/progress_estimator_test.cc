@@ -102,6 +102,42 @@ TEST(ProgressEstimator, DoneChecksWaitForTheFinishToBeConfirmed) {
   EXPECT_THROW(ProgressEstimator{bad}, std::invalid_argument);
 }
 
+// The second judgement of "done" (interval-start-check): a critic that sees +80% of the
+// rest in every step past the first milestone (false progress) fools the accumulated
+// estimate, which passes 0.95 at step 144 (32 committed at 64, then 32 + 68 x 0.8 = 86.4
+// committed at 128, then 86.4 + 13.6 x 0.8 = 97.3); but its direct look from the start is
+// honest (true progress t / 200). The candidate at 144 is looked at from the start at 160:
+// 80 < 95, so the estimate becomes 80 there (a milestone); 80 + 20 x 0.8 = 96 makes a
+// candidate again at 176, and the look at 192 (96 > 95) confirms it: 12 checks, 2 of them
+// with the extra call, and the reward is the 96 committed at 192, not the fooled 97.3.
+TEST(ProgressEstimator, TheLookFromTheStartDoesNotBelieveAccumulatedFalseProgress) {
+  auto critic = [](int i, int j) { return i == 0 ? 100.0 * std::min(1.0, j / 200.0) : 80.0; };
+  ProgressEstimator interval(Options("interval")), checked(Options("interval-start-check"));
+  EXPECT_EQ(RunProgressEstimator(&interval, 512, critic), 144);
+  EXPECT_EQ(interval.critic_calls(), 9);
+  EXPECT_EQ(RunProgressEstimator(&checked, 512, critic), 192);
+  EXPECT_TRUE(checked.done());
+  EXPECT_EQ(checked.critic_calls(), 14);
+  EXPECT_NEAR(interval.reward(), 0.9728, 1e-4);
+  EXPECT_NEAR(checked.reward(), 0.96, 1e-9);
+  // A look that disagrees is believed: the estimate falls to it.
+  ProgressEstimator r(Options("interval-start-check"));
+  for (int t = 16; t <= 144; t += 16) r.Update(t, {t == 64 ? 32.0 : t < 64 ? t / 2.0 : 80.0});
+  EXPECT_FALSE(r.Update(160, {80.0, 40.0}));
+  EXPECT_DOUBLE_EQ(r.progress(), 0.40);
+  EXPECT_DOUBLE_EQ(r.latest(), 0.40);
+  EXPECT_EQ(r.Queries(176), (std::vector<std::pair<int, int>>{{160, 176}})) << "accumulation goes on from the look";
+  // A candidate is looked at with two pairs, the interval's first.
+  ProgressEstimator q(Options("interval-start-check"));
+  for (int t = 16; t <= 144; t += 16) q.Update(t, {t == 64 ? 32.0 : t < 64 ? t / 2.0 : 80.0});
+  EXPECT_EQ(q.Queries(160), (std::vector<std::pair<int, int>>{{128, 160}, {0, 160}}));
+  EXPECT_THROW(q.Update(160, {80.0}), std::invalid_argument) << "one answer for two pairs";
+  // An honest critic: the finish is believed one check after it is first seen.
+  auto p = [](int t) { return std::min(1.0, t / 200.0); };
+  ProgressEstimator honest(Options("interval-start-check"));
+  EXPECT_EQ(RunProgressEstimator(&honest, 512, [&](int i, int j) { return PerfectCritic(p, i, j); }), 208);
+}
+
 TEST(ProgressEstimator, LatestHoldsTheTailPastTheLastMilestone) {
   // Progress t / 200 over a 112-step horizon: the milestone at 64 commits 0.32, the check at
   // 112 sees 0.56; the reward leaves the tail out, latest() (commit_final's reward) has it.
@@ -159,7 +195,7 @@ TEST(ProgressEstimator, QueriesNameTheLatestMilestoneBeforeT) {
 }
 
 TEST(ProgressOptions, NamesRoundTripAndBadInputIsRejected) {
-  for (const char* n : {"interval", "interval-paper-literal", "vanilla", "uniform-4", "binary"})
+  for (const char* n : {"interval", "interval-paper-literal", "vanilla", "uniform-4", "binary", "interval-start-check"})
     EXPECT_EQ(ProgressOptions::FromName(n).Name(), n);
   EXPECT_THROW(ProgressOptions::FromName("oracle2"), std::invalid_argument);
   EXPECT_THROW(ProgressOptions::FromName("uniform-1"), std::invalid_argument);
