@@ -54,6 +54,15 @@ ProgressEstimator::ProgressEstimator(ProgressOptions o) : options_(o) {
     throw std::invalid_argument("done_checks must be in [1, 16], got " + std::to_string(o.done_checks));
 }
 
+double ProgressEstimator::Track(int t, double c) {
+  latest_ = Accumulate(v_, c);
+  if (t % options_.delta_milestone == 0) {
+    milestones_.push_back(t);
+    v_ = latest_;
+  }
+  return latest_;
+}
+
 double ProgressEstimator::Accumulate(double v, double c) {
   return std::clamp(v + (100.0 - v) * std::clamp(c, -100.0, 100.0) / 100.0, 0.0, 100.0);
 }
@@ -111,12 +120,7 @@ bool ProgressEstimator::Update(int t, const std::vector<double>& c) {
       break;
     }
     case ProgressStrategy::kIntervalStartCheck: {
-      const double tentative = Accumulate(v_, c[0]);
-      latest_ = tentative;
-      if (t % options_.delta_milestone == 0) {
-        milestones_.push_back(t);
-        v_ = tentative;
-      }
+      const double tentative = Track(t, c[0]);
       const bool looked = c.size() == 2;  // this check confirms a candidate
       if (looked && !(c[1] > tau)) {
         // The direct look disagrees: it is believed, and accumulation goes on from it.
@@ -135,12 +139,7 @@ bool ProgressEstimator::Update(int t, const std::vector<double>& c) {
     case ProgressStrategy::kInterval:
     case ProgressStrategy::kBinary:
     case ProgressStrategy::kIntervalPaperLiteral: {
-      const double tentative = Accumulate(v_, c[0]);
-      latest_ = tentative;
-      if (t % options_.delta_milestone == 0) {
-        milestones_.push_back(t);
-        v_ = tentative;
-      }
+      const double tentative = Track(t, c[0]);
       const bool literal = options_.strategy == ProgressStrategy::kIntervalPaperLiteral;
       if (confirmed((literal ? v_ : tentative) > tau)) {
         v_ = tentative;

@@ -86,6 +86,9 @@ class ProgressEstimator {
 
  private:
   static double Accumulate(double v, double c);
+  /// The interval strategies' step: the tentative value from the latest milestone's
+  /// committed one and the critic's answer c (kept as latest_), committed at a milestone.
+  double Track(int t, double c);
   ProgressOptions options_;
   std::vector<int> milestones_{0};
   double v_ = 0;          // committed, [0, 100]
