@@ -18,6 +18,15 @@ ProgressOptions ProgressOptions::FromName(const std::string& name) {
     o.strategy = ProgressStrategy::kBinary;
   } else if (name == "interval-start-check") {
     o.strategy = ProgressStrategy::kIntervalStartCheck;
+  } else if (name.rfind("interval-start-check-", 0) == 0) {
+    o.strategy = ProgressStrategy::kIntervalStartCheck;
+    const std::string pct = name.substr(21);
+    char* end = nullptr;
+    const long p = std::strtol(pct.c_str(), &end, 10);
+    if (pct.empty() || *end != '\0' || p < 1 || p > 100)
+      throw std::invalid_argument("interval-start-check-P needs P, the look's threshold in percent, in [1, 100], got '" +
+                                  name + "'");
+    o.look_tau = p / 100.0;
   } else if (name.rfind("uniform-", 0) == 0) {
     o.strategy = ProgressStrategy::kUniformK;
     char* end = nullptr;
@@ -26,7 +35,8 @@ ProgressOptions ProgressOptions::FromName(const std::string& name) {
     o.k = static_cast<int>(k);
   } else {
     throw std::invalid_argument("unknown progress strategy '" + name +
-                                "'; accepted: interval, interval-paper-literal, vanilla, uniform-K, binary, interval-start-check");
+                                "'; accepted: interval, interval-paper-literal, vanilla, uniform-K, binary, interval-start-check, "
+                                "interval-start-check-P");
   }
   return o;
 }
@@ -38,7 +48,9 @@ std::string ProgressOptions::Name() const {
     case ProgressStrategy::kVanilla: return "vanilla";
     case ProgressStrategy::kUniformK: return "uniform-" + std::to_string(k);
     case ProgressStrategy::kBinary: return "binary";
-    case ProgressStrategy::kIntervalStartCheck: return "interval-start-check";
+    case ProgressStrategy::kIntervalStartCheck:
+      return look_tau > 0 ? "interval-start-check-" + std::to_string(static_cast<int>(std::lround(100 * look_tau)))
+                          : "interval-start-check";
   }
   return "?";
 }
@@ -122,7 +134,8 @@ bool ProgressEstimator::Update(int t, const std::vector<double>& c) {
     case ProgressStrategy::kIntervalStartCheck: {
       const double tentative = Track(t, c[0]);
       const bool looked = c.size() == 2;  // this check confirms a candidate
-      if (looked && !(c[1] > tau)) {
+      const double look_tau = options_.look_tau > 0 ? 100.0 * options_.look_tau : tau;
+      if (looked && !(c[1] > look_tau)) {
         // The direct look disagrees: it is believed, and accumulation goes on from it.
         v_ = latest_ = std::clamp(c[1], 0.0, 100.0);
         if (milestones_.back() != t) milestones_.push_back(t);

@@ -27,7 +27,8 @@
 ///    its answer, and accumulation goes on from a milestone there. The accumulated
 ///    estimate can creep up past tau on small steps of false progress; the direct look does
 ///    not accumulate. One extra call per candidate finish; a finish takes at least two
-///    checks (done_checks counts as for kInterval, at least 2).
+///    checks (done_checks counts as for kInterval, at least 2). The look's threshold is tau,
+///    or look_tau ("interval-start-check-80": 0.80).
 
 #include <functional>
 #include <string>
@@ -39,7 +40,7 @@ namespace evolve {
 enum class ProgressStrategy { kInterval, kIntervalPaperLiteral, kVanilla, kUniformK, kBinary, kIntervalStartCheck };
 
 /// "interval", "interval-paper-literal", "vanilla", "uniform-4" (any k >= 2), "binary",
-/// "interval-start-check".
+/// "interval-start-check", "interval-start-check-80" (the look's threshold in percent).
 /// Throws std::invalid_argument listing the accepted names.
 struct ProgressOptions {
   ProgressStrategy strategy = ProgressStrategy::kInterval;
@@ -54,6 +55,8 @@ struct ProgressOptions {
   /// done (1: the first check that passes ends it). 2 asks the critic once more, delta_check
   /// steps later, before believing a finish: a hand still above the basket is not done.
   int done_checks = 1;
+  /// kIntervalStartCheck: the threshold the look from the start must pass, (0, 1]; 0: tau.
+  double look_tau = 0;
   static ProgressOptions FromName(const std::string& name);
   std::string Name() const;
 };

@@ -132,6 +132,10 @@ TEST(ProgressEstimator, TheLookFromTheStartDoesNotBelieveAccumulatedFalseProgres
   for (int t = 16; t <= 144; t += 16) q.Update(t, {t == 64 ? 32.0 : t < 64 ? t / 2.0 : 80.0});
   EXPECT_EQ(q.Queries(160), (std::vector<std::pair<int, int>>{{128, 160}, {0, 160}}));
   EXPECT_THROW(q.Update(160, {80.0}), std::invalid_argument) << "one answer for two pairs";
+  // A lower threshold for the look: 0.75 believes the candidate at 160 (the look says 80).
+  ProgressEstimator lenient(Options("interval-start-check-75"));
+  EXPECT_EQ(RunProgressEstimator(&lenient, 512, critic), 160);
+  EXPECT_NEAR(lenient.reward(), 0.9728, 1e-4);
   // An honest critic: the finish is believed one check after it is first seen.
   auto p = [](int t) { return std::min(1.0, t / 200.0); };
   ProgressEstimator honest(Options("interval-start-check"));
@@ -195,10 +199,14 @@ TEST(ProgressEstimator, QueriesNameTheLatestMilestoneBeforeT) {
 }
 
 TEST(ProgressOptions, NamesRoundTripAndBadInputIsRejected) {
-  for (const char* n : {"interval", "interval-paper-literal", "vanilla", "uniform-4", "binary", "interval-start-check"})
+  for (const char* n : {"interval", "interval-paper-literal", "vanilla", "uniform-4", "binary", "interval-start-check",
+                        "interval-start-check-80"})
     EXPECT_EQ(ProgressOptions::FromName(n).Name(), n);
   EXPECT_THROW(ProgressOptions::FromName("oracle2"), std::invalid_argument);
   EXPECT_THROW(ProgressOptions::FromName("uniform-1"), std::invalid_argument);
+  EXPECT_DOUBLE_EQ(ProgressOptions::FromName("interval-start-check-80").look_tau, 0.80);
+  for (const char* bad : {"interval-start-check-", "interval-start-check-0", "interval-start-check-101", "interval-start-check-8x"})
+    EXPECT_THROW(ProgressOptions::FromName(bad), std::invalid_argument) << bad;
   ProgressOptions o;
   o.delta_milestone = 60;
   EXPECT_THROW(ProgressEstimator{o}, std::invalid_argument);
