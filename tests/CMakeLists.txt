@@ -8,7 +8,7 @@ function(evolve_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
-evolve_test(sim_test actor/sim/scenes_test.cc actor/sim/goal_oracle_test.cc actor/sim/sim_env_test.cc
+evolve_test(sim_test actor/sim/physics_options_test.cc actor/sim/scenes_test.cc actor/sim/goal_oracle_test.cc actor/sim/sim_env_test.cc
   actor/sim/expert_test.cc actor/sim/init_states_test.cc actor/sim/safety_test.cc)
 target_link_libraries(sim_test PRIVATE evolve_sim)
 

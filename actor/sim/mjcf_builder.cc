@@ -252,11 +252,11 @@ std::array<double, 3> ObjectHalfExtents(const ObjectSpec& o) {
   throw std::logic_error("unknown object kind");
 }
 
-std::string BuildMjcf(const TaskSpec& task, int render_size) {
+std::string BuildMjcf(const TaskSpec& task, int render_size, const PhysicsOptions& physics) {
   std::ostringstream os;
   os << "<mujoco model=\"" << task.name << "\">\n"
      << "  <compiler angle=\"radian\" autolimits=\"true\"/>\n"
-     << "  <option timestep=\"0.005\" iterations=\"30\" tolerance=\"1e-6\" jacobian=\"sparse\" solver=\"Newton\"/>\n"
+     << "  " << physics.Mjcf() << "\n"
      << "  <size nconmax=\"150\" njmax=\"500\"/>\n"
      << "  <visual>\n"
      << "    <global offwidth=\"" << render_size << "\" offheight=\"" << render_size << "\"/>\n"

@@ -15,6 +15,7 @@
 #include <array>
 #include <string>
 
+#include "actor/sim/physics_options.h"
 #include "actor/sim/task_spec.h"
 
 namespace evolve {
@@ -32,7 +33,7 @@ struct GripperGeometry {
 std::array<double, 3> ObjectHalfExtents(const ObjectSpec& object);
 
 /// Builds the MJCF text of `task`, with the offscreen buffer sized for `render_size`
-/// pixels (square).
-std::string BuildMjcf(const TaskSpec& task, int render_size = 128);
+/// pixels (square) and the solver settings of `physics`.
+std::string BuildMjcf(const TaskSpec& task, int render_size = 128, const PhysicsOptions& physics = PhysicsOptions());
 
 }  // namespace evolve

@@ -53,8 +53,9 @@ MjModelPtr LoadMjcfString(const std::string& xml, std::string* error) {
   return model;
 }
 
-std::unique_ptr<SimEnv> SimEnv::Create(const TaskSpec& task, std::string* error, int render_size) {
-  MjModelPtr model = LoadMjcfString(BuildMjcf(task, render_size), error);
+std::unique_ptr<SimEnv> SimEnv::Create(const TaskSpec& task, std::string* error, int render_size,
+                                       const PhysicsOptions& physics) {
+  MjModelPtr model = LoadMjcfString(BuildMjcf(task, render_size, physics), error);
   if (!model) {
     *error = "task " + task.name + ": " + *error;
     return nullptr;

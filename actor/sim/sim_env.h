@@ -16,6 +16,7 @@
 #include <memory>
 #include <string>
 
+#include "actor/sim/physics_options.h"
 #include "actor/sim/task_spec.h"
 
 namespace evolve {
@@ -56,9 +57,10 @@ MjModelPtr LoadMjcfString(const std::string& xml, std::string* error);
 class SimEnv {
  public:
   /// Builds the scene of `task`. Returns null and sets `*error` when the scene does not
-  /// compile. `render_size` sizes the offscreen buffer (pixels, square).
+  /// compile. `render_size` sizes the offscreen buffer (pixels, square); `physics` the
+  /// solver (the defaults: the published figures' settings).
   static std::unique_ptr<SimEnv> Create(const TaskSpec& task, std::string* error,
-                                        int render_size = 128);
+                                        int render_size = 128, const PhysicsOptions& physics = PhysicsOptions());
 
   /// Resets to the init state drawn from `init_seed` (see init_states.h for the ranges):
   /// objects jittered about their nominal places, drawers as specified, settled for 0.25 s.

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "actor/sim/expert_recorder.h"
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/scripted_expert.h"
@@ -33,9 +34,9 @@
 
 namespace evolve::cli {
 
-double SimStepsPerSecond(const TaskSpec& task, int steps, int render_every, int size) {
+double SimStepsPerSecond(const TaskSpec& task, int steps, int render_every, int size, const PhysicsOptions& physics) {
   std::string error;
-  auto env = SimEnv::Create(task, &error, size);
+  auto env = SimEnv::Create(task, &error, size, physics);
   if (!env) throw std::runtime_error(error);
   std::unique_ptr<SceneRenderer> renderer;
   if (render_every > 0) {
@@ -63,15 +64,87 @@ double SimStepsPerSecond(const TaskSpec& task, int steps, int render_every, int 
 namespace {
 
 
+// MuJoCo's timers read this clock (mjcb_time): seconds since the first call.
+mjtNum SecondsClock() {
+  static const auto start = std::chrono::steady_clock::now();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// The scripted experts under `physics`: `episodes` episodes of `suite`, spread over its tasks
+// (episode e: task e mod the task count, the e-th demonstration init state and expert seed),
+// with the share of mj_step's time in collision detection and in the constraint solver.
+struct ExpertRun {
+  int successes = 0, unstable = 0, episodes = 0;
+  double collision_share = 0, solver_share = 0;
+};
+ExpertRun RunExperts(const SuiteSpec& suite, int episodes, const PhysicsOptions& physics) {
+  ExpertRun out;
+  double step = 0, collision = 0, solver = 0;
+  mjcb_time = SecondsClock;
+  for (size_t t = 0; t < suite.tasks.size(); ++t) {
+    std::string error;
+    auto env = SimEnv::Create(suite.tasks[t], &error, 64, physics);
+    if (!env) throw std::runtime_error(error);
+    for (int e = static_cast<int>(t); e < episodes; e += static_cast<int>(suite.tasks.size())) {
+      const EpisodeOutcome o = RecordExpertEpisode(*env, nullptr, InitSeed(SeedUse::kDemo, e), e, nullptr);
+      out.successes += o.success;
+      out.unstable += o.unstable;
+      ++out.episodes;
+    }
+    const mjData* d = env->data();
+    step += d->timer[mjTIMER_STEP].duration;
+    collision += d->timer[mjTIMER_POS_COLLISION].duration;
+    solver += d->timer[mjTIMER_CONSTRAINT].duration;
+  }
+  mjcb_time = nullptr;
+  if (step > 0) {
+    out.collision_share = collision / step;
+    out.solver_share = solver / step;
+  }
+  return out;
+}
+
 int BenchSim(int argc, char** argv) {
   FlagParser flags("evolve bench sim", "Control steps per second, one core: physics only, and with agentview rendering.");
   flags.Add("steps", "4000", "control steps per measurement, [100, 1000000]");
   flags.Add("size", "128", "render size in pixels");
   flags.Add("render-every", "8", "render agentview every N-th control step");
+  flags.Add("physics", "",
+            "solver settings to compare, ';'-separated, each 'key=value,...' over the published ones ('default'), e.g. "
+            "\"default;iterations=10;solver=CG\": then, per suite and setting, physics steps/s, the shares of mj_step in "
+            "collision detection and in the constraint solver, and the scripted experts' success (keys: timestep, "
+            "iterations, tolerance, solver, jacobian, cone, noslip_iterations, integrator)");
+  flags.Add("episodes", "40", "with --physics: expert episodes per suite and setting, spread over its tasks, [1, 100000]");
   if (!flags.Parse(argc, argv)) return 0;
   const int steps = static_cast<int>(flags.GetInt("steps", 100, 1000000));
   const int size = static_cast<int>(flags.GetInt("size", 8, 2048));
   const int every = static_cast<int>(flags.GetInt("render-every", 1, 1000));
+  if (flags.Has("physics")) {
+    std::vector<PhysicsOptions> settings;
+    std::stringstream list(flags.Get("physics"));
+    for (std::string item; std::getline(list, item, ';');) {
+      PhysicsOptions o;
+      std::string error;
+      if (!PhysicsOptions::Parse(item, &o, &error)) throw UsageError("evolve bench sim: --physics: " + error);
+      settings.push_back(o);
+    }
+    if (settings.empty()) throw UsageError("evolve bench sim: --physics: no setting in '" + flags.Get("physics") + "'");
+    const int episodes = static_cast<int>(flags.GetInt("episodes", 1, 100000));
+    std::printf("%-8s %-44s %10s %10s %8s %14s\n", "suite", "physics", "steps/s", "collision", "solver",
+                "experts");
+    for (const auto& suite : AllSuites())
+      for (const PhysicsOptions& p : settings) {
+        const double rate = SimStepsPerSecond(suite.tasks[0], steps, 0, size, p);
+        const ExpertRun r = RunExperts(suite, episodes, p);
+        std::printf("%-8s %-44s %10.0f %9.0f%% %7.0f%% %7d/%-6d%s\n", suite.name.c_str(), p.Name().c_str(), rate,
+                    100 * r.collision_share, 100 * r.solver_share, r.successes, r.episodes,
+                    r.unstable ? (" (" + std::to_string(r.unstable) + " unstable)").c_str() : "");
+        std::fflush(stdout);
+      }
+    std::printf("(steps/s: task 0 of each suite, control steps at 20 Hz, physics only; experts: the scripted expert's "
+                "successes over episodes spread over every task, demonstration init states)\n");
+    return 0;
+  }
   std::printf("%-8s %-40s %12s %14s %8s\n", "suite", "task", "physics/s", "render/8 /s", "ratio");
   for (const auto& suite : AllSuites()) {
     const TaskSpec& task = suite.tasks[0];

@@ -4,6 +4,8 @@
 /// name, returns the process exit status, and throws UsageError for bad flags (exit 2) or
 /// std::exception for failures (exit 1); main() prints the message.
 
+#include "actor/sim/physics_options.h"
+
 namespace evolve {
 struct TaskSpec;
 }
@@ -18,8 +20,9 @@ int Bench(int argc, char** argv);
 int BenchTtt(int argc, char** argv);  ///< `evolve bench ttt`
 /// Control steps per second of `steps` expert-driven steps of `task` on this thread,
 /// rendering agentview at every `render_every`-th step at `size` pixels (0: physics only).
-/// Episodes restart when they end.
-double SimStepsPerSecond(const TaskSpec& task, int steps, int render_every, int size);
+/// Episodes restart when they end. The scenes are built with `physics`.
+double SimStepsPerSecond(const TaskSpec& task, int steps, int render_every, int size,
+                         const PhysicsOptions& physics = PhysicsOptions());
 int BenchAuth(int argc, char** argv);  ///< `evolve bench auth`
 int BenchLearner(int argc, char** argv);  ///< `evolve bench learner`
 int Sft(int argc, char** argv);
