@@ -280,6 +280,16 @@ void ActorNode::RunJobs(const std::vector<job_t>& jobs) {
   heartbeat_.Maybe("busy", version_, 1.0f, Counters(), true);
   ++lockstep_batches_;
   lockstep_max_ = std::max<long>(lockstep_max_, static_cast<long>(jobs.size()));
+  // Every task keeps its first scene; the lockstep slots beyond it are kept for this task
+  // only, so an actor holds at most (tasks + envs - 1) scenes, not tasks x envs.
+  for (auto it = scenes_.begin(); it != scenes_.end();) {
+    const auto& [suite, task, slot] = it->first;
+    if (slot > 0 && (suite != jobs[0].suite || task != jobs[0].task)) {
+      it = scenes_.erase(it);
+    } else {
+      ++it;
+    }
+  }
   std::vector<LockstepMember> members;
   for (size_t i = 0; i < jobs.size(); ++i) {
     const job_t& job = jobs[i];

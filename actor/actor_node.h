@@ -136,7 +136,8 @@ class ActorNode {
   ChunkAssembler weight_chunks_{4};
   DedupWindow<std::pair<std::string, int64_t>> seen_jobs_;  // (coordinator, dispatch seq)
   std::deque<job_t> jobs_;
-  std::map<std::tuple<std::string, int, int>, Scene> scenes_;  // (suite, task, slot)
+  // (suite, task, slot): slot 0 of every task met, the other slots of the current task only.
+  std::map<std::tuple<std::string, int, int>, Scene> scenes_;
   // Weights in use (adopted between rollouts) and the newest whole set received.
   std::unique_ptr<VlaPolicy> policy_;
   std::string architecture_;
