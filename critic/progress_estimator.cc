@@ -142,8 +142,8 @@ bool ProgressEstimator::Update(int t, const std::vector<double>& c) {
         passed_ = 0;
         break;
       }
-      passed_ = tentative > tau ? passed_ + 1 : 0;
-      if (looked && passed_ >= std::max(2, options_.done_checks)) {
+      // A look is asked only after a check that passed, so a look that passes makes two.
+      if (confirmed(tentative > tau) && looked) {
         v_ = tentative;
         done_ = true;
       }
