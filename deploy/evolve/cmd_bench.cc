@@ -273,11 +273,13 @@ int BenchCritic(int argc, char** argv) {
       b.tokens[i] = {1, 2, 3};
     }
     critic.Forward(params.data(), b, &ws);
-    const auto start = std::chrono::steady_clock::now();
-    for (int i = 0; i < iters; ++i) critic.Forward(params.data(), b, &ws);
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    per_sample[k] = sizes[k] * iters / secs;
-    std::printf("critic forward, batch %2d: %.0f pairs/s (%.3f ms per batch)\n", sizes[k], per_sample[k], 1e3 * secs / iters);
+    // The median of five rounds: a machine shared with other work slows some rounds.
+    const int per_round = std::max(1, iters / 5);
+    const double secs = MedianSeconds(5, [&] {
+      for (int i = 0; i < per_round; ++i) critic.Forward(params.data(), b, &ws);
+    }) / per_round;
+    per_sample[k] = sizes[k] / secs;
+    std::printf("critic forward, batch %2d: %.0f pairs/s (%.3f ms per batch)\n", sizes[k], per_sample[k], 1e3 * secs);
   }
   std::printf("throughput ratio batch 32 / batch 1: %.2fx (target >= 5x)\n", per_sample[1] / per_sample[0]);
   {
@@ -287,14 +289,17 @@ int BenchCritic(int argc, char** argv) {
     nn::Mat x = nn::Mat::Random(n, n), y = nn::Mat::Random(n, n), z(n, n);
     z.noalias() = x * y;
     const int reps = 20;
-    const auto start = std::chrono::steady_clock::now();
-    for (int i = 0; i < reps; ++i) z.noalias() = x * y;
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double secs = MedianSeconds(5, [&] {
+      for (int i = 0; i < reps; ++i) z.noalias() = x * y;
+    });
     const double peak = 2.0 * n * n * n * reps / secs / 1e9;
     const double at_one = per_sample[0] * critic.flops_per_pair() / 1e9;
+    const double at_32 = per_sample[1] * critic.flops_per_pair() / 1e9;
     std::printf("critic: %.1f MFLOP per pair; batch 1 runs at %.1f GFLOP/s, %.0f%% of this core's large-GEMM rate "
                 "(%.1f GFLOP/s): batching can raise per-pair throughput %.1fx at most\n",
                 critic.flops_per_pair() / 1e6, at_one, 100 * at_one / peak, peak, peak / at_one);
+    std::printf("critic at batch 32: %.1f GFLOP/s, %.0f%% of the large-GEMM rate (target >= 50%%, issue 15)\n", at_32,
+                100 * at_32 / peak);
   }
 
   {

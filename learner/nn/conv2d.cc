@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "learner/nn/check.h"
@@ -182,8 +184,143 @@ void Conv2d::Col2ImAdd(const Mat& cols, float* dx) const {
       }
 }
 
+namespace {
+// Eight floats: GCC's vector extension, so one source serves every -march level (split into
+// two SSE registers at the x86-64 baseline). With -ffp-contract=fast (the network library's
+// flag) `acc += w * v` is one fused multiply-add where the CPU level has FMA, and a multiply
+// then an add where it does not: what Eigen's GEMM kernel does at that level.
+typedef float V8 __attribute__((vector_size(32)));
+inline V8 Load8(const float* p) {
+  V8 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void Store8(float* p, V8 v) { std::memcpy(p, &v, sizeof v); }
+
+// G groups of eight output columns by C channels: output channel c0 + j of group g, at
+// dst[g] + (c0 + j) n, is bias[j] plus the sum over taps t of w[t C + j] times the input at
+// src[g] + offset[t], from zero in tap order. G C accumulators (3 x 4 = 12 of AVX2's 16
+// registers) so that the multiply-adds' latency is covered and each load serves C of them.
+template <int G, int C>
+inline void Tile(const float* const* src, const int* offset, int taps, const float* w, const float* bias, int n,
+                 float* const* dst, int c0) {
+  V8 acc[G][C] = {};
+  for (int t = 0; t < taps; ++t) {
+    V8 v[G];
+    for (int g = 0; g < G; ++g) v[g] = Load8(src[g] + offset[t]);
+    for (int j = 0; j < C; ++j) {
+      const float wj = w[t * C + j];
+      for (int g = 0; g < G; ++g) acc[g][j] += wj * v[g];
+    }
+  }
+  for (int g = 0; g < G; ++g)
+    for (int j = 0; j < C; ++j) Store8(dst[g] + static_cast<size_t>(c0 + j) * n, acc[g][j] + bias[j]);
+}
+}  // namespace
+
+// The sample is copied once into a zero-padded buffer split by column phase: padded row R (0
+// <= R < h + 2 pad) and padded column X of channel c sit at ((c (h + 2 pad) + R) s + X % s)
+// wq + X / s, so output column ox of tap kx reads position ox + kx / s of phase kx % s: eight
+// consecutive output columns are one unaligned load. The weights are regrouped as
+// [channel block][tap][8] so a block's eight weights of a tap are adjacent. Each output
+// starts from zero and adds its taps in (c, ky, kx) order, one multiply-add each (padding
+// included, as zeros): the patch-matrix GEMM's order, then the bias, as Forward added it.
+void Conv2d::ForwardDirect(const float* weights, const float* bias, const float* x, float* y) const {
+  const int s = stride_, hp = h_ + 2 * pad_, wq = (w_ + 2 * pad_ + s - 1) / s + 8;
+  const int taps = cin_ * k_ * k_, n = ho_ * wo_;
+  thread_local std::vector<float> buf, wpack;
+  const size_t need = static_cast<size_t>(cin_) * hp * s * wq;
+  if (buf.size() < need) buf.resize(need);
+  std::fill(buf.begin(), buf.begin() + need, 0.0f);
+  for (int c = 0; c < cin_; ++c)
+    for (int r = 0; r < h_; ++r) {
+      const float* in = x + (static_cast<size_t>(c) * h_ + r) * w_;
+      float* row = buf.data() + (static_cast<size_t>(c) * hp + r + pad_) * s * wq;
+      // input column i is padded column X = i + pad: phase X % s, position X / s
+      if (s == 2) {  // both phases in one pass (vectorises as a de-interleave)
+        float* even = row + static_cast<size_t>(pad_ % 2) * wq + pad_ / 2;        // columns 0, 2, 4, ...
+        float* odd = row + static_cast<size_t>((pad_ + 1) % 2) * wq + (pad_ + 1) / 2;  // 1, 3, 5, ...
+        for (int j = 0; j < w_ / 2; ++j) {
+          even[j] = in[2 * j];
+          odd[j] = in[2 * j + 1];
+        }
+        if (w_ % 2) even[w_ / 2] = in[w_ - 1];
+        continue;
+      }
+      for (int p = 0; p < s; ++p) {
+        const int i0 = ((p - pad_) % s + s) % s;  // the first input column of phase p
+        float* out = row + static_cast<size_t>(p) * wq + (i0 + pad_) / s;
+        if (s == 1) {
+          std::memcpy(out, in, sizeof(float) * w_);
+        } else {
+          for (int i = i0, j = 0; i < w_; i += s, ++j) out[j] = in[i];
+        }
+      }
+    }
+  // The weights regrouped as [block of four channels][tap][4]; channels past the last
+  // block are read in place (a block of one).
+  const int blocks = cout_ / 4;
+  wpack.resize(static_cast<size_t>(blocks) * taps * 4);
+  for (int b = 0; b < blocks; ++b)
+    for (int t = 0; t < taps; ++t)
+      for (int j = 0; j < 4; ++j) wpack[(static_cast<size_t>(b) * taps + t) * 4 + j] = weights[(b * 4 + j) * taps + t];
+  // Per tap, the offset of its input for output pixel (0, 0): then (oy, ox) reads offset +
+  // oy s s wq + ox.
+  thread_local std::vector<int> offset;
+  offset.resize(taps);
+  for (int c = 0; c < cin_; ++c)
+    for (int ky = 0; ky < k_; ++ky)
+      for (int kx = 0; kx < k_; ++kx)
+        offset[(c * k_ + ky) * k_ + kx] = ((c * hp + ky) * s + kx % s) * wq + kx / s;
+  const int row_step = s * s * wq, full = wo_ / 8 * 8;
+  // Every group of eight output columns of a row, as (input offset, output offset).
+  thread_local std::vector<std::pair<int, int>> groups;
+  groups.clear();
+  for (int oy = 0; oy < ho_; ++oy)
+    for (int ox = 0; ox < full; ox += 8) groups.emplace_back(oy * row_step + ox, oy * wo_ + ox);
+  const float* in = buf.data();
+  const int ng = static_cast<int>(groups.size());
+  auto run = [&](auto g_count, int g0) {
+    constexpr int G = decltype(g_count)::value;
+    const float* src[G];
+    float* dst[G];
+    for (int g = 0; g < G; ++g) src[g] = in + groups[g0 + g].first, dst[g] = y + groups[g0 + g].second;
+    for (int b = 0; b < blocks; ++b)
+      Tile<G, 4>(src, offset.data(), taps, wpack.data() + static_cast<size_t>(b) * taps * 4, bias + 4 * b, n,
+                 dst, 4 * b);
+    for (int co = blocks * 4; co < cout_; ++co)
+      Tile<G, 1>(src, offset.data(), taps, weights + static_cast<size_t>(co) * taps, bias + co, n, dst, co);
+  };
+  int g0 = 0;
+  for (; g0 + 3 <= ng; g0 += 3) run(std::integral_constant<int, 3>(), g0);
+  for (; g0 < ng; ++g0) run(std::integral_constant<int, 1>(), g0);
+  if (full < wo_) {  // the columns past the last group of eight, as one group padded with zeros
+    const int rest = wo_ - full;
+    for (int oy = 0; oy < ho_; ++oy) {
+      const float* base = in + static_cast<size_t>(oy) * row_step + full;
+      for (int co = 0; co < cout_; ++co) {
+        V8 acc = {};
+        for (int t = 0; t < taps; ++t) {
+          V8 v = {};
+          std::memcpy(&v, base + offset[t], sizeof(float) * rest);
+          acc += weights[co * taps + t] * v;
+        }
+        acc += bias[co];
+        std::memcpy(y + static_cast<size_t>(co) * n + oy * wo_ + full, &acc, sizeof(float) * rest);
+      }
+    }
+  }
+}
+
 void Conv2d::Forward(const float* params, const Mat& x, Mat* y) const {
   CheckShape("Conv2d::Forward", "x", x, -1, in_size());
+  y->resize(x.rows(), out_size());
+  for (int i = 0; i < x.rows(); ++i)
+    ForwardDirect(params + w_off_, params + b_off_, x.data() + i * x.cols(), y->data() + i * y->cols());
+}
+
+void Conv2d::ForwardByGemm(const float* params, const Mat& x, Mat* y) const {
+  CheckShape("Conv2d::ForwardByGemm", "x", x, -1, in_size());
   ConstMatMap W(params + w_off_, cout_, cin_ * k_ * k_);
   ConstVecMap b(params + b_off_, cout_);
   y->resize(x.rows(), out_size());

@@ -1,7 +1,13 @@
 #pragma once
 /// @file
-/// Conv2d through im2col and one GEMM per sample. Input (n, cin*h*w) in CHW order, output
-/// (n, cout*ho*wo) with ho = (h + 2 pad - k) / stride + 1. Weights (cout, cin*k*k).
+/// Conv2d. Input (n, cin*h*w) in CHW order, output (n, cout*ho*wo) with ho = (h + 2 pad -
+/// k) / stride + 1. Weights (cout, cin*k*k). The forward pass convolves directly from a
+/// zero-padded, column-phase-split copy of each sample (no patch matrix, no GEMM packing):
+/// eight output pixels of a row by eight channels at a time, each output the sum over its
+/// taps in (c, ky, kx) order with one multiply-add each, from zero: the order of Eigen's
+/// GEMM kernel over the patch matrix, so the result is that of im2col + GEMM to the bit at
+/// every -march level (tested; ForwardByGemm is that reference). The backward pass is
+/// im2col and GEMMs.
 
 #include <cstdint>
 #include <random>
@@ -16,6 +22,9 @@ class Conv2d {
          int stride, int pad);
   void Init(float* params, std::mt19937_64& rng) const;
   void Forward(const float* params, const Mat& x, Mat* y) const;
+  /// Forward through im2col and one Eigen GEMM per sample: the reference Forward matches to
+  /// the bit (public for its tests and `evolve bench critic`).
+  void ForwardByGemm(const float* params, const Mat& x, Mat* y) const;
   void Backward(const float* params, const Mat& x, const Mat& dy, Mat* dx, float* grads) const;
   int out_h() const { return ho_; }
   int out_w() const { return wo_; }
@@ -36,6 +45,8 @@ class Conv2d {
   bool Im2ColByPlanes(const float* x, Mat* cols) const;
   void ValidColumns(int kx, int* lo, int* hi) const;
   void Col2ImAdd(const Mat& cols, float* dx) const;
+  /// One sample's forward (x: cin h w floats, y: cout ho wo) by direct convolution.
+  void ForwardDirect(const float* weights, const float* bias, const float* x, float* y) const;
   int cin_, cout_, h_, w_, k_, stride_, pad_, ho_, wo_, w_off_, b_off_;
 };
 

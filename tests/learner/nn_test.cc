@@ -247,6 +247,66 @@ TEST(Conv2d, Im2ColIsThePatchMatrixExactlyOnEveryPath) {
   }
 }
 
+// The direct forward against (1) each output summed from zero over its taps in (c, ky, kx)
+// order, `acc += w * x` (contracted to one multiply-add where the build level has FMA, as in
+// the library), bit for bit, on shapes that reach every branch: channels past a block of
+// eight, output columns past a group of eight, strides 1 to 3, padding wider than the
+// kernel, none; and (2) at the default level (x86-64-v3: AVX2 and FMA, no AVX-512), im2col + Eigen's GEMM, the path
+// every published figure was made with, bit for bit on the encoder's layers (one and two
+// views, 64 and 128 px). Eigen's own order depends on the shape and the level (its leftover
+// rows add even and odd taps apart), so (2) holds only there; elsewhere the two agree to
+// rounding, and the double-precision test above checks the values.
+TEST(Conv2d, TheDirectForwardSumsEveryOutputInTapOrder) {
+  struct Shape { int cin, cout, h, w, k, stride, pad; bool encoder; };
+  for (const Shape s : {Shape{6, 16, 64, 64, 5, 2, 2, true}, Shape{16, 32, 32, 32, 3, 2, 1, true},
+                        Shape{32, 32, 16, 16, 3, 2, 1, true}, Shape{3, 16, 64, 64, 5, 2, 2, true},
+                        Shape{6, 16, 128, 128, 5, 2, 2, true}, Shape{16, 32, 64, 64, 3, 2, 1, true},
+                        Shape{32, 32, 32, 32, 3, 2, 1, true}, Shape{2, 3, 9, 11, 3, 2, 1, false},
+                        Shape{3, 10, 10, 7, 3, 1, 1, false}, Shape{2, 9, 11, 12, 5, 3, 2, false},
+                        Shape{1, 2, 8, 9, 4, 2, 0, false}, Shape{2, 17, 6, 6, 3, 1, 3, false},
+                        Shape{4, 8, 40, 40, 3, 1, 1, false}, Shape{2, 24, 35, 37, 5, 2, 2, false}}) {
+    std::mt19937_64 rng(13);
+    ParameterLayout layout;
+    Conv2d c(&layout, "conv", s.cin, s.cout, s.h, s.w, s.k, s.stride, s.pad);
+    Vec p(layout.total());
+    c.Init(p.data(), rng);
+    const int taps = s.cin * s.k * s.k, ho = c.out_h(), wo = c.out_w();
+    for (int i = 0; i < s.cout; ++i) p[p.size() - s.cout + i] = 0.1f * (i + 1) - 0.5f;
+    Mat x = Random(3, c.in_size(), rng);
+    x = x.cwiseMax(0.0f);  // as after a ReLU: exact zeros among the inputs
+    Mat direct, gemm;
+    c.Forward(p.data(), x, &direct);
+    ASSERT_EQ(direct.cols(), c.out_size());
+    int differ = 0;
+    for (int n = 0; n < 3; ++n)
+      for (int co = 0; co < s.cout; ++co)
+        for (int oy = 0; oy < ho; ++oy)
+          for (int ox = 0; ox < wo; ++ox) {
+            float acc = 0.0f;
+            for (int ci = 0; ci < s.cin; ++ci)
+              for (int ky = 0; ky < s.k; ++ky)
+                for (int kx = 0; kx < s.k; ++kx) {
+                  const int iy = oy * s.stride - s.pad + ky, ix = ox * s.stride - s.pad + kx;
+                  const float in = iy < 0 || iy >= s.h || ix < 0 || ix >= s.w ? 0.0f : x(n, (ci * s.h + iy) * s.w + ix);
+                  acc += p[co * taps + (ci * s.k + ky) * s.k + kx] * in;
+                }
+            const float want = acc + p[p.size() - s.cout + co];
+            const bool d = std::memcmp(&want, &direct(n, (co * ho + oy) * wo + ox), sizeof(float)) != 0;
+            differ += d;
+          }
+    EXPECT_EQ(differ, 0) << "of " << direct.size() << " outputs differ from the tap-order sum: cin " << s.cin
+                         << " cout " << s.cout << " " << s.h << "x" << s.w << " k" << s.k << " s" << s.stride << " p"
+                         << s.pad;
+#if defined(__AVX2__) && defined(__FMA__) && !defined(__AVX512F__)  // x86-64-v3: Eigen's 8-float packets with FMA
+    if (s.encoder) {
+      c.ForwardByGemm(p.data(), x, &gemm);
+      EXPECT_EQ(std::memcmp(direct.data(), gemm.data(), sizeof(float) * direct.size()), 0)
+          << "the encoder's layer cin " << s.cin << " " << s.h << "x" << s.w << " differs from im2col + GEMM";
+    }
+#endif
+  }
+}
+
 TEST(Conv2d, GradientsMatchCentralDifferences) {
   std::mt19937_64 rng(4);
   ParameterLayout layout;
