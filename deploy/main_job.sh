@@ -7,14 +7,25 @@
 # distributed test-time training with
 # evaluation after it and the SFT-against-TTT table, and the benchmarks.
 # Outputs go to ${EVOLVE_OUT:-out/}; EVOLVE_SUITE picks the suite (default object).
+# Each step prints the time since the start; the wall time of every step is written to
+# $out/timings.txt at the end (and printed).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-"$here/deploy/setup.sh"
-evolve="${EVOLVE_BUILD_DIR:-$here/build}/bin/evolve"
 out="${EVOLVE_OUT:-$here/out}"
 suite="${EVOLVE_SUITE:-object}"
+started=$(date +%s); last=$started; current=""; timings=""
+clock() { local s=$(($1)); printf '%d:%02d' $((s / 60)) $((s % 60)); }
+step() {
+  local now; now=$(date +%s)
+  [ -n "$current" ] && timings+="$(printf '%7s  %s' "$(clock $((now - last)))" "$current")"$'\n'
+  current="$*"; last=$now
+  [ -n "$current" ] && printf '\n== [%s] %s\n' "$(clock $((now - started)))" "$*"
+  return 0
+}
+step "set-up: missing Debian packages, configure, build the programs"
+"$here/deploy/setup.sh" --runtime
+evolve="${EVOLVE_BUILD_DIR:-$here/build}/bin/evolve"
 mkdir -p "$out/scenes" "$out/videos"
-step() { printf '\n== %s\n' "$*"; }
 
 step "the benchmark"
 "$evolve" suites
@@ -40,5 +51,7 @@ step "benchmarks"
 "$evolve" bench sim --steps 2000
 "$evolve" bench policy
 "$evolve" bench ttt --suite "$suite" --policy "$out/policy_${suite}_1demo.ckpt" --critic "$out/critic_${suite}.ckpt"
-step "done"
-echo "outputs in $out: scenes/, videos/, demonstrations, checkpoints, evaluation and critic JSON, critic plot"
+step ""
+{ echo "wall time per step (main job, $suite, $(nproc) cores):"; printf '%s' "$timings"
+  printf '%7s  %s\n' "$(clock $(($(date +%s) - started)))" "in all"; } | tee "$out/timings.txt"
+echo "outputs in $out: scenes/, videos/, demonstrations, checkpoints, evaluation and critic JSON, critic plot, timings.txt"

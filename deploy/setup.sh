@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Installs the Debian packages EVOLVE needs (only the missing ones; a no-op when all are
 # there), raises the UDP receive buffer limit for LCM, and builds into build/.
-#   deploy/setup.sh            install + configure + build
+#   deploy/setup.sh            install + configure + build (everything, the tests included)
+#   deploy/setup.sh --runtime  install + configure + build the programs only (evolve and the
+#                              four role processes: what deploy/main_job.sh runs; the tests'
+#                              binaries are about half of the build)
 #   deploy/setup.sh --no-build install only
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -36,6 +39,11 @@ if [ "$(cat /proc/sys/net/core/rmem_max 2>/dev/null || echo 0)" -lt 16777216 ]; 
   else echo "setup: note: run 'sudo sysctl -w net.core.rmem_max=16777216' for reliable LCM" >&2; fi
 fi
 
-[ "${1:-}" = "--no-build" ] && exit 0
+case "${1:-}" in
+  "") targets=() ;;
+  --no-build) exit 0 ;;
+  --runtime) targets=(--target evolve evolve-actor evolve-critic evolve-learner evolve-coordinator) ;;
+  *) echo "setup: unknown option '$1' (accepted: --runtime, --no-build, or none)" >&2; exit 2 ;;
+esac
 cmake -S "$here" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release > /dev/null
-cmake --build "$build_dir" -j"$(nproc)"
+cmake --build "$build_dir" -j"$(nproc)" "${targets[@]}"
