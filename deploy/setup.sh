@@ -9,6 +9,13 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${EVOLVE_BUILD_DIR:-$here/build}"
+build=yes
+case "${1:-}" in
+  "") targets=() ;;
+  --no-build) build=no ;;
+  --runtime) targets=(--target evolve evolve-actor evolve-critic evolve-learner evolve-coordinator) ;;
+  *) echo "setup: unknown option '$1' (accepted: --runtime, --no-build, or none)" >&2; exit 2 ;;
+esac
 
 # default-jre: lcm-spy's window (the headless JRE has no AWT); xvfb and tesseract-ocr: the
 # test that opens it on a virtual display and reads its field view; chromium: the test that
@@ -39,11 +46,6 @@ if [ "$(cat /proc/sys/net/core/rmem_max 2>/dev/null || echo 0)" -lt 16777216 ]; 
   else echo "setup: note: run 'sudo sysctl -w net.core.rmem_max=16777216' for reliable LCM" >&2; fi
 fi
 
-case "${1:-}" in
-  "") targets=() ;;
-  --no-build) exit 0 ;;
-  --runtime) targets=(--target evolve evolve-actor evolve-critic evolve-learner evolve-coordinator) ;;
-  *) echo "setup: unknown option '$1' (accepted: --runtime, --no-build, or none)" >&2; exit 2 ;;
-esac
+[ "$build" = no ] && exit 0
 cmake -S "$here" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$build_dir" -j"$(nproc)" "${targets[@]}"

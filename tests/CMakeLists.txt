@@ -33,6 +33,7 @@ add_test(NAME evolve_experiment.resumes_after_a_kill COMMAND ${CMAKE_CURRENT_SOU
 set_tests_properties(evolve_experiment.resumes_after_a_kill PROPERTIES TIMEOUT 600)
 add_test(NAME golden.published_numbers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/golden_weights.sh ${EVOLVE_BIN} ${EVOLVE_ARCH})
 set_tests_properties(golden.published_numbers PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+add_test(NAME deploy.setup_refuses_an_unknown_option COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/setup_options_test.sh ${CMAKE_SOURCE_DIR}/deploy/setup.sh)
 set_tests_properties(evolve_cli.commands PROPERTIES TIMEOUT 600
   ENVIRONMENT EVOLVE_TYPES_JAR=${CMAKE_BINARY_DIR}/evolve_lcmtypes.jar)
 
