@@ -2,12 +2,14 @@
 /// @file
 /// Conv2d. Input (n, cin*h*w) in CHW order, output (n, cout*ho*wo) with ho = (h + 2 pad -
 /// k) / stride + 1. Weights (cout, cin*k*k). The forward pass convolves directly from a
-/// zero-padded, column-phase-split copy of each sample (no patch matrix, no GEMM packing):
-/// eight output pixels of a row by eight channels at a time, each output the sum over its
-/// taps in (c, ky, kx) order with one multiply-add each, from zero: the order of Eigen's
-/// GEMM kernel over the patch matrix, so the result is that of im2col + GEMM to the bit at
-/// every -march level (tested; ForwardByGemm is that reference). The backward pass is
-/// im2col and GEMMs.
+/// zero-padded, column-phase-split copy of each sample (no patch matrix, no GEMM packing),
+/// three groups of eight output columns by four channels at a time, each output summed from
+/// zero over its taps in (c, ky, kx) order with one multiply-add each (a multiply and an add
+/// at a level without FMA). On the encoder's layers at x86-64-v3 that is the order of Eigen's
+/// GEMM kernel over the patch matrix, so the result is that of im2col + GEMM to the bit
+/// (tested; ForwardByGemm is that reference); Eigen's order differs on other shapes and
+/// levels. The backward pass is im2col and GEMMs. Layers hold shapes only; the forward's
+/// scratch buffers are thread_local, so threads may share a layer.
 
 #include <cstdint>
 #include <random>
