@@ -4,7 +4,7 @@
 #   deploy/setup.sh            install + configure + build (everything, the tests included)
 #   deploy/setup.sh --runtime  install + configure + build the programs only (evolve and the
 #                              four role processes: what deploy/main_job.sh runs; the tests'
-#                              binaries are about half of the build)
+#                              binaries are a third of the build's CPU time)
 #   deploy/setup.sh --no-build install only
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"

@@ -218,48 +218,26 @@ inline void Tile(const float* const* src, const int* offset, int taps, const flo
 }
 }  // namespace
 
-// The sample is copied once into a zero-padded buffer split by column phase: padded row R (0
-// <= R < h + 2 pad) and padded column X of channel c sit at ((c (h + 2 pad) + R) s + X % s)
-// wq + X / s, so output column ox of tap kx reads position ox + kx / s of phase kx % s: eight
-// consecutive output columns are one unaligned load. The weights are regrouped as
-// [channel block][tap][8] so a block's eight weights of a tap are adjacent. Each output
-// starts from zero and adds its taps in (c, ky, kx) order, one multiply-add each (padding
-// included, as zeros): the patch-matrix GEMM's order, then the bias, as Forward added it.
-void Conv2d::ForwardDirect(const float* weights, const float* bias, const float* x, float* y) const {
-  const int s = stride_, hp = h_ + 2 * pad_, wq = (w_ + 2 * pad_ + s - 1) / s + 8;
+// Each sample is copied into a zero-padded buffer split by column phase: padded row R (0 <=
+// R < h + 2 pad) and padded column X of channel c sit at ((c (h + 2 pad) + R) s + X % s) wq +
+// X / s, wq = ceil((w + 2 pad) / s), so output column ox of tap kx reads position ox + kx / s
+// of phase kx % s (at most wo - 1 + (k - 1) / s < wq): eight consecutive output columns are
+// one unaligned load. The weights are regrouped once per call as [block of four
+// channels][tap][4], so a block's four weights of a tap are adjacent; the taps' offsets and
+// the groups of eight output columns are also computed once per call, for every sample.
+// Each output starts from zero and adds its taps in (c, ky, kx) order, one multiply-add each
+// (padding included, as zeros): the patch-matrix GEMM's order, then the bias, as
+// ForwardByGemm adds it.
+void Conv2d::Forward(const float* params, const Mat& x, Mat* y) const {
+  CheckShape("Conv2d::Forward", "x", x, -1, in_size());
+  y->resize(x.rows(), out_size());
+  const float* weights = params + w_off_;
+  const float* bias = params + b_off_;
+  const int s = stride_, hp = h_ + 2 * pad_, wq = (w_ + 2 * pad_ + s - 1) / s;
   const int taps = cin_ * k_ * k_, n = ho_ * wo_;
-  thread_local std::vector<float> buf, wpack;
-  const size_t need = static_cast<size_t>(cin_) * hp * s * wq;
-  if (buf.size() < need) buf.resize(need);
-  std::fill(buf.begin(), buf.begin() + need, 0.0f);
-  for (int c = 0; c < cin_; ++c)
-    for (int r = 0; r < h_; ++r) {
-      const float* in = x + (static_cast<size_t>(c) * h_ + r) * w_;
-      float* row = buf.data() + (static_cast<size_t>(c) * hp + r + pad_) * s * wq;
-      // input column i is padded column X = i + pad: phase X % s, position X / s
-      if (s == 2) {  // both phases in one pass (vectorises as a de-interleave)
-        float* even = row + static_cast<size_t>(pad_ % 2) * wq + pad_ / 2;        // columns 0, 2, 4, ...
-        float* odd = row + static_cast<size_t>((pad_ + 1) % 2) * wq + (pad_ + 1) / 2;  // 1, 3, 5, ...
-        for (int j = 0; j < w_ / 2; ++j) {
-          even[j] = in[2 * j];
-          odd[j] = in[2 * j + 1];
-        }
-        if (w_ % 2) even[w_ / 2] = in[w_ - 1];
-        continue;
-      }
-      for (int p = 0; p < s; ++p) {
-        const int i0 = ((p - pad_) % s + s) % s;  // the first input column of phase p
-        float* out = row + static_cast<size_t>(p) * wq + (i0 + pad_) / s;
-        if (s == 1) {
-          std::memcpy(out, in, sizeof(float) * w_);
-        } else {
-          for (int i = i0, j = 0; i < w_; i += s, ++j) out[j] = in[i];
-        }
-      }
-    }
-  // The weights regrouped as [block of four channels][tap][4]; channels past the last
-  // block are read in place (a block of one).
+  // Channels past the last block of four are read in place (a block of one).
   const int blocks = cout_ / 4;
+  thread_local std::vector<float> buf, wpack;
   wpack.resize(static_cast<size_t>(blocks) * taps * 4);
   for (int b = 0; b < blocks; ++b)
     for (int t = 0; t < taps; ++t)
@@ -278,45 +256,71 @@ void Conv2d::ForwardDirect(const float* weights, const float* bias, const float*
   groups.clear();
   for (int oy = 0; oy < ho_; ++oy)
     for (int ox = 0; ox < full; ox += 8) groups.emplace_back(oy * row_step + ox, oy * wo_ + ox);
-  const float* in = buf.data();
   const int ng = static_cast<int>(groups.size());
-  auto run = [&](auto g_count, int g0) {
-    constexpr int G = decltype(g_count)::value;
-    const float* src[G];
-    float* dst[G];
-    for (int g = 0; g < G; ++g) src[g] = in + groups[g0 + g].first, dst[g] = y + groups[g0 + g].second;
-    for (int b = 0; b < blocks; ++b)
-      Tile<G, 4>(src, offset.data(), taps, wpack.data() + static_cast<size_t>(b) * taps * 4, bias + 4 * b, n,
-                 dst, 4 * b);
-    for (int co = blocks * 4; co < cout_; ++co)
-      Tile<G, 1>(src, offset.data(), taps, weights + static_cast<size_t>(co) * taps, bias + co, n, dst, co);
-  };
-  int g0 = 0;
-  for (; g0 + 3 <= ng; g0 += 3) run(std::integral_constant<int, 3>(), g0);
-  for (; g0 < ng; ++g0) run(std::integral_constant<int, 1>(), g0);
-  if (full < wo_) {  // the columns past the last group of eight, as one group padded with zeros
-    const int rest = wo_ - full;
-    for (int oy = 0; oy < ho_; ++oy) {
-      const float* base = in + static_cast<size_t>(oy) * row_step + full;
-      for (int co = 0; co < cout_; ++co) {
-        V8 acc = {};
-        for (int t = 0; t < taps; ++t) {
-          V8 v = {};
-          std::memcpy(&v, base + offset[t], sizeof(float) * rest);
-          acc += weights[co * taps + t] * v;
+  const size_t need = static_cast<size_t>(cin_) * hp * s * wq;
+  if (buf.size() < need) buf.resize(need);
+  const float* in = buf.data();
+  for (int i = 0; i < x.rows(); ++i) {
+    const float* xi = x.data() + i * x.cols();
+    float* yi = y->data() + i * y->cols();
+    // Zeroed every time: the buffer is shared by every layer of this thread.
+    std::fill(buf.begin(), buf.begin() + need, 0.0f);
+    for (int c = 0; c < cin_; ++c)
+      for (int r = 0; r < h_; ++r) {
+        const float* src = xi + (static_cast<size_t>(c) * h_ + r) * w_;
+        float* row = buf.data() + (static_cast<size_t>(c) * hp + r + pad_) * s * wq;
+        // input column i is padded column X = i + pad: phase X % s, position X / s
+        if (s == 2) {  // both phases in one pass (vectorises as a de-interleave)
+          float* even = row + static_cast<size_t>(pad_ % 2) * wq + pad_ / 2;        // columns 0, 2, 4, ...
+          float* odd = row + static_cast<size_t>((pad_ + 1) % 2) * wq + (pad_ + 1) / 2;  // 1, 3, 5, ...
+          for (int j = 0; j < w_ / 2; ++j) {
+            even[j] = src[2 * j];
+            odd[j] = src[2 * j + 1];
+          }
+          if (w_ % 2) even[w_ / 2] = src[w_ - 1];
+          continue;
         }
-        acc += bias[co];
-        std::memcpy(y + static_cast<size_t>(co) * n + oy * wo_ + full, &acc, sizeof(float) * rest);
+        for (int p = 0; p < s; ++p) {
+          const int i0 = ((p - pad_) % s + s) % s;  // the first input column of phase p
+          float* out = row + static_cast<size_t>(p) * wq + (i0 + pad_) / s;
+          if (s == 1) {
+            std::memcpy(out, src, sizeof(float) * w_);
+          } else {
+            for (int c0 = i0, j = 0; c0 < w_; c0 += s, ++j) out[j] = src[c0];
+          }
+        }
+      }
+    auto run = [&](auto g_count, int g0) {
+      constexpr int G = decltype(g_count)::value;
+      const float* from[G];
+      float* to[G];
+      for (int g = 0; g < G; ++g) from[g] = in + groups[g0 + g].first, to[g] = yi + groups[g0 + g].second;
+      for (int b = 0; b < blocks; ++b)
+        Tile<G, 4>(from, offset.data(), taps, wpack.data() + static_cast<size_t>(b) * taps * 4, bias + 4 * b, n, to,
+                   4 * b);
+      for (int co = blocks * 4; co < cout_; ++co)
+        Tile<G, 1>(from, offset.data(), taps, weights + static_cast<size_t>(co) * taps, bias + co, n, to, co);
+    };
+    int g0 = 0;
+    for (; g0 + 3 <= ng; g0 += 3) run(std::integral_constant<int, 3>(), g0);
+    for (; g0 < ng; ++g0) run(std::integral_constant<int, 1>(), g0);
+    if (full < wo_) {  // the columns past the last group of eight, as one group padded with zeros
+      const int rest = wo_ - full;
+      for (int oy = 0; oy < ho_; ++oy) {
+        const float* base = in + static_cast<size_t>(oy) * row_step + full;
+        for (int co = 0; co < cout_; ++co) {
+          V8 acc = {};
+          for (int t = 0; t < taps; ++t) {
+            V8 v = {};
+            std::memcpy(&v, base + offset[t], sizeof(float) * rest);
+            acc += weights[co * taps + t] * v;
+          }
+          acc += bias[co];
+          std::memcpy(yi + static_cast<size_t>(co) * n + oy * wo_ + full, &acc, sizeof(float) * rest);
+        }
       }
     }
   }
-}
-
-void Conv2d::Forward(const float* params, const Mat& x, Mat* y) const {
-  CheckShape("Conv2d::Forward", "x", x, -1, in_size());
-  y->resize(x.rows(), out_size());
-  for (int i = 0; i < x.rows(); ++i)
-    ForwardDirect(params + w_off_, params + b_off_, x.data() + i * x.cols(), y->data() + i * y->cols());
 }
 
 void Conv2d::ForwardByGemm(const float* params, const Mat& x, Mat* y) const {

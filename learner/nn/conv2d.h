@@ -25,7 +25,7 @@ class Conv2d {
   void Init(float* params, std::mt19937_64& rng) const;
   void Forward(const float* params, const Mat& x, Mat* y) const;
   /// Forward through im2col and one Eigen GEMM per sample: the reference Forward matches to
-  /// the bit (public for its tests and `evolve bench critic`).
+  /// the bit on the encoder's layers at x86-64-v3 (public for its tests).
   void ForwardByGemm(const float* params, const Mat& x, Mat* y) const;
   void Backward(const float* params, const Mat& x, const Mat& dy, Mat* dx, float* grads) const;
   int out_h() const { return ho_; }
@@ -47,8 +47,6 @@ class Conv2d {
   bool Im2ColByPlanes(const float* x, Mat* cols) const;
   void ValidColumns(int kx, int* lo, int* hi) const;
   void Col2ImAdd(const Mat& cols, float* dx) const;
-  /// One sample's forward (x: cin h w floats, y: cout ho wo) by direct convolution.
-  void ForwardDirect(const float* weights, const float* bias, const float* x, float* y) const;
   int cin_, cout_, h_, w_, k_, stride_, pad_, ho_, wo_, w_off_, b_off_;
 };
 

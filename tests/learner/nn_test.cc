@@ -250,12 +250,14 @@ TEST(Conv2d, Im2ColIsThePatchMatrixExactlyOnEveryPath) {
 // The direct forward against (1) each output summed from zero over its taps in (c, ky, kx)
 // order, `acc += w * x` (contracted to one multiply-add where the build level has FMA, as in
 // the library), bit for bit, on shapes that reach every branch: channels past a block of
-// eight, output columns past a group of eight, strides 1 to 3, padding wider than the
-// kernel, none; and (2) at the default level (x86-64-v3: AVX2 and FMA, no AVX-512), im2col + Eigen's GEMM, the path
-// every published figure was made with, bit for bit on the encoder's layers (one and two
-// views, 64 and 128 px). Eigen's own order depends on the shape and the level (its leftover
-// rows add even and odd taps apart), so (2) holds only there; elsewhere the two agree to
-// rounding, and the double-precision test above checks the values.
+// four, groups of eight columns past a run of three, output columns past a group of eight,
+// strides 1 to 3, padding wider than the kernel, none; and (2) at the default level
+// (x86-64-v3: AVX2 and FMA, no AVX-512), im2col + Eigen's GEMM, the path every published
+// figure was made with, bit for bit on the encoder's layers (one and two views, 64 and 128
+// px). Eigen's own order depends on the shape and the level (its leftover rows add even and
+// odd taps apart), so (2) holds only there; elsewhere the two agree to rounding, and the
+// double-precision test above checks the values. Three samples per call: the weights and
+// offsets prepared once serve every sample.
 TEST(Conv2d, TheDirectForwardSumsEveryOutputInTapOrder) {
   struct Shape { int cin, cout, h, w, k, stride, pad; bool encoder; };
   for (const Shape s : {Shape{6, 16, 64, 64, 5, 2, 2, true}, Shape{16, 32, 32, 32, 3, 2, 1, true},
@@ -291,8 +293,7 @@ TEST(Conv2d, TheDirectForwardSumsEveryOutputInTapOrder) {
                   acc += p[co * taps + (ci * s.k + ky) * s.k + kx] * in;
                 }
             const float want = acc + p[p.size() - s.cout + co];
-            const bool d = std::memcmp(&want, &direct(n, (co * ho + oy) * wo + ox), sizeof(float)) != 0;
-            differ += d;
+            differ += std::memcmp(&want, &direct(n, (co * ho + oy) * wo + ox), sizeof(float)) != 0;
           }
     EXPECT_EQ(differ, 0) << "of " << direct.size() << " outputs differ from the tap-order sum: cin " << s.cin
                          << " cout " << s.cout << " " << s.h << "x" << s.w << " k" << s.k << " s" << s.stride << " p"
