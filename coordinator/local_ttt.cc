@@ -33,6 +33,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.horizon = c.horizon;
   o.lr = c.lr;
   o.epochs = c.epochs;
+  o.lr_warmup_steps = c.lr_warmup_steps;
   o.advantage_std_floor = c.advantage_std_floor;
   o.advantage_positive_only = c.advantage_positive_only;
   o.kl_beta = c.kl_beta;
@@ -62,7 +63,7 @@ LocalTtt::LocalTtt(const SuiteSpec& suite, const VlaPolicy& policy, nn::Vec* par
       params_(params),
       critics_(std::move(critics)),
       options_(options),
-      adam_(policy.num_params(), {.lr = options.lr, .clip_norm = 1.0f}) {
+      adam_(policy.num_params(), {.lr = options.lr, .clip_norm = 1.0f, .warmup_steps = options.lr_warmup_steps}) {
   options_.horizon.Validate();
   if (options_.reward != "oracle") {
     ProgressOptions::FromName(options_.reward);  // validates the name

@@ -42,6 +42,7 @@ struct LocalTttOptions {
   HorizonSchedule horizon;
   float lr = 3e-5f;  ///< 1e-4 degraded the policy in the first runs, even with the oracle reward
   int epochs = 1;        ///< Adam steps per group (PPO-style epochs, the ratio clip bounds them)
+  int lr_warmup_steps = 0;  ///< TttConfig::lr_warmup_steps
   double advantage_std_floor = 0.0;  ///< see TttConfig::advantage_std_floor
   bool advantage_positive_only = false;  ///< see TttConfig::advantage_positive_only
   double kl_beta = 0.0;  ///< see TttConfig::kl_beta; the reference is *params at construction

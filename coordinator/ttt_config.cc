@@ -120,6 +120,7 @@ const std::map<std::string, Field>& Fields() {
                                  [](const TttConfig& c) { return json(c.horizon.iterations_per_stage); }};
     f["lr"] = Number(&TttConfig::lr, 1e-9, 1);
     f["epochs"] = Number(&TttConfig::epochs, 1, 16);
+    f["lr_warmup_steps"] = Number(&TttConfig::lr_warmup_steps, 0, 100000);
     f["groups_per_step"] = Number(&TttConfig::groups_per_step, 0, 1000);
     f["done_checks"] = Number(&TttConfig::done_checks, 1, 16);
     f["critic_ensemble"] = {"min, mean or mean-std",

@@ -54,6 +54,9 @@ struct TttConfig {
   // The learner.
   float lr = 3e-5f;
   int epochs = 1;               ///< Adam steps per group (per step's groups)
+  /// Adam::Options::warmup_steps: the learning rate rises linearly over the run's first this
+  /// many Adam steps (0: none, as the published figures).
+  int lr_warmup_steps = 0;
   /// Groups whose loss one Adam step averages (in a synchronous run, in task order; 0: all
   /// of an iteration's used groups in one step). Asynchronous runs take 1 only.
   int groups_per_step = 1;

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
     o.lr = c.lr;
     o.clip_norm = c.clip_norm;
     o.epochs = c.epochs;
+    o.lr_warmup_steps = c.lr_warmup_steps;
     o.advantage_std_floor = c.advantage_std_floor;
     o.advantage_positive_only = c.advantage_positive_only;
     o.kl_beta = c.kl_beta;

@@ -63,6 +63,7 @@ struct LearnerNodeOptions {
   float lr = 1e-5f;
   float clip_norm = 1.0f;
   int epochs = 1;
+  int lr_warmup_steps = 0;  ///< TttConfig::lr_warmup_steps
   double advantage_std_floor = 0.0;  ///< TttConfig::advantage_std_floor
   bool advantage_positive_only = false;  ///< TttConfig::advantage_positive_only
   double kl_beta = 0.0;  ///< TttConfig::kl_beta; the reference is the params given at construction

@@ -26,6 +26,7 @@ int TttLocal(int argc, char** argv) {
   flags.Add("lr", "0.00003", "Adam learning rate (1e-4 degraded the policy in first runs)");
   flags.Add("temperature", "1.0", "sampling temperature of the rollouts, (0, 10] (1.6, the 7B-VLA default, degraded this policy)");
   flags.Add("epochs", "1", "Adam steps per group, [1, 16]");
+  flags.Add("lr-warmup-steps", "0", "the learning rate rises linearly over the first this many Adam steps (0: none)");
   flags.Add("stage-iterations", "4", "iterations per horizon stage (fractions 0.4, 0.7, 1.0)");
   flags.AddSwitch("no-horizon-stages", "every rollout may run to the suite's max steps");
   flags.Add("tasks", "all", "task indices, 'all' or e.g. 0,3,7");
@@ -42,6 +43,7 @@ int TttLocal(int argc, char** argv) {
   o.lr = static_cast<float>(flags.GetDouble("lr", 1e-8, 1.0));
   o.temperature = static_cast<float>(flags.GetDouble("temperature", 1e-3, 10.0));
   o.epochs = static_cast<int>(flags.GetInt("epochs", 1, 16));
+  o.lr_warmup_steps = static_cast<int>(flags.GetInt("lr-warmup-steps", 0, 100000));
   o.horizon.iterations_per_stage = static_cast<int>(flags.GetInt("stage-iterations", 1, 100000));
   o.horizon.enabled = !flags.Switch("no-horizon-stages");
   o.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1LL << 40));

@@ -5,7 +5,10 @@
 
 namespace evolve::nn {
 
-Adam::Adam(int size, Options options) : options_(options), m_(Vec::Zero(size)), v_(Vec::Zero(size)) {}
+Adam::Adam(int size, Options options) : options_(options), m_(Vec::Zero(size)), v_(Vec::Zero(size)) {
+  if (options_.warmup_steps < 0)
+    throw std::invalid_argument("Adam: warmup_steps " + std::to_string(options_.warmup_steps) + " < 0");
+}
 
 float Adam::Step(Vec* params, Vec* grads) {
   if (grads->size() != m_.size() || params->size() != m_.size()) {
@@ -19,7 +22,9 @@ float Adam::Step(Vec* params, Vec* grads) {
   v_ = options_.beta2 * v_ + (1 - options_.beta2) * grads->cwiseProduct(*grads);
   const float c1 = 1 - std::pow(options_.beta1, static_cast<float>(t_));
   const float c2 = 1 - std::pow(options_.beta2, static_cast<float>(t_));
-  params->array() -= options_.lr * (m_.array() / c1) / ((v_.array() / c2).sqrt() + options_.eps);
+  float lr = options_.lr;
+  if (t_ < options_.warmup_steps) lr *= static_cast<float>(t_) / static_cast<float>(options_.warmup_steps);
+  params->array() -= lr * (m_.array() / c1) / ((v_.array() / c2).sqrt() + options_.eps);
   return norm;
 }
 

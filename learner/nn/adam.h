@@ -14,9 +14,15 @@ class Adam {
   struct Options {
     float lr = 1e-3f, beta1 = 0.9f, beta2 = 0.999f, eps = 1e-8f;
     float clip_norm = 1.0f;  ///< <= 0 disables clipping
+    /// Learning-rate warm-up: step t (from 1) of the first `warmup_steps` uses lr * t /
+    /// warmup_steps, later steps lr (0: none). The step count is part of State(), so a
+    /// restored optimizer resumes the warm-up where it stopped.
+    int warmup_steps = 0;
   };
+  /// Throws std::invalid_argument for warmup_steps < 0.
   Adam(int size, Options options);
   /// Applies one update from `grads` (clipped in place). Returns the pre-clip norm.
+  /// Throws std::invalid_argument when a size differs from the optimizer's.
   float Step(Vec* params, Vec* grads);
   int64_t steps() const { return t_; }
   Options& options() { return options_; }

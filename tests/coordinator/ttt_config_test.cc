@@ -31,7 +31,7 @@ TEST(TttConfig, DefaultsRoundTripThroughTheirJson) {
 TEST(TttConfig, ValuesOverrideTheDefaults) {
   const TttConfig c = TttConfig::FromJson(
       R"({"suite": "long", "tasks": [1, 3], "iterations": 5, "lr": 0.0001, "horizon_fractions": [0.5, 1.0],
-          "horizon_stages": false, "reward": "uniform-4"})",
+          "horizon_stages": false, "reward": "uniform-4", "lr_warmup_steps": 40})",
       "x", TttConfig());
   EXPECT_EQ(c.suite, "long");
   EXPECT_EQ(c.tasks, (std::vector<int>{1, 3}));
@@ -40,6 +40,8 @@ TEST(TttConfig, ValuesOverrideTheDefaults) {
   EXPECT_EQ(c.horizon.fractions, (std::vector<double>{0.5, 1.0}));
   EXPECT_FALSE(c.horizon.enabled);
   EXPECT_EQ(c.reward, "uniform-4");
+  EXPECT_EQ(c.lr_warmup_steps, 40);
+  EXPECT_EQ(TttConfig().lr_warmup_steps, 0);  // none: what the published figures used
 }
 
 TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) {

@@ -776,6 +776,38 @@ TEST(Adam, ClipsTheGlobalNormAndRoundTripsItsState) {
   EXPECT_EQ(other.steps(), 1);
 }
 
+// With a constant gradient Adam's bias-corrected step is lr per parameter (m̂ / sqrt(v̂) =
+// 1, eps aside); the warm-up scales step t of the first W by t / W, and a restored
+// optimizer goes on from its step count.
+TEST(Adam, WarmUpRisesLinearlyAndResumesFromItsState) {
+  const float lr = 0.01f;
+  const int warmup = 4;
+  Adam adam(1, {.lr = lr, .eps = 0, .clip_norm = 0, .warmup_steps = warmup});
+  Vec p = Vec::Zero(1), g(1);
+  std::vector<float> moves;
+  for (int t = 1; t <= 6; ++t) {
+    const float before = p[0];
+    g << 2.0f;
+    adam.Step(&p, &g);
+    moves.push_back(before - p[0]);
+    if (t == 2) {  // a copy restored from the state after two steps takes the same third step
+      Adam restored(1, {.lr = lr, .eps = 0, .clip_norm = 0, .warmup_steps = warmup});
+      restored.SetState(adam.State());
+      Vec q = p, h(1);
+      h << 2.0f;
+      restored.Step(&q, &h);
+      EXPECT_NEAR(p[0] - q[0], lr * 3 / warmup, 1e-7f);
+    }
+  }
+  for (int t = 1; t <= 6; ++t) EXPECT_NEAR(moves[t - 1], lr * std::min(t, warmup) / warmup, 1e-7f) << "step " << t;
+  Adam plain(1, {.lr = lr, .eps = 0, .clip_norm = 0});
+  Vec r = Vec::Zero(1);
+  g << 2.0f;
+  plain.Step(&r, &g);
+  EXPECT_NEAR(-r[0], lr, 1e-7f);
+  EXPECT_THROW(Adam(1, {.warmup_steps = -1}), std::invalid_argument);
+}
+
 class CheckpointErrors : public ::testing::Test {
  protected:
   void SetUp() override {
