@@ -62,6 +62,16 @@ find_package(benchmark REQUIRED)
 
 include_directories(${CMAKE_SOURCE_DIR})
 
+# Unity builds: each target's sources compiled in batches of 8 as one translation unit, so
+# the heavy headers (Eigen, nlohmann/json, OpenCV: 130-190k lines each) are parsed once per
+# batch instead of once per file, and their templates instantiated once. The same bits
+# (golden.published_numbers). OFF for quick rebuilds of one file while developing.
+option(EVOLVE_UNITY_BUILD "compile each target's sources in batches of 8 (a full build takes less CPU)" ON)
+if(EVOLVE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
+
 enable_testing()
 
 add_subdirectory(lcmtypes)

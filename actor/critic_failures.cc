@@ -16,8 +16,7 @@
 namespace evolve {
 namespace {
 
-constexpr int kRenderSize = 128;
-constexpr uint64_t kFirstIndex = 500000;  // validation sets use indices below this
+constexpr uint64_t kFailureFirstIndex = 500000;  // validation sets use indices below this
 
 enum class Kind { kStall, kDrop, kWrongTarget, kSuccess };
 const char* KindName(Kind k) {
@@ -32,7 +31,7 @@ constexpr int kHoldSteps = 32;  // a finished task watched a while longer, as cr
 bool RunSuccess(SimEnv& env, SceneRenderer& renderer, uint64_t init, int expert_len, LabelledRollout* r) {
   env.Reset(init);
   ScriptedExpert expert(env, init ^ 0xc0ffee);
-  FrameRecorder recorder(renderer, kRenderSize, r->image, &r->agentview, &r->eye_in_hand);
+  FrameRecorder recorder(renderer, kCriticRenderSize, r->image, &r->agentview, &r->eye_in_hand);
   const double denom = std::max(1, expert_len - 1);
   recorder.Record(env);
   r->progress.push_back(0);
@@ -76,7 +75,7 @@ bool RunPerturbed(SimEnv& env, SceneRenderer& renderer, uint64_t init, int exper
     options.plan[k].offset[1] += radius * std::sin(angle);
   }
   ScriptedExpert expert(env, init ^ 0xc0ffee, options);
-  FrameRecorder recorder(renderer, kRenderSize, r->image, &r->agentview, &r->eye_in_hand);
+  FrameRecorder recorder(renderer, kCriticRenderSize, r->image, &r->agentview, &r->eye_in_hand);
   const double denom = std::max(1, expert_len - 1);
   auto time_progress = [&](int t) { return static_cast<float>(std::min(1.0, t / denom)); };
   const int stall_at = 10 + static_cast<int>(u(rng) * std::max(1.0, 0.8 * expert_len - 10));
@@ -146,7 +145,7 @@ std::vector<LabelledRollout> BuildCriticFailures(const SuiteSpec& suite, const C
   const int tasks = static_cast<int>(suite.tasks.size()), total = o.per_task * tasks;
   std::mt19937_64 rng(0x5eedfa11 + o.seed);
   for (int t = 0; t < tasks; ++t) {
-    RecordingScene scene = RecordingScene::Create(suite.tasks[t], kRenderSize);
+    RecordingScene scene = RecordingScene::Create(suite.tasks[t], kCriticRenderSize);
     SimEnv* env = scene.env.get();
     SceneRenderer* renderer = scene.renderer.get();
     const TaskSpec& task = suite.tasks[t];
@@ -157,7 +156,7 @@ std::vector<LabelledRollout> BuildCriticFailures(const SuiteSpec& suite, const C
     if (!picks.empty()) kinds = {Kind::kStall, Kind::kDrop, Kind::kWrongTarget, Kind::kSuccess};
     int made = 0, turn = 0;
     for (uint64_t n = 0; made < o.per_task && n < 10000 && n < static_cast<uint64_t>(20 * o.per_task + 20); ++n) {
-      const uint64_t init = InitSeed(SeedUse::kCritic, kFirstIndex + o.seed * 100000 + t * 10000 + n);
+      const uint64_t init = InitSeed(SeedUse::kCritic, kFailureFirstIndex + o.seed * 100000 + t * 10000 + n);
       const int len = ExpertLength(*env, init);
       if (len == 0) continue;
       const Kind kind = kinds[turn % kinds.size()];

@@ -16,6 +16,10 @@
 
 namespace evolve {
 
+// Pixels the critic's validation and training rollouts are rendered at, before they are
+// downsampled to the critic's image size.
+constexpr int kCriticRenderSize = 128;
+
 // A task's scene and a renderer for it at `size` pixels; throws std::runtime_error with
 // the loader's text when either cannot be made.
 struct RecordingScene {

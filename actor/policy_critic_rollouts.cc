@@ -13,8 +13,7 @@
 namespace evolve {
 namespace {
 
-constexpr int kRenderSize = 128;
-constexpr uint64_t kFirstIndex = 900000;  // below: validation sets, then perturbed-expert failures
+constexpr uint64_t kPolicyRolloutFirstIndex = 900000;  // below: validation sets, then perturbed-expert failures
 
 }  // namespace
 
@@ -40,18 +39,18 @@ std::vector<LabelledRollout> BuildPolicyCriticRollouts(const SuiteSpec& suite, c
   std::vector<LabelledRollout> out;
   const int tasks = static_cast<int>(suite.tasks.size()), total = o.per_task * tasks;
   for (int t = 0; t < tasks; ++t) {
-    RecordingScene scene = RecordingScene::Create(suite.tasks[t], kRenderSize);
+    RecordingScene scene = RecordingScene::Create(suite.tasks[t], kCriticRenderSize);
     SimEnv& env = *scene.env;
     const TaskSpec& task = suite.tasks[t];
     for (int n = 0; n < o.per_task; ++n) {
-      const uint64_t init = InitSeed(SeedUse::kCritic, kFirstIndex + o.seed * 25000 + t * 2000 + n);
+      const uint64_t init = InitSeed(SeedUse::kCritic, kPolicyRolloutFirstIndex + o.seed * 25000 + t * 2000 + n);
       env.Reset(init);
       LabelledRollout r;
       r.task = task.index;
       r.instruction = task.instruction;
       r.image = o.image;
       std::vector<float> fraction;
-      FrameRecorder recorder(*scene.renderer, kRenderSize, r.image, &r.agentview, &r.eye_in_hand);
+      FrameRecorder recorder(*scene.renderer, kCriticRenderSize, r.image, &r.agentview, &r.eye_in_hand);
       int step = 0;
       bool success = false;
       auto record = [&](const SimEnv& e) {

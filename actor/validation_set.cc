@@ -15,7 +15,6 @@
 namespace evolve {
 namespace {
 
-constexpr int kRenderSize = 128;
 
 enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
 
@@ -35,7 +34,7 @@ ValidationRollout RunPolicyEpisode(SimEnv& env, SceneRenderer& renderer, uint64_
   r.instruction = env.task().instruction;
   r.image = o.image;
   r.kind = "policy";
-  FrameRecorder recorder(renderer, kRenderSize, r.image, &r.agentview, &r.eye_in_hand);
+  FrameRecorder recorder(renderer, kCriticRenderSize, r.image, &r.agentview, &r.eye_in_hand);
   recorder.Record(env);
   PolicyRollout rollout(*o.policy, env, renderer);
   RolloutOptions ro;
@@ -85,7 +84,7 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
   r.image = image;
   r.kind = kind == Perturbation::kNone ? "expert" : kind == Perturbation::kDrop ? "drop"
            : kind == Perturbation::kWrongTarget ? "wrong-target" : "stall";
-  FrameRecorder recorder(renderer, kRenderSize, r.image, &r.agentview, &r.eye_in_hand);
+  FrameRecorder recorder(renderer, kCriticRenderSize, r.image, &r.agentview, &r.eye_in_hand);
   auto record = [&] { recorder.Record(env); };
   record();
   bool dropped = false;
@@ -129,7 +128,7 @@ std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const 
   uint64_t next_init = 0;
   int failure_turn = 0, turn_tries = 0;
   for (int t = 0; t < tasks; ++t) {
-    RecordingScene scene = RecordingScene::Create(suite.tasks[t], kRenderSize);
+    RecordingScene scene = RecordingScene::Create(suite.tasks[t], kCriticRenderSize);
     SimEnv* env = scene.env.get();
     SceneRenderer* renderer = scene.renderer.get();
     const int want_ok = o.successes / tasks + (t < o.successes % tasks);
