@@ -62,22 +62,26 @@ find_package(benchmark REQUIRED)
 
 include_directories(${CMAKE_SOURCE_DIR})
 
-# Unity builds: each target's sources compiled in batches of 8 as one translation unit, so
-# the heavy headers (Eigen, nlohmann/json, OpenCV: 130-190k lines each) are parsed once per
-# batch instead of once per file, and their templates instantiated once. The same bits
-# (golden.published_numbers). OFF for quick rebuilds of one file while developing.
-option(EVOLVE_UNITY_BUILD "compile each target's sources in batches of 8 (a full build takes less CPU)" ON)
-if(EVOLVE_UNITY_BUILD)
-  set(CMAKE_UNITY_BUILD ON)
-  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
-endif()
+# Unity builds of the layers that orchestrate (deploy/, coordinator/, tests/): each target's
+# sources compiled in batches of 8 as one translation unit, so the heavy headers (Eigen,
+# nlohmann/json, OpenCV: 130-190k lines each) are parsed once per batch instead of once per
+# file, and their templates instantiated once. The layers that compute (actor/, learner/,
+# critic/) stay file by file, so their hot loops are compiled as they were measured: as one
+# unit they gave the same bits, SFT at the same speed within the noise and critic training
+# 2-5% slower (two alternating runs each). OFF for quick rebuilds of one file while
+# developing.
+option(EVOLVE_UNITY_BUILD "compile deploy/, coordinator/ and tests/ in batches of 8 (a full build takes less CPU)" ON)
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 
 enable_testing()
 
 add_subdirectory(lcmtypes)
+set(CMAKE_UNITY_BUILD ${EVOLVE_UNITY_BUILD})
 add_subdirectory(deploy)
+set(CMAKE_UNITY_BUILD OFF)  # the layers that compute, file by file (see EVOLVE_UNITY_BUILD)
 add_subdirectory(actor)
 add_subdirectory(learner)
 add_subdirectory(critic)
+set(CMAKE_UNITY_BUILD ${EVOLVE_UNITY_BUILD})
 add_subdirectory(coordinator)
 add_subdirectory(tests)

@@ -20,7 +20,14 @@ namespace evolve::nn {
 
 /// Text of a matrix's shape, "(rows x cols)".
 inline std::string ShapeText(const Mat& m) {
-  return "(" + std::to_string(m.rows()) + " x " + std::to_string(m.cols()) + ")";
+  // Appended piece by piece: GCC 12's -Wrestrict misreads `"(" + std::string&&` at -O3
+  // (a false positive, GCC bug 105329).
+  std::string text = "(";
+  text += std::to_string(m.rows());
+  text += " x ";
+  text += std::to_string(m.cols());
+  text += ")";
+  return text;
 }
 
 /// Throws unless `m` has `cols` columns and, when `rows` >= 0, `rows` rows. `where` names
