@@ -15,7 +15,6 @@
 namespace evolve {
 namespace {
 
-
 enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
 
 // A finished task stays finished: keep observing the still scene (gripper open) for 32
