@@ -73,6 +73,20 @@ include_directories(${CMAKE_SOURCE_DIR})
 option(EVOLVE_UNITY_BUILD "compile deploy/, coordinator/ and tests/ in batches of 8 (a full build takes less CPU)" ON)
 set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 
+# The optimisation of the layers that orchestrate (deploy/, coordinator/) in Release builds.
+# Their time at run time is in the libraries they call (physics, rendering, the networks,
+# LCM), compiled at -O2; their own code is parsing, launching and reporting. At -O2 it took
+# 125 CPU-s to compile, at -Og 81, with no run-time difference beyond the machine's noise
+# (README, the build paragraph). A template instantiated in both kinds of layer keeps one
+# copy at link time, possibly the -Og one: none is among the hot symbols today (perf), but
+# check a new hot header template. The benchmark's GEMM reference
+# (deploy/evolve/cmd_bench.cc) stays at -O2. Floating point is IEEE at every level (no
+# contraction, no reassociation), so results keep their bits.
+set(EVOLVE_ORCHESTRATION_OPT "-Og" CACHE STRING "optimisation of deploy/ and coordinator/ in Release builds (-Og, -O1, -O2)")
+if(NOT EVOLVE_ORCHESTRATION_OPT MATCHES "^-O(g|0|1|2|3|s)$")
+  message(FATAL_ERROR "EVOLVE_ORCHESTRATION_OPT must be one of -Og, -O0, -O1, -O2, -O3, -Os; got '${EVOLVE_ORCHESTRATION_OPT}'")
+endif()
+
 enable_testing()
 
 add_subdirectory(lcmtypes)

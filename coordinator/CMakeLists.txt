@@ -1,4 +1,6 @@
 # coordinator/: the run's plan (horizon stages, jobs, liveness), its configuration, the coordinator process and the single-process TTT loop.
+# Release builds at EVOLVE_ORCHESTRATION_OPT (see the top CMakeLists.txt).
+add_compile_options($<$<CONFIG:Release>:${EVOLVE_ORCHESTRATION_OPT}>)
 add_library(evolve_ttt local_ttt.cc)
 target_include_directories(evolve_ttt PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_ttt PUBLIC evolve_critic evolve_rollout evolve_run_config)

@@ -1,4 +1,6 @@
 # deploy/: set-up, launchers, the `evolve` front door and its command-line helpers.
+# Release builds at EVOLVE_ORCHESTRATION_OPT (see the top CMakeLists.txt).
+add_compile_options($<$<CONFIG:Release>:${EVOLVE_ORCHESTRATION_OPT}>)
 add_subdirectory(cli)
 add_subdirectory(evolve)
 # deploy/lcm-spy finds build/evolve_lcmtypes.jar itself (EVOLVE_TYPES_JAR overrides).

@@ -7,6 +7,7 @@ target_link_libraries(evolve PRIVATE evolve_cpu_check evolve_experiment_spec evo
 target_include_directories(evolve PRIVATE ${OpenCV_INCLUDE_DIRS} ${CMAKE_BINARY_DIR})  # evolve_cpu_features.h for evolve doctor
 set_target_properties(evolve PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # cmd_bench.cc times the large-GEMM reference the critic's rate is compared with: compiled on
-# its own, as the network library's code is (see EVOLVE_UNITY_BUILD).
-set_source_files_properties(cmd_bench.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+# its own, as the network library's code is (see EVOLVE_UNITY_BUILD), and at -O2 whatever
+# EVOLVE_ORCHESTRATION_OPT says.
+set_source_files_properties(cmd_bench.cc PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON COMPILE_OPTIONS -O2)
 add_dependencies(evolve evolve-critic evolve-actor evolve-learner evolve-coordinator)
