@@ -160,7 +160,7 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
   static const std::vector<std::string> keys = {
       "name", "title", "cells", "seeds", "paper", "critic_eval", "record_per_task", "sft_steps", "critic_steps",
       "critic_failures_per_task", "critic_members", "critic_policy_rollouts", "critic_policy_success_hold",
-      "critic_policy_temperature", "critic_failure_fraction", "trials", "actors", "critics", "ttt"};
+      "critic_policy_temperature", "critic_failure_fraction", "critic_mismatch_fraction", "trials", "actors", "critics", "ttt"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (std::find(keys.begin(), keys.end(), it.key()) != keys.end()) continue;
     std::string accepted;
@@ -197,6 +197,15 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
       if (!f.is_number() || f.get<double>() < 0 || f.get<double>() > 0.9)
         return fail("critic_failure_fraction", "a number in [0, 0.9] is required, got " + f.dump());
       s.critic_failure_fraction = f;
+    }
+    if (j.contains("critic_mismatch_fraction")) {
+      const auto& m = j["critic_mismatch_fraction"];
+      if (!m.is_number() || m.get<double>() < 0 || m.get<double>() > 0.5)
+        return fail("critic_mismatch_fraction", "a number in [0, 0.5] is required, got " + m.dump());
+      s.critic_mismatch_fraction = m;
+      if (s.critic_failure_fraction >= 0 && s.critic_failure_fraction + s.critic_mismatch_fraction >= 0.95)
+        return fail("critic_mismatch_fraction", "with critic_failure_fraction " + j["critic_failure_fraction"].dump() +
+                                                    " the two must sum below 0.95, got " + m.dump());
     }
     if (j.contains("critic_policy_temperature")) {
       const auto& t = j["critic_policy_temperature"];

@@ -178,6 +178,8 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   // Empty where the spec leaves critic-train's default.
   const std::string failure_fraction =
       spec_.critic_failure_fraction >= 0 ? NumberText(spec_.critic_failure_fraction) : "";
+  const std::string mismatch_fraction =
+      spec_.critic_mismatch_fraction >= 0 ? NumberText(spec_.critic_mismatch_fraction) : "";
   const std::string policy_temperature =
       spec_.critic_policy_temperature > 0 ? NumberText(spec_.critic_policy_temperature) : "";
   std::string critic, critic_eval, members;
@@ -189,6 +191,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     if (spec_.critic_policy_success_hold > 0) base += "_hold" + std::to_string(spec_.critic_policy_success_hold);
     if (!policy_temperature.empty()) base += "_T" + policy_temperature;
     if (!failure_fraction.empty()) base += "_ff" + failure_fraction;
+    if (!mismatch_fraction.empty()) base += "_mm" + mismatch_fraction;
     critic = base + ".ckpt";
     // Member k (0: the one every such cell shares): the same data and steps, seed k.
     auto critic_train = [&](int k, const std::string& out) {
@@ -203,6 +206,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
         a.insert(a.end(), {"--policy-success-hold", std::to_string(spec_.critic_policy_success_hold)});
       if (!policy_temperature.empty()) a.insert(a.end(), {"--policy-temperature", policy_temperature});
       if (!failure_fraction.empty()) a.insert(a.end(), {"--failure-fraction", failure_fraction});
+      if (!mismatch_fraction.empty()) a.insert(a.end(), {"--mismatch-fraction", mismatch_fraction});
       return a;
     };
     Stage("critic " + c.critic_suite, critic, PartialPath(critic), critic_train(0, critic), critic + ".log", true);

@@ -71,7 +71,14 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
       R"({"name": "t", "critic_policy_rollouts": 48, "critic_policy_temperature": 0.5, "cells": [{"suite": "long"}]})",
       "t.json", &e, &error)) << error;
   EXPECT_DOUBLE_EQ(e.critic_policy_temperature, 0.5);
+  EXPECT_EQ(e.critic_mismatch_fraction, -1);
+  ASSERT_TRUE(ParseExperimentSpec(
+      R"({"name": "mm", "critic_failure_fraction": 0.4, "critic_mismatch_fraction": 0.2, "cells": [{"suite": "spatial"}]})",
+      "mm.json", &e, &error)) << error;
+  EXPECT_DOUBLE_EQ(e.critic_mismatch_fraction, 0.2);
   const std::pair<const char*, const char*> bad[] = {
+      {R"({"name": "x", "critic_mismatch_fraction": 0.6, "cells": [{"suite": "object"}]})", "'critic_mismatch_fraction': a number in [0, 0.5] is required, got 0.6"},
+      {R"({"name": "x", "critic_failure_fraction": 0.9, "critic_mismatch_fraction": 0.1, "cells": [{"suite": "object"}]})", "'critic_mismatch_fraction': with critic_failure_fraction 0.9 the two must sum below 0.95, got 0.1"},
       {R"({"cells": [{"suite": "object"}]})", "'name': a non-empty string is required"},
       {R"({"name": "x y", "cells": [{"suite": "object"}]})", "letters, digits"},
       {R"({"name": "x", "cells": []})", "'cells': a non-empty array"},
