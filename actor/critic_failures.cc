@@ -12,15 +12,17 @@
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/scripted_expert.h"
+#include "actor/sim/suites.h"
 
 namespace evolve {
 namespace {
 
 constexpr uint64_t kFailureFirstIndex = 500000;  // validation sets use indices below this
 
-enum class Kind { kStall, kDrop, kWrongTarget, kSuccess };
+enum class Kind { kStall, kDrop, kWrongTarget, kSuccess, kWrongObject };
 const char* KindName(Kind k) {
-  return k == Kind::kStall ? "stall" : k == Kind::kDrop ? "drop" : k == Kind::kWrongTarget ? "wrong-target" : "success";
+  return k == Kind::kStall ? "stall" : k == Kind::kDrop ? "drop" : k == Kind::kWrongTarget ? "wrong-target"
+         : k == Kind::kWrongObject ? "wrong-object" : "success";
 }
 
 constexpr int kHoldSteps = 32;  // a finished task watched a while longer, as critic-eval and TTT see it
@@ -74,6 +76,11 @@ bool RunPerturbed(SimEnv& env, SceneRenderer& renderer, uint64_t init, int exper
     options.plan[k].offset[0] += radius * std::cos(angle);
     options.plan[k].offset[1] += radius * std::sin(angle);
   }
+  if (kind == Kind::kWrongObject) {
+    options.plan = task.plan;
+    options.plan[k].object = DecoyObject(task, task.plan[k]);
+    if (options.plan[k].object.empty()) return false;  // nothing of its kind to move instead
+  }
   ScriptedExpert expert(env, init ^ 0xc0ffee, options);
   FrameRecorder recorder(renderer, kCriticRenderSize, r->image, &r->agentview, &r->eye_in_hand);
   const double denom = std::max(1, expert_len - 1);
@@ -121,6 +128,14 @@ bool RunPerturbed(SimEnv& env, SceneRenderer& renderer, uint64_t init, int exper
           end_at = t + tail;
         }
         break;
+      case Kind::kWrongObject:
+        // From the first step of skill k the decoy moves: nothing more is achieved.
+        if (in_k && held < 0) held = time_progress(t);
+        if (in_k && phase == "place:release" && !released) {
+          released = true;
+          end_at = t + tail;
+        }
+        break;
       case Kind::kSuccess:  // made by RunSuccess, never perturbed
         break;
     }
@@ -150,10 +165,14 @@ std::vector<LabelledRollout> BuildCriticFailures(const SuiteSpec& suite, const C
     SceneRenderer* renderer = scene.renderer.get();
     const TaskSpec& task = suite.tasks[t];
     std::vector<int> picks;
-    for (size_t s = 0; s < task.plan.size(); ++s)
+    bool decoy = false;
+    for (size_t s = 0; s < task.plan.size(); ++s) {
       if (task.plan[s].kind == SkillKind::kPickPlace) picks.push_back(static_cast<int>(s));
+      decoy = decoy || !DecoyObject(task, task.plan[s]).empty();
+    }
     std::vector<Kind> kinds = {Kind::kStall, Kind::kSuccess};
     if (!picks.empty()) kinds = {Kind::kStall, Kind::kDrop, Kind::kWrongTarget, Kind::kSuccess};
+    if (o.wrong_object && decoy) kinds.insert(kinds.end() - 1, Kind::kWrongObject);
     int made = 0, turn = 0;
     for (uint64_t n = 0; made < o.per_task && n < 10000 && n < static_cast<uint64_t>(20 * o.per_task + 20); ++n) {
       const uint64_t init = InitSeed(SeedUse::kCritic, kFailureFirstIndex + o.seed * 100000 + t * 10000 + n);

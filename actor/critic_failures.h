@@ -4,7 +4,8 @@
 /// scripted experts that stall, drop the carried object, or place it 12-20 cm off its
 /// target, each with a per-frame progress label that says the truth, and, taking turns with
 /// them, successes watched 32 steps past the finish (progress 1 throughout the hold): the
-/// positive side of the phases a failure shares with a success (a release, a retreat). Up to the
+/// positive side of the phases a failure shares with a success (a release, a retreat); when
+/// asked for, the wrong object carried instead (labelled no progress from that skill on). Up to the
 /// perturbation a rollout is the unperturbed expert's (same init state, same expert seed),
 /// so its frames carry the expert's time progress t / (T - 1), T the length of the
 /// unperturbed expert's successful run; after it a stall keeps the progress where it
@@ -27,6 +28,11 @@ struct CriticFailureOptions {
   int per_task = 12;  ///< rollouts per task, the kinds taking turns (stall, drop, wrong-target, success)
   int image = 64;     ///< stored frame size (the critic's input)
   uint64_t seed = 0;  ///< selects the init states and the perturbations, in [0, 4)
+  /// Also the wrong object (DecoyObject: the other black bowl of a spatial scene) moved by
+  /// the expert's skill instead, labelled with the progress at that skill's start
+  /// throughout, in turn with the other kinds in tasks that have a decoy. Off: the kinds
+  /// and their random draws are those of every published critic.
+  bool wrong_object = false;
 };
 
 /// Builds the failure rollouts of every task of `suite`. `progress(done, total)` reports

@@ -8,6 +8,7 @@
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/scripted_expert.h"
+#include "actor/sim/suites.h"
 #include "actor/frame_recorder.h"
 #include "actor/policy_rollout.h"
 #include "learner/observation.h"
@@ -15,7 +16,7 @@
 namespace evolve {
 namespace {
 
-enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy };
+enum class Perturbation { kNone, kDrop, kWrongTarget, kStall, kPolicy, kWrongObject };
 
 // A finished task stays finished: keep observing the still scene (gripper open) for 32
 // more steps, two more checks, as a deployed rollout would until its estimate stops it.
@@ -73,6 +74,16 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
     }
     options.plan = plan;
   }
+  if (kind == Perturbation::kWrongObject) {
+    // The first skill that has a decoy moves it instead; the rest of the plan as scripted.
+    options.plan = task.plan;
+    for (Skill& s : options.plan) {
+      const std::string decoy = DecoyObject(task, s);
+      if (decoy.empty()) continue;
+      s.object = decoy;
+      break;
+    }
+  }
   ScriptedExpert expert(env, init_seed ^ 0xc0ffee, options);
   const int fail_at = 15 + static_cast<int>(u(rng) * 0.5 * task.max_steps);
   // Stalls start early enough to come before the expert would finish (about 0.2 max steps).
@@ -82,7 +93,8 @@ ValidationRollout RunEpisode(SimEnv& env, SceneRenderer& renderer, uint64_t init
   r.instruction = task.instruction;
   r.image = image;
   r.kind = kind == Perturbation::kNone ? "expert" : kind == Perturbation::kDrop ? "drop"
-           : kind == Perturbation::kWrongTarget ? "wrong-target" : "stall";
+           : kind == Perturbation::kWrongTarget ? "wrong-target" : kind == Perturbation::kWrongObject ? "wrong-object"
+                                                                                             : "stall";
   FrameRecorder recorder(renderer, kCriticRenderSize, r.image, &r.agentview, &r.eye_in_hand);
   auto record = [&] { recorder.Record(env); };
   record();
@@ -130,6 +142,13 @@ std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const 
     RecordingScene scene = RecordingScene::Create(suite.tasks[t], kCriticRenderSize);
     SimEnv* env = scene.env.get();
     SceneRenderer* renderer = scene.renderer.get();
+    // The failure kinds in turn: without the wrong object (off, or no decoy in this task's
+    // scene) they are the published sets' three or four.
+    std::vector<Perturbation> kinds = {Perturbation::kDrop, Perturbation::kWrongTarget, Perturbation::kStall};
+    if (o.policy) kinds.push_back(Perturbation::kPolicy);
+    bool decoy = false;
+    for (const Skill& s : suite.tasks[t].plan) decoy = decoy || !DecoyObject(suite.tasks[t], s).empty();
+    if (o.wrong_object && decoy) kinds.push_back(Perturbation::kWrongObject);
     const int want_ok = o.successes / tasks + (t < o.successes % tasks);
     const int want_fail = o.failures / tasks + (t < o.failures % tasks);
     int ok = 0, fail = 0, attempts = 0;
@@ -150,7 +169,7 @@ std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const 
       Perturbation kind = Perturbation::kNone;
       // Failure kinds take turns over the whole set, so each is about equally common; a kind
       // that fails to produce a failure three times in a row gives up its turn.
-      if (ok >= want_ok) kind = static_cast<Perturbation>(1 + failure_turn % (o.policy ? 4 : 3));
+      if (ok >= want_ok) kind = kinds[failure_turn % kinds.size()];
       // A policy turn wants a failure (ok >= want_ok): its success is dropped, unheld.
       ValidationRollout r = kind == Perturbation::kPolicy ? RunPolicyEpisode(*env, *renderer, init, o, false)
                                                           : RunEpisode(*env, *renderer, init, kind, rng, o.image);

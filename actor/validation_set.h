@@ -24,7 +24,7 @@ struct ValidationRollout {
   std::string instruction;
   bool success = false;        ///< oracle label at the end
   double final_progress = 0;   ///< 1 for success, else the fraction of goal predicates holding
-  std::string kind;            ///< "expert", "drop", "wrong-target", "stall", "policy"
+  std::string kind;            ///< "expert", "drop", "wrong-target", "stall", "policy", "wrong-object"
   int image = 0;               ///< frame size (square)
   std::vector<std::vector<uint8_t>> agentview, eye_in_hand;  ///< one per step, step 0 first
   int steps() const { return static_cast<int>(agentview.size()) - 1; }
@@ -47,6 +47,10 @@ struct ValidationOptions {
   /// success has the rest of its share filled by the expert. 0: every success is the expert's.
   int policy_successes = 0;
   int policy_success_tries = 30;
+  /// Also the wrong object (DecoyObject: the expert moves the other black bowl of a spatial
+  /// scene instead) as a kind of failure, in turn with the others, in tasks whose scene has
+  /// a decoy. Off: the published sets, unchanged.
+  bool wrong_object = false;
 };
 
 /// Builds the set for `suite`. `progress(done, total)` reports progress. Throws

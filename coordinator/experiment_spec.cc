@@ -160,7 +160,7 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
   static const std::vector<std::string> keys = {
       "name", "title", "cells", "seeds", "paper", "critic_eval", "record_per_task", "sft_steps", "critic_steps",
       "critic_failures_per_task", "critic_members", "critic_policy_rollouts", "critic_policy_success_hold",
-      "critic_policy_temperature", "critic_failure_fraction", "critic_mismatch_fraction", "trials", "actors", "critics", "ttt"};
+      "critic_policy_temperature", "critic_failure_fraction", "critic_mismatch_fraction", "critic_wrong_object", "trials", "actors", "critics", "ttt"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (std::find(keys.begin(), keys.end(), it.key()) != keys.end()) continue;
     std::string accepted;
@@ -216,6 +216,11 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
       s.critic_policy_temperature = t;
     }
     s.critic_eval = j.value("critic_eval", false);
+    if (j.contains("critic_wrong_object")) {
+      if (!j["critic_wrong_object"].is_boolean())
+        return fail("critic_wrong_object", "true or false is required, got " + j["critic_wrong_object"].dump());
+      s.critic_wrong_object = j["critic_wrong_object"];
+    }
     if (j.contains("ttt")) {
       if (!j["ttt"].is_object()) return fail("ttt", "an object of TTT configuration keys is required");
       s.ttt_overrides = j["ttt"].dump();

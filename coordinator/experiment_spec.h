@@ -55,6 +55,8 @@ struct ExperimentSpec {
   /// evolve critic-train --mismatch-fraction (pairs under another task's instruction, label
   /// 0; named _mm<f> in the critic's file); negative: its default (none).
   double critic_mismatch_fraction = -1;
+  /// critic-train --wrong-object (named _wo in the critic's file), and critic-eval's set too.
+  bool critic_wrong_object = false;
   int trials = 50;                ///< evaluation trials per task
   int actors = 3, critics = 2;
   /// Extra keys of the TTT configuration (JSON object text), e.g. iterations or tasks.
@@ -74,7 +76,8 @@ const std::vector<ExperimentSpec>& BuiltinExperiments();
 /// record_per_task, sft_steps, critic_steps, critic_failures_per_task, critic_members [1, 4],
 /// critic_policy_rollouts [0, 1000], critic_policy_success_hold [0, 64] and
 /// critic_policy_temperature (0, 10] (both with policy rollouts), critic_failure_fraction [0, 0.9],
-/// critic_mismatch_fraction [0, 0.5] (with the failure fraction below 0.95), trials, actors, critics, ttt (an object of TTT configuration keys). Returns false with the reason in
+/// critic_mismatch_fraction [0, 0.5] (with the failure fraction below 0.95), critic_wrong_object,
+/// trials, actors, critics, ttt (an object of TTT configuration keys). Returns false with the reason in
 /// *error (the key, what it held and what is accepted).
 bool ParseExperimentSpec(const std::string& text, const std::string& source, ExperimentSpec* spec, std::string* error);
 

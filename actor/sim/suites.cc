@@ -342,4 +342,20 @@ const TaskSpec& FindTask(const std::string& suite, int index) {
   return s.tasks[index];
 }
 
+std::string DecoyObject(const TaskSpec& task, const Skill& skill) {
+  if (skill.kind != SkillKind::kPickPlace) return "";
+  const ObjectSpec* moved = nullptr;
+  for (const ObjectSpec& o : task.objects)
+    if (o.name == skill.object) moved = &o;
+  if (!moved) return "";
+  for (const ObjectSpec& o : task.objects) {
+    if (o.kind != moved->kind || skill.target.rfind(o.name, 0) == 0 || moved->on == o.name) continue;
+    // Not one the task itself moves (long's second can: moving it first is another order, no failure).
+    bool in_plan = false;
+    for (const Skill& s : task.plan) in_plan = in_plan || s.object == o.name;
+    if (!in_plan) return o.name;
+  }
+  return "";
+}
+
 }  // namespace evolve

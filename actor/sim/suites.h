@@ -20,4 +20,11 @@ const SuiteSpec& FindSuite(const std::string& name);
 /// Task `index` of suite `suite`; throws std::invalid_argument with the accepted range.
 const TaskSpec& FindTask(const std::string& suite, int index);
 
+/// The decoy of a pick-and-place skill of `task`: the first other object of the scene of the
+/// same kind as the one the skill moves (spatial: the other black bowl) that the task's plan
+/// never moves, and that is neither the skill's target nor carrying the moved object; ""
+/// when there is none or `skill` is not a pick-and-place. Moving it instead is the "wrong
+/// object" failure.
+std::string DecoyObject(const TaskSpec& task, const Skill& skill);
+
 }  // namespace evolve

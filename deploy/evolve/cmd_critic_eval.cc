@@ -94,6 +94,7 @@ int CriticEval(int argc, char** argv) {
   flags.Add("plot", "", "write a PNG of the estimates over time for a few rollouts");
   flags.Add("seed", "0", "selects the critic-range init states");
   flags.Add("policy", "", "a weak policy checkpoint: its failed rollouts become a fourth kind of failure");
+  flags.AddSwitch("wrong-object", "also the expert moving the wrong object (the scene's other object of its kind: spatial's other black bowl) as a kind of failure, in tasks that have one");
   flags.Add("policy-temperature", "1.0", "sampling temperature of the weak policy's rollouts, (0, 10]");
   flags.Add("policy-successes", "0",
             "with --policy: this many of --successes are the weak policy's own sampled successes (a task's "
@@ -145,6 +146,7 @@ int CriticEval(int argc, char** argv) {
   vo.failures = static_cast<int>(flags.GetInt("failures", 1, 10000));
   vo.image = config.image;
   vo.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1000));
+  vo.wrong_object = flags.Switch("wrong-object");
   LoadedPolicy weak;
   if (!flags.Get("policy").empty()) {
     weak = LoadPolicyFlag(flags.Get("policy"), prog, "policy");

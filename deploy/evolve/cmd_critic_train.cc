@@ -33,6 +33,7 @@ int CriticTrain(int argc, char** argv) {
   flags.Add("failure-fraction", "0.3", "share of pairs drawn from the failures and the policy rollouts together (each rollout equally likely), [0, 0.9]");
   flags.Add("mismatch-fraction", "0", "share of pairs under another task's instruction (label 0), [0, 0.5]");
   flags.Add("failure-seed", "0", "selects the failures' init states and perturbations, [0, 3]");
+  flags.AddSwitch("wrong-object", "with --failures-per-task: also the expert moving the wrong object (the scene's other object of its kind: spatial's other black bowl), labelled no progress from that skill's start, in turn with the other kinds in tasks that have one");
   flags.Add("policy", "",
             "a policy checkpoint (the SFT policy TTT will start from): its own sampled rollouts of every task, from "
             "critic init states, labelled offline by the oracle's goal predicates, join the failures' pairs");
@@ -72,6 +73,7 @@ int CriticTrain(int argc, char** argv) {
   }
   const int failures_per_task = static_cast<int>(flags.GetInt("failures-per-task", 0, 1000));
   const uint64_t failure_seed = static_cast<uint64_t>(flags.GetInt("failure-seed", 0, 3));
+  const bool wrong_object = flags.Switch("wrong-object");
   ProgressCritic critic;
   const std::vector<std::string> paths = SplitList(flags.Get("data"));
   SftDataset data;
@@ -129,7 +131,7 @@ int CriticTrain(int argc, char** argv) {
       if (failures_per_task > 0) {
         ProgressBar fbar("critic failures " + name, failures_per_task * static_cast<long>(suite.tasks.size()));
         auto made = BuildCriticFailures(suite, {.per_task = failures_per_task, .image = critic.config().image,
-                                                .seed = failure_seed},
+                                                .seed = failure_seed, .wrong_object = wrong_object},
                                         [&](int, int) { fbar.Add(); });
         fbar.Finish();
         summarize("failures", name, &made);
@@ -155,6 +157,7 @@ int CriticTrain(int argc, char** argv) {
                          {"failure_fraction", o.failure_fraction}, {"failure_seed", failure_seed},
                          {"mismatch_fraction", o.mismatch_fraction}};
   // Only when given: a critic made without a policy keeps the bytes of the published build.
+  if (wrong_object) meta["wrong_object"] = true;
   if (!policy_path.empty()) {
     meta["policy"] = policy_path;
     meta["policy_rollouts"] = policy_rollouts;

@@ -192,6 +192,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     if (!policy_temperature.empty()) base += "_T" + policy_temperature;
     if (!failure_fraction.empty()) base += "_ff" + failure_fraction;
     if (!mismatch_fraction.empty()) base += "_mm" + mismatch_fraction;
+    if (spec_.critic_wrong_object) base += "_wo";
     critic = base + ".ckpt";
     // Member k (0: the one every such cell shares): the same data and steps, seed k.
     auto critic_train = [&](int k, const std::string& out) {
@@ -207,6 +208,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
       if (!policy_temperature.empty()) a.insert(a.end(), {"--policy-temperature", policy_temperature});
       if (!failure_fraction.empty()) a.insert(a.end(), {"--failure-fraction", failure_fraction});
       if (!mismatch_fraction.empty()) a.insert(a.end(), {"--mismatch-fraction", mismatch_fraction});
+      if (spec_.critic_wrong_object) a.push_back("--wrong-object");
       return a;
     };
     Stage("critic " + c.critic_suite, critic, PartialPath(critic), critic_train(0, critic), critic + ".log", true);
@@ -225,6 +227,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
       const std::string k = NumberText(overrides.value("critic_ensemble_k", 1.0));
       std::vector<std::string> ce = {evolve_, "critic-eval", "--critic", members, "--suite", c.suite, "--strategies",
                                      "vanilla,uniform-4,uniform-8,interval", "--policy", policy};
+      if (spec_.critic_wrong_object) ce.push_back("--wrong-object");
       std::string ensemble;
       if (spec_.critic_members > 1) {
         ce.insert(ce.end(), {"--ensemble", rule, "--ensemble-k", k});

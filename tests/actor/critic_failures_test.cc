@@ -36,7 +36,9 @@ TEST(CriticFailures, EveryKindWithTruthfulLabels) {
     float max_seen = 0;
     for (float p : r.progress) {
       EXPECT_GE(p, 0.0f);
-      if (r.kind != "success") EXPECT_LT(p, 1.0f) << r.kind << ": a failure never reaches full progress";
+      if (r.kind != "success") {
+        EXPECT_LT(p, 1.0f) << r.kind << ": a failure never reaches full progress";
+      }
       max_seen = std::max(max_seen, p);
     }
     const float last = r.progress.back();
@@ -88,6 +90,47 @@ TEST(CriticFailures, TasksWithoutPickPlaceOnlyStallAndSucceed) {
   ASSERT_EQ(made.size(), 2u);
   EXPECT_EQ(made[0].kind, "stall");
   EXPECT_EQ(made[1].kind, "success");
+}
+
+TEST(CriticFailures, TheWrongObjectMovesTheDecoyAndMakesNoProgress) {
+  // spatial task 0: the other black bowl is the decoy; moved onto the plate instead, the
+  // instructed task makes no progress, so every frame is labelled 0.
+  const SuiteSpec suite = FirstTasks("spatial", 1);
+  ASSERT_EQ(DecoyObject(suite.tasks[0], suite.tasks[0].plan[0]), "bowl_other");
+  const auto made = BuildCriticFailures(suite, {.per_task = 5, .image = 16, .seed = 0, .wrong_object = true}, nullptr);
+  ASSERT_EQ(made.size(), 5u);
+  std::map<std::string, int> kinds;
+  for (const auto& r : made) {
+    ++kinds[r.kind];
+    if (r.kind != "wrong-object") continue;
+    ASSERT_GE(r.frames(), 40) << "the decoy is carried to the plate and released";
+    for (float p : r.progress) EXPECT_EQ(p, 0.0f);
+    // The scene changed: the decoy moved (its first and last frames differ).
+    EXPECT_NE(r.agentview.front(), r.agentview.back());
+  }
+  EXPECT_EQ(kinds["wrong-object"], 1);
+  EXPECT_EQ(kinds["stall"], 1);
+  EXPECT_EQ(kinds["success"], 1);
+  // Off (the default), the published kinds and draws: the same rollouts as before.
+  const auto off = BuildCriticFailures(suite, {.per_task = 4, .image = 16, .seed = 0}, nullptr);
+  for (const auto& r : off) EXPECT_NE(r.kind, "wrong-object");
+}
+
+TEST(CriticFailures, NoDecoyNoWrongObject) {
+  // A task whose moved object has no other of its kind in the scene never gets the kind.
+  for (const SuiteSpec& full : AllSuites()) {
+    for (const TaskSpec& t : full.tasks) {
+      bool decoy = false;
+      for (const Skill& s : t.plan) decoy = decoy || !DecoyObject(t, s).empty();
+      if (decoy) continue;
+      SuiteSpec one = full;
+      one.tasks = {t};
+      const auto made = BuildCriticFailures(one, {.per_task = 5, .image = 16, .seed = 0, .wrong_object = true}, nullptr);
+      for (const auto& r : made) EXPECT_NE(r.kind, "wrong-object") << t.name;
+      return;  // one such task is enough
+    }
+  }
+  GTEST_SKIP() << "every task of every suite has a decoy";
 }
 
 TEST(CriticFailures, BadOptionsThrowWithTheValue) {

@@ -84,6 +84,27 @@ TEST_F(ValidationSetTest, NoPolicySuccessesAskedLeavesTheSetAsItWas) {
   EXPECT_EQ(a[0].kind, "expert");
 }
 
+TEST_F(ValidationSetTest, TheWrongObjectIsAFailureKindWhereTheSceneHasADecoy) {
+  // spatial task 0 without a policy: drop, wrong target, stall, then the wrong object (the
+  // other black bowl carried to the plate), which the oracle calls a failure.
+  const SuiteSpec suite = OneTask("spatial", 0);
+  o.policy = nullptr;
+  o.policy_params = nullptr;
+  o.successes = 0;
+  o.failures = 4;
+  o.wrong_object = true;
+  const auto set = BuildValidationSet(suite, o, nullptr);
+  std::map<std::string, int> kinds;
+  for (const auto& r : set) {
+    ++kinds[r.kind];
+    EXPECT_FALSE(r.success) << r.kind;
+  }
+  EXPECT_EQ(kinds["wrong-object"], 1);
+  // Off, the published three kinds only.
+  o.wrong_object = false;
+  for (const auto& r : BuildValidationSet(suite, o, nullptr)) EXPECT_NE(r.kind, "wrong-object");
+}
+
 TEST_F(ValidationSetTest, BadOptionsThrowWithTheValue) {
   const SuiteSpec suite = OneTask("object", 0);
   auto message = [&](ValidationOptions bad) {

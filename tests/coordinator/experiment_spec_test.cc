@@ -76,7 +76,12 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
       R"({"name": "mm", "critic_failure_fraction": 0.4, "critic_mismatch_fraction": 0.2, "cells": [{"suite": "spatial"}]})",
       "mm.json", &e, &error)) << error;
   EXPECT_DOUBLE_EQ(e.critic_mismatch_fraction, 0.2);
+  EXPECT_FALSE(e.critic_wrong_object);
+  ASSERT_TRUE(ParseExperimentSpec(R"({"name": "wo", "critic_wrong_object": true, "cells": [{"suite": "spatial"}]})",
+                                  "wo.json", &e, &error)) << error;
+  EXPECT_TRUE(e.critic_wrong_object);
   const std::pair<const char*, const char*> bad[] = {
+      {R"({"name": "x", "critic_wrong_object": 1, "cells": [{"suite": "object"}]})", "'critic_wrong_object': true or false is required, got 1"},
       {R"({"name": "x", "critic_mismatch_fraction": 0.6, "cells": [{"suite": "object"}]})", "'critic_mismatch_fraction': a number in [0, 0.5] is required, got 0.6"},
       {R"({"name": "x", "critic_failure_fraction": 0.9, "critic_mismatch_fraction": 0.1, "cells": [{"suite": "object"}]})", "'critic_mismatch_fraction': with critic_failure_fraction 0.9 the two must sum below 0.95, got 0.1"},
       {R"({"cells": [{"suite": "object"}]})", "'name': a non-empty string is required"},
