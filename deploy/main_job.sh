@@ -29,19 +29,24 @@ mkdir -p "$out/scenes" "$out/videos"
 
 step "the benchmark"
 "$evolve" suites
-for task in $(seq 0 9); do
-  "$evolve" render --suite "$suite" --task "$task" --size 256 --out "$out/scenes/${suite}_${task}.png" >/dev/null
-done
+# Two scenes at a time (each render is one thread).
+seq 0 9 | xargs -P 2 -I{} "$evolve" render --suite "$suite" --task {} --size 256 --out "$out/scenes/${suite}_{}.png" >/dev/null
 step "demonstrations ($suite, 10 per task, from the demonstration seed range)"
 "$evolve" demos --suite "$suite" --per-task 10 --seed 0 --out "$out/demos_${suite}.hdf5"
 "$evolve" replay --data "$out/demos_${suite}.hdf5" --demo 0 --out "$out/videos/demo_${suite}_0.mp4"
 step "SFT, 1 demonstration per task"
 "$evolve" sft --data "$out/demos_${suite}.hdf5" --demos-per-task 1 --out "$out/policy_${suite}_1demo.ckpt"
-step "evaluation on the 50 fixed init states per task"
+step "evaluation on the 50 fixed init states per task, beside the progress critic (demonstrations and labelled failures), and its validation"
+# The evaluation (two worker processes) runs beside critic-train, whose labelled failures are
+# built on one thread first: together they keep both cores busy. Each is deterministic, so
+# running them together changes no result; the evaluation's report is printed once it ends.
+eval_log="$out/eval_${suite}_sft_1demo.log"
 "$evolve" eval --policy "$out/policy_${suite}_1demo.ckpt" --suite "$suite" --json "$out/eval_${suite}_sft_1demo.json" \
-  --video "$out/videos"
-step "progress critic (demonstrations and labelled failures), and its validation"
+  --video "$out/videos" > "$eval_log" 2>&1 &
+eval_pid=$!
 "$evolve" critic-train --data "$out/demos_${suite}.hdf5" --steps 2000 --out "$out/critic_${suite}.ckpt"
+if ! wait "$eval_pid"; then cat "$eval_log" >&2; echo "main job: the evaluation failed (log above: $eval_log)" >&2; exit 1; fi
+cat "$eval_log"
 "$evolve" critic-eval --critic "$out/critic_${suite}.ckpt" --suite "$suite" --successes 50 --failures 50 \
   --policy "$out/policy_${suite}_1demo.ckpt" --json "$out/critic_eval_${suite}.json" --plot "$out/critic_eval_${suite}.png"
 step "distributed test-time training: critic workers, learner, actors, coordinator over LCM (interval reward; no oracle)"
