@@ -165,14 +165,11 @@ std::vector<LabelledRollout> BuildCriticFailures(const SuiteSpec& suite, const C
     SceneRenderer* renderer = scene.renderer.get();
     const TaskSpec& task = suite.tasks[t];
     std::vector<int> picks;
-    bool decoy = false;
-    for (size_t s = 0; s < task.plan.size(); ++s) {
+    for (size_t s = 0; s < task.plan.size(); ++s)
       if (task.plan[s].kind == SkillKind::kPickPlace) picks.push_back(static_cast<int>(s));
-      decoy = decoy || !DecoyObject(task, task.plan[s]).empty();
-    }
     std::vector<Kind> kinds = {Kind::kStall, Kind::kSuccess};
     if (!picks.empty()) kinds = {Kind::kStall, Kind::kDrop, Kind::kWrongTarget, Kind::kSuccess};
-    if (o.wrong_object && decoy) kinds.insert(kinds.end() - 1, Kind::kWrongObject);
+    if (o.wrong_object && HasDecoy(task)) kinds.insert(kinds.end() - 1, Kind::kWrongObject);
     int made = 0, turn = 0;
     for (uint64_t n = 0; made < o.per_task && n < 10000 && n < static_cast<uint64_t>(20 * o.per_task + 20); ++n) {
       const uint64_t init = InitSeed(SeedUse::kCritic, kFailureFirstIndex + o.seed * 100000 + t * 10000 + n);

@@ -146,9 +146,7 @@ std::vector<ValidationRollout> BuildValidationSet(const SuiteSpec& suite, const 
     // scene) they are the published sets' three or four.
     std::vector<Perturbation> kinds = {Perturbation::kDrop, Perturbation::kWrongTarget, Perturbation::kStall};
     if (o.policy) kinds.push_back(Perturbation::kPolicy);
-    bool decoy = false;
-    for (const Skill& s : suite.tasks[t].plan) decoy = decoy || !DecoyObject(suite.tasks[t], s).empty();
-    if (o.wrong_object && decoy) kinds.push_back(Perturbation::kWrongObject);
+    if (o.wrong_object && HasDecoy(suite.tasks[t])) kinds.push_back(Perturbation::kWrongObject);
     const int want_ok = o.successes / tasks + (t < o.successes % tasks);
     const int want_fail = o.failures / tasks + (t < o.failures % tasks);
     int ok = 0, fail = 0, attempts = 0;

@@ -358,4 +358,10 @@ std::string DecoyObject(const TaskSpec& task, const Skill& skill) {
   return "";
 }
 
+bool HasDecoy(const TaskSpec& task) {
+  for (const Skill& s : task.plan)
+    if (!DecoyObject(task, s).empty()) return true;
+  return false;
+}
+
 }  // namespace evolve

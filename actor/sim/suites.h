@@ -27,4 +27,7 @@ const TaskSpec& FindTask(const std::string& suite, int index);
 /// object" failure.
 std::string DecoyObject(const TaskSpec& task, const Skill& skill);
 
+/// Whether some skill of `task` has a decoy (DecoyObject), so the wrong object can be made.
+bool HasDecoy(const TaskSpec& task);
+
 }  // namespace evolve

@@ -120,9 +120,7 @@ TEST(CriticFailures, NoDecoyNoWrongObject) {
   // A task whose moved object has no other of its kind in the scene never gets the kind.
   for (const SuiteSpec& full : AllSuites()) {
     for (const TaskSpec& t : full.tasks) {
-      bool decoy = false;
-      for (const Skill& s : t.plan) decoy = decoy || !DecoyObject(t, s).empty();
-      if (decoy) continue;
+      if (HasDecoy(t)) continue;
       SuiteSpec one = full;
       one.tasks = {t};
       const auto made = BuildCriticFailures(one, {.per_task = 5, .image = 16, .seed = 0, .wrong_object = true}, nullptr);
