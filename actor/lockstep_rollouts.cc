@@ -53,7 +53,7 @@ std::vector<ScoredRollout> RunLockstepRollouts(const VlaPolicy& policy, const fl
     values.clear();
     if (!pairs.empty()) {
       auto m = MeasureIf(times, "critic");
-      values = critic(pairs, image);
+      values = critic(pairs, scorers[live[0]]->image());  // one options' critic_image for all
     }
     acting.clear();
     for (size_t k = 0; k < live.size(); ++k) {

@@ -9,7 +9,7 @@
 namespace evolve {
 
 RolloutScorer::RolloutScorer(const ScoredRolloutOptions& o, int image, const SimEnv& env, bool has_critic)
-    : o_(o), env_(env), image_(image) {
+    : o_(o), env_(env), image_(o.critic_image > 0 ? o.critic_image : image) {
   if (o.horizon < 1) throw std::invalid_argument("horizon must be >= 1, got " + std::to_string(o.horizon));
   if (o.reward == "oracle") return;
   ProgressOptions popts = ProgressOptions::FromName(o.reward);  // throws for an unknown name
@@ -71,7 +71,7 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
     std::vector<double> values;
     if (!pairs.empty()) {
       auto m = MeasureIf(o.times, "critic");
-      values = critic(pairs, policy.config().image);
+      values = critic(pairs, scorer.image());
     }
     return scorer.Decide(t, values);
   };

@@ -34,6 +34,8 @@ struct ScoredRolloutOptions {
   double tau = 0.95;
   int done_checks = 1;         ///< ProgressOptions::done_checks
   bool commit_final = false;   ///< TttConfig::commit_final
+  /// Size of the frames the critic is given (TttConfig::critic_image); 0: the policy's input size.
+  int critic_image = 0;
   /// Act with the argmax instead of sampling (TttConfig::greedy_members); the recorded
   /// log-probabilities are still those of the tokens at `temperature`.
   bool greedy = false;
@@ -52,7 +54,7 @@ struct ScoredRolloutOptions {
 };
 
 /// The critic's answers c in [-100, 100] for frame pairs; each frame is agentview
-/// (s x s x 3) then eye_in_hand (s x s x 3), contiguous, s = the policy's input size.
+/// (s x s x 3) then eye_in_hand (s x s x 3), contiguous, s = `image` (RolloutScorer::image()).
 using CriticFn = std::function<std::vector<double>(const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs,
                                                    int image)>;
 
@@ -71,7 +73,8 @@ class RolloutScorer {
  public:
   /// Frame pairs to score, pointers into frames this scorer keeps until it is destroyed.
   using Pairs = std::vector<std::pair<const uint8_t*, const uint8_t*>>;
-  /// `image` is the policy's (and the critic's frames') input size. Throws
+  /// `image` is the policy's input size: the critic's frames' unless options.critic_image
+  /// names another. Throws
   /// std::invalid_argument for an unknown reward mode, a horizon < 1, or a critic reward
   /// without a critic (`has_critic` false).
   RolloutScorer(const ScoredRolloutOptions& options, int image, const SimEnv& env, bool has_critic);
@@ -83,6 +86,8 @@ class RolloutScorer {
   bool Decide(int step, const std::vector<double>& values);
   /// The finished rollout's reward and critic calls, with its result moved in.
   ScoredRollout Finish(RolloutResult result) const;
+  /// Size of the frames Boundary's pairs point to.
+  int image() const { return image_; }
 
  private:
   const ScoredRolloutOptions& o_;

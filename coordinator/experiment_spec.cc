@@ -160,7 +160,7 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
   static const std::vector<std::string> keys = {
       "name", "title", "cells", "seeds", "paper", "critic_eval", "record_per_task", "sft_steps", "critic_steps",
       "critic_failures_per_task", "critic_members", "critic_policy_rollouts", "critic_policy_success_hold",
-      "critic_policy_temperature", "critic_failure_fraction", "critic_mismatch_fraction", "critic_wrong_object", "trials", "actors", "critics", "ttt"};
+      "critic_policy_temperature", "critic_failure_fraction", "critic_mismatch_fraction", "critic_wrong_object", "critic_image", "trials", "actors", "critics", "ttt"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (std::find(keys.begin(), keys.end(), it.key()) != keys.end()) continue;
     std::string accepted;
@@ -220,6 +220,12 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
       if (!j["critic_wrong_object"].is_boolean())
         return fail("critic_wrong_object", "true or false is required, got " + j["critic_wrong_object"].dump());
       s.critic_wrong_object = j["critic_wrong_object"];
+    }
+    if (j.contains("critic_image")) {
+      const auto& i = j["critic_image"];
+      if (!i.is_number_integer() || (i.get<int>() != 32 && i.get<int>() != 64 && i.get<int>() != 128))
+        return fail("critic_image", "32, 64 or 128 (pixels; they divide the 128 px camera frames) is required, got " + i.dump());
+      s.critic_image = i;
     }
     if (j.contains("ttt")) {
       if (!j["ttt"].is_object()) return fail("ttt", "an object of TTT configuration keys is required");

@@ -57,6 +57,9 @@ struct ExperimentSpec {
   double critic_mismatch_fraction = -1;
   /// critic-train --wrong-object (named _wo in the critic's file), and critic-eval's set too.
   bool critic_wrong_object = false;
+  /// critic-train --image (the critic's input size, named _i<N> in the critic's file); 0:
+  /// its default (64).
+  int critic_image = 0;
   int trials = 50;                ///< evaluation trials per task
   int actors = 3, critics = 2;
   /// Extra keys of the TTT configuration (JSON object text), e.g. iterations or tasks.
@@ -77,7 +80,7 @@ const std::vector<ExperimentSpec>& BuiltinExperiments();
 /// critic_policy_rollouts [0, 1000], critic_policy_success_hold [0, 64] and
 /// critic_policy_temperature (0, 10] (both with policy rollouts), critic_failure_fraction [0, 0.9],
 /// critic_mismatch_fraction [0, 0.5] (with the failure fraction below 0.95), critic_wrong_object,
-/// trials, actors, critics, ttt (an object of TTT configuration keys). Returns false with the reason in
+/// critic_image (32, 64 or 128), trials, actors, critics, ttt (an object of TTT configuration keys). Returns false with the reason in
 /// *error (the key, what it held and what is accepted).
 bool ParseExperimentSpec(const std::string& text, const std::string& source, ExperimentSpec* spec, std::string* error);
 

@@ -131,6 +131,7 @@ const std::map<std::string, Field>& Fields() {
                             },
                             [](const TttConfig& c) { return json(c.critic_ensemble); }};
     f["critic_ensemble_k"] = Number(&TttConfig::critic_ensemble_k, 0, 10);
+    f["critic_image"] = Number(&TttConfig::critic_image, 0, 128);
     f["advantage_std_floor"] = Number(&TttConfig::advantage_std_floor, 0, 1);
     f["advantage_positive_only"] = Bool(&TttConfig::advantage_positive_only);
     f["kl_beta"] = Number(&TttConfig::kl_beta, 0, 10);
@@ -220,6 +221,9 @@ void TttConfig::Validate() const {
   if (greedy_members >= group)
     throw std::invalid_argument("greedy_members must be less than group (a group needs a sampled member), got " +
                                 std::to_string(greedy_members) + " with group " + std::to_string(group));
+  if (critic_image != 0 && (128 % critic_image != 0 || critic_image % 16 != 0))
+    throw std::invalid_argument("critic_image must be 0 (the policy's input size) or divide the 128 px camera frames "
+                                "as a multiple of 16 (32, 64 or 128), got " + std::to_string(critic_image));
   if (retransmit_max_s < retransmit_first_s)
     throw std::invalid_argument("retransmit_max_s must be >= retransmit_first_s, got " +
                                 std::to_string(retransmit_max_s) + " < " + std::to_string(retransmit_first_s));

@@ -44,6 +44,11 @@ struct TttConfig {
   /// One checkpoint, the default, is that critic alone whatever the rule.
   std::string critic_ensemble = "min";
   double critic_ensemble_k = 1.0;
+  /// Size (px, square) of the frames the actors send the critic: the critic checkpoint's
+  /// input size, which divides the 128 px camera frames (32, 64 or 128). 0: the policy's
+  /// input size, as the published figures; `evolve ttt` and `ttt-local` set it from the
+  /// critic they are given when that critic's differs.
+  int critic_image = 0;
   /// 1.0, not the 1.6 of 7B VLAs: at 1.6 this small policy's samples succeed far less often
   /// than its argmax, and TTT from them degraded it (see README, measured figures).
   float temperature = 1.0f;

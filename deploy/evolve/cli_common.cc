@@ -176,6 +176,18 @@ CriticCheckpoints LoadCriticsFlag(const std::string& list, const std::string& pr
   return out;
 }
 
+int ResolveCriticImage(int configured, const CriticCheckpoints& critics, int policy_image, const std::string& program) {
+  if (critics.size() == 0) return configured;
+  const int theirs = critics.critics[0]->config().image;
+  if (configured == 0) return theirs == policy_image ? 0 : theirs;
+  if (configured != theirs) {
+    throw UsageError(program + ": the configuration's critic_image is " + std::to_string(configured) + " px but " +
+                     critics.paths[0] + " takes " + std::to_string(theirs) + " px frames (leave critic_image 0 to "
+                     "take the critic's)");
+  }
+  return configured;
+}
+
 void MoveIntoPlace(const std::string& from, const std::string& to) {
   if (std::rename(from.c_str(), to.c_str()) != 0) {
     std::remove(from.c_str());

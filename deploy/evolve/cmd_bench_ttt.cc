@@ -181,6 +181,8 @@ int BenchTtt(int argc, char** argv) {
   }
   LoadedPolicy policy = LoadPolicyFlag(policy_path, prog, "policy");
   LoadedCritic critic = LoadCriticFlag(critic_path, prog, "critic");
+  // The actors send the critic frames at its own input size.
+  if (critic.critic->config().image != policy.policy->config().image) c.critic_image = critic.critic->config().image;
   InstallStopSignals();
 
   // 1. The single-process loop.

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "actor/critic_failures.h"
+#include "actor/frame_recorder.h"
 #include "actor/policy_critic_rollouts.h"
 #include "actor/sim/demo_dataset.h"
 
@@ -43,6 +44,9 @@ int CriticTrain(int argc, char** argv) {
   flags.Add("policy-success-hold", "0",
             "with --policy: steps a successful rollout is held still after it finishes, labelled finished (the "
             "experts' successes are held 32), [0, 64]");
+  flags.Add("image", "64",
+            "the critic's input size in pixels, both cameras (square; the 128 px camera frames are averaged down to "
+            "it): 32, 64 or 128");
   AddTrainingFlags(&flags, "4000");
   if (!flags.Parse(argc, argv)) return 0;
   for (const char* f : {"policy-rollouts-per-task", "policy-temperature", "policy-stride", "policy-success-hold"})
@@ -74,7 +78,12 @@ int CriticTrain(int argc, char** argv) {
   const int failures_per_task = static_cast<int>(flags.GetInt("failures-per-task", 0, 1000));
   const uint64_t failure_seed = static_cast<uint64_t>(flags.GetInt("failure-seed", 0, 3));
   const bool wrong_object = flags.Switch("wrong-object");
-  ProgressCritic critic;
+  const int image = static_cast<int>(flags.GetInt("image", 32, kCriticRenderSize));
+  if (kCriticRenderSize % image != 0 || image % 16 != 0) {
+    throw UsageError(prog + ": --image must divide the " + std::to_string(kCriticRenderSize) +
+                     " px camera frames and be a multiple of 16: 32, 64 or 128, got " + std::to_string(image));
+  }
+  ProgressCritic critic(ProgressCritic::Config{.image = image});
   const std::vector<std::string> paths = SplitList(flags.Get("data"));
   SftDataset data;
   try {

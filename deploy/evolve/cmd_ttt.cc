@@ -105,8 +105,12 @@ int Ttt(int argc, char** argv) {
   launch.policy = flags.Get("policy");
   launch.critic = flags.Get("critic");
   if (c.reward != "oracle" && launch.critic.empty()) throw UsageError(prog + ": --critic is required with --reward " + c.reward);
-  LoadPolicyFlag(launch.policy, prog, "policy");  // checks it before anything starts
-  if (!launch.critic.empty()) LoadCriticsFlag(launch.critic, prog, "critic");  // one, or an ensemble
+  const LoadedPolicy start = LoadPolicyFlag(launch.policy, prog, "policy");  // checks it before anything starts
+  if (!launch.critic.empty()) {
+    // One, or an ensemble; the actors send it frames at its own input size.
+    const CriticCheckpoints critics = LoadCriticsFlag(launch.critic, prog, "critic");
+    c.critic_image = ResolveCriticImage(c.critic_image, critics, start.policy->config().image, prog);
+  }
   launch.out = flags.Get("out");
   launch.resume = flags.Switch("resume");
   launch.insecure = flags.Switch("insecure");

@@ -78,6 +78,7 @@ int TttLocal(int argc, char** argv) {
   // One critic, or an ensemble (as evolve ttt's critic workers take it).
   CriticCheckpoints critics_loaded;
   if (o.reward != "oracle") critics_loaded = LoadCriticsFlag(flags.Get("critic"), prog, "critic");
+  o.critic_image = ResolveCriticImage(o.critic_image, critics_loaded, policy.config().image, prog);
   const std::vector<EnsembleScorer::Member> critics = critics_loaded.Members();
   nn::Vec params = pck.params;
   LocalTtt ttt(suite, policy, &params, critics, o);

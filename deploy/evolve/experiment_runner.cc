@@ -193,6 +193,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     if (!failure_fraction.empty()) base += "_ff" + failure_fraction;
     if (!mismatch_fraction.empty()) base += "_mm" + mismatch_fraction;
     if (spec_.critic_wrong_object) base += "_wo";
+    if (spec_.critic_image > 0) base += "_i" + std::to_string(spec_.critic_image);
     critic = base + ".ckpt";
     // Member k (0: the one every such cell shares): the same data and steps, seed k.
     auto critic_train = [&](int k, const std::string& out) {
@@ -209,6 +210,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
       if (!failure_fraction.empty()) a.insert(a.end(), {"--failure-fraction", failure_fraction});
       if (!mismatch_fraction.empty()) a.insert(a.end(), {"--mismatch-fraction", mismatch_fraction});
       if (spec_.critic_wrong_object) a.push_back("--wrong-object");
+      if (spec_.critic_image > 0) a.insert(a.end(), {"--image", std::to_string(spec_.critic_image)});
       return a;
     };
     Stage("critic " + c.critic_suite, critic, PartialPath(critic), critic_train(0, critic), critic + ".log", true);

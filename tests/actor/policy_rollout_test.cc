@@ -9,6 +9,7 @@
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/suites.h"
+#include "learner/observation.h"
 
 namespace evolve {
 namespace {
@@ -112,6 +113,51 @@ TEST_F(PolicyRolloutTest, AGreedyScoredRolloutTakesTheArgmaxAndRecordsItsTempera
   EXPECT_EQ(std::vector<int>(g1.chunk_tokens.begin(), g1.chunk_tokens.begin() + kTokens), argmax);
   const nn::Mat lp = policy_.head().LogProb(ws.logits, argmax, 0.5f);
   for (int j = 0; j < kTokens; ++j) EXPECT_FLOAT_EQ(g1.chunk_logp[j], lp(0, j)) << j;
+}
+
+// The critic gets its frames at TttConfig::critic_image (the 128 px camera frames as they are),
+// and at the policy's 64 px without it: the same frames, averaged down.
+TEST(ScoredRolloutCriticImage, TheCriticsFramesAreAtItsOwnSize) {
+  std::string error;
+  auto env = SimEnv::Create(FindTask("object", 0), &error, 128);
+  ASSERT_TRUE(env) << error;
+  auto renderer = SceneRenderer::Create(env->model(), 128, &error);
+  ASSERT_TRUE(renderer) << error;
+  VlaPolicy policy{VlaPolicy::Config{64, 16}};
+  nn::Vec p;
+  policy.Init(&p, 1);
+  auto first_frame = [&](int critic_image, int* size, int* calls) {
+    env->Reset(InitSeed(SeedUse::kTtt, 0));
+    ScoredRolloutOptions o;
+    o.horizon = 40;
+    o.reward = "interval";
+    o.seed = 3;
+    o.critic_image = critic_image;
+    std::vector<uint8_t> frame;
+    *calls = 0;
+    CriticFn critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int image) {
+      *size = image;
+      ++*calls;
+      if (frame.empty()) frame.assign(pairs[0].first, pairs[0].first + 2 * image * image * 3);
+      return std::vector<double>(pairs.size(), 0.0);
+    };
+    RunScoredRollout(policy, p.data(), *env, *renderer, o, critic);
+    return frame;
+  };
+  int small_size = 0, big_size = 0, small_calls = 0, big_calls = 0;
+  const std::vector<uint8_t> small = first_frame(0, &small_size, &small_calls);
+  const std::vector<uint8_t> big = first_frame(128, &big_size, &big_calls);
+  EXPECT_EQ(small_size, 64);
+  EXPECT_EQ(big_size, 128);
+  ASSERT_GT(small_calls, 0);
+  EXPECT_EQ(small_calls, big_calls);
+  ASSERT_EQ(small.size(), 2u * 64 * 64 * 3);
+  ASSERT_EQ(big.size(), 2u * 128 * 128 * 3);
+  for (int camera = 0; camera < 2; ++camera) {
+    std::vector<uint8_t> down(64 * 64 * 3);
+    DownsampleImage(big.data() + camera * 128 * 128 * 3, 128, 64, down.data());
+    EXPECT_TRUE(std::equal(down.begin(), down.end(), small.begin() + camera * 64 * 64 * 3)) << "camera " << camera;
+  }
 }
 
 }  // namespace

@@ -80,7 +80,12 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
   ASSERT_TRUE(ParseExperimentSpec(R"({"name": "wo", "critic_wrong_object": true, "cells": [{"suite": "spatial"}]})",
                                   "wo.json", &e, &error)) << error;
   EXPECT_TRUE(e.critic_wrong_object);
+  EXPECT_EQ(e.critic_image, 0);
+  ASSERT_TRUE(ParseExperimentSpec(R"({"name": "i", "critic_image": 128, "cells": [{"suite": "spatial"}]})", "i.json", &e,
+                                  &error)) << error;
+  EXPECT_EQ(e.critic_image, 128);
   const std::pair<const char*, const char*> bad[] = {
+      {R"({"name": "x", "critic_image": 96, "cells": [{"suite": "object"}]})", "'critic_image': 32, 64 or 128 (pixels; they divide the 128 px camera frames) is required, got 96"},
       {R"({"name": "x", "critic_wrong_object": 1, "cells": [{"suite": "object"}]})", "'critic_wrong_object': true or false is required, got 1"},
       {R"({"name": "x", "critic_mismatch_fraction": 0.6, "cells": [{"suite": "object"}]})", "'critic_mismatch_fraction': a number in [0, 0.5] is required, got 0.6"},
       {R"({"name": "x", "critic_failure_fraction": 0.9, "critic_mismatch_fraction": 0.1, "cells": [{"suite": "object"}]})", "'critic_mismatch_fraction': with critic_failure_fraction 0.9 the two must sum below 0.95, got 0.1"},

@@ -97,6 +97,11 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   EXPECT_NE(e.find("'envs_per_actor'"), std::string::npos) << e;
   EXPECT_NE(e.find("[1, 16]"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"envs_per_actor": 4})"), "");
+  e = ErrorOf(R"({"critic_image": 96})");  // does not divide the 128 px camera frames
+  EXPECT_NE(e.find("critic_image must be 0 (the policy's input size) or divide the 128 px camera frames"), std::string::npos) << e;
+  EXPECT_NE(e.find("got 96"), std::string::npos) << e;
+  EXPECT_NE(ErrorOf(R"({"critic_image": 256})").find("'critic_image'"), std::string::npos);
+  EXPECT_EQ(ErrorOf(R"({"critic_image": 128})"), "");
   e = ErrorOf(R"({"synchronous": "yes"})");
   EXPECT_NE(e.find("'synchronous'"), std::string::npos) << e;
   EXPECT_NE(ErrorOf("[1, 2]").find("JSON object"), std::string::npos);
