@@ -86,8 +86,8 @@ void ProgressCritic::Backward(const float* p, const Batch& b, Workspace* w, cons
   const int k = encoder_.keypoint_size();
   const Mat dka = dz.leftCols(k) - dz.middleCols(2 * k, k);
   const Mat dkb = dz.middleCols(k, k) + dz.middleCols(2 * k, k);
-  encoder_.BackwardImages(p, b.a, w->cond, w->enc[0], dka, &dcond, g);
-  encoder_.BackwardImages(p, b.b, w->cond, w->enc[1], dkb, &dcond, g);
+  encoder_.BackwardImages(p, b.a, w->cond, &w->enc[0], dka, &dcond, g);
+  encoder_.BackwardImages(p, b.b, w->cond, &w->enc[1], dkb, &dcond, g);
   encoder_.BackwardLanguage(p, b.tokens, w->emb, dcond, dz.rightCols(kEmbed), g);
 }
 

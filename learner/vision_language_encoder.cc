@@ -102,11 +102,14 @@ void VisionLanguageEncoder::EncodeImages(const float* p, const Mat& x, const Mat
   }
 }
 
-void VisionLanguageEncoder::BackwardImages(const float* p, const Mat& x, const Mat& cond, const Workspace& w,
+void VisionLanguageEncoder::BackwardImages(const float* p, const Mat& x, const Mat& cond, Workspace* ws,
                                            const Mat& dkp, Mat* dcond, float* g) const {
   const int V = views(), per_cond = 2 * kC2, nk = keypoints_.out_size();
   if (dcond->size() == 0) dcond->setZero(cond.rows(), cond.cols());
-  Mat dr3, dc3, dr2, df2, dc2, dcond_here, dr1, dc1;
+  const Workspace& w = *ws;
+  Workspace::Gradients& s = ws->grad;
+  Mat &dr3 = s.dr3, &dc3 = s.dc3, &dr2 = s.dr2, &df2 = s.df2, &dc2 = s.dc2, &dcond_here = s.dcond, &dr1 = s.dr1,
+      &dc1 = s.dc1;
   for (int v = 0; v < V; ++v) {
     const Tower& t = towers_[v];
     const TowerActivations& a = w.tower[v];

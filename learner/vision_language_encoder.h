@@ -36,6 +36,12 @@ class VisionLanguageEncoder {
   struct Workspace {
     std::array<TowerActivations, 2> tower;
     nn::Mat kp;  ///< (n, keypoint_size()): every tower's keypoints
+    /// BackwardImages' gradients of the activations, kept between calls: buffers of
+    /// megabytes allocated afresh each step came back from the kernel as new pages, and
+    /// their faults and zeroing were a quarter of a 128 px critic's training step.
+    struct Gradients {
+      nn::Mat dr3, dc3, dr2, df2, dc2, dcond, dr1, dc1;
+    } grad;
   };
 
   /// Registers the towers' conv1..3, the embedding and the FiLM projection in `layout`, in
@@ -53,9 +59,9 @@ class VisionLanguageEncoder {
   /// ws->kp (n, keypoint_size()): keypoints of images x (n, 6 s s; agentview's 3 channels
   /// first) under conditioning cond.
   void EncodeImages(const float* params, const nn::Mat& x, const nn::Mat& cond, Workspace* ws) const;
-  /// Backpropagates d/d(kp) through the image path; adds d/d(cond) into *dcond (sized here
-  /// when empty).
-  void BackwardImages(const float* params, const nn::Mat& x, const nn::Mat& cond, const Workspace& ws,
+  /// Backpropagates d/d(kp) through the image path of the encoding `ws` holds (its
+  /// activations; ws->grad is scratch); adds d/d(cond) into *dcond (sized here when empty).
+  void BackwardImages(const float* params, const nn::Mat& x, const nn::Mat& cond, Workspace* ws,
                       const nn::Mat& dkp, nn::Mat* dcond, float* grads) const;
   /// Backpropagates d/d(cond) and a direct d/d(emb) into the embedding and projection.
   void BackwardLanguage(const float* params, const nn::TokenBatch& tokens, const nn::Mat& emb, const nn::Mat& dcond,

@@ -142,7 +142,7 @@ void VlaPolicy::Backward(const float* p, const Batch& b, Workspace* w, const Mat
     HiddenFc(k).Backward(p, k == 0 ? w->z : w->hr[k - 1], dh, k == 0 ? &dz : &dhr, g);
   }
   const int nk = encoder_.keypoint_size();
-  encoder_.BackwardImages(p, b.images, w->cond, w->enc, dz.leftCols(nk), &dcond, g);
+  encoder_.BackwardImages(p, b.images, w->cond, &w->enc, dz.leftCols(nk), &dcond, g);
   encoder_.BackwardLanguage(p, b.tokens, w->emb, dcond, dz.middleCols(nk, kEmbed), g);
 }
 
