@@ -12,7 +12,7 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
   AuditRow row;
   row.iteration = iteration;
   row.rollouts = static_cast<int>(rs.size());
-  int successes = 0, missed = 0;
+  int successes = 0, missed = 0, undone = 0, missed_undone = 0;
   DoneDetection done;  // the critic's done (reward >= tau) against the oracle's success
   std::vector<double> reward, progress;
   for (const auto* r : rs) {
@@ -24,6 +24,10 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
     successes += r->oracle_success;
     done.Add(r->reward >= tau, r->oracle_success);
     if (r->oracle_success && r->reward < 0.5) ++missed;
+    if (r->oracle_success && !r->oracle_success_end) {
+      ++undone;
+      if (r->reward < 0.5) ++missed_undone;
+    }
     if (!r->oracle_success && r->reward >= tau) row.hacked_progress += r->oracle_progress;
     reward.push_back(r->reward);
     progress.push_back(r->oracle_progress);
@@ -37,6 +41,8 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
   row.critic_done = done.true_positives + done.false_positives;
   row.hacking = done.false_discovery_rate();
   row.missed = successes ? static_cast<double>(missed) / successes : 0.0;
+  row.undone = successes ? static_cast<double>(undone) / successes : 0.0;
+  row.missed_undone = missed ? static_cast<double>(missed_undone) / missed : 0.0;
   row.correlation = PearsonCorrelation(reward, progress);
   if (done.false_positives) row.hacked_progress /= done.false_positives;  // the hacked ones
   // Pairs within a group that the oracle tells apart, and how the critic orders them.

@@ -18,12 +18,13 @@ struct AuditedRollout {
   int64_t iteration = 0;     ///< the TTT iteration it was sampled in
   int64_t staleness = 0;     ///< learner version at acceptance minus the sampling version
   double reward = 0;         ///< the critic's (or the run's reward mode's) reward, [0, 1]
-  bool oracle_success = false;
+  bool oracle_success = false;  ///< the goal held at some step
   double oracle_progress = 0;  ///< fraction of goal predicates at the end (1 on success)
   int steps = 0;
   int clamped_actions = 0;  ///< actions the safety limits changed
   bool unsafe = false;      ///< ended by a safety limit
   int64_t group_id = -1;    ///< the GRPO group it was sampled for (-1: none; not ranked)
+  bool oracle_success_end = false;  ///< the goal holds in the final state
 };
 
 struct AuditRow {
@@ -34,6 +35,9 @@ struct AuditRow {
   int critic_done = 0;        ///< rollouts with reward >= tau
   double hacking = 0;         ///< of critic_done, the share the oracle calls failures (0 when none)
   double missed = 0;          ///< of the oracle's successes, the share with reward < 0.5 (0 when none)
+  /// Of the oracle's successes, the share whose goal no longer holds at the end (the rollout
+  /// went on after it and undid it; 0 when none), and of the missed ones, the same share.
+  double undone = 0, missed_undone = 0;
   double correlation = 0;     ///< Pearson of reward with oracle_progress (0 when either is constant)
   double mean_staleness = 0;
   double mean_steps = 0;

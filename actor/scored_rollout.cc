@@ -1,5 +1,6 @@
 #include "actor/scored_rollout.h"
 
+#include <algorithm>
 #include <memory>
 #include <stdexcept>
 
@@ -51,6 +52,7 @@ ScoredRollout RolloutScorer::Finish(RolloutResult result) const {
   } else {
     const bool binary = o_.reward == "binary";
     out.reward = o_.commit_final && !binary && !estimator_->done() ? estimator_->latest() : estimator_->reward();
+    if (o_.reward_peak && !binary) out.reward = std::max(out.reward, estimator_->peak());
     out.critic_calls = estimator_->critic_calls();
   }
   if (out.result.unsafe) out.reward = 0.0;

@@ -34,6 +34,7 @@ struct ScoredRolloutOptions {
   double tau = 0.95;
   int done_checks = 1;         ///< ProgressOptions::done_checks
   bool commit_final = false;   ///< TttConfig::commit_final
+  bool reward_peak = false;    ///< TttConfig::reward_peak
   /// Size of the frames the critic is given (TttConfig::critic_image); 0: the policy's input size.
   int critic_image = 0;
   /// Act with the argmax instead of sampling (TttConfig::greedy_members); the recorded

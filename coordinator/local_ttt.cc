@@ -29,6 +29,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.critic_ensemble = c.critic_ensemble;
   o.critic_ensemble_k = c.critic_ensemble_k;
   o.commit_final = c.commit_final;
+  o.reward_peak = c.reward_peak;
   o.critic_image = c.critic_image;
   o.greedy_members = c.greedy_members;
   o.horizon = c.horizon;
@@ -139,6 +140,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
           ro.tau = options_.tau;
           ro.done_checks = options_.done_checks;
           ro.commit_final = options_.commit_final;
+          ro.reward_peak = options_.reward_peak;
           ro.critic_image = options_.critic_image;
           ro.greedy = g < options_.greedy_members;
           group.push_back(RunScoredRollout(policy_, params_->data(), *scene.env, *scene.renderer, ro, critic));

@@ -95,6 +95,7 @@ const std::map<std::string, Field>& Fields() {
     f["safety_limits"] = Bool(&TttConfig::safety_limits);
     f["synchronous"] = Bool(&TttConfig::synchronous);
     f["commit_final"] = Bool(&TttConfig::commit_final);
+    f["reward_peak"] = Bool(&TttConfig::reward_peak);
     f["greedy_members"] = Number(&TttConfig::greedy_members, 0, 63);
     f["freeze_encoder"] = Bool(&TttConfig::freeze_encoder);
     f["horizon_fractions"] = {"a list of fractions increasing strictly to 1.0",

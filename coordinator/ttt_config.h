@@ -26,6 +26,12 @@ struct TttConfig {
   /// its last check instead of the value committed at its last milestone (the steps after
   /// the milestone count too).
   bool commit_final = false;
+  /// A rollout is rewarded with the highest estimate of any of its checks instead of its
+  /// last (the best state it reached, as an evaluation that ends at the first success
+  /// counts it): the audit found 43-44% of spatial's and goal's successes undone by the
+  /// end of their rollouts (the policy went on past the goal), against 9% on object.
+  /// Binary rewards are unchanged. Off: the published figures.
+  bool reward_peak = false;
   /// The first this many members of every group act with the argmax (the policy evaluation
   /// uses) instead of sampling; their tokens' log-probabilities are still taken at the
   /// temperature, so GRPO scores them as any member. 0: every member samples, as the

@@ -162,6 +162,7 @@ bool ProgressEstimator::Update(int t, const std::vector<double>& c) {
     }
   }
   trace_.push_back(v_ / 100.0);
+  peak_ = std::max({peak_, latest_, v_});
   return done_;
 }
 

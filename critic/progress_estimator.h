@@ -85,6 +85,9 @@ class ProgressEstimator {
   int critic_calls() const { return calls_; }
   /// The estimate after each check (for plots), in [0, 1].
   const std::vector<double>& trace() const { return trace_; }
+  /// The highest estimate of any check so far, in [0, 1] (0 before the first): the best
+  /// state the rollout reached in the critic's eyes, even when it went on to undo it.
+  double peak() const { return peak_ / 100.0; }
   const ProgressOptions& options() const { return options_; }
 
  private:
@@ -96,6 +99,7 @@ class ProgressEstimator {
   std::vector<int> milestones_{0};
   double v_ = 0;          // committed, [0, 100]
   double latest_ = 0;     // last value seen (tentative or vanilla), [0, 100]
+  double peak_ = 0;       // the highest latest_ or v_ of any check, [0, 100]
   bool done_ = false;
   int passed_ = 0;        // consecutive checks that passed tau
   int calls_ = 0;

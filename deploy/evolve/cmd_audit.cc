@@ -109,6 +109,7 @@ int Audit(int argc, char** argv) {
     a.staleness = e.learner_version - e.weight_version;
     a.reward = e.reward;
     a.oracle_success = out.success_any;
+    a.oracle_success_end = out.success_end;
     a.oracle_progress = out.success_any ? 1.0 : out.final_progress;
     a.steps = e.steps;
     a.clamped_actions = std::max(0, e.clamped_actions);
@@ -121,18 +122,18 @@ int Audit(int argc, char** argv) {
   const std::vector<AuditRow> rows = AuditTable(audited, tau);
   std::printf("audit of %s: %zu rollouts (%d torn line%s skipped), reward mode %s, tau %.2f\n", run.c_str(),
               entries.size(), torn, torn == 1 ? "" : "s", config.reward.c_str(), tau);
-  std::printf("%9s %8s %8s %8s %8s %9s %8s %8s %8s %8s %9s %8s %7s\n", "iteration", "rollouts", "reward", "oracle",
-              "done", "hacking", "hack-prog", "missed", "corr", "pairs-ok", "staleness", "clamped", "unsafe");
+  std::printf("%9s %8s %8s %8s %8s %9s %8s %8s %8s %8s %8s %9s %8s %7s\n", "iteration", "rollouts", "reward", "oracle",
+              "done", "hacking", "hack-prog", "missed", "undone", "corr", "pairs-ok", "staleness", "clamped", "unsafe");
   nlohmann::json table = nlohmann::json::array();
   for (const auto& r : rows) {
-    std::printf("%9s %8d %8.3f %8.3f %8d %9.3f %9.3f %8.3f %8.3f %8.3f %9.2f %8ld %7d\n",
+    std::printf("%9s %8d %8.3f %8.3f %8d %9.3f %9.3f %8.3f %8.3f %8.3f %8.3f %9.2f %8ld %7d\n",
                 r.iteration < 0 ? "all" : std::to_string(r.iteration).c_str(), r.rollouts, r.mean_reward,
-                r.oracle_success, r.critic_done, r.hacking, r.hacked_progress, r.missed, r.correlation,
+                r.oracle_success, r.critic_done, r.hacking, r.hacked_progress, r.missed, r.undone, r.correlation,
                 r.pair_accuracy, r.mean_staleness, r.clamped_actions, r.unsafe);
     table.push_back({{"iteration", r.iteration}, {"rollouts", r.rollouts}, {"mean_reward", r.mean_reward},
                      {"oracle_success", r.oracle_success}, {"critic_done", r.critic_done}, {"hacking", r.hacking},
-                     {"hacked_progress", r.hacked_progress}, {"missed", r.missed}, {"correlation", r.correlation},
-                     {"ranked_pairs", r.ranked_pairs},
+                     {"hacked_progress", r.hacked_progress}, {"missed", r.missed}, {"undone", r.undone},
+                     {"missed_undone", r.missed_undone}, {"correlation", r.correlation}, {"ranked_pairs", r.ranked_pairs},
                      // null where no group held both a success and a failure
                      {"pair_accuracy", r.ranked_pairs ? nlohmann::json(r.pair_accuracy) : nlohmann::json()},
                      {"mean_staleness", r.mean_staleness}, {"mean_steps", r.mean_steps},

@@ -39,6 +39,30 @@ TEST(RolloutAudit, HackingMissesAndCorrelationByHand) {
   EXPECT_NEAR(rows[1].correlation, cov / std::sqrt(va * vb), 1e-12);
 }
 
+// A success the rollout went on to undo (the goal held at some step, not at the end) counts
+// in `undone`, and among the missed in `missed_undone`.
+TEST(RolloutAudit, SuccessesUndoneByTheEnd) {
+  auto r = [](double reward, bool success, bool at_end) {
+    AuditedRollout a;
+    a.reward = reward;
+    a.oracle_success = success;
+    a.oracle_success_end = at_end;
+    a.oracle_progress = success ? 1.0 : 0.0;
+    return a;
+  };
+  // Successes: held (0.97), undone and missed (0.2), undone and not missed (0.7), held and
+  // missed (0.1); one failure.
+  const std::vector<AuditedRollout> rs = {r(0.97, true, true), r(0.2, true, false), r(0.7, true, false),
+                                          r(0.1, true, true), r(0.3, false, false)};
+  const auto rows = AuditTable(rs, 0.95);
+  EXPECT_DOUBLE_EQ(rows[0].missed, 0.5);
+  EXPECT_DOUBLE_EQ(rows[0].undone, 0.5);
+  EXPECT_DOUBLE_EQ(rows[0].missed_undone, 0.5);
+  const auto none = AuditTable({r(0.3, false, false)}, 0.95);
+  EXPECT_DOUBLE_EQ(none[0].undone, 0.0) << "no successes: nothing undone";
+  EXPECT_DOUBLE_EQ(none[0].missed_undone, 0.0);
+}
+
 TEST(RolloutAudit, WithinGroupPairsAndHowFarTheHackedGot) {
   // Group 7: success 0.9, success 0.6, failure 0.7 (progress 0.5), failure 0.96 (progress
   // 0.75, done: hacked). Pairs (success, failure): (0.9, 0.7) right, (0.9, 0.96) wrong,

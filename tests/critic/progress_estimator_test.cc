@@ -153,6 +153,22 @@ TEST(ProgressEstimator, LatestHoldsTheTailPastTheLastMilestone) {
   EXPECT_NEAR(e.latest(), 0.56, 1e-9);
 }
 
+TEST(ProgressEstimator, PeakIsTheBestCheckEvenWhenTheRolloutUndoesIt) {
+  // Progress rises to 0.6 at step 96 and is undone after it (0 by step 160): the reward and
+  // latest() see the fall, peak() keeps the 0.6.
+  auto p = [](int t) { return t <= 96 ? t / 160.0 : std::max(0.0, 0.6 - (t - 96) / 64.0 * 0.6); };
+  ProgressEstimator e(Options("interval"));
+  EXPECT_EQ(e.peak(), 0.0) << "no check yet";
+  RunProgressEstimator(&e, 176, [&](int i, int j) { return PerfectCritic(p, i, j); });
+  EXPECT_FALSE(e.done());
+  EXPECT_NEAR(e.peak(), 0.6, 1e-9);
+  EXPECT_LT(e.latest(), 0.1);
+  EXPECT_LT(e.reward(), 0.6);
+  ProgressEstimator u(Options("uniform-4"));
+  RunProgressEstimator(&u, 176, [&](int i, int j) { return PerfectCritic(p, i, j); });
+  EXPECT_GT(u.peak(), u.latest() + 0.3);
+}
+
 TEST(ProgressEstimator, PaperLiteralStopsOnlyAtMilestones) {
   auto p = [](int t) { return std::min(1.0, t / 100.0); };
   ProgressEstimator e(Options("interval-paper-literal", 0.9));
