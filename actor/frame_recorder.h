@@ -20,6 +20,12 @@ namespace evolve {
 // downsampled to the critic's image size.
 constexpr int kCriticRenderSize = 128;
 
+// Whether a critic can take frames of `size` pixels: it divides the rendered frames (so
+// they average down to it) and is a multiple of 16 (three stride-2 convolutions): 32, 64, 128.
+constexpr bool IsCriticImageSize(int size) {
+  return size > 0 && kCriticRenderSize % size == 0 && size % 16 == 0;
+}
+
 // A task's scene and a renderer for it at `size` pixels; throws std::runtime_error with
 // the loader's text when either cannot be made.
 struct RecordingScene {

@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include "actor/frame_recorder.h"
+
 namespace evolve {
 
 std::string ExperimentCell::Id() const {
@@ -223,7 +225,7 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
     }
     if (j.contains("critic_image")) {
       const auto& i = j["critic_image"];
-      if (!i.is_number_integer() || (i.get<int>() != 32 && i.get<int>() != 64 && i.get<int>() != 128))
+      if (!i.is_number_integer() || !IsCriticImageSize(i.get<int>()))
         return fail("critic_image", "32, 64 or 128 (pixels; they divide the 128 px camera frames) is required, got " + i.dump());
       s.critic_image = i;
     }

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "actor/frame_recorder.h"
 #include "actor/sim/suites.h"
 #include "critic/critic_ensemble.h"
 #include "critic/progress_estimator.h"
@@ -222,7 +223,7 @@ void TttConfig::Validate() const {
   if (greedy_members >= group)
     throw std::invalid_argument("greedy_members must be less than group (a group needs a sampled member), got " +
                                 std::to_string(greedy_members) + " with group " + std::to_string(group));
-  if (critic_image != 0 && (128 % critic_image != 0 || critic_image % 16 != 0))
+  if (critic_image != 0 && !IsCriticImageSize(critic_image))
     throw std::invalid_argument("critic_image must be 0 (the policy's input size) or divide the 128 px camera frames "
                                 "as a multiple of 16 (32, 64 or 128), got " + std::to_string(critic_image));
   if (retransmit_max_s < retransmit_first_s)

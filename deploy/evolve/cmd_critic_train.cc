@@ -79,7 +79,7 @@ int CriticTrain(int argc, char** argv) {
   const uint64_t failure_seed = static_cast<uint64_t>(flags.GetInt("failure-seed", 0, 3));
   const bool wrong_object = flags.Switch("wrong-object");
   const int image = static_cast<int>(flags.GetInt("image", 32, kCriticRenderSize));
-  if (kCriticRenderSize % image != 0 || image % 16 != 0) {
+  if (!IsCriticImageSize(image)) {
     throw UsageError(prog + ": --image must divide the " + std::to_string(kCriticRenderSize) +
                      " px camera frames and be a multiple of 16: 32, 64 or 128, got " + std::to_string(image));
   }
