@@ -1,5 +1,7 @@
 #include "actor/policy_rollout.h"
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 
 #include "actor/sim/safety.h"
@@ -46,8 +48,15 @@ void PolicyRollout::Begin(const RolloutOptions& o, const std::function<bool(cons
   if (o.record_chunks && o.execute_steps != kChunk) {
     throw std::invalid_argument("recorded chunks must be executed whole, got execute_steps " + std::to_string(o.execute_steps));
   }
+  if (o.ensemble_decay && !(*o.ensemble_decay >= -2 && *o.ensemble_decay <= 2)) {
+    throw std::invalid_argument("ensemble_decay must be in [-2, 2], got " + std::to_string(*o.ensemble_decay));
+  }
+  if (o.record_chunks && o.ensemble_decay) {
+    throw std::invalid_argument("recorded chunks cannot be ensembled: GRPO scores the tokens executed");
+  }
   options_ = &o;
   stop_ = stop;
+  plans_.clear();
   result_ = RolloutResult();
   rng_.seed(o.seed);
   cycles_ = GraspCycleCounter();
@@ -96,6 +105,12 @@ void PolicyRollout::Act(const VlaPolicy::Batch& batch, const nn::Mat& logits, in
     for (int j = 0; j < kTokens; ++j) r.chunk_logp.push_back(lp(0, j));
   }
   const std::vector<double> actions = VlaPolicy::TokensToActions(tokens.data());
+  if (o.ensemble_decay) {
+    const int now = r.steps;
+    plans_.erase(std::remove_if(plans_.begin(), plans_.end(), [now](const Plan& p) { return p.start + kChunk <= now; }),
+                 plans_.end());
+    plans_.push_back({now, actions});
+  }
   policy_time.reset();
   for (int k = 0; k < o.execute_steps && r.steps < o.max_steps; ++k) {
     if (o.record_frames) {
@@ -109,7 +124,11 @@ void PolicyRollout::Act(const VlaPolicy::Batch& batch, const nn::Mat& logits, in
       return;
     }
     Action a;
-    for (int j = 0; j < kActionDims; ++j) a[j] = actions[k * kActionDims + j];
+    if (o.ensemble_decay) {
+      a = Blend(r.steps);
+    } else {
+      for (int j = 0; j < kActionDims; ++j) a[j] = actions[k * kActionDims + j];
+    }
     if (o.limits && ClampAction(*o.limits, env_.GetProprio().ee_pos, &a)) ++r.clamped_actions;
     StepStatus st;
     {
@@ -137,6 +156,21 @@ void PolicyRollout::Act(const VlaPolicy::Batch& batch, const nn::Mat& logits, in
       return;
     }
   }
+}
+
+Action PolicyRollout::Blend(int step) const {
+  Action a{};
+  double total = 0;
+  // Oldest plan first: the same sum in the same order every time.
+  for (const Plan& p : plans_) {
+    const int age = step - p.start;
+    if (age < 0 || age >= kChunk) continue;
+    const double w = std::exp(-*options_->ensemble_decay * age);
+    for (int j = 0; j < kActionDims; ++j) a[j] += w * p.actions[age * kActionDims + j];
+    total += w;
+  }
+  for (int j = 0; j < kActionDims; ++j) a[j] /= total;
+  return a;
 }
 
 }  // namespace evolve

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -32,6 +33,13 @@ struct RolloutOptions {
   /// Steps of each chunk executed before the policy plans again, [1, 8] (receding horizon;
   /// 8 executes whole chunks). Recording chunks needs whole chunks: GRPO scores all 56 tokens.
   int execute_steps = kChunk;
+  /// Temporal ensembling (as ACT's): when set, each step's action is the weighted mean of
+  /// the actions that every chunk planned in the last 8 steps gives that step, the chunk
+  /// planned `a` steps before it weighted exp(-decay * a) (0: the plain mean; > 0 favours the
+  /// newest plan, < 0 the oldest), in [-2, 2]. Unset: each chunk's own actions. With
+  /// execute_steps 1 the policy plans at every step and 8 plans overlap. Not with recorded
+  /// chunks (GRPO scores the tokens executed).
+  std::optional<double> ensemble_decay;
   /// Called at every chunk boundary, before the policy acts, with the step count so far and
   /// the frames just rendered (S x S x 3 each); returning true ends the rollout there.
   std::function<bool(int, const uint8_t*, const uint8_t*, int)> on_chunk;
@@ -89,6 +97,13 @@ class PolicyRollout {
   VlaPolicy::Batch batch_;
   std::vector<uint8_t> agentview_, eye_;
   std::vector<int> tokens_;
+  // Temporal ensembling (RolloutOptions::ensemble_decay): the plans that still cover a step.
+  struct Plan {
+    int start;                    // the step the chunk's first action is for
+    std::vector<double> actions;  // kChunk x kActionDims
+  };
+  std::vector<Plan> plans_;
+  Action Blend(int step) const;
   // The rollout in progress (Begin).
   const RolloutOptions* options_ = nullptr;
   const std::function<bool(const SimEnv&)>* stop_ = nullptr;

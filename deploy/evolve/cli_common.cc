@@ -176,16 +176,20 @@ CriticCheckpoints LoadCriticsFlag(const std::string& list, const std::string& pr
   return out;
 }
 
-int ResolveCriticImage(int configured, const CriticCheckpoints& critics, int policy_image, const std::string& program) {
-  if (critics.size() == 0) return configured;
-  const int theirs = critics.critics[0]->config().image;
-  if (configured == 0) return theirs == policy_image ? 0 : theirs;
-  if (configured != theirs) {
+int ResolveCriticImage(int configured, int critic_image, const std::string& critic_path, int policy_image,
+                       const std::string& program) {
+  if (configured == 0) return critic_image == policy_image ? 0 : critic_image;
+  if (configured != critic_image) {
     throw UsageError(program + ": the configuration's critic_image is " + std::to_string(configured) + " px but " +
-                     critics.paths[0] + " takes " + std::to_string(theirs) + " px frames (leave critic_image 0 to "
+                     critic_path + " takes " + std::to_string(critic_image) + " px frames (leave critic_image 0 to "
                      "take the critic's)");
   }
   return configured;
+}
+
+int ResolveCriticImage(int configured, const CriticCheckpoints& critics, int policy_image, const std::string& program) {
+  if (critics.size() == 0) return configured;
+  return ResolveCriticImage(configured, critics.critics[0]->config().image, critics.paths[0], policy_image, program);
 }
 
 void MoveIntoPlace(const std::string& from, const std::string& to) {

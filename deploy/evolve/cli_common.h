@@ -78,9 +78,13 @@ LoadedCritic LoadCriticFlag(const std::string& path, const std::string& program,
 /// One critic or an ensemble ("a.ckpt[,b.ckpt,...]", one architecture) from a flag; throws
 /// UsageError naming the flag, the path and what was wrong.
 CriticCheckpoints LoadCriticsFlag(const std::string& list, const std::string& program, const std::string& flag);
-/// TttConfig::critic_image for a run of `policy_image` px policy input with `critics`:
-/// `configured` where it is their input size, 0 where it is 0 and theirs is the policy's,
-/// theirs where it is 0 and theirs differs; UsageError when it names another size.
+/// TttConfig::critic_image for a run of `policy_image` px policy input with a critic of
+/// `critic_image` px input (loaded from `critic_path`): `configured` where it is the
+/// critic's size, 0 where it is 0 and the critic's is the policy's, the critic's where it is
+/// 0 and the critic's differs; UsageError when it names another size.
+int ResolveCriticImage(int configured, int critic_image, const std::string& critic_path, int policy_image,
+                       const std::string& program);
+/// The same for `critics` (one architecture; `configured` where there are none).
 int ResolveCriticImage(int configured, const CriticCheckpoints& critics, int policy_image, const std::string& program);
 
 /// The median wall time of `reps` >= 1 calls of `f`, in seconds (the benchmarks' figure).

@@ -160,6 +160,14 @@ int BenchTtt(int argc, char** argv) {
   const std::string dir =
       keep ? flags.Get("out") : (std::filesystem::temp_directory_path() / ("bench_ttt_" + std::to_string(getpid()))).string();
   std::filesystem::create_directories(dir);
+  // A temporary folder goes however the benchmark ends, an error included.
+  struct RemoveAtExit {
+    std::string dir;
+    ~RemoveAtExit() {
+      std::error_code ec;
+      if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+    }
+  } remove_at_exit{keep ? std::string() : dir};
 
   // The networks: given checkpoints, or random ones (the output bias of a random critic made
   // positive so that rewards vary and groups are used, as with a trained one).
@@ -182,7 +190,8 @@ int BenchTtt(int argc, char** argv) {
   LoadedPolicy policy = LoadPolicyFlag(policy_path, prog, "policy");
   LoadedCritic critic = LoadCriticFlag(critic_path, prog, "critic");
   // The actors send the critic frames at its own input size.
-  if (critic.critic->config().image != policy.policy->config().image) c.critic_image = critic.critic->config().image;
+  c.critic_image =
+      ResolveCriticImage(c.critic_image, critic.critic->config().image, critic_path, policy.policy->config().image, prog);
   InstallStopSignals();
 
   // 1. The single-process loop.
@@ -261,7 +270,6 @@ int BenchTtt(int argc, char** argv) {
               flags.Get("plot"));
     std::printf("plot: %s\n", flags.Get("plot").c_str());
   }
-  if (!keep) std::filesystem::remove_all(dir);
   return 0;
 }
 

@@ -2,6 +2,8 @@
 // the checks on its options).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include "actor/policy_rollout.h"
@@ -49,6 +51,70 @@ TEST_F(PolicyRolloutTest, PlansAgainAfterTheExecutedSteps) {
   EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
   bad.execute_steps = 4;
   bad.record_chunks = true;  // GRPO needs every token of a chunk executed
+  EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
+}
+
+// Temporal ensembling, checked by hand: every chunk the rollout planned is in chunk_tokens,
+// so the actions it should have stepped are computed here from them (the mean over the plans
+// covering a step, weighted exp(-decay * age)) and stepped on a fresh reset; the two scenes
+// end bit for bit alike. Whole chunks that never overlap execute unchanged.
+TEST_F(PolicyRolloutTest, TemporalEnsemblingStepsTheWeightedMeanOfTheOverlappingPlans) {
+  // A random policy's chunks are noise; a sampled one at that, so the plans differ a lot.
+  const double decay = 0.5;
+  const int steps = 13;
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  RolloutOptions o;
+  o.max_steps = steps;
+  o.execute_steps = 1;
+  o.greedy = false;
+  o.temperature = 1.0f;
+  o.seed = 7;
+  o.ensemble_decay = decay;
+  const RolloutResult r = rollout_->Run(p_.data(), o, nullptr);
+  ASSERT_EQ(r.steps, steps);
+  ASSERT_EQ(r.chunk_tokens.size(), static_cast<size_t>(kTokens * steps));
+  const std::vector<double> qpos(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
+
+  std::vector<std::vector<double>> plans;
+  for (int c = 0; c < steps; ++c) plans.push_back(VlaPolicy::TokensToActions(r.chunk_tokens.data() + c * kTokens));
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  for (int t = 0; t < steps; ++t) {
+    Action a{};
+    double total = 0;
+    for (int c = std::max(0, t - kChunk + 1); c <= t; ++c) {  // plan c was made at step c
+      const double w = std::exp(-decay * (t - c));
+      for (int j = 0; j < kActionDims; ++j) a[j] += w * plans[c][(t - c) * kActionDims + j];
+      total += w;
+    }
+    for (int j = 0; j < kActionDims; ++j) a[j] /= total;
+    env_->Step(a);
+  }
+  const std::vector<double> replayed(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
+  EXPECT_EQ(qpos, replayed);
+  // Not the plain chunks: the same seed without ensembling ends elsewhere.
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  RolloutOptions plain = o;
+  plain.ensemble_decay.reset();
+  rollout_->Run(p_.data(), plain, nullptr);
+  EXPECT_NE(qpos, std::vector<double>(env_->data()->qpos, env_->data()->qpos + env_->model()->nq));
+
+  // Whole chunks: each step has one plan, so ensembling changes nothing.
+  auto whole_chunks = [&](bool ensemble) {
+    env_->Reset(InitSeed(SeedUse::kEval, 0));
+    RolloutOptions whole;
+    whole.max_steps = 20;
+    if (ensemble) whole.ensemble_decay = 0.0;
+    rollout_->Run(p_.data(), whole, nullptr);
+    return std::vector<double>(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
+  };
+  EXPECT_EQ(whole_chunks(true), whole_chunks(false));
+
+  RolloutOptions bad;
+  bad.max_steps = 8;
+  bad.ensemble_decay = 2.5;
+  EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
+  bad.ensemble_decay = 0.0;
+  bad.record_chunks = true;  // GRPO scores the tokens executed
   EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
 }
 

@@ -84,6 +84,11 @@ expect_fail "eval temperature range" "must be in \[0, 10\]" "$evolve" eval --pol
 expect_fail "eval truncated policy" "truncated" "$evolve" eval --policy "$tmp/trunc.ckpt" --suite object --trials 1
 expect_fail "eval foreign policy" "bad magic" "$evolve" eval --policy "$tmp/d.hdf5" --suite object --trials 1
 expect_fail "eval execute range" "must be in \[1, 8\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --execute 9
+"$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 3 --execute 1 --ensemble 0 --json "$tmp/een.json" > "$tmp/evalen.txt" 2>&1 && \
+  python3 -c "import json; d=json.load(open('$tmp/een.json')); assert d['ensemble_decay']==0 and d['execute_steps']==1" && \
+  ok "eval --ensemble: recorded in the JSON" || { bad "eval --ensemble"; cat "$tmp/evalen.txt"; }
+expect_fail "eval ensemble range" "must be in \[-2, 2\], got 3" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble 3
+expect_fail "eval ensemble word" "'off' or a number" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble on
 expect_fail "eval trials range" "must be in \[1, 50\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 51
 # A subset of the tasks: the same trials as in the whole suite's evaluation, the rate over these tasks.
 "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 7,2 --json "$tmp/et.json" > "$tmp/evalt.txt" 2>&1 && \
@@ -138,6 +143,9 @@ expect_fail "bench learner bad steps" "steps must be in \\[8, 4096\\], got 0" "$
 expect_fail "bench ttt actors not increasing" "counts must increase, got 4,2" "$evolve" bench ttt --actors 4,2
 expect_fail "bench ttt actors bad count" "'0' in '0,2' is not a count in \\[1, 64\\]" "$evolve" bench ttt --actors 0,2
 expect_fail "bench ttt plot not png" "must end with .png" "$evolve" bench ttt --actors 1,2 --plot "$tmp/sweep.txt"
+echo '{"critic_image": 128}' > "$tmp/ci128.json"; mkdir -p "$tmp/bt"
+TMPDIR="$tmp/bt" expect_fail "bench ttt refuses a critic_image its critic does not take" "critic_image is 128 px but .*random_critic.ckpt takes 64 px frames" "$evolve" bench ttt --config "$tmp/ci128.json" --iterations 1
+[ -z "$(ls -A "$tmp/bt" 2>/dev/null)" ] && ok "bench ttt removes its temporary folder after an error" || bad "bench ttt left $(ls "$tmp/bt")"
 "$evolve" bench critic --iterations 5 --requests 20 --lcm-url "udpm://239.255.76.93:7793?ttl=0&recv_buf_size=8388608" 2>/dev/null | grep -q "p99" && ok "bench critic runs" || bad "bench critic"
 "$spy" --check >/dev/null && ok "lcm-spy class path" || bad "lcm-spy class path"
 
