@@ -170,6 +170,10 @@ Action PolicyRollout::Blend(int step) const {
     total += w;
   }
   for (int j = 0; j < kActionDims; ++j) a[j] /= total;
+  if (!options_->ensemble_gripper) {
+    const Plan& newest = plans_.back();
+    a[kActionDims - 1] = newest.actions[(step - newest.start) * kActionDims + kActionDims - 1];
+  }
   return a;
 }
 

@@ -40,6 +40,10 @@ struct RolloutOptions {
   /// execute_steps 1 the policy plans at every step and 8 plans overlap. Not with recorded
   /// chunks (GRPO scores the tokens executed).
   std::optional<double> ensemble_decay;
+  /// With ensembling: false takes the gripper command from the newest plan alone (the arm's
+  /// six are still blended), so a close the policy has just decided on is not diluted by
+  /// older plans that still said open.
+  bool ensemble_gripper = true;
   /// Called at every chunk boundary, before the policy acts, with the step count so far and
   /// the frames just rendered (S x S x 3 each); returning true ends the rollout there.
   std::function<bool(int, const uint8_t*, const uint8_t*, int)> on_chunk;

@@ -83,7 +83,8 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
 // line per trial ("task trial success steps at_end ever") to `fd`.
 void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSpec& suite, const std::vector<int>& tasks,
                    int trials, int worker, int workers, const std::string& video_dir, int videos_per_task,
-                   int execute_steps, std::optional<double> ensemble_decay, float temperature, int fd) {
+                   int execute_steps, std::optional<double> ensemble_decay, bool ensemble_gripper, float temperature,
+                   int fd) {
   for (size_t i = 0; i < tasks.size(); ++i) {
     const size_t t = static_cast<size_t>(tasks[i]);
     std::string error;
@@ -104,6 +105,7 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
       o.seed = (static_cast<uint64_t>(t) << 32 | static_cast<uint64_t>(k)) ^ 0x5a3b1e7d;
       o.execute_steps = execute_steps;
       o.ensemble_decay = ensemble_decay;
+      o.ensemble_gripper = ensemble_gripper;
       o.record_frames = !video_dir.empty() && k < videos_per_task;
       // Which goal predicates hold after every step: success is all of them; the masks say
       // which sub-goals a failure reached (ever) and kept (at the end).
@@ -145,6 +147,8 @@ int Eval(int argc, char** argv) {
             "temporal ensembling: 'off', or D in [-2, 2]: each step's action is the mean of what every chunk "
             "planned in the last 8 steps gives it, a plan made a steps earlier weighted exp(-D a) (use with "
             "--execute 1 to plan at every step)");
+  flags.Add("ensemble-gripper", "mean",
+            "with --ensemble: 'mean' blends the gripper command as the arm's, 'newest' takes the newest plan's");
   flags.Add("temperature", "0",
             "0: argmax actions (how every success rate here is measured); T in (0, 10]: actions sampled at T, as "
             "test-time training samples them, seeded by task and trial");
@@ -158,6 +162,10 @@ int Eval(int argc, char** argv) {
     if (e.empty() || *end != '\0') throw UsageError(prog + ": --ensemble must be 'off' or a number in [-2, 2], got '" + e + "'");
     ensemble_decay = flags.GetDouble("ensemble", -2.0, 2.0);
   }
+  const std::string gripper = flags.Get("ensemble-gripper");
+  if (gripper != "mean" && gripper != "newest")
+    throw UsageError(prog + ": --ensemble-gripper must be mean or newest, got '" + gripper + "'");
+  const bool ensemble_gripper = gripper == "mean";
   const SuiteSpec& suite = SuiteFlag(flags, prog);
   const int trials = static_cast<int>(flags.GetInt("trials", 1, kEvalInitStates));
   const std::vector<int> tasks = TaskList(flags.Get("tasks"), suite, prog);
@@ -186,7 +194,7 @@ int Eval(int argc, char** argv) {
       int status = 0;
       try {
         EvaluateShard(policy, ckpt.params, suite, tasks, trials, w, workers, video_dir, videos_per_task, execute_steps,
-                      ensemble_decay, static_cast<float>(temperature), fds[1]);
+                      ensemble_decay, ensemble_gripper, static_cast<float>(temperature), fds[1]);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
         status = 1;
@@ -229,7 +237,10 @@ int Eval(int argc, char** argv) {
   nlohmann::json out = {{"suite", suite.name}, {"trials_per_task", trials}, {"policy", flags.Get("policy")},
                         {"execute_steps", execute_steps}};
   if (temperature > 0) out["temperature"] = temperature;  // absent: argmax, as every earlier file
-  if (ensemble_decay) out["ensemble_decay"] = *ensemble_decay;  // absent: no temporal ensembling
+  if (ensemble_decay) {  // absent: no temporal ensembling
+    out["ensemble_decay"] = *ensemble_decay;
+    out["ensemble_gripper"] = gripper;
+  }
   if (tasks.size() != suite.tasks.size()) out["task_indices"] = tasks;  // absent: every task
   out["tasks"] = nlohmann::json::array();
   std::printf("\n%s: success per task (%d trials each, evaluation init states 0..%d)\n", suite.name.c_str(), trials, trials - 1);

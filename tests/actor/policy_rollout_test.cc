@@ -62,7 +62,6 @@ TEST_F(PolicyRolloutTest, TemporalEnsemblingStepsTheWeightedMeanOfTheOverlapping
   // A random policy's chunks are noise; a sampled one at that, so the plans differ a lot.
   const double decay = 0.5;
   const int steps = 13;
-  env_->Reset(InitSeed(SeedUse::kEval, 0));
   RolloutOptions o;
   o.max_steps = steps;
   o.execute_steps = 1;
@@ -70,27 +69,39 @@ TEST_F(PolicyRolloutTest, TemporalEnsemblingStepsTheWeightedMeanOfTheOverlapping
   o.temperature = 1.0f;
   o.seed = 7;
   o.ensemble_decay = decay;
-  const RolloutResult r = rollout_->Run(p_.data(), o, nullptr);
-  ASSERT_EQ(r.steps, steps);
-  ASSERT_EQ(r.chunk_tokens.size(), static_cast<size_t>(kTokens * steps));
-  const std::vector<double> qpos(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
+  std::vector<double> qpos;
+  for (const bool blend_gripper : {true, false}) {  // false: the newest plan's gripper command
+    env_->Reset(InitSeed(SeedUse::kEval, 0));
+    o.ensemble_gripper = blend_gripper;
+    const RolloutResult r = rollout_->Run(p_.data(), o, nullptr);
+    ASSERT_EQ(r.steps, steps);
+    ASSERT_EQ(r.chunk_tokens.size(), static_cast<size_t>(kTokens * steps));
+    qpos.assign(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
 
-  std::vector<std::vector<double>> plans;
-  for (int c = 0; c < steps; ++c) plans.push_back(VlaPolicy::TokensToActions(r.chunk_tokens.data() + c * kTokens));
-  env_->Reset(InitSeed(SeedUse::kEval, 0));
-  for (int t = 0; t < steps; ++t) {
-    Action a{};
-    double total = 0;
-    for (int c = std::max(0, t - kChunk + 1); c <= t; ++c) {  // plan c was made at step c
-      const double w = std::exp(-decay * (t - c));
-      for (int j = 0; j < kActionDims; ++j) a[j] += w * plans[c][(t - c) * kActionDims + j];
-      total += w;
+    std::vector<std::vector<double>> plans;
+    for (int c = 0; c < steps; ++c) plans.push_back(VlaPolicy::TokensToActions(r.chunk_tokens.data() + c * kTokens));
+    env_->Reset(InitSeed(SeedUse::kEval, 0));
+    for (int t = 0; t < steps; ++t) {
+      Action a{};
+      double total = 0;
+      for (int c = std::max(0, t - kChunk + 1); c <= t; ++c) {  // plan c was made at step c
+        const double w = std::exp(-decay * (t - c));
+        for (int j = 0; j < kActionDims; ++j) a[j] += w * plans[c][(t - c) * kActionDims + j];
+        total += w;
+      }
+      for (int j = 0; j < kActionDims; ++j) a[j] /= total;
+      if (!blend_gripper) a[6] = plans[t][6];  // plan t, made at this step: its first action
+      env_->Step(a);
     }
-    for (int j = 0; j < kActionDims; ++j) a[j] /= total;
-    env_->Step(a);
+    const std::vector<double> replayed(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
+    EXPECT_EQ(qpos, replayed) << "gripper blended: " << blend_gripper;
   }
-  const std::vector<double> replayed(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
-  EXPECT_EQ(qpos, replayed);
+  o.ensemble_gripper = true;
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  rollout_->Run(p_.data(), o, nullptr);
+  EXPECT_NE(qpos, std::vector<double>(env_->data()->qpos, env_->data()->qpos + env_->model()->nq))
+      << "the newest plan's gripper made no difference";
+  qpos.assign(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
   // Not the plain chunks: the same seed without ensembling ends elsewhere.
   env_->Reset(InitSeed(SeedUse::kEval, 0));
   RolloutOptions plain = o;
