@@ -142,7 +142,9 @@ int Eval(int argc, char** argv) {
   flags.Add("video", "", "write rollout videos into this folder");
   flags.Add("videos-per-task", "1", "videos per task when --video is given");
   flags.Add("workers", "2", "worker processes, [1, 64]");
-  flags.Add("execute", std::to_string(kChunk), "steps of each 8-step chunk executed before planning again, [1, 8]");
+  flags.Add("execute", "auto",
+            "steps of each 8-step chunk executed before planning again, [1, 8]; auto: 8, or 1 with --ensemble "
+            "(whole chunks never overlap, so there would be nothing to average)");
   flags.Add("ensemble", "off",
             "temporal ensembling: 'off', or D in [-2, 2]: each step's action is the mean of what every chunk "
             "planned in the last 8 steps gives it, a plan made a steps earlier weighted exp(-D a) (use with "
@@ -153,7 +155,6 @@ int Eval(int argc, char** argv) {
             "0: argmax actions (how every success rate here is measured); T in (0, 10]: actions sampled at T, as "
             "test-time training samples them, seeded by task and trial");
   if (!flags.Parse(argc, argv)) return 0;
-  const int execute_steps = static_cast<int>(flags.GetInt("execute", 1, kChunk));
   const double temperature = flags.GetDouble("temperature", 0.0, 10.0);
   std::optional<double> ensemble_decay;
   if (const std::string e = flags.Get("ensemble"); e != "off") {
@@ -162,6 +163,8 @@ int Eval(int argc, char** argv) {
     if (e.empty() || *end != '\0') throw UsageError(prog + ": --ensemble must be 'off' or a number in [-2, 2], got '" + e + "'");
     ensemble_decay = flags.GetDouble("ensemble", -2.0, 2.0);
   }
+  const int execute_steps = flags.Get("execute") == "auto" ? (ensemble_decay ? 1 : kChunk)
+                                                           : static_cast<int>(flags.GetInt("execute", 1, kChunk));
   const std::string gripper = flags.Get("ensemble-gripper");
   if (gripper != "mean" && gripper != "newest")
     throw UsageError(prog + ": --ensemble-gripper must be mean or newest, got '" + gripper + "'");

@@ -84,9 +84,9 @@ expect_fail "eval temperature range" "must be in \[0, 10\]" "$evolve" eval --pol
 expect_fail "eval truncated policy" "truncated" "$evolve" eval --policy "$tmp/trunc.ckpt" --suite object --trials 1
 expect_fail "eval foreign policy" "bad magic" "$evolve" eval --policy "$tmp/d.hdf5" --suite object --trials 1
 expect_fail "eval execute range" "must be in \[1, 8\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --execute 9
-"$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 3 --execute 1 --ensemble 0 --ensemble-gripper newest --json "$tmp/een.json" > "$tmp/evalen.txt" 2>&1 && \
+"$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 3 --ensemble 0 --ensemble-gripper newest --json "$tmp/een.json" > "$tmp/evalen.txt" 2>&1 && \
   python3 -c "import json; d=json.load(open('$tmp/een.json')); assert d['ensemble_decay']==0 and d['execute_steps']==1 and d['ensemble_gripper']=='newest'" && \
-  ok "eval --ensemble: recorded in the JSON" || { bad "eval --ensemble"; cat "$tmp/evalen.txt"; }
+  ok "eval --ensemble: plans at every step unless told, recorded in the JSON" || { bad "eval --ensemble"; cat "$tmp/evalen.txt"; }
 expect_fail "eval ensemble range" "must be in \[-2, 2\], got 3" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble 3
 expect_fail "eval ensemble gripper" "must be mean or newest, got 'claw'" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble 0 --ensemble-gripper claw
 expect_fail "eval ensemble word" "'off' or a number" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble on
