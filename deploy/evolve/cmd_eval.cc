@@ -147,8 +147,8 @@ int Eval(int argc, char** argv) {
             "(whole chunks never overlap, so there would be nothing to average)");
   flags.Add("ensemble", "off",
             "temporal ensembling: 'off', or D in [-2, 2]: each step's action is the mean of what every chunk "
-            "planned in the last 8 steps gives it, a plan made a steps earlier weighted exp(-D a) (use with "
-            "--execute 1 to plan at every step)");
+            "planned in the last 8 steps gives it, a plan made a steps earlier weighted exp(-D a) (it plans "
+            "at every step unless --execute says otherwise)");
   flags.Add("ensemble-gripper", "mean",
             "with --ensemble: 'mean' blends the gripper command as the arm's, 'newest' takes the newest plan's");
   flags.Add("temperature", "0",
