@@ -30,9 +30,9 @@ for key, label in policies:
         cells.append(c)
     print("| %s | %s |" % (label, " | ".join(cells)))
 print()
-print("| after TTT (1 demo: object epochs 2, goal reward_peak, long interval; long 50 demos) | seed 0 | seed 1 | seed 2 | mean |")
+print("| after TTT (1 demo: spatial and goal reward_peak, object epochs 2, long interval; long 50 demos) | seed 0 | seed 1 | seed 2 | mean |")
 print("|---|---|---|---|---|")
-for key, suffix, label in [("objttt", "_e1_d0", "object"), ("goalttt", "_e1_d0", "goal"),
+for key, suffix, label in [("spatialttt", "_e1_d05", "spatial"), ("objttt", "_e1_d0", "object"), ("goalttt", "_e1_d0", "goal"),
                             ("long1ttt", "_e1_d05", "long, 1 demo"), ("longttt", "_e1_d1", "long, 50 demos")]:
     for s, name in [("", "plain chunks"), (suffix, "D = " + {"_e1_d0": "0", "_e1_d05": "0.5", "_e1_d1": "1"}[suffix])]:
         vals = [rows.get("%s%d%s" % (key, i, s), {}).get("success_rate") for i in range(3)]
