@@ -163,8 +163,8 @@ Action PolicyRollout::Blend(int step) const {
   double total = 0;
   // Oldest plan first: the same sum in the same order every time.
   for (const Plan& p : plans_) {
-    const int age = step - p.start;
-    if (age < 0 || age >= kChunk) continue;
+    const int age = step - p.start;  // >= 0: the newest plan starts at its chunk boundary
+    if (age >= kChunk) continue;
     const double w = std::exp(-*options_->ensemble_decay * age);
     for (int j = 0; j < kActionDims; ++j) a[j] += w * p.actions[age * kActionDims + j];
     total += w;

@@ -97,11 +97,30 @@ long long FlagParser::GetInt(const std::string& name, long long lo, long long hi
 }
 
 double FlagParser::GetDouble(const std::string& name, double lo, double hi) const {
+  return *GetNumber(name, "", lo, hi);
+}
+
+std::optional<double> FlagParser::GetDoubleOr(const std::string& name, const std::string& word, double lo,
+                                              double hi) const {
+  return GetNumber(name, word, lo, hi);
+}
+
+std::optional<double> FlagParser::GetNumber(const std::string& name, const std::string& word, double lo,
+                                            double hi) const {
   const std::string v = Get(name);
+  if (!word.empty() && v == word) return std::nullopt;
   char* end = nullptr;
   double x = std::strtod(v.c_str(), &end);
   if (v.empty() || *end != '\0') {
-    throw UsageError(program_ + ": --" + name + " must be a number, got '" + v + "'");
+    std::ostringstream os;
+    os << program_ << ": --" << name << " must be ";
+    if (word.empty()) {
+      os << "a number";
+    } else {
+      os << "'" << word << "' or a number in [" << lo << ", " << hi << "]";
+    }
+    os << ", got '" << v << "'";
+    throw UsageError(os.str());
   }
   if (!(x >= lo && x <= hi)) {
     std::ostringstream os;

@@ -6,6 +6,7 @@
 /// type; the message names the flag, what was given and what is accepted.
 
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -40,6 +41,9 @@ class FlagParser {
   /// Integer value, checked against [lo, hi]; throws UsageError otherwise.
   long long GetInt(const std::string& name, long long lo, long long hi) const;
   double GetDouble(const std::string& name, double lo, double hi) const;
+  /// Number in [lo, hi], or nullopt where the value is `word` (e.g. "off"); throws UsageError
+  /// naming both otherwise.
+  std::optional<double> GetDoubleOr(const std::string& name, const std::string& word, double lo, double hi) const;
   std::string Help() const;
 
  private:
@@ -48,6 +52,8 @@ class FlagParser {
     bool required = false, is_switch = false, given = false;
   };
   const Flag& Find(const std::string& name) const;
+  // GetDouble and GetDoubleOr: nullopt for `word` (none when empty).
+  std::optional<double> GetNumber(const std::string& name, const std::string& word, double lo, double hi) const;
   std::string program_, summary_;
   std::vector<std::string> order_;
   std::map<std::string, Flag> flags_;

@@ -156,13 +156,7 @@ int Eval(int argc, char** argv) {
             "test-time training samples them, seeded by task and trial");
   if (!flags.Parse(argc, argv)) return 0;
   const double temperature = flags.GetDouble("temperature", 0.0, 10.0);
-  std::optional<double> ensemble_decay;
-  if (const std::string e = flags.Get("ensemble"); e != "off") {
-    char* end = nullptr;
-    std::strtod(e.c_str(), &end);
-    if (e.empty() || *end != '\0') throw UsageError(prog + ": --ensemble must be 'off' or a number in [-2, 2], got '" + e + "'");
-    ensemble_decay = flags.GetDouble("ensemble", -2.0, 2.0);
-  }
+  const std::optional<double> ensemble_decay = flags.GetDoubleOr("ensemble", "off", -2.0, 2.0);
   const int execute_steps = flags.Get("execute") == "auto" ? (ensemble_decay ? 1 : kChunk)
                                                            : static_cast<int>(flags.GetInt("execute", 1, kChunk));
   const std::string gripper = flags.Get("ensemble-gripper");

@@ -54,6 +54,29 @@ TEST(FlagParser, ErrorsNameTheFlagAndWhatIsAccepted) {
   EXPECT_NE(message({"--suite", "a", "stray"}).find("unexpected argument 'stray'"), std::string::npos);
 }
 
+TEST(FlagParser, ANumberOrAWord) {
+  auto get = [](const std::string& value) {
+    FlagParser f("evolve test", "a test");
+    f.Add("decay", "off", "decay");
+    std::vector<std::string> args;
+    if (!value.empty()) args = {"--decay", value};
+    Parse(f, args);
+    return f.GetDoubleOr("decay", "off", -2, 2);
+  };
+  EXPECT_EQ(get(""), std::nullopt) << "the default word";
+  EXPECT_EQ(get("0.5"), 0.5);
+  auto message = [&](const std::string& value) {
+    try {
+      get(value);
+    } catch (const UsageError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message("on").find("--decay must be 'off' or a number in [-2, 2], got 'on'"), std::string::npos);
+  EXPECT_NE(message("3").find("--decay must be in [-2, 2], got 3"), std::string::npos);
+}
+
 TEST(FlagParser, HelpStopsParsingAndListsFlags) {
   FlagParser f = Make();
   testing::internal::CaptureStdout();
