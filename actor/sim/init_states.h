@@ -12,10 +12,12 @@
 namespace evolve {
 
 /// What an init state is for.
-enum class SeedUse { kEval, kDemo, kCritic, kTtt };
+enum class SeedUse { kEval, kDemo, kCritic, kTtt, kValidation };
 
 /// Evaluation states: seeds [0, 50). Demonstrations: [1e6, 2e6). Critic data: [2e6, 3e6).
-/// Test-time training: [3e6, 4e6).
+/// Test-time training: [3e6, 4e6). Validation states: [4e6, 4e6 + 50), as many as the
+/// evaluation's, for choosing a setting (an evaluation option, say) without looking at the
+/// states it is then reported on.
 inline constexpr int kEvalInitStates = 50;
 inline constexpr uint64_t kSeedRangeSize = 1000000;
 
@@ -25,13 +27,14 @@ inline uint64_t SeedRangeBase(SeedUse use) {
     case SeedUse::kDemo: return 1 * kSeedRangeSize;
     case SeedUse::kCritic: return 2 * kSeedRangeSize;
     case SeedUse::kTtt: return 3 * kSeedRangeSize;
+    case SeedUse::kValidation: return 4 * kSeedRangeSize;
   }
   return 0;
 }
 
 /// The init seed of the `index`-th state for `use`. Throws when index leaves the range.
 inline uint64_t InitSeed(SeedUse use, uint64_t index) {
-  const uint64_t limit = use == SeedUse::kEval ? kEvalInitStates : kSeedRangeSize;
+  const uint64_t limit = use == SeedUse::kEval || use == SeedUse::kValidation ? kEvalInitStates : kSeedRangeSize;
   if (index >= limit) {
     throw std::out_of_range("init-state index must be < " + std::to_string(limit) + ", got " +
                             std::to_string(index));

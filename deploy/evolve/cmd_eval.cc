@@ -1,4 +1,4 @@
-// evolve eval: success rates of a policy on a suite's fixed evaluation init states.
+// evolve eval: success rates of a policy on a suite's fixed evaluation (or validation) init states.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -82,7 +82,7 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
 // counts over the tasks given, so every task's trials spread over the workers); writes one
 // line per trial ("task trial success steps at_end ever") to `fd`.
 void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSpec& suite, const std::vector<int>& tasks,
-                   int trials, int worker, int workers, const std::string& video_dir, int videos_per_task,
+                   int trials, SeedUse states, int worker, int workers, const std::string& video_dir, int videos_per_task,
                    int execute_steps, std::optional<double> ensemble_decay, bool ensemble_gripper, float temperature,
                    int fd) {
   for (size_t i = 0; i < tasks.size(); ++i) {
@@ -95,7 +95,7 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
     PolicyRollout rollout(policy, *env, *renderer);
     for (int k = 0; k < trials; ++k) {
       if (static_cast<int>((i * trials + k) % workers) != worker) continue;
-      env->Reset(InitSeed(SeedUse::kEval, k));
+      env->Reset(InitSeed(states, k));
       RolloutOptions o;
       o.max_steps = suite.tasks[t].max_steps;
       // Argmax actions, or sampled at `temperature` from a seed of the task and the trial
@@ -133,10 +133,14 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
 
 int Eval(int argc, char** argv) {
   const std::string prog = "evolve eval";
-  FlagParser flags(prog, "Evaluate a policy on a suite's fixed evaluation init states (argmax actions unless --temperature, suite max steps).");
+  FlagParser flags(prog, "Evaluate a policy on a suite's fixed evaluation (or validation) init states (argmax actions unless --temperature, suite max steps).");
   flags.Add("policy", "", "policy checkpoint", true);
   flags.Add("suite", "", "suite: spatial, object, goal, long", true);
-  flags.Add("trials", "50", "trials per task, [1, 50] (the fixed evaluation init states)");
+  flags.Add("trials", "50", "trials per task, [1, 50] (the first of the fixed init states --states names)");
+  flags.Add("states", "eval",
+            "which fixed init states: 'eval' (seeds 0..49, every published figure) or 'validation' (seeds "
+            "4000000..4000049, as many, used by nothing else: for choosing a setting without looking at the "
+            "states it is reported on)");
   flags.Add("tasks", "all", "task indices, 'all' or e.g. 2,8 (the suite's success rate is then over these tasks)");
   flags.Add("json", "", "write the results as JSON to this file");
   flags.Add("video", "", "write rollout videos into this folder");
@@ -163,6 +167,10 @@ int Eval(int argc, char** argv) {
   if (gripper != "mean" && gripper != "newest")
     throw UsageError(prog + ": --ensemble-gripper must be mean or newest, got '" + gripper + "'");
   const bool ensemble_gripper = gripper == "mean";
+  const std::string states_word = flags.Get("states");
+  if (states_word != "eval" && states_word != "validation")
+    throw UsageError(prog + ": --states must be eval or validation, got '" + states_word + "'");
+  const SeedUse states = states_word == "eval" ? SeedUse::kEval : SeedUse::kValidation;
   const SuiteSpec& suite = SuiteFlag(flags, prog);
   const int trials = static_cast<int>(flags.GetInt("trials", 1, kEvalInitStates));
   const std::vector<int> tasks = TaskList(flags.Get("tasks"), suite, prog);
@@ -190,7 +198,7 @@ int Eval(int argc, char** argv) {
       close(fds[0]);
       int status = 0;
       try {
-        EvaluateShard(policy, ckpt.params, suite, tasks, trials, w, workers, video_dir, videos_per_task, execute_steps,
+        EvaluateShard(policy, ckpt.params, suite, tasks, trials, states, w, workers, video_dir, videos_per_task, execute_steps,
                       ensemble_decay, ensemble_gripper, static_cast<float>(temperature), fds[1]);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
@@ -234,13 +242,16 @@ int Eval(int argc, char** argv) {
   nlohmann::json out = {{"suite", suite.name}, {"trials_per_task", trials}, {"policy", flags.Get("policy")},
                         {"execute_steps", execute_steps}};
   if (temperature > 0) out["temperature"] = temperature;  // absent: argmax, as every earlier file
+  if (states == SeedUse::kValidation) out["states"] = "validation";  // absent: the evaluation states
   if (ensemble_decay) {  // absent: no temporal ensembling
     out["ensemble_decay"] = *ensemble_decay;
     out["ensemble_gripper"] = gripper;
   }
   if (tasks.size() != suite.tasks.size()) out["task_indices"] = tasks;  // absent: every task
   out["tasks"] = nlohmann::json::array();
-  std::printf("\n%s: success per task (%d trials each, evaluation init states 0..%d)\n", suite.name.c_str(), trials, trials - 1);
+  std::printf("\n%s: success per task (%d trials each, %s init states %llu..%llu)\n", suite.name.c_str(), trials,
+              states == SeedUse::kEval ? "evaluation" : "validation", static_cast<unsigned long long>(InitSeed(states, 0)),
+              static_cast<unsigned long long>(InitSeed(states, trials - 1)));
   std::sort(results.begin(), results.end(),
             [](const Trial& a, const Trial& b) { return std::tie(a.task, a.trial) < std::tie(b.task, b.trial); });
   std::vector<std::string> breakdown;

@@ -87,6 +87,12 @@ expect_fail "eval execute range" "must be in \[1, 8\]" "$evolve" eval --policy "
 "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 3 --ensemble 0 --ensemble-gripper newest --json "$tmp/een.json" > "$tmp/evalen.txt" 2>&1 && \
   python3 -c "import json; d=json.load(open('$tmp/een.json')); assert d['ensemble_decay']==0 and d['execute_steps']==1 and d['ensemble_gripper']=='newest'" && \
   ok "eval --ensemble: plans at every step unless told, recorded in the JSON" || { bad "eval --ensemble"; cat "$tmp/evalen.txt"; }
+# Validation states: other init states than the evaluation's, named in the JSON and the table.
+"$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 2 --tasks 3 --states validation --json "$tmp/eval_val.json" > "$tmp/evalval.txt" 2>&1 && \
+  python3 -c "import json; d=json.load(open('$tmp/eval_val.json')); assert d['states']=='validation' and len(d['trials'])==2" && \
+  grep -q "validation init states 4000000..4000001" "$tmp/evalval.txt" && \
+  ok "eval --states validation: recorded in the JSON and named in the table" || { bad "eval --states validation"; cat "$tmp/evalval.txt"; }
+expect_fail "eval states word" "--states must be eval or validation, got 'test'" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --states test
 expect_fail "eval ensemble range" "must be in \[-2, 2\], got 3" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble 3
 expect_fail "eval ensemble gripper" "must be mean or newest, got 'claw'" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble 0 --ensemble-gripper claw
 expect_fail "eval ensemble word" "'off' or a number" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble on

@@ -9,7 +9,9 @@ TEST(InitStates, RangesAreDisjoint) {
   EXPECT_LT(InitSeed(SeedUse::kEval, kEvalInitStates - 1), InitSeed(SeedUse::kDemo, 0));
   EXPECT_LT(InitSeed(SeedUse::kDemo, kSeedRangeSize - 1), InitSeed(SeedUse::kCritic, 0));
   EXPECT_LT(InitSeed(SeedUse::kCritic, kSeedRangeSize - 1), InitSeed(SeedUse::kTtt, 0));
+  EXPECT_LT(InitSeed(SeedUse::kTtt, kSeedRangeSize - 1), InitSeed(SeedUse::kValidation, 0));
   EXPECT_THROW(InitSeed(SeedUse::kEval, kEvalInitStates), std::out_of_range);
+  EXPECT_THROW(InitSeed(SeedUse::kValidation, kEvalInitStates), std::out_of_range);
   EXPECT_THROW(InitSeed(SeedUse::kTtt, kSeedRangeSize), std::out_of_range);
 }
 

@@ -50,6 +50,18 @@ TEST(SimEnv, ResetIsDeterministicPerSeedAndDiffersAcrossSeeds) {
   EXPECT_GT(diff, 1e-3);
 }
 
+// The validation states are other placements than the evaluation states of the same index.
+TEST(SimEnv, ValidationStatesAreNotTheEvaluationStates) {
+  auto a = MakeEnv("object", 4), b = MakeEnv("object", 4);
+  for (uint64_t k : {0, 49}) {
+    a->Reset(InitSeed(SeedUse::kEval, k));
+    b->Reset(InitSeed(SeedUse::kValidation, k));
+    double diff = 0;
+    for (int i = 0; i < a->model()->nq; ++i) diff += std::abs(a->data()->qpos[i] - b->data()->qpos[i]);
+    EXPECT_GT(diff, 1e-3) << k;
+  }
+}
+
 TEST(SimEnv, NonFiniteActionsAreIgnoredNotPropagated) {
   auto env = MakeEnv("goal", 8);
   Action a{};
