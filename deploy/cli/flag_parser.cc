@@ -82,12 +82,26 @@ bool FlagParser::Has(const std::string& name) const { return Find(name).given; }
 bool FlagParser::Switch(const std::string& name) const { return Find(name).given; }
 
 long long FlagParser::GetInt(const std::string& name, long long lo, long long hi) const {
+  return *GetInteger(name, "", lo, hi);
+}
+
+std::optional<long long> FlagParser::GetIntOr(const std::string& name, const std::string& word, long long lo,
+                                             long long hi) const {
+  return GetInteger(name, word, lo, hi);
+}
+
+std::optional<long long> FlagParser::GetInteger(const std::string& name, const std::string& word, long long lo,
+                                                long long hi) const {
   const std::string v = Get(name);
+  if (!word.empty() && v == word) return std::nullopt;
   char* end = nullptr;
   errno = 0;
   long long x = std::strtoll(v.c_str(), &end, 10);
   if (v.empty() || *end != '\0' || errno != 0) {
-    throw UsageError(program_ + ": --" + name + " must be an integer, got '" + v + "'");
+    throw UsageError(program_ + ": --" + name + " must be " +
+                     (word.empty() ? "an integer"
+                                   : "'" + word + "' or an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]") +
+                     ", got '" + v + "'");
   }
   if (x < lo || x > hi) {
     throw UsageError(program_ + ": --" + name + " must be in [" + std::to_string(lo) + ", " +

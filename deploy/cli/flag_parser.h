@@ -44,6 +44,9 @@ class FlagParser {
   /// Number in [lo, hi], or nullopt where the value is `word` (e.g. "off"); throws UsageError
   /// naming both otherwise.
   std::optional<double> GetDoubleOr(const std::string& name, const std::string& word, double lo, double hi) const;
+  /// Integer in [lo, hi], or nullopt where the value is `word` (e.g. "auto"); throws UsageError
+  /// naming both otherwise.
+  std::optional<long long> GetIntOr(const std::string& name, const std::string& word, long long lo, long long hi) const;
   std::string Help() const;
 
  private:
@@ -54,6 +57,9 @@ class FlagParser {
   const Flag& Find(const std::string& name) const;
   // GetDouble and GetDoubleOr: nullopt for `word` (none when empty).
   std::optional<double> GetNumber(const std::string& name, const std::string& word, double lo, double hi) const;
+  // GetInt and GetIntOr: nullopt for `word` (none when empty).
+  std::optional<long long> GetInteger(const std::string& name, const std::string& word, long long lo,
+                                      long long hi) const;
   std::string program_, summary_;
   std::vector<std::string> order_;
   std::map<std::string, Flag> flags_;

@@ -94,9 +94,10 @@ void AddTrainingFlags(FlagParser* flags, const std::string& default_steps) {
   flags->Add("seed", "0", "seed of initialisation and sampling");
 }
 
-TrainingFlags ReadTrainingFlags(const FlagParser& flags) {
+TrainingFlags ReadTrainingFlags(const FlagParser& flags, bool auto_steps) {
   TrainingFlags t;
-  t.steps = flags.Get("steps") == "auto" ? 0 : static_cast<int>(flags.GetInt("steps", 1, 1000000));
+  t.steps = static_cast<int>(auto_steps ? flags.GetIntOr("steps", "auto", 1, 1000000).value_or(0)
+                                        : flags.GetInt("steps", 1, 1000000));
   t.batch = static_cast<int>(flags.GetInt("batch", 1, 4096));
   t.lr = static_cast<float>(flags.GetDouble("lr", 1e-6, 1.0));
   t.threads = static_cast<int>(flags.GetInt("threads", 1, 64));
@@ -117,9 +118,10 @@ void AddPolicyShapeFlags(FlagParser* flags, bool auto_hidden) {
              "1: the instruction embedding adds its word pairs' (word order counts), 0: a bag of words");
 }
 
-VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags) {
+VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags, bool auto_hidden) {
   VlaPolicyConfig c;
-  c.hidden = flags.Get("hidden") == "auto" ? 0 : static_cast<int>(flags.GetInt("hidden", 8, 4096));
+  c.hidden = static_cast<int>(auto_hidden ? flags.GetIntOr("hidden", "auto", 8, 4096).value_or(0)
+                                          : flags.GetInt("hidden", 8, 4096));
   c.views = static_cast<int>(flags.GetInt("views", 1, 2));
   c.depth = static_cast<int>(flags.GetInt("depth", 1, 4));
   c.phase = static_cast<int>(flags.GetInt("phase", 0, 1));

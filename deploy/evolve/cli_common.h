@@ -49,14 +49,16 @@ struct TrainingFlags {
 /// Declares --steps (default `default_steps`; "auto" lets the command choose), --batch,
 /// --lr, --threads and --seed.
 void AddTrainingFlags(FlagParser* flags, const std::string& default_steps);
-/// Reads them back, range-checked (UsageError otherwise); steps "auto" reads as 0.
-TrainingFlags ReadTrainingFlags(const FlagParser& flags);
+/// Reads them back, range-checked (UsageError otherwise); with `auto_steps` (the flags were
+/// added with default_steps "auto"), steps "auto" reads as 0, and is refused otherwise.
+TrainingFlags ReadTrainingFlags(const FlagParser& flags, bool auto_steps = false);
 
 /// Declares --hidden, --views and --depth, the policy's shape, with VlaPolicyConfig's
 /// defaults (`auto_hidden`: --hidden defaults to "auto", the command chooses).
 void AddPolicyShapeFlags(FlagParser* flags, bool auto_hidden = false);
 /// Reads them back, range-checked (UsageError otherwise); hidden "auto" reads as 0.
-VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags);
+/// With `auto_hidden` (as added), hidden "auto" reads as 0; refused otherwise.
+VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags, bool auto_hidden = false);
 
 /// A training-progress callback for `bar`: advances it by one step and shows the loss,
 /// smoothed (exponential moving average, 0.98), as "<label> <value>".

@@ -148,8 +148,7 @@ int Demos(int argc, char** argv) {
   s.expert.action_noise = flags.GetDouble("action-noise", 0.0, 1.0);
   const std::string policy_path = flags.Get("policy");
   s.takeover = !policy_path.empty();
-  s.expert.retries = flags.Get("retries") == "auto" ? (s.takeover ? 2 : 0)
-                                                    : static_cast<int>(flags.GetInt("retries", 0, 8));
+  s.expert.retries = static_cast<int>(flags.GetIntOr("retries", "auto", 0, 8).value_or(s.takeover ? 2 : 0));
   s.stall = s.takeover && flags.Get("takeover") == "stall";
   LoadedPolicy loaded;
   for (const char* f : {"takeover", "policy-temperature"}) {

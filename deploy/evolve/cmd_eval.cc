@@ -161,8 +161,7 @@ int Eval(int argc, char** argv) {
   if (!flags.Parse(argc, argv)) return 0;
   const double temperature = flags.GetDouble("temperature", 0.0, 10.0);
   const std::optional<double> ensemble_decay = flags.GetDoubleOr("ensemble", "off", -2.0, 2.0);
-  const int execute_steps = flags.Get("execute") == "auto" ? (ensemble_decay ? 1 : kChunk)
-                                                           : static_cast<int>(flags.GetInt("execute", 1, kChunk));
+  const int execute_steps = static_cast<int>(flags.GetIntOr("execute", "auto", 1, kChunk).value_or(ensemble_decay ? 1 : kChunk));
   const std::string gripper = flags.Get("ensemble-gripper");
   if (gripper != "mean" && gripper != "newest")
     throw UsageError(prog + ": --ensemble-gripper must be mean or newest, got '" + gripper + "'");

@@ -30,7 +30,7 @@ int Sft(int argc, char** argv) {
   if (!flags.Parse(argc, argv)) return 0;
   const std::string out = flags.Get("out");
   CheckOutputPath(out, ".ckpt", prog);
-  const TrainingFlags t = ReadTrainingFlags(flags);
+  const TrainingFlags t = ReadTrainingFlags(flags, /*auto_steps=*/true);
   SftOptions o;
   o.steps = t.steps;
   o.batch = t.batch;
@@ -40,7 +40,7 @@ int Sft(int argc, char** argv) {
   o.smooth_bins = static_cast<float>(flags.GetDouble("smooth-bins", 0, 32));
   o.ema = static_cast<float>(flags.GetDouble("ema", 0, 0.99999));
   const int demos_per_task = static_cast<int>(flags.GetInt("demos-per-task", 0, 100000));
-  VlaPolicy::Config pc = ReadPolicyShapeFlags(flags);
+  VlaPolicy::Config pc = ReadPolicyShapeFlags(flags, /*auto_hidden=*/true);
 
   ActionLabels labels;
   try {

@@ -13,6 +13,28 @@ bool Parse(FlagParser& f, std::vector<std::string> args) {
   return f.Parse(static_cast<int>(argv.size()), argv.data());
 }
 
+// A parser of one flag `name` (default `word`), given `value` unless it is empty; `read` reads it.
+template <typename Read>
+auto ReadOne(const std::string& name, const std::string& word, const std::string& value, Read read) {
+  FlagParser f("evolve test", "a test");
+  f.Add(name, word, name);
+  std::vector<std::string> args;
+  if (!value.empty()) args = {"--" + name, value};
+  Parse(f, args);
+  return read(f);
+}
+
+// The UsageError text of `call`, or "" when it does not throw.
+template <typename Call>
+std::string UsageMessage(Call call) {
+  try {
+    call();
+  } catch (const UsageError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 FlagParser Make() {
   FlagParser f("evolve test", "a test");
   f.Add("suite", "", "suite name", true);
@@ -56,25 +78,25 @@ TEST(FlagParser, ErrorsNameTheFlagAndWhatIsAccepted) {
 
 TEST(FlagParser, ANumberOrAWord) {
   auto get = [](const std::string& value) {
-    FlagParser f("evolve test", "a test");
-    f.Add("decay", "off", "decay");
-    std::vector<std::string> args;
-    if (!value.empty()) args = {"--decay", value};
-    Parse(f, args);
-    return f.GetDoubleOr("decay", "off", -2, 2);
+    return ReadOne("decay", "off", value, [](FlagParser& f) { return f.GetDoubleOr("decay", "off", -2, 2); });
   };
   EXPECT_EQ(get(""), std::nullopt) << "the default word";
   EXPECT_EQ(get("0.5"), 0.5);
-  auto message = [&](const std::string& value) {
-    try {
-      get(value);
-    } catch (const UsageError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  auto message = [&](const std::string& value) { return UsageMessage([&] { get(value); }); };
   EXPECT_NE(message("on").find("--decay must be 'off' or a number in [-2, 2], got 'on'"), std::string::npos);
   EXPECT_NE(message("3").find("--decay must be in [-2, 2], got 3"), std::string::npos);
+}
+
+TEST(FlagParser, AnIntegerOrAWord) {
+  auto get = [](const std::string& value) {
+    return ReadOne("steps", "auto", value, [](FlagParser& f) { return f.GetIntOr("steps", "auto", 1, 100); });
+  };
+  EXPECT_EQ(get(""), std::nullopt) << "the default word";
+  EXPECT_EQ(get("7"), 7);
+  auto message = [&](const std::string& value) { return UsageMessage([&] { get(value); }); };
+  EXPECT_NE(message("many").find("--steps must be 'auto' or an integer in [1, 100], got 'many'"), std::string::npos);
+  EXPECT_NE(message("2.5").find("'auto' or an integer"), std::string::npos);
+  EXPECT_NE(message("0").find("--steps must be in [1, 100], got 0"), std::string::npos);
 }
 
 TEST(FlagParser, HelpStopsParsingAndListsFlags) {
