@@ -35,13 +35,16 @@ step "demonstrations ($suite, 10 per task, from the demonstration seed range)"
 "$evolve" demos --suite "$suite" --per-task 10 --seed 0 --out "$out/demos_${suite}.hdf5"
 "$evolve" replay --data "$out/demos_${suite}.hdf5" --demo 0 --out "$out/videos/demo_${suite}_0.mp4"
 step "SFT, 1 demonstration per task"
-"$evolve" sft --data "$out/demos_${suite}.hdf5" --demos-per-task 1 --out "$out/policy_${suite}_1demo.ckpt"
+# No choice of execution (--execution-trials 0): this job measures TTT, which trains and is
+# evaluated in whole chunks; evolve eval's default for a policy of evolve sft alone would
+# run it as sft chose on validation states (see "Temporal ensembling at evaluation").
+"$evolve" sft --data "$out/demos_${suite}.hdf5" --demos-per-task 1 --execution-trials 0 --out "$out/policy_${suite}_1demo.ckpt"
 step "evaluation on the 50 fixed init states per task, beside the progress critic (demonstrations and labelled failures), and its validation"
 # The evaluation (two worker processes) runs beside critic-train, whose labelled failures are
 # built on one thread first: together they keep both cores busy. Each is deterministic, so
 # running them together changes no result; the evaluation's report is printed once it ends.
 eval_log="$out/eval_${suite}_sft_1demo.log"
-"$evolve" eval --policy "$out/policy_${suite}_1demo.ckpt" --suite "$suite" --json "$out/eval_${suite}_sft_1demo.json" \
+"$evolve" eval --policy "$out/policy_${suite}_1demo.ckpt" --suite "$suite" --ensemble off --json "$out/eval_${suite}_sft_1demo.json" \
   --video "$out/videos" > "$eval_log" 2>&1 &
 eval_pid=$!
 "$evolve" critic-train --data "$out/demos_${suite}.hdf5" --steps 2000 --out "$out/critic_${suite}.ckpt"

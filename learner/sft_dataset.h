@@ -46,6 +46,8 @@ class SftDataset {
   const std::vector<Frame>& frames() const { return frames_; }
   const std::vector<Span>& demos() const { return spans_; }
   const std::vector<std::vector<int>>& instruction_tokens() const { return tokens_; }
+  /// The distinct instructions, in the order instruction_tokens() encodes them.
+  const std::vector<std::string>& instructions() const { return instructions_; }
   int num_demos() const { return num_demos_; }
   /// Demonstrations whose targets are the expert's commands (the rest: executed actions).
   int num_expert_labelled() const { return num_expert_labelled_; }

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -18,6 +19,7 @@
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
+#include "deploy/evolve/eval_execution.h"
 #include "learner/nn/atomic_file.h"
 #include "learner/nn/checkpoint.h"
 #include "actor/policy_rollout.h"
@@ -147,12 +149,14 @@ int Eval(int argc, char** argv) {
   flags.Add("videos-per-task", "1", "videos per task when --video is given");
   flags.Add("workers", "2", "worker processes, [1, 64]");
   flags.Add("execute", "auto",
-            "steps of each 8-step chunk executed before planning again, [1, 8]; auto: 8, or 1 with --ensemble "
+            "steps of each 8-step chunk executed before planning again, [1, 8]; auto: 8, or 1 when ensembling "
             "(whole chunks never overlap, so there would be nothing to average)");
-  flags.Add("ensemble", "off",
-            "temporal ensembling: 'off', or D in [-2, 2]: each step's action is the mean of what every chunk "
-            "planned in the last 8 steps gives it, a plan made a steps earlier weighted exp(-D a) (it plans "
-            "at every step unless --execute says otherwise)");
+  flags.Add("ensemble", "auto",
+            "temporal ensembling: 'off' (whole chunks), or D in [-2, 2]: each step's action is the mean of what "
+            "every chunk planned in the last 8 steps gives it, a plan made a steps earlier weighted exp(-D a) (it "
+            "plans at every step unless --execute says otherwise); auto: as evolve sft chose on the validation "
+            "states and recorded in the checkpoint, whole chunks where it records no choice (test-time "
+            "training's policies: GRPO trained them through whole chunks)");
   flags.Add("ensemble-gripper", "mean",
             "with --ensemble: 'mean' blends the gripper command as the arm's, 'newest' takes the newest plan's");
   flags.Add("temperature", "0",
@@ -160,8 +164,17 @@ int Eval(int argc, char** argv) {
             "test-time training samples them, seeded by task and trial");
   if (!flags.Parse(argc, argv)) return 0;
   const double temperature = flags.GetDouble("temperature", 0.0, 10.0);
-  const std::optional<double> ensemble_decay = flags.GetDoubleOr("ensemble", "off", -2.0, 2.0);
-  const int execute_steps = static_cast<int>(flags.GetIntOr("execute", "auto", 1, kChunk).value_or(ensemble_decay ? 1 : kChunk));
+  const std::string ensemble_word = flags.Get("ensemble");
+  const bool ensemble_auto = ensemble_word == "auto";
+  std::optional<double> ensemble_decay;
+  if (!ensemble_auto) {
+    char* end = nullptr;
+    std::strtod(ensemble_word.c_str(), &end);
+    if (ensemble_word != "off" && (ensemble_word.empty() || *end != '\0'))
+      throw UsageError(prog + ": --ensemble must be 'auto', 'off' or a number in [-2, 2], got '" + ensemble_word + "'");
+    ensemble_decay = flags.GetDoubleOr("ensemble", "off", -2.0, 2.0);
+  }
+  const std::optional<long long> execute_flag = flags.GetIntOr("execute", "auto", 1, kChunk);
   const std::string gripper = flags.Get("ensemble-gripper");
   if (gripper != "mean" && gripper != "newest")
     throw UsageError(prog + ": --ensemble-gripper must be mean or newest, got '" + gripper + "'");
@@ -185,6 +198,15 @@ int Eval(int argc, char** argv) {
   const LoadedPolicy loaded = LoadPolicyFlag(flags.Get("policy"), prog, "policy");
   const VlaPolicy& policy = *loaded.policy;
   const nn::Checkpoint& ckpt = loaded.checkpoint;
+  if (ensemble_auto) ensemble_decay = AutoEnsembleDecay(ckpt.metadata);
+  const int execute_steps = static_cast<int>(execute_flag.value_or(ensemble_decay ? 1 : kChunk));
+  if (ensemble_decay)
+    std::printf("execution: temporal ensembling, D = %s, planning %s%s\n", DefaultText(*ensemble_decay).c_str(),
+                execute_steps == 1 ? "at every step" : ("every " + std::to_string(execute_steps) + " steps").c_str(), ensemble_auto ? " (--ensemble auto: as evolve sft chose on the validation states; --ensemble off for whole chunks)" : "");
+  else
+    std::printf("execution: whole chunks, %d of each 8 steps executed%s\n", execute_steps,
+                ensemble_auto ? " (--ensemble auto: the checkpoint records no other choice)" : "");
+  std::fflush(stdout);
 
   // Workers are separate processes: each owns its EGL context and scenes.
   int fds[2];
@@ -246,6 +268,7 @@ int Eval(int argc, char** argv) {
     out["ensemble_decay"] = *ensemble_decay;
     out["ensemble_gripper"] = gripper;
   }
+  out["ensemble"] = ensemble_auto ? "auto" : ensemble_word;  // what was asked; ensemble_decay says what ran
   if (tasks.size() != suite.tasks.size()) out["task_indices"] = tasks;  // absent: every task
   out["tasks"] = nlohmann::json::array();
   std::printf("\n%s: success per task (%d trials each, %s init states %llu..%llu)\n", suite.name.c_str(), trials,

@@ -26,12 +26,14 @@
 namespace evolve::cli {
 namespace {
 
-// Evaluates `policy` on the fixed init states with `evolve eval` (its own processes).
+// Evaluates `policy` on the fixed init states with `evolve eval` (its own processes), in
+// whole chunks: GRPO trains the policy through the chunks it samples, so the SFT start and
+// the trained policy are measured alike (eval's default would ensemble the SFT start).
 void Evaluate(const std::string& policy, const std::string& suite, int trials, const std::string& json,
               const std::string& log) {
   ProcessGroup g;
   const size_t i = g.Spawn("eval", {ExecutableDir() + "/evolve", "eval", "--policy", policy, "--suite", suite,
-                                    "--trials", std::to_string(trials), "--json", json},
+                                    "--trials", std::to_string(trials), "--ensemble", "off", "--json", json},
                            log);
   while (!g.Wait(i, 0.2)) {
     if (StopRequested()) throw std::runtime_error("interrupted during evaluation");

@@ -161,14 +161,18 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   const std::string sft_demos = demos(c.sft_suite);
   const std::string tag = c.sft_suite + "_" + std::to_string(c.demos_per_task) + "of" + std::to_string(spec_.RecordPerTask(c));
   const std::string policy = sh + "/sft_" + tag + ".ckpt";
+  // No choice of execution: the cell evaluates whole chunks, as TTT runs them (and the shared
+  // checkpoints keep the bytes the tables were made with).
   std::vector<std::string> sft = {evolve_, "sft", "--data", sft_demos, "--demos-per-task", std::to_string(c.demos_per_task),
-                                  "--out", PartialPath(policy)};
+                                  "--execution-trials", "0", "--out", PartialPath(policy)};
   if (spec_.sft_steps > 0) sft.insert(sft.end(), {"--steps", std::to_string(spec_.sft_steps)});
   Stage("sft " + tag, policy, PartialPath(policy), sft, sh + "/sft_" + tag + ".log", true);
   const std::string eval_before = sh + "/eval_sft_" + tag + "_on_" + c.suite + ".json";
   Stage("eval sft " + tag, eval_before, PartialPath(eval_before),
-        {evolve_, "eval", "--policy", policy, "--suite", c.suite, "--trials", std::to_string(spec_.trials), "--json",
-         PartialPath(eval_before)},
+        // Whole chunks, as test-time training samples them and its evaluation runs them (and as
+        // every table was made), whatever a checkpoint of the cell's SFT records.
+        {evolve_, "eval", "--policy", policy, "--suite", c.suite, "--trials", std::to_string(spec_.trials), "--ensemble",
+         "off", "--json", PartialPath(eval_before)},
         sh + "/eval_sft_" + tag + "_on_" + c.suite + ".log", true);
   // The critic, trained on the critic suite's demonstrations (never on a TTT rollout).
   const bool oracle = c.reward == "oracle";

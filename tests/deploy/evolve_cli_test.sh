@@ -53,9 +53,14 @@ expect_fail "demos bad per-task" "must be in \[1, 300\]" "$evolve" demos --suite
 expect_fail "demos bad tasks" "--tasks must be" "$evolve" demos --suite goal --tasks 3,x --out "$tmp/e.hdf5"
 expect_fail "demos bad action noise" "must be in \[0, 1\]" "$evolve" demos --suite goal --action-noise 2 --out "$tmp/e.hdf5"
 
-"$evolve" sft --data "$tmp/d.hdf5" --steps 3 --batch 4 --out "$tmp/p.ckpt" > "$tmp/sft.txt" 2>&1 && grep -q "wrote" "$tmp/sft.txt" && ok "sft" || { bad "sft"; cat "$tmp/sft.txt"; }
+"$evolve" sft --data "$tmp/d.hdf5" --steps 3 --batch 4 --execution-trials 1 --out "$tmp/p.ckpt" > "$tmp/sft.txt" 2>&1 && grep -q "wrote" "$tmp/sft.txt" && ok "sft" || { bad "sft"; cat "$tmp/sft.txt"; }
+# The execution chosen after training, on validation states of the data's two tasks: four modes, one recorded.
+[ "$(grep -c "^sft: validation states, " "$tmp/sft.txt")" = 4 ] && grep -q "^sft: evolve eval runs it with .* by default (chosen on 1 validation states per task)" "$tmp/sft.txt" && \
+  [ ! -e "$tmp/p.partial.ckpt" ] && [ -z "$(ls "$tmp" | grep execution_)" ] && \
+  ok "sft chooses the execution on validation states and leaves no trial files" || { bad "sft execution choice"; cat "$tmp/sft.txt"; ls "$tmp"; }
 grep -q "4 demonstrations (4 labelled by the expert's commands, 0 by executed actions)" "$tmp/sft.txt" && ok "sft labels from expert_actions" || { bad "sft labels"; cat "$tmp/sft.txt"; }
-"$evolve" sft --data "$tmp/d.hdf5" --steps 2 --batch 4 --depth 2 --hidden 32 --labels executed --out "$tmp/p2.ckpt" > "$tmp/sft2.txt" 2>&1 && \
+"$evolve" sft --data "$tmp/d.hdf5" --steps 2 --batch 4 --depth 2 --hidden 32 --labels executed --execution-trials 0 --out "$tmp/p2.ckpt" > "$tmp/sft2.txt" 2>&1 && \
+  ! grep -q "validation states" "$tmp/sft2.txt" && \
   grep -q "0 labelled by the expert's commands, 4 by executed" "$tmp/sft2.txt" && \
   "$evolve" eval --policy "$tmp/p2.ckpt" --suite object --trials 1 > /dev/null 2>&1 && ok "sft --depth 2 --labels executed, and eval loads it" || { bad "sft --depth"; cat "$tmp/sft2.txt"; }
 expect_fail "sft bad labels" "must be auto, expert or executed, got 'clean'" "$evolve" sft --data "$tmp/d.hdf5" --labels clean --out "$tmp/q.ckpt"
@@ -97,9 +102,23 @@ expect_fail "eval execute range" "must be in \[1, 8\]" "$evolve" eval --policy "
   grep -q "validation init states 4000000..4000001" "$tmp/evalval.txt" && \
   ok "eval --states validation: recorded in the JSON and named in the table" || { bad "eval --states validation"; cat "$tmp/evalval.txt"; }
 expect_fail "eval states word" "--states must be eval or validation, got 'test'" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --states test
+# --ensemble auto (the default): as sft chose (recorded in p.ckpt); no record (p2.ckpt): whole chunks; 'off': whole chunks.
+"$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 1 --json "$tmp/eauto.json" > "$tmp/evalauto.txt" 2>&1 && \
+  "$evolve" eval --policy "$tmp/p2.ckpt" --suite object --trials 1 --tasks 1 --json "$tmp/eauto2.json" > /dev/null 2>&1 && \
+  "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 1 --ensemble off --json "$tmp/eoff.json" > /dev/null 2>&1 && \
+  python3 -c "
+import json, re
+a=json.load(open('$tmp/eauto.json')); b=json.load(open('$tmp/eauto2.json')); o=json.load(open('$tmp/eoff.json'))
+m=re.search(r'runs it with (whole chunks|temporal ensembling, D = (\S+)) by default', open('$tmp/sft.txt').read())
+chosen=None if m.group(2) is None else float(m.group(2))
+assert a['ensemble']=='auto' and a.get('ensemble_decay')==chosen and a['execute_steps']==(8 if chosen is None else 1), (a, chosen)
+assert b['ensemble']=='auto' and 'ensemble_decay' not in b and b['execute_steps']==8, b
+assert o['ensemble']=='off' and 'ensemble_decay' not in o and o['execute_steps']==8, o" && \
+  grep -q "^execution: .*(--ensemble auto: " "$tmp/evalauto.txt" && \
+  ok "eval --ensemble auto runs a policy as sft chose, whole chunks without a choice or with off" || { bad "eval --ensemble auto"; cat "$tmp/evalauto.txt"; }
 expect_fail "eval ensemble range" "must be in \[-2, 2\], got 3" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble 3
 expect_fail "eval ensemble gripper" "must be mean or newest, got 'claw'" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble 0 --ensemble-gripper claw
-expect_fail "eval ensemble word" "'off' or a number" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble on
+expect_fail "eval ensemble word" "--ensemble must be 'auto', 'off' or a number in \[-2, 2\], got 'on'" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble on
 expect_fail "eval trials range" "must be in \[1, 50\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 51
 # A subset of the tasks: the same trials as in the whole suite's evaluation, the rate over these tasks.
 "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 7,2 --json "$tmp/et.json" > "$tmp/evalt.txt" 2>&1 && \

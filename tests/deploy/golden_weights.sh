@@ -19,7 +19,7 @@ export LCM_DEFAULT_URL="udpm://239.255.76.90:$((17600 + $$ % 300))?ttl=0"
 cd "$tmp"  # relative paths: a checkpoint records where its data came from
 run() { "$@" > "$tmp/log" 2>&1 || { echo "FAIL: $*"; cat "$tmp/log"; exit 1; }; }
 run "$evolve" demos --suite object --tasks 0,1 --per-task 1 --out demos.hdf5
-run "$evolve" sft --data demos.hdf5 --steps 20 --batch 16 --out sft.ckpt
+run "$evolve" sft --data demos.hdf5 --steps 20 --batch 16 --execution-trials 0 --out sft.ckpt  # no execution record: the bytes of the published build
 run "$evolve" critic-train --data demos.hdf5 --failures-per-task 1 --steps 20 --batch 16 --out critic.ckpt
 run "$evolve" ttt-local --suite object --policy sft.ckpt --critic critic.ckpt --tasks 0,1 --iterations 1 \
   --group 4 --out ttt

@@ -21,7 +21,7 @@ for arg in "${suites[@]}"; do
   [ -f "$here/$tag.eval.json" ] && { echo "$tag: done"; continue; }
   ckpt=$runs/sft_${suite}_50_bigrams.ckpt; [ "$seed" = 0 ] || ckpt=$runs/sft_${suite}_50_bigrams_sft$seed.ckpt
   [ -f "$ckpt" ] || "$evolve" sft --data "$data" --out "$ckpt" --bigrams 1 --seed "$seed" > "$runs/sft_$tag.log" 2>&1
-  "$evolve" eval --policy "$ckpt" --suite "$suite" --json "$here/$tag.eval.json" > "$runs/eval_$tag.log" 2>&1
+  "$evolve" eval --ensemble off --policy "$ckpt" --suite "$suite" --json "$here/$tag.eval.json" > "$runs/eval_$tag.log" 2>&1
   python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(sys.argv[2], d['success_rate'], [t['success_rate'] for t in d['tasks']])" \
     "$here/$tag.eval.json" "$tag"
 done

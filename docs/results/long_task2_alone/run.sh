@@ -56,6 +56,6 @@ for name in "${names[@]}"; do
     fi
     evaluated=$d/policy_latest.ckpt
   fi
-  "$evolve" eval --policy "$evaluated" --suite long --tasks 2 --json "$here/$name.eval.json" > "$runs/$name.eval.log"
+  "$evolve" eval --ensemble off --policy "$evaluated" --suite long --tasks 2 --json "$here/$name.eval.json" > "$runs/$name.eval.log"
   python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(sys.argv[2], d['tasks'][0]['success_rate'])" "$here/$name.eval.json" "$name"
 done
