@@ -31,10 +31,12 @@ size_t ChooseExecution(const std::vector<double>& success) {
 
 std::optional<double> AutoEnsembleDecay(const std::string& metadata) {
   const nlohmann::json m = nlohmann::json::parse(metadata, nullptr, /*allow_exceptions=*/false);
-  if (!m.is_object() || !m.contains("execution") || !m["execution"].is_object()) return std::nullopt;
-  const nlohmann::json& d = m["execution"]["ensemble_decay"];
-  if (!d.is_number()) return std::nullopt;
-  return d.get<double>();
+  if (!m.is_object()) return std::nullopt;
+  const auto e = m.find("execution");
+  if (e == m.end() || !e->is_object()) return std::nullopt;
+  const auto d = e->find("ensemble_decay");
+  if (d == e->end() || !d->is_number()) return std::nullopt;
+  return d->get<double>();
 }
 
 }  // namespace evolve::cli

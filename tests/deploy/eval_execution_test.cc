@@ -19,7 +19,8 @@ TEST(EvalExecution, AutoFollowsTheRecordedChoiceAndRunsWholeChunksWithoutOne) {
       << "an SFT checkpoint from before the choice";
   EXPECT_EQ(AutoEnsembleDecay(R"({"kind":"policy","run_id":"r1","weight_version":12,"learner_state":{}})"), std::nullopt);
   EXPECT_EQ(AutoEnsembleDecay(R"({"kind":"policy","ttt_iteration":3,"weight_version":30})"), std::nullopt);
-  for (const std::string m : {"{}", "", "not json", "[1, 2]", R"({"execution":"fast"})", R"({"execution":{"ensemble_decay":"1"}})"})
+  for (const std::string m : {"{}", "", "not json", "[1, 2]", R"({"execution":"fast"})", R"({"execution":{}})",
+                              R"({"execution":{"ensemble_decay":"1"}})"})
     EXPECT_EQ(AutoEnsembleDecay(m), std::nullopt) << m;
 }
 
