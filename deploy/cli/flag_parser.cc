@@ -1,5 +1,6 @@
 #include "deploy/cli/flag_parser.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -82,16 +83,11 @@ bool FlagParser::Has(const std::string& name) const { return Find(name).given; }
 bool FlagParser::Switch(const std::string& name) const { return Find(name).given; }
 
 long long FlagParser::GetInt(const std::string& name, long long lo, long long hi) const {
-  return *GetInteger(name, "", lo, hi);
+  return *GetIntOr(name, "", lo, hi);
 }
 
 std::optional<long long> FlagParser::GetIntOr(const std::string& name, const std::string& word, long long lo,
                                              long long hi) const {
-  return GetInteger(name, word, lo, hi);
-}
-
-std::optional<long long> FlagParser::GetInteger(const std::string& name, const std::string& word, long long lo,
-                                                long long hi) const {
   const std::string v = Get(name);
   if (!word.empty() && v == word) return std::nullopt;
   char* end = nullptr;
@@ -111,27 +107,23 @@ std::optional<long long> FlagParser::GetInteger(const std::string& name, const s
 }
 
 double FlagParser::GetDouble(const std::string& name, double lo, double hi) const {
-  return *GetNumber(name, "", lo, hi);
+  return *GetDoubleOr(name, {}, lo, hi);
 }
 
-std::optional<double> FlagParser::GetDoubleOr(const std::string& name, const std::string& word, double lo,
+std::optional<double> FlagParser::GetDoubleOr(const std::string& name, const std::vector<std::string>& words, double lo,
                                               double hi) const {
-  return GetNumber(name, word, lo, hi);
-}
-
-std::optional<double> FlagParser::GetNumber(const std::string& name, const std::string& word, double lo,
-                                            double hi) const {
   const std::string v = Get(name);
-  if (!word.empty() && v == word) return std::nullopt;
+  if (std::find(words.begin(), words.end(), v) != words.end()) return std::nullopt;
   char* end = nullptr;
   double x = std::strtod(v.c_str(), &end);
   if (v.empty() || *end != '\0') {
     std::ostringstream os;
     os << program_ << ": --" << name << " must be ";
-    if (word.empty()) {
+    if (words.empty()) {
       os << "a number";
     } else {
-      os << "'" << word << "' or a number in [" << lo << ", " << hi << "]";
+      for (size_t i = 0; i < words.size(); ++i) os << (i == 0 ? "'" : ", '") << words[i] << "'";
+      os << " or a number in [" << lo << ", " << hi << "]";
     }
     os << ", got '" << v << "'";
     throw UsageError(os.str());

@@ -41,11 +41,12 @@ class FlagParser {
   /// Integer value, checked against [lo, hi]; throws UsageError otherwise.
   long long GetInt(const std::string& name, long long lo, long long hi) const;
   double GetDouble(const std::string& name, double lo, double hi) const;
-  /// Number in [lo, hi], or nullopt where the value is `word` (e.g. "off"); throws UsageError
-  /// naming both otherwise.
-  std::optional<double> GetDoubleOr(const std::string& name, const std::string& word, double lo, double hi) const;
-  /// Integer in [lo, hi], or nullopt where the value is `word` (e.g. "auto"); throws UsageError
-  /// naming both otherwise.
+  /// Number in [lo, hi], or nullopt where the value is one of `words` (e.g. {"auto", "off"};
+  /// Get() says which); throws UsageError naming them and the range otherwise.
+  std::optional<double> GetDoubleOr(const std::string& name, const std::vector<std::string>& words, double lo,
+                                    double hi) const;
+  /// Integer in [lo, hi], or nullopt where the value is `word` (e.g. "auto"; none when empty);
+  /// throws UsageError naming both otherwise.
   std::optional<long long> GetIntOr(const std::string& name, const std::string& word, long long lo, long long hi) const;
   std::string Help() const;
 
@@ -55,11 +56,6 @@ class FlagParser {
     bool required = false, is_switch = false, given = false;
   };
   const Flag& Find(const std::string& name) const;
-  // GetDouble and GetDoubleOr: nullopt for `word` (none when empty).
-  std::optional<double> GetNumber(const std::string& name, const std::string& word, double lo, double hi) const;
-  // GetInt and GetIntOr: nullopt for `word` (none when empty).
-  std::optional<long long> GetInteger(const std::string& name, const std::string& word, long long lo,
-                                      long long hi) const;
   std::string program_, summary_;
   std::vector<std::string> order_;
   std::map<std::string, Flag> flags_;

@@ -3,7 +3,6 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -164,16 +163,9 @@ int Eval(int argc, char** argv) {
             "test-time training samples them, seeded by task and trial");
   if (!flags.Parse(argc, argv)) return 0;
   const double temperature = flags.GetDouble("temperature", 0.0, 10.0);
+  std::optional<double> ensemble_decay = flags.GetDoubleOr("ensemble", {"auto", "off"}, -2.0, 2.0);
   const std::string ensemble_word = flags.Get("ensemble");
   const bool ensemble_auto = ensemble_word == "auto";
-  std::optional<double> ensemble_decay;
-  if (!ensemble_auto) {
-    char* end = nullptr;
-    std::strtod(ensemble_word.c_str(), &end);
-    if (ensemble_word != "off" && (ensemble_word.empty() || *end != '\0'))
-      throw UsageError(prog + ": --ensemble must be 'auto', 'off' or a number in [-2, 2], got '" + ensemble_word + "'");
-    ensemble_decay = flags.GetDoubleOr("ensemble", "off", -2.0, 2.0);
-  }
   const std::optional<long long> execute_flag = flags.GetIntOr("execute", "auto", 1, kChunk);
   const std::string gripper = flags.Get("ensemble-gripper");
   if (gripper != "mean" && gripper != "newest")

@@ -78,13 +78,22 @@ TEST(FlagParser, ErrorsNameTheFlagAndWhatIsAccepted) {
 
 TEST(FlagParser, ANumberOrAWord) {
   auto get = [](const std::string& value) {
-    return ReadOne("decay", "off", value, [](FlagParser& f) { return f.GetDoubleOr("decay", "off", -2, 2); });
+    return ReadOne("decay", "off", value, [](FlagParser& f) { return f.GetDoubleOr("decay", {"off"}, -2, 2); });
   };
   EXPECT_EQ(get(""), std::nullopt) << "the default word";
   EXPECT_EQ(get("0.5"), 0.5);
   auto message = [&](const std::string& value) { return UsageMessage([&] { get(value); }); };
   EXPECT_NE(message("on").find("--decay must be 'off' or a number in [-2, 2], got 'on'"), std::string::npos);
   EXPECT_NE(message("3").find("--decay must be in [-2, 2], got 3"), std::string::npos);
+  // Several words: each one reads as nullopt, and the message names them all.
+  auto two = [](const std::string& value) {
+    return ReadOne("decay", "auto", value, [](FlagParser& f) { return f.GetDoubleOr("decay", {"auto", "off"}, -2, 2); });
+  };
+  EXPECT_EQ(two(""), std::nullopt);
+  EXPECT_EQ(two("off"), std::nullopt);
+  EXPECT_EQ(two("1"), 1.0);
+  EXPECT_NE(UsageMessage([&] { two("on"); }).find("--decay must be 'auto', 'off' or a number in [-2, 2], got 'on'"),
+            std::string::npos);
 }
 
 TEST(FlagParser, AnIntegerOrAWord) {
