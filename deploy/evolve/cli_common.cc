@@ -11,6 +11,8 @@
 #include <stdexcept>
 
 #include "actor/sim/suites.h"
+#include "deploy/cli/process_group.h"
+#include "deploy/cli/stop_signal.h"
 
 namespace evolve::cli {
 
@@ -192,6 +194,17 @@ int ResolveCriticImage(int configured, int critic_image, const std::string& crit
 int ResolveCriticImage(int configured, const CriticCheckpoints& critics, int policy_image, const std::string& program) {
   if (critics.size() == 0) return configured;
   return ResolveCriticImage(configured, critics.critics[0]->config().image, critics.paths[0], policy_image, program);
+}
+
+void RunEvolveEval(const std::vector<std::string>& args, const std::string& log, const std::string& what) {
+  std::vector<std::string> argv = {ExecutableDir() + "/evolve", "eval"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  ProcessGroup g;
+  const size_t i = g.Spawn("eval", argv, log);
+  while (!g.Wait(i, 0.2)) {
+    if (StopRequested()) throw std::runtime_error("interrupted during " + what);
+  }
+  if (g.processes()[i].status != 0) throw std::runtime_error(what + " failed, see " + log);
 }
 
 void MoveIntoPlace(const std::string& from, const std::string& to) {

@@ -95,6 +95,11 @@ int ResolveCriticImage(int configured, const CriticCheckpoints& critics, int pol
 /// spent waiting for a core is left out; caches shared with that work are not).
 double MedianSeconds(int reps, const std::function<void()>& f, double* thread_cpu = nullptr);
 
+/// Runs `evolve eval` with `args` (after "eval") as a child process of this binary's folder,
+/// its output to `log`, and waits for it; throws std::runtime_error "<what> failed, see LOG"
+/// when it fails and "interrupted during <what>" when a stop is requested (stop_signal.h).
+void RunEvolveEval(const std::vector<std::string>& args, const std::string& log, const std::string& what);
+
 /// Renames `from` onto `to`; throws std::runtime_error on failure.
 void MoveIntoPlace(const std::string& from, const std::string& to);
 

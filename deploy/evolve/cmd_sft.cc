@@ -4,10 +4,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <set>
 
 #include "actor/sim/suites.h"
-#include "deploy/cli/process_group.h"
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
@@ -46,14 +44,9 @@ nlohmann::json ChooseExecutionOnValidation(const std::string& policy, const Suit
   nlohmann::json rates = nlohmann::json::object();
   for (const std::optional<double>& decay : ExecutionCandidates()) {
     const std::string word = ExecutionWord(decay), json = policy + ".execution_" + word + ".json", log = json + ".log";
-    ProcessGroup g;
-    const size_t i = g.Spawn("eval", {ExecutableDir() + "/evolve", "eval", "--policy", policy, "--suite", suite.name,
-                                      "--tasks", task_list, "--states", "validation", "--trials", std::to_string(trials),
-                                      "--ensemble", word, "--json", json},
-                             log);
-    while (!g.Wait(i, 0.2)) {
-    }
-    if (g.processes()[i].status != 0) throw std::runtime_error(prog + ": choosing the execution: evaluation failed, see " + log);
+    RunEvolveEval({"--policy", policy, "--suite", suite.name, "--tasks", task_list, "--states", "validation", "--trials",
+                   std::to_string(trials), "--ensemble", word, "--json", json},
+                  log, prog + ": choosing the execution: evaluation");
     std::ifstream in(json);
     const double rate = nlohmann::json::parse(in).at("success_rate").get<double>();
     std::filesystem::remove(json);

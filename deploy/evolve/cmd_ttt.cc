@@ -14,7 +14,6 @@
 #include "actor/sim/suites.h"
 #include "coordinator/ttt_config.h"
 #include "critic/progress_estimator.h"
-#include "deploy/cli/process_group.h"
 #include "deploy/cli/progress_bar.h"
 #include "deploy/cli/stop_signal.h"
 #include "deploy/evolve/cli_common.h"
@@ -31,14 +30,8 @@ namespace {
 // the trained policy are measured alike (eval's default would ensemble the SFT start).
 void Evaluate(const std::string& policy, const std::string& suite, int trials, const std::string& json,
               const std::string& log) {
-  ProcessGroup g;
-  const size_t i = g.Spawn("eval", {ExecutableDir() + "/evolve", "eval", "--policy", policy, "--suite", suite,
-                                    "--trials", std::to_string(trials), "--ensemble", "off", "--json", json},
-                           log);
-  while (!g.Wait(i, 0.2)) {
-    if (StopRequested()) throw std::runtime_error("interrupted during evaluation");
-  }
-  if (g.processes()[i].status != 0) throw std::runtime_error("evaluation failed, see " + log);
+  RunEvolveEval({"--policy", policy, "--suite", suite, "--trials", std::to_string(trials), "--ensemble", "off", "--json", json},
+                log, "evaluation");
 }
 
 void PrintComparison(const std::string& before, const std::string& after) {
