@@ -45,24 +45,34 @@ for key, suffix, label in [("spatialttt", "_e1_d05", "spatial"), ("objttt", "_e1
 # goes to the cheaper mode: plain chunks, then the smaller decay), then its rate on the
 # evaluation states, which played no part in the choice.
 val_modes = [("", "plain"), ("_e1_d0", "D 0"), ("_e1_d05", "D 0.5"), ("_e1_d1", "D 1")]
-chosen_rows = []
-for key, label in policies:
-    val = [rows.get("val_" + key + m) for m, _ in val_modes]
-    if None in val:
-        continue
-    best = max(range(len(val_modes)), key=lambda i: (val[i]["success_rate"], -i))
-    suffix, name = val_modes[best]
-    test, plain = rows.get(key + suffix), rows.get(key)
-    chosen_rows.append((label, [v["success_rate"] for v in val], name, test, plain))
-if chosen_rows:
-    print()
-    print("| SFT policy | validation states: plain / D 0 / D 0.5 / D 1 | chosen | evaluation states, chosen | plain | difference |")
-    print("|---|---|---|---|---|---|")
-    for label, val, name, test, plain in chosen_rows:
-        t = "-" if test is None else "%.1f" % (100 * test["success_rate"])
+
+
+def choice_table(header, keys, field, rate_format, bold):
+    """One row per policy of `keys` with every validation row: the validation rates in field
+    `field`, the mode with the highest (a tie to the cheaper), and the evaluation states under
+    it against plain chunks."""
+    out = []
+    for key, label in keys:
+        val = [rows.get("val_" + key + m) for m, _ in val_modes]
+        if None in val:
+            continue
+        rates = [v[field] for v in val]
+        best = max(range(len(val_modes)), key=lambda i: (rates[i], -i))
+        suffix, name = val_modes[best]
+        test, plain = rows.get(key + suffix), rows.get(key)
+        t = "-" if test is None else (bold % (100 * test["success_rate"]))
         p = "-" if plain is None else "%.1f" % (100 * plain["success_rate"])
         d = "-" if test is None or plain is None else "%+.1f" % (100 * (test["success_rate"] - plain["success_rate"]))
-        print("| %s | %s | %s | %s | %s | %s |" % (label, " / ".join("%.1f" % (100 * v) for v in val), name, t, p, d))
+        out.append("| %s | %s | %s | %s | %s | %s |" % (label, " / ".join(rate_format % (100 * v) for v in rates), name, t, p, d))
+    if out:
+        print()
+        print(header)
+        print("|---|---|---|---|---|---|")
+        print("\n".join(out))
+
+
+choice_table("| SFT policy | validation states: plain / D 0 / D 0.5 / D 1 | chosen | evaluation states, chosen | plain | difference |",
+             policies, "success_rate", "%.1f", "%.1f")
 # One mode for every SFT policy (evolve eval --ensemble auto): the one with the highest mean
 # validation rate over the policies measured, then the evaluation states under it.
 complete = [key for key, _ in policies if all(("val_" + key + m) in rows for m, _ in val_modes)]
@@ -80,21 +90,8 @@ if complete:
 # evolve sft's own choice (--execution-trials 10, the default): the first 10 validation
 # states of each task, the mode with the highest rate, a tie to the cheaper; then the
 # evaluation states under it: what `evolve sft` and `evolve eval` with no flags give.
-print()
-print("| SFT policy | validation, 10 states per task: whole chunks / D 0 / D 0.5 / D 1 | evolve sft chooses | evaluation states, defaults | whole chunks | difference |")
-print("|---|---|---|---|---|---|")
-for key, label in policies + block1:
-    val = [rows.get("val_" + key + m) for m, _ in val_modes]
-    if None in val:
-        continue
-    r10 = [v["success_first10"] for v in val]
-    best = max(range(len(val_modes)), key=lambda i: (r10[i], -i))
-    suffix, name = val_modes[best]
-    test, plain = rows.get(key + suffix), rows.get(key)
-    t = "-" if test is None else "**%.1f**" % (100 * test["success_rate"])
-    p = "-" if plain is None else "%.1f" % (100 * plain["success_rate"])
-    d = "-" if test is None or plain is None else "%+.1f" % (100 * (test["success_rate"] - plain["success_rate"]))
-    print("| %s | %s | %s | %s | %s | %s |" % (label, " / ".join("%.0f" % (100 * v) for v in r10), name, t, p, d))
+choice_table("| SFT policy | validation, 10 states per task: whole chunks / D 0 / D 0.5 / D 1 | evolve sft chooses | evaluation states, "
+             "defaults | whole chunks | difference |", policies + block1, "success_first10", "%.0f", "**%.1f**")
 if "-v" in sys.argv:
     for k in sorted(rows):
         print(k, " ".join("%3.0f" % (100 * t) for t in rows[k]["tasks"]))
