@@ -73,6 +73,8 @@ std::map<std::string, double> LearnerNode::Counters() const {
           {"resend_rebroadcasts", double(resends_.rebroadcasts())},
           {"weight_chunks_sent", double(sender_->chunks_sent())},
           {"groups_open", double(groups_.size())}};
+  // Steps started while later slots of their iteration were still being rolled out.
+  if (PipelinedSync()) c["steps_overlapped"] = double(steps_overlapped_);
   if (options_.trust_region_kl > 0) {  // only then: every other run's counters stay as they were
     c["trust_region_steps"] = trust_.steps;
     c["trust_region_backtracked"] = trust_.backtracked;
@@ -256,14 +258,35 @@ void LearnerNode::StartSynchronousUpdate() {
     PublishStatus();
   }
   if (update_.valid()) return;
-  for (int t : options_.slot_tasks)
-    if (!sync_resolved_.count(t)) return;
   std::vector<int64_t> used;
-  for (int t : options_.slot_tasks)
-    if (sync_resolved_.at(t) >= 0) used.push_back(sync_resolved_.at(t));
+  if (PipelinedSync()) {
+    // The resolved prefix of the slots, in slot order, from where the last update ended: the
+    // steps are the ones the whole iteration's update would take, in the same order.
+    for (; sync_next_ < options_.slot_tasks.size(); ++sync_next_) {
+      const auto it = sync_resolved_.find(options_.slot_tasks[sync_next_]);
+      if (it == sync_resolved_.end()) break;
+      if (it->second >= 0) used.push_back(it->second);
+    }
+    if (!used.empty()) {
+      if (sync_next_ < options_.slot_tasks.size()) steps_overlapped_ += static_cast<long>(used.size());
+      LaunchUpdate(used);
+      return;
+    }
+    if (sync_next_ < options_.slot_tasks.size()) return;
+    if (!sync_steps_.empty()) {  // the last slot resolved by a drop after the last step
+      CommitSteps(std::move(sync_steps_));
+      return;
+    }
+  } else {
+    for (int t : options_.slot_tasks)
+      if (!sync_resolved_.count(t)) return;
+    for (int t : options_.slot_tasks)
+      if (sync_resolved_.at(t) >= 0) used.push_back(sync_resolved_.at(t));
+  }
   if (used.empty()) {  // every slot dropped: nothing to learn this iteration
     ++sync_iteration_;
     sync_resolved_.clear();
+    sync_next_ = 0;
     WriteState();
     PublishStatus();
     return;
@@ -315,7 +338,21 @@ void LearnerNode::FinishUpdate() {
     std::fprintf(stderr, "%s: trust region: %d of %d steps halved back, %d undone (largest KL %.4g, bound %.4g)\n",
                  options_.sender.c_str(), update_trust_.backtracked, update_trust_.steps, update_trust_.undone,
                  update_trust_.kl_max, options_.trust_region_kl);
-  for (const std::vector<int64_t>& step : updating_steps_) {
+  std::vector<std::vector<int64_t>> steps = std::move(updating_steps_);
+  updating_steps_.clear();
+  if (PipelinedSync()) {
+    // The iteration's weights are published once, after its last slot: until then the
+    // steps applied so far stay unannounced (the version, the checkpoint and the broadcast
+    // are those of the iteration's start).
+    sync_steps_.insert(sync_steps_.end(), steps.begin(), steps.end());
+    if (sync_next_ < options_.slot_tasks.size()) return;
+    steps = std::move(sync_steps_);
+  }
+  CommitSteps(std::move(steps));
+}
+
+void LearnerNode::CommitSteps(std::vector<std::vector<int64_t>> steps) {
+  for (const std::vector<int64_t>& step : steps) {
     ++version_;
     for (int64_t id : step) {
       Group& g = groups_.at(id);
@@ -330,10 +367,11 @@ void LearnerNode::FinishUpdate() {
       groups_.erase(id);
     }
   }
-  updating_steps_.clear();
+  sync_steps_.clear();
   if (options_.synchronous) {
     ++sync_iteration_;
     sync_resolved_.clear();
+    sync_next_ = 0;
   }
   WriteCheckpoint();  // before anyone sees the version: a restart resumes exactly here
   Broadcast();
@@ -439,6 +477,11 @@ void LearnerNode::WriteState() {
 
 void LearnerNode::WriteCheckpoint() {
   if (options_.out_dir.empty()) return;
+  if (!sync_steps_.empty()) {  // the weights are part way through an iteration: keep its start
+    std::fprintf(stderr, "%s: checkpoint not written: %zu steps of iteration %d applied, the iteration unfinished\n",
+                 options_.sender.c_str(), sync_steps_.size(), sync_iteration_);
+    return;
+  }
   {
     auto t = times_.Measure("checkpoint");
     nlohmann::json meta = {{"kind", "policy"},

@@ -14,7 +14,10 @@
 /// iteration sampled with its current weights, holds each used group until every slot of
 /// the iteration is resolved (a used group, or a group dropped at the last refill), then
 /// applies them in slot (task) order, one Adam step each, and broadcasts once: the weights
-/// are then a function of the rollouts alone, not of the order they arrived in.
+/// are then a function of the rollouts alone, not of the order they arrived in. With one
+/// group per step and no trust region (the defaults) a step starts as soon as the slots
+/// before it are resolved, while later groups are still rolled out; the steps, their order
+/// and the weights are the same, and the iteration is still announced once, at its end.
 ///
 /// An emergency stop (`evolve stop`) pauses it: no update starts until the resume (an
 /// update in flight finishes); rollouts are still received and acknowledged.
@@ -148,6 +151,15 @@ class LearnerNode {
   void StartSynchronousUpdate();
   void LaunchUpdate(std::vector<int64_t> groups);
   void FinishUpdate();
+  /// Announces applied Adam steps (each a list of groups): a version each, the groups
+  /// done, then the checkpoint, the broadcast and the status.
+  void CommitSteps(std::vector<std::vector<int64_t>> steps);
+  /// A synchronous run whose steps are one group each with no trust region (the defaults):
+  /// each step can start as soon as the slots before it are resolved, while the later
+  /// groups are still being rolled out, instead of after the iteration's last one.
+  bool PipelinedSync() const {
+    return options_.synchronous && options_.groups_per_step == 1 && options_.trust_region_kl == 0;
+  }
   void Broadcast();
   void ServeResends();
   void PublishStatus();
@@ -185,6 +197,11 @@ class LearnerNode {
   // used group held for the iteration's update (-1: resolved by a drop at the last refill).
   int sync_iteration_ = 0;
   std::map<int, int64_t> sync_resolved_;
+  // PipelinedSync: the next slot to apply, and the steps of this iteration applied so far
+  // (announced together at its end).
+  size_t sync_next_ = 0;
+  std::vector<std::vector<int64_t>> sync_steps_;
+  long steps_overlapped_ = 0;  // of them, started while a later slot was open (counted)
   std::deque<Done> done_;
   std::deque<int64_t> rejected_;
   std::map<std::string, int64_t> actor_versions_;  // from heartbeats, for the end of the run

@@ -466,6 +466,10 @@ TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadOrTheP
   const json la = learner("run_a"), lb = learner("run_b");
   EXPECT_EQ(la["weight_version"], lb["weight_version"]);
   EXPECT_EQ(la["weight_checksum"], lb["weight_checksum"]) << "the same seeds, other weights";
+  // The learner applied steps while later groups of their iteration were still rolled out
+  // (one actor: the second task's group is sampled after the first's is complete), and
+  // still ended on the same weights.
+  EXPECT_GT(la["counters"]["steps_overlapped"].get<double>(), 0) << la.dump();
   // The same rollouts, rewards to the bit (job and group ids may differ: refills are
   // numbered in the order drops are reported).
   auto rollouts = [&](const std::string& out) {
