@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   flags.Add("ensemble-k", "1", "the k of --ensemble mean-std (standard deviations subtracted), [0, 10] (default: the --config's, else 1)");
   flags.Add("id", "", "worker id (default critic-<host>-<pid>)");
   flags.Add("max-batch", "32", "largest batch, [1, 1024]");
-  flags.Add("max-wait-ms", "2", "longest wait for a batch to fill, milliseconds");
+  flags.Add("max-wait-ms", "0", "longest wait for a batch to fill, milliseconds (0: none; whatever is queued when the worker is free)");
   flags.Add("max-queue", "256", "requests held at most; beyond it the newest are shed (the client resends), [1, 65536]");
   flags.Add("out", "", "run directory: at exit the worker's counters and time shares go to OUT/processes/<id>.json");
   flags.Add("encoding-cache", "256", "frame encodings kept so each frame is encoded once, [0, 65536] (0: both frames of every pair)");

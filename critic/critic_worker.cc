@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include <algorithm>
+#include <cmath>
 
 #include "evolve/critic_reply_t.hpp"
 #include "lcmtypes/lcm_names.h"
@@ -132,7 +133,9 @@ void CriticWorker::Poll(int timeout_ms) {
       wait_ms = std::min(wait_ms, options_.max_wait_ms -
                                       std::chrono::duration<double, std::milli>(now - queue_.front().arrived).count());
     }
-    lcm_->handleTimeout(std::max(0, static_cast<int>(wait_ms)));
+    // Rounded up: a wait of less than a millisecond sleeps in LCM (woken by the next
+    // message) instead of spinning on a zero timeout.
+    lcm_->handleTimeout(std::max(0, static_cast<int>(std::ceil(wait_ms))));
     // Drain whatever else is already waiting without blocking.
     while (lcm_->handleTimeout(0) > 0) {
     }

@@ -2,7 +2,8 @@
 /// @file
 /// CriticWorker: one member of the critic pool. It takes the run's critic requests that
 /// name it, gathers them into batches (up to max_batch, or whatever arrived within
-/// max_wait of the oldest), scores each batch in one forward pass and answers each request
+/// max_wait of the oldest; by default no wait: whatever is queued when the worker is free,
+/// so that requests batch up while it is busy and a lone one is not delayed), scores each batch in one forward pass and answers each request
 /// on the run's reply channel. Malformed requests (wrong frame size or shape) are dropped
 /// and counted. It publishes heartbeats with its load and counters (requests, batches,
 /// mean batch size, latency p50/p99 in ms from arrival to answer, frames encoded and
@@ -30,7 +31,10 @@ namespace evolve {
 
 struct CriticWorkerOptions {
   int max_batch = 32;
-  double max_wait_ms = 2.0;
+  /// How long the oldest request may wait for others, milliseconds. 0 (the default): none.
+  /// 2 ms was the default until it was measured: on two cores with three actors it added
+  /// about 2 ms to every check and batched almost nothing (README, "Measured here").
+  double max_wait_ms = 0.0;
   double heartbeat_s = 0.5;
   /// Requests held at most; beyond it the newest are shed (counted: "shed"), so a flood
   /// cannot grow the process (each holds two frames, about 48 KB at 64x64).

@@ -254,7 +254,7 @@ int BenchCritic(int argc, char** argv) {
   flags.Add("requests", "200", "requests per simulated actor");
   flags.Add("interval-ms", "10", "each actor sends one request every this many milliseconds");
   flags.Add("lcm-url", "udpm://239.255.76.92:7792?ttl=0&recv_buf_size=8388608", "LCM URL of the benchmark");
-  flags.Add("max-wait-ms", "2", "the worker's batching wait, milliseconds");
+  flags.Add("max-wait-ms", "0", "the worker's batching wait, milliseconds (0, the worker's default: none)");
   if (!flags.Parse(argc, argv)) return 0;
   const int iters = static_cast<int>(flags.GetInt("iterations", 5, 100000));
   ProgressCritic critic;
