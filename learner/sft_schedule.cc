@@ -7,7 +7,7 @@
 namespace evolve {
 
 namespace {
-constexpr double kFewFrames = 150, kManyFrames = 1500, kWideFrames = 3500;
+constexpr double kFewFrames = 150, kManyFrames = 1500, kWideFrames = 1500;
 constexpr int kFewSteps = 2000, kManySteps = 6000, kNarrow = 128, kWide = 256;
 }  // namespace
 

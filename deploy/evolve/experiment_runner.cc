@@ -166,6 +166,11 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   std::vector<std::string> sft = {evolve_, "sft", "--data", sft_demos, "--demos-per-task", std::to_string(c.demos_per_task),
                                   "--execution-trials", "0", "--out", PartialPath(policy)};
   if (spec_.sft_steps > 0) sft.insert(sft.end(), {"--steps", std::to_string(spec_.sft_steps)});
+  // The head's width every table was made with: 256 for long from 50 demonstrations per task,
+  // 128 otherwise (evolve sft's choice before it widened the head of all data of 1,500 frames
+  // per task and more, issue 19). Pinned, so that the shared checkpoints and the tables keep
+  // their bytes.
+  sft.insert(sft.end(), {"--hidden", c.sft_suite == "long" && c.demos_per_task >= 50 ? "256" : "128"});
   Stage("sft " + tag, policy, PartialPath(policy), sft, sh + "/sft_" + tag + ".log", true);
   const std::string eval_before = sh + "/eval_sft_" + tag + "_on_" + c.suite + ".json";
   Stage("eval sft " + tag, eval_before, PartialPath(eval_before),

@@ -452,13 +452,13 @@ TEST(SftSchedule, TheMeasuredSettingsAtTheAnchorsAndLogLinearBetween) {
     EXPECT_EQ(ChooseSftSchedule(f).steps, 2000) << f;
     EXPECT_EQ(ChooseSftSchedule(f).hidden, 128) << f;
   }
-  // 50 per task: object 2300, spatial 2450 at hidden 128; long 4893 at 256.
-  for (double f : {1500.0, 2300.0, 2450.0}) {
+  // 50 per task: object 2300, spatial 2446, goal 2458, long 4893, all at hidden 256; less
+  // than 1,500 frames per task (10 demonstrations) at 128.
+  for (double f : {1500.0, 2300.0, 2446.0, 2458.0, 4893.0}) {
     EXPECT_EQ(ChooseSftSchedule(f).steps, 6000) << f;
-    EXPECT_EQ(ChooseSftSchedule(f).hidden, 128) << f;
+    EXPECT_EQ(ChooseSftSchedule(f).hidden, 256) << f;
   }
-  EXPECT_EQ(ChooseSftSchedule(4893).steps, 6000);
-  EXPECT_EQ(ChooseSftSchedule(4893).hidden, 256);
+  for (double f : {490.0, 1499.0}) EXPECT_EQ(ChooseSftSchedule(f).hidden, 128) << f;
   // Between: log-linear, rounded to 100, rising with the data.
   EXPECT_EQ(ChooseSftSchedule(std::sqrt(150.0 * 1500.0)).steps, 4000);
   int last = 0;
