@@ -1,14 +1,15 @@
 #pragma once
 /// @file
 /// CriticWorker: one member of the critic pool. It takes the run's critic requests that
-/// name it, gathers them into batches (up to max_batch, or whatever arrived within
-/// max_wait of the oldest; by default no wait: whatever is queued when the worker is free,
-/// so that requests batch up while it is busy and a lone one is not delayed), scores each batch in one forward pass and answers each request
-/// on the run's reply channel. Malformed requests (wrong frame size or shape) are dropped
-/// and counted. It publishes heartbeats with its load and counters (requests, batches,
-/// mean batch size, latency p50/p99 in ms from arrival to answer, frames encoded and
-/// encoding-cache hits). Each distinct frame is encoded once (PairScorer). Driven by Poll() from
-/// one thread; the lcm::LCM it is given must outlive it.
+/// name it, gathers them into batches (up to max_batch, or whatever arrived within max_wait
+/// of the oldest; by default no wait: whatever is queued when the worker is free, so that
+/// requests batch up while it is busy and a lone one is not delayed), scores each batch in
+/// one forward pass and answers each request on the run's reply channel. Malformed requests
+/// (wrong frame size or shape) are dropped and counted. It publishes heartbeats with its
+/// load and counters (requests, batches, mean batch size, latency p50/p99 in ms from
+/// arrival to answer, frames encoded and encoding-cache hits). Each distinct frame is
+/// encoded once (PairScorer). Driven by Poll() from one thread; the lcm::LCM it is given
+/// must outlive it.
 
 #include <lcm/lcm-cpp.hpp>
 

@@ -10,9 +10,9 @@
 /// (the 50-demo table), log-linear between. Width: 128, and 256 from 1,500 frames per task
 /// (every 50-demo suite: long's 46.0% at 128 became 61.8% at 256 in whole chunks; goal's
 /// 89.0 / 85.8% at 128 became 92.6 / 97.8% at 256 with the execution evolve sft chooses, two
-/// demonstration blocks; spatial and object at 256 are in the README). The anchors are where the figures were measured;
-/// data between them (for example 10 demonstrations per task) gets the interpolation,
-/// unmeasured. Pure logic.
+/// demonstration blocks; spatial and object at 256 are in the README). The anchors are
+/// where the figures were measured; data between them (for example 10 demonstrations per
+/// task) gets the interpolation, unmeasured. Pure logic.
 
 #include <string>
 
