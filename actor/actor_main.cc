@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
     o.done_checks = c.done_checks;
     o.commit_final = c.commit_final;
     o.reward_peak = c.reward_peak;
+    o.peak_truncate = c.peak_truncate;
     o.critic_image = c.critic_image;
     o.greedy_members = c.greedy_members;
     o.safety_limits = c.safety_limits;

@@ -307,6 +307,7 @@ void ActorNode::RunJobs(const std::vector<job_t>& jobs) {
     ro.done_checks = options_.done_checks;
     ro.commit_final = options_.commit_final;
     ro.reward_peak = options_.reward_peak;
+    ro.peak_truncate = options_.peak_truncate;
     ro.critic_image = options_.critic_image;
     ro.greedy = job.member < options_.greedy_members;
     ro.times = &times_;

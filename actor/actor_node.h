@@ -70,6 +70,7 @@ struct ActorNodeOptions {
   int done_checks = 1;  ///< TttConfig::done_checks
   bool commit_final = false;  ///< TttConfig::commit_final
   bool reward_peak = false;   ///< TttConfig::reward_peak
+  bool peak_truncate = false; ///< TttConfig::peak_truncate
   int critic_image = 0;       ///< TttConfig::critic_image
   int greedy_members = 0;  ///< TttConfig::greedy_members: jobs of a lower member index act with the argmax
   bool safety_limits = false;  ///< TttConfig::safety_limits: clamp to the task's SafetyLimits, end unsafe rollouts

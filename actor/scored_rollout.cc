@@ -52,7 +52,14 @@ ScoredRollout RolloutScorer::Finish(RolloutResult result) const {
   } else {
     const bool binary = o_.reward == "binary";
     out.reward = o_.commit_final && !binary && !estimator_->done() ? estimator_->latest() : estimator_->reward();
-    if (o_.reward_peak && !binary) out.reward = std::max(out.reward, estimator_->peak());
+    if (o_.reward_peak && !binary && estimator_->peak() > out.reward) {
+      out.reward = estimator_->peak();
+      // In hindsight the rollout ended as done at its best check: what came after it (the
+      // policy undoing the goal) is neither rewarded nor trained on.
+      if (o_.peak_truncate && !out.result.unsafe && estimator_->peak_step() > 0 &&
+          estimator_->peak_step() < out.result.steps)
+        TruncateRollout(estimator_->peak_step(), &out.result);
+    }
     out.critic_calls = estimator_->critic_calls();
   }
   if (out.result.unsafe) out.reward = 0.0;
@@ -79,6 +86,25 @@ ScoredRollout RunScoredRollout(const VlaPolicy& policy, const float* params, Sim
   };
   PolicyRollout rollout(policy, env, renderer);
   return scorer.Finish(rollout.Run(params, ro, nullptr));
+}
+
+void TruncateRollout(int steps, RolloutResult* r) {
+  if (steps < 1 || steps > r->steps)
+    throw std::invalid_argument("TruncateRollout: steps must be in [1, " + std::to_string(r->steps) + "], got " +
+                                std::to_string(steps));
+  const size_t chunks = static_cast<size_t>((steps + kChunk - 1) / kChunk);
+  if (r->chunk_tokens.size() > chunks * kTokens) r->chunk_tokens.resize(chunks * kTokens);
+  if (r->chunk_logp.size() > chunks * kTokens) r->chunk_logp.resize(chunks * kTokens);
+  if (static_cast<size_t>(r->chunks.size()) > chunks) {
+    const int n = static_cast<int>(chunks);
+    r->chunks.images.conservativeResize(n, Eigen::NoChange);
+    r->chunks.proprio.conservativeResize(n, Eigen::NoChange);
+    r->chunks.tokens.resize(chunks);
+  }
+  if (r->frames.size() > static_cast<size_t>(steps)) r->frames.resize(steps);
+  r->steps = steps;
+  r->unstable = false;  // whatever ended it came after the cut
+  r->stopped = true;
 }
 
 RolloutOptions RolloutOptionsFor(const ScoredRolloutOptions& o) {

@@ -35,6 +35,7 @@ struct ScoredRolloutOptions {
   int done_checks = 1;         ///< ProgressOptions::done_checks
   bool commit_final = false;   ///< TttConfig::commit_final
   bool reward_peak = false;    ///< TttConfig::reward_peak
+  bool peak_truncate = false;  ///< TttConfig::peak_truncate (with reward_peak only)
   /// Size of the frames the critic is given (TttConfig::critic_image); 0: the policy's input size.
   int critic_image = 0;
   /// Act with the argmax instead of sampling (TttConfig::greedy_members); the recorded
@@ -60,7 +61,7 @@ using CriticFn = std::function<std::vector<double>(const std::vector<std::pair<c
                                                    int image)>;
 
 struct ScoredRollout {
-  RolloutResult result;  ///< with recorded chunks
+  RolloutResult result;  ///< with recorded chunks (cut at the peak with peak_truncate)
   double reward = 0;     ///< in [0, 1]
   int critic_calls = 0;
 };
@@ -99,6 +100,11 @@ class RolloutScorer {
   Pairs pairs_;
   bool success_ = false;
 };
+
+/// Cuts `r` after its first `steps` control steps: steps, the chunks (rows, tokens and
+/// log-probabilities) that began before that step, and recorded frames. Throws
+/// std::invalid_argument when `steps` is not in [1, r->steps].
+void TruncateRollout(int steps, RolloutResult* r);
 
 /// The PolicyRollout options of a scored rollout (horizon, sampling, recorded chunks, times,
 /// limits, halt); on_chunk is the caller's.

@@ -30,6 +30,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.critic_ensemble_k = c.critic_ensemble_k;
   o.commit_final = c.commit_final;
   o.reward_peak = c.reward_peak;
+  o.peak_truncate = c.peak_truncate;
   o.critic_image = c.critic_image;
   o.greedy_members = c.greedy_members;
   o.horizon = c.horizon;
@@ -141,6 +142,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
           ro.done_checks = options_.done_checks;
           ro.commit_final = options_.commit_final;
           ro.reward_peak = options_.reward_peak;
+          ro.peak_truncate = options_.peak_truncate;
           ro.critic_image = options_.critic_image;
           ro.greedy = g < options_.greedy_members;
           group.push_back(RunScoredRollout(policy_, params_->data(), *scene.env, *scene.renderer, ro, critic));

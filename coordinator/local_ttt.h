@@ -39,6 +39,7 @@ struct LocalTttOptions {
   double critic_ensemble_k = 1.0;       ///< see TttConfig::critic_ensemble_k
   bool commit_final = false;  ///< see TttConfig::commit_final
   bool reward_peak = false;   ///< see TttConfig::reward_peak
+  bool peak_truncate = false; ///< see TttConfig::peak_truncate
   int critic_image = 0;       ///< see TttConfig::critic_image
   int greedy_members = 0;  ///< see TttConfig::greedy_members
   HorizonSchedule horizon;

@@ -97,6 +97,7 @@ const std::map<std::string, Field>& Fields() {
     f["synchronous"] = Bool(&TttConfig::synchronous);
     f["commit_final"] = Bool(&TttConfig::commit_final);
     f["reward_peak"] = Bool(&TttConfig::reward_peak);
+    f["peak_truncate"] = Bool(&TttConfig::peak_truncate);
     f["greedy_members"] = Number(&TttConfig::greedy_members, 0, 63);
     f["freeze_encoder"] = Bool(&TttConfig::freeze_encoder);
     f["horizon_fractions"] = {"a list of fractions increasing strictly to 1.0",
@@ -223,6 +224,9 @@ void TttConfig::Validate() const {
   if (greedy_members >= group)
     throw std::invalid_argument("greedy_members must be less than group (a group needs a sampled member), got " +
                                 std::to_string(greedy_members) + " with group " + std::to_string(group));
+  if (peak_truncate && !reward_peak)
+    throw std::invalid_argument("peak_truncate cuts a rollout at its peak, which only reward_peak rewards: set "
+                                "\"reward_peak\": true with it, got reward_peak false");
   if (critic_image != 0 && !IsCriticImageSize(critic_image))
     throw std::invalid_argument("critic_image must be 0 (the policy's input size) or divide the 128 px camera frames "
                                 "as a multiple of 16 (32, 64 or 128), got " + std::to_string(critic_image));

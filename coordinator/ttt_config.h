@@ -32,6 +32,11 @@ struct TttConfig {
   /// end of their rollouts (the policy went on past the goal), against 9% on object.
   /// Binary rewards are unchanged. Off: the published figures.
   bool reward_peak = false;
+  /// With reward_peak: a rollout rewarded with its peak is cut, in hindsight, at the check
+  /// of the peak, as if it had ended as done there: the learner trains on (and the audit
+  /// replays) only the chunks before that check, not the steps that undid the goal. Off:
+  /// the published figures.
+  bool peak_truncate = false;
   /// The first this many members of every group act with the argmax (the policy evaluation
   /// uses) instead of sampling; their tokens' log-probabilities are still taken at the
   /// temperature, so GRPO scores them as any member. 0: every member samples, as the

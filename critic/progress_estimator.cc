@@ -162,7 +162,11 @@ bool ProgressEstimator::Update(int t, const std::vector<double>& c) {
     }
   }
   trace_.push_back(v_ / 100.0);
-  peak_ = std::max({peak_, latest_, v_});
+  const double best = std::max(latest_, v_);
+  if (best > peak_) {
+    peak_ = best;
+    peak_step_ = t;
+  }
   return done_;
 }
 

@@ -88,6 +88,8 @@ class ProgressEstimator {
   /// The highest estimate of any check so far, in [0, 1] (0 before the first): the best
   /// state the rollout reached in the critic's eyes, even when it went on to undo it.
   double peak() const { return peak_ / 100.0; }
+  /// The step of the first check that reached peak() (0 before the first check).
+  int peak_step() const { return peak_step_; }
   const ProgressOptions& options() const { return options_; }
 
  private:
@@ -100,6 +102,7 @@ class ProgressEstimator {
   double v_ = 0;          // committed, [0, 100]
   double latest_ = 0;     // last value seen (tentative or vanilla), [0, 100]
   double peak_ = 0;       // the highest latest_ or v_ of any check, [0, 100]
+  int peak_step_ = 0;     // the step of the first check that reached peak_
   bool done_ = false;
   int passed_ = 0;        // consecutive checks that passed tau
   int calls_ = 0;

@@ -192,6 +192,47 @@ TEST_F(PolicyRolloutTest, AGreedyScoredRolloutTakesTheArgmaxAndRecordsItsTempera
   for (int j = 0; j < kTokens; ++j) EXPECT_FLOAT_EQ(g1.chunk_logp[j], lp(0, j)) << j;
 }
 
+// reward_peak with peak_truncate (TttConfig::peak_truncate): a rollout whose critic rises for
+// three checks and then falls is rewarded with its peak and cut at the peak's check: the
+// chunks before it, exactly the untruncated rollout's (same seed), and nothing after.
+TEST_F(PolicyRolloutTest, PeakTruncateCutsTheRolloutAtItsBestCheck) {
+  auto run = [&](bool truncate) {
+    env_->Reset(InitSeed(SeedUse::kTtt, 1));
+    ScoredRolloutOptions o;
+    o.horizon = 200;
+    o.reward = "interval";
+    o.temperature = 1.0f;
+    o.seed = 5;
+    o.reward_peak = true;
+    o.peak_truncate = truncate;
+    int calls = 0;
+    CriticFn critic = [&](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int) {
+      return std::vector<double>(pairs.size(), ++calls <= 3 ? 40.0 : -100.0);
+    };
+    return RunScoredRollout(policy_, p_.data(), *env_, *renderer_, o, critic);
+  };
+  const ScoredRollout whole = run(false), cut = run(true);
+  ASSERT_EQ(whole.result.steps, 200) << "the falling critic never ends the rollout";
+  EXPECT_GE(whole.reward, 0.4 - 1e-9) << "the peak: at least the first check's 0.4";
+  EXPECT_EQ(cut.reward, whole.reward);
+  ASSERT_LT(cut.result.steps, whole.result.steps);
+  EXPECT_EQ(cut.result.steps % kChunk, 0) << "checks are at chunk boundaries";
+  EXPECT_TRUE(cut.result.stopped);
+  const size_t chunks = cut.result.steps / kChunk;
+  ASSERT_EQ(cut.result.chunks.size(), static_cast<int>(chunks));
+  ASSERT_EQ(cut.result.chunk_tokens.size(), chunks * kTokens);
+  ASSERT_EQ(cut.result.chunk_logp.size(), chunks * kTokens);
+  EXPECT_TRUE(std::equal(cut.result.chunk_tokens.begin(), cut.result.chunk_tokens.end(), whole.result.chunk_tokens.begin()));
+  EXPECT_TRUE(std::equal(cut.result.chunk_logp.begin(), cut.result.chunk_logp.end(), whole.result.chunk_logp.begin()));
+  EXPECT_EQ(cut.result.chunks.images, whole.result.chunks.images.topRows(chunks));
+  // A rollout that ends on its best check (or passes tau) is not cut.
+  RolloutResult r = whole.result;
+  TruncateRollout(r.steps, &r);
+  EXPECT_EQ(r.chunk_tokens, whole.result.chunk_tokens);
+  EXPECT_THROW(TruncateRollout(0, &r), std::invalid_argument);
+  EXPECT_THROW(TruncateRollout(r.steps + 1, &r), std::invalid_argument);
+}
+
 // The critic gets its frames at TttConfig::critic_image (the 128 px camera frames as they are),
 // and at the policy's 64 px without it: the same frames, averaged down.
 TEST(ScoredRolloutCriticImage, TheCriticsFramesAreAtItsOwnSize) {

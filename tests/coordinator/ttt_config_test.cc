@@ -102,6 +102,9 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   EXPECT_NE(e.find("got 96"), std::string::npos) << e;
   EXPECT_NE(ErrorOf(R"({"critic_image": 256})").find("'critic_image'"), std::string::npos);
   EXPECT_EQ(ErrorOf(R"({"critic_image": 128})"), "");
+  e = ErrorOf(R"({"peak_truncate": true})");  // nothing rewards a peak without reward_peak
+  EXPECT_NE(e.find("set \"reward_peak\": true with it"), std::string::npos) << e;
+  EXPECT_EQ(ErrorOf(R"({"peak_truncate": true, "reward_peak": true})"), "");
   e = ErrorOf(R"({"synchronous": "yes"})");
   EXPECT_NE(e.find("'synchronous'"), std::string::npos) << e;
   EXPECT_NE(ErrorOf("[1, 2]").find("JSON object"), std::string::npos);
