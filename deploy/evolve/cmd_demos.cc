@@ -7,6 +7,7 @@
 #include "actor/sim/expert_recorder.h"
 #include "actor/takeover_recorder.h"
 #include "actor/sim/init_states.h"
+#include "actor/sim/physics_options.h"
 #include "actor/sim/suites.h"
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
@@ -34,6 +35,7 @@ struct DemoSettings {
   int takeover_min = 0, takeover_max = -1;  // -1: auto, per task
   float policy_temperature = 0.0f;
   int max_attempts = 0;  // per task
+  PhysicsOptions physics;  // the published settings unless --physics
 };
 
 // One task's tally.
@@ -46,7 +48,7 @@ struct TaskRow {
 TaskRow RecordTask(const TaskSpec& spec, int t, const DemoSettings& s, const LoadedPolicy& loaded, DemoWriter* writer,
                    ProgressBar* bar) {
   std::string error;
-  auto env = SimEnv::Create(spec, &error, s.size);
+  auto env = SimEnv::Create(spec, &error, s.size, s.physics);
   if (!env) throw std::runtime_error(error);
   auto renderer = SceneRenderer::Create(env->model(), s.size, &error);
   if (!renderer) throw std::runtime_error(error);
@@ -138,9 +140,17 @@ int Demos(int argc, char** argv) {
             "hand inside 3 cm and no sub-goal changing; episodes without one are skipped)");
   flags.Add("policy-temperature", "0", "with --policy: 0 for argmax actions, T in (0, 10] to sample at T");
   flags.Add("out", "", "output HDF5 file", true);
+  flags.Add("physics", "default",
+            "MuJoCo solver settings, 'key=value,...' over the published ones ('default', every figure), as "
+            "`evolve bench sim --physics` compares them; a policy is evaluated at the settings its demonstrations "
+            "were recorded with (evolve eval --physics)");
   if (!flags.Parse(argc, argv)) return 0;
   const SuiteSpec& suite = SuiteFlag(flags, prog);
   DemoSettings s;
+  {
+    std::string error;
+    if (!PhysicsOptions::Parse(flags.Get("physics"), &s.physics, &error)) throw UsageError(prog + ": --physics: " + error);
+  }
   s.per_task = static_cast<int>(flags.GetInt("per-task", 1, 300));
   s.seed = static_cast<int>(flags.GetInt("seed", 0, kMaxSeedFlag));
   s.size = static_cast<int>(flags.GetInt("size", 16, 512));
@@ -186,6 +196,7 @@ int Demos(int argc, char** argv) {
                              {"action", "delta ee position (3), delta rotation (3), gripper (1), each in [-1, 1]"},
                              {"seed_block", s.seed}, {"expert_action_noise", s.expert.action_noise}};
   if (s.expert.retries > 0) env_args["expert_retries"] = s.expert.retries;
+  if (s.physics.Name() != PhysicsOptions().Name()) env_args["physics"] = s.physics.Name();  // absent: the published settings
   if (s.takeover) {
     env_args["takeover_policy"] = policy_path;
     if (s.stall) {

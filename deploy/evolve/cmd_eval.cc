@@ -14,6 +14,7 @@
 
 #include "actor/sim/goal_oracle.h"
 #include "actor/sim/init_states.h"
+#include "actor/sim/physics_options.h"
 #include "actor/sim/suites.h"
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
@@ -85,11 +86,11 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
 void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSpec& suite, const std::vector<int>& tasks,
                    int trials, SeedUse states, int worker, int workers, const std::string& video_dir, int videos_per_task,
                    int execute_steps, std::optional<double> ensemble_decay, bool ensemble_gripper, float temperature,
-                   int fd) {
+                   const PhysicsOptions& physics, int fd) {
   for (size_t i = 0; i < tasks.size(); ++i) {
     const size_t t = static_cast<size_t>(tasks[i]);
     std::string error;
-    auto env = SimEnv::Create(suite.tasks[t], &error, kRenderSize);
+    auto env = SimEnv::Create(suite.tasks[t], &error, kRenderSize, physics);
     if (!env) throw std::runtime_error(error);
     auto renderer = SceneRenderer::Create(env->model(), kRenderSize, &error);
     if (!renderer) throw std::runtime_error(error);
@@ -161,7 +162,16 @@ int Eval(int argc, char** argv) {
   flags.Add("temperature", "0",
             "0: argmax actions (how every success rate here is measured); T in (0, 10]: actions sampled at T, as "
             "test-time training samples them, seeded by task and trial");
+  flags.Add("physics", "default",
+            "MuJoCo solver settings, 'key=value,...' over the published ones ('default', every figure), as "
+            "`evolve bench sim --physics` compares them: e.g. 'timestep=0.0071428571428571' (7 substeps per control "
+            "step instead of 10)");
   if (!flags.Parse(argc, argv)) return 0;
+  PhysicsOptions physics;
+  {
+    std::string error;
+    if (!PhysicsOptions::Parse(flags.Get("physics"), &physics, &error)) throw UsageError(prog + ": --physics: " + error);
+  }
   const double temperature = flags.GetDouble("temperature", 0.0, 10.0);
   std::optional<double> ensemble_decay = flags.GetDoubleOr("ensemble", {"auto", "off"}, -2.0, 2.0);
   const std::string ensemble_word = flags.Get("ensemble");
@@ -212,7 +222,7 @@ int Eval(int argc, char** argv) {
       int status = 0;
       try {
         EvaluateShard(policy, ckpt.params, suite, tasks, trials, states, w, workers, video_dir, videos_per_task, execute_steps,
-                      ensemble_decay, ensemble_gripper, static_cast<float>(temperature), fds[1]);
+                      ensemble_decay, ensemble_gripper, static_cast<float>(temperature), physics, fds[1]);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
         status = 1;
@@ -256,6 +266,7 @@ int Eval(int argc, char** argv) {
                         {"execute_steps", execute_steps}};
   if (temperature > 0) out["temperature"] = temperature;  // absent: argmax, as every earlier file
   if (states == SeedUse::kValidation) out["states"] = "validation";  // absent: the evaluation states
+  if (physics.Name() != PhysicsOptions().Name()) out["physics"] = physics.Name();  // absent: the published settings
   if (ensemble_decay) {  // absent: no temporal ensembling
     out["ensemble_decay"] = *ensemble_decay;
     out["ensemble_gripper"] = gripper;

@@ -52,6 +52,7 @@ expect_fail "replay demo out of range" "must be in \[0, 3\], got 4" "$evolve" re
 expect_fail "demos bad per-task" "must be in \[1, 300\]" "$evolve" demos --suite goal --per-task 0 --out "$tmp/e.hdf5"
 expect_fail "demos bad tasks" "--tasks must be" "$evolve" demos --suite goal --tasks 3,x --out "$tmp/e.hdf5"
 expect_fail "demos bad action noise" "must be in \[0, 1\]" "$evolve" demos --suite goal --action-noise 2 --out "$tmp/e.hdf5"
+expect_fail "demos bad physics" "iterations takes an integer in \[1, 1000\]" "$evolve" demos --suite goal --physics iterations=0 --out "$tmp/e.hdf5"
 
 "$evolve" sft --data "$tmp/d.hdf5" --steps 3 --batch 4 --execution-trials 1 --out "$tmp/p.ckpt" > "$tmp/sft.txt" 2>&1 && grep -q "wrote" "$tmp/sft.txt" && ok "sft" || { bad "sft"; cat "$tmp/sft.txt"; }
 # The execution chosen after training, on validation states of the data's two tasks: four modes, one recorded.
@@ -96,6 +97,11 @@ expect_fail "eval execute range" "must be in \[1, 8\]" "$evolve" eval --policy "
 "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 3 --ensemble 0 --ensemble-gripper newest --json "$tmp/een.json" > "$tmp/evalen.txt" 2>&1 && \
   python3 -c "import json; d=json.load(open('$tmp/een.json')); assert d['ensemble_decay']==0 and d['execute_steps']==1 and d['ensemble_gripper']=='newest'" && \
   ok "eval --ensemble: plans at every step unless told, recorded in the JSON" || { bad "eval --ensemble"; cat "$tmp/evalen.txt"; }
+# Solver settings: named in the JSON when not the published ones; a bad one is refused with what is accepted.
+"$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 3 --physics timestep=0.0071428571428571 --json "$tmp/eph.json" > "$tmp/evalph.txt" 2>&1 && \
+  python3 -c "import json; d=json.load(open('$tmp/eph.json')); assert d['physics'].startswith('timestep=0.00714285714285'), d['physics']; assert 'physics' not in json.load(open('$tmp/een.json'))" && \
+  ok "eval --physics: recorded in the JSON" || { bad "eval --physics"; cat "$tmp/evalph.txt"; }
+expect_fail "eval physics timestep" "divide 0.05" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --physics timestep=0.003
 # Validation states: other init states than the evaluation's, named in the JSON and the table.
 "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 2 --tasks 3 --states validation --json "$tmp/eval_val.json" > "$tmp/evalval.txt" 2>&1 && \
   python3 -c "import json; d=json.load(open('$tmp/eval_val.json')); assert d['states']=='validation' and len(d['trials'])==2" && \
