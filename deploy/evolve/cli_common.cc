@@ -24,6 +24,13 @@ const SuiteSpec& SuiteFlag(const FlagParser& flags, const std::string& program) 
   }
 }
 
+PhysicsOptions PhysicsFlag(const std::string& text, const std::string& program) {
+  PhysicsOptions o;
+  std::string error;
+  if (!PhysicsOptions::Parse(text, &o, &error)) throw UsageError(program + ": --physics: " + error);
+  return o;
+}
+
 std::vector<int> TaskList(const std::string& text, const SuiteSpec& suite, const std::string& program) {
   std::vector<int> out;
   const int n = static_cast<int>(suite.tasks.size());

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "actor/sim/physics_options.h"
 #include "actor/sim/task_spec.h"
 #include "critic/critic_checkpoints.h"
 #include "critic/progress_critic.h"
@@ -20,6 +21,10 @@ namespace evolve::cli {
 
 /// The suite named by --suite, or UsageError listing the accepted names.
 const SuiteSpec& SuiteFlag(const FlagParser& flags, const std::string& program);
+
+/// One MuJoCo solver setting as a --physics value names it (PhysicsOptions::Parse: "default"
+/// or "key=value,..."), or UsageError with the parser's text of what is accepted.
+PhysicsOptions PhysicsFlag(const std::string& text, const std::string& program);
 
 /// Task indices from a "--tasks" list ("all" or "0,3,7"), each checked against the suite and none twice.
 std::vector<int> TaskList(const std::string& text, const SuiteSpec& suite, const std::string& program);

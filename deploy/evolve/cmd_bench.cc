@@ -122,12 +122,7 @@ int BenchSim(int argc, char** argv) {
   if (flags.Has("physics")) {
     std::vector<PhysicsOptions> settings;
     std::stringstream list(flags.Get("physics"));
-    for (std::string item; std::getline(list, item, ';');) {
-      PhysicsOptions o;
-      std::string error;
-      if (!PhysicsOptions::Parse(item, &o, &error)) throw UsageError("evolve bench sim: --physics: " + error);
-      settings.push_back(o);
-    }
+    for (std::string item; std::getline(list, item, ';');) settings.push_back(PhysicsFlag(item, "evolve bench sim"));
     if (settings.empty()) throw UsageError("evolve bench sim: --physics: no setting in '" + flags.Get("physics") + "'");
     const int episodes = static_cast<int>(flags.GetInt("episodes", 1, 100000));
     std::printf("%-8s %-44s %10s %10s %8s %14s\n", "suite", "physics", "steps/s", "collision", "solver",

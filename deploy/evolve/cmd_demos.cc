@@ -147,10 +147,7 @@ int Demos(int argc, char** argv) {
   if (!flags.Parse(argc, argv)) return 0;
   const SuiteSpec& suite = SuiteFlag(flags, prog);
   DemoSettings s;
-  {
-    std::string error;
-    if (!PhysicsOptions::Parse(flags.Get("physics"), &s.physics, &error)) throw UsageError(prog + ": --physics: " + error);
-  }
+  s.physics = PhysicsFlag(flags.Get("physics"), prog);
   s.per_task = static_cast<int>(flags.GetInt("per-task", 1, 300));
   s.seed = static_cast<int>(flags.GetInt("seed", 0, kMaxSeedFlag));
   s.size = static_cast<int>(flags.GetInt("size", 16, 512));

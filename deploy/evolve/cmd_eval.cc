@@ -167,11 +167,7 @@ int Eval(int argc, char** argv) {
             "`evolve bench sim --physics` compares them: e.g. 'timestep=0.0071428571428571' (7 substeps per control "
             "step instead of 10)");
   if (!flags.Parse(argc, argv)) return 0;
-  PhysicsOptions physics;
-  {
-    std::string error;
-    if (!PhysicsOptions::Parse(flags.Get("physics"), &physics, &error)) throw UsageError(prog + ": --physics: " + error);
-  }
+  const PhysicsOptions physics = PhysicsFlag(flags.Get("physics"), prog);
   const double temperature = flags.GetDouble("temperature", 0.0, 10.0);
   std::optional<double> ensemble_decay = flags.GetDoubleOr("ensemble", {"auto", "off"}, -2.0, 2.0);
   const std::string ensemble_word = flags.Get("ensemble");
