@@ -55,9 +55,9 @@ ScoredRollout RolloutScorer::Finish(RolloutResult result) const {
     if (o_.reward_peak && !binary && estimator_->peak() > out.reward) {
       out.reward = estimator_->peak();
       // In hindsight the rollout ended as done at its best check: what came after it (the
-      // policy undoing the goal) is neither rewarded nor trained on.
-      if (o_.peak_truncate && !out.result.unsafe && estimator_->peak_step() > 0 &&
-          estimator_->peak_step() < out.result.steps)
+      // policy undoing the goal) is neither rewarded nor trained on. A peak above the reward
+      // (>= 0) came from a check, so peak_step() is a step of this rollout.
+      if (o_.peak_truncate && !out.result.unsafe && estimator_->peak_step() < out.result.steps)
         TruncateRollout(estimator_->peak_step(), &out.result);
     }
     out.critic_calls = estimator_->critic_calls();
