@@ -1,6 +1,7 @@
 #include "actor/rollout_audit.h"
 
 #include <cmath>
+#include <cstdint>
 #include <map>
 
 #include "critic/detection_metrics.h"
@@ -73,6 +74,31 @@ std::vector<AuditRow> AuditTable(const std::vector<AuditedRollout>& rollouts, do
   std::vector<AuditRow> rows;
   for (const auto& [it, rs] : by_iteration) rows.push_back(Summarise(it, rs, tau));
   rows.push_back(Summarise(-1, all, tau));
+  return rows;
+}
+
+std::vector<TaskAuditRow> AuditByTask(const std::vector<AuditedRollout>& rollouts) {
+  std::map<std::pair<int, int64_t>, TaskAuditRow> cells;
+  auto add = [&](const AuditedRollout& r, int64_t iteration) {
+    TaskAuditRow& c = cells[{r.task, iteration == -1 ? INT64_MAX : iteration}];
+    c.task = r.task;
+    c.iteration = iteration;
+    ++c.rollouts;
+    c.oracle_success += r.oracle_success;
+    c.mean_reward += r.reward;
+    c.mean_steps += r.steps;
+  };
+  for (const auto& r : rollouts) {
+    add(r, r.iteration);
+    add(r, -1);
+  }
+  std::vector<TaskAuditRow> rows;
+  for (auto& [key, c] : cells) {
+    c.oracle_success /= c.rollouts;
+    c.mean_reward /= c.rollouts;
+    c.mean_steps /= c.rollouts;
+    rows.push_back(c);
+  }
   return rows;
 }
 

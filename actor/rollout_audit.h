@@ -25,6 +25,7 @@ struct AuditedRollout {
   bool unsafe = false;      ///< ended by a safety limit
   int64_t group_id = -1;    ///< the GRPO group it was sampled for (-1: none; not ranked)
   bool oracle_success_end = false;  ///< the goal holds in the final state
+  int task = 0;             ///< the suite's task index
 };
 
 struct AuditRow {
@@ -55,5 +56,20 @@ struct AuditRow {
 /// One row per iteration present, in increasing order; the last row (iteration -1) is
 /// the whole run.
 std::vector<AuditRow> AuditTable(const std::vector<AuditedRollout>& rollouts, double tau);
+
+/// One task's rollouts of one iteration: what the sampled rollouts achieved on that task, so
+/// that a task the run unlearns shows where it began to fall.
+struct TaskAuditRow {
+  int task = 0;
+  int64_t iteration = 0;       ///< -1: the task over the whole run
+  int rollouts = 0;
+  double oracle_success = 0;   ///< share of the task's rollouts the oracle calls successes
+  double mean_reward = 0;      ///< the run's reward, [0, 1]
+  double mean_steps = 0;
+};
+
+/// One row per (task, iteration) present, ordered by task, then iteration; each task's
+/// rows end with its whole-run row (iteration -1).
+std::vector<TaskAuditRow> AuditByTask(const std::vector<AuditedRollout>& rollouts);
 
 }  // namespace evolve

@@ -55,6 +55,42 @@ void Plot(const std::vector<AuditRow>& rows, const std::string& title, const std
   if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve audit: --plot: " + error);
 }
 
+// The per-task plot: the share of each task's sampled rollouts the oracle calls successes,
+// per iteration, one line per task (a task the run unlearns falls away from the others).
+void PlotTasks(const std::vector<TaskAuditRow>& rows, const std::string& title, const std::string& png) {
+  const std::string data = png + ".dat";
+  std::vector<int> tasks;
+  {
+    std::ofstream f(data, std::ios::trunc);
+    f << "# one block per task: iteration oracle_success mean_reward rollouts\n";
+    int current = -1;
+    for (const auto& r : rows) {
+      if (r.iteration < 0) continue;
+      if (r.task != current) {
+        if (current >= 0) f << "\n\n";
+        current = r.task;
+        tasks.push_back(r.task);
+        f << "# task " << r.task << "\n";
+      }
+      f << r.iteration << " " << r.oracle_success << " " << r.mean_reward << " " << r.rollouts << "\n";
+    }
+  }
+  if (tasks.empty()) return;
+  std::string plot = "plot ";
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    if (i) plot += ", \\\n     ";
+    plot += "'" + data + "' index " + std::to_string(i) + " using 1:2 with linespoints lw 2 title 'task " +
+            std::to_string(tasks[i]) + "'";
+  }
+  const std::string partial = PartialPath(png);
+  const std::string script = PngPreamble(partial, title, 900, 600) +
+                             "set xlabel 'TTT iteration'\nset ylabel 'oracle success of the sampled rollouts'\n"
+                             "set yrange [-0.05:1.05]\nset grid\nset key outside right\n" +
+                             plot + "\n";
+  std::string error;
+  if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve audit: --task-plot: " + error);
+}
+
 }  // namespace
 
 int Audit(int argc, char** argv) {
@@ -65,6 +101,8 @@ int Audit(int argc, char** argv) {
   flags.Add("run", "", "run directory of evolve ttt (holds rollouts.jsonl and config.json)", true);
   flags.Add("json", "", "write the table as JSON (default RUN/audit.json)");
   flags.Add("plot", "", "write a PNG of the table over iterations with gnuplot (default RUN/audit.png)");
+  flags.Add("task-plot", "",
+            "write a PNG of each task's oracle success over iterations (default RUN/audit_tasks.png)");
   flags.Add("tau", "", "the threshold that ends a rollout as done (default: the run's config)");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string run = flags.Get("run");
@@ -72,6 +110,8 @@ int Audit(int argc, char** argv) {
   const std::string plot_path = flags.Get("plot").empty() ? run + "/audit.png" : flags.Get("plot");
   CheckOutputPath(json_path, ".json", prog);
   CheckOutputPath(plot_path, ".png", prog);
+  const std::string task_plot_path = flags.Get("task-plot").empty() ? run + "/audit_tasks.png" : flags.Get("task-plot");
+  CheckOutputPath(task_plot_path, ".png", prog);
   TttConfig config;
   try {
     config = TttConfig::FromFile(run + "/config.json");
@@ -115,6 +155,7 @@ int Audit(int argc, char** argv) {
     a.clamped_actions = std::max(0, e.clamped_actions);
     a.unsafe = e.unsafe;
     a.group_id = e.group_id;
+    a.task = e.task;
     audited.push_back(a);
     bar.Add();
   }
@@ -139,16 +180,47 @@ int Audit(int argc, char** argv) {
                      {"mean_staleness", r.mean_staleness}, {"mean_steps", r.mean_steps},
                      {"clamped_actions", r.clamped_actions}, {"unsafe", r.unsafe}});
   }
+  // Per task: the oracle's success of the sampled rollouts, iterations across.
+  const std::vector<TaskAuditRow> task_rows = AuditByTask(audited);
+  std::vector<int64_t> iterations;
+  for (const auto& r : rows)
+    if (r.iteration >= 0) iterations.push_back(r.iteration);
+  std::printf("\noracle success of the sampled rollouts per task (%%), by iteration:\n%4s", "task");
+  for (int64_t it : iterations) std::printf(" %4ld", static_cast<long>(it));
+  std::printf(" %5s\n", "all");
+  nlohmann::json by_task = nlohmann::json::array();
+  for (size_t i = 0; i < task_rows.size();) {
+    const int task = task_rows[i].task;
+    std::printf("%4d", task);
+    size_t col = 0;
+    for (; i < task_rows.size() && task_rows[i].task == task; ++i) {
+      const auto& r = task_rows[i];
+      by_task.push_back({{"task", r.task}, {"iteration", r.iteration}, {"rollouts", r.rollouts},
+                         {"oracle_success", r.oracle_success}, {"mean_reward", r.mean_reward},
+                         {"mean_steps", r.mean_steps}});
+      if (r.iteration < 0) {
+        for (; col < iterations.size(); ++col) std::printf(" %4s", "-");
+        std::printf(" %5.0f", 100 * r.oracle_success);
+        continue;
+      }
+      for (; col < iterations.size() && iterations[col] < r.iteration; ++col) std::printf(" %4s", "-");
+      std::printf(" %4.0f", 100 * r.oracle_success);
+      ++col;
+    }
+    std::printf("\n");
+  }
   if (unstable_mismatch) {
     std::printf("warning: %d replays ended unstable where the run did not, or the other way round: the replay "
                 "does not match the run for them\n", unstable_mismatch);
   }
   const nlohmann::json out = {{"run", run}, {"reward_mode", config.reward}, {"tau", tau},
                               {"rollouts", entries.size()}, {"torn_lines", torn},
-                              {"unstable_mismatch", unstable_mismatch}, {"iterations", table}};
+                              {"unstable_mismatch", unstable_mismatch}, {"iterations", table},
+                              {"by_task", by_task}};
   if (!nn::AtomicWriteFile(json_path, out.dump(2) + "\n", &error)) throw std::runtime_error("evolve audit: --json: " + error);
   Plot(rows, "audit of " + run + " (" + config.reward + " reward)", plot_path);
-  std::printf("wrote %s and %s\n", json_path.c_str(), plot_path.c_str());
+  PlotTasks(task_rows, "audit of " + run + ": each task's sampled rollouts", task_plot_path);
+  std::printf("wrote %s, %s and %s\n", json_path.c_str(), plot_path.c_str(), task_plot_path.c_str());
   return 0;
 }
 

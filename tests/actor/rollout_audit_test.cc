@@ -93,3 +93,47 @@ TEST(RolloutAudit, WithinGroupPairsAndHowFarTheHackedGot) {
 
 }  // namespace
 }  // namespace evolve
+
+namespace evolve {
+namespace {
+
+// Per task and iteration, by hand: task 3 in iterations 0 and 1, task 1 in iteration 1 only;
+// each task's rows end with its whole run.
+TEST(RolloutAudit, ByTaskSharesAndMeansByHand) {
+  auto r = [](int task, int64_t it, double reward, bool success, int steps) {
+    AuditedRollout a;
+    a.task = task;
+    a.iteration = it;
+    a.reward = reward;
+    a.oracle_success = success;
+    a.steps = steps;
+    return a;
+  };
+  const std::vector<AuditedRollout> rs = {r(3, 0, 0.9, true, 100), r(3, 0, 0.2, false, 200), r(3, 1, 0.4, false, 300),
+                                          r(1, 1, 0.8, true, 50),  r(1, 1, 0.6, true, 70)};
+  const auto rows = AuditByTask(rs);
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(rows[0].task, 1);
+  EXPECT_EQ(rows[0].iteration, 1);
+  EXPECT_EQ(rows[0].rollouts, 2);
+  EXPECT_DOUBLE_EQ(rows[0].oracle_success, 1.0);
+  EXPECT_NEAR(rows[0].mean_reward, 0.7, 1e-12);
+  EXPECT_DOUBLE_EQ(rows[0].mean_steps, 60);
+  EXPECT_EQ(rows[1].task, 1);
+  EXPECT_EQ(rows[1].iteration, -1);
+  EXPECT_EQ(rows[2].task, 3);
+  EXPECT_EQ(rows[2].iteration, 0);
+  EXPECT_DOUBLE_EQ(rows[2].oracle_success, 0.5);
+  EXPECT_NEAR(rows[2].mean_reward, 0.55, 1e-12);
+  EXPECT_EQ(rows[3].iteration, 1);
+  EXPECT_DOUBLE_EQ(rows[3].oracle_success, 0.0);
+  EXPECT_EQ(rows[4].task, 3);
+  EXPECT_EQ(rows[4].iteration, -1);
+  EXPECT_EQ(rows[4].rollouts, 3);
+  EXPECT_NEAR(rows[4].oracle_success, 1.0 / 3, 1e-12);
+  EXPECT_DOUBLE_EQ(rows[4].mean_steps, 200);
+  EXPECT_TRUE(AuditByTask({}).empty());
+}
+
+}  // namespace
+}  // namespace evolve

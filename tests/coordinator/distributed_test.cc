@@ -430,8 +430,14 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
     else
       EXPECT_TRUE(row["pair_accuracy"].is_null()) << row;
   }
+  // Per task: each task's rows sum to the run's rollouts, and each ends with its whole run.
+  double by_task = 0;
+  for (const auto& row : report["by_task"])
+    if (row["iteration"].get<int>() == -1) by_task += row["rollouts"].get<double>();
+  EXPECT_EQ(by_task, counters.at("learner.rollouts_accepted"));
   EXPECT_TRUE(fs::file_size(dir_ / "run" / "audit.png") > 1000) << "the plot is drawn";
-  for (const char* left : {"audit.png.gp", "audit.png.dat"})
+  EXPECT_TRUE(fs::file_size(dir_ / "run" / "audit_tasks.png") > 1000) << "the per-task plot is drawn";
+  for (const char* left : {"audit.png.gp", "audit.png.dat", "audit_tasks.png.gp", "audit_tasks.png.dat"})
     EXPECT_FALSE(fs::exists(dir_ / "run" / left)) << left << ": only the plot is left beside it";
 }
 
