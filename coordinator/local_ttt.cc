@@ -164,7 +164,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
       std::vector<GroupMember> members;
       for (size_t gi = 0; gi < group.size(); ++gi) members.push_back({&group[gi].result, (*adv)[gi]});
       GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws, UpdateOptions(),
-                 ref_params_.data());
+                 ref_params_.data(), nullptr, nullptr, anchor_.get());
       ++version_;
     }
     const size_t per = options_.groups_per_step > 0 ? static_cast<size_t>(options_.groups_per_step) : held.size();
@@ -176,7 +176,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
       for (size_t h = first; h < std::min(held.size(), first + per); ++h)
         for (size_t gi = 0; gi < held[h].first.size(); ++gi) members.push_back({&held[h].first[gi].result, held[h].second[gi]});
       GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws, UpdateOptions(),
-                 ref_params_.data(), &guard);
+                 ref_params_.data(), &guard, nullptr, anchor_.get());
       ++version_;
     }
     m.weight_version = version_;

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,7 @@
 #include "coordinator/ttt_config.h"
 #include "critic/ensemble_scorer.h"
 #include "critic/progress_critic.h"
+#include "learner/demo_anchor.h"
 #include "critic/progress_estimator.h"
 #include "learner/grpo.h"
 #include "learner/nn/adam.h"
@@ -84,6 +86,9 @@ class LocalTtt {
   /// critics and their parameters outlive the object.
   LocalTtt(const SuiteSpec& suite, const VlaPolicy& policy, nn::Vec* policy_params,
            std::vector<EnsembleScorer::Member> critics, LocalTttOptions options);
+  /// Adds the demonstration anchor's behaviour cloning to every GRPO step (TttConfig::
+  /// demo_loss); nullptr: none. Call before Run().
+  void SetDemoAnchor(std::unique_ptr<DemoAnchor> anchor) { anchor_ = std::move(anchor); }
   /// Runs every iteration, calling `report` after each.
   void Run(const std::function<void(const TttIterationMetrics&)>& report);
   int64_t weight_version() const { return version_; }
@@ -103,6 +108,7 @@ class LocalTtt {
   std::vector<EnsembleScorer::Member> critics_;
   LocalTttOptions options_;
   nn::Adam adam_;
+  std::unique_ptr<DemoAnchor> anchor_;
   int64_t version_ = 0;
 };
 

@@ -138,6 +138,16 @@ const std::map<std::string, Field>& Fields() {
     f["advantage_std_floor"] = Number(&TttConfig::advantage_std_floor, 0, 1);
     f["advantage_positive_only"] = Bool(&TttConfig::advantage_positive_only);
     f["kl_beta"] = Number(&TttConfig::kl_beta, 0, 10);
+    f["demo_loss"] = Number(&TttConfig::demo_loss, 0, 100);
+    f["demo_per_task"] = Number(&TttConfig::demo_per_task, 0, 100000);
+    f["demo_frames"] = Number(&TttConfig::demo_frames, 1, 1000000);
+    f["demo_batch"] = Number(&TttConfig::demo_batch, 1, 4096);
+    f["demo_data"] = {"the path of an HDF5 file of demonstrations (evolve demos), or \"\" for none",
+                      [](const json& v, TttConfig* c) {
+                        if (!v.is_string()) throw std::invalid_argument("wrong type");
+                        c->demo_data = v.get<std::string>();
+                      },
+                      [](const TttConfig& c) { return json(c.demo_data); }};
     f["trust_region_kl"] = Number(&TttConfig::trust_region_kl, 0, 10);
     f["update_threads"] = Number(&TttConfig::update_threads, 1, 64);
     f["clip_norm"] = Number(&TttConfig::clip_norm, 0, 1e6);
@@ -227,6 +237,10 @@ void TttConfig::Validate() const {
   if (peak_truncate && !reward_peak)
     throw std::invalid_argument("peak_truncate cuts a rollout at its peak, which only reward_peak rewards: set "
                                 "\"reward_peak\": true with it, got reward_peak false");
+  if (demo_loss > 0 && demo_data.empty())
+    throw std::invalid_argument("demo_loss " + std::to_string(demo_loss) +
+                                " anchors the policy to demonstrations: set \"demo_data\" to their HDF5 file (evolve "
+                                "demos), got none");
   if (critic_image != 0 && !IsCriticImageSize(critic_image))
     throw std::invalid_argument("critic_image must be 0 (the policy's input size) or divide the 128 px camera frames "
                                 "as a multiple of 16 (32, 64 or 128), got " + std::to_string(critic_image));

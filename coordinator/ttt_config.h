@@ -84,6 +84,16 @@ struct TttConfig {
   /// Weight of the GRPO loss's KL penalty to the SFT policy the run started from (grpo.h;
   /// 0: none, as in the paper).
   double kl_beta = 0.0;
+  /// Weight of the demonstration anchor (learner/demo_anchor.h; 0: none, as the published
+  /// figures): every GRPO step also descends demo_loss x the SFT cross-entropy on a batch of
+  /// demo_batch frames of the demonstrations in demo_data (the first demo_per_task of each
+  /// task, 0: all; at most demo_frames of their frames, evenly strided). `evolve ttt` writes
+  /// those frames to RUN/demo_anchor.bin, which the learner reads.
+  double demo_loss = 0.0;
+  std::string demo_data;
+  int demo_per_task = 1;
+  int demo_frames = 2048;
+  int demo_batch = 64;
   /// Trust region of each GRPO step (GrpoOptions::max_kl; 0: none, as the published figures):
   /// the mean KL from the policy before the step to the one after it, over the sampled tokens
   /// of every group of the update (in a synchronous run, of the whole iteration, so that a

@@ -3,7 +3,7 @@ add_subdirectory(nn)
 # The policy, the network input, GRPO advantages, loss and group update, and the rollout
 # record: no simulator, so evolve-learner links neither MuJoCo nor EGL nor HDF5.
 add_library(evolve_policy instruction_tokenizer.cc vision_language_encoder.cc observation.cc vla_policy.cc
-  grpo.cc grpo_loss.cc grpo_update.cc)
+  grpo.cc grpo_loss.cc grpo_update.cc demo_frames.cc demo_anchor.cc)
 target_include_directories(evolve_policy PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_policy PUBLIC evolve_nn evolve_tasks)
 

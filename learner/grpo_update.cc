@@ -154,7 +154,8 @@ double SampledKl(const VlaPolicy& policy, const float* params, const std::vector
 
 double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
                   float temperature, int epochs, VlaPolicy::Workspace* ws, const GrpoOptions& options,
-                  const float* ref_params, const std::vector<GroupMember>* guard, TrustRegionStats* stats) {
+                  const float* ref_params, const std::vector<GroupMember>* guard, TrustRegionStats* stats,
+                  DemoAnchor* anchor) {
   if (epochs < 1) throw std::invalid_argument("epochs must be >= 1, got " + std::to_string(epochs));
   if (members.empty()) throw std::invalid_argument("a GRPO group needs members");
   if (!(options.max_kl >= 0))
@@ -175,6 +176,7 @@ double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, cons
     grads.setZero();
     const double loss = GroupGradient(policy, params->data(), members, temperature, ws, grads.data(), options, ref_params);
     if (e == 0) first = loss;
+    if (anchor) anchor->AddGradient(params->data(), adam->steps(), grads.data());
     grads.head(options.frozen_params).setZero();  // before the step: the clip norm is the trained part's
     if (options.max_kl > 0) before = *params;
     adam->Step(params, &grads);

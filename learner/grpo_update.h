@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "learner/demo_anchor.h"
 #include "learner/grpo.h"
 #include "learner/nn/adam.h"
 #include "learner/rollout_record.h"
@@ -77,10 +78,12 @@ struct TrustRegionStats {
 /// of the iteration, so that a step for one task may not move the policy far on another's
 /// states), and `stats` (optional) has what it did added to it. Returns the first loss. Throws
 /// std::invalid_argument for epochs < 1, an empty group, max_kl < 0 or frozen_params outside
-/// [0, num_params].
+/// [0, num_params]. With `anchor` (optional) every step's gradient also has the anchor's
+/// behaviour cloning on the demonstrations added (DemoAnchor; its batch is drawn by the
+/// optimizer's step count, so a resumed run draws the same).
 double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
                   float temperature, int epochs, VlaPolicy::Workspace* ws, const GrpoOptions& options = {},
                   const float* ref_params = nullptr, const std::vector<GroupMember>* guard = nullptr,
-                  TrustRegionStats* stats = nullptr);
+                  TrustRegionStats* stats = nullptr, DemoAnchor* anchor = nullptr);
 
 }  // namespace evolve

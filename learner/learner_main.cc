@@ -9,6 +9,7 @@
 #include "deploy/cli/stop_signal.h"
 #include "deploy/cli/run_main.h"
 #include "lcmtypes/heartbeat_publisher.h"
+#include "learner/demo_anchor.h"
 #include "learner/learner_node.h"
 #include "learner/nn/checkpoint.h"
 
@@ -57,6 +58,15 @@ int main(int argc, char** argv) {
     o.status_period_s = c.status_period_s;
     InstallStopSignals();
     LearnerNode node(setup.lcm.get(), policy, ckpt.params, o);
+    if (c.demo_loss > 0) {  // the frames evolve ttt wrote for the anchor (no HDF5 here)
+      if (o.out_dir.empty())
+        throw UsageError("evolve-learner: demo_loss " + std::to_string(c.demo_loss) +
+                         " needs --out, the run directory holding demo_anchor.bin");
+      DemoFrames frames;
+      if (!DemoFrames::Load(o.out_dir + "/demo_anchor.bin", &frames, &error))
+        throw UsageError("evolve-learner: demo_loss: " + error);
+      node.SetDemoAnchor(std::make_unique<DemoAnchor>(policy, std::move(frames), c.demo_loss, c.demo_batch, c.seed));
+    }
     // A run directory with a learner checkpoint: this is a restart, continue from it.
     if (!o.out_dir.empty() && access((o.out_dir + "/policy_latest.ckpt").c_str(), R_OK) == 0) {
       if (!node.Resume(&error)) throw std::runtime_error("cannot resume: " + error);

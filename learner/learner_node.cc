@@ -84,6 +84,11 @@ std::map<std::string, double> LearnerNode::Counters() const {
     c["trust_region_step_kl_max"] = trust_.step_kl_max;
   }
   times_.AddCounters(&c);
+  if (anchor_) {  // the anchor's steps, and its mean loss over them (0 before the first)
+    const int64_t n = anchor_->calls();
+    c["demo_anchor_steps"] = static_cast<double>(n);
+    c["demo_anchor_loss"] = n ? anchor_->loss_sum() / n : 0.0;
+  }
   return c;
 }
 
@@ -323,7 +328,7 @@ void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
                   .frozen_params = options_.freeze_encoder ? policy_.encoder_params() : 0,
                   .max_kl = options_.trust_region_kl,
                   .threads = options_.update_threads},
-                 ref_params_.data(), &guard, &update_trust_);
+                 ref_params_.data(), &guard, &update_trust_, anchor_.get());
     }
     update_seconds_ = std::chrono::duration<double>(TimeShares::Clock::now() - start).count();
   });

@@ -110,6 +110,10 @@ class LearnerNode {
   /// when there is none or it does not fit this policy. Call before Run().
   bool Resume(std::string* error);
 
+  /// Adds the demonstration anchor's behaviour cloning to every GRPO step (TttConfig::
+  /// demo_loss); nullptr: none. Call before Run().
+  void SetDemoAnchor(std::unique_ptr<DemoAnchor> anchor) { anchor_ = std::move(anchor); }
+
   int64_t weight_version() const { return version_; }
   int64_t weight_checksum() const { return checksum_; }
   const nn::Vec& params() const { return params_; }
@@ -175,6 +179,7 @@ class LearnerNode {
   lcm::LCM* lcm_;
   const VlaPolicy& policy_;
   nn::Vec params_;
+  std::unique_ptr<DemoAnchor> anchor_;  // touched by the update worker only while an update is in flight
   nn::Vec ref_params_;  // the params given at construction (the SFT start), kept when kl_beta > 0
   LearnerNodeOptions options_;
   nn::Adam adam_;

@@ -58,6 +58,8 @@ target_link_libraries(critic_test PRIVATE evolve_critic_train)
 
 evolve_test(grpo_test learner/grpo_test.cc)
 target_link_libraries(grpo_test PRIVATE evolve_policy)
+evolve_test(demo_anchor_test learner/demo_anchor_test.cc)
+target_link_libraries(demo_anchor_test PRIVATE evolve_policy)
 
 evolve_test(ttt_test coordinator/local_ttt_test.cc)
 target_link_libraries(ttt_test PRIVATE evolve_ttt)

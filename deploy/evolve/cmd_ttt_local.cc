@@ -8,6 +8,7 @@
 #include "coordinator/local_ttt.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
+#include "deploy/evolve/ttt_launch.h"
 #include "learner/nn/checkpoint.h"
 #include "actor/sim/suites.h"
 
@@ -48,8 +49,8 @@ int TttLocal(int argc, char** argv) {
   o.horizon.enabled = !flags.Switch("no-horizon-stages");
   o.seed = static_cast<uint64_t>(flags.GetInt("seed", 0, 1LL << 40));
   o.tasks = TaskList(flags.Get("tasks"), suite, prog);
+  TttConfig c;  // the defaults unless --config
   if (!flags.Get("config").empty()) {
-    TttConfig c;
     try {
       c = TttConfig::FromFile(flags.Get("config"));
     } catch (const std::invalid_argument& e) {
@@ -82,6 +83,9 @@ int TttLocal(int argc, char** argv) {
   const std::vector<EnsembleScorer::Member> critics = critics_loaded.Members();
   nn::Vec params = pck.params;
   LocalTtt ttt(suite, policy, &params, critics, o);
+  if (c.demo_loss > 0)
+    ttt.SetDemoAnchor(std::make_unique<DemoAnchor>(policy, AnchorFrames(c, policy.config().image, prog), c.demo_loss,
+                                                   c.demo_batch, c.seed));
   std::ofstream metrics(out + "/metrics.jsonl", std::ios::trunc);
   std::printf("ttt-local %s: reward %s, G %d, %d tasks, %d iterations\n", suite.name.c_str(), o.reward.c_str(), o.group,
               static_cast<int>(o.tasks.size()), o.iterations);

@@ -255,6 +255,11 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   config["reward"] = c.reward;
   config["horizon_stages"] = c.horizon_stages;
   config["suite"] = c.suite;
+  // The demonstration anchor clones the cell's own SFT demonstrations unless the spec names others.
+  if (config.value("demo_loss", 0.0) > 0 && !config.contains("demo_data")) {
+    config["demo_data"] = sft_demos;
+    config["demo_per_task"] = c.demos_per_task;
+  }
   WriteJson(cell + "/config.json", config);
   const std::string run = cell + "/run";
   std::vector<std::string> ttt = {evolve_, "ttt", "--suite", c.suite, "--policy", policy, "--config", cell + "/config.json",

@@ -1,4 +1,6 @@
 #include "deploy/evolve/ttt_launch.h"
+#include "deploy/evolve/cli_common.h"
+#include "learner/sft_dataset.h"
 
 #include "learner/nn/atomic_file.h"
 #include "lcmtypes/message_auth.h"
@@ -83,6 +85,18 @@ std::string StoredRunId(const std::string& out) {
   return "";
 }
 
+DemoFrames AnchorFrames(const TttConfig& config, int image, const std::string& program) {
+  SftDataset data;
+  try {
+    data.Load({config.demo_data}, config.demo_per_task, image);
+  } catch (const std::exception& e) {
+    throw UsageError(program + ": config key 'demo_data': " + e.what());
+  }
+  if (data.frames().empty())
+    throw UsageError(program + ": config key 'demo_data': " + config.demo_data + " holds no demonstration frames");
+  return DemoFrames::FromDataset(data, config.demo_frames);
+}
+
 void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
   // What a run leaves in its directory; any of them means the directory holds a run.
   std::string found;
@@ -118,6 +132,12 @@ void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
   if (!nn::AtomicWriteFile(l.out + "/config.json", l.config.ToJson() + "\n", &error) ||
       !nn::AtomicWriteFile(l.out + "/run.json", nlohmann::json({{"run_id", l.run_id}}).dump() + "\n", &error))
     throw UsageError(program + ": --out: " + error);
+  // The anchor's frames, for the learner (which reads no HDF5); the same on every resume.
+  if (l.config.demo_loss > 0) {
+    const LoadedPolicy p = LoadPolicyFlag(l.policy, program, "policy");
+    const DemoFrames frames = AnchorFrames(l.config, p.policy->config().image, program);
+    if (!frames.Save(l.out + "/demo_anchor.bin", &error)) throw UsageError(program + ": --out: " + error);
+  }
 }
 
 TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {

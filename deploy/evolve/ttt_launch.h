@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "coordinator/ttt_config.h"
+#include "learner/demo_frames.h"
 #include "deploy/cli/process_group.h"
 
 namespace evolve::cli {
@@ -48,6 +49,11 @@ struct TttRunResult {
 /// and `launch.resume` is false (naming the directory, what was found and the flag), and
 /// when `launch.resume` is true but it holds no run or a run of another id.
 void PrepareRunDirectory(const TttLaunch& launch, const std::string& program);
+
+/// The demonstration anchor's frames of `config` (TttConfig::demo_loss): demo_data's first
+/// demo_per_task demonstrations of each task at `image` px, at most demo_frames of their
+/// frames. Throws UsageError naming `program` and the key when the file cannot be read.
+DemoFrames AnchorFrames(const TttConfig& config, int image, const std::string& program);
 
 /// The run id stored in `out` (run.json, else coordinator_state.json); "" when none.
 std::string StoredRunId(const std::string& out);

@@ -105,6 +105,12 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   e = ErrorOf(R"({"peak_truncate": true})");  // nothing rewards a peak without reward_peak
   EXPECT_NE(e.find("set \"reward_peak\": true with it"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"peak_truncate": true, "reward_peak": true})"), "");
+  e = ErrorOf(R"({"demo_loss": 0.5})");  // an anchor needs demonstrations to clone
+  EXPECT_NE(e.find("set \"demo_data\" to their HDF5 file"), std::string::npos) << e;
+  EXPECT_NE(ErrorOf(R"({"demo_loss": -1, "demo_data": "d.hdf5"})").find("'demo_loss'"), std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"demo_batch": 0})").find("'demo_batch'"), std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"demo_data": 3})").find("'demo_data'"), std::string::npos);
+  EXPECT_EQ(ErrorOf(R"({"demo_loss": 0.5, "demo_data": "d.hdf5", "demo_per_task": 1, "demo_frames": 512})"), "");
   e = ErrorOf(R"({"synchronous": "yes"})");
   EXPECT_NE(e.find("'synchronous'"), std::string::npos) << e;
   EXPECT_NE(ErrorOf("[1, 2]").find("JSON object"), std::string::npos);

@@ -93,6 +93,24 @@ assert len(ev) == 1, glob.glob(res + "/shared/*/*eval*")
 kinds = json.load(open(ev[0]))["strategies"][0]["false_positives_by_kind"]
 assert "policy" in kinds, kinds
 PY
+# The demonstration anchor (demo_loss): the runner points it at the cell's own SFT
+# demonstrations, evolve ttt writes their frames into the run directory, and the learner
+# (which links no HDF5) reads them and adds the anchor's loss to every GRPO step.
+sed 's/"name": "tiny"/"name": "anchor"/; s/"0,1"/"0"/; s/"max_horizon": 48}/"max_horizon": 48, "demo_loss": 0.5, "demo_frames": 64}/' "$tmp/tiny.json" > "$tmp/anchor.json"
+"$evolve" experiment run --spec "$tmp/anchor.json" --out "$res" > "$tmp/anchor.log" 2>&1 && python3 - "$res" <<'PY' && ok "demo_loss: the learner anchors every step to the cell's SFT demonstrations" || { bad "demo anchor"; cat "$tmp/anchor.log"; }
+import json, sys, glob, os
+res = sys.argv[1]
+cell = res + "/anchor/object_1demo_interval_s0"
+c = json.load(open(cell + "/config.json"))
+assert c["demo_loss"] == 0.5 and c["demo_per_task"] == 1 and c["demo_data"].endswith("demos_object_2.hdf5"), c
+sft = [x for x in json.load(open(res + "/tiny/object_1demo_interval_s0/result.json"))["commands"] if x.startswith("evolve sft")]
+assert ("--data " + c["demo_data"]) in sft[0], (sft, c["demo_data"])
+frames = open(cell + "/run/demo_anchor.bin", "rb").read()
+assert frames[:4] == b"EVDA" and len(frames) > 64 * 64 * 64 * 3 * 2, len(frames)
+learner = [json.load(open(p)) for p in glob.glob(cell + "/run/processes/learner*.json")]
+k = learner[0]["counters"]
+assert k["demo_anchor_steps"] == k["updates"] and (k["updates"] == 0 or k["demo_anchor_loss"] > 0), k
+PY
 # An experiment whose cell is the very run of a finished cell of another (twin: tiny under
 # another name) takes that cell's figures and runs no TTT; ens above (other critics) ran its own.
 sed 's/"name": "tiny"/"name": "twin"/; s/"0,1"/"0"/' "$tmp/tiny.json" > "$tmp/twin.json"
