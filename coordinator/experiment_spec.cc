@@ -160,7 +160,7 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
   };
   if (!j.is_object()) return fail("", "expected an object");
   static const std::vector<std::string> keys = {
-      "name", "title", "cells", "seeds", "paper", "critic_eval", "record_per_task", "sft_steps", "critic_steps",
+      "name", "title", "cells", "seeds", "paper", "critic_eval", "record_per_task", "sft_steps", "sft_hidden", "critic_steps",
       "critic_failures_per_task", "critic_members", "critic_policy_rollouts", "critic_policy_success_hold",
       "critic_policy_temperature", "critic_failure_fraction", "critic_mismatch_fraction", "critic_wrong_object", "critic_image", "trials", "actors", "critics", "ttt"};
   for (auto it = j.begin(); it != j.end(); ++it) {
@@ -185,6 +185,7 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
       return true;
     };
     if (!int_key("record_per_task", 0, 300, &s.record_per_task) || !int_key("sft_steps", 0, 1000000, &s.sft_steps) ||
+        !int_key("sft_hidden", 0, 4096, &s.sft_hidden) ||
         !int_key("critic_steps", 1, 1000000, &s.critic_steps) ||
         !int_key("critic_failures_per_task", -1, 1000, &s.critic_failures_per_task) ||
         !int_key("critic_members", 1, 4, &s.critic_members) ||

@@ -36,6 +36,9 @@ struct ExperimentSpec {
   // Scale: the settings of the README's figures unless a spec file shrinks them.
   int record_per_task = 0;        ///< demonstrations recorded per task (0: 10 for 1-demo SFT, else demos_per_task)
   int sft_steps = 0;              ///< 0: evolve sft's own choice from the data
+  /// evolve sft --hidden; 0: the width every table was made with (256 for long from 50
+  /// demonstrations per task, 128 otherwise). Another width names its policy `..._hH`.
+  int sft_hidden = 0;
   int critic_steps = 2000;        ///< evolve critic-train --steps
   int critic_failures_per_task = -1;  ///< -1: critic-train's default
   /// Critics of the cell's ensemble (TttConfig::critic_ensemble combines them): the first is
@@ -76,7 +79,7 @@ const std::vector<ExperimentSpec>& BuiltinExperiments();
 /// Reads an experiment from JSON text (`source` names it in errors). Keys: name, title,
 /// cells (each suite and optional row, sft_suite, critic_suite, demos_per_task, reward,
 /// horizon_stages, seed), seeds (copies every cell for each), paper, critic_eval,
-/// record_per_task, sft_steps, critic_steps, critic_failures_per_task, critic_members [1, 4],
+/// record_per_task, sft_steps, sft_hidden [0, 4096], critic_steps, critic_failures_per_task, critic_members [1, 4],
 /// critic_policy_rollouts [0, 1000], critic_policy_success_hold [0, 64] and
 /// critic_policy_temperature (0, 10] (both with policy rollouts), critic_failure_fraction [0, 0.9],
 /// critic_mismatch_fraction [0, 0.5] (with the failure fraction below 0.95), critic_wrong_object,

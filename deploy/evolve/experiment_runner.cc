@@ -159,18 +159,21 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   };
   // The policy: SFT on the cell's demonstrations, with evolve sft's defaults unless scaled.
   const std::string sft_demos = demos(c.sft_suite);
-  const std::string tag = c.sft_suite + "_" + std::to_string(c.demos_per_task) + "of" + std::to_string(spec_.RecordPerTask(c));
+  // The head's width every table was made with: 256 for long from 50 demonstrations per task,
+  // 128 otherwise (evolve sft's choice before it widened the head of all data of 1,500 frames
+  // per task and more, issue 19). Pinned, so that the shared checkpoints and the tables keep
+  // their bytes; a spec's sft_hidden gives another, and its policy another name.
+  const int pinned = c.sft_suite == "long" && c.demos_per_task >= 50 ? 256 : 128;
+  const int hidden = spec_.sft_hidden > 0 ? spec_.sft_hidden : pinned;
+  const std::string tag = c.sft_suite + "_" + std::to_string(c.demos_per_task) + "of" +
+                          std::to_string(spec_.RecordPerTask(c)) + (hidden != pinned ? "_h" + std::to_string(hidden) : "");
   const std::string policy = sh + "/sft_" + tag + ".ckpt";
   // No choice of execution: the cell evaluates whole chunks, as TTT runs them (and the shared
   // checkpoints keep the bytes the tables were made with).
   std::vector<std::string> sft = {evolve_, "sft", "--data", sft_demos, "--demos-per-task", std::to_string(c.demos_per_task),
                                   "--execution-trials", "0", "--out", PartialPath(policy)};
   if (spec_.sft_steps > 0) sft.insert(sft.end(), {"--steps", std::to_string(spec_.sft_steps)});
-  // The head's width every table was made with: 256 for long from 50 demonstrations per task,
-  // 128 otherwise (evolve sft's choice before it widened the head of all data of 1,500 frames
-  // per task and more, issue 19). Pinned, so that the shared checkpoints and the tables keep
-  // their bytes.
-  sft.insert(sft.end(), {"--hidden", c.sft_suite == "long" && c.demos_per_task >= 50 ? "256" : "128"});
+  sft.insert(sft.end(), {"--hidden", std::to_string(hidden)});
   Stage("sft " + tag, policy, PartialPath(policy), sft, sh + "/sft_" + tag + ".log", true);
   const std::string eval_before = sh + "/eval_sft_" + tag + "_on_" + c.suite + ".json";
   Stage("eval sft " + tag, eval_before, PartialPath(eval_before),

@@ -54,6 +54,10 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
   ASSERT_TRUE(ParseExperimentSpec(R"({"name": "ens", "critic_members": 3, "cells": [{"suite": "long"}]})", "ens.json", &e,
                                   &error)) << error;
   EXPECT_EQ(e.critic_members, 3);
+  EXPECT_EQ(e.sft_hidden, 0) << "the pinned width unless a spec names one";
+  ASSERT_TRUE(ParseExperimentSpec(R"({"name": "w", "sft_hidden": 384, "cells": [{"suite": "long"}]})", "w.json", &e, &error))
+      << error;
+  EXPECT_EQ(e.sft_hidden, 384);
   EXPECT_EQ(e.critic_policy_rollouts, 0);
   EXPECT_EQ(e.critic_failure_fraction, -1);
   ASSERT_TRUE(ParseExperimentSpec(
@@ -96,6 +100,7 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
       {R"({"name": "x", "trials": 80, "cells": [{"suite": "object"}]})", "'trials': an integer in [1, 50] is required, got 80"},
       {R"({"name": "x", "iters": 3, "cells": [{"suite": "object"}]})", "'iters': unknown key"},
       {R"({"name": "x", "critic_members": 5, "cells": [{"suite": "object"}]})", "'critic_members': an integer in [1, 4] is required, got 5"},
+      {R"({"name": "x", "sft_hidden": 5000, "cells": [{"suite": "object"}]})", "'sft_hidden': an integer in [0, 4096] is required, got 5000"},
       {R"({"name": "x", "critic_policy_rollouts": -1, "cells": [{"suite": "object"}]})", "'critic_policy_rollouts': an integer in [0, 1000] is required, got -1"},
       {R"({"name": "x", "critic_policy_success_hold": 32, "cells": [{"suite": "object"}]})", "'critic_policy_success_hold': holds the policy's successful rollouts, so critic_policy_rollouts > 0 is required"},
       {R"({"name": "x", "critic_policy_rollouts": 4, "critic_policy_success_hold": 65, "cells": [{"suite": "object"}]})", "'critic_policy_success_hold': an integer in [0, 64] is required, got 65"},

@@ -111,6 +111,15 @@ learner = [json.load(open(p)) for p in glob.glob(cell + "/run/processes/learner*
 k = learner[0]["counters"]
 assert k["demo_anchor_steps"] == k["updates"] and (k["updates"] == 0 or k["demo_anchor_loss"] > 0), k
 PY
+# Another SFT width (sft_hidden): its own policy beside the pinned one, named for the width.
+sed 's/"name": "tiny"/"name": "wide", "sft_hidden": 32/; s/"0,1"/"0"/' "$tmp/tiny.json" > "$tmp/wide.json"
+"$evolve" experiment run --spec "$tmp/wide.json" --out "$res" > "$tmp/wide.log" 2>&1 && python3 - "$res" <<'PY' && ok "sft_hidden: a policy of that width under its own name" || { bad "sft_hidden"; cat "$tmp/wide.log"; }
+import json, sys, glob
+res = sys.argv[1]
+sft = [x for x in json.load(open(res + "/wide/object_1demo_interval_s0/result.json"))["commands"] if x.startswith("evolve sft")]
+assert len(sft) == 1 and "--hidden 32" in sft[0] and "sft_object_1of2_h32.partial.ckpt" in sft[0], sft
+assert glob.glob(res + "/shared/*/sft_object_1of2.ckpt") and glob.glob(res + "/shared/*/sft_object_1of2_h32.ckpt")
+PY
 # An experiment whose cell is the very run of a finished cell of another (twin: tiny under
 # another name) takes that cell's figures and runs no TTT; ens above (other critics) ran its own.
 sed 's/"name": "tiny"/"name": "twin"/; s/"0,1"/"0"/' "$tmp/tiny.json" > "$tmp/twin.json"
