@@ -2,6 +2,7 @@
 // rollout the learner accepted is replayed in the simulator from its init state and its
 // action bins (RUN_DIR/rollouts.jsonl), and only then, offline, the oracle is asked how it
 // ended; the table sets the critic's reward against that outcome per iteration.
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -55,38 +56,37 @@ void Plot(const std::vector<AuditRow>& rows, const std::string& title, const std
   if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve audit: --plot: " + error);
 }
 
-// The per-task plot: the share of each task's sampled rollouts the oracle calls successes,
-// per iteration, one line per task (a task the run unlearns falls away from the others).
+// The per-task plot: a map of tasks (rows) by iterations (columns), each cell coloured by
+// the share of that task's sampled rollouts the oracle calls successes and labelled with it
+// in percent (a task the run unlearns turns dark from the iteration it began to fall).
 void PlotTasks(const std::vector<TaskAuditRow>& rows, const std::string& title, const std::string& png) {
   const std::string data = png + ".dat";
-  std::vector<int> tasks;
+  int64_t last_iteration = 0;
+  int last_task = 0;
+  bool any = false;
   {
     std::ofstream f(data, std::ios::trunc);
-    f << "# one block per task: iteration oracle_success mean_reward rollouts\n";
-    int current = -1;
+    f << "# iteration task oracle_success rollouts\n";
     for (const auto& r : rows) {
       if (r.iteration < 0) continue;
-      if (r.task != current) {
-        if (current >= 0) f << "\n\n";
-        current = r.task;
-        tasks.push_back(r.task);
-        f << "# task " << r.task << "\n";
-      }
-      f << r.iteration << " " << r.oracle_success << " " << r.mean_reward << " " << r.rollouts << "\n";
+      any = true;
+      last_iteration = std::max(last_iteration, r.iteration);
+      last_task = std::max(last_task, r.task);
+      f << r.iteration << " " << r.task << " " << r.oracle_success << " " << r.rollouts << "\n";
     }
   }
-  if (tasks.empty()) return;
-  std::string plot = "plot ";
-  for (size_t i = 0; i < tasks.size(); ++i) {
-    if (i) plot += ", \\\n     ";
-    plot += "'" + data + "' index " + std::to_string(i) + " using 1:2 with linespoints lw 2 title 'task " +
-            std::to_string(tasks[i]) + "'";
-  }
+  if (!any) return;
   const std::string partial = PartialPath(png);
-  const std::string script = PngPreamble(partial, title, 900, 600) +
-                             "set xlabel 'TTT iteration'\nset ylabel 'oracle success of the sampled rollouts'\n"
-                             "set yrange [-0.05:1.05]\nset grid\nset key outside right\n" +
-                             plot + "\n";
+  const std::string script =
+      PngPreamble(partial, title, 900, 120 + 36 * (last_task + 1)) +
+      "set xlabel 'TTT iteration'\nset ylabel 'task'\n"
+      "set xrange [-0.5:" + std::to_string(last_iteration) + ".5]\nset yrange [" + std::to_string(last_task) +
+      ".5:-0.5]\nset xtics 1\nset ytics 1\nset cbrange [0:1]\n"
+      "set cblabel 'oracle success of the sampled rollouts'\n"
+      "set palette defined (0 '#3b0f70', 0.5 '#de4968', 1 '#fcfdbf')\nunset key\n"
+      "plot '" + data + "' using 1:2:(0.5):(0.5):3 with boxxyerror fs solid 1.0 noborder lc palette, \\\n"
+      "     '' using 1:2:($3 < 0.5 ? sprintf('%.0f', 100 * $3) : '') with labels font 'sans,8' tc rgb 'white', \\\n"
+      "     '' using 1:2:($3 >= 0.5 ? sprintf('%.0f', 100 * $3) : '') with labels font 'sans,8' tc rgb 'black'\n";
   std::string error;
   if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve audit: --task-plot: " + error);
 }
@@ -219,7 +219,12 @@ int Audit(int argc, char** argv) {
                               {"by_task", by_task}};
   if (!nn::AtomicWriteFile(json_path, out.dump(2) + "\n", &error)) throw std::runtime_error("evolve audit: --json: " + error);
   Plot(rows, "audit of " + run + " (" + config.reward + " reward)", plot_path);
-  PlotTasks(task_rows, "audit of " + run + ": each task's sampled rollouts", task_plot_path);
+  // Titled by the run's own folders (results/EXPERIMENT/CELL/run: EXPERIMENT/CELL), short enough to fit.
+  std::string name = run;
+  while (name.size() > 1 && name.back() == '/') name.pop_back();
+  if (name.size() > 4 && name.compare(name.size() - 4, 4, "/run") == 0) name.resize(name.size() - 4);
+  if (name.rfind("results/", 0) == 0) name = name.substr(8);
+  PlotTasks(task_rows, "sampled rollouts per task: " + name, task_plot_path);
   std::printf("wrote %s, %s and %s\n", json_path.c_str(), plot_path.c_str(), task_plot_path.c_str());
   return 0;
 }
