@@ -201,6 +201,7 @@ int BenchTtt(int argc, char** argv) {
   nn::Vec params = policy.checkpoint.params;
   LocalTtt local(FindSuite(c.suite), *policy.policy, &params, critic.critic.get(), &critic.checkpoint.params,
                  LocalTttOptions::FromConfig(c));
+  AttachDemoAnchor(c, *policy.policy, &local, prog);  // the same work as the distributed learner's
   long local_rollouts = 0;
   double local_seconds = 0;
   local.Run([&](const TttIterationMetrics& m) {

@@ -83,9 +83,7 @@ int TttLocal(int argc, char** argv) {
   const std::vector<EnsembleScorer::Member> critics = critics_loaded.Members();
   nn::Vec params = pck.params;
   LocalTtt ttt(suite, policy, &params, critics, o);
-  if (c.demo_loss > 0)
-    ttt.SetDemoAnchor(std::make_unique<DemoAnchor>(policy, AnchorFrames(c, policy.config().image, prog), c.demo_loss,
-                                                   c.demo_batch, c.seed));
+  AttachDemoAnchor(c, policy, &ttt, prog);
   std::ofstream metrics(out + "/metrics.jsonl", std::ios::trunc);
   std::printf("ttt-local %s: reward %s, G %d, %d tasks, %d iterations\n", suite.name.c_str(), o.reward.c_str(), o.group,
               static_cast<int>(o.tasks.size()), o.iterations);

@@ -97,6 +97,12 @@ DemoFrames AnchorFrames(const TttConfig& config, int image, const std::string& p
   return DemoFrames::FromDataset(data, config.demo_frames);
 }
 
+void AttachDemoAnchor(const TttConfig& config, const VlaPolicy& policy, LocalTtt* ttt, const std::string& program) {
+  if (config.demo_loss <= 0) return;
+  ttt->SetDemoAnchor(std::make_unique<DemoAnchor>(policy, AnchorFrames(config, policy.config().image, program),
+                                                  config.demo_loss, config.demo_batch, config.seed));
+}
+
 void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
   // What a run leaves in its directory; any of them means the directory holds a run.
   std::string found;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "coordinator/local_ttt.h"
 #include "coordinator/ttt_config.h"
 #include "learner/demo_frames.h"
 #include "deploy/cli/process_group.h"
@@ -54,6 +55,10 @@ void PrepareRunDirectory(const TttLaunch& launch, const std::string& program);
 /// demo_per_task demonstrations of each task at `image` px, at most demo_frames of their
 /// frames. Throws UsageError naming `program` and the key when the file cannot be read.
 DemoFrames AnchorFrames(const TttConfig& config, int image, const std::string& program);
+
+/// Gives `ttt` the demonstration anchor of `config` when its demo_loss is > 0 (as the
+/// learner of a distributed run of the same config has it); nothing otherwise.
+void AttachDemoAnchor(const TttConfig& config, const VlaPolicy& policy, LocalTtt* ttt, const std::string& program);
 
 /// The run id stored in `out` (run.json, else coordinator_state.json); "" when none.
 std::string StoredRunId(const std::string& out);

@@ -33,6 +33,7 @@
 #include "evolve/heartbeat_t.hpp"
 #include "lcmtypes/role_keys.h"
 #include "deploy/cli/process_group.h"
+#include "learner/demo_frames.h"
 #include "learner/nn/checkpoint.h"
 #include "learner/vla_policy.h"
 #include "lcmtypes/heartbeat_publisher.h"
@@ -537,6 +538,34 @@ TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyTheFrozenEncoderPositiveAdv
   long associated = 0;
   for (Eigen::Index i = 0; i < with_kl.size(); ++i) associated += with_kl[i] != single[i];
   EXPECT_GT(associated, 0) << "update_threads 2 gave the one-thread weights to the bit: the threads never ran";
+}
+
+// The demonstration anchor (demo_loss, issue 16 §4): evolve ttt writes the demonstrations'
+// frames into the run directory, the learner process (which reads no HDF5) adds their
+// behaviour cloning to every step as the single-process loop does (the same weights,
+// parameter for parameter), and the run ends on other weights than without it.
+TEST_F(DistributedTest, TheLearnerAnchorsEveryStepToTheDemonstrationsAsOneProcessDoes) {
+  ProcessGroup demos;
+  const size_t d = demos.Spawn("demos",
+                               {EVOLVE_BIN_DIR "/evolve", "demos", "--suite", "object", "--tasks", "0,1", "--per-task", "1",
+                                "--size", "64", "--out", (dir_ / "demos.hdf5").string()},
+                               dir_ / "demos.log");
+  ASSERT_TRUE(demos.Wait(d, 120));
+  ASSERT_EQ(ProcessGroup::Describe(demos.processes()[d]), "exit 0") << "see " << dir_ / "demos.log";
+  const json config = {{"suite", "object"},       {"tasks", {0, 1}},     {"iterations", 2},
+                       {"max_horizon", 64},       {"horizon_stages", false}, {"lr", 1e-3},
+                       {"demo_loss", 1.0},        {"demo_data", (dir_ / "demos.hdf5").string()},
+                       {"demo_frames", 50}};
+  ASSERT_NO_FATAL_FAILURE(RunOnOneActorAndMatchTttLocal(config));
+  DemoFrames frames;
+  std::string error;
+  ASSERT_TRUE(DemoFrames::Load((dir_ / "run" / "demo_anchor.bin").string(), &frames, &error)) << error;
+  EXPECT_EQ(frames.frames.size(), 50u) << "demo_frames 50 of two demonstrations' frames (91)";
+  const auto c = SummedCounters();
+  ASSERT_TRUE(c.count("learner.demo_anchor_steps")) << "the learner reports no anchor";
+  EXPECT_EQ(c.at("learner.demo_anchor_steps"), c.at("learner.updates")) << "one anchor batch per Adam step";
+  EXPECT_GT(c.at("learner.demo_anchor_loss"), 0);
+  EXPECT_GT(ParamsDifferingFromLocalWithout(config, "demo_loss"), 0) << "the anchor changed no weight";
 }
 
 // The trust region (trust_region_kl, issue 16 §4): the learner process holds every step to
