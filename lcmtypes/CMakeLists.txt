@@ -45,7 +45,7 @@ target_link_libraries(evolve_lcmtypes INTERFACE PkgConfig::LCM)
 
 # LCM naming (URL resolution, run-scoped channels) and delivery (chunking, retransmission,
 # de-duplication): the one library every role uses to talk.
-add_library(evolve_lcm lcm_names.cc chunking.cc retransmit_queue.cc heartbeat_publisher.cc hmac_sha256.cc message_auth.cc replay_guard.cc role_keys.cc resend_coalescer.cc paced_sender.cc estop_listener.cc)
+add_library(evolve_lcm lcm_names.cc chunking.cc retransmit_queue.cc heartbeat_publisher.cc digests.cc message_auth.cc replay_guard.cc role_keys.cc resend_coalescer.cc paced_sender.cc estop_listener.cc)
 target_include_directories(evolve_lcm PUBLIC ${CMAKE_SOURCE_DIR})
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 target_link_libraries(evolve_lcm PUBLIC evolve_lcmtypes PkgConfig::SODIUM)

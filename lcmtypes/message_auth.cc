@@ -18,8 +18,8 @@
 namespace evolve {
 namespace {
 
-constexpr char kMagic[4] = {'E', 'V', 'A', '1'};
-constexpr char kSignedMagic[4] = {'E', 'V', 'S', '1'};
+constexpr char kMagic[4] = {'E', 'V', 'A', '2'};
+constexpr char kSignedMagic[4] = {'E', 'V', 'S', '2'};
 
 void PutU64(uint8_t* p, uint64_t v) {
   for (int i = 0; i < 8; ++i) p[i] = static_cast<uint8_t>(v >> (8 * i));
@@ -89,7 +89,13 @@ std::atomic<long> MessageAuth::forged_role_{0};
 MessageAuth::MessageAuth(std::string key, uint64_t incarnation, std::string signing_key)
     : key_(std::move(key)),
       signing_key_(std::move(signing_key)),
-      incarnation_(incarnation ? incarnation : NewIncarnation()) {}
+      incarnation_(incarnation ? incarnation : NewIncarnation()) {
+  if (!key_.empty()) mac_key_ = Blake2b256(reinterpret_cast<const uint8_t*>(key_.data()), key_.size());
+}
+
+Digest256 MessageAuth::Mac(const uint8_t* a, size_t na, const uint8_t* b, size_t nb) const {
+  return KeyedBlake2b256(mac_key_, a, na, b, nb);
+}
 
 const MessageAuth& MessageAuth::Get() {
   static const MessageAuth auth = [] {
@@ -139,7 +145,7 @@ void MessageAuth::Seal(std::vector<uint8_t>* bytes) const {
                          reinterpret_cast<const unsigned char*>(signing_key_.data()));
     covered += kSignatureBytes;
   }
-  const Digest256 mac = HmacSha256(key_, bytes->data(), body, t, covered);
+  const Digest256 mac = Mac(bytes->data(), body, t, covered);
   std::memcpy(t + covered, mac.data(), 32);
   std::memcpy(t + covered + 32, sign ? kSignedMagic : kMagic, 4);
 }
@@ -157,7 +163,7 @@ bool MessageAuth::Open(const uint8_t* data, size_t size, Opened* out) const {
   if (trailer == 0) return false;
   const size_t n = size - trailer, covered = trailer - 36;
   const uint8_t* t = data + n;
-  const Digest256 mac = HmacSha256(key_, data, n, t, covered);
+  const Digest256 mac = Mac(data, n, t, covered);
   if (!ConstantTimeEqual(mac.data(), t + covered, 32)) return false;
   out->body = n;
   out->incarnation = GetU64(t);

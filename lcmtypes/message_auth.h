@@ -3,14 +3,18 @@
 /// Message authentication and freshness for a run (DESIGN.md section 3). With a run key,
 /// every LCM message a process publishes carries a 52-byte trailer after its LCM encoding:
 ///
-///   incarnation (8) | counter (8) | HMAC-SHA256(key, body || incarnation || counter) (32) | "EVA1" (4)
+///   incarnation (8) | counter (8) | MAC(body || incarnation || counter) (32) | "EVA2" (4)
 ///
 /// A process that holds a role's signing key (the learner's, the coordinator's: role_keys.h)
 /// also signs body || incarnation || counter with Ed25519, a 116-byte trailer:
 ///
-///   incarnation (8) | counter (8) | signature (64) | HMAC-SHA256(key, body || the 80 bytes before) (32) | "EVS1" (4)
+///   incarnation (8) | counter (8) | signature (64) | MAC(body || the 80 bytes before) (32) | "EVS2" (4)
 ///
 /// so a process that holds only the run key cannot pose as the learner or the coordinator.
+/// The MAC is keyed BLAKE2b-256 (RFC 7693) under a 32-byte key derived from the run key as
+/// its unkeyed BLAKE2b-256, so a run key of any length works. Until trailer version 2 it was
+/// HMAC-SHA256 ("EVA1", "EVS1"); libsodium's BLAKE2b is about 1.6x as fast here, and the MAC
+/// was a tenth of a TTT run's CPU (`evolve bench auth`). A version-1 datagram is not opened.
 ///
 /// The incarnation is drawn when the process starts (its start time in milliseconds in the
 /// high 48 bits, 16 random bits below), so a restarted process is a new incarnation and
@@ -35,7 +39,7 @@
 #include <string>
 #include <vector>
 
-#include "lcmtypes/hmac_sha256.h"
+#include "lcmtypes/digests.h"
 
 namespace evolve {
 
@@ -97,6 +101,10 @@ class MessageAuth {
   static long forged_role() { return forged_role_.load(); }
   static void CountForgedRole() { ++forged_role_; }
 
+  /// The MAC of the concatenation of two byte ranges under this instance's key (what Seal
+  /// appends and Open checks), for tests and tools.
+  Digest256 Mac(const uint8_t* a, size_t na, const uint8_t* b, size_t nb) const;
+
   /// Checks a key file: readable, at least 32 bytes, no group or other permissions.
   /// Returns "" or the reason, naming the path.
   static std::string CheckKeyFile(const std::string& path);
@@ -106,6 +114,7 @@ class MessageAuth {
 
  private:
   std::string key_;
+  Digest256 mac_key_{};  // BLAKE2b-256 of key_
   std::string signing_key_;
   uint64_t incarnation_;
   mutable std::atomic<uint64_t> counter_{0};

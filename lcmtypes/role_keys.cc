@@ -14,7 +14,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "lcmtypes/hmac_sha256.h"
+#include "lcmtypes/digests.h"
 #include "lcmtypes/message_auth.h"
 
 namespace evolve {

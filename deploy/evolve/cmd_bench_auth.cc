@@ -1,4 +1,4 @@
-// evolve bench auth: what authentication costs: sealing (HMAC-SHA256) and opening a
+// evolve bench auth: what authentication costs: sealing (the keyed BLAKE2b MAC) and opening a
 // message, the learner's and the coordinator's Ed25519 signature and its check, per
 // message of typical sizes and per weight set of the default policy (chunked as the learner
 // sends it). Medians over repeated runs, in one process.

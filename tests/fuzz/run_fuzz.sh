@@ -6,7 +6,7 @@
 set -euo pipefail
 src="$1"; gen="$2"; seconds="${3:-20}"
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
-sources=("$src/lcmtypes/chunking.cc" "$src/lcmtypes/message_auth.cc" "$src/lcmtypes/hmac_sha256.cc"
+sources=("$src/lcmtypes/chunking.cc" "$src/lcmtypes/message_auth.cc" "$src/lcmtypes/digests.cc"
          "$src/lcmtypes/replay_guard.cc" "$src/lcmtypes/role_keys.cc" "$src/learner/weights_payload.cc")
 flags=(-std=c++20 -I"$src" -I"$gen" -I/usr/include/eigen3 $(pkg-config --cflags lcm libsodium))
 libs=($(pkg-config --libs lcm libsodium))

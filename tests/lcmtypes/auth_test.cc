@@ -1,8 +1,9 @@
-// SHA-256 and HMAC-SHA256 (libsodium) against their published test vectors (FIPS 180-2
-// examples, RFC 4231); message sealing: a sealed message opens, a changed byte, another key
+// SHA-256, HMAC-SHA256 and BLAKE2b-256 (libsodium) against their published test vectors
+// (FIPS 180-2 examples, RFC 4231) and an independent implementation; message sealing: a sealed message opens, a changed byte, another key
 // or a missing trailer does not; the replay guard; key-file and URL rules.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <unistd.h>
@@ -40,6 +41,29 @@ TEST(Sha256, MatchesThePublishedVectors) {
   EXPECT_EQ(Hex(Sha("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq")),
             "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
   EXPECT_EQ(Hex(Sha(std::string(1000000, 'a'))), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST(Blake2b256, MatchesThePublishedAndAnIndependentImplementation) {
+  // The empty string's BLAKE2b-256 as published; "abc" and the keyed values from Python's
+  // hashlib (the BLAKE2 reference code, not libsodium's): hashlib.blake2b(m, digest_size=32,
+  // key=bytes(range(32))).
+  EXPECT_EQ(Hex(Blake2b256(nullptr, 0)), "0e5751c026e543b2e8ab2eb06099daa1d1e5df47778f7787faab45cdf12fe3a8");
+  EXPECT_EQ(Hex(Blake2b256(reinterpret_cast<const uint8_t*>("abc"), 3)),
+            "bddd813c634239723171ef3fee98579b94964e3bb1cb3e427262c8c068d52319");
+  Digest256 key;
+  for (int i = 0; i < 32; ++i) key[i] = static_cast<uint8_t>(i);
+  std::vector<uint8_t> m(255);
+  for (int i = 0; i < 255; ++i) m[i] = static_cast<uint8_t>(i);
+  EXPECT_EQ(Hex(KeyedBlake2b256(key, m.data(), m.size(), nullptr, 0)),
+            "f60f5c4a575c43db6c93608515866ea998e04b35792f5a92b27aa5880cd6721e");
+  // Two ranges are their concatenation, wherever the split.
+  EXPECT_EQ(KeyedBlake2b256(key, m.data(), 100, m.data() + 100, 155), KeyedBlake2b256(key, m.data(), 255, nullptr, 0));
+  const std::string hi = "Hi There";
+  EXPECT_EQ(Hex(KeyedBlake2b256(key, reinterpret_cast<const uint8_t*>(hi.data()), hi.size(), nullptr, 0)),
+            "d02c63142fd8bcd3fe2d5841ceb976bd76642668bd0805c9bfa324c3e965dcb2");
+  key[0] ^= 1;
+  EXPECT_NE(Hex(KeyedBlake2b256(key, reinterpret_cast<const uint8_t*>(hi.data()), hi.size(), nullptr, 0)),
+            "d02c63142fd8bcd3fe2d5841ceb976bd76642668bd0805c9bfa324c3e965dcb2");
 }
 
 TEST(HmacSha256, MatchesRfc4231) {
@@ -97,6 +121,20 @@ TEST(MessageAuth, SealedMessagesOpenAndAnyChangeOrOtherKeyFails) {
     EXPECT_FALSE(auth.Open(changed.data(), changed.size(), &o)) << at;
   }
   EXPECT_FALSE(auth.Open(plain.data(), plain.size(), &o)) << "unsigned";
+  // The MAC, by hand: keyed BLAKE2b-256 under the run key's BLAKE2b-256, over the body and
+  // the 16 bytes of incarnation and counter; then the magic of trailer version 2.
+  const Digest256 mac_key = Blake2b256(reinterpret_cast<const uint8_t*>(kKey.data()), kKey.size());
+  const uint8_t* t = sealed.data() + plain.size();
+  EXPECT_EQ(KeyedBlake2b256(mac_key, plain.data(), plain.size(), t, 16), auth.Mac(plain.data(), plain.size(), t, 16));
+  EXPECT_TRUE(std::equal(t + 16, t + 48, KeyedBlake2b256(mac_key, plain.data(), plain.size(), t, 16).begin()));
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(t + 48), 4), "EVA2");
+  // A version-1 trailer (HMAC-SHA256 under the run key, "EVA1"), right as it was, is not
+  // opened: a process of an older build is refused, not misread.
+  std::vector<uint8_t> v1 = sealed;
+  const Digest256 hmac = HmacSha256(kKey, plain.data(), plain.size(), t, 16);
+  std::copy(hmac.begin(), hmac.end(), v1.begin() + plain.size() + 16);
+  std::copy_n("EVA1", 4, v1.end() - 4);
+  EXPECT_FALSE(auth.Open(v1.data(), v1.size(), &o));
   // Every message gets the next counter.
   std::vector<uint8_t> second = plain;
   auth.Seal(&second);
@@ -143,7 +181,7 @@ TEST(MessageAuth, RoleSignaturesVerifyOnlyWithTheRolesKey) {
   const size_t body = spliced.size();
   spliced.insert(spliced.end(), by_learner.end() - kSignedTrailerBytes, by_learner.end());
   EXPECT_FALSE(insider.Open(spliced.data(), spliced.size(), &o));
-  const Digest256 mac = HmacSha256(kKey, spliced.data(), body, spliced.data() + body, 80);
+  const Digest256 mac = insider.Mac(spliced.data(), body, spliced.data() + body, 80);
   std::copy(mac.begin(), mac.end(), spliced.begin() + body + 80);
   ASSERT_TRUE(insider.Open(spliced.data(), spliced.size(), &o));
   EXPECT_FALSE(MessageAuth::VerifyRole(spliced.data(), o, learner_pub.data()));

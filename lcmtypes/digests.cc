@@ -1,4 +1,4 @@
-#include "lcmtypes/hmac_sha256.h"
+#include "lcmtypes/digests.h"
 
 #include <sodium.h>
 
@@ -32,6 +32,25 @@ Digest256 HmacSha256(const std::string& key, const uint8_t* a, size_t na, const 
 
 Digest256 HmacSha256(const std::string& key, const uint8_t* data, size_t n) {
   return HmacSha256(key, data, n, nullptr, 0);
+}
+
+Digest256 Blake2b256(const uint8_t* data, size_t n) {
+  InitSodium();
+  Digest256 d;
+  crypto_generichash(d.data(), d.size(), data, n, nullptr, 0);
+  return d;
+}
+
+Digest256 KeyedBlake2b256(const Digest256& key, const uint8_t* a, size_t na, const uint8_t* b, size_t nb) {
+  InitSodium();
+  crypto_generichash_state st;
+  crypto_generichash_init(&st, key.data(), key.size(), 32);
+  crypto_generichash_update(&st, a, na);
+  if (nb > 0) crypto_generichash_update(&st, b, nb);
+  Digest256 d;
+  crypto_generichash_final(&st, d.data(), d.size());
+  sodium_memzero(&st, sizeof(st));
+  return d;
 }
 
 bool ConstantTimeEqual(const uint8_t* a, const uint8_t* b, size_t n) {
