@@ -121,6 +121,9 @@ void AddPolicyShapeFlags(FlagParser* flags, bool auto_hidden) {
   else
     flags->Add("hidden", std::to_string(d.hidden), "hidden width of the action head, [8, 4096]");
   flags->Add("views", std::to_string(d.views), "image towers: 1 (both cameras stacked) or 2 (one tower per camera)");
+  flags->Add("image", std::to_string(d.image),
+             "input size per camera in pixels, [16, 256]; the cameras' frames are averaged down to it, so it must "
+             "divide their size (128 in every recorded demonstration)");
   flags->Add("depth", std::to_string(d.depth), "hidden layers of the action head, [1, 4]");
   flags->Add("phase", std::to_string(d.phase), "1: the head also reads the grasp cycles so far (which sub-goal), 0: not");
   flags->Add("bigrams", std::to_string(d.bigrams),
@@ -132,6 +135,7 @@ VlaPolicyConfig ReadPolicyShapeFlags(const FlagParser& flags, bool auto_hidden) 
   c.hidden = static_cast<int>(auto_hidden ? flags.GetIntOr("hidden", "auto", 8, 4096).value_or(0)
                                           : flags.GetInt("hidden", 8, 4096));
   c.views = static_cast<int>(flags.GetInt("views", 1, 2));
+  c.image = static_cast<int>(flags.GetInt("image", 16, 256));
   c.depth = static_cast<int>(flags.GetInt("depth", 1, 4));
   c.phase = static_cast<int>(flags.GetInt("phase", 0, 1));
   c.bigrams = static_cast<int>(flags.GetInt("bigrams", 0, 1));

@@ -184,15 +184,16 @@ int BenchPolicy(int argc, char** argv) {
   policy.Init(&params, 1);
   // 32 different observations (random frames and proprioception), the rows of every batch.
   constexpr int kRows = 32;
+  const int s = config.image;  // the observations at the network's own input size
   std::mt19937 rng(7);
-  std::vector<std::vector<uint8_t>> agent(kRows, std::vector<uint8_t>(64 * 64 * 3)), eye = agent;
+  std::vector<std::vector<uint8_t>> agent(kRows, std::vector<uint8_t>(static_cast<size_t>(s) * s * 3)), eye = agent;
   std::vector<PolicyObservation> obs(kRows);
   for (int i = 0; i < kRows; ++i) {
     for (auto& x : agent[i]) x = static_cast<uint8_t>(rng());
     for (auto& x : eye[i]) x = static_cast<uint8_t>(rng());
     obs[i].agentview = agent[i].data();
     obs[i].eye_in_hand = eye[i].data();
-    obs[i].image_size = 64;
+    obs[i].image_size = s;
     obs[i].tokens = {1, 2, 3};
     for (auto& v : obs[i].proprio) v = std::uniform_real_distribution<float>(-1, 1)(rng);
   }
@@ -201,7 +202,7 @@ int BenchPolicy(int argc, char** argv) {
   {
     VlaPolicy::Batch b;
     VlaPolicy::Workspace ws;
-    VlaPolicy::ResizeBatch(1, 64, &b);
+    VlaPolicy::ResizeBatch(1, s, &b);
     for (int i = 0; i < kRows; ++i) {
       policy.AddToBatch(obs[i], &b, 0);
       policy.Forward(params.data(), b, &ws);
@@ -215,7 +216,7 @@ int BenchPolicy(int argc, char** argv) {
     for (VlaPolicy::Rows mode : {VlaPolicy::Rows::kBatched, VlaPolicy::Rows::kAsAlone}) {
       if (batch == 1 && mode == VlaPolicy::Rows::kAsAlone) continue;  // the same computation
       VlaPolicy::Batch b;
-      VlaPolicy::ResizeBatch(batch, 64, &b);
+      VlaPolicy::ResizeBatch(batch, s, &b);
       for (int i = 0; i < batch; ++i) policy.AddToBatch(obs[i], &b, i);
       VlaPolicy::Workspace ws;
       policy.Forward(params.data(), b, &ws, mode);

@@ -112,6 +112,9 @@ int Sft(int argc, char** argv) {
     data.Load(paths, demos_per_task, pc.image, "", labels);
   } catch (const std::runtime_error& e) {
     throw UsageError(prog + ": --data: " + e.what());
+  } catch (const std::invalid_argument& e) {  // the frames' size is not a multiple of --image
+    throw UsageError(prog + ": --image " + std::to_string(pc.image) + ": " + e.what() +
+                     "; the demonstrations' frames are averaged down to it");
   }
   if (data.frames().empty()) throw UsageError(prog + ": --data: no frames in " + flags.Get("data"));
   // Length and width from the data unless given (learner/sft_schedule.h: the README's figures).
