@@ -64,10 +64,10 @@ grep -q "4 demonstrations (4 labelled by the expert's commands, 0 by executed ac
   ! grep -q "validation states" "$tmp/sft2.txt" && \
   grep -q "0 labelled by the expert's commands, 4 by executed" "$tmp/sft2.txt" && \
   "$evolve" eval --policy "$tmp/p2.ckpt" --suite object --trials 1 > /dev/null 2>&1 && ok "sft --depth 2 --labels executed, and eval loads it" || { bad "sft --depth"; cat "$tmp/sft2.txt"; }
-"$evolve" sft --data "$tmp/d.hdf5" --steps 2 --batch 4 --hidden 32 --image 128 --execution-trials 0 --out "$tmp/p128.ckpt" > /dev/null 2>&1 && \
-  "$evolve" eval --policy "$tmp/p128.ckpt" --suite object --tasks 0 --trials 1 > /dev/null 2>&1 && \
-  [ "$(grep -a -o -m1 "image=[0-9]*" "$tmp/p128.ckpt" | head -1)" = image=128 ] && ok "sft --image 128: recorded, and eval runs it at the cameras' size" || bad "sft --image 128"
-expect_fail "sft image not a divisor" "--image 96: image size 128 is not a multiple of 96" "$evolve" sft --data "$tmp/d.hdf5" --image 96 --out "$tmp/q.ckpt"
+"$evolve" sft --data "$tmp/d.hdf5" --steps 2 --batch 4 --hidden 32 --image 32 --execution-trials 0 --out "$tmp/p32.ckpt" > /dev/null 2>&1 && \
+  "$evolve" eval --policy "$tmp/p32.ckpt" --suite object --tasks 0 --trials 1 > /dev/null 2>&1 && \
+  [ "$(grep -a -o -m1 "image=[0-9]*" "$tmp/p32.ckpt" | head -1)" = image=32 ] && ok "sft --image 32: recorded, and eval runs it" || bad "sft --image 32"
+expect_fail "sft image not a divisor" "--image 48: image size 64 is not a multiple of 48" "$evolve" sft --data "$tmp/d.hdf5" --image 48 --out "$tmp/q.ckpt"
 expect_fail "sft bad labels" "must be auto, expert or executed, got 'clean'" "$evolve" sft --data "$tmp/d.hdf5" --labels clean --out "$tmp/q.ckpt"
 expect_fail "sft steps word" "--steps must be 'auto' or an integer in \[1, 1000000\], got 'lots'" "$evolve" sft --data "$tmp/d.hdf5" --steps lots --out "$tmp/q.ckpt"
 expect_fail "sft hidden word" "--hidden must be 'auto' or an integer in \[8, 4096\], got 'wide'" "$evolve" sft --data "$tmp/d.hdf5" --hidden wide --out "$tmp/q.ckpt"
