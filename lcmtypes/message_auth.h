@@ -13,8 +13,9 @@
 /// so a process that holds only the run key cannot pose as the learner or the coordinator.
 /// The MAC is keyed BLAKE2b-256 (RFC 7693) under a 32-byte key derived from the run key as
 /// its unkeyed BLAKE2b-256, so a run key of any length works. Until trailer version 2 it was
-/// HMAC-SHA256 ("EVA1", "EVS1"); libsodium's BLAKE2b is about 1.6x as fast here, and the MAC
-/// was a tenth of a TTT run's CPU (`evolve bench auth`). A version-1 datagram is not opened.
+/// HMAC-SHA256 ("EVA1", "EVS1"); libsodium's BLAKE2b is about 1.6x as fast here (`evolve bench
+/// auth`), and libsodium was a tenth of a TTT run's CPU (`perf` of `evolve bench ttt`). A
+/// version-1 datagram is not opened.
 ///
 /// The incarnation is drawn when the process starts (its start time in milliseconds in the
 /// high 48 bits, 16 random bits below), so a restarted process is a new incarnation and

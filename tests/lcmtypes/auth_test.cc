@@ -1,6 +1,7 @@
 // SHA-256, HMAC-SHA256 and BLAKE2b-256 (libsodium) against their published test vectors
-// (FIPS 180-2 examples, RFC 4231) and an independent implementation; message sealing: a sealed message opens, a changed byte, another key
-// or a missing trailer does not; the replay guard; key-file and URL rules.
+// (FIPS 180-2 examples, RFC 4231) and an independent implementation; message sealing: a
+// sealed message opens, a changed byte, another key, a missing or a version-1 trailer does
+// not; the replay guard; key-file and URL rules.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -125,8 +126,9 @@ TEST(MessageAuth, SealedMessagesOpenAndAnyChangeOrOtherKeyFails) {
   // the 16 bytes of incarnation and counter; then the magic of trailer version 2.
   const Digest256 mac_key = Blake2b256(reinterpret_cast<const uint8_t*>(kKey.data()), kKey.size());
   const uint8_t* t = sealed.data() + plain.size();
-  EXPECT_EQ(KeyedBlake2b256(mac_key, plain.data(), plain.size(), t, 16), auth.Mac(plain.data(), plain.size(), t, 16));
-  EXPECT_TRUE(std::equal(t + 16, t + 48, KeyedBlake2b256(mac_key, plain.data(), plain.size(), t, 16).begin()));
+  const Digest256 by_hand = KeyedBlake2b256(mac_key, plain.data(), plain.size(), t, 16);
+  EXPECT_EQ(by_hand, auth.Mac(plain.data(), plain.size(), t, 16));
+  EXPECT_TRUE(std::equal(t + 16, t + 48, by_hand.begin()));
   EXPECT_EQ(std::string(reinterpret_cast<const char*>(t + 48), 4), "EVA2");
   // A version-1 trailer (HMAC-SHA256 under the run key, "EVA1"), right as it was, is not
   // opened: a process of an older build is refused, not misread.
