@@ -16,6 +16,13 @@ PolicyRollout::PolicyRollout(const VlaPolicy& policy, SimEnv& env, SceneRenderer
   VlaPolicy::ResizeBatch(1, policy.config().image, &batch_);
 }
 
+void PolicyRollout::AddMember(const VlaPolicy& policy, const float* params) {
+  if (params == nullptr) throw std::invalid_argument("PolicyRollout::AddMember: null parameters");
+  Member m{&policy, params, {}, {}};
+  VlaPolicy::ResizeBatch(1, policy.config().image, &m.batch);
+  members_.push_back(std::move(m));
+}
+
 RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
                                  const std::function<bool(const SimEnv&)>& stop) {
   Begin(o, &stop);
@@ -32,10 +39,23 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
       break;
     }
     auto policy_time = std::make_optional<TimeShares::Scope>(o.times, "policy");
-    AddTo(&batch_, 0);
+    const PolicyObservation obs = Observation();
+    policy_.AddToBatch(obs, &batch_, 0);
     policy_.Forward(params, batch_, &ws_);
+    if (members_.empty()) {
+      policy_time.reset();
+      Act(batch_, ws_.logits, 0);
+      continue;
+    }
+    std::vector<const nn::Mat*> logits = {&ws_.logits};
+    for (Member& m : members_) {
+      m.policy->AddToBatch(obs, &m.batch, 0);
+      m.policy->Forward(m.params, m.batch, &m.ws);
+      logits.push_back(&m.ws.logits);
+    }
+    const nn::Mat mean = policy_.head().MeanLogSoftmax(logits);
     policy_time.reset();
-    Act(batch_, ws_.logits, 0);
+    Act(batch_, mean, 0);
   }
   return std::move(result_);
 }
@@ -50,6 +70,10 @@ void PolicyRollout::Begin(const RolloutOptions& o, const std::function<bool(cons
   }
   if (o.ensemble_decay && !(*o.ensemble_decay >= -2 && *o.ensemble_decay <= 2)) {
     throw std::invalid_argument("ensemble_decay must be in [-2, 2], got " + std::to_string(*o.ensemble_decay));
+  }
+  if (o.record_chunks && !members_.empty()) {
+    throw std::invalid_argument("recorded chunks cannot come from a policy ensemble (" + std::to_string(members_.size() + 1) +
+                                " policies): GRPO scores one policy's tokens");
   }
   if (o.record_chunks && o.ensemble_decay) {
     throw std::invalid_argument("recorded chunks cannot be ensembled: GRPO scores the tokens executed");
@@ -75,7 +99,9 @@ void PolicyRollout::Finish(bool stopped) {
   over_ = true;
 }
 
-void PolicyRollout::AddTo(VlaPolicy::Batch* batch, int row) const {
+void PolicyRollout::AddTo(VlaPolicy::Batch* batch, int row) const { policy_.AddToBatch(Observation(), batch, row); }
+
+PolicyObservation PolicyRollout::Observation() const {
   const Proprio pr = env_.GetProprio();
   PolicyObservation obs;
   obs.agentview = agentview_.data();
@@ -83,7 +109,7 @@ void PolicyRollout::AddTo(VlaPolicy::Batch* batch, int row) const {
   obs.image_size = renderer_.size();
   obs.proprio = PolicyProprio(pr.ee_pos.data(), pr.ee_ori.data(), pr.gripper.data(), cycles_.cycles());
   obs.tokens = tokens_;
-  policy_.AddToBatch(obs, batch, row);
+  return obs;
 }
 
 void PolicyRollout::Act(const VlaPolicy::Batch& batch, const nn::Mat& logits, int row) {

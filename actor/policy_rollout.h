@@ -63,6 +63,15 @@ class PolicyRollout {
   /// `render_size` must be a multiple of the policy's input size.
   PolicyRollout(const VlaPolicy& policy, SimEnv& env, SceneRenderer& renderer);
 
+  /// Adds a member to a policy ensemble (a product of experts): at every boundary Run
+  /// forwards the main policy and each member on the same observation (each member reads it
+  /// as its own config says) and acts on nn::Categorical::MeanLogSoftmax of their logits.
+  /// `policy` and `params` must outlive this. Run only: Begin refuses recorded chunks with
+  /// members (GRPO scores one policy's tokens), and the stepwise calls below use the main
+  /// policy alone.
+  void AddMember(const VlaPolicy& policy, const float* params);
+  int members() const { return static_cast<int>(members_.size()); }
+
   /// Runs from the current state of the env (the caller resets it). `stop(env)` is asked
   /// after every step.
   RolloutResult Run(const float* params, const RolloutOptions& options,
@@ -101,6 +110,15 @@ class PolicyRollout {
   VlaPolicy::Batch batch_;
   std::vector<uint8_t> agentview_, eye_;
   std::vector<int> tokens_;
+  // The ensemble's other members (AddMember), each with its own input batch and activations.
+  struct Member {
+    const VlaPolicy* policy;
+    const float* params;
+    VlaPolicy::Batch batch;
+    VlaPolicy::Workspace ws;
+  };
+  std::vector<Member> members_;
+  PolicyObservation Observation() const;
   // Temporal ensembling (RolloutOptions::ensemble_decay): the plans that still cover a step.
   struct Plan {
     int start;                    // the step the chunk's first action is for

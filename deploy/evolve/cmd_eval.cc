@@ -82,8 +82,9 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
 
 // Evaluates the (task, trial) pairs of `tasks` with index % workers == worker (the index
 // counts over the tasks given, so every task's trials spread over the workers); writes one
-// line per trial ("task trial success steps at_end ever") to `fd`.
-void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSpec& suite, const std::vector<int>& tasks,
+// line per trial ("task trial success steps at_end ever") to `fd`. More than one policy is a
+// product of experts: the first acts on the mean of all their log-probabilities.
+void EvaluateShard(const std::vector<LoadedPolicy>& policies, const SuiteSpec& suite, const std::vector<int>& tasks,
                    int trials, SeedUse states, int worker, int workers, const std::string& video_dir, int videos_per_task,
                    int execute_steps, std::optional<double> ensemble_decay, bool ensemble_gripper, float temperature,
                    const PhysicsOptions& physics, int fd) {
@@ -94,7 +95,10 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
     if (!env) throw std::runtime_error(error);
     auto renderer = SceneRenderer::Create(env->model(), kRenderSize, &error);
     if (!renderer) throw std::runtime_error(error);
+    const VlaPolicy& policy = *policies[0].policy;
+    const nn::Vec& params = policies[0].checkpoint.params;
     PolicyRollout rollout(policy, *env, *renderer);
+    for (size_t m = 1; m < policies.size(); ++m) rollout.AddMember(*policies[m].policy, policies[m].checkpoint.params.data());
     for (int k = 0; k < trials; ++k) {
       if (static_cast<int>((i * trials + k) % workers) != worker) continue;
       env->Reset(InitSeed(states, k));
@@ -136,7 +140,11 @@ void EvaluateShard(const VlaPolicy& policy, const nn::Vec& params, const SuiteSp
 int Eval(int argc, char** argv) {
   const std::string prog = "evolve eval";
   FlagParser flags(prog, "Evaluate a policy on a suite's fixed evaluation (or validation) init states (argmax actions unless --temperature, suite max steps).");
-  flags.Add("policy", "", "policy checkpoint", true);
+  flags.Add("policy", "",
+            "policy checkpoint; or several, 'a.ckpt,b.ckpt,...': a policy ensemble (a product of experts) that acts on "
+            "the mean of their log-probabilities, each reading the observation as its own architecture says, run "
+            "as the first's checkpoint records (--ensemble auto)",
+            true);
   flags.Add("suite", "", "suite: spatial, object, goal, long", true);
   flags.Add("trials", "50", "trials per task, [1, 50] (the first of the fixed init states --states names)");
   flags.Add("states", "eval",
@@ -193,9 +201,12 @@ int Eval(int argc, char** argv) {
     std::filesystem::create_directories(video_dir, ec);
     if (ec || access(video_dir.c_str(), W_OK) != 0) throw UsageError(prog + ": --video folder '" + video_dir + "' is not writable");
   }
-  const LoadedPolicy loaded = LoadPolicyFlag(flags.Get("policy"), prog, "policy");
-  const VlaPolicy& policy = *loaded.policy;
-  const nn::Checkpoint& ckpt = loaded.checkpoint;
+  std::vector<LoadedPolicy> policies;
+  for (const std::string& path : SplitList(flags.Get("policy"))) policies.push_back(LoadPolicyFlag(path, prog, "policy"));
+  if (policies.empty()) throw UsageError(prog + ": --policy names no checkpoint ('" + flags.Get("policy") + "')");
+  const nn::Checkpoint& ckpt = policies[0].checkpoint;
+  if (policies.size() > 1)
+    std::printf("policy ensemble: %zu policies, acting on the mean of their log-probabilities\n", policies.size());
   if (ensemble_auto) ensemble_decay = AutoEnsembleDecay(ckpt.metadata);
   const int execute_steps = static_cast<int>(execute_flag.value_or(ensemble_decay ? 1 : kChunk));
   if (ensemble_decay)
@@ -217,7 +228,7 @@ int Eval(int argc, char** argv) {
       close(fds[0]);
       int status = 0;
       try {
-        EvaluateShard(policy, ckpt.params, suite, tasks, trials, states, w, workers, video_dir, videos_per_task, execute_steps,
+        EvaluateShard(policies, suite, tasks, trials, states, w, workers, video_dir, videos_per_task, execute_steps,
                       ensemble_decay, ensemble_gripper, static_cast<float>(temperature), physics, fds[1]);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
@@ -260,6 +271,7 @@ int Eval(int argc, char** argv) {
   }
   nlohmann::json out = {{"suite", suite.name}, {"trials_per_task", trials}, {"policy", flags.Get("policy")},
                         {"execute_steps", execute_steps}};
+  if (policies.size() > 1) out["ensemble_policies"] = policies.size();  // absent: one policy
   if (temperature > 0) out["temperature"] = temperature;  // absent: argmax, as every earlier file
   if (states == SeedUse::kValidation) out["states"] = "validation";  // absent: the evaluation states
   if (physics.Name() != PhysicsOptions().Name()) out["physics"] = physics.Name();  // absent: the published settings

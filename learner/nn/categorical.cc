@@ -115,4 +115,25 @@ std::vector<int> Categorical::Argmax(const Mat& logits) const {
   return out;
 }
 
+Mat Categorical::MeanLogSoftmax(const std::vector<const Mat*>& members) const {
+  if (members.empty()) throw std::invalid_argument("Categorical::MeanLogSoftmax: no members");
+  const Mat& first = *members[0];
+  CheckShape("Categorical::MeanLogSoftmax", "member 0", first, -1, static_cast<long>(tokens_) * bins_);
+  for (size_t m = 1; m < members.size(); ++m)
+    CheckShape("Categorical::MeanLogSoftmax", ("member " + std::to_string(m)).c_str(), *members[m], first.rows(), first.cols());
+  Mat out = Mat::Zero(first.rows(), first.cols());
+  std::vector<float> p(bins_);
+  // Members in order, each token's bins in order: the same sum every time.
+  for (const Mat* member : members)
+    for (int i = 0; i < first.rows(); ++i)
+      for (int j = 0; j < tokens_; ++j) {
+        const float* l = member->data() + i * member->cols() + j * bins_;
+        float* o = out.data() + i * out.cols() + j * bins_;
+        const float lse = Softmax(l, bins_, 1.0f, p.data());
+        for (int k = 0; k < bins_; ++k) o[k] += l[k] - lse;
+      }
+  out /= static_cast<float>(members.size());
+  return out;
+}
+
 }  // namespace evolve::nn

@@ -31,6 +31,10 @@ class Categorical {
   std::vector<int> Sample(const Mat& logits, float temperature, std::mt19937_64& rng) const;
   /// The most likely bin per token.
   std::vector<int> Argmax(const Mat& logits) const;
+  /// The mean over `members` (each (n, tokens * bins), at least one, the same shape) of
+  /// their per-token log-softmax: the logits of the normalised product of the members'
+  /// distributions (a product of experts). Argmax and Sample take it as they take logits.
+  Mat MeanLogSoftmax(const std::vector<const Mat*>& members) const;
 
   int tokens() const { return tokens_; }
   int bins() const { return bins_; }

@@ -11,6 +11,7 @@
 #include "actor/sim/init_states.h"
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/suites.h"
+#include "learner/instruction_tokenizer.h"
 #include "learner/observation.h"
 
 namespace evolve {
@@ -127,6 +128,61 @@ TEST_F(PolicyRolloutTest, TemporalEnsemblingStepsTheWeightedMeanOfTheOverlapping
   bad.ensemble_decay = 0.0;
   bad.record_chunks = true;  // GRPO scores the tokens executed
   EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
+}
+
+// A policy ensemble: the first chunk is the argmax of the mean log-softmax of both policies'
+// logits on the reset frame (computed here from its own render and forwards); a policy with
+// itself as its member takes the chunks it takes alone; recorded chunks are refused.
+TEST_F(PolicyRolloutTest, AnEnsembleActsOnTheMeanOfItsMembersLogProbabilities) {
+  RolloutOptions o;
+  o.max_steps = 16;
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  const RolloutResult alone = rollout_->Run(p_.data(), o, nullptr);
+
+  PolicyRollout same(policy_, *env_, *renderer_);
+  same.AddMember(policy_, p_.data());
+  EXPECT_EQ(same.members(), 1);
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  EXPECT_EQ(same.Run(p_.data(), o, nullptr).chunk_tokens, alone.chunk_tokens);
+
+  // Another member, with the phase input (it reads 9 proprioception values, the main 8).
+  VlaPolicy other_policy(VlaPolicy::Config{64, 16, 1, 2, 1});
+  nn::Vec q;
+  other_policy.Init(&q, 2);
+  PolicyRollout both(policy_, *env_, *renderer_);
+  both.AddMember(other_policy, q.data());
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  const RolloutResult mixed = both.Run(p_.data(), o, nullptr);
+  ASSERT_EQ(mixed.chunk_tokens.size(), static_cast<size_t>(2 * kTokens));
+
+  env_->Reset(InitSeed(SeedUse::kEval, 0));
+  std::vector<uint8_t> agent, eye;
+  renderer_->Render(env_->data(), "agentview", &agent);
+  renderer_->Render(env_->data(), "eye_in_hand", &eye);
+  const Proprio pr = env_->GetProprio();
+  PolicyObservation obs;
+  obs.agentview = agent.data();
+  obs.eye_in_hand = eye.data();
+  obs.image_size = 64;
+  obs.proprio = PolicyProprio(pr.ee_pos.data(), pr.ee_ori.data(), pr.gripper.data(), 0);
+  obs.tokens = InstructionTokenizer::Benchmark().Encode(env_->task().instruction);
+  VlaPolicy::Batch b1, b2;
+  VlaPolicy::ResizeBatch(1, 64, &b1);
+  VlaPolicy::ResizeBatch(1, 64, &b2);
+  policy_.AddToBatch(obs, &b1, 0);
+  other_policy.AddToBatch(obs, &b2, 0);
+  VlaPolicy::Workspace w1, w2;
+  policy_.Forward(p_.data(), b1, &w1);
+  other_policy.Forward(q.data(), b2, &w2);
+  const std::vector<int> expected = policy_.head().Argmax(policy_.head().MeanLogSoftmax({&w1.logits, &w2.logits}));
+  EXPECT_EQ(std::vector<int>(mixed.chunk_tokens.begin(), mixed.chunk_tokens.begin() + kTokens), expected);
+  EXPECT_NE(std::vector<int>(alone.chunk_tokens.begin(), alone.chunk_tokens.begin() + kTokens), expected)
+      << "the member changed nothing";
+
+  RolloutOptions recorded = o;
+  recorded.record_chunks = true;  // GRPO scores one policy's tokens
+  EXPECT_THROW(both.Run(p_.data(), recorded, nullptr), std::invalid_argument);
+  EXPECT_THROW(both.AddMember(other_policy, nullptr), std::invalid_argument);
 }
 
 // An emergency stop: the halt hook is asked before every step, and the step it refuses is

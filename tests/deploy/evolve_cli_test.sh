@@ -126,6 +126,12 @@ assert b['ensemble']=='auto' and 'ensemble_decay' not in b and b['execute_steps'
 assert o['ensemble']=='off' and 'ensemble_decay' not in o and o['execute_steps']==8, o" && \
   grep -q "^execution: .*(--ensemble auto: " "$tmp/evalauto.txt" && \
   ok "eval --ensemble auto runs a policy as sft chose, whole chunks without a choice or with off" || { bad "eval --ensemble auto"; cat "$tmp/evalauto.txt"; }
+"$evolve" eval --policy "$tmp/p.ckpt,$tmp/p.ckpt" --suite object --trials 1 --tasks 1 --json "$tmp/epself.json" > "$tmp/evalpself.txt" 2>&1 && \
+  "$evolve" eval --policy "$tmp/p.ckpt,$tmp/p2.ckpt" --suite object --trials 1 --tasks 1 --json "$tmp/ep2.json" > "$tmp/evalp2.txt" 2>&1 && \
+  grep -q "^policy ensemble: 2 policies" "$tmp/evalp2.txt" && \
+  python3 -c "import json; a=json.load(open('$tmp/eauto.json')); s=json.load(open('$tmp/epself.json')); e=json.load(open('$tmp/ep2.json')); assert s['trials']==a['trials'] and s['ensemble_policies']==2 and e['ensemble_policies']==2 and 'ensemble_policies' not in a and e.get('ensemble_decay')==a.get('ensemble_decay')" && \
+  ok "eval --policy a,b: a policy ensemble, recorded; a policy with itself acts as alone" || { bad "eval policy ensemble"; cat "$tmp/evalp2.txt"; }
+expect_fail "eval ensemble member missing" "no-such.ckpt" "$evolve" eval --policy "$tmp/p.ckpt,$tmp/no-such.ckpt" --suite object --trials 1
 expect_fail "eval ensemble range" "must be in \[-2, 2\], got 3" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble 3
 expect_fail "eval ensemble gripper" "must be mean or newest, got 'claw'" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble 0 --ensemble-gripper claw
 expect_fail "eval ensemble word" "--ensemble must be 'auto', 'off' or a number in \[-2, 2\], got 'on'" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --ensemble on

@@ -635,6 +635,31 @@ TEST(Categorical, LogProbAndCrossEntropyMatchHandComputed) {
   EXPECT_EQ(cat.Argmax(logits), std::vector<int>{1});
 }
 
+// A product of two experts by hand: one token of two bins, p = (1/4, 3/4) and (1/2, 1/2).
+// The mean log-probabilities are (log(1/4) + log(1/2)) / 2 and (log(3/4) + log(1/2)) / 2,
+// so the product's normalised probabilities are sqrt(1/8) and sqrt(3/8) over their sum.
+TEST(Categorical, MeanLogSoftmaxIsTheProductOfExpertsByHand) {
+  Categorical cat(1, 2);
+  Mat a(1, 2), b(1, 2);
+  a << 0, std::log(3.0f);
+  b << 5, 5;  // a shift of the logits: the same distribution as (0, 0)
+  const Mat m = cat.MeanLogSoftmax({&a, &b});
+  EXPECT_NEAR(m(0, 0), 0.5f * (std::log(0.25f) + std::log(0.5f)), 1e-6);
+  EXPECT_NEAR(m(0, 1), 0.5f * (std::log(0.75f) + std::log(0.5f)), 1e-6);
+  const Mat lp = cat.LogProb(m, {1});
+  const double p1 = std::sqrt(3.0 / 8) / (std::sqrt(1.0 / 8) + std::sqrt(3.0 / 8));
+  EXPECT_NEAR(lp(0, 0), std::log(p1), 1e-6);
+  EXPECT_EQ(cat.Argmax(m), std::vector<int>{1});
+  // One member is its own log-softmax; an expert that is sure outvotes one that is not.
+  EXPECT_NEAR(cat.MeanLogSoftmax({&a})(0, 1), std::log(0.75f), 1e-6);
+  Mat sure(1, 2);
+  sure << 10, 0;
+  EXPECT_EQ(cat.Argmax(cat.MeanLogSoftmax({&a, &sure})), std::vector<int>{0});
+  EXPECT_THROW(cat.MeanLogSoftmax({}), std::invalid_argument);
+  Mat wide(1, 4);
+  EXPECT_THROW(cat.MeanLogSoftmax({&a, &wide}), std::invalid_argument);
+}
+
 TEST(Categorical, GradientsMatchCentralDifferences) {
   std::mt19937_64 rng(17);
   Categorical cat(3, 5);
