@@ -82,11 +82,13 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
 
 // Evaluates the (task, trial) pairs of `tasks` with index % workers == worker (the index
 // counts over the tasks given, so every task's trials spread over the workers); writes one
-// line per trial ("task trial success steps at_end ever") to `fd`. More than one policy is a
+// line per trial ("task trial success steps at_end ever") to `fd`. `execute_steps` and
+// `ensemble_decay` are per task of the suite. More than one policy is a
 // product of experts: the first acts on the mean of all their log-probabilities.
 void EvaluateShard(const std::vector<LoadedPolicy>& policies, const SuiteSpec& suite, const std::vector<int>& tasks,
                    int trials, SeedUse states, int worker, int workers, const std::string& video_dir, int videos_per_task,
-                   int execute_steps, std::optional<double> ensemble_decay, bool ensemble_gripper, float temperature,
+                   const std::vector<int>& execute_steps, const std::vector<std::optional<double>>& ensemble_decay,
+                   bool ensemble_gripper, float temperature,
                    const PhysicsOptions& physics, int fd) {
   for (size_t i = 0; i < tasks.size(); ++i) {
     const size_t t = static_cast<size_t>(tasks[i]);
@@ -109,8 +111,8 @@ void EvaluateShard(const std::vector<LoadedPolicy>& policies, const SuiteSpec& s
       o.greedy = temperature == 0;
       o.temperature = o.greedy ? o.temperature : temperature;
       o.seed = (static_cast<uint64_t>(t) << 32 | static_cast<uint64_t>(k)) ^ 0x5a3b1e7d;
-      o.execute_steps = execute_steps;
-      o.ensemble_decay = ensemble_decay;
+      o.execute_steps = execute_steps[t];
+      o.ensemble_decay = ensemble_decay[t];
       o.ensemble_gripper = ensemble_gripper;
       o.record_frames = !video_dir.empty() && k < videos_per_task;
       // Which goal predicates hold after every step: success is all of them; the masks say
@@ -207,9 +209,28 @@ int Eval(int argc, char** argv) {
   const nn::Checkpoint& ckpt = policies[0].checkpoint;
   if (policies.size() > 1)
     std::printf("policy ensemble: %zu policies, acting on the mean of their log-probabilities\n", policies.size());
-  if (ensemble_auto) ensemble_decay = AutoEnsembleDecay(ckpt.metadata);
-  const int execute_steps = static_cast<int>(execute_flag.value_or(ensemble_decay ? 1 : kChunk));
-  if (ensemble_decay)
+  // Per task of the suite: --ensemble auto follows the checkpoint's record, which may choose
+  // per task (eval_execution.h).
+  std::vector<std::optional<double>> decays(suite.tasks.size(), ensemble_decay);
+  std::vector<int> executes(suite.tasks.size());
+  for (size_t t = 0; t < suite.tasks.size(); ++t) {
+    if (ensemble_auto) decays[t] = AutoEnsembleDecay(ckpt.metadata, suite.tasks[t].name);
+    executes[t] = static_cast<int>(execute_flag.value_or(decays[t] ? 1 : kChunk));
+  }
+  bool mixed = false;
+  for (int t : tasks) mixed |= decays[t] != decays[tasks[0]] || executes[t] != executes[tasks[0]];
+  ensemble_decay = decays[tasks[0]];
+  const int execute_steps = executes[tasks[0]];
+  auto mode_text = [&](int t) {
+    return decays[t] ? "D = " + DefaultText(*decays[t]) + (executes[t] == 1 ? "" : ", every " + std::to_string(executes[t]) + " steps")
+                     : "whole chunks" + (executes[t] == kChunk ? std::string() : ", " + std::to_string(executes[t]) + " of 8 steps");
+  };
+  if (mixed) {
+    std::string line;
+    for (int t : tasks) line += (line.empty() ? "" : "; ") + std::to_string(t) + " " + mode_text(t);
+    std::printf("execution: per task, as evolve sft chose on the validation states (--ensemble auto; --ensemble off for "
+                "whole chunks): %s\n", line.c_str());
+  } else if (ensemble_decay)
     std::printf("execution: temporal ensembling, D = %s, planning %s%s\n", DefaultText(*ensemble_decay).c_str(),
                 execute_steps == 1 ? "at every step" : ("every " + std::to_string(execute_steps) + " steps").c_str(), ensemble_auto ? " (--ensemble auto: as evolve sft chose on the validation states; --ensemble off for whole chunks)" : "");
   else
@@ -228,8 +249,8 @@ int Eval(int argc, char** argv) {
       close(fds[0]);
       int status = 0;
       try {
-        EvaluateShard(policies, suite, tasks, trials, states, w, workers, video_dir, videos_per_task, execute_steps,
-                      ensemble_decay, ensemble_gripper, static_cast<float>(temperature), physics, fds[1]);
+        EvaluateShard(policies, suite, tasks, trials, states, w, workers, video_dir, videos_per_task, executes,
+                      decays, ensemble_gripper, static_cast<float>(temperature), physics, fds[1]);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
         status = 1;
@@ -269,13 +290,18 @@ int Eval(int argc, char** argv) {
     throw std::runtime_error("evaluation incomplete: " + std::to_string(done) + " of " +
                              std::to_string(trials * tasks.size()) + " trials reported");
   }
-  nlohmann::json out = {{"suite", suite.name}, {"trials_per_task", trials}, {"policy", flags.Get("policy")},
-                        {"execute_steps", execute_steps}};
+  nlohmann::json out = {{"suite", suite.name}, {"trials_per_task", trials}, {"policy", flags.Get("policy")}};
+  if (mixed) {
+    out["execution_per_task"] = true;  // each task's entry says how it ran
+    out["ensemble_gripper"] = gripper;
+  } else {
+    out["execute_steps"] = execute_steps;
+  }
   if (policies.size() > 1) out["ensemble_policies"] = policies.size();  // absent: one policy
   if (temperature > 0) out["temperature"] = temperature;  // absent: argmax, as every earlier file
   if (states == SeedUse::kValidation) out["states"] = "validation";  // absent: the evaluation states
   if (physics.Name() != PhysicsOptions().Name()) out["physics"] = physics.Name();  // absent: the published settings
-  if (ensemble_decay) {  // absent: no temporal ensembling
+  if (ensemble_decay && !mixed) {  // absent: no temporal ensembling (or per task, below)
     out["ensemble_decay"] = *ensemble_decay;
     out["ensemble_gripper"] = gripper;
   }
@@ -308,7 +334,12 @@ int Eval(int argc, char** argv) {
     }
     out["tasks"].push_back({{"name", suite.tasks[t].name}, {"instruction", suite.tasks[t].instruction}, {"success_rate", rate},
                             {"failures", failures}, {"goal_in_failures", goals}});
-    std::printf("  %2d  %5.1f%%  %s\n", t, 100 * rate, suite.tasks[t].instruction.c_str());
+    if (mixed) {
+      out["tasks"].back()["ensemble_decay"] = decays[t] ? nlohmann::json(*decays[t]) : nlohmann::json(nullptr);
+      out["tasks"].back()["execute_steps"] = executes[t];
+    }
+    std::printf("  %2d  %5.1f%%  %s%s\n", t, 100 * rate, suite.tasks[t].instruction.c_str(),
+                mixed ? ("  [" + mode_text(t) + "]").c_str() : "");
     if (failures > 0 && goal.size() > 1)
       breakdown.push_back("  " + std::to_string(t) + "  " + std::to_string(failures) + " failures: " + line);
   }

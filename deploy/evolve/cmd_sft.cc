@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "actor/sim/suites.h"
@@ -33,14 +34,21 @@ const SuiteSpec* SuiteOfInstructions(const std::vector<std::string>& instruction
   return nullptr;
 }
 
+// "whole chunks" or "D = 0.5".
+std::string ExecutionText(const std::optional<double>& decay) {
+  return decay ? "D = " + ExecutionWord(decay) : "whole chunks";
+}
+
 // Runs `policy` with `evolve eval` on the first `trials` validation states of each of
 // `tasks`, once per ExecutionCandidates() entry, and returns the "execution" record of
-// eval_execution.h with the best. The evaluation states play no part.
+// eval_execution.h with the best over the suite and, with `per_task`, each task's best.
+// The evaluation states play no part.
 nlohmann::json ChooseExecutionOnValidation(const std::string& policy, const SuiteSpec& suite, const std::vector<int>& tasks,
-                                           int trials, const std::string& prog) {
+                                           int trials, bool per_task, double margin, const std::string& prog) {
   std::string task_list;
   for (int t : tasks) task_list += (task_list.empty() ? "" : ",") + std::to_string(t);
   std::vector<double> success;
+  std::vector<std::vector<double>> task_rates;  // [candidate][task, in the order of `tasks`]
   nlohmann::json rates = nlohmann::json::object();
   for (const std::optional<double>& decay : ExecutionCandidates()) {
     const std::string word = ExecutionWord(decay), json = policy + ".execution_" + word + ".json", log = json + ".log";
@@ -48,18 +56,51 @@ nlohmann::json ChooseExecutionOnValidation(const std::string& policy, const Suit
                    std::to_string(trials), "--ensemble", word, "--json", json},
                   log, prog + ": choosing the execution: evaluation");
     std::ifstream in(json);
-    const double rate = nlohmann::json::parse(in).at("success_rate").get<double>();
+    const nlohmann::json result = nlohmann::json::parse(in);
+    const double rate = result.at("success_rate").get<double>();
     std::filesystem::remove(json);
     std::filesystem::remove(log);
     success.push_back(rate);
     rates[word] = rate;
+    std::map<std::string, double> by_name;
+    for (const auto& t : result.at("tasks")) by_name[t.at("name").get<std::string>()] = t.at("success_rate").get<double>();
+    task_rates.emplace_back();
+    for (int t : tasks) {
+      const auto it = by_name.find(suite.tasks[t].name);
+      if (it == by_name.end())
+        throw std::runtime_error(prog + ": choosing the execution: evolve eval reported no rate for task " + suite.tasks[t].name);
+      task_rates.back().push_back(it->second);
+    }
     std::printf("sft: validation states, %s: %.1f%%\n", decay ? ("temporal ensembling D = " + word).c_str() : "whole chunks",
                 100 * rate);
     std::fflush(stdout);
   }
   const std::optional<double> best = ExecutionCandidates()[ChooseExecution(success)];
-  return {{"ensemble_decay", best ? nlohmann::json(*best) : nlohmann::json(nullptr)}, {"states", "validation"},
-          {"trials_per_task", trials}, {"success", rates}};
+  nlohmann::json record = {{"ensemble_decay", best ? nlohmann::json(*best) : nlohmann::json(nullptr)}, {"states", "validation"},
+                           {"trials_per_task", trials}, {"success", rates}};
+  if (per_task) {
+    const std::vector<size_t> choice = ChooseExecutionPerTask(task_rates, ChooseExecution(success), margin);
+    nlohmann::json by_task = nlohmann::json::object();
+    std::string line;
+    for (size_t i = 0; i < tasks.size(); ++i) {
+      const std::optional<double> decay = ExecutionCandidates()[choice[i]];
+      nlohmann::json task_success = nlohmann::json::object();
+      for (size_t c = 0; c < ExecutionCandidates().size(); ++c) task_success[ExecutionWord(ExecutionCandidates()[c])] = task_rates[c][i];
+      by_task[suite.tasks[tasks[i]].name] = {{"ensemble_decay", decay ? nlohmann::json(*decay) : nlohmann::json(nullptr)},
+                                             {"success", task_success}};
+      line += (i ? ", " : "") + std::to_string(tasks[i]) + " " + ExecutionText(decay);
+    }
+    record["tasks"] = by_task;
+    record["task_margin"] = margin;
+    std::printf("sft: evolve eval runs each task as chosen on %d validation states per task (tasks %s; over the suite "
+                "the best is %s, and a task runs another mode where that beats it there by more than %s)\n",
+                trials, line.c_str(), ExecutionText(best).c_str(), DefaultText(margin).c_str());
+    std::fflush(stdout);
+  } else {
+    std::printf("sft: evolve eval runs it with %s by default (chosen on %d validation states per task)\n",
+                best ? ("temporal ensembling, " + ExecutionText(best)).c_str() : "whole chunks", trials);
+  }
+  return record;
 }
 
 }  // namespace
@@ -79,11 +120,19 @@ int Sft(int argc, char** argv) {
   flags.Add("labels", "auto",
             "action targets: expert (the scripted expert's commands before execution noise), executed, or auto "
             "(expert where recorded)");
-  flags.Add("execution-trials", "10",
+  flags.Add("execution-trials", "50",
             "after training, validation init states per task (evolve eval --states validation, never the evaluation "
-            "states) on which the policy runs whole chunks and temporal ensembling at D = 0, 0.5 and 1; the best "
-            "is recorded in the checkpoint and is how evolve eval runs it by default, [0, 50] (0: no choice, whole "
-            "chunks; data of several suites makes none either)");
+            "states) on which the policy runs whole chunks and temporal ensembling at D = 0, 0.5 and 1; what is "
+            "best is recorded in the checkpoint and is how evolve eval runs it by default, [0, 50] (0: no choice, "
+            "whole chunks; data of several suites makes none either)");
+  flags.Add("execution-choice", "task",
+            "task: each task runs the mode that succeeds most on its own validation states where that beats the "
+            "suite's best there by more than --execution-margin, else the suite's best (tasks differ: the 50-demo "
+            "long policy's task 4 succeeds most in whole chunks, its task 6 with ensembling); suite: every task "
+            "the suite's best");
+  flags.Add("execution-margin", "0",
+            "with --execution-choice task: how much more validation success, [0, 1], a task's own best needs to "
+            "replace the suite's choice there (0: any more)");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string out = flags.Get("out");
   CheckOutputPath(out, ".ckpt", prog);
@@ -98,6 +147,10 @@ int Sft(int argc, char** argv) {
   o.ema = static_cast<float>(flags.GetDouble("ema", 0, 0.99999));
   const int demos_per_task = static_cast<int>(flags.GetInt("demos-per-task", 0, 100000));
   const int execution_trials = static_cast<int>(flags.GetInt("execution-trials", 0, 50));
+  const std::string execution_choice = flags.Get("execution-choice");
+  if (execution_choice != "task" && execution_choice != "suite")
+    throw UsageError(prog + ": --execution-choice must be task or suite, got '" + execution_choice + "'");
+  const double execution_margin = flags.GetDouble("execution-margin", 0, 1);
   VlaPolicy::Config pc = ReadPolicyShapeFlags(flags, /*auto_hidden=*/true);
 
   ActionLabels labels;
@@ -151,17 +204,13 @@ int Sft(int argc, char** argv) {
     const std::string trial = PartialPath(out);
     if (!nn::SaveCheckpoint(trial, {policy.architecture(), params, {}, meta.dump()}, &error)) throw std::runtime_error(error);
     try {
-      meta["execution"] = ChooseExecutionOnValidation(trial, *suite, tasks, execution_trials, prog);
+      meta["execution"] = ChooseExecutionOnValidation(trial, *suite, tasks, execution_trials, execution_choice == "task",
+                                                      execution_margin, prog);
     } catch (...) {
       std::filesystem::remove(trial);
       throw;
     }
     std::filesystem::remove(trial);
-    std::printf("sft: evolve eval runs it with %s by default (chosen on %d validation states per task)\n",
-                meta["execution"]["ensemble_decay"].is_null()
-                    ? "whole chunks"
-                    : ("temporal ensembling, D = " + ExecutionWord(meta["execution"]["ensemble_decay"].get<double>())).c_str(),
-                execution_trials);
   } else if (execution_trials > 0) {
     std::printf("sft: the data's instructions are not those of one suite: no execution chosen (evolve eval runs whole chunks)\n");
   }

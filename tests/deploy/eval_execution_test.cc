@@ -38,5 +38,35 @@ TEST(EvalExecution, TheBestRateWinsAndATieGoesToTheCheaperMode) {
   EXPECT_EQ(ExecutionWord(1.0), "1");
 }
 
+// A task runs its own best only where it beats the suite's choice on it by more than the
+// margin; a task the record does not name, or a record without "tasks", runs as the suite's
+// choice.
+TEST(EvalExecution, EachTaskRunsAsItsOwnChoiceAndTheOthersAsTheSuites) {
+  // Candidates off, D 0, 0.5, 1 (rows) on four tasks (columns); the suite's choice is D 1.
+  const std::vector<std::vector<double>> rates = {
+      {0.9, 0.2, 0.5, 0.8}, {0.5, 0.9, 0.5, 0.1}, {0.5, 0.9, 0.9, 0.1}, {0.2, 0.7, 0.6, 0.75}};
+  EXPECT_EQ(ChooseExecutionPerTask(rates, 3, 0.0), (std::vector<size_t>{0, 1, 2, 0}))
+      << "margin 0: each task's best, a tie to the earlier (task 1: D 0)";
+  EXPECT_EQ(ChooseExecutionPerTask(rates, 3, 0.2), (std::vector<size_t>{0, 3, 2, 3}))
+      << "0.2: task 0 (+0.7 over D 1) and task 2 (+0.3) switch; task 1 (+0.2, rounding aside) and task 3 (+0.05) do not";
+  EXPECT_EQ(ChooseExecutionPerTask(rates, 3, 1.0), (std::vector<size_t>{3, 3, 3, 3}));
+  EXPECT_EQ(ChooseExecutionPerTask({{}, {}, {}, {}}, 0, 0.2), std::vector<size_t>{});
+  EXPECT_THROW(ChooseExecutionPerTask({{0.5}, {0.5}}, 0, 0.2), std::invalid_argument);
+  EXPECT_THROW(ChooseExecutionPerTask({{0.5, 0.5}, {0.5}, {0.5}, {0.5}}, 0, 0.2), std::invalid_argument);
+  EXPECT_THROW(ChooseExecutionPerTask(rates, 4, 0.2), std::invalid_argument);
+  EXPECT_THROW(ChooseExecutionPerTask(rates, 0, -0.1), std::invalid_argument);
+
+  const std::string record = R"({"kind":"policy","execution":{"ensemble_decay":1,"states":"validation",)"
+                             R"("trials_per_task":10,"tasks":{"long_4_mugs_on_plates":{"ensemble_decay":null},)"
+                             R"("long_6_mug":{"ensemble_decay":0.5}}}})";
+  EXPECT_EQ(AutoEnsembleDecay(record, "long_4_mugs_on_plates"), std::nullopt);
+  EXPECT_EQ(AutoEnsembleDecay(record, "long_6_mug"), 0.5);
+  EXPECT_EQ(AutoEnsembleDecay(record, "long_0_soup"), 1.0) << "not named: the suite's choice";
+  EXPECT_EQ(AutoEnsembleDecay(record), 1.0);
+  EXPECT_EQ(AutoEnsembleDecay(R"({"execution":{"ensemble_decay":0.5}})", "long_6_mug"), 0.5);
+  EXPECT_EQ(AutoEnsembleDecay(R"({"execution":{"ensemble_decay":0.5,"tasks":[1]}})", "long_6_mug"), 0.5);
+  EXPECT_EQ(AutoEnsembleDecay(R"({"kind":"policy","ttt_iteration":3})", "long_6_mug"), std::nullopt);
+}
+
 }  // namespace
 }  // namespace evolve::cli

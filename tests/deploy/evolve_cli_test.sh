@@ -4,6 +4,7 @@
 #   evolve_cli_test.sh EVOLVE_BINARY LCM_SPY_LAUNCHER
 set -u
 evolve="$1"; spy="$2"
+here=$(cd "$(dirname "$0")" && pwd)
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 pass=0; fail=0
 ok() { pass=$((pass+1)); echo "ok   $1"; }
@@ -56,9 +57,17 @@ expect_fail "demos bad physics" "iterations takes an integer in \[1, 1000\]" "$e
 
 "$evolve" sft --data "$tmp/d.hdf5" --steps 3 --batch 4 --execution-trials 1 --out "$tmp/p.ckpt" > "$tmp/sft.txt" 2>&1 && grep -q "wrote" "$tmp/sft.txt" && ok "sft" || { bad "sft"; cat "$tmp/sft.txt"; }
 # The execution chosen after training, on validation states of the data's two tasks: four modes, one recorded.
-[ "$(grep -c "^sft: validation states, " "$tmp/sft.txt")" = 4 ] && grep -q "^sft: evolve eval runs it with .* by default (chosen on 1 validation states per task)" "$tmp/sft.txt" && \
+[ "$(grep -c "^sft: validation states, " "$tmp/sft.txt")" = 4 ] && \
+  grep -q "^sft: evolve eval runs each task as chosen on 1 validation states per task (tasks 1 [^,]*, 6 [^;]*; over the suite the best is .*)" "$tmp/sft.txt" && \
   [ ! -e "$tmp/p.partial.ckpt" ] && [ -z "$(ls "$tmp" | grep execution_)" ] && \
   ok "sft chooses the execution on validation states and leaves no trial files" || { bad "sft execution choice"; cat "$tmp/sft.txt"; ls "$tmp"; }
+# The suite's choice for every task (--execution-choice suite), and a mixed choice followed per task.
+"$evolve" sft --data "$tmp/d.hdf5" --steps 3 --batch 4 --execution-trials 1 --execution-choice suite --out "$tmp/psuite.ckpt" > "$tmp/sfts.txt" 2>&1 && \
+  grep -q "^sft: evolve eval runs it with .* by default (chosen on 1 validation states per task)" "$tmp/sfts.txt" && \
+  ! grep -q '"tasks":{"object_' "$tmp/psuite.ckpt" && grep -q '"tasks":{"object_' "$tmp/p.ckpt" && \
+  ok "sft --execution-choice suite records one choice, task (the default) one per task" || { bad "sft --execution-choice"; cat "$tmp/sfts.txt"; }
+expect_fail "sft bad execution margin" "must be in \[0, 1\]" "$evolve" sft --data "$tmp/d.hdf5" --steps 1 --execution-margin 2 --out "$tmp/px.ckpt"
+expect_fail "sft bad execution choice" "--execution-choice must be task or suite, got 'each'" "$evolve" sft --data "$tmp/d.hdf5" --steps 1 --execution-choice each --out "$tmp/px.ckpt"
 grep -q "4 demonstrations (4 labelled by the expert's commands, 0 by executed actions)" "$tmp/sft.txt" && ok "sft labels from expert_actions" || { bad "sft labels"; cat "$tmp/sft.txt"; }
 "$evolve" sft --data "$tmp/d.hdf5" --steps 2 --batch 4 --depth 2 --hidden 32 --labels executed --execution-trials 0 --out "$tmp/p2.ckpt" > "$tmp/sft2.txt" 2>&1 && \
   ! grep -q "validation states" "$tmp/sft2.txt" && \
@@ -119,13 +128,29 @@ expect_fail "eval states word" "--states must be eval or validation, got 'test'"
   python3 -c "
 import json, re
 a=json.load(open('$tmp/eauto.json')); b=json.load(open('$tmp/eauto2.json')); o=json.load(open('$tmp/eoff.json'))
-m=re.search(r'runs it with (whole chunks|temporal ensembling, D = (\S+)) by default', open('$tmp/sft.txt').read())
-chosen=None if m.group(2) is None else float(m.group(2))
+m=re.search(r'\(tasks 1 (whole chunks|D = ([0-9.]+)), 6 ', open('$tmp/sft.txt').read())
+chosen=None if m.group(2) is None else float(m.group(2))  # task 1's own choice
 assert a['ensemble']=='auto' and a.get('ensemble_decay')==chosen and a['execute_steps']==(8 if chosen is None else 1), (a, chosen)
 assert b['ensemble']=='auto' and 'ensemble_decay' not in b and b['execute_steps']==8, b
 assert o['ensemble']=='off' and 'ensemble_decay' not in o and o['execute_steps']==8, o" && \
   grep -q "^execution: .*(--ensemble auto: " "$tmp/evalauto.txt" && \
   ok "eval --ensemble auto runs a policy as sft chose, whole chunks without a choice or with off" || { bad "eval --ensemble auto"; cat "$tmp/evalauto.txt"; }
+# A per-task record (made by hand: a 3-step policy chooses whole chunks everywhere): each task runs as its own entry says.
+python3 "$here/checkpoint_metadata.py" "$tmp/p.ckpt" "$tmp/pmix.ckpt" \
+  "m['execution']['ensemble_decay']=None; m['execution']['tasks']={'object_1_cream_cheese':{'ensemble_decay':None},'object_6_butter':{'ensemble_decay':0.5}}" && \
+  "$evolve" eval --policy "$tmp/pmix.ckpt" --suite object --trials 2 --tasks 1,6 --json "$tmp/emix.json" > "$tmp/evalmix.txt" 2>&1 && \
+  "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 2 --tasks 1,6 --ensemble 0.5 --json "$tmp/emix05.json" > /dev/null 2>&1 && \
+  "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 2 --tasks 1,6 --ensemble off --json "$tmp/emixoff.json" > /dev/null 2>&1 && \
+  grep -q "^execution: per task, .*: 1 whole chunks; 6 D = 0.5" "$tmp/evalmix.txt" && grep -q "butter .*\[D = 0.5\]" "$tmp/evalmix.txt" && \
+  python3 -c "
+import json
+m=json.load(open('$tmp/emix.json')); h=json.load(open('$tmp/emix05.json')); o=json.load(open('$tmp/emixoff.json'))
+assert m['execution_per_task'] and 'execute_steps' not in m and 'ensemble_decay' not in m, m
+assert [(t['ensemble_decay'], t['execute_steps']) for t in m['tasks']]==[(None, 8), (0.5, 1)], m['tasks']
+assert [x for x in m['trials'] if x['task']==1]==[x for x in o['trials'] if x['task']==1]
+assert [x for x in m['trials'] if x['task']==6]==[x for x in h['trials'] if x['task']==6]
+assert 'execution_per_task' not in h and h['execute_steps']==1 and 'ensemble_decay' not in h['tasks'][0]" && \
+  ok "eval --ensemble auto follows a per-task choice task by task" || { bad "eval per-task execution"; cat "$tmp/evalmix.txt"; }
 "$evolve" eval --policy "$tmp/p.ckpt,$tmp/p.ckpt" --suite object --trials 1 --tasks 1 --json "$tmp/epself.json" > "$tmp/evalpself.txt" 2>&1 && \
   "$evolve" eval --policy "$tmp/p.ckpt,$tmp/p2.ckpt" --suite object --trials 1 --tasks 1 --json "$tmp/ep2.json" > "$tmp/evalp2.txt" 2>&1 && \
   grep -q "^policy ensemble: 2 policies" "$tmp/evalp2.txt" && \

@@ -20,7 +20,7 @@ for arg in "${suites[@]}"; do
   [ -f "$data" ] || { echo "no demonstrations at $data: run 'evolve experiment run sft50 --cell ${suite}_50demo_interval_s0' first" >&2; exit 2; }
   [ -f "$here/$tag.eval.json" ] && { echo "$tag: done"; continue; }
   ckpt=$runs/sft_${suite}_50_bigrams.ckpt; [ "$seed" = 0 ] || ckpt=$runs/sft_${suite}_50_bigrams_sft$seed.ckpt
-  [ -f "$ckpt" ] || "$evolve" sft --data "$data" --out "$ckpt" --bigrams 1 --seed "$seed" > "$runs/sft_$tag.log" 2>&1
+  [ -f "$ckpt" ] || "$evolve" sft --data "$data" --execution-trials 10 --execution-choice suite --out "$ckpt" --bigrams 1 --seed "$seed" > "$runs/sft_$tag.log" 2>&1
   "$evolve" eval --ensemble off --policy "$ckpt" --suite "$suite" --json "$here/$tag.eval.json" > "$runs/eval_$tag.log" 2>&1
   python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(sys.argv[2], d['success_rate'], [t['success_rate'] for t in d['tasks']])" \
     "$here/$tag.eval.json" "$tag"

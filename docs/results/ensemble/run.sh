@@ -26,7 +26,7 @@ policy_path() {  # POLICY spec -> checkpoint path (made when missing)
         "$evolve" demos --suite "$suite" --per-task 50 --seed "$block" --out "$runs/demos_${suite}_50$tag.partial.hdf5" > "$runs/demos_$suite$tag.log" 2>&1
         mv "$runs/demos_${suite}_50$tag.partial.hdf5" "$data"
       fi
-      [ -f "$ckpt" ] || "$evolve" sft --data "$data" --demos-per-task 50 --seed "$seed" --out "$ckpt" > "$runs/sft_${suite}_$seed$tag.log" 2>&1
+      [ -f "$ckpt" ] || "$evolve" sft --data "$data" --demos-per-task 50 --seed "$seed" --execution-trials 10 --execution-choice suite --out "$ckpt" > "$runs/sft_${suite}_$seed$tag.log" 2>&1
       echo "$ckpt" ;;
     *) echo "$root/$1" ;;
   esac

@@ -9,5 +9,5 @@ evolve=${EVOLVE:-build/bin/evolve}
 out=${OUT:-/tmp/image128}
 mkdir -p "$out"
 "$evolve" demos --suite long --per-task 50 --seed 0 --out "$out/demos_long_50_b0.hdf5"
-"$evolve" sft --data "$out/demos_long_50_b0.hdf5" --image 128 --out "$out/long50_b0_img128.ckpt"
+"$evolve" sft --data "$out/demos_long_50_b0.hdf5" --image 128 --execution-trials 10 --execution-choice suite --out "$out/long50_b0_img128.ckpt"
 "$evolve" eval --policy "$out/long50_b0_img128.ckpt" --suite long --json "$out/eval_long50_b0_img128.json"

@@ -11,5 +11,5 @@ evolve=${EVOLVE:-build/bin/evolve}
 out=${OUT:-/tmp/phase_defaults}
 mkdir -p "$out"
 "$evolve" demos --suite long --per-task 50 --seed 0 --out "$out/demos_long_50_b0.hdf5"
-"$evolve" sft --data "$out/demos_long_50_b0.hdf5" --phase 1 --out "$out/long50_b0_phase1.ckpt"
+"$evolve" sft --data "$out/demos_long_50_b0.hdf5" --phase 1 --execution-trials 10 --execution-choice suite --out "$out/long50_b0_phase1.ckpt"
 "$evolve" eval --policy "$out/long50_b0_phase1.ckpt" --suite long --json "$out/eval_long50_b0_phase1.json"

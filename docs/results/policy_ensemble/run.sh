@@ -15,7 +15,7 @@ out=${OUT:-/tmp/policy_ensemble}
 mkdir -p "$out"
 "$evolve" demos --suite long --per-task 50 --seed 0 --out "$out/demos_long_50_b0.hdf5"
 for s in 0 1; do
-  "$evolve" sft --data "$out/demos_long_50_b0.hdf5" --seed $s --out "$out/long50_b0_s$s.ckpt"
+  "$evolve" sft --data "$out/demos_long_50_b0.hdf5" --seed $s --execution-trials 10 --execution-choice suite --out "$out/long50_b0_s$s.ckpt"
   "$evolve" eval --policy "$out/long50_b0_s$s.ckpt" --suite long --json "$out/eval_s$s.json"
 done
 "$evolve" eval --policy "$out/long50_b0_s0.ckpt,$out/long50_b0_s1.ckpt" --suite long --json "$out/eval_s0s1.json"

@@ -15,7 +15,7 @@ cd "$runs"
 for s in spatial object goal; do
   for b in 0 1; do
     [ -f demos_${s}_50_b$b.hdf5 ] || "$evolve" demos --suite $s --per-task 50 --seed $b --out demos_${s}_50_b$b.hdf5 > demos_${s}_b$b.log 2>&1
-    [ -f sft_${s}_50_b${b}_h256.ckpt ] || "$evolve" sft --data demos_${s}_50_b$b.hdf5 --hidden 256 --out sft_${s}_50_b${b}_h256.ckpt > sft_${s}_b${b}_h256.log 2>&1
+    [ -f sft_${s}_50_b${b}_h256.ckpt ] || "$evolve" sft --data demos_${s}_50_b$b.hdf5 --hidden 256 --execution-trials 10 --execution-choice suite --out sft_${s}_50_b${b}_h256.ckpt > sft_${s}_b${b}_h256.log 2>&1
     [ -f eval_${s}_b${b}_h256.json ] || "$evolve" eval --policy sft_${s}_50_b${b}_h256.ckpt --suite $s --json eval_${s}_b${b}_h256.json > eval_${s}_b${b}_h256.log 2>&1
     if [ $s = goal ]; then
       [ -f evaloff_${s}_b${b}_h256.json ] || "$evolve" eval --policy sft_${s}_50_b${b}_h256.ckpt --suite $s --ensemble off --json evaloff_${s}_b${b}_h256.json > evaloff_${s}_b${b}_h256.log 2>&1
