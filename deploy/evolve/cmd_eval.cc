@@ -235,7 +235,9 @@ int Eval(int argc, char** argv) {
                 execute_steps == 1 ? "at every step" : ("every " + std::to_string(execute_steps) + " steps").c_str(), ensemble_auto ? " (--ensemble auto: as evolve sft chose on the validation states; --ensemble off for whole chunks)" : "");
   else
     std::printf("execution: whole chunks, %d of each 8 steps executed%s\n", execute_steps,
-                ensemble_auto ? " (--ensemble auto: the checkpoint records no other choice)" : "");
+                !ensemble_auto ? ""
+                : HasExecutionRecord(ckpt.metadata) ? " (--ensemble auto: as evolve sft chose on the validation states)"
+                                                    : " (--ensemble auto: the checkpoint records no choice)");
   std::fflush(stdout);
 
   // Workers are separate processes: each owns its EGL context and scenes.

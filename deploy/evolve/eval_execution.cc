@@ -78,6 +78,8 @@ std::optional<double> AutoEnsembleDecay(const std::string& metadata) {
   return DecayOf(e);
 }
 
+bool HasExecutionRecord(const std::string& metadata) { return !ExecutionRecord(metadata).is_null(); }
+
 std::optional<double> AutoEnsembleDecay(const std::string& metadata, const std::string& task) {
   const nlohmann::json e = ExecutionRecord(metadata);
   if (e.is_null()) return std::nullopt;

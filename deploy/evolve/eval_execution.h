@@ -47,6 +47,8 @@ std::vector<size_t> ChooseExecutionPerTask(const std::vector<std::vector<double>
 /// --ensemble auto for a checkpoint with `metadata` (JSON text): the decay its "execution"
 /// record names, nullopt (whole chunks) where it names none or there is no record.
 std::optional<double> AutoEnsembleDecay(const std::string& metadata);
+/// True where `metadata` holds an "execution" record (evolve sft made a choice, whatever it chose).
+bool HasExecutionRecord(const std::string& metadata);
 /// The same for the task named `task`: its own choice where the record has one, else the
 /// suite's.
 std::optional<double> AutoEnsembleDecay(const std::string& metadata, const std::string& task);

@@ -66,6 +66,10 @@ TEST(EvalExecution, EachTaskRunsAsItsOwnChoiceAndTheOthersAsTheSuites) {
   EXPECT_EQ(AutoEnsembleDecay(R"({"execution":{"ensemble_decay":0.5}})", "long_6_mug"), 0.5);
   EXPECT_EQ(AutoEnsembleDecay(R"({"execution":{"ensemble_decay":0.5,"tasks":[1]}})", "long_6_mug"), 0.5);
   EXPECT_EQ(AutoEnsembleDecay(R"({"kind":"policy","ttt_iteration":3})", "long_6_mug"), std::nullopt);
+  EXPECT_TRUE(HasExecutionRecord(record));
+  EXPECT_TRUE(HasExecutionRecord(R"({"execution":{"ensemble_decay":null}})")) << "whole chunks chosen is a choice";
+  EXPECT_FALSE(HasExecutionRecord(R"({"kind":"policy","ttt_iteration":3})"));
+  EXPECT_FALSE(HasExecutionRecord("not json"));
 }
 
 }  // namespace
