@@ -10,6 +10,7 @@
 # docs/results/ensemble/summary.json (the same checkpoints and commands; object's whole
 # chunks were run again here and matched task by task).
 set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
 evolve=${EVOLVE:-build/bin/evolve}
 out=${OUT:-/tmp/per_task_execution}
 mkdir -p "$out"
@@ -33,17 +34,17 @@ for b in 0 1; do
     modes long50_b${b}_s$seed "$out/long50_b${b}_s$seed.ckpt" long
   done
 done
-cd "$(dirname "$0")"
-python3 summarize.py "1-demo spatial=$out/spatial1" "1-demo object=$out/object1" "1-demo goal=$out/goal1" \
-  "1-demo long=$out/long1" "50-demo long, block 0, SFT seed 0=$out/long50_b0_s0" "50-demo long, block 0, SFT seed 1=$out/long50_b0_s1" \
-  "50-demo long, block 1, SFT seed 0=$out/long50_b1_s0" "50-demo long, block 1, SFT seed 1=$out/long50_b1_s1"
-python3 table.py
-# End to end with the defaults (end_to_end/): every 50-demo suite and block but long's
-# other seeds, then evolve eval with no flags.
+# End to end with the defaults (end_to_end/): every 50-demo suite and block (measured here for
+# all but long block 1, whose 91.6% is composed from its modes above), then evolve eval.
 for s in spatial object goal long; do
   for b in 0 1; do
     [ -f "$out/demos_${s}_50_b$b.hdf5" ] || "$evolve" demos --suite $s --per-task 50 --seed $b --out "$out/demos_${s}_50_b$b.hdf5"
     "$evolve" sft --data "$out/demos_${s}_50_b$b.hdf5" --out "$out/${s}50_b$b.ckpt"
-    "$evolve" eval --policy "$out/${s}50_b$b.ckpt" --suite $s --json "$(dirname "$0")/end_to_end/eval_${s}50_b$b.json"
+    "$evolve" eval --policy "$out/${s}50_b$b.ckpt" --suite $s --json "$here/end_to_end/eval_${s}50_b$b.json"
   done
 done
+cd "$here"
+python3 summarize.py "1-demo spatial=$out/spatial1" "1-demo object=$out/object1" "1-demo goal=$out/goal1" \
+  "1-demo long=$out/long1" "50-demo long, block 0, SFT seed 0=$out/long50_b0_s0" "50-demo long, block 0, SFT seed 1=$out/long50_b0_s1" \
+  "50-demo long, block 1, SFT seed 0=$out/long50_b1_s0" "50-demo long, block 1, SFT seed 1=$out/long50_b1_s1"
+python3 table.py
