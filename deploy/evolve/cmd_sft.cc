@@ -75,11 +75,12 @@ nlohmann::json ChooseExecutionOnValidation(const std::string& policy, const Suit
                 100 * rate);
     std::fflush(stdout);
   }
-  const std::optional<double> best = ExecutionCandidates()[ChooseExecution(success)];
+  const size_t best_index = ChooseExecution(success);
+  const std::optional<double> best = ExecutionCandidates()[best_index];
   nlohmann::json record = {{"ensemble_decay", best ? nlohmann::json(*best) : nlohmann::json(nullptr)}, {"states", "validation"},
                            {"trials_per_task", trials}, {"success", rates}};
   if (per_task) {
-    const std::vector<size_t> choice = ChooseExecutionPerTask(task_rates, ChooseExecution(success), margin);
+    const std::vector<size_t> choice = ChooseExecutionPerTask(task_rates, best_index, margin);
     nlohmann::json by_task = nlohmann::json::object();
     std::string line;
     for (size_t i = 0; i < tasks.size(); ++i) {
