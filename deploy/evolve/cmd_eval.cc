@@ -159,8 +159,9 @@ int Eval(int argc, char** argv) {
   flags.Add("videos-per-task", "1", "videos per task when --video is given");
   flags.Add("workers", "2", "worker processes, [1, 64]");
   flags.Add("execute", "auto",
-            "steps of each 8-step chunk executed before planning again, [1, 8]; auto: 8, or 1 when ensembling "
-            "(whole chunks never overlap, so there would be nothing to average)");
+            "steps of each 8-step chunk executed before planning again, [1, 8]; auto: what the checkpoint's record "
+            "says with --ensemble auto (evolve sft may choose 4), else 8, or 1 when ensembling (whole chunks never "
+            "overlap, so there would be nothing to average)");
   flags.Add("ensemble", "auto",
             "temporal ensembling: 'off' (whole chunks), or D in [-2, 2]: each step's action is the mean of what "
             "every chunk planned in the last 8 steps gives it, a plan made a steps earlier weighted exp(-D a) (it "
@@ -214,17 +215,16 @@ int Eval(int argc, char** argv) {
   std::vector<std::optional<double>> decays(suite.tasks.size(), ensemble_decay);
   std::vector<int> executes(suite.tasks.size());
   for (size_t t = 0; t < suite.tasks.size(); ++t) {
-    if (ensemble_auto) decays[t] = AutoEnsembleDecay(ckpt.metadata, suite.tasks[t].name);
-    executes[t] = static_cast<int>(execute_flag.value_or(decays[t] ? 1 : kChunk));
+    const Execution chosen = ensemble_auto ? AutoExecution(ckpt.metadata, suite.tasks[t].name)
+                                           : Execution{decays[t], decays[t] ? 1 : kChunk};
+    decays[t] = chosen.decay;
+    executes[t] = static_cast<int>(execute_flag.value_or(chosen.execute));
   }
   bool mixed = false;
   for (int t : tasks) mixed |= decays[t] != decays[tasks[0]] || executes[t] != executes[tasks[0]];
   ensemble_decay = decays[tasks[0]];
   const int execute_steps = executes[tasks[0]];
-  auto mode_text = [&](int t) {
-    return decays[t] ? "D = " + DefaultText(*decays[t]) + (executes[t] == 1 ? "" : ", every " + std::to_string(executes[t]) + " steps")
-                     : "whole chunks" + (executes[t] == kChunk ? std::string() : ", " + std::to_string(executes[t]) + " of 8 steps");
-  };
+  auto mode_text = [&](int t) { return ExecutionText({decays[t], executes[t]}); };
   if (mixed) {
     std::string line;
     for (int t : tasks) line += (line.empty() ? "" : "; ") + std::to_string(t) + " " + mode_text(t);

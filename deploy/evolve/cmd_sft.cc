@@ -34,11 +34,6 @@ const SuiteSpec* SuiteOfInstructions(const std::vector<std::string>& instruction
   return nullptr;
 }
 
-// "whole chunks" or "D = 0.5".
-std::string ExecutionText(const std::optional<double>& decay) {
-  return decay ? "D = " + ExecutionWord(decay) : "whole chunks";
-}
-
 // Runs `policy` with `evolve eval` on the first `trials` validation states of each of
 // `tasks`, once per ExecutionCandidates() entry, and returns the "execution" record of
 // eval_execution.h with the best over the suite and, with `per_task`, each task's best.
@@ -50,10 +45,13 @@ nlohmann::json ChooseExecutionOnValidation(const std::string& policy, const Suit
   std::vector<double> success;
   std::vector<std::vector<double>> task_rates;  // [candidate][task, in the order of `tasks`]
   nlohmann::json rates = nlohmann::json::object();
-  for (const std::optional<double>& decay : ExecutionCandidates()) {
-    const std::string word = ExecutionWord(decay), json = policy + ".execution_" + word + ".json", log = json + ".log";
+  for (const Execution& mode : ExecutionCandidates()) {
+    std::string word = ExecutionWord(mode), file_word = word;
+    std::replace(file_word.begin(), file_word.end(), '/', '_');
+    const std::string json = policy + ".execution_" + file_word + ".json", log = json + ".log";
     RunEvolveEval({"--policy", policy, "--suite", suite.name, "--tasks", task_list, "--states", "validation", "--trials",
-                   std::to_string(trials), "--ensemble", word, "--json", json},
+                   std::to_string(trials), "--ensemble", EnsembleWord(mode.decay), "--execute",
+                   std::to_string(mode.execute), "--json", json},
                   log, prog + ": choosing the execution: evaluation");
     std::ifstream in(json);
     const nlohmann::json result = nlohmann::json::parse(in);
@@ -71,25 +69,26 @@ nlohmann::json ChooseExecutionOnValidation(const std::string& policy, const Suit
         throw std::runtime_error(prog + ": choosing the execution: evolve eval reported no rate for task " + suite.tasks[t].name);
       task_rates.back().push_back(it->second);
     }
-    std::printf("sft: validation states, %s: %.1f%%\n", decay ? ("temporal ensembling D = " + word).c_str() : "whole chunks",
-                100 * rate);
+    std::printf("sft: validation states, %s: %.1f%%\n",
+                (mode.decay ? "temporal ensembling " + ExecutionText(mode) : ExecutionText(mode)).c_str(), 100 * rate);
     std::fflush(stdout);
   }
   const size_t best_index = ChooseExecution(success);
-  const std::optional<double> best = ExecutionCandidates()[best_index];
-  nlohmann::json record = {{"ensemble_decay", best ? nlohmann::json(*best) : nlohmann::json(nullptr)}, {"states", "validation"},
+  const Execution best = ExecutionCandidates()[best_index];
+  auto decay_json = [](const Execution& e) { return e.decay ? nlohmann::json(*e.decay) : nlohmann::json(nullptr); };
+  nlohmann::json record = {{"ensemble_decay", decay_json(best)}, {"execute_steps", best.execute}, {"states", "validation"},
                            {"trials_per_task", trials}, {"success", rates}};
   if (per_task) {
     const std::vector<size_t> choice = ChooseExecutionPerTask(task_rates, best_index, margin);
     nlohmann::json by_task = nlohmann::json::object();
     std::string line;
     for (size_t i = 0; i < tasks.size(); ++i) {
-      const std::optional<double> decay = ExecutionCandidates()[choice[i]];
+      const Execution& mode = ExecutionCandidates()[choice[i]];
       nlohmann::json task_success = nlohmann::json::object();
       for (size_t c = 0; c < ExecutionCandidates().size(); ++c) task_success[ExecutionWord(ExecutionCandidates()[c])] = task_rates[c][i];
-      by_task[suite.tasks[tasks[i]].name] = {{"ensemble_decay", decay ? nlohmann::json(*decay) : nlohmann::json(nullptr)},
-                                             {"success", task_success}};
-      line += (i ? ", " : "") + std::to_string(tasks[i]) + " " + ExecutionText(decay);
+      by_task[suite.tasks[tasks[i]].name] = {
+          {"ensemble_decay", decay_json(mode)}, {"execute_steps", mode.execute}, {"success", task_success}};
+      line += (i ? "; " : "") + std::to_string(tasks[i]) + " " + ExecutionText(mode);
     }
     record["tasks"] = by_task;
     record["task_margin"] = margin;
@@ -99,7 +98,7 @@ nlohmann::json ChooseExecutionOnValidation(const std::string& policy, const Suit
     std::fflush(stdout);
   } else {
     std::printf("sft: evolve eval runs it with %s by default (chosen on %d validation states per task)\n",
-                best ? ("temporal ensembling, " + ExecutionText(best)).c_str() : "whole chunks", trials);
+                best.decay ? ("temporal ensembling, " + ExecutionText(best)).c_str() : ExecutionText(best).c_str(), trials);
   }
   return record;
 }
@@ -123,7 +122,8 @@ int Sft(int argc, char** argv) {
             "(expert where recorded)");
   flags.Add("execution-trials", "50",
             "after training, validation init states per task (evolve eval --states validation, never the evaluation "
-            "states) on which the policy runs whole chunks and temporal ensembling at D = 0, 0.5 and 1; what is "
+            "states) on which the policy runs whole chunks, temporal ensembling at D = 0, 0.5 and 1, and whole chunks "
+            "executing 4 of their 8 steps; what is "
             "best is recorded in the checkpoint and is how evolve eval runs it by default, [0, 50] (0: no choice, "
             "whole chunks; data of several suites makes none either)");
   flags.Add("execution-choice", "task",

@@ -7,16 +7,26 @@
 
 namespace evolve::cli {
 
-const std::vector<std::optional<double>>& ExecutionCandidates() {
-  static const std::vector<std::optional<double>> candidates = {std::nullopt, 0.0, 0.5, 1.0};
+const std::vector<Execution>& ExecutionCandidates() {
+  static const std::vector<Execution> candidates = {{std::nullopt, 8}, {0.0, 1}, {0.5, 1}, {1.0, 1}, {std::nullopt, 4}};
   return candidates;
 }
 
-std::string ExecutionWord(const std::optional<double>& decay) {
+std::string EnsembleWord(const std::optional<double>& decay) {
   if (!decay) return "off";
   std::ostringstream os;
   os << *decay;  // shortest form: 0, 0.5, 1
   return os.str();
+}
+
+std::string ExecutionWord(const Execution& execution) {
+  const int plain = execution.decay ? 1 : 8;
+  return EnsembleWord(execution.decay) + (execution.execute == plain ? "" : "/" + std::to_string(execution.execute));
+}
+
+std::string ExecutionText(const Execution& e) {
+  if (e.decay) return "D = " + EnsembleWord(e.decay) + (e.execute == 1 ? "" : ", every " + std::to_string(e.execute) + " steps");
+  return "whole chunks" + (e.execute == 8 ? std::string() : ", " + std::to_string(e.execute) + " of 8 steps");
 }
 
 size_t ChooseExecution(const std::vector<double>& success) {
@@ -64,31 +74,35 @@ nlohmann::json ExecutionRecord(const std::string& metadata) {
   return *e;
 }
 
-std::optional<double> DecayOf(const nlohmann::json& record) {
+Execution ExecutionOf(const nlohmann::json& record) {
+  Execution e;
   const auto d = record.find("ensemble_decay");
-  if (d == record.end() || !d->is_number()) return std::nullopt;
-  return d->get<double>();
+  if (d != record.end() && d->is_number()) e.decay = d->get<double>();
+  e.execute = e.decay ? 1 : 8;
+  const auto k = record.find("execute_steps");
+  if (k != record.end() && k->is_number_integer() && k->get<int>() >= 1 && k->get<int>() <= 8) e.execute = k->get<int>();
+  return e;
 }
 
 }  // namespace
 
-std::optional<double> AutoEnsembleDecay(const std::string& metadata) {
+Execution AutoExecution(const std::string& metadata) {
   const nlohmann::json e = ExecutionRecord(metadata);
-  if (e.is_null()) return std::nullopt;
-  return DecayOf(e);
+  if (e.is_null()) return Execution();
+  return ExecutionOf(e);
 }
 
 bool HasExecutionRecord(const std::string& metadata) { return !ExecutionRecord(metadata).is_null(); }
 
-std::optional<double> AutoEnsembleDecay(const std::string& metadata, const std::string& task) {
+Execution AutoExecution(const std::string& metadata, const std::string& task) {
   const nlohmann::json e = ExecutionRecord(metadata);
-  if (e.is_null()) return std::nullopt;
+  if (e.is_null()) return Execution();
   const auto tasks = e.find("tasks");
   if (tasks != e.end() && tasks->is_object()) {
     const auto mine = tasks->find(task);
-    if (mine != tasks->end() && mine->is_object()) return DecayOf(*mine);
+    if (mine != tasks->end() && mine->is_object()) return ExecutionOf(*mine);
   }
-  return DecayOf(e);
+  return ExecutionOf(e);
 }
 
 }  // namespace evolve::cli

@@ -56,9 +56,9 @@ expect_fail "demos bad action noise" "must be in \[0, 1\]" "$evolve" demos --sui
 expect_fail "demos bad physics" "iterations takes an integer in \[1, 1000\]" "$evolve" demos --suite goal --physics iterations=0 --out "$tmp/e.hdf5"
 
 "$evolve" sft --data "$tmp/d.hdf5" --steps 3 --batch 4 --execution-trials 1 --out "$tmp/p.ckpt" > "$tmp/sft.txt" 2>&1 && grep -q "wrote" "$tmp/sft.txt" && ok "sft" || { bad "sft"; cat "$tmp/sft.txt"; }
-# The execution chosen after training, on validation states of the data's two tasks: four modes, one recorded.
-[ "$(grep -c "^sft: validation states, " "$tmp/sft.txt")" = 4 ] && \
-  grep -q "^sft: evolve eval runs each task as chosen on 1 validation states per task (tasks 1 [^,]*, 6 [^;]*; over the suite the best is .*)" "$tmp/sft.txt" && \
+# The execution chosen after training, on validation states of the data's two tasks: five modes, one recorded.
+[ "$(grep -c "^sft: validation states, " "$tmp/sft.txt")" = 5 ] && \
+  grep -q "^sft: evolve eval runs each task as chosen on 1 validation states per task (tasks 1 [^;]*; 6 [^;]*; over the suite the best is .*)" "$tmp/sft.txt" && \
   [ ! -e "$tmp/p.partial.ckpt" ] && [ -z "$(ls "$tmp" | grep execution_)" ] && \
   ok "sft chooses the execution on validation states and leaves no trial files" || { bad "sft execution choice"; cat "$tmp/sft.txt"; ls "$tmp"; }
 # The suite's choice for every task (--execution-choice suite), and a mixed choice followed per task.
@@ -128,25 +128,27 @@ expect_fail "eval states word" "--states must be eval or validation, got 'test'"
   python3 -c "
 import json, re
 a=json.load(open('$tmp/eauto.json')); b=json.load(open('$tmp/eauto2.json')); o=json.load(open('$tmp/eoff.json'))
-m=re.search(r'\(tasks 1 (whole chunks|D = ([0-9.]+)), 6 ', open('$tmp/sft.txt').read())
-chosen=None if m.group(2) is None else float(m.group(2))  # task 1's own choice
-assert a['ensemble']=='auto' and a.get('ensemble_decay')==chosen and a['execute_steps']==(8 if chosen is None else 1), (a, chosen)
+m=re.search(r'\(tasks 1 (whole chunks(, ([0-9]) of 8 steps)?|D = ([0-9.]+)); 6 ', open('$tmp/sft.txt').read())
+chosen=None if m.group(4) is None else float(m.group(4))  # task 1's own choice
+steps=1 if chosen is not None else int(m.group(3) or 8)
+assert a['ensemble']=='auto' and a.get('ensemble_decay')==chosen and a['execute_steps']==steps, (a, chosen, steps)
 assert b['ensemble']=='auto' and 'ensemble_decay' not in b and b['execute_steps']==8, b
 assert o['ensemble']=='off' and 'ensemble_decay' not in o and o['execute_steps']==8, o" && \
   grep -q "^execution: .*(--ensemble auto: " "$tmp/evalauto.txt" && \
   ok "eval --ensemble auto runs a policy as sft chose, whole chunks without a choice or with off" || { bad "eval --ensemble auto"; cat "$tmp/evalauto.txt"; }
-# A per-task record (made by hand: a 3-step policy chooses whole chunks everywhere): each task runs as its own entry says.
+# A per-task record (made by hand: a 3-step policy chooses whole chunks everywhere): each task runs as its own entry says,
+# task 1 half chunks (4 of each chunk's 8 steps), task 6 ensembled.
 python3 "$here/checkpoint_metadata.py" "$tmp/p.ckpt" "$tmp/pmix.ckpt" \
-  "m['execution']['ensemble_decay']=None; m['execution']['tasks']={'object_1_cream_cheese':{'ensemble_decay':None},'object_6_butter':{'ensemble_decay':0.5}}" && \
+  "m['execution']['ensemble_decay']=None; m['execution']['tasks']={'object_1_cream_cheese':{'ensemble_decay':None,'execute_steps':4},'object_6_butter':{'ensemble_decay':0.5}}" && \
   "$evolve" eval --policy "$tmp/pmix.ckpt" --suite object --trials 2 --tasks 1,6 --json "$tmp/emix.json" > "$tmp/evalmix.txt" 2>&1 && \
   "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 2 --tasks 1,6 --ensemble 0.5 --json "$tmp/emix05.json" > /dev/null 2>&1 && \
-  "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 2 --tasks 1,6 --ensemble off --json "$tmp/emixoff.json" > /dev/null 2>&1 && \
-  grep -q "^execution: per task, .*: 1 whole chunks; 6 D = 0.5" "$tmp/evalmix.txt" && grep -q "butter .*\[D = 0.5\]" "$tmp/evalmix.txt" && \
+  "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 2 --tasks 1,6 --ensemble off --execute 4 --json "$tmp/emixoff.json" > /dev/null 2>&1 && \
+  grep -q "^execution: per task, .*: 1 whole chunks, 4 of 8 steps; 6 D = 0.5" "$tmp/evalmix.txt" && grep -q "butter .*\[D = 0.5\]" "$tmp/evalmix.txt" && \
   python3 -c "
 import json
 m=json.load(open('$tmp/emix.json')); h=json.load(open('$tmp/emix05.json')); o=json.load(open('$tmp/emixoff.json'))
 assert m['execution_per_task'] and 'execute_steps' not in m and 'ensemble_decay' not in m, m
-assert [(t['ensemble_decay'], t['execute_steps']) for t in m['tasks']]==[(None, 8), (0.5, 1)], m['tasks']
+assert [(t['ensemble_decay'], t['execute_steps']) for t in m['tasks']]==[(None, 4), (0.5, 1)], m['tasks']
 assert [x for x in m['trials'] if x['task']==1]==[x for x in o['trials'] if x['task']==1]
 assert [x for x in m['trials'] if x['task']==6]==[x for x in h['trials'] if x['task']==6]
 assert 'execution_per_task' not in h and h['execute_steps']==1 and 'ensemble_decay' not in h['tasks'][0]" && \
