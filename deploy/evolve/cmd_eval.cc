@@ -216,7 +216,7 @@ int Eval(int argc, char** argv) {
   std::vector<int> executes(suite.tasks.size());
   for (size_t t = 0; t < suite.tasks.size(); ++t) {
     const Execution chosen = ensemble_auto ? AutoExecution(ckpt.metadata, suite.tasks[t].name)
-                                           : Execution{decays[t], decays[t] ? 1 : kChunk};
+                                           : Execution{decays[t], DefaultExecuteSteps(decays[t])};
     decays[t] = chosen.decay;
     executes[t] = static_cast<int>(execute_flag.value_or(chosen.execute));
   }

@@ -19,14 +19,17 @@ std::string EnsembleWord(const std::optional<double>& decay) {
   return os.str();
 }
 
+int DefaultExecuteSteps(const std::optional<double>& decay) { return decay ? 1 : 8; }
+
 std::string ExecutionWord(const Execution& execution) {
-  const int plain = execution.decay ? 1 : 8;
-  return EnsembleWord(execution.decay) + (execution.execute == plain ? "" : "/" + std::to_string(execution.execute));
+  return EnsembleWord(execution.decay) +
+         (execution.execute == DefaultExecuteSteps(execution.decay) ? "" : "/" + std::to_string(execution.execute));
 }
 
 std::string ExecutionText(const Execution& e) {
-  if (e.decay) return "D = " + EnsembleWord(e.decay) + (e.execute == 1 ? "" : ", every " + std::to_string(e.execute) + " steps");
-  return "whole chunks" + (e.execute == 8 ? std::string() : ", " + std::to_string(e.execute) + " of 8 steps");
+  const bool plain = e.execute == DefaultExecuteSteps(e.decay);
+  if (e.decay) return "D = " + EnsembleWord(e.decay) + (plain ? "" : ", every " + std::to_string(e.execute) + " steps");
+  return "whole chunks" + (plain ? std::string() : ", " + std::to_string(e.execute) + " of 8 steps");
 }
 
 size_t ChooseExecution(const std::vector<double>& success) {
@@ -78,7 +81,7 @@ Execution ExecutionOf(const nlohmann::json& record) {
   Execution e;
   const auto d = record.find("ensemble_decay");
   if (d != record.end() && d->is_number()) e.decay = d->get<double>();
-  e.execute = e.decay ? 1 : 8;
+  e.execute = DefaultExecuteSteps(e.decay);
   const auto k = record.find("execute_steps");
   if (k != record.end() && k->is_number_integer() && k->get<int>() >= 1 && k->get<int>() <= 8) e.execute = k->get<int>();
   return e;

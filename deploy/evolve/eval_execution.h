@@ -33,6 +33,10 @@ struct Execution {
   bool operator!=(const Execution& o) const { return !(*this == o); }
 };
 
+/// The steps a mode plans again after unless told otherwise: 1 when ensembling (every step),
+/// else 8 (whole chunks).
+int DefaultExecuteSteps(const std::optional<double>& decay);
+
 /// The modes `evolve sft` compares, in order of preference on a tie: whole chunks (the
 /// cheapest), ensembling at D = 0, 0.5 and 1 planning at every step, then whole chunks
 /// executing 4 of each chunk's 8 steps (added last, so that a tie among the first four goes
