@@ -132,7 +132,7 @@ float CriticTrainer::Train(nn::Vec* params, const std::function<void(int, float)
       critic_.Backward(params->data(), batches[th], &ws[th], dvalue, grad);
       return shard_loss;
     });
-    adam.Step(params, gradient.total());
+    adam.Step(params, gradient.total(), threads);
     if (step >= options_.steps - 50) {
       recent += loss;
       ++recent_n;

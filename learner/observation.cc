@@ -57,6 +57,20 @@ std::array<float, kProprioDims> PolicyProprio(const double* ee_pos, const double
 void DownsampleImage(const uint8_t* in, int S, int s, uint8_t* out) {
   if (S % s != 0) throw std::invalid_argument("image size " + std::to_string(S) + " is not a multiple of " + std::to_string(s));
   const int f = S / s;
+  if (f == 2) {  // every recorded frame (128 to 64): the same sums and rounding, unrolled
+    const int row = S * 3;
+    for (int y = 0; y < s; ++y) {
+      const uint8_t* a = in + 2 * y * row;
+      const uint8_t* b = a + row;
+      uint8_t* o = out + y * s * 3;
+      for (int x = 0; x < s; ++x)
+        for (int c = 0; c < 3; ++c) {
+          const int i = 6 * x + c;
+          o[3 * x + c] = static_cast<uint8_t>((a[i] + a[i + 3] + b[i] + b[i + 3] + 2) / 4);
+        }
+    }
+    return;
+  }
   for (int y = 0; y < s; ++y)
     for (int x = 0; x < s; ++x)
       for (int c = 0; c < 3; ++c) {

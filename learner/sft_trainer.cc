@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "learner/nn/parallel_chunks.h"
 #include "learner/nn/sharded_gradient.h"
 
 namespace evolve {
@@ -63,10 +64,13 @@ float SftTrainer::Train(nn::Vec* params, const std::function<void(int, float)>& 
       policy_.Backward(params->data(), batches[t], &ws[t], dlogits, grad);
       return shard_loss;
     });
-    adam.Step(params, gradient.total());
+    adam.Step(params, gradient.total(), threads);
     if (options_.ema > 0) {
       const float d = std::min(options_.ema, (1.0f + step) / (10.0f + step));
-      average = d * average + (1 - d) * *params;
+      nn::ParallelChunks(average.size(), threads, [&](int64_t lo, int64_t n) {
+        nn::AlignedVecMap a(average.data() + lo, n), p(params->data() + lo, n);
+        a = d * a + (1 - d) * p;
+      });
     }
     if (step >= options_.steps - 50) {
       recent += loss;

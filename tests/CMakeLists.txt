@@ -37,7 +37,7 @@ add_test(NAME deploy.setup_refuses_an_unknown_option COMMAND ${CMAKE_CURRENT_SOU
 set_tests_properties(evolve_cli.commands PROPERTIES TIMEOUT 600
   ENVIRONMENT EVOLVE_TYPES_JAR=${CMAKE_BINARY_DIR}/evolve_lcmtypes.jar)
 
-evolve_test(nn_test learner/nn_test.cc learner/sharded_gradient_test.cc)
+evolve_test(nn_test learner/nn_test.cc learner/sharded_gradient_test.cc learner/parallel_chunks_test.cc)
 target_link_libraries(nn_test PRIVATE evolve_nn)
 
 evolve_test(policy_test learner/policy_test.cc)

@@ -1,6 +1,6 @@
 # learner/nn/: the neural-network library (layers with hand-written backward passes over one flat parameter vector); owned by learner/, the critic depends on it.
 add_library(evolve_nn atomic_file.cc linear.cc conv2d.cc layer_norm.cc embedding.cc film.cc spatial_softmax.cc
-  categorical.cc adam.cc checkpoint.cc sharded_gradient.cc)
+  categorical.cc adam.cc checkpoint.cc sharded_gradient.cc parallel_chunks.cc)
 target_include_directories(evolve_nn PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_nn PUBLIC Eigen3::Eigen Threads::Threads)
 # The network library and what uses it contract a * b + c into FMA (as when it alone was

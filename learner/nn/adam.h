@@ -1,7 +1,8 @@
 #pragma once
 /// @file
 /// Adam over a flat parameter vector, with global-norm gradient clipping. Holds its moment
-/// vectors; one thread.
+/// vectors. Step() is called from one thread at a time; it may spread its element-wise
+/// update over several (ParallelChunks), with the same bits as on one.
 
 #include <cstdint>
 
@@ -22,8 +23,11 @@ class Adam {
   /// Throws std::invalid_argument for warmup_steps < 0.
   Adam(int size, Options options);
   /// Applies one update from `grads` (clipped in place). Returns the pre-clip norm.
+  /// `threads` (>= 1; fewer count as 1) share the element-wise update, in cache-sized
+  /// pieces; the norm is taken on the caller's thread. Every result is the same to the bit
+  /// for any `threads` and as the whole-vector update it replaces (tests check).
   /// Throws std::invalid_argument when a size differs from the optimizer's.
-  float Step(Vec* params, Vec* grads);
+  float Step(Vec* params, Vec* grads, int threads = 1);
   int64_t steps() const { return t_; }
   Options& options() { return options_; }
   /// Moments and step count, for checkpoints: [m, v, t].

@@ -1,10 +1,10 @@
 #include "learner/nn/sharded_gradient.h"
 
 #include <algorithm>
-#include <exception>
 #include <stdexcept>
 #include <string>
-#include <thread>
+
+#include "learner/nn/parallel_chunks.h"
 
 namespace evolve::nn {
 
@@ -18,24 +18,17 @@ ShardedGradient::ShardedGradient(int threads, int num_params)
 void ShardedGradient::Run(int batch, const ShardFn& shard) {
   if (batch < 1) throw std::invalid_argument("batch must be >= 1, got " + std::to_string(batch));
   const int T = threads();
-  std::vector<std::exception_ptr> errors(T);
-  auto work = [&](int t) {
-    try {
-      grads_[t].setZero();
-      losses_[t] = shard(t, ShardBegin(batch, t), ShardSize(batch, t), grads_[t].data());
-    } catch (...) {
-      errors[t] = std::current_exception();
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < T; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (auto& th : pool) th.join();
-  for (const auto& e : errors) {
-    if (e) std::rethrow_exception(e);
-  }
-  total_.setZero();
-  for (int t = 0; t < T; ++t) total_ += grads_[t];
+  RunOnThreads(T, [&](int t) {
+    grads_[t].setZero();
+    losses_[t] = shard(t, ShardBegin(batch, t), ShardSize(batch, t), grads_[t].data());
+  });
+  // The shards' sum, element by element in shard order as a whole-vector sum would be,
+  // spread over the threads (parallel_chunks.h: the same bits).
+  ParallelChunks(total_.size(), T, [&](int64_t lo, int64_t n) {
+    AlignedVecMap total(total_.data() + lo, n);
+    total.setZero();
+    for (int t = 0; t < T; ++t) total += AlignedVecMap(grads_[t].data() + lo, n);
+  });
 }
 
 float ShardedGradient::Compute(int batch, const ShardFn& shard) {

@@ -4,7 +4,8 @@
 /// and the critic trainers. A batch of B samples is split into T contiguous shards,
 /// shard t holding samples [B*t/T, B*(t+1)/T); each shard's gradient is computed on a
 /// thread of its own (shard 0 on the caller's) into a buffer of its own, and the buffers
-/// are then summed in shard order, so for a given T the sum, and every weight trained
+/// are then summed in shard order (the sum itself spread over the T threads by element
+/// ranges, which does not change a bit of it), so for a given T the sum, and every weight trained
 /// from it, is the same to the bit on every run. The buffers are allocated once, at
 /// construction. Compute() is called from one thread at a time; the shard function must
 /// touch only its shard's state (its workspace, its batch) besides what it only reads.

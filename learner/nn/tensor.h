@@ -20,6 +20,9 @@ using MatMap = Eigen::Map<Mat>;
 using ConstMatMap = Eigen::Map<const Mat>;
 using VecMap = Eigen::Map<Vec>;
 using ConstVecMap = Eigen::Map<const Vec>;
+/// A view of floats aligned as a Vec's own (EIGEN_MAX_ALIGN_BYTES; so is a piece of one that
+/// starts at a multiple of 16 floats): Eigen evaluates it as it does a Vec.
+using AlignedVecMap = Eigen::Map<Vec, Eigen::AlignedMax>;
 
 /// Hands out consecutive ranges of the flat parameter vector.
 class ParameterLayout {

@@ -18,6 +18,7 @@
 #include "tests/actor/sim/demo_fixture.h"
 #include "learner/instruction_tokenizer.h"
 #include "learner/nn/checkpoint.h"
+#include "learner/observation.h"
 #include "learner/sft_schedule.h"
 #include "learner/sft_trainer.h"
 #include "learner/vla_policy.h"
@@ -73,6 +74,32 @@ TEST(ActionBins, RoundTripWithinHalfABin) {
   EXPECT_EQ(ActionToBin(5), 255);
   EXPECT_DOUBLE_EQ(BinToAction(0), -1.0);
   EXPECT_DOUBLE_EQ(BinToAction(255), 1.0);
+}
+
+// Halving (every recorded frame, 128 to 64) takes its own unrolled path; it must give what
+// the general box average gives, written out here: each output the rounded mean of its 2x2.
+TEST(DownsampleImage, HalvingIsTheRoundedMeanOfEach2x2Block) {
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> byte(0, 255);
+  for (int S : {2, 8, 128}) {
+    std::vector<uint8_t> in(S * S * 3), out(S * S * 3 / 4);
+    for (auto& v : in) v = static_cast<uint8_t>(byte(rng));
+    in[0] = in[3] = in[S * 3] = in[S * 3 + 3] = 255;  // a block of 255: the sum's top
+    DownsampleImage(in.data(), S, S / 2, out.data());
+    for (int y = 0; y < S / 2; ++y)
+      for (int x = 0; x < S / 2; ++x)
+        for (int c = 0; c < 3; ++c) {
+          auto at = [&](int yy, int xx) { return static_cast<int>(in[(yy * S + xx) * 3 + c]); };
+          const int sum = at(2 * y, 2 * x) + at(2 * y, 2 * x + 1) + at(2 * y + 1, 2 * x) + at(2 * y + 1, 2 * x + 1);
+          ASSERT_EQ(out[(y * (S / 2) + x) * 3 + c], (sum + 2) / 4) << "S " << S << " at " << y << "," << x << "," << c;
+        }
+    EXPECT_EQ(out[0], 255);
+  }
+  // Other factors keep the general path: 4x4 blocks of 8 average to 8.
+  std::vector<uint8_t> flat(16 * 16 * 3, 8), small(4 * 4 * 3);
+  DownsampleImage(flat.data(), 16, 4, small.data());
+  for (uint8_t v : small) EXPECT_EQ(v, 8);
+  EXPECT_THROW(DownsampleImage(flat.data(), 16, 5, small.data()), std::invalid_argument);
 }
 
 TEST(Tokenizer, KnownWordsAndUnknown) {
