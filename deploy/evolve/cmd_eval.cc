@@ -1,11 +1,15 @@
 // evolve eval: success rates of a policy on a suite's fixed evaluation (or validation) init states.
+#include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <new>
 #include <optional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -80,60 +84,70 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
   WriteContactSheet(path.substr(0, path.size() - 4) + ".png", frames, text, success);
 }
 
-// Evaluates the (task, trial) pairs of `tasks` with index % workers == worker (the index
-// counts over the tasks given, so every task's trials spread over the workers); writes one
-// line per trial ("task trial success steps at_end ever") to `fd`. `execute_steps` and
-// `ensemble_decay` are per task of the suite. More than one policy is a
+// Takes the next (task, trial) pair of `tasks` from `next` (shared by the workers: pair j is
+// trial j % trials of task tasks[j / trials]) until none is left, so a worker that drew short
+// trials takes more of them and none waits on another's long ones; writes one line per trial
+// ("task trial success steps at_end ever") to `fd`. Pairs come in task order, so a worker
+// builds each task's scene at most once and keeps one at a time. A trial's result does not
+// depend on the worker that runs it (each starts from a reset scene and its own seed).
+// `execute_steps` and `ensemble_decay` are per task of the suite. More than one policy is a
 // product of experts: the first acts on the mean of all their log-probabilities.
 void EvaluateShard(const std::vector<LoadedPolicy>& policies, const SuiteSpec& suite, const std::vector<int>& tasks,
-                   int trials, SeedUse states, int worker, int workers, const std::string& video_dir, int videos_per_task,
+                   int trials, SeedUse states, std::atomic<int>* next, const std::string& video_dir, int videos_per_task,
                    const std::vector<int>& execute_steps, const std::vector<std::optional<double>>& ensemble_decay,
                    bool ensemble_gripper, float temperature,
                    const PhysicsOptions& physics, int fd) {
-  for (size_t i = 0; i < tasks.size(); ++i) {
+  const int pairs = static_cast<int>(tasks.size()) * trials;
+  int built = -1;  // the index in `tasks` of the scene held
+  std::unique_ptr<SimEnv> env;
+  std::unique_ptr<SceneRenderer> renderer;
+  std::unique_ptr<PolicyRollout> rollout;
+  for (int j = next->fetch_add(1); j < pairs; j = next->fetch_add(1)) {
+    const int i = j / trials, k = j % trials;
     const size_t t = static_cast<size_t>(tasks[i]);
-    std::string error;
-    auto env = SimEnv::Create(suite.tasks[t], &error, kRenderSize, physics);
-    if (!env) throw std::runtime_error(error);
-    auto renderer = SceneRenderer::Create(env->model(), kRenderSize, &error);
-    if (!renderer) throw std::runtime_error(error);
-    const VlaPolicy& policy = *policies[0].policy;
-    const nn::Vec& params = policies[0].checkpoint.params;
-    PolicyRollout rollout(policy, *env, *renderer);
-    for (size_t m = 1; m < policies.size(); ++m) rollout.AddMember(*policies[m].policy, policies[m].checkpoint.params.data());
-    for (int k = 0; k < trials; ++k) {
-      if (static_cast<int>((i * trials + k) % workers) != worker) continue;
-      env->Reset(InitSeed(states, k));
-      RolloutOptions o;
-      o.max_steps = suite.tasks[t].max_steps;
-      // Argmax actions, or sampled at `temperature` from a seed of the task and the trial
-      // (the same trial samples the same actions every time).
-      o.greedy = temperature == 0;
-      o.temperature = o.greedy ? o.temperature : temperature;
-      o.seed = (static_cast<uint64_t>(t) << 32 | static_cast<uint64_t>(k)) ^ 0x5a3b1e7d;
-      o.execute_steps = execute_steps[t];
-      o.ensemble_decay = ensemble_decay[t];
-      o.ensemble_gripper = ensemble_gripper;
-      o.record_frames = !video_dir.empty() && k < videos_per_task;
-      // Which goal predicates hold after every step: success is all of them; the masks say
-      // which sub-goals a failure reached (ever) and kept (at the end).
-      const auto& goal = suite.tasks[t].goal;
-      const unsigned all = (1u << goal.size()) - 1;
-      unsigned now = 0, ever = 0;
-      bool success = false;
-      const RolloutResult r = rollout.Run(params.data(), o, [&](const SimEnv& e) {
-        now = GoalHeldMask(e);
-        ever |= now;
-        return success = now == all;
-      });
-      if (o.record_frames) {
-        WriteVideo(video_dir + "/" + suite.tasks[t].name + "_trial" + std::to_string(k) + (success ? "_success" : "_failure") + ".mp4",
-                   r.frames, suite.tasks[t].instruction, success);
-      }
-      char line[96];
-      const int n = std::snprintf(line, sizeof(line), "%zu %d %d %d %u %u\n", t, k, success ? 1 : 0, r.steps, now, ever);
-      if (write(fd, line, n) != n) throw std::runtime_error("result pipe closed");
+    if (i != built) {
+      rollout.reset();
+      renderer.reset();
+      std::string error;
+      env = SimEnv::Create(suite.tasks[t], &error, kRenderSize, physics);
+      if (!env) throw std::runtime_error(error);
+      renderer = SceneRenderer::Create(env->model(), kRenderSize, &error);
+      if (!renderer) throw std::runtime_error(error);
+      rollout = std::make_unique<PolicyRollout>(*policies[0].policy, *env, *renderer);
+      for (size_t m = 1; m < policies.size(); ++m) rollout->AddMember(*policies[m].policy, policies[m].checkpoint.params.data());
+      built = i;
     }
+    const nn::Vec& params = policies[0].checkpoint.params;
+    env->Reset(InitSeed(states, k));
+    RolloutOptions o;
+    o.max_steps = suite.tasks[t].max_steps;
+    // Argmax actions, or sampled at `temperature` from a seed of the task and the trial
+    // (the same trial samples the same actions every time).
+    o.greedy = temperature == 0;
+    o.temperature = o.greedy ? o.temperature : temperature;
+    o.seed = (static_cast<uint64_t>(t) << 32 | static_cast<uint64_t>(k)) ^ 0x5a3b1e7d;
+    o.execute_steps = execute_steps[t];
+    o.ensemble_decay = ensemble_decay[t];
+    o.ensemble_gripper = ensemble_gripper;
+    o.record_frames = !video_dir.empty() && k < videos_per_task;
+    // Which goal predicates hold after every step: success is all of them; the masks say
+    // which sub-goals a failure reached (ever) and kept (at the end).
+    const auto& goal = suite.tasks[t].goal;
+    const unsigned all = (1u << goal.size()) - 1;
+    unsigned now = 0, ever = 0;
+    bool success = false;
+    const RolloutResult r = rollout->Run(params.data(), o, [&](const SimEnv& e) {
+      now = GoalHeldMask(e);
+      ever |= now;
+      return success = now == all;
+    });
+    if (o.record_frames) {
+      WriteVideo(video_dir + "/" + suite.tasks[t].name + "_trial" + std::to_string(k) + (success ? "_success" : "_failure") + ".mp4",
+                 r.frames, suite.tasks[t].instruction, success);
+    }
+    char line[96];
+    const int n = std::snprintf(line, sizeof(line), "%zu %d %d %d %u %u\n", t, k, success ? 1 : 0, r.steps, now, ever);
+    if (write(fd, line, n) != n) throw std::runtime_error("result pipe closed");
   }
 }
 
@@ -240,7 +254,12 @@ int Eval(int argc, char** argv) {
                                                     : " (--ensemble auto: the checkpoint records no choice)");
   std::fflush(stdout);
 
-  // Workers are separate processes: each owns its EGL context and scenes.
+  // Workers are separate processes: each owns its EGL context and scenes. They draw trials
+  // from one counter in memory shared across fork.
+  void* shared = mmap(nullptr, sizeof(std::atomic<int>), PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+  if (shared == MAP_FAILED) throw std::runtime_error("mmap of the trial counter failed");
+  static_assert(std::atomic<int>::is_always_lock_free, "the trial counter must work across processes");
+  std::atomic<int>* next_trial = new (shared) std::atomic<int>(0);
   int fds[2];
   if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
   std::vector<pid_t> children;
@@ -251,7 +270,7 @@ int Eval(int argc, char** argv) {
       close(fds[0]);
       int status = 0;
       try {
-        EvaluateShard(policies, suite, tasks, trials, states, w, workers, video_dir, videos_per_task, executes,
+        EvaluateShard(policies, suite, tasks, trials, states, next_trial, video_dir, videos_per_task, executes,
                       decays, ensemble_gripper, static_cast<float>(temperature), physics, fds[1]);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
@@ -288,6 +307,7 @@ int Eval(int argc, char** argv) {
     waitpid(pid, &status, 0);
     failed |= !WIFEXITED(status) || WEXITSTATUS(status) != 0;
   }
+  munmap(shared, sizeof(std::atomic<int>));
   if (failed || done != trials * static_cast<int>(tasks.size())) {
     throw std::runtime_error("evaluation incomplete: " + std::to_string(done) + " of " +
                              std::to_string(trials * tasks.size()) + " trials reported");

@@ -114,6 +114,12 @@ expect_fail "eval execute range" "must be in \[1, 8\]" "$evolve" eval --policy "
 "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --tasks 3 --physics timestep=0.0071428571428571 --json "$tmp/eph.json" > "$tmp/evalph.txt" 2>&1 && \
   python3 -c "import json; d=json.load(open('$tmp/eph.json')); assert d['physics'].startswith('timestep=0.00714285714285'), d['physics']; assert 'physics' not in json.load(open('$tmp/een.json'))" && \
   ok "eval --physics: recorded in the JSON" || { bad "eval --physics"; cat "$tmp/evalph.txt"; }
+# Workers draw trials from one shared counter: each trial's result is the same whichever
+# worker ran it, so 1 and 3 workers give the same trials (and 3 workers for 2 tasks x 2 trials
+# leave none out).
+for w in 1 3; do "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 2 --tasks 3,5 --workers $w --json "$tmp/ew$w.json" > "$tmp/evalw.txt" 2>&1 || bad "eval --workers $w"; done
+python3 -c "import json; a, b = (json.load(open('$tmp/ew%d.json' % w))['trials'] for w in (1, 3)); assert len(a) == 4 and a == b, (a, b)" && \
+  ok "eval: 1 and 3 workers give the same trials" || { bad "eval --workers"; cat "$tmp/evalw.txt"; }
 expect_fail "eval physics timestep" "divide 0.05" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --physics timestep=0.003
 # Validation states: other init states than the evaluation's, named in the JSON and the table.
 "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 2 --tasks 3 --states validation --json "$tmp/eval_val.json" > "$tmp/evalval.txt" 2>&1 && \
