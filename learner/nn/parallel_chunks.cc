@@ -1,11 +1,12 @@
 #include "learner/nn/parallel_chunks.h"
 
 #include <Eigen/Core>
+
 #include <algorithm>
 #include <cstdint>
+#include <exception>
 #include <stdexcept>
 #include <string>
-#include <exception>
 #include <thread>
 #include <vector>
 
