@@ -6,25 +6,14 @@ there; ties to the earlier candidate) over four candidate sets, chosen on valida
 0-24 and scored on 25-49 (held out: what chose the new default), and chosen on all 50 and
 scored on the evaluation states."""
 import json
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'per_task_execution'))
+from table import choose, rate  # noqa: E402  (the rule of evolve sft, written once)
 
 SETS = {'four (before)': ['off', '0', '0.5', '1'], '+ off/4 (now)': ['off', '0', '0.5', '1', 'off/4'],
         '+ D = 2': ['off', '0', '0.5', '1', '2'], '+ both': ['off', '0', '0.5', '1', 'off/4', '2']}
-
-
-def rate(bits, lo, hi):
-    return sum(b == '1' for b in bits[lo:hi]) / (hi - lo)
-
-
-def choose(val, modes, lo, hi):
-    nt = len(val[modes[0]])
-    suite = [sum(rate(val[m][t], lo, hi) for t in range(nt)) for m in modes]
-    s = max(range(len(modes)), key=lambda i: (suite[i], -i))
-    pick = []
-    for t in range(nt):
-        r = [rate(val[m][t], lo, hi) for m in modes]
-        b = max(range(len(modes)), key=lambda i: (r[i], -i))
-        pick.append(b if r[b] - r[s] > 1e-9 else s)
-    return pick
 
 
 def main():
@@ -45,7 +34,7 @@ def main():
             v, nt = p['validation'], len(p['tasks'])
             cells, now = [], None
             for i, modes in enumerate(SETS.values()):
-                pick = choose(v, modes, lo, hi)
+                pick = choose(v, lo, hi, 0, True, modes)
                 if hi == 25:
                     c = 100 * sum(rate(v[modes[pick[t]]][t], 25, 50) for t in range(nt)) / nt
                 else:

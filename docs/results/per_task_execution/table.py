@@ -14,16 +14,19 @@ def rate(bits, lo, hi):
     return sum(b == '1' for b in bits[lo:hi]) / (hi - lo)
 
 
-def choose(val, lo, hi, margin, per_task):
-    nt = len(val['off'])
-    suite = [sum(rate(val[m][t], lo, hi) for t in range(nt)) for m in MODES]
-    s = max(range(4), key=lambda i: (suite[i], -i))
+def choose(val, lo, hi, margin, per_task, modes=MODES):
+    """Indices into `modes`: the suite's best on validation states [lo, hi), or per task the
+    task's best where it beats the suite's best there by more than `margin` (ties to the
+    earlier mode). half_chunks/table.py uses it with more candidates."""
+    nt = len(val[modes[0]])
+    suite = [sum(rate(val[m][t], lo, hi) for t in range(nt)) for m in modes]
+    s = max(range(len(modes)), key=lambda i: (suite[i], -i))
     if not per_task:
         return [s] * nt
     pick = []
     for t in range(nt):
-        r = [rate(val[m][t], lo, hi) for m in MODES]
-        b = max(range(4), key=lambda i: (r[i], -i))
+        r = [rate(val[m][t], lo, hi) for m in modes]
+        b = max(range(len(modes)), key=lambda i: (r[i], -i))
         pick.append(b if r[b] - r[s] > margin + 1e-9 else s)
     return pick
 
@@ -50,4 +53,5 @@ def main():
         print(f'| {name} | ' + ' | '.join(f'{c:.1f}' for c in cells) + ' |')
 
 
-main()
+if __name__ == '__main__':
+    main()
