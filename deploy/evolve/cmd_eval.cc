@@ -102,6 +102,7 @@ void EvaluateShard(const std::vector<LoadedPolicy>& policies, const SuiteSpec& s
   std::unique_ptr<SimEnv> env;
   std::unique_ptr<SceneRenderer> renderer;
   std::unique_ptr<PolicyRollout> rollout;
+  const nn::Vec& params = policies[0].checkpoint.params;
   for (int j = next->fetch_add(1); j < pairs; j = next->fetch_add(1)) {
     const int i = j / trials, k = j % trials;
     const size_t t = static_cast<size_t>(tasks[i]);
@@ -117,7 +118,6 @@ void EvaluateShard(const std::vector<LoadedPolicy>& policies, const SuiteSpec& s
       for (size_t m = 1; m < policies.size(); ++m) rollout->AddMember(*policies[m].policy, policies[m].checkpoint.params.data());
       built = i;
     }
-    const nn::Vec& params = policies[0].checkpoint.params;
     env->Reset(InitSeed(states, k));
     RolloutOptions o;
     o.max_steps = suite.tasks[t].max_steps;
