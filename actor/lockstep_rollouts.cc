@@ -45,6 +45,7 @@ std::vector<ScoredRollout> RunLockstepRollouts(const VlaPolicy& policy, const fl
       PolicyRollout& r = *rollouts[i];
       r.Render();
       first.push_back(pairs.size());
+      if (!r.AsksChunkHook()) continue;  // a plan between checks (execute_steps < 8)
       const RolloutScorer::Pairs& mine =
           scorers[i]->Boundary(r.result().steps, r.agentview(), r.eye(), members[i].renderer->size());
       pairs.insert(pairs.end(), mine.begin(), mine.end());
@@ -59,7 +60,7 @@ std::vector<ScoredRollout> RunLockstepRollouts(const VlaPolicy& policy, const fl
     for (size_t k = 0; k < live.size(); ++k) {
       PolicyRollout& r = *rollouts[live[k]];
       const std::vector<double> mine(values.begin() + first[k], values.begin() + first[k + 1]);
-      const bool end = scorers[live[k]]->Decide(r.result().steps, mine);
+      const bool end = r.AsksChunkHook() && scorers[live[k]]->Decide(r.result().steps, mine);
       if (r.at_horizon() || end) {
         r.Finish(end);
       } else {

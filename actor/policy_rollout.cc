@@ -32,7 +32,7 @@ RolloutResult PolicyRollout::Run(const float* params, const RolloutOptions& o,
       break;
     }
     Render();
-    const bool end = o.on_chunk && o.on_chunk(result_.steps, agentview(), eye(), renderer_.size());
+    const bool end = o.on_chunk && AsksChunkHook() && o.on_chunk(result_.steps, agentview(), eye(), renderer_.size());
     // The horizon is reached: the hook saw the last frame too (the estimate at H_max).
     if (at_horizon() || end) {
       Finish(end);
@@ -65,8 +65,13 @@ void PolicyRollout::Begin(const RolloutOptions& o, const std::function<bool(cons
     throw std::invalid_argument("execute_steps must be in [1, " + std::to_string(kChunk) + "], got " +
                                 std::to_string(o.execute_steps));
   }
-  if (o.record_chunks && o.execute_steps != kChunk) {
-    throw std::invalid_argument("recorded chunks must be executed whole, got execute_steps " + std::to_string(o.execute_steps));
+  if (o.record_chunks && kChunk % o.execute_steps != 0) {
+    throw std::invalid_argument("recorded chunks need execute_steps 1, 2, 4 or 8 (one plan recorded per 8 steps), got " +
+                                std::to_string(o.execute_steps));
+  }
+  if (o.record_chunks && (o.record_offset < 0 || o.record_offset >= kChunk || o.record_offset % o.execute_steps != 0)) {
+    throw std::invalid_argument("record_offset must be a multiple of execute_steps " + std::to_string(o.execute_steps) +
+                                " in [0, " + std::to_string(kChunk) + "), got " + std::to_string(o.record_offset));
   }
   if (o.ensemble_decay && !(*o.ensemble_decay >= -2 && *o.ensemble_decay <= 2)) {
     throw std::invalid_argument("ensemble_decay must be in [-2, 2], got " + std::to_string(*o.ensemble_decay));
@@ -74,9 +79,6 @@ void PolicyRollout::Begin(const RolloutOptions& o, const std::function<bool(cons
   if (o.record_chunks && !members_.empty()) {
     throw std::invalid_argument("recorded chunks cannot come from a policy ensemble (" + std::to_string(members_.size() + 1) +
                                 " policies): GRPO scores one policy's tokens");
-  }
-  if (o.record_chunks && o.ensemble_decay) {
-    throw std::invalid_argument("recorded chunks cannot be ensembled: GRPO scores the tokens executed");
   }
   options_ = &o;
   stop_ = stop;
@@ -92,6 +94,10 @@ void PolicyRollout::Render() {
   auto t = MeasureIf(options_->times, "render");
   renderer_.Render(env_.data(), "agentview", &agentview_);
   renderer_.Render(env_.data(), "eye_in_hand", &eye_);
+}
+
+bool PolicyRollout::AsksChunkHook() const {
+  return !options_->record_chunks || result_.steps % kChunk == 0 || at_horizon();
 }
 
 void PolicyRollout::Finish(bool stopped) {
@@ -119,8 +125,17 @@ void PolicyRollout::Act(const VlaPolicy::Batch& batch, const nn::Mat& logits, in
   // One row, as a batch-1 forward leaves it: sampling and scoring see the same numbers.
   const nn::Mat mine = logits.row(row);
   const std::vector<int> tokens = o.greedy ? policy_.head().Argmax(mine) : policy_.head().Sample(mine, o.temperature, rng_);
-  r.chunk_tokens.insert(r.chunk_tokens.end(), tokens.begin(), tokens.end());
-  if (o.record_chunks) {
+  // With an offset the first plan stands in until the offset's plan replaces it, so a
+  // rollout that ends (unstable) within its first steps still holds one plan.
+  const bool stand_in = o.record_chunks && o.record_offset != 0 && r.steps == 0;
+  const bool record = o.record_chunks && (r.steps % kChunk == o.record_offset || stand_in);
+  if (record && o.record_offset != 0 && r.steps == o.record_offset) {
+    VlaPolicy::ResizeBatch(0, policy_.config().image, &r.chunks);
+    r.chunk_tokens.clear();
+    r.chunk_logp.clear();
+  }
+  if (!o.record_chunks || record) r.chunk_tokens.insert(r.chunk_tokens.end(), tokens.begin(), tokens.end());
+  if (record) {
     const int n = r.chunks.size();
     r.chunks.images.conservativeResize(n + 1, Eigen::NoChange);
     r.chunks.images.row(n) = batch.images.row(row);

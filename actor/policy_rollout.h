@@ -31,14 +31,26 @@ struct RolloutOptions {
   bool record_frames = false;  ///< keep every agentview frame (for videos)
   bool record_chunks = false;  ///< keep each chunk's network input, tokens and log-probabilities
   /// Steps of each chunk executed before the policy plans again, [1, 8] (receding horizon;
-  /// 8 executes whole chunks). Recording chunks needs whole chunks: GRPO scores all 56 tokens.
+  /// 8 executes whole chunks). Recording chunks needs one that divides 8 (1, 2, 4 or 8).
   int execute_steps = kChunk;
+  /// With recorded chunks: only the plans made at steps t with t % 8 == record_offset are
+  /// recorded (network input, 56 tokens, log-probabilities; chunk_tokens holds those plans'
+  /// tokens alone), so GRPO scores one plan per 8 steps whatever execute_steps is: a plan's
+  /// tokens are its own sample whether or not they were all executed, and a random offset
+  /// per rollout makes the sum over recorded plans an unbiased (scaled) estimate of the sum
+  /// over all. A multiple of execute_steps in [0, 8); 0 with whole chunks (every plan). With
+  /// an offset the step-0 plan is kept until the offset's plan is recorded (a rollout that
+  /// ends before it still has one).
+  /// Recording also asks on_chunk only every 8 steps and at the horizon, the critic's
+  /// cadence with whole chunks.
+  int record_offset = 0;
   /// Temporal ensembling (as ACT's): when set, each step's action is the weighted mean of
   /// the actions that every chunk planned in the last 8 steps gives that step, the chunk
   /// planned `a` steps before it weighted exp(-decay * a) (0: the plain mean; > 0 favours the
   /// newest plan, < 0 the oldest), in [-2, 2]. Unset: each chunk's own actions. With
-  /// execute_steps 1 the policy plans at every step and 8 plans overlap. Not with recorded
-  /// chunks (GRPO scores the tokens executed).
+  /// execute_steps 1 the policy plans at every step and 8 plans overlap. Recording
+  /// chunks records the plans record_offset names, each of whose sampled tokens reach the
+  /// executed actions through the blend.
   std::optional<double> ensemble_decay;
   /// With ensembling: false takes the gripper command from the newest plan alone (the arm's
   /// six are still blended), so a close the policy has just decided on is not diluted by
@@ -88,6 +100,9 @@ class PolicyRollout {
   bool over() const { return over_; }
   /// True at a boundary where the horizon is reached: the caller ends it (Finish).
   bool at_horizon() const { return result_.steps >= options_->max_steps; }
+  /// True at a boundary where the chunk hook (the critic's check) is due: every boundary,
+  /// or with recorded chunks every 8 steps and at the horizon (RolloutOptions::record_offset).
+  bool AsksChunkHook() const;
   /// Renders both cameras of the current state (the frames agentview() and eye() return).
   void Render();
   const uint8_t* agentview() const { return agentview_.data(); }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <memory>
+#include <random>
 #include <stdexcept>
 
 #include "actor/sim/goal_oracle.h"
@@ -114,6 +115,14 @@ RolloutOptions RolloutOptionsFor(const ScoredRolloutOptions& o) {
   ro.temperature = o.temperature;
   ro.seed = o.seed;
   ro.record_chunks = true;
+  ro.execute_steps = o.execution.execute_steps;
+  ro.ensemble_decay = o.execution.ensemble_decay;
+  const int e = o.execution.execute_steps;
+  if (e >= 1 && e < kChunk && kChunk % e == 0) {
+    // Its own stream, not the sampling seed's: the tokens do not depend on the offset.
+    std::mt19937_64 offset_rng(o.seed ^ 0x9e3779b97f4a7c15ULL);
+    ro.record_offset = e * static_cast<int>(offset_rng() % (kChunk / e));
+  }
   ro.times = o.times;
   ro.limits = o.limits;
   ro.halt = o.halt;

@@ -15,6 +15,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,16 @@
 #include "learner/vla_policy.h"
 
 namespace evolve {
+
+/// How a TTT rollout executes the policy's plans (TttConfig::execution, per task): steps of
+/// each plan executed before the next (RolloutOptions::execute_steps) and, when set, the
+/// decay of temporal ensembling (RolloutOptions::ensemble_decay). Plain data.
+struct RolloutExecution {
+  int execute_steps = 8;
+  std::optional<double> ensemble_decay;
+  /// Whole chunks, as every published figure.
+  bool whole() const { return execute_steps == 8 && !ensemble_decay; }
+};
 
 struct ScoredRolloutOptions {
   int horizon = 0;             ///< H_max, control steps
@@ -41,6 +52,10 @@ struct ScoredRolloutOptions {
   /// Act with the argmax instead of sampling (TttConfig::greedy_members); the recorded
   /// log-probabilities are still those of the tokens at `temperature`.
   bool greedy = false;
+  /// How the policy is executed (TttConfig::execution). Whole chunks by default; otherwise
+  /// one plan per 8 steps is recorded, at an offset drawn from `seed`
+  /// (RolloutOptions::record_offset).
+  RolloutExecution execution;
   /// When set: render, policy and physics seconds (RolloutOptions::times), "critic" (asking
   /// the critic, request to answer) and "lcm" (the service hook) are added to it.
   TimeShares* times = nullptr;

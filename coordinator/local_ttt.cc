@@ -33,6 +33,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.peak_truncate = c.peak_truncate;
   o.critic_image = c.critic_image;
   o.greedy_members = c.greedy_members;
+  for (const TttConfig::Execution& e : c.ExecutionPerTask()) o.execution.push_back({e.execute_steps, e.ensemble_decay});
   o.horizon = c.horizon;
   o.lr = c.lr;
   o.epochs = c.epochs;
@@ -145,6 +146,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
           ro.peak_truncate = options_.peak_truncate;
           ro.critic_image = options_.critic_image;
           ro.greedy = g < options_.greedy_members;
+          if (task < static_cast<int>(options_.execution.size())) ro.execution = options_.execution[task];
           group.push_back(RunScoredRollout(policy_, params_->data(), *scene.env, *scene.renderer, ro, critic));
           m.critic_calls += group.back().critic_calls;
           rewards.push_back(group.back().reward);

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "actor/scored_rollout.h"
 #include "actor/sim/task_spec.h"
 #include "coordinator/horizon_schedule.h"
 #include "coordinator/ttt_config.h"
@@ -44,6 +45,7 @@ struct LocalTttOptions {
   bool peak_truncate = false; ///< see TttConfig::peak_truncate
   int critic_image = 0;       ///< see TttConfig::critic_image
   int greedy_members = 0;  ///< see TttConfig::greedy_members
+  std::vector<RolloutExecution> execution;  ///< TttConfig::ExecutionPerTask (empty: whole chunks)
   HorizonSchedule horizon;
   float lr = 3e-5f;  ///< 1e-4 degraded the policy in the first runs, even with the oracle reward
   int epochs = 1;        ///< Adam steps per group (PPO-style epochs, the ratio clip bounds them)

@@ -51,6 +51,31 @@ Field Bool(bool TttConfig::*member) {
           [=](const TttConfig& c) { return json(c.*member); }};
 }
 
+}  // namespace
+
+TttConfig::Execution TttConfig::ParseExecution(const std::string& m) {
+  TttConfig::Execution e;
+  if (m == "off") return e;
+  if (m == "off/1" || m == "off/2" || m == "off/4" || m == "off/8") {
+    e.execute_steps = m.back() - '0';
+    return e;
+  }
+  size_t used = 0;
+  double d = 0;
+  try {
+    d = std::stod(m, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != m.size() || !(d >= -2 && d <= 2))
+    throw std::invalid_argument("execution '" + m + "' is not off, off/1, off/2, off/4 or a decay in [-2, 2]");
+  e.execute_steps = 1;
+  e.ensemble_decay = d;
+  return e;
+}
+
+namespace {
+
 const std::map<std::string, Field>& Fields() {
   static const std::map<std::string, Field> fields = [] {
     std::map<std::string, Field> f;
@@ -100,6 +125,26 @@ const std::map<std::string, Field>& Fields() {
     f["peak_truncate"] = Bool(&TttConfig::peak_truncate);
     f["greedy_members"] = Number(&TttConfig::greedy_members, 0, 63);
     f["freeze_encoder"] = Bool(&TttConfig::freeze_encoder);
+    f["execution"] = {"a list of per-task executions, each \"off\", \"off/1\", \"off/2\", \"off/4\" or an ensemble "
+                      "decay in [-2, 2] (one entry: every task; empty: whole chunks)",
+                      [](const json& v, TttConfig* c) {
+                        if (!v.is_array()) throw std::invalid_argument("wrong type");
+                        std::vector<std::string> e;
+                        for (const auto& x : v) {
+                          if (x.is_number()) {
+                            std::ostringstream os;
+                            os << x.get<double>();
+                            e.push_back(os.str());
+                          } else if (x.is_string()) {
+                            e.push_back(x.get<std::string>());
+                          } else {
+                            throw std::invalid_argument("wrong type");
+                          }
+                          TttConfig::ParseExecution(e.back());  // throws for a malformed entry
+                        }
+                        c->execution = e;
+                      },
+                      [](const TttConfig& c) { return json(c.execution); }};
     f["horizon_fractions"] = {"a list of fractions increasing strictly to 1.0",
                               [](const json& v, TttConfig* c) {
                                 if (!v.is_array() || v.empty()) throw std::invalid_argument("wrong type");
@@ -221,8 +266,37 @@ std::vector<int> TttConfig::SlotTasks() const {
   return all;
 }
 
+TttConfig::Execution TttConfig::ExecutionFor(int task) const {
+  if (execution.empty()) return Execution();
+  if (execution.size() == 1) return ParseExecution(execution[0]);
+  if (task < 0 || task >= static_cast<int>(execution.size()))
+    throw std::invalid_argument("execution has " + std::to_string(execution.size()) + " entries, no entry for task " +
+                                std::to_string(task));
+  return ParseExecution(execution[task]);
+}
+
+std::vector<TttConfig::Execution> TttConfig::ExecutionPerTask() const {
+  std::vector<Execution> out;
+  bool whole = true;
+  const int n = static_cast<int>(FindSuite(suite).tasks.size());
+  for (int t = 0; t < n; ++t) {
+    out.push_back(ExecutionFor(t));
+    whole = whole && out.back().whole();
+  }
+  if (whole) out.clear();
+  return out;
+}
+
 void TttConfig::Validate() const {
   const SuiteSpec* s = &FindSuite(suite);
+  if (execution.size() > 1 && execution.size() != s->tasks.size())
+    throw std::invalid_argument("execution must have no entry, one (every task) or one per task of " + suite + " (" +
+                                std::to_string(s->tasks.size()) + "), got " + std::to_string(execution.size()));
+  bool whole = true;
+  for (const std::string& m : execution) whole = whole && ParseExecution(m).whole();
+  if (peak_truncate && !whole)
+    throw std::invalid_argument("peak_truncate cuts a rollout at whole chunks: it needs whole-chunk execution "
+                                "(\"execution\": [] or [\"off\"])");
   for (int t : tasks)
     if (t < 0 || t >= static_cast<int>(s->tasks.size()))
       throw std::invalid_argument("task index must be in [0, " + std::to_string(s->tasks.size()) + "), got " +

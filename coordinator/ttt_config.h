@@ -7,6 +7,7 @@
 /// out of range is an error naming the file, the key and what is accepted. Plain data.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,28 @@ struct TttConfig {
   /// temperature, so GRPO scores them as any member. 0: every member samples, as the
   /// published figures. At most group - 1 (a group needs a sampled member).
   int greedy_members = 0;
+  /// How the policy acts, per task (as `evolve sft` chooses for evaluation): empty or
+  /// {"off"}, the published figures, executes whole chunks; one entry applies to every
+  /// task, else one per task of the suite, each "off" (whole chunks), "off/K" (K = 1, 2 or
+  /// 4 of each chunk's 8 steps, then a new plan) or a number D in [-2, 2] (a plan at every
+  /// step, temporal ensembling with decay D, as `evolve eval --ensemble D`). Whatever the
+  /// execution, GRPO scores one sampled plan per 8 steps (RolloutOptions::record_offset),
+  /// and the critic checks every 8 steps.
+  std::vector<std::string> execution;
+  /// What `execution` says for task `task`: steps executed per plan and, when ensembling,
+  /// the decay. Throws for a malformed entry (Validate names it).
+  struct Execution {
+    int execute_steps = 8;
+    std::optional<double> ensemble_decay;
+    bool whole() const { return execute_steps == 8 && !ensemble_decay; }
+  };
+  /// ExecutionFor every task of the suite, in task order (empty when every task runs whole
+  /// chunks).
+  std::vector<Execution> ExecutionPerTask() const;
+  Execution ExecutionFor(int task) const;
+  /// One entry of `execution` ("off", "off/1", "off/2", "off/4" or a decay in [-2, 2]);
+  /// throws std::invalid_argument naming what is accepted.
+  static Execution ParseExecution(const std::string& word);
   /// Actors clamp every action to the task's SafetyLimits and end a rollout that leaves the
   /// workspace or pushes a contact past the force limit as unsafe, rewarded 0 (issue 18
   /// §4). Off by default: at the task defaults it ended 14 of 24 (and 119 of 176) object

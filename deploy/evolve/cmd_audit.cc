@@ -118,6 +118,9 @@ int Audit(int argc, char** argv) {
   } catch (const std::exception& e) {
     throw UsageError(prog + ": --run: " + run + " is not a run directory of evolve ttt: " + e.what());
   }
+  if (!config.ExecutionPerTask().empty())
+    throw UsageError(prog + ": --run: " + run + " executed the policy as \"execution\" says, not in whole chunks: its "
+                     "rollouts.jsonl holds one recorded plan per 8 steps, not every plan a replay needs (not built)");
   const double tau = flags.Get("tau").empty() ? config.tau : flags.GetDouble("tau", 1e-6, 1.0);
   std::vector<RolloutLogEntry> entries;
   int torn = 0;

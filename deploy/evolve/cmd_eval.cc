@@ -23,6 +23,7 @@
 #include "deploy/cli/progress_bar.h"
 #include "deploy/evolve/cli_common.h"
 #include "deploy/evolve/commands.h"
+#include "coordinator/ttt_config.h"
 #include "deploy/evolve/eval_execution.h"
 #include "learner/nn/atomic_file.h"
 #include "learner/nn/checkpoint.h"
@@ -182,6 +183,10 @@ int Eval(int argc, char** argv) {
             "plans at every step unless --execute says otherwise); auto: as evolve sft chose on the validation "
             "states and recorded in the checkpoint, whole chunks where it records no choice (test-time "
             "training's policies: GRPO trained them through whole chunks)");
+  flags.Add("execution", "",
+            "per-task executions as a TTT configuration's \"execution\" names them, comma-separated: one for every "
+            "task or one per task of the suite, each 'off' (whole chunks), 'off/K' (K = 1, 2, 4) or a decay D "
+            "(ensembling, planning at every step); instead of --ensemble and --execute");
   flags.Add("ensemble-gripper", "mean",
             "with --ensemble: 'mean' blends the gripper command as the arm's, 'newest' takes the newest plan's");
   flags.Add("temperature", "0",
@@ -228,9 +233,28 @@ int Eval(int argc, char** argv) {
   // per task (eval_execution.h).
   std::vector<std::optional<double>> decays(suite.tasks.size(), ensemble_decay);
   std::vector<int> executes(suite.tasks.size());
+  const std::vector<std::string> execution_words =
+      flags.Get("execution").empty() ? std::vector<std::string>() : SplitList(flags.Get("execution"));
+  const bool execution_list = !execution_words.empty();
+  if (execution_list && (!ensemble_auto || execute_flag))
+    throw UsageError(prog + ": --execution names each task's execution: give it without --ensemble and --execute");
+  if (execution_list && execution_words.size() != 1 && execution_words.size() != suite.tasks.size())
+    throw UsageError(prog + ": --execution must name one execution or one per task of " + suite.name + " (" +
+                     std::to_string(suite.tasks.size()) + "), got " + std::to_string(execution_words.size()));
   for (size_t t = 0; t < suite.tasks.size(); ++t) {
-    const Execution chosen = ensemble_auto ? AutoExecution(ckpt.metadata, suite.tasks[t].name)
-                                           : Execution{decays[t], DefaultExecuteSteps(decays[t])};
+    Execution chosen;
+    if (execution_list) {
+      TttConfig::Execution e;
+      try {
+        e = TttConfig::ParseExecution(execution_words[execution_words.size() == 1 ? 0 : t]);
+      } catch (const std::invalid_argument& ex) {
+        throw UsageError(prog + ": --execution: " + ex.what());
+      }
+      chosen = {e.ensemble_decay, e.execute_steps};
+    } else {
+      chosen = ensemble_auto ? AutoExecution(ckpt.metadata, suite.tasks[t].name)
+                             : Execution{decays[t], DefaultExecuteSteps(decays[t])};
+    }
     decays[t] = chosen.decay;
     executes[t] = static_cast<int>(execute_flag.value_or(chosen.execute));
   }
@@ -242,8 +266,11 @@ int Eval(int argc, char** argv) {
   if (mixed) {
     std::string line;
     for (int t : tasks) line += (line.empty() ? "" : "; ") + std::to_string(t) + " " + mode_text(t);
-    std::printf("execution: per task, as evolve sft chose on the validation states (--ensemble auto; --ensemble off for "
-                "whole chunks): %s\n", line.c_str());
+    if (execution_list)
+      std::printf("execution: per task, as --execution names it: %s\n", line.c_str());
+    else
+      std::printf("execution: per task, as evolve sft chose on the validation states (--ensemble auto; --ensemble off for "
+                  "whole chunks): %s\n", line.c_str());
   } else if (ensemble_decay)
     std::printf("execution: temporal ensembling, D = %s, planning %s%s\n", DefaultText(*ensemble_decay).c_str(),
                 execute_steps == 1 ? "at every step" : ("every " + std::to_string(execute_steps) + " steps").c_str(), ensemble_auto ? " (--ensemble auto: as evolve sft chose on the validation states; --ensemble off for whole chunks)" : "");

@@ -25,13 +25,21 @@
 namespace evolve::cli {
 namespace {
 
-// Evaluates `policy` on the fixed init states with `evolve eval` (its own processes), in
-// whole chunks: GRPO trains the policy through the chunks it samples, so the SFT start and
-// the trained policy are measured alike (eval's default would ensemble the SFT start).
-void Evaluate(const std::string& policy, const std::string& suite, int trials, const std::string& json,
+// Evaluates `policy` on the fixed init states with `evolve eval` (its own processes), executed
+// as the run executes it (its configuration's "execution"; whole chunks by default): GRPO
+// trains the policy through the plans it samples, so the SFT start and the trained policy
+// are measured alike, that way (eval's default would follow the SFT start's own record).
+void Evaluate(const std::string& policy, const TttConfig& c, int trials, const std::string& json,
               const std::string& log) {
-  RunEvolveEval({"--policy", policy, "--suite", suite, "--trials", std::to_string(trials), "--ensemble", "off", "--json", json},
-                log, "evaluation");
+  std::vector<std::string> args = {"--policy", policy, "--suite", c.suite, "--trials", std::to_string(trials), "--json", json};
+  if (c.ExecutionPerTask().empty()) {
+    args.insert(args.end(), {"--ensemble", "off"});
+  } else {
+    std::string words;
+    for (const std::string& w : c.execution) words += (words.empty() ? "" : ",") + w;
+    args.insert(args.end(), {"--execution", words});
+  }
+  RunEvolveEval(args, log, "evaluation");
 }
 
 void PrintComparison(const std::string& before, const std::string& after) {
@@ -139,7 +147,7 @@ int Ttt(int argc, char** argv) {
     } else {
       std::printf("evaluating the start policy (%d trials per task)...\n", trials);
       std::fflush(stdout);
-      Evaluate(launch.policy, c.suite, trials, before, launch.out + "/logs/eval_before.log");
+      Evaluate(launch.policy, c, trials, before, launch.out + "/logs/eval_before.log");
     }
   }
   std::printf("ttt %s: run %s on %s, %d actors, %d critic workers, %d iterations, G %d, reward %s\n", c.suite.c_str(),
@@ -157,7 +165,7 @@ int Ttt(int argc, char** argv) {
   if (eval) {
     std::printf("evaluating the trained policy (%d trials per task)...\n", trials);
     std::fflush(stdout);
-    Evaluate(launch.out + "/policy_latest.ckpt", c.suite, trials, after, launch.out + "/logs/eval_after.log");
+    Evaluate(launch.out + "/policy_latest.ckpt", c, trials, after, launch.out + "/logs/eval_after.log");
     PrintComparison(before, after);
   }
   std::printf("run directory: %s (metrics.jsonl, policy_latest.ckpt, run_state.json, processes.json, logs/)\n",

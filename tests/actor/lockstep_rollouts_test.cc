@@ -50,6 +50,7 @@ class LockstepRolloutsTest : public ::testing::Test {
   // Three members unlike each other: other init states and seeds, horizons, one greedy.
   ScoredRolloutOptions Options(int i, const std::string& reward) const {
     ScoredRolloutOptions o;
+    o.execution = execution_;
     o.horizon = std::vector<int>{64, 40, 88}[i];
     o.temperature = 0.7f;
     o.seed = 100 + i;
@@ -97,7 +98,7 @@ class LockstepRolloutsTest : public ::testing::Test {
       EXPECT_EQ(qpos, alone_qpos[i]) << i << ": the scene ended elsewhere";
     }
     // One service call per boundary of the longest member.
-    EXPECT_EQ(services, *std::max_element(steps.begin(), steps.end()) / kChunk + 1);
+    EXPECT_EQ(services, *std::max_element(steps.begin(), steps.end()) / execution_.execute_steps + 1);
     if (reward == "oracle") return;
     // The checks of the members went to the critic together: fewer calls than alone, the
     // same pairs in all, and some calls carried more than one member's pairs.
@@ -112,6 +113,7 @@ class LockstepRolloutsTest : public ::testing::Test {
 
   VlaPolicy policy_{VlaPolicy::Config{64, 16}};
   nn::Vec p_;
+  RolloutExecution execution_;  // whole chunks unless a test says otherwise
   std::vector<std::unique_ptr<SimEnv>> envs_;
   std::vector<std::unique_ptr<SceneRenderer>> renderers_;
 };
@@ -119,6 +121,17 @@ class LockstepRolloutsTest : public ::testing::Test {
 TEST_F(LockstepRolloutsTest, EveryRolloutIsTheOneItGivesAloneWithACriticReward) { ExpectTheSameAsAlone("interval"); }
 
 TEST_F(LockstepRolloutsTest, EveryRolloutIsTheOneItGivesAloneWithTheOracleReward) { ExpectTheSameAsAlone("oracle"); }
+
+// TttConfig::execution: planning at every step with ensembling, or every 4 steps, the critic
+// still asked every 8: in lockstep as alone.
+TEST_F(LockstepRolloutsTest, EveryEnsembledRolloutIsTheOneItGivesAlone) {
+  execution_ = {1, 0.5};
+  ExpectTheSameAsAlone("interval");
+}
+TEST_F(LockstepRolloutsTest, EveryHalfChunkRolloutIsTheOneItGivesAlone) {
+  execution_ = {4, std::nullopt};
+  ExpectTheSameAsAlone("interval");
+}
 
 // An emergency stop reaches every member: each is abandoned before its next step, and a
 // member halted mid-batch leaves the others' results as they were.

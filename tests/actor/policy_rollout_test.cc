@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <set>
 
 #include "actor/policy_rollout.h"
 #include "actor/scored_rollout.h"
@@ -50,9 +51,90 @@ TEST_F(PolicyRolloutTest, PlansAgainAfterTheExecutedSteps) {
   bad.max_steps = 8;
   bad.execute_steps = 0;
   EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
-  bad.execute_steps = 4;
-  bad.record_chunks = true;  // GRPO needs every token of a chunk executed
+  bad.execute_steps = 3;
+  bad.record_chunks = true;  // one plan recorded per 8 steps: the steps must divide 8
   EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
+  bad.execute_steps = 2;
+  bad.record_offset = 3;  // not a step where a plan is made
+  EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
+  bad.record_offset = 8;
+  EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
+}
+
+// Recorded chunks under another execution (TttConfig::execution): a plan at every step,
+// ensembled, and only the plans made at steps t with t % 8 == record_offset recorded, their
+// tokens exactly those the same rollout plans unrecorded (eval mode keeps every plan's), the
+// scene ending bit for bit where the unrecorded rollout ends: recording changes nothing of
+// what is executed. Before the offset's first plan the step-0 plan stands in.
+TEST_F(PolicyRolloutTest, RecordedChunksUnderEnsemblingKeepOnePlanPer8Steps) {
+  auto options = [](int steps) {
+    RolloutOptions o;
+    o.max_steps = steps;
+    o.execute_steps = 1;
+    o.ensemble_decay = 0.5;
+    o.greedy = false;
+    o.temperature = 1.0f;
+    o.seed = 11;
+    return o;
+  };
+  const int steps = 29;
+  env_->Reset(InitSeed(SeedUse::kEval, 2));
+  const RolloutResult all = rollout_->Run(p_.data(), options(steps), nullptr);
+  ASSERT_EQ(all.chunk_tokens.size(), static_cast<size_t>(steps * kTokens)) << "a plan at every step";
+  const std::vector<double> qpos(env_->data()->qpos, env_->data()->qpos + env_->model()->nq);
+  for (int offset : {0, 3, 7}) {
+    RolloutOptions o = options(steps);
+    o.record_chunks = true;
+    o.record_offset = offset;
+    env_->Reset(InitSeed(SeedUse::kEval, 2));
+    const RolloutResult r = rollout_->Run(p_.data(), o, nullptr);
+    EXPECT_EQ(std::vector<double>(env_->data()->qpos, env_->data()->qpos + env_->model()->nq), qpos) << offset;
+    std::vector<int> expected;
+    int rows = 0;
+    for (int t = offset; t < steps; t += kChunk, ++rows)
+      expected.insert(expected.end(), all.chunk_tokens.begin() + t * kTokens, all.chunk_tokens.begin() + (t + 1) * kTokens);
+    EXPECT_EQ(r.chunks.size(), rows) << offset;
+    EXPECT_EQ(r.chunk_tokens, expected) << offset;
+    ASSERT_EQ(r.chunk_logp.size(), expected.size());
+    for (double l : r.chunk_logp) EXPECT_TRUE(std::isfinite(l) && l <= 0) << l;
+  }
+  // Ended (at its horizon) before the offset's first plan: the step-0 plan is kept.
+  RolloutOptions early = options(3);
+  early.record_chunks = true;
+  early.record_offset = 5;
+  env_->Reset(InitSeed(SeedUse::kEval, 2));
+  const RolloutResult e = rollout_->Run(p_.data(), early, nullptr);
+  ASSERT_EQ(e.chunks.size(), 1);
+  EXPECT_EQ(e.chunk_tokens, std::vector<int>(all.chunk_tokens.begin(), all.chunk_tokens.begin() + kTokens));
+}
+
+// A scored rollout under ensembling: the critic is asked every 8 steps and at the horizon, as
+// with whole chunks, though the policy plans at every step; the recorded offset is drawn from
+// the rollout's seed and differs between seeds.
+TEST_F(PolicyRolloutTest, AScoredRolloutUnderEnsemblingIsCheckedEvery8Steps) {
+  std::set<int> offsets;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    env_->Reset(InitSeed(SeedUse::kTtt, 0));
+    ScoredRolloutOptions o;
+    o.horizon = 45;
+    o.reward = "interval";
+    o.temperature = 1.0f;
+    o.seed = seed;
+    o.execution = {1, 0.0};
+    std::vector<int> checked;
+    o.on_frame = [&](int step, const uint8_t*, int, double) { checked.push_back(step); };
+    CriticFn critic = [](const std::vector<std::pair<const uint8_t*, const uint8_t*>>& pairs, int) {
+      return std::vector<double>(pairs.size(), 1.0);  // slow progress: never done
+    };
+    const ScoredRollout r = RunScoredRollout(policy_, p_.data(), *env_, *renderer_, o, critic);
+    ASSERT_EQ(r.result.steps, 45);
+    EXPECT_EQ(checked, (std::vector<int>{0, 8, 16, 24, 32, 40, 45})) << seed;
+    const int offset = RolloutOptionsFor(o).record_offset;
+    offsets.insert(offset);
+    EXPECT_EQ(r.result.chunks.size(), (45 - offset + kChunk - 1) / kChunk) << "rows at offset, offset + 8, ... below 45";
+    EXPECT_EQ(r.result.chunk_tokens.size(), static_cast<size_t>(r.result.chunks.size() * kTokens));
+  }
+  EXPECT_GT(offsets.size(), 1u) << "every seed recorded the same plans";
 }
 
 // Temporal ensembling, checked by hand: every chunk the rollout planned is in chunk_tokens,
@@ -124,9 +206,6 @@ TEST_F(PolicyRolloutTest, TemporalEnsemblingStepsTheWeightedMeanOfTheOverlapping
   RolloutOptions bad;
   bad.max_steps = 8;
   bad.ensemble_decay = 2.5;
-  EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
-  bad.ensemble_decay = 0.0;
-  bad.record_chunks = true;  // GRPO scores the tokens executed
   EXPECT_THROW(rollout_->Run(p_.data(), bad, nullptr), std::invalid_argument);
 }
 

@@ -598,6 +598,27 @@ TEST_F(DistributedTest, AnActorSteppingFourEnvironmentsInLockstepEndsOnTheWeight
   EXPECT_LT(c.at("actor.lockstep_batches"), c.at("actor.jobs_done") / 2);
 }
 
+// TttConfig::execution: each task acting as named (task 0 ensembled at D = 0.5, planning at
+// every step; task 1 in half chunks; the rest whole chunks), one plan per 8 steps recorded:
+// the synchronous run ends on the weights of one process given the same configuration, and
+// not on those of the run without it (the execution was used).
+TEST_F(DistributedTest, APerTaskExecutionEndsOnTheWeightsOfTheSameExecutionInOneProcess) {
+  const json config = {{"suite", "object"},         {"tasks", {0, 1}},           {"iterations", 2},
+                       {"max_horizon", 64},         {"horizon_stages", false},
+                       {"execution", {"0.5", "off/4", "off", "off", "off", "off", "off", "off", "off", "off"}}};
+  ASSERT_NO_FATAL_FAILURE(RunOnOneActorAndMatchTttLocal(config));
+  EXPECT_GT(ParamsDifferingFromLocalWithout(config, "execution"), 0) << "the execution changed nothing";
+  // The audit replays every plan; the run recorded one per 8 steps: it says so, and stops.
+  ProcessGroup audit;
+  const size_t a = audit.Spawn("audit", {EVOLVE_BIN_DIR "/evolve", "audit", "--run", (dir_ / "run").string()},
+                               dir_ / "audit.log");
+  ASSERT_TRUE(audit.Wait(a, 60));
+  EXPECT_NE(ProcessGroup::Describe(audit.processes()[a]), "exit 0");
+  std::ifstream log(dir_ / "audit.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("not in whole chunks"), std::string::npos) << text;
+}
+
 // A critic ensemble (issue 16 §3): critic workers given two checkpoints answer with the
 // rule of the run's config, and one process with the same two ends on the same weights; the
 // second critic changed them (the ensemble was used, not its first member alone).

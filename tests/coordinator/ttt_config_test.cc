@@ -117,6 +117,45 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   EXPECT_NE(ErrorOf("{oops").find("not valid JSON"), std::string::npos);
 }
 
+// TttConfig::execution: one word for every task or one per task, each whole chunks, K steps
+// of a chunk, or an ensemble decay; anything else is refused naming what is accepted.
+TEST(TttConfig, ExecutionNamesEachTasksWayOfActing) {
+  EXPECT_EQ(ErrorOf(R"({"execution": []})"), "");
+  EXPECT_EQ(ErrorOf(R"({"execution": ["off"]})"), "");
+  EXPECT_EQ(ErrorOf(R"({"execution": [0.5]})"), "");
+  const std::string ten = R"(["0.5","off","1","0","off/4","0.5","-1","off/2","off/1","off"])";
+  EXPECT_EQ(ErrorOf(R"({"execution": )" + ten + "}"), "");
+  std::string e = ErrorOf(R"({"execution": ["sometimes"]})");
+  EXPECT_NE(e.find("'execution'"), std::string::npos) << e;
+  EXPECT_NE(e.find("off/4 or a decay in [-2, 2]"), std::string::npos) << e;
+  EXPECT_NE(ErrorOf(R"({"execution": ["off/3"]})").find("'execution'"), std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"execution": [2.5]})").find("'execution'"), std::string::npos);
+  EXPECT_NE(ErrorOf(R"({"execution": "off"})").find("wrong type"), std::string::npos);
+  e = ErrorOf(R"({"execution": ["off", "0.5"]})");
+  EXPECT_NE(e.find("one per task of object (10), got 2"), std::string::npos) << e;
+  e = ErrorOf(R"({"execution": ["0.5"], "reward_peak": true, "peak_truncate": true})");
+  EXPECT_NE(e.find("peak_truncate cuts a rollout at whole chunks"), std::string::npos) << e;
+
+  TttConfig c;
+  EXPECT_TRUE(c.ExecutionPerTask().empty()) << "the default: whole chunks";
+  c.execution = {"off"};
+  EXPECT_TRUE(c.ExecutionPerTask().empty());
+  c.execution = {"0.5", "off", "1", "0", "off/4", "0.5", "-1", "off/2", "off/1", "off"};
+  const std::vector<TttConfig::Execution> per = c.ExecutionPerTask();
+  ASSERT_EQ(per.size(), 10u);
+  EXPECT_EQ(per[0].execute_steps, 1);
+  EXPECT_EQ(per[0].ensemble_decay, 0.5);
+  EXPECT_TRUE(per[1].whole());
+  EXPECT_EQ(per[4].execute_steps, 4);
+  EXPECT_FALSE(per[4].ensemble_decay);
+  EXPECT_EQ(per[6].ensemble_decay, -1.0);
+  EXPECT_EQ(per[8].execute_steps, 1);
+  EXPECT_FALSE(per[8].ensemble_decay);
+  // The words round-trip through the configuration's JSON (what every process reads).
+  const TttConfig back = TttConfig::FromJson(c.ToJson(), "run.json", TttConfig());
+  EXPECT_EQ(back.execution, c.execution);
+}
+
 TEST(TttConfig, AMissingFileIsAClearError) {
   try {
     TttConfig::FromFile("/nonexistent/run.json");

@@ -159,6 +159,17 @@ assert [x for x in m['trials'] if x['task']==1]==[x for x in o['trials'] if x['t
 assert [x for x in m['trials'] if x['task']==6]==[x for x in h['trials'] if x['task']==6]
 assert 'execution_per_task' not in h and h['execute_steps']==1 and 'ensemble_decay' not in h['tasks'][0]" && \
   ok "eval --ensemble auto follows a per-task choice task by task" || { bad "eval per-task execution"; cat "$tmp/evalmix.txt"; }
+# --execution (a TTT configuration's words, per task): the same trials as the record above and as each mode alone.
+"$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 2 --tasks 1,6 --execution off,off/4,off,off,off,off,0.5,off,off,off --json "$tmp/eexec.json" > "$tmp/evalexec.txt" 2>&1 && \
+  grep -q "^execution: per task, as --execution names it: 1 whole chunks, 4 of 8 steps; 6 D = 0.5" "$tmp/evalexec.txt" && \
+  python3 -c "
+import json
+x=json.load(open('$tmp/eexec.json')); m=json.load(open('$tmp/emix.json'))
+assert x['trials']==m['trials'] and [(t['ensemble_decay'], t['execute_steps']) for t in x['tasks']]==[(None, 4), (0.5, 1)], x" && \
+  ok "eval --execution names each task's execution: the trials of the same per-task record" || { bad "eval --execution"; cat "$tmp/evalexec.txt"; }
+expect_fail "eval execution count" "--execution must name one execution or one per task of object (10), got 2" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --execution off,0.5
+expect_fail "eval execution word" "--execution: execution 'always' is not off, off/1, off/2, off/4 or a decay in \[-2, 2\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --execution always
+expect_fail "eval execution with ensemble" "give it without --ensemble and --execute" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --execution 0.5 --ensemble off
 "$evolve" eval --policy "$tmp/p.ckpt,$tmp/p.ckpt" --suite object --trials 1 --tasks 1 --json "$tmp/epself.json" > "$tmp/evalpself.txt" 2>&1 && \
   "$evolve" eval --policy "$tmp/p.ckpt,$tmp/p2.ckpt" --suite object --trials 1 --tasks 1 --json "$tmp/ep2.json" > "$tmp/evalp2.txt" 2>&1 && \
   grep -q "^policy ensemble: 2 policies" "$tmp/evalp2.txt" && \
