@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "coordinator/ttt_config.h"
 #include "deploy/cli/process_group.h"
 #include "deploy/cli/stop_signal.h"
 #include "deploy/evolve/cli_common.h"
@@ -175,18 +176,41 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   if (spec_.sft_steps > 0) sft.insert(sft.end(), {"--steps", std::to_string(spec_.sft_steps)});
   sft.insert(sft.end(), {"--hidden", std::to_string(hidden)});
   Stage("sft " + tag, policy, PartialPath(policy), sft, sh + "/sft_" + tag + ".log", true);
-  const std::string eval_before = sh + "/eval_sft_" + tag + "_on_" + c.suite + ".json";
-  Stage("eval sft " + tag, eval_before, PartialPath(eval_before),
-        // Whole chunks, as test-time training samples them and its evaluation runs them (and as
-        // every table was made), whatever a checkpoint of the cell's SFT records.
-        {evolve_, "eval", "--policy", policy, "--suite", c.suite, "--trials", std::to_string(spec_.trials), "--ensemble",
-         "off", "--json", PartialPath(eval_before)},
-        sh + "/eval_sft_" + tag + "_on_" + c.suite + ".log", true);
+  // The spec's TTT overrides, read once: the critic-eval stage takes the run's ensemble rule
+  // from them and the run's config is made from them. An "execution" given per suite (an
+  // object of suite: words) becomes this cell's suite's words.
+  nlohmann::json overrides = nlohmann::json::parse(spec_.ttt_overrides);
+  if (overrides.contains("execution") && overrides["execution"].is_object()) {
+    const nlohmann::json per_suite = overrides["execution"];
+    overrides.erase("execution");
+    if (per_suite.contains(c.suite)) overrides["execution"] = per_suite[c.suite];
+  }
+  // The run's execution in evolve eval's words (empty: whole chunks).
+  std::string execution;
+  if (overrides.contains("execution")) {
+    TttConfig probe;
+    probe.suite = c.suite;
+    probe.execution.clear();
+    for (const auto& w : overrides["execution"]) probe.execution.push_back(w.is_string() ? w.get<std::string>() : NumberText(w.get<double>()));
+    if (!probe.ExecutionPerTask().empty())
+      for (const std::string& w : probe.execution) execution += (execution.empty() ? "" : ",") + w;
+  }
+  // Whole chunks, as test-time training samples them and its evaluation runs them (and as
+  // every table was made), whatever a checkpoint of the cell's SFT records; or the run's own
+  // execution, named in the file.
+  std::string exec_tag;
+  for (char ch : execution) exec_tag += ch == ',' ? '_' : ch == '/' ? '-' : ch;
+  const std::string eval_name = "eval_sft_" + tag + "_on_" + c.suite + (execution.empty() ? "" : "_exec_" + exec_tag);
+  const std::string eval_before = sh + "/" + eval_name + ".json";
+  std::vector<std::string> eval_sft = {evolve_, "eval", "--policy", policy, "--suite", c.suite, "--trials", std::to_string(spec_.trials)};
+  if (execution.empty())
+    eval_sft.insert(eval_sft.end(), {"--ensemble", "off"});
+  else
+    eval_sft.insert(eval_sft.end(), {"--execution", execution});
+  eval_sft.insert(eval_sft.end(), {"--json", PartialPath(eval_before)});
+  Stage("eval sft " + tag, eval_before, PartialPath(eval_before), eval_sft, sh + "/" + eval_name + ".log", true);
   // The critic, trained on the critic suite's demonstrations (never on a TTT rollout).
   const bool oracle = c.reward == "oracle";
-  // The spec's TTT overrides, read once: the critic-eval stage takes the run's ensemble rule
-  // from them and the run's config is made from them.
-  const nlohmann::json overrides = nlohmann::json::parse(spec_.ttt_overrides);
   // Empty where the spec leaves critic-train's default.
   const std::string failure_fraction =
       spec_.critic_failure_fraction >= 0 ? NumberText(spec_.critic_failure_fraction) : "";
@@ -281,9 +305,12 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   if (source.empty()) {
     if (fs::exists(run + "/run.json")) ttt.push_back("--resume");
     Stage("ttt", run + "/eval_after.json", "", ttt, logs + "/ttt.log", false);
-    Stage("audit", cell + "/audit.json", PartialPath(cell + "/audit.json"),
-          {evolve_, "audit", "--run", run, "--json", PartialPath(cell + "/audit.json")}, logs + "/audit.log", false);
-    result = RunResult(c, run, eval_before, cell + "/audit.json");
+    // A run that recorded one plan per 8 steps cannot be replayed (evolve audit refuses it).
+    if (execution.empty())
+      Stage("audit", cell + "/audit.json", PartialPath(cell + "/audit.json"),
+            {evolve_, "audit", "--run", run, "--json", PartialPath(cell + "/audit.json")}, logs + "/audit.log", false);
+    result = RunResult(c, run, eval_before, execution.empty() ? cell + "/audit.json" : "");
+    if (!execution.empty()) result["execution"] = execution;
     result["commands"] = commands_;
   } else {
     // The figures are that run's, and so are the commands that made them; what this cell ran
@@ -366,7 +393,7 @@ nlohmann::json ExperimentRunner::RunResult(const ExperimentCell& c, const std::s
       }
     }
   }
-  const nlohmann::json audit = ReadJson(audit_path);
+  const nlohmann::json audit = audit_path.empty() ? nlohmann::json{{"iterations", nlohmann::json::array()}} : ReadJson(audit_path);
   nlohmann::json audit_iterations = nlohmann::json::array();
   for (const auto& it : audit["iterations"])
     if (it["iteration"].get<int>() >= 0) {  // -1 is the whole run's row

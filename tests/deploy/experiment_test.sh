@@ -120,6 +120,23 @@ sft = [x for x in json.load(open(res + "/wide/object_1demo_interval_s0/result.js
 assert len(sft) == 1 and "--hidden 32" in sft[0] and "sft_object_1of2_h32.partial.ckpt" in sft[0], sft
 assert glob.glob(res + "/shared/*/sft_object_1of2.ckpt") and glob.glob(res + "/shared/*/sft_object_1of2_h32.ckpt")
 PY
+# A per-suite execution (TttConfig "execution" as an object of suite: words): the cell's run
+# and its SFT evaluation act that way (an evaluation of its own, named for it), no audit
+# (evolve audit cannot replay one plan per 8 steps), the result says the execution.
+sed 's/"name": "tiny"/"name": "exec"/; s/"0,1"/"0"/; s/"max_horizon": 48}/"max_horizon": 48, "execution": {"object": ["0.5"], "long": ["off\/4"]}}/' "$tmp/tiny.json" > "$tmp/exec.json"
+"$evolve" experiment run --spec "$tmp/exec.json" --out "$res" > "$tmp/exec.log" 2>&1 && python3 - "$res" <<'PY' && ok "execution per suite: the run and its start evaluated that way, no audit" || { bad "execution per suite"; cat "$tmp/exec.log"; }
+import json, sys, glob, os
+res = sys.argv[1]
+cell = res + "/exec/object_1demo_interval_s0"
+r = json.load(open(cell + "/result.json"))
+assert r["execution"] == "0.5" and r["audit_by_iteration"] == [], r.get("execution")
+assert json.load(open(cell + "/config.json"))["execution"] == ["0.5"]
+ev = [x for x in r["commands"] if x.startswith("evolve eval")]
+assert len(ev) == 1 and "--execution 0.5" in ev[0] and "_exec_0.5.partial.json" in ev[0], ev
+assert not any(x.startswith("evolve audit") for x in r["commands"]) and not os.path.exists(cell + "/audit.json")
+after = json.load(open(cell + "/run/eval_after.json"))
+assert after.get("ensemble_decay") == 0.5 and after["execute_steps"] == 1, after
+PY
 # An experiment whose cell is the very run of a finished cell of another (twin: tiny under
 # another name) takes that cell's figures and runs no TTT; ens above (other critics) ran its own.
 sed 's/"name": "tiny"/"name": "twin"/; s/"0,1"/"0"/' "$tmp/tiny.json" > "$tmp/twin.json"
