@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     o.peak_truncate = c.peak_truncate;
     o.critic_image = c.critic_image;
     o.greedy_members = c.greedy_members;
-    for (const TttConfig::Execution& e : c.ExecutionPerTask()) o.execution.push_back({e.execute_steps, e.ensemble_decay});
+    o.execution = c.ExecutionPerTask();
     o.safety_limits = c.safety_limits;
     o.deadman_s = c.deadman_s;
     o.frames_hz = c.frames_hz;

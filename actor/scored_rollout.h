@@ -22,20 +22,11 @@
 #include "actor/sim/scene_renderer.h"
 #include "actor/sim/sim_env.h"
 #include "actor/policy_rollout.h"
+#include "actor/rollout_execution.h"
 #include "critic/progress_estimator.h"
 #include "learner/vla_policy.h"
 
 namespace evolve {
-
-/// How a TTT rollout executes the policy's plans (TttConfig::execution, per task): steps of
-/// each plan executed before the next (RolloutOptions::execute_steps) and, when set, the
-/// decay of temporal ensembling (RolloutOptions::ensemble_decay). Plain data.
-struct RolloutExecution {
-  int execute_steps = 8;
-  std::optional<double> ensemble_decay;
-  /// Whole chunks, as every published figure.
-  bool whole() const { return execute_steps == 8 && !ensemble_decay; }
-};
 
 struct ScoredRolloutOptions {
   int horizon = 0;             ///< H_max, control steps

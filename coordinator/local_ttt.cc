@@ -33,7 +33,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.peak_truncate = c.peak_truncate;
   o.critic_image = c.critic_image;
   o.greedy_members = c.greedy_members;
-  for (const TttConfig::Execution& e : c.ExecutionPerTask()) o.execution.push_back({e.execute_steps, e.ensemble_decay});
+  o.execution = c.ExecutionPerTask();
   o.horizon = c.horizon;
   o.lr = c.lr;
   o.epochs = c.epochs;

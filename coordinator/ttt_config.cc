@@ -287,14 +287,19 @@ std::vector<TttConfig::Execution> TttConfig::ExecutionPerTask() const {
   return out;
 }
 
+std::string TttConfig::ExecutionWords() const {
+  std::string words;
+  if (!ExecutionPerTask().empty())
+    for (const std::string& w : execution) words += (words.empty() ? "" : ",") + w;
+  return words;
+}
+
 void TttConfig::Validate() const {
   const SuiteSpec* s = &FindSuite(suite);
   if (execution.size() > 1 && execution.size() != s->tasks.size())
     throw std::invalid_argument("execution must have no entry, one (every task) or one per task of " + suite + " (" +
                                 std::to_string(s->tasks.size()) + "), got " + std::to_string(execution.size()));
-  bool whole = true;
-  for (const std::string& m : execution) whole = whole && ParseExecution(m).whole();
-  if (peak_truncate && !whole)
+  if (peak_truncate && !ExecutionPerTask().empty())
     throw std::invalid_argument("peak_truncate cuts a rollout at whole chunks: it needs whole-chunk execution "
                                 "(\"execution\": [] or [\"off\"])");
   for (int t : tasks)

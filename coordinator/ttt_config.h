@@ -7,10 +7,10 @@
 /// out of range is an error naming the file, the key and what is accepted. Plain data.
 
 #include <cstdint>
-#include <optional>
 #include <string>
 #include <vector>
 
+#include "actor/rollout_execution.h"
 #include "coordinator/horizon_schedule.h"
 
 namespace evolve {
@@ -53,14 +53,13 @@ struct TttConfig {
   std::vector<std::string> execution;
   /// What `execution` says for task `task`: steps executed per plan and, when ensembling,
   /// the decay. Throws for a malformed entry (Validate names it).
-  struct Execution {
-    int execute_steps = 8;
-    std::optional<double> ensemble_decay;
-    bool whole() const { return execute_steps == 8 && !ensemble_decay; }
-  };
+  using Execution = RolloutExecution;
   /// ExecutionFor every task of the suite, in task order (empty when every task runs whole
   /// chunks).
   std::vector<Execution> ExecutionPerTask() const;
+  /// `execution` as evolve eval's --execution takes it, comma-separated; empty when every
+  /// task runs whole chunks.
+  std::string ExecutionWords() const;
   Execution ExecutionFor(int task) const;
   /// One entry of `execution` ("off", "off/1", "off/2", "off/4" or a decay in [-2, 2]);
   /// throws std::invalid_argument naming what is accepted.

@@ -32,13 +32,11 @@ namespace {
 void Evaluate(const std::string& policy, const TttConfig& c, int trials, const std::string& json,
               const std::string& log) {
   std::vector<std::string> args = {"--policy", policy, "--suite", c.suite, "--trials", std::to_string(trials), "--json", json};
-  if (c.ExecutionPerTask().empty()) {
+  const std::string words = c.ExecutionWords();
+  if (words.empty())
     args.insert(args.end(), {"--ensemble", "off"});
-  } else {
-    std::string words;
-    for (const std::string& w : c.execution) words += (words.empty() ? "" : ",") + w;
+  else
     args.insert(args.end(), {"--execution", words});
-  }
   RunEvolveEval(args, log, "evaluation");
 }
 

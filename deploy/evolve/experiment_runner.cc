@@ -185,16 +185,14 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     overrides.erase("execution");
     if (per_suite.contains(c.suite)) overrides["execution"] = per_suite[c.suite];
   }
-  // The run's execution in evolve eval's words (empty: whole chunks).
-  std::string execution;
-  if (overrides.contains("execution")) {
-    TttConfig probe;
-    probe.suite = c.suite;
-    probe.execution.clear();
-    for (const auto& w : overrides["execution"]) probe.execution.push_back(w.is_string() ? w.get<std::string>() : NumberText(w.get<double>()));
-    if (!probe.ExecutionPerTask().empty())
-      for (const std::string& w : probe.execution) execution += (execution.empty() ? "" : ",") + w;
-  }
+  // The run's execution in evolve eval's words (empty: whole chunks), read as evolve ttt
+  // will read the cell's configuration.
+  const std::string execution =
+      overrides.contains("execution")
+          ? TttConfig::FromJson(nlohmann::json{{"suite", c.suite}, {"execution", overrides["execution"]}}.dump(),
+                                spec_.name + " (ttt)", TttConfig())
+                .ExecutionWords()
+          : "";
   // Whole chunks, as test-time training samples them and its evaluation runs them (and as
   // every table was made), whatever a checkpoint of the cell's SFT records; or the run's own
   // execution, named in the file.
