@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
     o.peak_truncate = c.peak_truncate;
     o.critic_image = c.critic_image;
     o.greedy_members = c.greedy_members;
+    o.sample_window = c.sample_window;
     o.execution = c.ExecutionPerTask();
     o.safety_limits = c.safety_limits;
     o.deadman_s = c.deadman_s;

@@ -310,6 +310,7 @@ void ActorNode::RunJobs(const std::vector<job_t>& jobs) {
     ro.peak_truncate = options_.peak_truncate;
     ro.critic_image = options_.critic_image;
     ro.greedy = job.member < options_.greedy_members;
+    ro.sample_window = options_.sample_window;
     if (job.task >= 0 && job.task < static_cast<int>(options_.execution.size()))
       ro.execution = options_.execution[job.task];
     ro.times = &times_;

@@ -73,6 +73,7 @@ struct ActorNodeOptions {
   bool peak_truncate = false; ///< TttConfig::peak_truncate
   int critic_image = 0;       ///< TttConfig::critic_image
   int greedy_members = 0;  ///< TttConfig::greedy_members: jobs of a lower member index act with the argmax
+  int sample_window = 0;   ///< TttConfig::sample_window
   /// TttConfig::execution, per task index (empty: whole chunks for every task).
   std::vector<RolloutExecution> execution;
   bool safety_limits = false;  ///< TttConfig::safety_limits: clamp to the task's SafetyLimits, end unsafe rollouts

@@ -73,6 +73,7 @@ void PolicyRollout::Begin(const RolloutOptions& o, const std::function<bool(cons
     throw std::invalid_argument("record_offset must be a multiple of execute_steps " + std::to_string(o.execute_steps) +
                                 " in [0, " + std::to_string(kChunk) + "), got " + std::to_string(o.record_offset));
   }
+  if (o.sample_window < 0) throw std::invalid_argument("sample_window must be >= 0, got " + std::to_string(o.sample_window));
   if (o.ensemble_decay && !(*o.ensemble_decay >= -2 && *o.ensemble_decay <= 2)) {
     throw std::invalid_argument("ensemble_decay must be in [-2, 2], got " + std::to_string(*o.ensemble_decay));
   }
@@ -124,7 +125,9 @@ void PolicyRollout::Act(const VlaPolicy::Batch& batch, const nn::Mat& logits, in
   auto policy_time = std::make_optional<TimeShares::Scope>(o.times, "policy");
   // One row, as a batch-1 forward leaves it: sampling and scoring see the same numbers.
   const nn::Mat mine = logits.row(row);
-  const std::vector<int> tokens = o.greedy ? policy_.head().Argmax(mine) : policy_.head().Sample(mine, o.temperature, rng_);
+  const std::vector<int> tokens = o.greedy              ? policy_.head().Argmax(mine)
+                                  : o.sample_window > 0 ? policy_.head().SampleWindow(mine, o.temperature, o.sample_window, rng_)
+                                                        : policy_.head().Sample(mine, o.temperature, rng_);
   // With an offset the first plan stands in until the offset's plan replaces it, so a
   // rollout that ends (unstable) within its first steps still holds one plan.
   const bool stand_in = o.record_chunks && o.record_offset != 0 && r.steps == 0;

@@ -27,6 +27,11 @@ struct RolloutOptions {
   int max_steps = 0;
   bool greedy = true;
   float temperature = 1.6f;
+  /// When sampling: 0 samples each token from its whole distribution at `temperature`;
+  /// W >= 1 only from the bins within W of its argmax (nn::Categorical::SampleWindow), so
+  /// the rollout stays in the argmax's modes. Recorded log-probabilities are still the
+  /// whole distribution's at `temperature`.
+  int sample_window = 0;
   uint64_t seed = 0;
   bool record_frames = false;  ///< keep every agentview frame (for videos)
   bool record_chunks = false;  ///< keep each chunk's network input, tokens and log-probabilities

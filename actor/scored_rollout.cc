@@ -113,6 +113,7 @@ RolloutOptions RolloutOptionsFor(const ScoredRolloutOptions& o) {
   ro.max_steps = o.horizon;
   ro.greedy = o.greedy;
   ro.temperature = o.temperature;
+  ro.sample_window = o.sample_window;
   ro.seed = o.seed;
   ro.record_chunks = true;
   ro.execute_steps = o.execution.execute_steps;

@@ -43,6 +43,8 @@ struct ScoredRolloutOptions {
   /// Act with the argmax instead of sampling (TttConfig::greedy_members); the recorded
   /// log-probabilities are still those of the tokens at `temperature`.
   bool greedy = false;
+  /// RolloutOptions::sample_window (TttConfig::sample_window): 0 samples from every bin.
+  int sample_window = 0;
   /// How the policy is executed (TttConfig::execution). Whole chunks by default; otherwise
   /// one plan per 8 steps is recorded, at an offset drawn from `seed`
   /// (RolloutOptions::record_offset).

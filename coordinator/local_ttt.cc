@@ -33,6 +33,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.peak_truncate = c.peak_truncate;
   o.critic_image = c.critic_image;
   o.greedy_members = c.greedy_members;
+  o.sample_window = c.sample_window;
   o.execution = c.ExecutionPerTask();
   o.horizon = c.horizon;
   o.lr = c.lr;
@@ -146,6 +147,7 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
           ro.peak_truncate = options_.peak_truncate;
           ro.critic_image = options_.critic_image;
           ro.greedy = g < options_.greedy_members;
+          ro.sample_window = options_.sample_window;
           if (task < static_cast<int>(options_.execution.size())) ro.execution = options_.execution[task];
           group.push_back(RunScoredRollout(policy_, params_->data(), *scene.env, *scene.renderer, ro, critic));
           m.critic_calls += group.back().critic_calls;

@@ -45,6 +45,7 @@ struct LocalTttOptions {
   bool peak_truncate = false; ///< see TttConfig::peak_truncate
   int critic_image = 0;       ///< see TttConfig::critic_image
   int greedy_members = 0;  ///< see TttConfig::greedy_members
+  int sample_window = 0;   ///< see TttConfig::sample_window
   std::vector<RolloutExecution> execution;  ///< TttConfig::ExecutionPerTask (empty: whole chunks)
   HorizonSchedule horizon;
   float lr = 3e-5f;  ///< 1e-4 degraded the policy in the first runs, even with the oracle reward

@@ -124,6 +124,7 @@ const std::map<std::string, Field>& Fields() {
     f["reward_peak"] = Bool(&TttConfig::reward_peak);
     f["peak_truncate"] = Bool(&TttConfig::peak_truncate);
     f["greedy_members"] = Number(&TttConfig::greedy_members, 0, 63);
+    f["sample_window"] = Number(&TttConfig::sample_window, 0, 255);
     f["freeze_encoder"] = Bool(&TttConfig::freeze_encoder);
     f["execution"] = {"a list of per-task executions, each \"off\", \"off/1\", \"off/2\", \"off/4\" or an ensemble "
                       "decay in [-2, 2] (one entry: every task; empty: whole chunks)",

@@ -43,6 +43,13 @@ struct TttConfig {
   /// temperature, so GRPO scores them as any member. 0: every member samples, as the
   /// published figures. At most group - 1 (a group needs a sampled member).
   int greedy_members = 0;
+  /// Sampled members draw each token only from the bins within this many of its argmax
+  /// (nn::Categorical::SampleWindow), so exploration varies the argmax's choice locally
+  /// instead of jumping between the distant, nearly tied modes that the 1-demo policies'
+  /// position tokens have (where GRPO's updates flip the argmax). GRPO still scores the
+  /// tokens under the whole distribution at the temperature. 0: the whole distribution,
+  /// the published figures.
+  int sample_window = 0;
   /// How the policy acts, per task (as `evolve sft` chooses for evaluation): empty or
   /// {"off"}, the published figures, executes whole chunks; one entry applies to every
   /// task, else one per task of the suite, each "off" (whole chunks), "off/K" (K = 1, 2 or

@@ -96,7 +96,7 @@ void WriteVideo(const std::string& path, const std::vector<std::vector<uint8_t>>
 void EvaluateShard(const std::vector<LoadedPolicy>& policies, const SuiteSpec& suite, const std::vector<int>& tasks,
                    int trials, SeedUse states, std::atomic<int>* next, const std::string& video_dir, int videos_per_task,
                    const std::vector<int>& execute_steps, const std::vector<std::optional<double>>& ensemble_decay,
-                   bool ensemble_gripper, float temperature,
+                   bool ensemble_gripper, float temperature, int sample_window,
                    const PhysicsOptions& physics, int fd) {
   const int pairs = static_cast<int>(tasks.size()) * trials;
   int built = -1;  // the index in `tasks` of the scene held
@@ -126,6 +126,7 @@ void EvaluateShard(const std::vector<LoadedPolicy>& policies, const SuiteSpec& s
     // (the same trial samples the same actions every time).
     o.greedy = temperature == 0;
     o.temperature = o.greedy ? o.temperature : temperature;
+    o.sample_window = o.greedy ? 0 : sample_window;
     o.seed = (static_cast<uint64_t>(t) << 32 | static_cast<uint64_t>(k)) ^ 0x5a3b1e7d;
     o.execute_steps = execute_steps[t];
     o.ensemble_decay = ensemble_decay[t];
@@ -192,6 +193,9 @@ int Eval(int argc, char** argv) {
   flags.Add("temperature", "0",
             "0: argmax actions (how every success rate here is measured); T in (0, 10]: actions sampled at T, as "
             "test-time training samples them, seeded by task and trial");
+  flags.Add("sample-window", "0",
+            "with --temperature: 0 samples each token from its whole distribution; W in [1, 255] only from the "
+            "bins within W of its argmax (as TTT samples with \"sample_window\": W)");
   flags.Add("physics", "default",
             "MuJoCo solver settings, 'key=value,...' over the published ones ('default', every figure), as "
             "`evolve bench sim --physics` compares them: e.g. 'timestep=0.0071428571428571' (7 substeps per control "
@@ -199,6 +203,10 @@ int Eval(int argc, char** argv) {
   if (!flags.Parse(argc, argv)) return 0;
   const PhysicsOptions physics = PhysicsFlag(flags.Get("physics"), prog);
   const double temperature = flags.GetDouble("temperature", 0.0, 10.0);
+  const int sample_window = static_cast<int>(flags.GetInt("sample-window", 0, 255));
+  if (sample_window > 0 && temperature == 0)
+    throw UsageError(prog + ": --sample-window " + std::to_string(sample_window) +
+                     " needs --temperature T > 0 (it says which bins a sample may take; argmax takes one)");
   std::optional<double> ensemble_decay = flags.GetDoubleOr("ensemble", {"auto", "off"}, -2.0, 2.0);
   const std::string ensemble_word = flags.Get("ensemble");
   const bool ensemble_auto = ensemble_word == "auto";
@@ -298,7 +306,7 @@ int Eval(int argc, char** argv) {
       int status = 0;
       try {
         EvaluateShard(policies, suite, tasks, trials, states, next_trial, video_dir, videos_per_task, executes,
-                      decays, ensemble_gripper, static_cast<float>(temperature), physics, fds[1]);
+                      decays, ensemble_gripper, static_cast<float>(temperature), sample_window, physics, fds[1]);
       } catch (const std::exception& e) {
         std::fprintf(stderr, "evolve eval: worker %d: %s\n", w, e.what());
         status = 1;
@@ -348,6 +356,7 @@ int Eval(int argc, char** argv) {
   }
   if (policies.size() > 1) out["ensemble_policies"] = policies.size();  // absent: one policy
   if (temperature > 0) out["temperature"] = temperature;  // absent: argmax, as every earlier file
+  if (sample_window > 0) out["sample_window"] = sample_window;  // absent: the whole distribution
   if (states == SeedUse::kValidation) out["states"] = "validation";  // absent: the evaluation states
   if (physics.Name() != PhysicsOptions().Name()) out["physics"] = physics.Name();  // absent: the published settings
   if (ensemble_decay && !mixed) {  // absent: no temporal ensembling (or per task, below)

@@ -104,6 +104,34 @@ std::vector<int> Categorical::Sample(const Mat& logits, float temperature, std::
   return out;
 }
 
+std::vector<int> Categorical::SampleWindow(const Mat& logits, float temperature, int window,
+                                          std::mt19937_64& rng) const {
+  CheckShape("Categorical::SampleWindow", "logits", logits, -1, static_cast<long>(tokens_) * bins_);
+  if (window < 1) throw std::invalid_argument("Categorical::SampleWindow: window must be >= 1, got " + std::to_string(window));
+  if (!(temperature > 0))
+    throw std::invalid_argument("Categorical::SampleWindow: temperature must be > 0, got " + std::to_string(temperature));
+  std::vector<int> out(logits.rows() * tokens_);
+  std::vector<double> p(2 * window + 1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < logits.rows(); ++i)
+    for (int j = 0; j < tokens_; ++j) {
+      const float* l = logits.data() + i * logits.cols() + j * bins_;
+      const int top = static_cast<int>(std::max_element(l, l + bins_) - l);
+      const int lo = std::max(0, top - window), hi = std::min(bins_ - 1, top + window);
+      double z = 0;
+      for (int k = lo; k <= hi; ++k) z += p[k - lo] = std::exp((static_cast<double>(l[k]) - l[top]) / temperature);
+      const double r = u(rng) * z;
+      double acc = 0;
+      int k = lo;
+      for (; k < hi; ++k) {
+        acc += p[k - lo];
+        if (r < acc) break;
+      }
+      out[i * tokens_ + j] = k;
+    }
+  return out;
+}
+
 std::vector<int> Categorical::Argmax(const Mat& logits) const {
   CheckShape("Categorical::Argmax", "logits", logits, -1, static_cast<long>(tokens_) * bins_);
   std::vector<int> out(logits.rows() * tokens_);

@@ -29,6 +29,12 @@ class Categorical {
                    Mat* dlogits) const;
   /// Samples one bin per token with softmax(logits / temperature).
   std::vector<int> Sample(const Mat& logits, float temperature, std::mt19937_64& rng) const;
+  /// Samples one bin per token from softmax(logits / temperature) restricted to the bins
+  /// within `window` of the token's most likely bin (renormalised there), so a sample
+  /// varies the argmax's choice locally and never jumps to a distant mode of the token's
+  /// distribution. `window` >= 1 (0 would be the argmax); one uniform draw per token, as
+  /// Sample.
+  std::vector<int> SampleWindow(const Mat& logits, float temperature, int window, std::mt19937_64& rng) const;
   /// The most likely bin per token.
   std::vector<int> Argmax(const Mat& logits) const;
   /// The mean over `members` (each (n, tokens * bins), at least one, the same shape) of

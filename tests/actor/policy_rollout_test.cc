@@ -32,6 +32,17 @@ class PolicyRolloutTest : public ::testing::Test {
   }
   std::unique_ptr<SimEnv> env_;
   std::unique_ptr<SceneRenderer> renderer_;
+  // The policy's logits on recorded chunk `c` of `r` (its network input, forwarded again).
+  nn::Mat ChunkLogits(const RolloutResult& r, int c) const {
+    VlaPolicy::Workspace ws;
+    VlaPolicy::Batch one;
+    VlaPolicy::ResizeBatch(1, policy_.config().image, &one);
+    one.images.row(0) = r.chunks.images.row(c);
+    one.proprio.row(0) = r.chunks.proprio.row(c);
+    one.tokens[0] = r.chunks.tokens[c];
+    policy_.Forward(p_.data(), one, &ws);
+    return ws.logits;
+  }
   VlaPolicy policy_{VlaPolicy::Config{64, 16}};
   nn::Vec p_;
   std::unique_ptr<PolicyRollout> rollout_;
@@ -314,17 +325,40 @@ TEST_F(PolicyRolloutTest, AGreedyScoredRolloutTakesTheArgmaxAndRecordsItsTempera
   ASSERT_EQ(g1.chunk_tokens.size(), static_cast<size_t>(3 * kTokens));
   ASSERT_EQ(g1.chunk_logp.size(), g1.chunk_tokens.size());
   // The first chunk again, by hand: the argmax of the policy's logits, scored at T = 0.5.
-  VlaPolicy::Workspace ws;
-  VlaPolicy::Batch first;
-  VlaPolicy::ResizeBatch(1, policy_.config().image, &first);
-  first.images.row(0) = g1.chunks.images.row(0);
-  first.proprio.row(0) = g1.chunks.proprio.row(0);
-  first.tokens[0] = g1.chunks.tokens[0];
-  policy_.Forward(p_.data(), first, &ws);
-  const std::vector<int> argmax = policy_.head().Argmax(ws.logits);
+  const nn::Mat logits = ChunkLogits(g1, 0);
+  const std::vector<int> argmax = policy_.head().Argmax(logits);
   EXPECT_EQ(std::vector<int>(g1.chunk_tokens.begin(), g1.chunk_tokens.begin() + kTokens), argmax);
-  const nn::Mat lp = policy_.head().LogProb(ws.logits, argmax, 0.5f);
+  const nn::Mat lp = policy_.head().LogProb(logits, argmax, 0.5f);
   for (int j = 0; j < kTokens; ++j) EXPECT_FLOAT_EQ(g1.chunk_logp[j], lp(0, j)) << j;
+}
+
+// A windowed sample (TttConfig::sample_window): every token of every recorded chunk lies
+// within the window of the argmax of that chunk's logits (recomputed from the recorded
+// input), some differ from it (it samples), and the recorded log-probabilities are the whole
+// distribution's at the temperature.
+TEST_F(PolicyRolloutTest, AWindowSampledRolloutStaysWithinTheWindowOfEachChunksArgmax) {
+  env_->Reset(InitSeed(SeedUse::kTtt, 0));
+  ScoredRolloutOptions o;
+  o.horizon = 24;
+  o.reward = "oracle";
+  o.temperature = 2.0f;
+  o.seed = 3;
+  o.sample_window = 2;
+  const RolloutResult r = RunScoredRollout(policy_, p_.data(), *env_, *renderer_, o, nullptr).result;
+  ASSERT_EQ(r.chunks.size(), 3);
+  int differ = 0;
+  for (int c = 0; c < r.chunks.size(); ++c) {
+    const nn::Mat logits = ChunkLogits(r, c);
+    const std::vector<int> argmax = policy_.head().Argmax(logits);
+    const std::vector<int> mine(r.chunk_tokens.begin() + c * kTokens, r.chunk_tokens.begin() + (c + 1) * kTokens);
+    const nn::Mat lp = policy_.head().LogProb(logits, mine, 2.0f);
+    for (int j = 0; j < kTokens; ++j) {
+      EXPECT_LE(std::abs(mine[j] - argmax[j]), 2) << "chunk " << c << " token " << j;
+      differ += mine[j] != argmax[j];
+      EXPECT_FLOAT_EQ(r.chunk_logp[c * kTokens + j], lp(0, j)) << c << " " << j;
+    }
+  }
+  EXPECT_GT(differ, 0) << "a windowed sample at T 2 took the argmax everywhere";
 }
 
 // reward_peak with peak_truncate (TttConfig::peak_truncate): a rollout whose critic rises for

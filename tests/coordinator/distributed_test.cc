@@ -504,17 +504,19 @@ TEST_F(DistributedTest, ASynchronousRunEndsOnTheSameWeightsWhateverTheLoadOrTheP
 // single-process loop does (the same weights, parameter for parameter), against the SFT
 // weights it was started from; and it is applied at all: the same config without it ends on
 // other weights.
-// The KL penalty, the frozen encoder, positive-only advantages, greedy group members (levers
-// of issue 16 §4) and a two-thread update in the learner process and the actors, one run for
-// all five: the same weights as ttt-local, the encoder's to the bit those of the SFT start,
-// and other weights than without the penalty, without positive-only advantages, without
-// greedy members or with a one-thread update.
+// The KL penalty, the frozen encoder, positive-only advantages, greedy group members, the
+// sampling window (levers of issue 16 §4) and a two-thread update in the learner process and
+// the actors, one run for all six: the same weights as ttt-local, the encoder's to the bit
+// those of the SFT start, and other weights than without the penalty, without positive-only
+// advantages, without greedy members, without the window or with a one-thread update.
 TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyTheFrozenEncoderPositiveAdvantagesAndItsThreadsAsOneProcessDoes) {
   const json config = {{"suite", "object"},      {"tasks", {0, 1}},         {"iterations", 2},
                        {"max_horizon", 64},      {"horizon_stages", false}, {"kl_beta", 0.5},
                        {"freeze_encoder", true}, {"update_threads", 2},     {"advantage_positive_only", true},
-                       {"greedy_members", 2}};
+                       {"greedy_members", 2},    {"sample_window", 3}};
   ASSERT_NO_FATAL_FAILURE(RunOnOneActorAndMatchTttLocal(config));
+  EXPECT_GT(ParamsDifferingFromLocalWithout(config, "sample_window"), 0)
+      << "sample_window 3 left every weight where the run without it ends";
   EXPECT_GT(ParamsDifferingFromLocalWithout(config, "greedy_members"), 0)
       << "greedy_members 2 left every weight where the run without it ends";
   EXPECT_GT(ParamsDifferingFromLocalWithout(config, "kl_beta"), 0)

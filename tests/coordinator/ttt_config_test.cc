@@ -90,6 +90,10 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   EXPECT_NE(e.find("'greedy_members'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"greedy_members": 1})"), "");
   EXPECT_EQ(ErrorOf(R"({"greedy_members": 3, "group": 4})"), "");
+  e = ErrorOf(R"({"sample_window": 256})");
+  EXPECT_NE(e.find("'sample_window'"), std::string::npos) << e;
+  EXPECT_NE(ErrorOf(R"({"sample_window": -1})"), "");
+  EXPECT_EQ(ErrorOf(R"({"sample_window": 3})"), "");
   e = ErrorOf(R"({"update_threads": 0})");
   EXPECT_NE(e.find("'update_threads'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"update_threads": 2})"), "");

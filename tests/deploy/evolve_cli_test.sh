@@ -104,6 +104,11 @@ python3 -c "import json; d=json.load(open('$tmp/es1.json')); assert d['temperatu
   ! cmp -s "$tmp/vs1/$(ls "$tmp/vs1" | grep png | head -1)" "$tmp/vid/$(ls "$tmp/vid" | grep png | head -1)" && \
   ok "eval --temperature samples, the same actions each time" || { bad "eval --temperature"; cat "$tmp/evals.txt"; }
 expect_fail "eval temperature range" "must be in \[0, 10\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --temperature 11
+"$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --temperature 1 --sample-window 2 --json "$tmp/esw.json" > "$tmp/evalsw.txt" 2>&1 && \
+  python3 -c "import json; d=json.load(open('$tmp/esw.json')); assert d['sample_window']==2 and d['temperature']==1.0; assert 'sample_window' not in json.load(open('$tmp/es1.json'))" && \
+  ok "eval --sample-window samples within the window and says so" || { bad "eval --sample-window"; cat "$tmp/evalsw.txt"; }
+expect_fail "eval sample window without temperature" "needs --temperature T > 0" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --sample-window 2
+expect_fail "eval sample window range" "must be in \[0, 255\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --temperature 1 --sample-window 256
 expect_fail "eval truncated policy" "truncated" "$evolve" eval --policy "$tmp/trunc.ckpt" --suite object --trials 1
 expect_fail "eval foreign policy" "bad magic" "$evolve" eval --policy "$tmp/d.hdf5" --suite object --trials 1
 expect_fail "eval execute range" "must be in \[1, 8\]" "$evolve" eval --policy "$tmp/p.ckpt" --suite object --trials 1 --execute 9

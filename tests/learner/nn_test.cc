@@ -716,6 +716,45 @@ TEST(Categorical, SamplingFollowsTheTemperature) {
   EXPECT_NEAR(ones_hot / 20000.0, 0.5, 0.015);
 }
 
+// Two tokens of 10 bins, each with two nearly tied modes far apart (bins 2 and 8): a
+// window of 1 around the argmax never reaches the other mode, and within it the draws follow
+// softmax(l / T) renormalised over the window's bins.
+TEST(Categorical, WindowSamplingStaysByTheArgmaxAndFollowsTheTemperatureThere) {
+  Categorical cat(2, 10);
+  Mat logits = Mat::Constant(1, 20, -5.0f);
+  const float l1 = std::log(0.5f), l3 = std::log(0.25f);
+  logits(0, 1) = l1, logits(0, 2) = 0, logits(0, 3) = l3, logits(0, 8) = -0.01f;  // token 0: argmax 2
+  logits(0, 10 + 7) = -0.01f, logits(0, 10 + 8) = 0, logits(0, 10 + 9) = l1;      // token 1: argmax 8, at the edge
+  std::mt19937_64 rng(31);
+  std::vector<int> count(20, 0);
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const std::vector<int> t = cat.SampleWindow(logits, 1.0f, 1, rng);
+    ASSERT_GE(t[0], 1);
+    ASSERT_LE(t[0], 3);
+    ASSERT_GE(t[1], 7);  // bin 9 is the last one: the window is 7..9
+    ++count[t[0]], ++count[10 + t[1]];
+  }
+  // Token 0: weights 0.5, 1, 0.25 over bins 1..3.
+  EXPECT_NEAR(count[1] / double(n), 0.5 / 1.75, 0.015);
+  EXPECT_NEAR(count[2] / double(n), 1.0 / 1.75, 0.015);
+  EXPECT_NEAR(count[3] / double(n), 0.25 / 1.75, 0.015);
+  // Token 1 at T 0.5: weights exp(-0.02), 1, 0.25 over bins 7..9.
+  std::fill(count.begin(), count.end(), 0);
+  for (int i = 0; i < n; ++i) ++count[10 + cat.SampleWindow(logits, 0.5f, 1, rng)[1]];
+  const double z = std::exp(-0.02) + 1 + 0.25;
+  EXPECT_NEAR(count[17] / double(n), std::exp(-0.02) / z, 0.015);
+  EXPECT_NEAR(count[19] / double(n), 0.25 / z, 0.015);
+  // A window as wide as the bins is Sample's distribution again (the far mode included).
+  int far = 0;
+  for (int i = 0; i < n; ++i) far += cat.SampleWindow(logits, 1.0f, 10, rng)[0] == 8;
+  const double zall = 1 + 0.5 + 0.25 + std::exp(-0.01) + 6 * std::exp(-5.0);
+  EXPECT_NEAR(far / double(n), std::exp(-0.01) / zall, 0.015);
+  EXPECT_THROW(cat.SampleWindow(logits, 1.0f, 0, rng), std::invalid_argument);
+  EXPECT_THROW(cat.SampleWindow(logits, 0.0f, 1, rng), std::invalid_argument);
+  EXPECT_THROW(cat.SampleWindow(Mat::Zero(1, 19), 1.0f, 1, rng), std::invalid_argument);
+}
+
 TEST(Categorical, LinearClassifierLearnsAndRoundTrips) {
   std::mt19937_64 rng(19);
   ParameterLayout layout;

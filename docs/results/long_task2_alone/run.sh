@@ -17,12 +17,13 @@ url="udpm://239.255.76.98:7798?ttl=0&recv_buf_size=16777216"
 # case name -> temperature, learning rate, seed, positive-only advantages, greedy members of
 # each group (TttConfig::greedy_members), the demonstration anchor's weight (TttConfig::
 # demo_loss, on the SFT policy's own demonstrations: the first of each task of demos), and
-# whether the horizon grows in stages (TttConfig horizon_stages; default true); or "noise RMS SEED":
+# whether the horizon grows in stages (TttConfig horizon_stages; default true), the sampling
+# window (TttConfig::sample_window; default 0, the whole distribution); or "noise RMS SEED":
 # the SFT policy with i.i.d. Gaussian noise of that RMS on every parameter (ckpt.py), no TTT
 # (a TTT run at lr 3e-6 moved the parameters by an RMS of 1e-5, at 3e-5 by 1e-4).
 declare -A cases=(
   [T0.5_lr3e-5_s0]="0.5 3e-5 0" [T0.5_lr3e-5_s1]="0.5 3e-5 1" [T0.5_lr3e-5_s2]="0.5 3e-5 2"
-  [T0.3_lr3e-5_s0]="0.3 3e-5 0"
+  [T0.3_lr3e-5_s0]="0.3 3e-5 0" [T0.3_lr3e-5_s1]="0.3 3e-5 1" [T0.3_lr3e-5_s2]="0.3 3e-5 2"
   [T0.5_lr1e-5_s0]="0.5 1e-5 0" [T0.5_lr1e-5_s1]="0.5 1e-5 1" [T0.5_lr1e-5_s2]="0.5 1e-5 2"
   [T0.3_lr1e-5_s0]="0.3 1e-5 0" [T0.3_lr1e-5_s1]="0.3 1e-5 1" [T0.3_lr1e-5_s2]="0.3 1e-5 2"
   [T0.5_lr3e-6_s0]="0.5 3e-6 0" [T0.5_lr3e-6_s1]="0.5 3e-6 1" [T0.5_lr3e-6_s2]="0.5 3e-6 2"
@@ -38,6 +39,11 @@ declare -A cases=(
   [T0.5_lr3e-5_anchor5_s2]="0.5 3e-5 2 false 0 5"
   [T0.5_lr3e-5_nostages_s0]="0.5 3e-5 0 false 0 0 false" [T0.5_lr3e-5_nostages_s1]="0.5 3e-5 1 false 0 0 false"
   [T0.5_lr3e-5_nostages_s2]="0.5 3e-5 2 false 0 0 false"
+  [T0.3_lr3e-5_window3_s0]="0.3 3e-5 0 false 0 0 true 3" [T0.3_lr3e-5_window3_s1]="0.3 3e-5 1 false 0 0 true 3"
+  [T0.3_lr3e-5_window3_s2]="0.3 3e-5 2 false 0 0 true 3"
+  [T0.3_lr3e-5_positive_s0]="0.3 3e-5 0 true" [T0.3_lr3e-5_positive_s1]="0.3 3e-5 1 true" [T0.3_lr3e-5_positive_s2]="0.3 3e-5 2 true"
+  [T0.3_lr3e-5_window3_positive_s0]="0.3 3e-5 0 true 0 0 true 3" [T0.3_lr3e-5_window3_positive_s1]="0.3 3e-5 1 true 0 0 true 3"
+  [T0.3_lr3e-5_window3_positive_s2]="0.3 3e-5 2 true 0 0 true 3"
   [noise_1e-5_s0]="noise 1e-5 0" [noise_1e-5_s1]="noise 1e-5 1" [noise_1e-5_s2]="noise 1e-5 2"
   [noise_1e-4_s0]="noise 1e-4 0" [noise_1e-4_s1]="noise 1e-4 1" [noise_1e-4_s2]="noise 1e-4 2"
   [sft]="sft"
@@ -47,7 +53,7 @@ mkdir -p "$runs"
 for name in "${names[@]}"; do
   [ -n "${cases[$name]:-}" ] || { echo "unknown case '$name' (accepted: ${!cases[*]})" >&2; exit 2; }
   [ -f "$here/$name.eval.json" ] && { echo "$name: done"; continue; }
-  read -r temp lr seed positive greedy anchor stages <<< "${cases[$name]}"
+  read -r temp lr seed positive greedy anchor stages window <<< "${cases[$name]}"
   d=$runs/$name
   if [ "$temp" = sft ]; then
     evaluated=$policy
@@ -55,8 +61,8 @@ for name in "${names[@]}"; do
     mkdir -p "$d"; evaluated=$d/policy_latest.ckpt
     python3 "$here/ckpt.py" perturb "$policy" "$evaluated" "$lr" "$seed"
   else
-    printf '{"suite": "long", "reward": "oracle", "tasks": [2], "temperature": %s, "lr": %s, "seed": %s, "advantage_positive_only": %s, "greedy_members": %s, "demo_loss": %s, "demo_data": "%s", "horizon_stages": %s}\n' \
-      "$temp" "$lr" "$seed" "${positive:-false}" "${greedy:-0}" "${anchor:-0}" "${DEMOS:-$root/results/shared/default/demos_long_10.hdf5}" "${stages:-true}" > "$runs/$name.json"
+    printf '{"suite": "long", "reward": "oracle", "tasks": [2], "temperature": %s, "lr": %s, "seed": %s, "advantage_positive_only": %s, "greedy_members": %s, "demo_loss": %s, "demo_data": "%s", "horizon_stages": %s, "sample_window": %s}\n' \
+      "$temp" "$lr" "$seed" "${positive:-false}" "${greedy:-0}" "${anchor:-0}" "${DEMOS:-$root/results/shared/default/demos_long_10.hdf5}" "${stages:-true}" "${window:-0}" > "$runs/$name.json"
     resume=(); [ -f "$d/run.json" ] && resume=(--resume)
     if ! grep -q '"iteration":15' "$d/metrics.jsonl" 2>/dev/null; then
       "$evolve" ttt --suite long --policy "$policy" --reward oracle --critics 0 --config "$runs/$name.json" --out "$d" \
