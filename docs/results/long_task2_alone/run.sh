@@ -18,7 +18,8 @@ url="udpm://239.255.76.98:7798?ttl=0&recv_buf_size=16777216"
 # each group (TttConfig::greedy_members), the demonstration anchor's weight (TttConfig::
 # demo_loss, on the SFT policy's own demonstrations: the first of each task of demos), and
 # whether the horizon grows in stages (TttConfig horizon_stages; default true), the sampling
-# window (TttConfig::sample_window; default 0, the whole distribution); or "noise RMS SEED":
+# window (TttConfig::sample_window; default 0, the whole distribution), and the tasks trained
+# (default 2; "2,8" adds long's other stove task, whose groups share task 2's scene); or "noise RMS SEED":
 # the SFT policy with i.i.d. Gaussian noise of that RMS on every parameter (ckpt.py), no TTT
 # (a TTT run at lr 3e-6 moved the parameters by an RMS of 1e-5, at 3e-5 by 1e-4).
 declare -A cases=(
@@ -41,6 +42,8 @@ declare -A cases=(
   [T0.5_lr3e-5_nostages_s2]="0.5 3e-5 2 false 0 0 false"
   [T0.3_lr3e-5_window3_s0]="0.3 3e-5 0 false 0 0 true 3" [T0.3_lr3e-5_window3_s1]="0.3 3e-5 1 false 0 0 true 3"
   [T0.3_lr3e-5_window3_s2]="0.3 3e-5 2 false 0 0 true 3"
+  [T0.3_lr3e-5_window3_positive_with8_s0]="0.3 3e-5 0 true 0 0 true 3 2,8" [T0.3_lr3e-5_window3_positive_with8_s1]="0.3 3e-5 1 true 0 0 true 3 2,8"
+  [T0.3_lr3e-5_window3_positive_with8_s2]="0.3 3e-5 2 true 0 0 true 3 2,8"
   [T0.3_lr3e-5_positive_s0]="0.3 3e-5 0 true" [T0.3_lr3e-5_positive_s1]="0.3 3e-5 1 true" [T0.3_lr3e-5_positive_s2]="0.3 3e-5 2 true"
   [T0.3_lr3e-5_window3_positive_s0]="0.3 3e-5 0 true 0 0 true 3" [T0.3_lr3e-5_window3_positive_s1]="0.3 3e-5 1 true 0 0 true 3"
   [T0.3_lr3e-5_window3_positive_s2]="0.3 3e-5 2 true 0 0 true 3"
@@ -53,7 +56,7 @@ mkdir -p "$runs"
 for name in "${names[@]}"; do
   [ -n "${cases[$name]:-}" ] || { echo "unknown case '$name' (accepted: ${!cases[*]})" >&2; exit 2; }
   [ -f "$here/$name.eval.json" ] && { echo "$name: done"; continue; }
-  read -r temp lr seed positive greedy anchor stages window <<< "${cases[$name]}"
+  read -r temp lr seed positive greedy anchor stages window tasks <<< "${cases[$name]}"
   d=$runs/$name
   if [ "$temp" = sft ]; then
     evaluated=$policy
@@ -61,8 +64,8 @@ for name in "${names[@]}"; do
     mkdir -p "$d"; evaluated=$d/policy_latest.ckpt
     python3 "$here/ckpt.py" perturb "$policy" "$evaluated" "$lr" "$seed"
   else
-    printf '{"suite": "long", "reward": "oracle", "tasks": [2], "temperature": %s, "lr": %s, "seed": %s, "advantage_positive_only": %s, "greedy_members": %s, "demo_loss": %s, "demo_data": "%s", "horizon_stages": %s, "sample_window": %s}\n' \
-      "$temp" "$lr" "$seed" "${positive:-false}" "${greedy:-0}" "${anchor:-0}" "${DEMOS:-$root/results/shared/default/demos_long_10.hdf5}" "${stages:-true}" "${window:-0}" > "$runs/$name.json"
+    printf '{"suite": "long", "reward": "oracle", "tasks": [%s], "temperature": %s, "lr": %s, "seed": %s, "advantage_positive_only": %s, "greedy_members": %s, "demo_loss": %s, "demo_data": "%s", "horizon_stages": %s, "sample_window": %s}\n' \
+      "${tasks:-2}" "$temp" "$lr" "$seed" "${positive:-false}" "${greedy:-0}" "${anchor:-0}" "${DEMOS:-$root/results/shared/default/demos_long_10.hdf5}" "${stages:-true}" "${window:-0}" > "$runs/$name.json"
     resume=(); [ -f "$d/run.json" ] && resume=(--resume)
     if ! grep -q '"iteration":15' "$d/metrics.jsonl" 2>/dev/null; then
       "$evolve" ttt --suite long --policy "$policy" --reward oracle --critics 0 --config "$runs/$name.json" --out "$d" \
