@@ -126,7 +126,7 @@ void EvaluateShard(const std::vector<LoadedPolicy>& policies, const SuiteSpec& s
     // (the same trial samples the same actions every time).
     o.greedy = temperature == 0;
     o.temperature = o.greedy ? o.temperature : temperature;
-    o.sample_window = o.greedy ? 0 : sample_window;
+    o.sample_window = sample_window;  // refused without a temperature; the argmax ignores it
     o.seed = (static_cast<uint64_t>(t) << 32 | static_cast<uint64_t>(k)) ^ 0x5a3b1e7d;
     o.execute_steps = execute_steps[t];
     o.ensemble_decay = ensemble_decay[t];
