@@ -47,6 +47,7 @@ LocalTttOptions LocalTttOptions::FromConfig(const TttConfig& c) {
   o.update_threads = c.update_threads;
   o.synchronous = c.synchronous;
   o.groups_per_step = c.groups_per_step;
+  o.gradient_surgery = c.gradient_surgery;
   o.refills = c.refills;
   o.seed = c.seed;
   o.tasks = c.tasks;
@@ -178,7 +179,8 @@ void LocalTtt::Run(const std::function<void(const TttIterationMetrics&)>& report
     for (size_t first = 0; first < held.size(); first += per) {
       std::vector<GroupMember> members;
       for (size_t h = first; h < std::min(held.size(), first + per); ++h)
-        for (size_t gi = 0; gi < held[h].first.size(); ++gi) members.push_back({&held[h].first[gi].result, held[h].second[gi]});
+        for (size_t gi = 0; gi < held[h].first.size(); ++gi)
+          members.push_back({&held[h].first[gi].result, held[h].second[gi], static_cast<int>(h)});
       GrpoUpdate(policy_, params_, &adam_, members, options_.temperature, options_.epochs, &ws, UpdateOptions(),
                  ref_params_.data(), &guard, nullptr, anchor_.get());
       ++version_;

@@ -63,6 +63,7 @@ struct LocalTttOptions {
   /// sampled).
   bool synchronous = true;
   int groups_per_step = 1;  ///< see TttConfig::groups_per_step (synchronous only)
+  bool gradient_surgery = false;  ///< see TttConfig::gradient_surgery
   uint64_t seed = 0;
   std::vector<int> tasks;  ///< empty: all tasks of the suite
   int max_horizon = 0;     ///< caps every task's max steps (0: the suite's own)
@@ -102,7 +103,8 @@ class LocalTtt {
     return {.kl_beta = options_.kl_beta,
             .frozen_params = options_.freeze_encoder ? policy_.encoder_params() : 0,
             .max_kl = options_.trust_region_kl,
-            .threads = options_.update_threads};
+            .threads = options_.update_threads,
+            .gradient_surgery = options_.gradient_surgery};
   }
   const SuiteSpec& suite_;
   const VlaPolicy& policy_;

@@ -105,6 +105,10 @@ struct TttConfig {
   /// Groups whose loss one Adam step averages (in a synchronous run, in task order; 0: all
   /// of an iteration's used groups in one step). Asynchronous runs take 1 only.
   int groups_per_step = 1;
+  /// GrpoOptions::gradient_surgery (PCGrad) across the groups of each step: a step over
+  /// several tasks' groups removes from each group's gradient what conflicts with another
+  /// group's (false: the plain mean, as the published figures). Needs groups_per_step != 1.
+  bool gradient_surgery = false;
   /// GRPO advantages divide by max(std of the group's rewards, this) (0: plain GRPO).
   double advantage_std_floor = 0.0;
   /// GrpoOptions::positive_only: negative advantages taken as 0 (false: plain GRPO, as the

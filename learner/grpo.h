@@ -46,6 +46,12 @@ struct GrpoOptions {
   /// published figures; another count gives other weights in the last bits (deterministic
   /// for that count).
   int threads = 1;
+  /// Gradient surgery (PCGrad, Yu et al. 2020) in a step over several groups (GroupMember::
+  /// part): each group's gradient has its component along every other group's gradient
+  /// removed where the two conflict (negative dot product), the others taken in a seeded
+  /// random order, before the step's mean; false: the plain mean of the step's loss, as the
+  /// published figures. One group per step: nothing to project, the same step.
+  bool gradient_surgery = false;
 };
 
 /// A_i = (R_i - mean(R)) / (max(std(R), std_floor) + eps), population std (then max(A_i, 0)

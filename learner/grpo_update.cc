@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -90,6 +91,41 @@ double GroupGradient(const VlaPolicy& policy, const float* params, const std::ve
   return loss;
 }
 
+nn::Vec ProjectConflicting(std::vector<nn::Vec>* grads, uint64_t seed, SurgeryStats* stats) {
+  if (grads->empty()) throw std::invalid_argument("ProjectConflicting: no gradients");
+  const size_t k = grads->size();
+  const Eigen::Index n = (*grads)[0].size();
+  for (const nn::Vec& g : *grads)
+    if (g.size() != n)
+      throw std::invalid_argument("ProjectConflicting: gradients of " + std::to_string(n) + " and " +
+                                  std::to_string(g.size()) + " floats");
+  const std::vector<nn::Vec> original = *grads;
+  std::vector<double> norm2(k);
+  for (size_t j = 0; j < k; ++j) norm2[j] = original[j].cast<double>().squaredNorm();
+  SurgeryStats local;
+  nn::Vec sum = nn::Vec::Zero(n);
+  for (size_t i = 0; i < k; ++i) {
+    std::vector<size_t> order;
+    for (size_t j = 0; j < k; ++j)
+      if (j != i) order.push_back(j);
+    // Fisher-Yates on mt19937_64's draws: the same order on every standard library.
+    std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + i);
+    for (size_t a = order.size(); a > 1; --a) std::swap(order[a - 1], order[rng() % a]);
+    nn::Vec& g = (*grads)[i];
+    for (size_t j : order) {
+      if (norm2[j] == 0) continue;
+      ++local.pairs;
+      const double dot = g.cast<double>().dot(original[j].cast<double>());
+      if (dot >= 0) continue;
+      ++local.conflicts;
+      g -= static_cast<float>(dot / norm2[j]) * original[j];
+    }
+    sum += g;
+  }
+  if (stats) stats->Add(local);
+  return sum;
+}
+
 std::vector<double> GuardLogp(const VlaPolicy& policy, const float* params, const std::vector<GroupMember>& guard,
                               float temperature, VlaPolicy::Workspace* ws) {
   VlaPolicy::Batch batch;
@@ -155,7 +191,7 @@ double SampledKl(const VlaPolicy& policy, const float* params, const std::vector
 double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
                   float temperature, int epochs, VlaPolicy::Workspace* ws, const GrpoOptions& options,
                   const float* ref_params, const std::vector<GroupMember>* guard, TrustRegionStats* stats,
-                  DemoAnchor* anchor) {
+                  DemoAnchor* anchor, SurgeryStats* surgery) {
   if (epochs < 1) throw std::invalid_argument("epochs must be >= 1, got " + std::to_string(epochs));
   if (members.empty()) throw std::invalid_argument("a GRPO group needs members");
   if (!(options.max_kl >= 0))
@@ -171,10 +207,42 @@ double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, cons
   std::vector<double> ref;
   if (options.max_kl > 0) ref = GuardLogp(policy, params->data(), region, temperature, ws);
   auto kl_at = [&](const nn::Vec& p) { return MeanK3(ref, GuardLogp(policy, p.data(), region, temperature, ws)); };
+  // Gradient surgery's groups: the members by part, in the order parts first appear.
+  std::vector<std::vector<GroupMember>> parts;
+  long total_rows = 0;
+  if (options.gradient_surgery) {
+    std::vector<int> ids;
+    for (const GroupMember& m : members) {
+      const auto it = std::find(ids.begin(), ids.end(), m.part);
+      if (it == ids.end()) {
+        ids.push_back(m.part);
+        parts.emplace_back();
+      }
+      parts[std::find(ids.begin(), ids.end(), m.part) - ids.begin()].push_back(m);
+      total_rows += m.rollout->chunks.size();
+    }
+  }
   double first = 0;
   for (int e = 0; e < epochs; ++e) {
     grads.setZero();
-    const double loss = GroupGradient(policy, params->data(), members, temperature, ws, grads.data(), options, ref_params);
+    double loss = 0;
+    if (parts.size() < 2) {
+      loss = GroupGradient(policy, params->data(), members, temperature, ws, grads.data(), options, ref_params);
+    } else {
+      // Each group's share of the step's mean loss (its tokens over all), then PCGrad.
+      std::vector<nn::Vec> part_grads;
+      for (const std::vector<GroupMember>& p : parts) {
+        long p_rows = 0;
+        for (const GroupMember& m : p) p_rows += m.rollout->chunks.size();
+        part_grads.push_back(nn::Vec::Zero(policy.num_params()));
+        const double w = total_rows ? static_cast<double>(p_rows) / total_rows : 0.0;
+        loss += w * GroupGradient(policy, params->data(), p, temperature, ws, part_grads.back().data(), options,
+                                  ref_params);
+        part_grads.back() *= static_cast<float>(w);
+        part_grads.back().head(options.frozen_params).setZero();  // project the trained part only
+      }
+      grads = ProjectConflicting(&part_grads, static_cast<uint64_t>(adam->steps()), surgery);
+    }
     if (e == 0) first = loss;
     if (anchor) anchor->AddGradient(params->data(), adam->steps(), grads.data());
     grads.head(options.frozen_params).setZero();  // before the step: the clip norm is the trained part's

@@ -8,6 +8,7 @@
 /// (one per thread) and the optimizer.
 
 #include <algorithm>
+#include <cstdint>
 #include <vector>
 
 #include "learner/demo_anchor.h"
@@ -22,7 +23,27 @@ namespace evolve {
 struct GroupMember {
   const RolloutResult* rollout = nullptr;
   double advantage = 0;
+  /// Which group of a step over several groups the rollout belongs to (the unit of
+  /// GrpoOptions::gradient_surgery); ignored otherwise.
+  int part = 0;
 };
+
+/// What gradient surgery did: group pairs compared, and of them the conflicting ones (whose
+/// gradients had a negative dot product when the first was projected).
+struct SurgeryStats {
+  long pairs = 0, conflicts = 0;
+  void Add(const SurgeryStats& o) {
+    pairs += o.pairs;
+    conflicts += o.conflicts;
+  }
+};
+
+/// PCGrad on `grads` (one gradient per group, each num_params floats, in place): for each
+/// g_i, for every other g_j in a random order drawn from `seed` (and i), where g_i . g_j < 0
+/// g_i -= (g_i . g_j / |g_j|^2) g_j, against the original g_j. Returns the sum of the
+/// projected gradients. A gradient of zero norm is skipped as a g_j. Throws
+/// std::invalid_argument for an empty list or gradients of different sizes.
+nn::Vec ProjectConflicting(std::vector<nn::Vec>* grads, uint64_t seed, SurgeryStats* stats = nullptr);
 
 /// Adds d(loss)/d(params) of the group's loss to `grads` (num_params floats) and returns
 /// the loss. Rows are processed in slices of at most 64 to bound activation memory. With
@@ -80,10 +101,12 @@ struct TrustRegionStats {
 /// std::invalid_argument for epochs < 1, an empty group, max_kl < 0 or frozen_params outside
 /// [0, num_params]. With `anchor` (optional) every step's gradient also has the anchor's
 /// behaviour cloning on the demonstrations added (DemoAnchor; its batch is drawn by the
-/// optimizer's step count, so a resumed run draws the same).
+/// optimizer's step count, so a resumed run draws the same). With options.gradient_surgery
+/// the members' parts are the step's groups (ProjectConflicting, seeded by the optimizer's
+/// step count); `surgery` (optional) has its counts added.
 double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, const std::vector<GroupMember>& members,
                   float temperature, int epochs, VlaPolicy::Workspace* ws, const GrpoOptions& options = {},
                   const float* ref_params = nullptr, const std::vector<GroupMember>* guard = nullptr,
-                  TrustRegionStats* stats = nullptr, DemoAnchor* anchor = nullptr);
+                  TrustRegionStats* stats = nullptr, DemoAnchor* anchor = nullptr, SurgeryStats* surgery = nullptr);
 
 }  // namespace evolve

@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
     o.slot_tasks = c.SlotTasks();
     o.refills = c.refills;
     o.groups_per_step = c.groups_per_step;
+    o.gradient_surgery = c.gradient_surgery;
     o.reward_mode = c.reward;
     o.chunk_bytes = c.chunk_bytes;
     o.pace_bytes_per_s = c.pace_mb_per_s * 1e6;

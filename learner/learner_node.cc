@@ -75,6 +75,10 @@ std::map<std::string, double> LearnerNode::Counters() const {
           {"groups_open", double(groups_.size())}};
   // Steps started while later slots of their iteration were still being rolled out.
   if (PipelinedSync()) c["steps_overlapped"] = double(steps_overlapped_);
+  if (options_.gradient_surgery) {  // only then, as the trust region's
+    c["surgery_pairs"] = surgery_.pairs;
+    c["surgery_conflicts"] = surgery_.conflicts;
+  }
   if (options_.trust_region_kl > 0) {  // only then: every other run's counters stay as they were
     c["trust_region_steps"] = trust_.steps;
     c["trust_region_backtracked"] = trust_.backtracked;
@@ -312,12 +316,14 @@ void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
       updating_steps_.emplace_back();
     }
     size_t k = 0;
-    for (const auto& [j, m] : g.members) batches.back().first.push_back({&m.rollout, g.advantages[k++]});
+    for (const auto& [j, m] : g.members)
+      batches.back().first.push_back({&m.rollout, g.advantages[k++], static_cast<int>(i)});
     updating_steps_.back().push_back(ids[i]);
   }
   update_ = std::async(std::launch::async, [this, batches] {
     const auto start = TimeShares::Clock::now();
     update_trust_ = {};
+    update_surgery_ = {};
     for (const auto& [members, temperature] : batches) {
       // The trust region's rollouts: every group of this update sampled at this temperature.
       std::vector<GroupMember> guard;
@@ -327,8 +333,9 @@ void LearnerNode::LaunchUpdate(std::vector<int64_t> ids) {
       GrpoUpdate(policy_, &params_, &adam_, members, temperature, options_.epochs, &ws_, {.kl_beta = options_.kl_beta,
                   .frozen_params = options_.freeze_encoder ? policy_.encoder_params() : 0,
                   .max_kl = options_.trust_region_kl,
-                  .threads = options_.update_threads},
-                 ref_params_.data(), &guard, &update_trust_, anchor_.get());
+                  .threads = options_.update_threads,
+                  .gradient_surgery = options_.gradient_surgery},
+                 ref_params_.data(), &guard, &update_trust_, anchor_.get(), &update_surgery_);
     }
     update_seconds_ = std::chrono::duration<double>(TimeShares::Clock::now() - start).count();
   });
@@ -339,6 +346,7 @@ void LearnerNode::FinishUpdate() {
   update_.get();  // rethrows a failure of the update
   times_.Add("update", update_seconds_);
   trust_.Add(update_trust_);
+  surgery_.Add(update_surgery_);
   if (options_.trust_region_kl > 0 && (update_trust_.backtracked || update_trust_.undone))
     std::fprintf(stderr, "%s: trust region: %d of %d steps halved back, %d undone (largest KL %.4g, bound %.4g)\n",
                  options_.sender.c_str(), update_trust_.backtracked, update_trust_.steps, update_trust_.undone,

@@ -81,6 +81,7 @@ struct LearnerNodeOptions {
   int refills = 2;
   /// Groups per Adam step (TttConfig::groups_per_step; 0: all of an iteration's).
   int groups_per_step = 1;
+  bool gradient_surgery = false;  ///< TttConfig::gradient_surgery
   /// The run's reward mode: a rollout scored by another mode, or started from an init state
   /// outside the test-time seed range, is refused (rollouts_refused) and its job reissued.
   std::string reward_mode = "interval";
@@ -196,6 +197,8 @@ class LearnerNode {
   double update_seconds_ = 0;          // its duration, written by the worker (read after get())
   TrustRegionStats update_trust_;      // what its trust region did, likewise
   TrustRegionStats trust_;             // summed over the run's updates
+  SurgeryStats update_surgery_;        // what gradient surgery did in the running update
+  SurgeryStats surgery_;               // summed over the run's updates
   TimeShares times_;  // receive, update (on the worker), broadcast; the rest waits
   std::vector<std::vector<int64_t>> updating_steps_;  // its Adam steps' groups, in the order applied
   // Synchronous runs: the iteration being gathered, and per slot task: resolved, and the

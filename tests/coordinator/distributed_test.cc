@@ -542,6 +542,36 @@ TEST_F(DistributedTest, TheLearnerAppliesTheKlPenaltyTheFrozenEncoderPositiveAdv
   EXPECT_GT(associated, 0) << "update_threads 2 gave the one-thread weights to the bit: the threads never ran";
 }
 
+// Gradient surgery (gradient_surgery, issue 16 §4) over one Adam step per iteration
+// (groups_per_step 0): the learner process projects the three tasks' group gradients off
+// each other as the single-process loop does (the same weights, parameter for parameter),
+// counts the pairs it compared and the conflicts among them, and ends on other weights than
+// the same step without the projection.
+TEST_F(DistributedTest, TheLearnerProjectsConflictingTaskGradientsAsOneProcessDoes) {
+  const json config = {{"suite", "object"},  {"tasks", {0, 1, 2}},       {"iterations", 2},
+                       {"max_horizon", 64}, {"horizon_stages", false},  {"groups_per_step", 0},
+                       {"gradient_surgery", true}};
+  WriteConfig(config);
+  ProcessGroup g;
+  const size_t t = g.Spawn("ttt", TttArgs(1, 1, run_id_, "run"), dir_ / "ttt.log");
+  ASSERT_TRUE(g.Wait(t, 240)) << "the run did not finish in 240 s";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[t]), "exit 0") << "see " << dir_ / "ttt.log";
+  const json state = Read(dir_ / "run" / "run_state.json");
+  EXPECT_EQ(state["weight_version"].get<int64_t>(), 2) << "one step per iteration: " << state.dump();
+  json learner;
+  for (const auto& e : fs::directory_iterator(dir_ / "run" / "processes"))
+    if (Read(e.path())["role"] == "learner") learner = Read(e.path());
+  ASSERT_FALSE(learner.is_null());
+  const double pairs = learner["counters"]["surgery_pairs"].get<double>();
+  const double conflicts = learner["counters"]["surgery_conflicts"].get<double>();
+  EXPECT_GT(pairs, 0) << learner.dump();
+  EXPECT_LE(pairs, 2 * 3 * 2) << "at most every ordered pair of three groups, two steps";
+  ExpectTheWeightsOfTttLocal("run");
+  ASSERT_GT(conflicts, 0) << "no two tasks' gradients conflicted: the projection was never exercised";
+  EXPECT_GT(ParamsDifferingFromLocalWithout(config, "gradient_surgery"), 0)
+      << "gradient surgery with " << conflicts << " conflicts left every weight where the plain mean ends";
+}
+
 // The demonstration anchor (demo_loss, issue 16 §4): evolve ttt writes the demonstrations'
 // frames into the run directory, the learner process (which reads no HDF5) adds their
 // behaviour cloning to every step as the single-process loop does (the same weights,

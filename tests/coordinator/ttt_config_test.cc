@@ -94,6 +94,11 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   EXPECT_NE(e.find("'sample_window'"), std::string::npos) << e;
   EXPECT_NE(ErrorOf(R"({"sample_window": -1})"), "");
   EXPECT_EQ(ErrorOf(R"({"sample_window": 3})"), "");
+  e = ErrorOf(R"({"gradient_surgery": true})");
+  EXPECT_NE(e.find("gradient_surgery projects the groups of one step"), std::string::npos) << e;
+  EXPECT_NE(e.find("got 1"), std::string::npos) << e;
+  EXPECT_EQ(ErrorOf(R"({"gradient_surgery": true, "groups_per_step": 0})"), "");
+  EXPECT_EQ(ErrorOf(R"({"gradient_surgery": true, "groups_per_step": 2})"), "");
   e = ErrorOf(R"({"update_threads": 0})");
   EXPECT_NE(e.find("'update_threads'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"update_threads": 2})"), "");

@@ -449,3 +449,94 @@ TEST(GrpoTrustRegion, AStepPastTheBoundIsHalvedBackAndOneInsideIsUntouched) {
 
 }  // namespace
 }  // namespace evolve
+
+namespace evolve {
+namespace {
+
+// ProjectConflicting (PCGrad), by hand: g1 = (1, 0) and g2 = (-1, 1) conflict (dot -1), so
+// g1 loses its component along g2, (1, 0) + 0.5 (-1, 1) = (0.5, 0.5), and g2 its along g1,
+// (0, 1); a third gradient agreeing with both, (0, 1) (dot 0 with g1: not a conflict), is
+// left alone; the sum is returned; sizes that differ and an empty list are refused.
+TEST(GrpoSurgery, ConflictingGradientsLoseTheirComponentAlongEachOtherByHand) {
+  auto vec = [](std::initializer_list<float> v) {
+    nn::Vec x(static_cast<Eigen::Index>(v.size()));
+    Eigen::Index i = 0;
+    for (float f : v) x[i++] = f;
+    return x;
+  };
+  std::vector<nn::Vec> g = {vec({1, 0}), vec({-1, 1})};
+  SurgeryStats st;
+  const nn::Vec sum = ProjectConflicting(&g, 7, &st);
+  EXPECT_FLOAT_EQ(g[0][0], 0.5f);
+  EXPECT_FLOAT_EQ(g[0][1], 0.5f);
+  EXPECT_FLOAT_EQ(g[1][0], 0.0f);
+  EXPECT_FLOAT_EQ(g[1][1], 1.0f);
+  EXPECT_FLOAT_EQ(sum[0], 0.5f);
+  EXPECT_FLOAT_EQ(sum[1], 1.5f);
+  EXPECT_EQ(st.pairs, 2);
+  EXPECT_EQ(st.conflicts, 2);
+  std::vector<nn::Vec> agree = {vec({1, 0}), vec({0, 1}), vec({1, 1})};
+  SurgeryStats none;
+  const nn::Vec s2 = ProjectConflicting(&agree, 7, &none);
+  EXPECT_EQ(none.pairs, 6);
+  EXPECT_EQ(none.conflicts, 0);
+  EXPECT_FLOAT_EQ(s2[0], 2.0f);
+  EXPECT_FLOAT_EQ(s2[1], 2.0f);
+  // Three gradients where the order matters: the result is a function of the seed alone.
+  std::vector<nn::Vec> a = {vec({1, 0, 0}), vec({-1, 1, 0}), vec({-1, -1, 1})}, b = a;
+  const nn::Vec sa = ProjectConflicting(&a, 3), sb = ProjectConflicting(&b, 3);
+  EXPECT_EQ(sa, sb);
+  std::vector<nn::Vec> bad = {vec({1, 0}), vec({1, 0, 0})}, empty;
+  EXPECT_THROW(ProjectConflicting(&bad, 0), std::invalid_argument);
+  EXPECT_THROW(ProjectConflicting(&empty, 0), std::invalid_argument);
+}
+
+// GrpoOptions::gradient_surgery in GrpoUpdate: a step whose members are all one part is the
+// plain step to the bit; two parts (groups of opposite advantages on the same chunks, whose
+// gradients conflict) give another step, Adam's on the projected gradients; the counts say
+// one conflict each way.
+TEST(GrpoSurgery, TwoConflictingGroupsTakeTheProjectedStepAndOneGroupThePlainOne) {
+  VlaPolicy policy(VlaPolicy::Config{16, 16});
+  nn::Vec start;
+  policy.Init(&start, 13);
+  std::mt19937_64 rng(14);
+  const std::vector<RolloutResult> rollouts = RolloutsOf(MakeGrpoBatch(policy, start, rng), policy.config().image);
+  VlaPolicy::Workspace ws;
+  // Group A reinforces rollout 0 and pushes down 1; group B nearly the reverse, weaker.
+  const std::vector<GroupMember> one_part = {{&rollouts[0], 1.0, 0}, {&rollouts[1], -1.0, 0},
+                                             {&rollouts[0], -0.6, 0}, {&rollouts[1], 0.5, 0}};
+  std::vector<GroupMember> two_parts = one_part;
+  two_parts[2].part = two_parts[3].part = 1;
+  nn::Vec plain = start, same = start, surg = start;
+  nn::Adam a1(start.size(), {.lr = 1e-3f}), a2(start.size(), {.lr = 1e-3f}), a3(start.size(), {.lr = 1e-3f});
+  GrpoUpdate(policy, &plain, &a1, one_part, 1.6f, 1, &ws, {});
+  SurgeryStats st_one, st_two;
+  GrpoUpdate(policy, &same, &a2, one_part, 1.6f, 1, &ws, {.gradient_surgery = true}, nullptr, nullptr, nullptr, nullptr,
+             &st_one);
+  EXPECT_EQ(std::memcmp(plain.data(), same.data(), sizeof(float) * plain.size()), 0) << "one part: not the plain step";
+  EXPECT_EQ(st_one.pairs, 0);
+  GrpoUpdate(policy, &surg, &a3, two_parts, 1.6f, 1, &ws, {.gradient_surgery = true}, nullptr, nullptr, nullptr, nullptr,
+             &st_two);
+  EXPECT_EQ(st_two.pairs, 2);
+  EXPECT_EQ(st_two.conflicts, 2) << "opposite advantages on the same chunks did not conflict";
+  EXPECT_NE(plain, surg);
+  // The step is Adam's on ProjectConflicting of the two groups' gradients, each weighted by
+  // its share of the step's tokens (here a half each), seeded by the optimizer's step count.
+  std::vector<nn::Vec> g;
+  for (int part = 0; part < 2; ++part) {
+    std::vector<GroupMember> m;
+    for (const GroupMember& x : two_parts)
+      if (x.part == part) m.push_back(x);
+    g.push_back(nn::Vec::Zero(start.size()));
+    GroupGradient(policy, start.data(), m, 1.6f, &ws, g.back().data());
+    g.back() *= 0.5f;
+  }
+  nn::Vec by_hand = start, step = ProjectConflicting(&g, 0);
+  nn::Adam a4(start.size(), {.lr = 1e-3f});
+  a4.Step(&by_hand, &step);
+  EXPECT_EQ(std::memcmp(by_hand.data(), surg.data(), sizeof(float) * surg.size()), 0)
+      << "the surgery step is not Adam's on the projected gradients";
+}
+
+}  // namespace
+}  // namespace evolve
