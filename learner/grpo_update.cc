@@ -115,6 +115,11 @@ nn::Vec ProjectConflicting(std::vector<nn::Vec>* grads, uint64_t seed, SurgerySt
     for (size_t j : order) {
       if (norm2[j] == 0) continue;
       ++local.pairs;
+      if (norm2[i] > 0) {
+        const double c = original[i].cast<double>().dot(original[j].cast<double>()) / std::sqrt(norm2[i] * norm2[j]);
+        local.cos_sum += c;
+        local.abs_cos_sum += std::abs(c);
+      }
       const double dot = g.cast<double>().dot(original[j].cast<double>());
       if (dot >= 0) continue;
       ++local.conflicts;

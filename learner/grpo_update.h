@@ -29,12 +29,17 @@ struct GroupMember {
 };
 
 /// What gradient surgery did: group pairs compared, and of them the conflicting ones (whose
-/// gradients had a negative dot product when the first was projected).
+/// gradients had a negative dot product when the first was projected); the sum over the
+/// pairs of the cosine between the two original gradients and of its absolute value (near
+/// 0: the groups' gradients are nearly orthogonal, and the projection changes little).
 struct SurgeryStats {
   long pairs = 0, conflicts = 0;
+  double cos_sum = 0, abs_cos_sum = 0;
   void Add(const SurgeryStats& o) {
     pairs += o.pairs;
     conflicts += o.conflicts;
+    cos_sum += o.cos_sum;
+    abs_cos_sum += o.abs_cos_sum;
   }
 };
 

@@ -78,6 +78,8 @@ std::map<std::string, double> LearnerNode::Counters() const {
   if (options_.gradient_surgery) {  // only then, as the trust region's
     c["surgery_pairs"] = surgery_.pairs;
     c["surgery_conflicts"] = surgery_.conflicts;
+    c["surgery_cos_mean"] = surgery_.pairs ? surgery_.cos_sum / surgery_.pairs : 0.0;
+    c["surgery_abs_cos_mean"] = surgery_.pairs ? surgery_.abs_cos_sum / surgery_.pairs : 0.0;
   }
   if (options_.trust_region_kl > 0) {  // only then: every other run's counters stay as they were
     c["trust_region_steps"] = trust_.steps;

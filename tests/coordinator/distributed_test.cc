@@ -566,6 +566,10 @@ TEST_F(DistributedTest, TheLearnerProjectsConflictingTaskGradientsAsOneProcessDo
   const double conflicts = learner["counters"]["surgery_conflicts"].get<double>();
   EXPECT_GT(pairs, 0) << learner.dump();
   EXPECT_LE(pairs, 2 * 3 * 2) << "at most every ordered pair of three groups, two steps";
+  const double abs_cos = learner["counters"]["surgery_abs_cos_mean"].get<double>();
+  EXPECT_GT(abs_cos, 0) << learner.dump();
+  EXPECT_LE(abs_cos, 1.0) << learner.dump();
+  EXPECT_LE(std::abs(learner["counters"]["surgery_cos_mean"].get<double>()), abs_cos) << learner.dump();
   ExpectTheWeightsOfTttLocal("run");
   ASSERT_GT(conflicts, 0) << "no two tasks' gradients conflicted: the projection was never exercised";
   EXPECT_GT(ParamsDifferingFromLocalWithout(config, "gradient_surgery"), 0)

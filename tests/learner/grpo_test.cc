@@ -475,6 +475,8 @@ TEST(GrpoSurgery, ConflictingGradientsLoseTheirComponentAlongEachOtherByHand) {
   EXPECT_FLOAT_EQ(sum[1], 1.5f);
   EXPECT_EQ(st.pairs, 2);
   EXPECT_EQ(st.conflicts, 2);
+  EXPECT_NEAR(st.cos_sum, -2 / std::sqrt(2.0), 1e-12);  // cos((1,0), (-1,1)) = -1/sqrt(2), twice
+  EXPECT_NEAR(st.abs_cos_sum, 2 / std::sqrt(2.0), 1e-12);
   std::vector<nn::Vec> agree = {vec({1, 0}), vec({0, 1}), vec({1, 1})};
   SurgeryStats none;
   const nn::Vec s2 = ProjectConflicting(&agree, 7, &none);
