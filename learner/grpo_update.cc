@@ -218,12 +218,12 @@ double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, cons
   if (options.gradient_surgery) {
     std::vector<int> ids;
     for (const GroupMember& m : members) {
-      const auto it = std::find(ids.begin(), ids.end(), m.part);
-      if (it == ids.end()) {
+      const size_t k = std::find(ids.begin(), ids.end(), m.part) - ids.begin();
+      if (k == ids.size()) {
         ids.push_back(m.part);
         parts.emplace_back();
       }
-      parts[std::find(ids.begin(), ids.end(), m.part) - ids.begin()].push_back(m);
+      parts[k].push_back(m);
       total_rows += m.rollout->chunks.size();
     }
   }
