@@ -100,8 +100,10 @@ nn::Vec ProjectConflicting(std::vector<nn::Vec>* grads, uint64_t seed, SurgerySt
       throw std::invalid_argument("ProjectConflicting: gradients of " + std::to_string(n) + " and " +
                                   std::to_string(g.size()) + " floats");
   const std::vector<nn::Vec> original = *grads;
-  std::vector<double> norm2(k);
-  for (size_t j = 0; j < k; ++j) norm2[j] = original[j].cast<double>().squaredNorm();
+  // The originals' dot products, each pair once: the norms and the cosines come from them.
+  std::vector<std::vector<double>> gram(k, std::vector<double>(k));
+  for (size_t i = 0; i < k; ++i)
+    for (size_t j = i; j < k; ++j) gram[i][j] = gram[j][i] = original[i].cast<double>().dot(original[j].cast<double>());
   SurgeryStats local;
   nn::Vec sum = nn::Vec::Zero(n);
   for (size_t i = 0; i < k; ++i) {
@@ -113,17 +115,17 @@ nn::Vec ProjectConflicting(std::vector<nn::Vec>* grads, uint64_t seed, SurgerySt
     for (size_t a = order.size(); a > 1; --a) std::swap(order[a - 1], order[rng() % a]);
     nn::Vec& g = (*grads)[i];
     for (size_t j : order) {
-      if (norm2[j] == 0) continue;
+      if (gram[j][j] == 0) continue;
       ++local.pairs;
-      if (norm2[i] > 0) {
-        const double c = original[i].cast<double>().dot(original[j].cast<double>()) / std::sqrt(norm2[i] * norm2[j]);
+      if (gram[i][i] > 0) {
+        const double c = gram[i][j] / std::sqrt(gram[i][i] * gram[j][j]);
         local.cos_sum += c;
         local.abs_cos_sum += std::abs(c);
       }
       const double dot = g.cast<double>().dot(original[j].cast<double>());
       if (dot >= 0) continue;
       ++local.conflicts;
-      g -= static_cast<float>(dot / norm2[j]) * original[j];
+      g -= static_cast<float>(dot / gram[j][j]) * original[j];
     }
     sum += g;
   }
@@ -212,20 +214,25 @@ double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, cons
   std::vector<double> ref;
   if (options.max_kl > 0) ref = GuardLogp(policy, params->data(), region, temperature, ws);
   auto kl_at = [&](const nn::Vec& p) { return MeanK3(ref, GuardLogp(policy, p.data(), region, temperature, ws)); };
-  // Gradient surgery's groups: the members by part, in the order parts first appear.
+  // Gradient surgery's groups: the members by part, in the order parts first appear, and
+  // each part's share of the step's tokens (its weight in the step's mean loss).
   std::vector<std::vector<GroupMember>> parts;
-  long total_rows = 0;
+  std::vector<double> weights;
   if (options.gradient_surgery) {
     std::vector<int> ids;
+    long total_rows = 0;
     for (const GroupMember& m : members) {
       const size_t k = std::find(ids.begin(), ids.end(), m.part) - ids.begin();
       if (k == ids.size()) {
         ids.push_back(m.part);
         parts.emplace_back();
+        weights.push_back(0);
       }
       parts[k].push_back(m);
+      weights[k] += m.rollout->chunks.size();
       total_rows += m.rollout->chunks.size();
     }
+    for (double& w : weights) w = total_rows ? w / total_rows : 0.0;
   }
   double first = 0;
   for (int e = 0; e < epochs; ++e) {
@@ -234,16 +241,13 @@ double GrpoUpdate(const VlaPolicy& policy, nn::Vec* params, nn::Adam* adam, cons
     if (parts.size() < 2) {
       loss = GroupGradient(policy, params->data(), members, temperature, ws, grads.data(), options, ref_params);
     } else {
-      // Each group's share of the step's mean loss (its tokens over all), then PCGrad.
+      // Each group's share of the step's mean loss, then PCGrad.
       std::vector<nn::Vec> part_grads;
-      for (const std::vector<GroupMember>& p : parts) {
-        long p_rows = 0;
-        for (const GroupMember& m : p) p_rows += m.rollout->chunks.size();
+      for (size_t k = 0; k < parts.size(); ++k) {
         part_grads.push_back(nn::Vec::Zero(policy.num_params()));
-        const double w = total_rows ? static_cast<double>(p_rows) / total_rows : 0.0;
-        loss += w * GroupGradient(policy, params->data(), p, temperature, ws, part_grads.back().data(), options,
-                                  ref_params);
-        part_grads.back() *= static_cast<float>(w);
+        loss += weights[k] * GroupGradient(policy, params->data(), parts[k], temperature, ws, part_grads.back().data(),
+                                           options, ref_params);
+        part_grads.back() *= static_cast<float>(weights[k]);
         part_grads.back().head(options.frozen_params).setZero();  // project the trained part only
       }
       grads = ProjectConflicting(&part_grads, static_cast<uint64_t>(adam->steps()), surgery);
