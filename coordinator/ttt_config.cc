@@ -172,6 +172,7 @@ const std::map<std::string, Field>& Fields() {
     f["lr_warmup_steps"] = Number(&TttConfig::lr_warmup_steps, 0, 100000);
     f["groups_per_step"] = Number(&TttConfig::groups_per_step, 0, 1000);
     f["gradient_surgery"] = Bool(&TttConfig::gradient_surgery);
+    f["checkpoint_every"] = Number(&TttConfig::checkpoint_every, 0, 100000);
     f["done_checks"] = Number(&TttConfig::done_checks, 1, 16);
     f["critic_ensemble"] = {"min, mean or mean-std",
                             [](const json& v, TttConfig* c) {
@@ -312,6 +313,10 @@ void TttConfig::Validate() const {
   if (!synchronous && groups_per_step != 1)
     throw std::invalid_argument("groups_per_step " + std::to_string(groups_per_step) +
                                 " needs a synchronous run (\"synchronous\": true); an asynchronous one updates per group");
+  if (!synchronous && checkpoint_every != 0)
+    throw std::invalid_argument("checkpoint_every " + std::to_string(checkpoint_every) +
+                                " keeps the weights at iteration boundaries, which only a synchronous run has "
+                                "(\"synchronous\": true)");
   if (gradient_surgery && groups_per_step == 1)
     throw std::invalid_argument("gradient_surgery projects the groups of one step off each other: it needs "
                                 "\"groups_per_step\" 0 (all of an iteration's) or at least 2, got 1");

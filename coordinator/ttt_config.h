@@ -109,6 +109,11 @@ struct TttConfig {
   /// several tasks' groups removes from each group's gradient what conflicts with another
   /// group's (false: the plain mean, as the published figures). Needs groups_per_step != 1.
   bool gradient_surgery = false;
+  /// Every this many iterations the learner (and ttt-local) also keeps the weights of that
+  /// point as policy_iter_NNNN.ckpt (NNNN: iterations done), so one long run can be
+  /// evaluated part way (0: policy_latest.ckpt only, as the published figures). Synchronous
+  /// runs only: an asynchronous learner has no iteration boundary.
+  int checkpoint_every = 0;
   /// GRPO advantages divide by max(std of the group's rewards, this) (0: plain GRPO).
   double advantage_std_floor = 0.0;
   /// GrpoOptions::positive_only: negative advantages taken as 0 (false: plain GRPO, as the

@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
     o.refills = c.refills;
     o.groups_per_step = c.groups_per_step;
     o.gradient_surgery = c.gradient_surgery;
+    o.checkpoint_every = c.checkpoint_every;
     o.reward_mode = c.reward;
     o.chunk_bytes = c.chunk_bytes;
     o.pace_bytes_per_s = c.pace_mb_per_s * 1e6;

@@ -299,6 +299,7 @@ void LearnerNode::StartSynchronousUpdate() {
     sync_resolved_.clear();
     sync_next_ = 0;
     WriteState();
+    KeepIterationWeights();
     PublishStatus();
     return;
   }
@@ -389,6 +390,7 @@ void LearnerNode::CommitSteps(std::vector<std::vector<int64_t>> steps) {
     sync_next_ = 0;
   }
   WriteCheckpoint();  // before anyone sees the version: a restart resumes exactly here
+  if (options_.synchronous) KeepIterationWeights();
   Broadcast();
   PublishStatus();
 }
@@ -512,6 +514,18 @@ void LearnerNode::WriteCheckpoint() {
       std::fprintf(stderr, "%s: checkpoint not written: %s\n", options_.sender.c_str(), error.c_str());
   }
   WriteState();  // the same state: an older learner_state.json must not outlive these weights
+}
+
+void LearnerNode::KeepIterationWeights() {
+  const int every = options_.checkpoint_every;
+  if (options_.out_dir.empty() || every <= 0 || sync_iteration_ % every != 0) return;
+  auto t = times_.Measure("checkpoint");
+  const nlohmann::json meta = {{"kind", "policy"}, {"run_id", options_.run_id}, {"weight_version", version_},
+                               {"ttt_iterations", sync_iteration_}};
+  const std::string path = options_.out_dir + "/" + nn::IterationCheckpointName(sync_iteration_);
+  std::string error;
+  if (!nn::SaveCheckpoint(path, {policy_.architecture(), params_, {}, meta.dump()}, &error))
+    std::fprintf(stderr, "%s: %s not written: %s\n", options_.sender.c_str(), path.c_str(), error.c_str());
 }
 
 bool LearnerNode::Resume(std::string* error) {

@@ -82,6 +82,9 @@ struct LearnerNodeOptions {
   /// Groups per Adam step (TttConfig::groups_per_step; 0: all of an iteration's).
   int groups_per_step = 1;
   bool gradient_surgery = false;  ///< TttConfig::gradient_surgery
+  /// TttConfig::checkpoint_every: after every this many synchronous iterations the weights
+  /// are also kept as out_dir/nn::IterationCheckpointName(iterations) (0: none).
+  int checkpoint_every = 0;
   /// The run's reward mode: a rollout scored by another mode, or started from an init state
   /// outside the test-time seed range, is refused (rollouts_refused) and its job reissued.
   std::string reward_mode = "interval";
@@ -170,6 +173,9 @@ class LearnerNode {
   void PublishStatus();
   /// policy_latest.ckpt (weights, optimizer, and the state below), then learner_state.json.
   void WriteCheckpoint();
+  /// After a synchronous iteration: with checkpoint_every, the weights as
+  /// nn::IterationCheckpointName(iterations done) when that count is a multiple of it.
+  void KeepIterationWeights();
   /// learner_state.json alone (atomic, a few kB): what changes between updates (groups
   /// dropped, slots resolved), for a restarted learner at the same weight version.
   void WriteState();

@@ -21,6 +21,7 @@
 #include "deploy/evolve/ttt_launch.h"
 #include "evolve/learner_status_t.hpp"
 #include "lcmtypes/lcm_names.h"
+#include "learner/nn/checkpoint.h"
 
 namespace evolve::cli {
 namespace {
@@ -161,6 +162,21 @@ int Ttt(int argc, char** argv) {
               c.iterations, static_cast<long long>(result.rollouts), result.seconds, result.rollouts / result.seconds,
               static_cast<long long>(result.weight_version));
   if (eval) {
+    // The weights kept part way (checkpoint_every), each measured as the final ones are;
+    // before eval_after.json, whose presence says the run and all its evaluations are done.
+    for (int k = c.checkpoint_every; c.checkpoint_every > 0 && k < c.iterations; k += c.checkpoint_every) {
+      const std::string kept = launch.out + "/" + nn::IterationCheckpointName(k);
+      const std::string json = IterationEvalPath(launch.out, k);
+      if (access(json.c_str(), R_OK) == 0) continue;  // a resumed run: measured already
+      if (access(kept.c_str(), R_OK) != 0) {
+        std::fprintf(stderr, "%s: %s is missing: the policy after %d iterations is not evaluated\n", prog.c_str(),
+                     kept.c_str(), k);
+        continue;
+      }
+      std::printf("evaluating the policy after %d of %d iterations (%d trials per task)...\n", k, c.iterations, trials);
+      std::fflush(stdout);
+      Evaluate(kept, c, trials, json, launch.out + "/logs/eval_iter_" + std::to_string(k) + ".log");
+    }
     std::printf("evaluating the trained policy (%d trials per task)...\n", trials);
     std::fflush(stdout);
     Evaluate(launch.out + "/policy_latest.ckpt", c, trials, after, launch.out + "/logs/eval_after.log");

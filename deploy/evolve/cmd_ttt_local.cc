@@ -103,6 +103,10 @@ int TttLocal(int argc, char** argv) {
                            {"reward", o.reward}, {"start", flags.Get("policy")}};
     if (!nn::SaveCheckpoint(out + "/policy_latest.ckpt", {pck.architecture, params, {}, meta.dump()}, &error))
       throw std::runtime_error(error);
+    const int done = m.iteration + 1;
+    if (c.checkpoint_every > 0 && done % c.checkpoint_every == 0 &&
+        !nn::SaveCheckpoint(out + "/" + nn::IterationCheckpointName(done), {pck.architecture, params, {}, meta.dump()}, &error))
+      throw std::runtime_error(error);
   });
   std::printf("wrote %s/metrics.jsonl and %s/policy_latest.ckpt (weight version %lld)\n", out.c_str(), out.c_str(),
               static_cast<long long>(ttt.weight_version()));

@@ -1,4 +1,5 @@
 #include "deploy/evolve/experiment_runner.h"
+#include "deploy/evolve/ttt_launch.h"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -402,14 +403,33 @@ nlohmann::json ExperimentRunner::RunResult(const ExperimentCell& c, const std::s
         if (it.contains(k)) row[k] = it[k];
       audit_iterations.push_back(row);
     }
-  return {{"suite", c.suite}, {"sft_suite", c.sft_suite}, {"critic_suite", c.critic_suite},
+  // The policy part way (checkpoint_every): each kept point's evaluation, then the end's.
+  nlohmann::json by_iteration = nlohmann::json::array();
+  const nlohmann::json config = ReadJson(run + "/config.json");
+  const int every = config.value("checkpoint_every", 0), iterations = config.value("iterations", 16);
+  for (int k = every; every > 0 && k < iterations; k += every) {
+    const std::string path = IterationEvalPath(run, k);
+    if (!fs::exists(path)) continue;
+    const nlohmann::json e = ReadJson(path);
+    nlohmann::json per_task = nlohmann::json::array();
+    for (const auto& t : e["tasks"]) per_task.push_back(t["success_rate"]);
+    by_iteration.push_back({{"iterations", k}, {"success", e["success_rate"]}, {"tasks", per_task}});
+  }
+  if (every > 0) {
+    nlohmann::json per_task = nlohmann::json::array();
+    for (const auto& t : after["tasks"]) per_task.push_back(t["success_rate"]);
+    by_iteration.push_back({{"iterations", iterations}, {"success", after["success_rate"]}, {"tasks", per_task}});
+  }
+  nlohmann::json out = {{"suite", c.suite}, {"sft_suite", c.sft_suite}, {"critic_suite", c.critic_suite},
           {"demos_per_task", c.demos_per_task}, {"reward", c.reward}, {"horizon_stages", c.horizon_stages},
           {"seed", c.seed},
           // The run's own configuration says (a run before the key existed was asynchronous).
-          {"synchronous", ReadJson(run + "/config.json").value("synchronous", false)},
+          {"synchronous", config.value("synchronous", false)},
           {"trials_per_task", spec_.trials}, {"sft_success", before["success_rate"]},
           {"ttt_success", after["success_rate"]}, {"tasks", tasks}, {"reward_by_iteration", rewards},
           {"audit_by_iteration", audit_iterations}};
+  if (!by_iteration.empty()) out["ttt_by_iteration"] = by_iteration;
+  return out;
 }
 
 }  // namespace evolve::cli

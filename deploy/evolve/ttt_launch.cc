@@ -267,4 +267,10 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
   return result;
 }
 
+std::string IterationEvalPath(const std::string& run_dir, int iterations) {
+  char name[40];
+  std::snprintf(name, sizeof name, "/eval_iter_%04d.json", iterations);
+  return run_dir + name;
+}
+
 }  // namespace evolve::cli

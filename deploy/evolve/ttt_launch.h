@@ -66,4 +66,8 @@ std::string StoredRunId(const std::string& out);
 /// Runs the processes to the end (or Ctrl-C). `verbose` draws a progress bar.
 TttRunResult RunDistributed(const TttLaunch& launch, bool verbose);
 
+/// Where `evolve ttt` writes its evaluation of the weights kept after `iterations`
+/// (TttConfig::checkpoint_every): RUN_DIR/eval_iter_0016.json for 16.
+std::string IterationEvalPath(const std::string& run_dir, int iterations);
+
 }  // namespace evolve::cli

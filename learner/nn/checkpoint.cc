@@ -142,4 +142,10 @@ bool LoadCheckpoint(const std::string& path, const std::string& expected_archite
   return true;
 }
 
+std::string IterationCheckpointName(int iterations) {
+  char name[40];
+  std::snprintf(name, sizeof name, "policy_iter_%04d.ckpt", iterations);
+  return name;
+}
+
 }  // namespace evolve::nn

@@ -35,4 +35,8 @@ int ArchitectureField(const std::string& architecture, const std::string& kind, 
 /// FNV-1a 64 of a byte range.
 uint64_t Fnv1a64(const void* data, size_t size, uint64_t seed = 1469598103934665603ull);
 
+/// The file name under which a TTT run keeps its policy after `iterations` iterations
+/// (TttConfig::checkpoint_every): "policy_iter_0016.ckpt" for 16.
+std::string IterationCheckpointName(int iterations);
+
 }  // namespace evolve::nn

@@ -576,6 +576,35 @@ TEST_F(DistributedTest, TheLearnerProjectsConflictingTaskGradientsAsOneProcessDo
       << "gradient surgery with " << conflicts << " conflicts left every weight where the plain mean ends";
 }
 
+// Weights kept part way (checkpoint_every): after every second iteration of three the learner
+// keeps policy_iter_0002.ckpt (and no other), the single-process loop keeps the same weights
+// at the same point, and they are not the final ones.
+TEST_F(DistributedTest, TheLearnerKeepsTheWeightsOfEveryNthIterationAsOneProcessDoes) {
+  const json config = {{"suite", "object"},  {"tasks", {0, 1}},         {"iterations", 3},
+                       {"max_horizon", 64}, {"horizon_stages", false}, {"checkpoint_every", 2}};
+  WriteConfig(config);
+  ProcessGroup g;
+  const size_t t = g.Spawn("ttt", TttArgs(1, 1, run_id_, "run"), dir_ / "ttt.log");
+  ASSERT_TRUE(g.Wait(t, 240)) << "the run did not finish in 240 s";
+  ASSERT_EQ(ProcessGroup::Describe(g.processes()[t]), "exit 0") << "see " << dir_ / "ttt.log";
+  EXPECT_FALSE(fs::exists(dir_ / "run" / "policy_iter_0001.ckpt"));
+  EXPECT_FALSE(fs::exists(dir_ / "run" / "policy_iter_0003.ckpt")) << "3 is not a multiple of checkpoint_every 2";
+  auto load = [&](const fs::path& p) {
+    nn::Checkpoint c;
+    std::string error;
+    EXPECT_TRUE(nn::LoadCheckpoint(p, "", &c, &error)) << error;
+    return c;
+  };
+  const nn::Checkpoint kept = load(dir_ / "run" / nn::IterationCheckpointName(2));
+  EXPECT_EQ(json::parse(kept.metadata)["ttt_iterations"].get<int>(), 2) << kept.metadata;
+  const nn::Vec final_weights = TttLocalWeights(dir_ / "config.json", "local");
+  EXPECT_TRUE(RunWeights("run") == final_weights) << "the run against one process at the end";
+  const nn::Vec local_kept = load(dir_ / "local" / nn::IterationCheckpointName(2)).params;
+  ASSERT_EQ(kept.params.size(), local_kept.size());
+  EXPECT_TRUE(kept.params == local_kept) << "the weights after 2 iterations, the learner against one process";
+  EXPECT_FALSE(kept.params == final_weights) << "the third iteration changed no weight: the kept file tells nothing";
+}
+
 // The demonstration anchor (demo_loss, issue 16 §4): evolve ttt writes the demonstrations'
 // frames into the run directory, the learner process (which reads no HDF5) adds their
 // behaviour cloning to every step as the single-process loop does (the same weights,

@@ -99,6 +99,10 @@ TEST(TttConfig, UnknownKeysWrongTypesAndRangesAreRefusedWithFileKeyAndAccepted) 
   EXPECT_NE(e.find("got 1"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"gradient_surgery": true, "groups_per_step": 0})"), "");
   EXPECT_EQ(ErrorOf(R"({"gradient_surgery": true, "groups_per_step": 2})"), "");
+  e = ErrorOf(R"({"checkpoint_every": 4, "synchronous": false})");
+  EXPECT_NE(e.find("checkpoint_every 4 keeps the weights at iteration boundaries"), std::string::npos) << e;
+  EXPECT_NE(ErrorOf(R"({"checkpoint_every": -1})").find("'checkpoint_every'"), std::string::npos);
+  EXPECT_EQ(ErrorOf(R"({"checkpoint_every": 16})"), "");
   e = ErrorOf(R"({"update_threads": 0})");
   EXPECT_NE(e.find("'update_threads'"), std::string::npos) << e;
   EXPECT_EQ(ErrorOf(R"({"update_threads": 2})"), "");

@@ -120,6 +120,20 @@ sft = [x for x in json.load(open(res + "/wide/object_1demo_interval_s0/result.js
 assert len(sft) == 1 and "--hidden 32" in sft[0] and "sft_object_1of2_h32.partial.ckpt" in sft[0], sft
 assert glob.glob(res + "/shared/*/sft_object_1of2.ckpt") and glob.glob(res + "/shared/*/sft_object_1of2_h32.ckpt")
 PY
+# The policy kept part way (checkpoint_every): evolve ttt evaluates each kept point as it does
+# the end, and the result lists them in order, the end last.
+sed 's/"name": "tiny"/"name": "kept"/; s/"0,1"/"0"/; s/"iterations": 1,/"iterations": 2, "checkpoint_every": 1,/' "$tmp/tiny.json" > "$tmp/kept.json"
+"$evolve" experiment run --spec "$tmp/kept.json" --out "$res" > "$tmp/kept.log" 2>&1 && python3 - "$res" <<'PY' && ok "checkpoint_every: the kept policy evaluated, by iteration in the result" || { bad "checkpoint_every"; cat "$tmp/kept.log"; }
+import json, sys, os
+res = sys.argv[1]
+cell = res + "/kept/object_1demo_interval_s0"
+r = json.load(open(cell + "/result.json"))
+by = r["ttt_by_iteration"]
+assert [b["iterations"] for b in by] == [1, 2], by
+assert by[1]["success"] == r["ttt_success"] and len(by[0]["tasks"]) == 10, by
+assert by[0]["success"] == json.load(open(cell + "/run/eval_iter_0001.json"))["success_rate"]
+assert os.path.exists(cell + "/run/policy_iter_0001.ckpt") and os.path.exists(cell + "/run/policy_iter_0002.ckpt")
+PY
 # A per-suite execution (TttConfig "execution" as an object of suite: words): the cell's run
 # and its SFT evaluation act that way (an evaluation of its own, named for it), no audit
 # (evolve audit cannot replay one plan per 8 steps), the result says the execution.
