@@ -157,7 +157,8 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
     const bool with_critic = e.critic_eval;
     body << "| row | suite | SFT | after TTT | gain (points) | runs (seed: after) |" << (with_critic ? " critic calls / rollout, F1 |" : "")
        << " paper |\n|---|---|---|---|---|---|" << (with_critic ? "---|" : "") << "---|\n";
-    std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series, success_series, pair_series;
+    std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series, success_series, pair_series,
+        kept_series;
     std::map<std::string, std::vector<double>> glance_gains;  // suite -> gains
     std::map<std::string, int> rows_of_suite;
     for (const auto& [row, suite] : keys) ++rows_of_suite[suite];
@@ -188,6 +189,12 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
         const std::string group = row + " (" + suite + ")";
         for (const auto& x : r["reward_by_iteration"])
           if (x["mean_reward"].is_number()) reward_series[group][x["iteration"].get<int>()].push_back(x["mean_reward"]);
+        // The greedy policy on the fixed init states part way (checkpoint_every), from the start.
+        if (r.contains("ttt_by_iteration")) {
+          kept_series[group][0].push_back(sft.back());
+          for (const auto& x : r["ttt_by_iteration"])
+            kept_series[group][x["iterations"].get<int>()].push_back(100 * x["success"].get<double>());
+        }
         for (const auto& x : r["audit_by_iteration"]) {
           if (x["iteration"].get<int>() < 0) continue;
           if (x["hacking"].is_number()) hacking_series[group][x["iteration"].get<int>()].push_back(x["hacking"]);
@@ -233,9 +240,13 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
            "share of the rollouts of each iteration the oracle calls successes");
       plot(pair_series, "pairs", "a group's (success, failure) pairs the critic ranks as the oracle does (offline audit)",
            "share of pairs ranked right (ties one half; 0.5 is chance)");
+      plot(kept_series, "kept", "the policy kept part way (checkpoint_every), evaluated on the fixed init states",
+           "success, % (at x: the policy after x iterations; 0 the SFT start)");
       body << "\nThe success plot is of the rollouts TTT sampled (temperature, horizon stage and init states of each "
             "iteration), judged offline by the audit; the greedy policy is evaluated on the 50 fixed init states per "
-            "task before and after only.\n";
+            "task before and after"
+         << (kept_series.empty() ? " only" : ", and where the run kept its policy part way (the kept plot) there too")
+         << ".\n";
     }
     bool builtin = false;
     for (const auto& b : BuiltinExperiments()) builtin |= b.name == e.name;

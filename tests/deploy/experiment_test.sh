@@ -134,6 +134,10 @@ assert by[1]["success"] == r["ttt_success"] and len(by[0]["tasks"]) == 10, by
 assert by[0]["success"] == json.load(open(cell + "/run/eval_iter_0001.json"))["success_rate"]
 assert os.path.exists(cell + "/run/policy_iter_0001.ckpt") and os.path.exists(cell + "/run/policy_iter_0002.ckpt")
 PY
+"$evolve" experiment report --spec "$tmp/kept.json" --out "$res" --md "$tmp/kept.md" --figures "$tmp/kept_figures" > /dev/null 2>&1 && \
+  python3 -c "assert open('$tmp/kept_figures/results_kept_kept.png','rb').read(8)==b'\x89PNG\r\n\x1a\n'" && \
+  grep -q "results_kept_kept.png" "$tmp/kept.md" && grep -q "where the run kept its policy part way" "$tmp/kept.md" && \
+  ok "report: the kept policy's success by iteration, plotted" || { bad "kept plot"; cat "$tmp/kept.md"; }
 # A per-suite execution (TttConfig "execution" as an object of suite: words): the cell's run
 # and its SFT evaluation act that way (an evaluation of its own, named for it), no audit
 # (evolve audit cannot replay one plan per 8 steps), the result says the execution.
