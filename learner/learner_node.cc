@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <unistd.h>
 
 #include "evolve/ack_t.hpp"
 #include "evolve/rollout_t.hpp"
@@ -572,6 +573,10 @@ bool LearnerNode::Resume(std::string* error) {
   sync_iteration_ = st.value("sync_iteration", 0);
   sync_resolved_.clear();
   for (int task : st.value("sync_dropped", std::vector<int>())) sync_resolved_[task] = -1;
+  // Cut off between the iteration's checkpoint and its kept copy: these are its weights.
+  if (options_.synchronous && sync_iteration_ > 0 &&
+      access((options_.out_dir + "/" + nn::IterationCheckpointName(sync_iteration_)).c_str(), F_OK) != 0)
+    KeepIterationWeights();
   return true;
 }
 

@@ -603,6 +603,20 @@ TEST_F(DistributedTest, TheLearnerKeepsTheWeightsOfEveryNthIterationAsOneProcess
   ASSERT_EQ(kept.params.size(), local_kept.size());
   EXPECT_TRUE(kept.params == local_kept) << "the weights after 2 iterations, the learner against one process";
   EXPECT_FALSE(kept.params == final_weights) << "the third iteration changed no weight: the kept file tells nothing";
+  // A learner cut off between an iteration's checkpoint and its kept copy writes the copy
+  // when it resumes. Here: the finished run resumed with every 3 iterations kept, so the
+  // checkpoint it resumes from (iteration 3) is one to keep and has no copy yet.
+  WriteConfig({{"suite", "object"},       {"tasks", {0, 1}},       {"iterations", 3}, {"max_horizon", 64},
+               {"horizon_stages", false}, {"checkpoint_every", 3}});
+  std::vector<std::string> args = TttArgs(1, 1, run_id_, "run");
+  args.push_back("--resume");
+  ProcessGroup again;
+  const size_t r = again.Spawn("ttt", args, dir_ / "ttt_resume.log");
+  ASSERT_TRUE(again.Wait(r, 240)) << "the resumed run did not finish in 240 s";
+  ASSERT_EQ(ProcessGroup::Describe(again.processes()[r]), "exit 0") << "see " << dir_ / "ttt_resume.log";
+  ASSERT_TRUE(fs::exists(dir_ / "run" / nn::IterationCheckpointName(3))) << "the resumed learner kept no copy";
+  EXPECT_TRUE(load(dir_ / "run" / nn::IterationCheckpointName(3)).params == final_weights);
+  EXPECT_TRUE(RunWeights("run") == final_weights) << "resuming a finished run moved its weights";
 }
 
 // The demonstration anchor (demo_loss, issue 16 §4): evolve ttt writes the demonstrations'
