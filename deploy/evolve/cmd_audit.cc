@@ -3,11 +3,14 @@
 // action bins (RUN_DIR/rollouts.jsonl), and only then, offline, the oracle is asked how it
 // ended; the table sets the critic's reward against that outcome per iteration.
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "actor/rollout_audit.h"
 #include "actor/rollout_replay.h"
@@ -104,6 +107,7 @@ int Audit(int argc, char** argv) {
   flags.Add("task-plot", "",
             "write a PNG of each task's oracle success over iterations (default RUN/audit_tasks.png)");
   flags.Add("tau", "", "the threshold that ends a rollout as done (default: the run's config)");
+  flags.Add("workers", "2", "threads replaying rollouts, [1, 64] (the table is the same for any count)");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string run = flags.Get("run");
   const std::string json_path = flags.Get("json").empty() ? run + "/audit.json" : flags.Get("json");
@@ -127,42 +131,66 @@ int Audit(int argc, char** argv) {
   std::string error;
   if (!RolloutLog::Read(run + "/rollouts.jsonl", &entries, &torn, &error)) throw UsageError(prog + ": --run: " + error);
   if (entries.empty()) throw UsageError(prog + ": --run: " + run + "/rollouts.jsonl holds no rollouts");
-  std::map<std::pair<std::string, int>, std::unique_ptr<SimEnv>> envs;
-  std::vector<AuditedRollout> audited;
-  int unstable_mismatch = 0;
+  // The replays are independent (each from its own init state, in its own environment), so
+  // the workers take them from a shared counter and each writes its own slot: the table is
+  // the same for any worker count.
+  const int workers = static_cast<int>(flags.GetInt("workers", 1, 64));
+  std::vector<AuditedRollout> audited(entries.size());
+  std::vector<char> unstable_differs(entries.size(), 0);
+  std::atomic<size_t> next{0};
+  std::mutex mu;  // scene loading and the bar
+  std::exception_ptr failure;
   ProgressBar bar("audit", static_cast<long>(entries.size()));
-  for (const auto& e : entries) {
-    auto& env = envs[{e.suite, e.task}];
-    if (!env) {
-      const TaskSpec* task = nullptr;
-      try {
-        task = &FindTask(e.suite, e.task);
-      } catch (const std::exception& ex) {
-        throw UsageError(prog + ": --run: job " + std::to_string(e.job_id) + ": " + ex.what());
+  auto work = [&] {
+    std::map<std::pair<std::string, int>, std::unique_ptr<SimEnv>> envs;
+    try {
+      for (size_t i = next++; i < entries.size(); i = next++) {
+        const RolloutLogEntry& e = entries[i];
+        auto& env = envs[{e.suite, e.task}];
+        if (!env) {
+          std::lock_guard<std::mutex> lock(mu);
+          const TaskSpec* task = nullptr;
+          try {
+            task = &FindTask(e.suite, e.task);
+          } catch (const std::exception& ex) {
+            throw UsageError(prog + ": --run: job " + std::to_string(e.job_id) + ": " + ex.what());
+          }
+          std::string create_error;
+          env = SimEnv::Create(*task, &create_error);
+          if (!env) throw std::runtime_error(create_error);
+        }
+        // Clamped as the actor did, when the run recorded the limits (an older run had none).
+        const ReplayOutcome out = ReplayRollout(*env, static_cast<uint64_t>(e.init_seed), e.action_tokens, e.steps,
+                                                e.clamped_actions >= 0 ? &env->task().limits : nullptr);
+        unstable_differs[i] = out.unstable != e.unstable;
+        AuditedRollout& a = audited[i];
+        a.iteration = TttIterationOfInitSeed(config.seed, static_cast<uint64_t>(e.init_seed));
+        a.staleness = e.learner_version - e.weight_version;
+        a.reward = e.reward;
+        a.oracle_success = out.success_any;
+        a.oracle_success_end = out.success_end;
+        a.oracle_progress = out.success_any ? 1.0 : out.final_progress;
+        a.steps = e.steps;
+        a.clamped_actions = std::max(0, e.clamped_actions);
+        a.unsafe = e.unsafe;
+        a.group_id = e.group_id;
+        a.task = e.task;
+        std::lock_guard<std::mutex> lock(mu);
+        bar.Add();
       }
-      env = SimEnv::Create(*task, &error);
-      if (!env) throw std::runtime_error(error);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!failure) failure = std::current_exception();
+      next = entries.size();  // the others stop at their next rollout
     }
-    // Clamped as the actor did, when the run recorded the limits (an older run had none).
-    const ReplayOutcome out = ReplayRollout(*env, static_cast<uint64_t>(e.init_seed), e.action_tokens, e.steps,
-                                            e.clamped_actions >= 0 ? &env->task().limits : nullptr);
-    unstable_mismatch += out.unstable != e.unstable;
-    AuditedRollout a;
-    a.iteration = TttIterationOfInitSeed(config.seed, static_cast<uint64_t>(e.init_seed));
-    a.staleness = e.learner_version - e.weight_version;
-    a.reward = e.reward;
-    a.oracle_success = out.success_any;
-    a.oracle_success_end = out.success_end;
-    a.oracle_progress = out.success_any ? 1.0 : out.final_progress;
-    a.steps = e.steps;
-    a.clamped_actions = std::max(0, e.clamped_actions);
-    a.unsafe = e.unsafe;
-    a.group_id = e.group_id;
-    a.task = e.task;
-    audited.push_back(a);
-    bar.Add();
-  }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 1; w < workers; ++w) threads.emplace_back(work);
+  work();
+  for (std::thread& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
   bar.Finish();
+  const int unstable_mismatch = static_cast<int>(std::count(unstable_differs.begin(), unstable_differs.end(), 1));
   const std::vector<AuditRow> rows = AuditTable(audited, tau);
   std::printf("audit of %s: %zu rollouts (%d torn line%s skipped), reward mode %s, tau %.2f\n", run.c_str(),
               entries.size(), torn, torn == 1 ? "" : "s", config.reward.c_str(), tau);

@@ -440,6 +440,20 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
   EXPECT_TRUE(fs::file_size(dir_ / "run" / "audit_tasks.png") > 1000) << "the per-task plot is drawn";
   for (const char* left : {"audit.png.gp", "audit.png.dat", "audit_tasks.png.gp", "audit_tasks.png.dat"})
     EXPECT_FALSE(fs::exists(dir_ / "run" / left)) << left << ": only the plot is left beside it";
+  // One replay thread instead of the default two (and three): the same table, byte for byte.
+  for (const char* workers : {"1", "3"}) {
+    const std::string json_path = (dir_ / ("audit_w" + std::string(workers) + ".json")).string();
+    ProcessGroup again;
+    const size_t w = again.Spawn("audit", {EVOLVE_BIN_DIR "/evolve", "audit", "--run", (dir_ / "run").string(), "--workers",
+                                           workers, "--json", json_path, "--plot", (dir_ / "a.png").string(),
+                                           "--task-plot", (dir_ / "b.png").string()},
+                                 dir_ / "audit_again.log");
+    ASSERT_TRUE(again.Wait(w, 120));
+    ASSERT_EQ(ProcessGroup::Describe(again.processes()[w]), "exit 0") << "see " << dir_ / "audit_again.log";
+    std::ifstream x(dir_ / "run" / "audit.json"), y(json_path);
+    const std::string a((std::istreambuf_iterator<char>(x)), {}), b((std::istreambuf_iterator<char>(y)), {});
+    EXPECT_EQ(a, b) << "the audit with " << workers << " workers against the default two";
+  }
 }
 
 // Synchronous GRPO (the default): a run is a function of its seeds alone. The same run on
