@@ -240,8 +240,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
            "share of the rollouts of each iteration the oracle calls successes");
       plot(pair_series, "pairs", "a group's (success, failure) pairs the critic ranks as the oracle does (offline audit)",
            "share of pairs ranked right (ties one half; 0.5 is chance)");
-      plot(kept_series, "kept", "the policy kept part way (checkpoint_every), evaluated on the fixed init states",
-           "success, % (at x: the policy after x iterations; 0 the SFT start)");
+      plot(kept_series, "kept", "the kept policy on the fixed init states", "success, % (0: the SFT start)");
       body << "\nThe success plot is of the rollouts TTT sampled (temperature, horizon stage and init states of each "
             "iteration), judged offline by the audit; the greedy policy is evaluated on the 50 fixed init states per "
             "task before and after"
