@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -158,7 +159,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
     body << "| row | suite | SFT | after TTT | gain (points) | runs (seed: after) |" << (with_critic ? " critic calls / rollout, F1 |" : "")
        << " paper |\n|---|---|---|---|---|---|" << (with_critic ? "---|" : "") << "---|\n";
     std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series, success_series, pair_series,
-        kept_series;
+        kept_series, kept_mean;
     std::map<std::string, std::vector<double>> glance_gains;  // suite -> gains
     std::map<std::string, int> rows_of_suite;
     for (const auto& [row, suite] : keys) ++rows_of_suite[suite];
@@ -190,10 +191,15 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
         for (const auto& x : r["reward_by_iteration"])
           if (x["mean_reward"].is_number()) reward_series[group][x["iteration"].get<int>()].push_back(x["mean_reward"]);
         // The greedy policy on the fixed init states part way (checkpoint_every), from the start.
+        // Every seed's line is drawn (the bad ones included), and their mean where there are several.
         if (r.contains("ttt_by_iteration")) {
-          kept_series[group][0].push_back(sft.back());
-          for (const auto& x : r["ttt_by_iteration"])
-            kept_series[group][x["iterations"].get<int>()].push_back(100 * x["success"].get<double>());
+          auto& seed_line = kept_series[group + ", seed " + std::to_string(c.seed)];
+          seed_line[0].push_back(sft.back());
+          kept_mean[group][0].push_back(sft.back());
+          for (const auto& x : r["ttt_by_iteration"]) {
+            seed_line[x["iterations"].get<int>()].push_back(100 * x["success"].get<double>());
+            kept_mean[group][x["iterations"].get<int>()].push_back(100 * x["success"].get<double>());
+          }
         }
         for (const auto& x : r["audit_by_iteration"]) {
           if (x["iteration"].get<int>() < 0) continue;
@@ -213,6 +219,9 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
          << (with_critic ? " " + (critic.empty() ? std::string("-") : critic) + " |" : "") << " "
          << (paper != e.paper.end() ? paper->second : "-") << " |\n";
     }
+    for (const auto& [group, by_it] : kept_mean)
+      if (by_it.begin()->second.size() > 1)
+        kept_series[group + ", mean of " + std::to_string(by_it.begin()->second.size()) + " seeds"] = by_it;
     bool one_row_each = true;
     for (const auto& [suite, n] : rows_of_suite) one_row_each &= n == 1;
     if (one_row_each && !glance_gains.empty()) glance.push_back({e.name, glance_gains});
@@ -229,7 +238,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
                       const std::string& title, const std::string& ylabel) {
         if (series.empty()) return;
         const std::string png = "results_" + e.name + "_" + what + ".png";
-        PlotSeries(series, e.name + ": " + title, ylabel, figures_dir + "/" + png);
+        PlotSeries(series, e.name + ":\\n" + title, ylabel, figures_dir + "/" + png);
         body << "\n![" << e.name << " " << what << "](" << figures_link << "/" << png << ")\n";
       };
       plot(reward_series, "reward", "the critic's mean reward per TTT iteration (mean over seeds)", "mean reward");
@@ -241,6 +250,25 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
       plot(pair_series, "pairs", "a group's (success, failure) pairs the critic ranks as the oracle does (offline audit)",
            "share of pairs ranked right (ties one half; 0.5 is chance)");
       plot(kept_series, "kept", "the kept policy on the fixed init states", "success, % (0: the SFT start)");
+      if (!kept_series.empty()) {
+        // The plotted points as a table: each run's kept policy by iteration, and the mean.
+        std::set<int> iterations;
+        for (const auto& [line, by_it] : kept_series)
+          for (const auto& [it, v] : by_it) iterations.insert(it);
+        body << "\n| kept policy, success % |";
+        for (int it : iterations) body << " " << (it == 0 ? std::string("SFT") : std::to_string(it) + " it.") << " |";
+        body << "\n|---|";
+        for (size_t i = 0; i < iterations.size(); ++i) body << "---|";
+        body << "\n";
+        for (const auto& [line, by_it] : kept_series) {
+          body << "| " << line << " |";
+          for (int it : iterations) {
+            auto x = by_it.find(it);
+            body << " " << (x == by_it.end() ? std::string("-") : Fmt("%.1f", Of(x->second).mean)) << " |";
+          }
+          body << "\n";
+        }
+      }
       body << "\nThe success plot is of the rollouts TTT sampled (temperature, horizon stage and init states of each "
             "iteration), judged offline by the audit; the greedy policy is evaluated on the 50 fixed init states per "
             "task before and after"

@@ -138,6 +138,31 @@ PY
   python3 -c "assert open('$tmp/kept_figures/results_kept_kept.png','rb').read(8)==b'\x89PNG\r\n\x1a\n'" && \
   grep -q "results_kept_kept.png" "$tmp/kept.md" && grep -q "where the run kept its policy part way" "$tmp/kept.md" && \
   ok "report: the kept policy's success by iteration, plotted" || { bad "kept plot"; cat "$tmp/kept.md"; }
+# Two seeds: each seed's line and their mean, in the plot and as a table. Seed 1's result is
+# seed 0's with other kept figures written in (the report's arithmetic is what is tested).
+python3 - "$res" <<'PY'
+import json, os, sys
+res = sys.argv[1]
+r = json.load(open(res + "/kept/object_1demo_interval_s0/result.json"))
+r["seed"], r["cell"] = 1, "object_1demo_interval_s1"
+r["sft_success"], r["ttt_by_iteration"][0]["success"], r["ttt_by_iteration"][1]["success"] = 0.5, 0.6, 0.7
+r["ttt_success"] = 0.7
+os.makedirs(res + "/kept/object_1demo_interval_s1", exist_ok=True)
+json.dump(r, open(res + "/kept/object_1demo_interval_s1/result.json", "w"))
+PY
+sed 's/"seeds": "0"/"seeds": "0,1"/' "$tmp/kept.json" > "$tmp/kept2.json"
+"$evolve" experiment report --spec "$tmp/kept2.json" --out "$res" --md "$tmp/kept2.md" --figures "$tmp/kept_figures" > /dev/null 2>&1 && \
+  python3 - "$res" "$tmp/kept2.md" <<'PY' && ok "report: every seed's kept policy and their mean, as a table" || { bad "kept table"; cat "$tmp/kept2.md"; }
+import json, sys
+res, md = sys.argv[1], open(sys.argv[2]).read()
+r = json.load(open(res + "/kept/object_1demo_interval_s0/result.json"))
+s0 = [100 * r["sft_success"]] + [100 * b["success"] for b in r["ttt_by_iteration"]]
+s1 = [50.0, 60.0, 70.0]
+assert "| kept policy, success % | SFT | 1 it. | 2 it. |" in md, md
+for name, v in (("seed 0", s0), ("seed 1", s1), ("mean of 2 seeds", [(a + b) / 2 for a, b in zip(s0, s1)])):
+    row = "| SFT + TTT (object), " + name + " | " + " | ".join("%.1f" % x for x in v) + " |"
+    assert row in md, (row, md)
+PY
 # A per-suite execution (TttConfig "execution" as an object of suite: words): the cell's run
 # and its SFT evaluation act that way (an evaluation of its own, named for it), no audit
 # (evolve audit cannot replay one plan per 8 steps), the result says the execution.
