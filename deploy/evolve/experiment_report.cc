@@ -195,11 +195,9 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
         if (r.contains("ttt_by_iteration")) {
           auto& seed_line = kept_series[group + ", seed " + std::to_string(c.seed)];
           seed_line[0].push_back(sft.back());
-          kept_mean[group][0].push_back(sft.back());
-          for (const auto& x : r["ttt_by_iteration"]) {
+          for (const auto& x : r["ttt_by_iteration"])
             seed_line[x["iterations"].get<int>()].push_back(100 * x["success"].get<double>());
-            kept_mean[group][x["iterations"].get<int>()].push_back(100 * x["success"].get<double>());
-          }
+          for (const auto& [it, v] : seed_line) kept_mean[group][it].push_back(v.back());
         }
         for (const auto& x : r["audit_by_iteration"]) {
           if (x["iteration"].get<int>() < 0) continue;
