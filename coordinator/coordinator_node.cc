@@ -102,6 +102,11 @@ void CoordinatorNode::PublishStage(bool done) {
   s.utime = NowMicros();
   s.run_id = options_.run_id;
   s.iteration = plan_.iteration();
+  if (s.iteration != stage_iteration_) {
+    stage_iteration_ = s.iteration;
+    stage_iteration_utime_ = s.utime;
+  }
+  s.iteration_utime = stage_iteration_utime_;
   // After the last iteration, the stage of the last one.
   const int shown = std::min(plan_.iteration(), config_.iterations - 1);
   s.stage = plan_.StageOf(shown);

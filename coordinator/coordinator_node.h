@@ -85,6 +85,11 @@ class CoordinatorNode {
   RunPlan plan_;
   CoordinatorState state_;
   Clock::time_point last_stage_{};
+  // The iteration the stage last announced and when this process first announced it (its
+  // iteration_utime: the same in every republished stage, so a listener that lost the
+  // first one still gets the iteration's start).
+  int stage_iteration_ = -1;
+  int64_t stage_iteration_utime_ = 0;
   long foreign_ = 0;
   std::ofstream metrics_;
   bool resumed_ = false;

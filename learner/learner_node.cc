@@ -234,7 +234,7 @@ bool LearnerNode::NextReadyGroup(int64_t* id, int* task, int* attempt) {
     return true;
   }
   // Dynamic sampling: nothing to learn from, reported dropped (the coordinator refills).
-  done_.push_back({*id, false, sum, static_cast<int>(rewards.size()), calls, version_});
+  done_.push_back({*id, false, sum, static_cast<int>(rewards.size()), calls, version_, g.iteration, NowMicros()});
   if (done_.size() > kDoneKept) done_.pop_front();
   groups_.erase(*id);
   return false;
@@ -379,7 +379,7 @@ void LearnerNode::CommitSteps(std::vector<std::vector<int64_t>> steps) {
         sum += m.reward;
         calls += m.critic_calls;
       }
-      done_.push_back({id, true, sum, static_cast<int>(g.members.size()), calls, version_});
+      done_.push_back({id, true, sum, static_cast<int>(g.members.size()), calls, version_, g.iteration, NowMicros()});
       if (done_.size() > kDoneKept) done_.pop_front();
       groups_.erase(id);
     }
@@ -455,6 +455,8 @@ void LearnerNode::PublishStatus() {
     s.done_rollouts.push_back(d.rollouts);
     s.done_critic_calls.push_back(d.critic_calls);
     s.done_version.push_back(d.version);
+    s.done_iteration.push_back(d.iteration);
+    s.done_utime.push_back(d.utime);
   }
   s.num_done = static_cast<int32_t>(s.done_group.size());
   s.rejected_jobs.assign(rejected_.begin(), rejected_.end());
@@ -466,7 +468,7 @@ void LearnerNode::PublishStatus() {
 nlohmann::json LearnerNode::StateJson() const {
   nlohmann::json done = nlohmann::json::array();
   for (const Done& d : done_)
-    done.push_back({d.group, d.used, d.reward_sum, d.rollouts, d.critic_calls, d.version});
+    done.push_back({d.group, d.used, d.reward_sum, d.rollouts, d.critic_calls, d.version, d.iteration, d.utime});
   // Jobs of groups still open are left out: their rollouts die with this process, and a
   // restarted learner must take them again.
   std::set<int64_t> open;
@@ -564,9 +566,11 @@ bool LearnerNode::Resume(std::string* error) {
                      side.value("weight_version", int64_t{-1}) == version_ && side.contains("learner_state");
   const auto& st = fresh ? side["learner_state"] : meta["learner_state"];
   done_.clear();
+  // A checkpoint written before groups kept their iteration and finish time: -1 and 0.
   for (const auto& d : st["done"])
     done_.push_back({d[0].get<int64_t>(), d[1].get<bool>(), d[2].get<double>(), d[3].get<int>(), d[4].get<int>(),
-                     d[5].get<int64_t>()});
+                     d[5].get<int64_t>(), d.size() > 7 ? d[6].get<int>() : -1,
+                     d.size() > 7 ? d[7].get<int64_t>() : int64_t{0}});
   accepted_order_ = st["accepted_jobs"].get<std::vector<int64_t>>();
   for (int64_t id : accepted_order_) accepted_jobs_.Insert(id);
   accepted_ = st["rollouts_accepted"].get<long>();

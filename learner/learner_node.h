@@ -143,6 +143,8 @@ class LearnerNode {
     double reward_sum;
     int rollouts, critic_calls;
     int64_t version;
+    int iteration;  // the group's TTT iteration
+    int64_t utime;  // when it finished (microseconds since the epoch)
   };
   void OnChunk(const chunk_t& msg);
   void OnResend(const resend_t& msg);

@@ -26,6 +26,9 @@ target_compile_definitions(lcmtypes_test PRIVATE EVOLVE_NUM_LCM_TYPES=${num_lcm_
 evolve_test(cli_test deploy/flag_parser_test.cc deploy/run_main_test.cc deploy/eval_execution_test.cc)
 target_link_libraries(cli_test PRIVATE evolve_cli evolve_eval_execution)
 
+evolve_test(run_monitor_test deploy/run_monitor_test.cc)
+target_link_libraries(run_monitor_test PRIVATE evolve_run_monitor)
+
 # The front door's error paths and outputs, through the real binary.
 set(EVOLVE_BIN $<TARGET_FILE:evolve>)
 add_test(NAME evolve_cli.commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy/evolve_cli_test.sh ${EVOLVE_BIN} ${CMAKE_SOURCE_DIR}/deploy/lcm-spy)

@@ -89,7 +89,8 @@ void RunMonitor::OnStage(const stage_t& m) {
   std::lock_guard<std::mutex> l(mu_);
   Seen(m.utime);
   Run& r = runs_[m.run_id];
-  if (!r.iteration_start.count(m.iteration)) r.iteration_start[m.iteration] = m.utime;
+  // Every republished stage carries its iteration's start: the same whichever arrives first.
+  if (m.iteration_utime > 0) r.iteration_start[m.iteration] = m.iteration_utime;
   if (!r.has_stage || m.utime >= r.stage.utime) r.stage = m;
   r.has_stage = true;
 }
@@ -98,8 +99,10 @@ void RunMonitor::OnStatus(const learner_status_t& m) {
   std::lock_guard<std::mutex> l(mu_);
   Seen(m.utime);
   Run& r = runs_[m.run_id];
-  // Groups finished since the last status count towards the iteration the stage says now.
-  const int it = r.has_stage ? std::min(r.stage.iteration, r.stage.done ? r.stage.iteration - 1 : r.stage.iteration) : 0;
+  // Each finished group counts once, towards the iteration and at the time the learner
+  // says (fields of the group itself, in every status that lists it): the curves do not
+  // depend on which status arrived first, whether one was lost, or how the stage and the
+  // status messages interleaved.
   for (int i = 0; i < m.num_done; ++i) {
     if (!r.counted_groups.insert(m.done_group[i]).second) continue;
     r.counted_order.push_back(m.done_group[i]);
@@ -107,12 +110,12 @@ void RunMonitor::OnStatus(const learner_status_t& m) {
       r.counted_groups.erase(r.counted_order.front());
       r.counted_order.pop_front();
     }
-    Point& p = r.history[std::max(it, 0)];
-    if (p.start_utime == 0) p.start_utime = r.iteration_start.count(it) ? r.iteration_start.at(it) : m.utime;
+    Point& p = r.history[std::max(m.done_iteration[i], 0)];
     p.reward_sum += m.done_reward_sum[i];
     p.rollouts += m.done_rollouts[i];
     p.critic_calls += m.done_critic_calls[i];
-    p.end_utime = m.utime;
+    p.first_utime = p.first_utime ? std::min(p.first_utime, m.done_utime[i]) : m.done_utime[i];
+    p.end_utime = std::max(p.end_utime, m.done_utime[i]);
   }
   if (!r.has_status || m.utime >= r.status.utime) r.status = m;
   r.has_status = true;
@@ -164,7 +167,9 @@ nlohmann::json RunMonitor::SnapshotLocked() const {
     run["history"] = nlohmann::json::array();
     for (const auto& [it, p] : r.history) {
       if (r.has_stage && !r.stage.done && it >= r.stage.iteration) continue;  // still running
-      const double span = (p.end_utime - p.start_utime) * 1e-6;
+      // From the iteration's start (the stage's; the first group's if no stage was heard).
+      auto start = r.iteration_start.find(it);
+      const double span = (p.end_utime - (start != r.iteration_start.end() ? start->second : p.first_utime)) * 1e-6;
       run["history"].push_back({{"iteration", it},
                                 {"mean_reward", p.rollouts ? p.reward_sum / p.rollouts : 0.0},
                                 {"critic_calls", p.critic_calls},

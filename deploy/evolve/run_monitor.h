@@ -7,7 +7,7 @@
 /// and critic calls; processes that went silent are marked. Times are taken from the
 /// messages' own utime, so a played-back log shows what was shown live. Per iteration it
 /// keeps the curves (mean reward, critic calls, rollouts/s of the groups the learner
-/// finished while the coordinator's stage said that iteration), and per actor the latest
+/// finished for that iteration, from the iteration's start to its last group), and per actor the latest
 /// camera frame (frame_t, when the run publishes them). The handlers run inside the caller's
 /// lcm.handle(); Snapshot, Render and Frame may be called from other threads (a mutex).
 
@@ -57,7 +57,7 @@ class RunMonitor {
   struct Point {  // one iteration's curves
     double reward_sum = 0;
     long rollouts = 0, critic_calls = 0;
-    int64_t start_utime = 0, end_utime = 0;
+    int64_t first_utime = 0, end_utime = 0;  // the learner's finish times of its first and last group
   };
   struct Run {
     std::map<std::string, Process> processes;
@@ -67,7 +67,7 @@ class RunMonitor {
     // on a run of any length).
     std::set<int64_t> counted_groups;
     std::deque<int64_t> counted_order;
-    std::map<int, int64_t> iteration_start;  // utime the stage first said it
+    std::map<int, int64_t> iteration_start;  // the coordinator's start of each iteration (stage_t)
     std::map<std::string, frame_t> frames;  // latest per actor
     stage_t stage{};
     bool has_stage = false;

@@ -46,6 +46,8 @@ void AddDone(learner_status_t* s, int64_t group, bool used, double reward_sum, i
   s->done_rollouts.push_back(rollouts);
   s->done_critic_calls.push_back(10);
   s->done_version.push_back(version);
+  s->done_iteration.push_back(0);
+  s->done_utime.push_back(0);
   s->num_done = static_cast<int32_t>(s->done_group.size());
 }
 

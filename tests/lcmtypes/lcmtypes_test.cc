@@ -181,10 +181,14 @@ TEST(LcmTypes, LearnerStatus) {
   m.done_rollouts = {8};
   m.done_critic_calls = {96};
   m.done_version = {4};
+  m.done_iteration = {2};
+  m.done_utime = {1700000000000000};
   m.num_rejected = 0;
   const learner_status_t b = RoundTrip(m);
   EXPECT_EQ(b.open_jobs, m.open_jobs);
   EXPECT_EQ(b.done_reward_sum, m.done_reward_sum);
+  EXPECT_EQ(b.done_iteration, m.done_iteration);
+  EXPECT_EQ(b.done_utime, m.done_utime);
 }
 
 TEST(LcmTypes, Resend) {
@@ -205,6 +209,7 @@ TEST(LcmTypes, Stage) {
   m.utime = 8;
   m.run_id = "r";
   m.iteration = 3;
+  m.iteration_utime = 5;
   m.stage = 1;
   m.horizon = 208;
   m.weight_version = 3;
@@ -212,6 +217,7 @@ TEST(LcmTypes, Stage) {
   const stage_t b = RoundTrip(m);
   EXPECT_TRUE(b.done);
   EXPECT_EQ(b.horizon, 208);
+  EXPECT_EQ(b.iteration_utime, 5);
 }
 
 TEST(LcmTypes, CriticRequestAndReply) {
