@@ -160,6 +160,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
        << " paper |\n|---|---|---|---|---|---|" << (with_critic ? "---|" : "") << "---|\n";
     std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series, success_series, pair_series,
         kept_series, kept_mean;
+    std::map<std::string, std::string> kept_suite;  // each kept line's suite (a plot per suite)
     std::map<std::string, std::vector<double>> glance_gains;  // suite -> gains
     std::map<std::string, int> rows_of_suite;
     for (const auto& [row, suite] : keys) ++rows_of_suite[suite];
@@ -194,6 +195,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
         // Every seed's line is drawn (the bad ones included), and their mean where there are several.
         if (r.contains("ttt_by_iteration")) {
           auto& seed_line = kept_series[group + ", seed " + std::to_string(c.seed)];
+          kept_suite[group + ", seed " + std::to_string(c.seed)] = kept_suite[group] = suite;
           seed_line[0].push_back(sft.back());
           for (const auto& x : r["ttt_by_iteration"])
             seed_line[x["iterations"].get<int>()].push_back(100 * x["success"].get<double>());
@@ -217,9 +219,12 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
          << (with_critic ? " " + (critic.empty() ? std::string("-") : critic) + " |" : "") << " "
          << (paper != e.paper.end() ? paper->second : "-") << " |\n";
     }
-    for (const auto& [group, by_it] : kept_mean)
-      if (by_it.begin()->second.size() > 1)
-        kept_series[group + ", mean of " + std::to_string(by_it.begin()->second.size()) + " seeds"] = by_it;
+    for (const auto& [group, by_it] : kept_mean) {
+      if (by_it.begin()->second.size() < 2) continue;
+      const std::string line = group + ", mean of " + std::to_string(by_it.begin()->second.size()) + " seeds";
+      kept_series[line] = by_it;
+      kept_suite[line] = kept_suite[group];
+    }
     bool one_row_each = true;
     for (const auto& [suite, n] : rows_of_suite) one_row_each &= n == 1;
     if (one_row_each && !glance_gains.empty()) glance.push_back({e.name, glance_gains});
@@ -247,7 +252,16 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
            "share of the rollouts of each iteration the oracle calls successes");
       plot(pair_series, "pairs", "a group's (success, failure) pairs the critic ranks as the oracle does (offline audit)",
            "share of pairs ranked right (ties one half; 0.5 is chance)");
-      plot(kept_series, "kept", "the kept policy on the fixed init states", "success, % (0: the SFT start)");
+      // One kept plot per suite where there are several (each on its own scale: spatial's 87-95%
+      // beside long's 27-45% would flatten both).
+      std::map<std::string, std::map<std::string, std::map<int, std::vector<double>>>> kept_of_suite;
+      for (const auto& [line, by_it] : kept_series) kept_of_suite[kept_suite[line]][line] = by_it;
+      if (kept_of_suite.size() == 1)
+        plot(kept_series, "kept", "the kept policy on the fixed init states", "success, % (iteration 0: the SFT start)");
+      else
+        for (const auto& [suite, series] : kept_of_suite)
+          plot(series, "kept_" + suite, "the kept policy on the fixed init states, " + suite,
+               "success, % (iteration 0: the SFT start)");
       if (!kept_series.empty()) {
         // The plotted points as a table: each run's kept policy by iteration, and the mean.
         std::set<int> iterations;

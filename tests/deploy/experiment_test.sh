@@ -163,6 +163,29 @@ for name, v in (("seed 0", s0), ("seed 1", s1), ("mean of 2 seeds", [(a + b) / 2
     row = "| SFT + TTT (object), " + name + " | " + " | ".join("%.1f" % x for x in v) + " |"
     assert row in md, (row, md)
 PY
+# Two suites: a kept plot for each (each on its own scale), none for both. The goal cell's
+# result is seed 0's object one with its suite renamed.
+python3 - "$res" <<'PY'
+import json, os, sys
+res = sys.argv[1]
+r = json.load(open(res + "/kept/object_1demo_interval_s0/result.json"))
+r["suite"], r["cell"] = "goal", "goal_1demo_interval_s0"
+os.makedirs(res + "/kept/goal_1demo_interval_s0", exist_ok=True)
+json.dump(r, open(res + "/kept/goal_1demo_interval_s0/result.json", "w"))
+PY
+sed 's/"cells": \[{"suite": "object", "demos_per_task": 1}\]/"cells": [{"suite": "object", "demos_per_task": 1}, {"suite": "goal", "demos_per_task": 1}]/' "$tmp/kept.json" > "$tmp/kept3.json"
+grep -q '"goal"' "$tmp/kept3.json" || bad "kept3.json: the sed did not add the goal cell"
+"$evolve" experiment report --spec "$tmp/kept3.json" --out "$res" --md "$tmp/kept3.md" --figures "$tmp/kept3_figures" > /dev/null 2>&1 && \
+  python3 - "$tmp/kept3_figures" "$tmp/kept3.md" <<'PY' && ok "report: a kept plot per suite" || { bad "kept plot per suite"; ls "$tmp/kept3_figures"; cat "$tmp/kept3.md"; }
+import os, sys
+figures, md = sys.argv[1], open(sys.argv[2]).read()
+for suite in ("object", "goal"):
+    png = "results_kept_kept_%s.png" % suite
+    assert open(os.path.join(figures, png), "rb").read(8) == b"\x89PNG\r\n\x1a\n", png
+    assert png in md, (png, md)
+assert not os.path.exists(os.path.join(figures, "results_kept_kept.png")) and "results_kept_kept.png" not in md
+assert "| SFT + TTT (goal), seed 0 |" in md and "| SFT + TTT (object), seed 0 |" in md, md
+PY
 # A per-suite execution (TttConfig "execution" as an object of suite: words): the cell's run
 # and its SFT evaluation act that way (an evaluation of its own, named for it), no audit
 # (evolve audit cannot replay one plan per 8 steps), the result says the execution.
