@@ -194,8 +194,9 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
         // The greedy policy on the fixed init states part way (checkpoint_every), from the start.
         // Every seed's line is drawn (the bad ones included), and their mean where there are several.
         if (r.contains("ttt_by_iteration")) {
-          auto& seed_line = kept_series[group + ", seed " + std::to_string(c.seed)];
-          kept_suite[group + ", seed " + std::to_string(c.seed)] = kept_suite[group] = suite;
+          const std::string line = group + ", seed " + std::to_string(c.seed);
+          auto& seed_line = kept_series[line];
+          kept_suite[line] = kept_suite[group] = suite;
           seed_line[0].push_back(sft.back());
           for (const auto& x : r["ttt_by_iteration"])
             seed_line[x["iterations"].get<int>()].push_back(100 * x["success"].get<double>());
