@@ -5,6 +5,7 @@
 
 #include "actor/sim/init_states.h"
 #include "actor/sim/suites.h"
+#include "lcmtypes/finished_group.h"
 
 namespace evolve {
 namespace {
@@ -92,7 +93,8 @@ bool RunPlan::LearnerStatus(const learner_status_t& s, Clock::time_point now) {
     if (!it->second.actor.empty()) Requeue(id);
   }
   for (int i = 0; i < s.num_done; ++i) {
-    auto g = groups_.find(s.done_group[i]);
+    const FinishedGroup done = FinishedAt(s, i);
+    auto g = groups_.find(done.group);
     if (g == groups_.end() || g->second.finished) continue;
     g->second.finished = true;
     for (int64_t id : g->second.jobs) {
@@ -103,12 +105,12 @@ bool RunPlan::LearnerStatus(const learner_status_t& s, Clock::time_point now) {
     auto it = open_.find(g->second.iteration);
     if (it == open_.end()) continue;
     Iteration& iter = it->second;
-    iter.metrics.rollouts += s.done_rollouts[i];
-    iter.metrics.critic_calls += s.done_critic_calls[i];
-    iter.reward_sum += s.done_reward_sum[i];
-    iter.metrics.weight_version = std::max(iter.metrics.weight_version, s.done_version[i]);
+    iter.metrics.rollouts += done.rollouts;
+    iter.metrics.critic_calls += done.critic_calls;
+    iter.reward_sum += done.reward_sum;
+    iter.metrics.weight_version = std::max(iter.metrics.weight_version, done.version);
     Slot& slot = iter.slots.at(g->second.slot);
-    if (s.done_used[i]) {
+    if (done.used) {
       ++iter.metrics.groups_used;
       ++groups_used_;
       slot.resolved = true;

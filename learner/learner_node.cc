@@ -448,17 +448,7 @@ void LearnerNode::PublishStatus() {
   for (const auto& [id, g] : groups_)
     for (const auto& [i, m] : g.members) s.open_jobs.push_back(m.job_id);
   s.num_open = static_cast<int32_t>(s.open_jobs.size());
-  for (const Done& d : done_) {
-    s.done_group.push_back(d.group);
-    s.done_used.push_back(d.used);
-    s.done_reward_sum.push_back(d.reward_sum);
-    s.done_rollouts.push_back(d.rollouts);
-    s.done_critic_calls.push_back(d.critic_calls);
-    s.done_version.push_back(d.version);
-    s.done_iteration.push_back(d.iteration);
-    s.done_utime.push_back(d.utime);
-  }
-  s.num_done = static_cast<int32_t>(s.done_group.size());
+  for (const FinishedGroup& d : done_) AppendFinished(&s, d);
   s.rejected_jobs.assign(rejected_.begin(), rejected_.end());
   s.num_rejected = static_cast<int32_t>(s.rejected_jobs.size());
   PublishSigned(lcm_, status_channel_, s);
@@ -467,7 +457,7 @@ void LearnerNode::PublishStatus() {
 
 nlohmann::json LearnerNode::StateJson() const {
   nlohmann::json done = nlohmann::json::array();
-  for (const Done& d : done_)
+  for (const FinishedGroup& d : done_)
     done.push_back({d.group, d.used, d.reward_sum, d.rollouts, d.critic_calls, d.version, d.iteration, d.utime});
   // Jobs of groups still open are left out: their rollouts die with this process, and a
   // restarted learner must take them again.

@@ -47,6 +47,7 @@
 #include "lcmtypes/chunking.h"
 #include "lcmtypes/dedup_window.h"
 #include "lcmtypes/estop_listener.h"
+#include "lcmtypes/finished_group.h"
 #include "lcmtypes/heartbeat_publisher.h"
 #include "lcmtypes/paced_sender.h"
 #include "lcmtypes/resend_coalescer.h"
@@ -137,15 +138,6 @@ class LearnerNode {
     std::map<int, Member> members;  // by member index
     std::vector<double> advantages;  // once complete and used
   };
-  struct Done {
-    int64_t group;
-    bool used;
-    double reward_sum;
-    int rollouts, critic_calls;
-    int64_t version;
-    int iteration;  // the group's TTT iteration
-    int64_t utime;  // when it finished (microseconds since the epoch)
-  };
   void OnChunk(const chunk_t& msg);
   void OnResend(const resend_t& msg);
   void OnStage(const stage_t& msg);
@@ -218,7 +210,7 @@ class LearnerNode {
   size_t sync_next_ = 0;
   std::vector<std::vector<int64_t>> sync_steps_;
   long steps_overlapped_ = 0;  // of them, started while a later slot was open (counted)
-  std::deque<Done> done_;
+  std::deque<FinishedGroup> done_;
   std::deque<int64_t> rejected_;
   std::map<std::string, int64_t> actor_versions_;  // from heartbeats, for the end of the run
   std::map<std::string, std::chrono::steady_clock::time_point> actor_seen_;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "lcmtypes/finished_group.h"
 #include "lcmtypes/lcm_names.h"
 #include "lcmtypes/typed_subscription.h"
 
@@ -104,18 +105,19 @@ void RunMonitor::OnStatus(const learner_status_t& m) {
   // depend on which status arrived first, whether one was lost, or how the stage and the
   // status messages interleaved.
   for (int i = 0; i < m.num_done; ++i) {
-    if (!r.counted_groups.insert(m.done_group[i]).second) continue;
-    r.counted_order.push_back(m.done_group[i]);
+    const FinishedGroup g = FinishedAt(m, i);
+    if (!r.counted_groups.insert(g.group).second) continue;
+    r.counted_order.push_back(g.group);
     if (r.counted_order.size() > kCountedKept) {
       r.counted_groups.erase(r.counted_order.front());
       r.counted_order.pop_front();
     }
-    Point& p = r.history[std::max(m.done_iteration[i], 0)];
-    p.reward_sum += m.done_reward_sum[i];
-    p.rollouts += m.done_rollouts[i];
-    p.critic_calls += m.done_critic_calls[i];
-    p.first_utime = p.first_utime ? std::min(p.first_utime, m.done_utime[i]) : m.done_utime[i];
-    p.end_utime = std::max(p.end_utime, m.done_utime[i]);
+    Point& p = r.history[std::max(g.iteration, 0)];
+    p.reward_sum += g.reward_sum;
+    p.rollouts += g.rollouts;
+    p.critic_calls += g.critic_calls;
+    p.first_utime = p.first_utime ? std::min(p.first_utime, g.utime) : g.utime;
+    p.end_utime = std::max(p.end_utime, g.utime);
   }
   if (!r.has_status || m.utime >= r.status.utime) r.status = m;
   r.has_status = true;

@@ -9,6 +9,7 @@
 #include "actor/sim/init_states.h"
 #include "coordinator/coordinator_state.h"
 #include "coordinator/run_plan.h"
+#include "lcmtypes/finished_group.h"
 
 namespace evolve {
 namespace {
@@ -40,15 +41,7 @@ learner_status_t Status(const std::string& sender, int64_t version) {
 }
 
 void AddDone(learner_status_t* s, int64_t group, bool used, double reward_sum, int rollouts, int64_t version) {
-  s->done_group.push_back(group);
-  s->done_used.push_back(used);
-  s->done_reward_sum.push_back(reward_sum);
-  s->done_rollouts.push_back(rollouts);
-  s->done_critic_calls.push_back(10);
-  s->done_version.push_back(version);
-  s->done_iteration.push_back(0);
-  s->done_utime.push_back(0);
-  s->num_done = static_cast<int32_t>(s->done_group.size());
+  AppendFinished(s, {group, used, reward_sum, rollouts, 10, version, 0, 0});
 }
 
 // A plan for Config() with its first iteration started at t0.

@@ -9,6 +9,7 @@
 #include <functional>
 #include <vector>
 
+#include "lcmtypes/finished_group.h"
 #include "lcmtypes/lcm_names.h"
 #include "lcmtypes/message_auth.h"
 
@@ -42,17 +43,8 @@ learner_status_t Status(int64_t utime, const std::vector<Group>& groups) {
   s.utime = utime;
   s.run_id = kRun;
   s.sender = "learner-h-1";
-  for (const Group& g : groups) {
-    s.done_group.push_back(g.id);
-    s.done_used.push_back(true);
-    s.done_reward_sum.push_back(g.reward_sum);
-    s.done_rollouts.push_back(g.rollouts);
-    s.done_critic_calls.push_back(g.critic_calls);
-    s.done_version.push_back(g.id);
-    s.done_iteration.push_back(g.iteration);
-    s.done_utime.push_back(g.done_utime);
-  }
-  s.num_done = static_cast<int32_t>(groups.size());
+  for (const Group& g : groups)
+    AppendFinished(&s, {g.id, true, g.reward_sum, g.rollouts, g.critic_calls, g.id, g.iteration, g.done_utime});
   return s;
 }
 

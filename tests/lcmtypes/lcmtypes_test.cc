@@ -16,6 +16,7 @@
 #include "evolve/resend_t.hpp"
 #include "evolve/rollout_t.hpp"
 #include "evolve/stage_t.hpp"
+#include "lcmtypes/finished_group.h"
 #include "lcmtypes/typed_subscription.h"
 
 namespace evolve {
@@ -189,6 +190,43 @@ TEST(LcmTypes, LearnerStatus) {
   EXPECT_EQ(b.done_reward_sum, m.done_reward_sum);
   EXPECT_EQ(b.done_iteration, m.done_iteration);
   EXPECT_EQ(b.done_utime, m.done_utime);
+}
+
+// Finished groups go in and come out through one pair of functions, so the parallel done_*
+// arrays and num_done cannot disagree on the wire.
+TEST(LcmTypes, FinishedGroupsRoundTripThroughTheStatus) {
+  learner_status_t m{};
+  m.run_id = "r";
+  m.sender = "learner-h-1";
+  AppendFinished(&m, {5, true, 3.5, 8, 96, 4, 2, 1700000000000000});
+  AppendFinished(&m, {6, false, 0.0, 8, 90, 4, 3, 1700000000000001});
+  ASSERT_EQ(m.num_done, 2);
+  const learner_status_t b = RoundTrip(m);
+  ASSERT_EQ(b.num_done, 2);
+  const FinishedGroup g = FinishedAt(b, 1);
+  EXPECT_EQ(g.group, 6);
+  EXPECT_FALSE(g.used);
+  EXPECT_EQ(g.rollouts, 8);
+  EXPECT_EQ(g.critic_calls, 90);
+  EXPECT_EQ(g.iteration, 3);
+  EXPECT_EQ(g.utime, 1700000000000001);
+  EXPECT_TRUE(FinishedAt(b, 0).used);
+  EXPECT_DOUBLE_EQ(FinishedAt(b, 0).reward_sum, 3.5);
+}
+
+TEST(LcmTypes, FinishedAtRefusesAnIndexOutsideTheListOrShortArrays) {
+  learner_status_t m{};
+  AppendFinished(&m, {5, true, 3.5, 8, 96, 4, 2, 17});
+  EXPECT_THROW(FinishedAt(m, 1), std::out_of_range);
+  EXPECT_THROW(FinishedAt(m, -1), std::out_of_range);
+  m.done_utime.clear();  // hand-built, one array short of num_done
+  try {
+    FinishedAt(m, 0);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::out_of_range& e) {
+    EXPECT_NE(std::string(e.what()).find("num_done 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("shorter"), std::string::npos) << e.what();
+  }
 }
 
 TEST(LcmTypes, Resend) {
