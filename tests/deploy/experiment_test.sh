@@ -138,18 +138,24 @@ PY
   python3 -c "assert open('$tmp/kept_figures/results_kept_kept.png','rb').read(8)==b'\x89PNG\r\n\x1a\n'" && \
   grep -q "results_kept_kept.png" "$tmp/kept.md" && grep -q "where the run kept its policy part way" "$tmp/kept.md" && \
   ok "report: the kept policy's success by iteration, plotted" || { bad "kept plot"; cat "$tmp/kept.md"; }
-# Two seeds: each seed's line and their mean, in the plot and as a table. Seed 1's result is
-# seed 0's with other kept figures written in (the report's arithmetic is what is tested).
-python3 - "$res" <<'PY'
+# Writes the result of kept's cell $1: seed 0's object result with the Python statements $2
+# applied to it (r), for the report tests below (the report's arithmetic is what is tested).
+derive_kept_result() {
+  python3 - "$res" "$1" "$2" <<'PY'
 import json, os, sys
-res = sys.argv[1]
+res, cell, edits = sys.argv[1:4]
 r = json.load(open(res + "/kept/object_1demo_interval_s0/result.json"))
-r["seed"], r["cell"] = 1, "object_1demo_interval_s1"
-r["sft_success"], r["ttt_by_iteration"][0]["success"], r["ttt_by_iteration"][1]["success"] = 0.5, 0.6, 0.7
-r["ttt_success"] = 0.7
-os.makedirs(res + "/kept/object_1demo_interval_s1", exist_ok=True)
-json.dump(r, open(res + "/kept/object_1demo_interval_s1/result.json", "w"))
+exec(edits)
+r["cell"] = cell
+os.makedirs(res + "/kept/" + cell, exist_ok=True)
+json.dump(r, open(res + "/kept/" + cell + "/result.json", "w"))
 PY
+}
+# Two seeds: each seed's line and their mean, in the plot and as a table. Seed 1's result is
+# seed 0's with other kept figures written in.
+derive_kept_result object_1demo_interval_s1 \
+  'r["seed"], r["sft_success"], r["ttt_success"] = 1, 0.5, 0.7
+r["ttt_by_iteration"][0]["success"], r["ttt_by_iteration"][1]["success"] = 0.6, 0.7'
 sed 's/"seeds": "0"/"seeds": "0,1"/' "$tmp/kept.json" > "$tmp/kept2.json"
 "$evolve" experiment report --spec "$tmp/kept2.json" --out "$res" --md "$tmp/kept2.md" --figures "$tmp/kept_figures" > /dev/null 2>&1 && \
   python3 - "$res" "$tmp/kept2.md" <<'PY' && ok "report: every seed's kept policy and their mean, as a table" || { bad "kept table"; cat "$tmp/kept2.md"; }
@@ -165,14 +171,7 @@ for name, v in (("seed 0", s0), ("seed 1", s1), ("mean of 2 seeds", [(a + b) / 2
 PY
 # Two suites: a kept plot for each (each on its own scale), none for both. The goal cell's
 # result is seed 0's object one with its suite renamed.
-python3 - "$res" <<'PY'
-import json, os, sys
-res = sys.argv[1]
-r = json.load(open(res + "/kept/object_1demo_interval_s0/result.json"))
-r["suite"], r["cell"] = "goal", "goal_1demo_interval_s0"
-os.makedirs(res + "/kept/goal_1demo_interval_s0", exist_ok=True)
-json.dump(r, open(res + "/kept/goal_1demo_interval_s0/result.json", "w"))
-PY
+derive_kept_result goal_1demo_interval_s0 'r["suite"] = "goal"'
 sed 's/"cells": \[{"suite": "object", "demos_per_task": 1}\]/"cells": [{"suite": "object", "demos_per_task": 1}, {"suite": "goal", "demos_per_task": 1}]/' "$tmp/kept.json" > "$tmp/kept3.json"
 grep -q '"goal"' "$tmp/kept3.json" || bad "kept3.json: the sed did not add the goal cell"
 "$evolve" experiment report --spec "$tmp/kept3.json" --out "$res" --md "$tmp/kept3.md" --figures "$tmp/kept3_figures" > /dev/null 2>&1 && \
