@@ -31,8 +31,10 @@ int main(int argc, char** argv) {
     // A run directory with a coordinator state: this is a restart, continue from it.
     std::string error;
     if (!o.out_dir.empty() && access((o.out_dir + "/coordinator_state.json").c_str(), R_OK) == 0) {
+      // Finished, unless it is to go on to more iterations than it did.
       std::ifstream rs(o.out_dir + "/run_state.json");
-      if (rs && nlohmann::json::parse(rs).value("done", false)) {
+      const nlohmann::json state = rs ? nlohmann::json::parse(rs, nullptr, false) : nlohmann::json();
+      if (state.is_object() && state.value("done", false) && state.value("iterations_done", 0) >= o.config.iterations) {
         std::fprintf(stderr, "evolve-coordinator: the run in %s has finished already\n", o.out_dir.c_str());
         return 0;
       }

@@ -162,7 +162,7 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
   static const std::vector<std::string> keys = {
       "name", "title", "cells", "seeds", "paper", "critic_eval", "record_per_task", "sft_steps", "sft_hidden", "critic_steps",
       "critic_failures_per_task", "critic_members", "critic_policy_rollouts", "critic_policy_success_hold",
-      "critic_policy_temperature", "critic_failure_fraction", "critic_mismatch_fraction", "critic_wrong_object", "critic_image", "trials", "actors", "critics", "ttt"};
+      "critic_policy_temperature", "critic_failure_fraction", "critic_mismatch_fraction", "critic_wrong_object", "critic_image", "trials", "actors", "critics", "ttt", "continues"};
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (std::find(keys.begin(), keys.end(), it.key()) != keys.end()) continue;
     std::string accepted;
@@ -177,6 +177,15 @@ bool ParseExperimentSpec(const std::string& text, const std::string& source, Exp
     for (char c : s.name)
       if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-') return fail("name", "letters, digits, '_' and '-' only, got '" + s.name + "'");
     s.title = j.value("title", s.name);
+    if (j.contains("continues")) {
+      if (!j["continues"].is_string() || j["continues"].get<std::string>().empty())
+        return fail("continues", "an experiment name is required, got " + j["continues"].dump());
+      s.continues = j["continues"];
+      for (char c : s.continues)
+        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-')
+          return fail("continues", "an experiment name (letters, digits, '_' and '-'), got '" + s.continues + "'");
+      if (s.continues == s.name) return fail("continues", "names this experiment itself ('" + s.name + "')");
+    }
     auto int_key = [&](const char* key, int lo, int hi, int* out) {
       if (!j.contains(key)) return true;
       if (!j[key].is_number_integer() || j[key].get<int>() < lo || j[key].get<int>() > hi)

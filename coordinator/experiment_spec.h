@@ -67,6 +67,11 @@ struct ExperimentSpec {
   int actors = 3, critics = 2;
   /// Extra keys of the TTT configuration (JSON object text), e.g. iterations or tasks.
   std::string ttt_overrides = "{}";
+  /// An experiment in the same OUT whose finished cells this one continues to more
+  /// iterations: a cell whose run is that experiment's same cell's but for a larger
+  /// `iterations` starts from a copy of its run directory (`evolve ttt --resume`), so the
+  /// first part is not run again; "" (the default): every run starts from the beginning.
+  std::string continues;
 
   /// Demonstrations recorded for a cell's SFT setting.
   int RecordPerTask(const ExperimentCell& c) const;
@@ -83,7 +88,8 @@ const std::vector<ExperimentSpec>& BuiltinExperiments();
 /// critic_policy_rollouts [0, 1000], critic_policy_success_hold [0, 64] and
 /// critic_policy_temperature (0, 10] (both with policy rollouts), critic_failure_fraction [0, 0.9],
 /// critic_mismatch_fraction [0, 0.5] (with the failure fraction below 0.95), critic_wrong_object,
-/// critic_image (32, 64 or 128), trials, actors, critics, ttt (an object of TTT configuration keys). Returns false with the reason in
+/// critic_image (32, 64 or 128), trials, actors, critics, ttt (an object of TTT configuration keys), continues (an
+/// experiment name, not this one's). Returns false with the reason in
 /// *error (the key, what it held and what is accepted).
 bool ParseExperimentSpec(const std::string& text, const std::string& source, ExperimentSpec* spec, std::string* error);
 

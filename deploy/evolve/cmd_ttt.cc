@@ -78,7 +78,7 @@ int Ttt(int argc, char** argv) {
   flags.AddSwitch("log", "record the run's control and status traffic with lcm-logger into RUN_DIR/lcm.log");
   flags.AddSwitch("log-all", "record every channel of the run (weights and rollouts too: large)");
   flags.AddSwitch("insecure", "no run key: messages unauthenticated (default: a fresh key per run, RUN_DIR/run.key)");
-  flags.AddSwitch("resume", "continue the run already in --out (its run id, coordinator state and learner checkpoint)");
+  flags.AddSwitch("resume", "continue the run already in --out (its run id, coordinator state and learner checkpoint) with the configuration it began with; a larger --iterations continues a finished run");
   if (!flags.Parse(argc, argv)) return 0;
 
   TttLaunch launch;

@@ -301,6 +301,7 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   nlohmann::json result;
   std::string source;
   if (!fs::exists(run + "/run.json")) source = FindSameRun(run_key, &result);
+  if (source.empty() && !fs::exists(run + "/run.json")) CopyRunToContinue(c, run_key, run);
   if (source.empty()) {
     if (fs::exists(run + "/run.json")) ttt.push_back("--resume");
     Stage("ttt", run + "/eval_after.json", "", ttt, logs + "/ttt.log", false);
@@ -311,6 +312,13 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     result = RunResult(c, run, eval_before, execution.empty() ? cell + "/audit.json" : "");
     if (!execution.empty()) result["execution"] = execution;
     result["commands"] = commands_;
+    if (fs::exists(cell + "/continued_from.json")) {
+      const nlohmann::json from = ReadJson(cell + "/continued_from.json");
+      result["continued_from"] = from["cell"];
+      result["continued_from_iterations"] = from["iterations"];
+      result["continued_from_commands"] = from["commands"];
+      result["continued_from_cpu_s"] = from["cpu_s"];
+    }
   } else {
     // The figures are that run's, and so are the commands that made them; what this cell ran
     // (shared stages its source did not need) is listed apart.
@@ -348,6 +356,52 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
                                  {"scorer", s.value("scorer", std::string("critic 1"))}};
   }
   WriteJson(ResultPath(c), result);
+}
+
+void ExperimentRunner::CopyRunToContinue(const ExperimentCell& c, const nlohmann::json& run_key, const std::string& run) {
+  if (spec_.continues.empty()) return;
+  const std::string name = spec_.continues + "/" + c.Id(), from = out_ + "/" + name;
+  if (!fs::exists(from + "/result.json")) {
+    std::fprintf(stderr, "experiment %s: %s has no finished run to continue; %s runs from the start\n", spec_.name.c_str(),
+                 name.c_str(), c.Id().c_str());
+    return;
+  }
+  const nlohmann::json source = ReadJson(from + "/result.json");
+  // The same run but for its length: everything in the run key but the iterations.
+  nlohmann::json theirs = source.value("run_key", nlohmann::json::object()), ours = run_key;
+  const int their_iterations = theirs["config"].value("iterations", 0), our_iterations = ours["config"].value("iterations", 0);
+  theirs["config"].erase("iterations");
+  ours["config"].erase("iterations");
+  if (theirs != ours || their_iterations >= our_iterations) {
+    std::string differ;
+    for (const auto& [key, value] : ours.items())
+      if (key != "config" && theirs.value(key, nlohmann::json()) != value) differ += " " + key;
+    for (const auto& [key, value] : ours["config"].items())
+      if (theirs["config"].value(key, nlohmann::json()) != value) differ += " config." + key;
+    throw std::runtime_error("experiment " + spec_.name + ", cell " + c.Id() + ": 'continues' names " + name +
+                             ", which is not this run with fewer iterations (" + std::to_string(their_iterations) +
+                             " against " + std::to_string(our_iterations) +
+                             (differ.empty() ? "" : "; differing:" + differ) + ")");
+  }
+  if (source.contains("reused_from"))
+    throw std::runtime_error("experiment " + spec_.name + ", cell " + c.Id() + ": " + name + " took its figures from " +
+                             source["reused_from"].get<std::string>() + " and holds no run; continue that one");
+  // Copied (the continued run appends to its files), under a partial name, then renamed.
+  const std::string partial = run + ".partial";
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  fs::copy(from + "/run", partial, fs::copy_options::recursive, ec);
+  if (ec) throw std::runtime_error("experiment " + spec_.name + ": cannot copy " + from + "/run to " + partial + ": " + ec.message());
+  const std::string why = RetireEndEvaluation(partial, their_iterations, ours["config"].value("checkpoint_every", 0));
+  if (!why.empty()) throw std::runtime_error("experiment " + spec_.name + ": " + why);
+  WriteJson(CellDir(c) + "/continued_from.json", {{"cell", name},
+                                                    {"iterations", their_iterations},
+                                                    {"commands", source.value("commands", nlohmann::json::array())},
+                                                    {"cpu_s", source.value("cpu_s", 0.0)}});
+  fs::rename(partial, run, ec);
+  if (ec) throw std::runtime_error("experiment " + spec_.name + ": cannot rename " + partial + " to " + run + ": " + ec.message());
+  std::fprintf(stderr, "experiment %s: %s continues %s's run from %d to %d iterations\n", spec_.name.c_str(), c.Id().c_str(),
+               name.c_str(), their_iterations, our_iterations);
 }
 
 std::string ExperimentRunner::FindSameRun(const nlohmann::json& run_key, nlohmann::json* result) const {

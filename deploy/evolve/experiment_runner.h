@@ -11,7 +11,9 @@
 /// cell whose result.json exists is not run again. A cell whose TTT run is the same run as
 /// a finished cell of another experiment in OUT (the same configuration, policy, critics and
 /// evaluation: its `run_key`) takes that cell's figures instead of running it again, and
-/// says so (`reused_from`). One thread.
+/// says so (`reused_from`). A spec that `continues` another experiment starts each cell whose
+/// run is that experiment's same cell's with fewer iterations from a copy of its run
+/// directory, and says so (`continued_from`). One thread.
 
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -44,6 +46,11 @@ class ExperimentRunner {
   // The "<experiment>/<cell>" of a finished cell of another experiment in out_ whose run_key
   // is `run_key`, with its result in `*result`; "" when there is none.
   std::string FindSameRun(const nlohmann::json& run_key, nlohmann::json* result) const;
+  // With spec_.continues: copies that experiment's finished run of the same cell into `run`
+  // (its end's evaluation retired, continued_from.json written in the cell) when its run_key
+  // is `run_key` but for fewer iterations; throws std::runtime_error naming what differs when
+  // it is another run; nothing (the cell runs from the start) when that cell is not finished.
+  void CopyRunToContinue(const ExperimentCell& c, const nlohmann::json& run_key, const std::string& run);
   // The figures of a finished TTT run: the evaluations before and after, rewards and audit.
   nlohmann::json RunResult(const ExperimentCell& c, const std::string& run, const std::string& eval_before,
                            const std::string& audit_path) const;

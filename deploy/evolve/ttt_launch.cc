@@ -12,11 +12,14 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -70,6 +73,69 @@ std::string LcmLoggerPath() {
   throw std::runtime_error("--log needs lcm-logger (Debian package liblcm-bin)");
 }
 
+
+// Keys of the run configuration that a resumed run may change: how many iterations (a
+// finished run continues to more; the plan, the learning rate and the horizon's stages do not
+// depend on the total), which of them are kept, and how the processes talk and watch each
+// other (synchronous runs are a function of their seeds whatever those are). Any other key
+// decides what the run learns and must stay as the run began.
+const std::set<std::string> kResumeMayChange = {
+    "iterations",         "checkpoint_every", "actor_timeout_s",  "deadman_s",     "heartbeat_period_s",
+    "job_timeout_s",      "status_period_s",  "retransmit_first_s", "retransmit_max_s", "pace_mb_per_s",
+    "chunk_bytes",        "frames_hz",        "envs_per_actor",   "jobs_per_actor"};
+
+// The coordinator's run_state.json in `out`; an empty object when there is none.
+nlohmann::json RunState(const std::string& out) {
+  std::ifstream f(out + "/run_state.json");
+  const nlohmann::json j = f ? nlohmann::json::parse(f, nullptr, false) : nlohmann::json();
+  return j.is_object() ? j : nlohmann::json::object();
+}
+
+// A resume must go on with the configuration the run began with, except kResumeMayChange;
+// `iterations` may not go below what the run has done. A finished run continued to more
+// iterations: its end's evaluation becomes that kept point's (the same weights) or is dropped,
+// so that the new end is evaluated.
+void CheckResumedConfig(const TttLaunch& l, const std::string& program) {
+  const std::string path = l.out + "/config.json";
+  if (access(path.c_str(), R_OK) != 0) return;  // cut off before it was written
+  TttConfig stored_config;
+  try {
+    stored_config = TttConfig::FromFile(path);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(program + ": --resume: " + path + ": " + e.what());
+  }
+  const nlohmann::json stored = nlohmann::json::parse(stored_config.ToJson()), now = nlohmann::json::parse(l.config.ToJson());
+  std::vector<std::string> changed;
+  for (const auto& [key, value] : now.items()) {
+    if (kResumeMayChange.count(key)) continue;
+    const nlohmann::json before = stored.contains(key) ? stored[key] : nlohmann::json();
+    if (before != value) changed.push_back(key + " " + before.dump() + " -> " + value.dump());
+  }
+  if (!changed.empty()) {
+    std::string list;
+    for (const std::string& c : changed) list += (list.empty() ? "" : ", ") + c;
+    throw UsageError(program + ": --resume: the run in " + l.out + " began with another configuration (" + list +
+                     "); a resumed run may change only the iterations, checkpoint_every and the transport's timings; "
+                     "start a new run for the rest");
+  }
+  nlohmann::json state = RunState(l.out);
+  const int done = state.value("iterations_done", 0);
+  if (l.config.iterations < done)
+    throw UsageError(program + ": --resume: the run in " + l.out + " has done " + std::to_string(done) +
+                     " iterations; iterations " + std::to_string(l.config.iterations) + " would undo them");
+  if (l.config.iterations > stored_config.iterations) {
+    const std::string why = RetireEndEvaluation(l.out, stored_config.iterations, l.config.checkpoint_every);
+    if (!why.empty()) throw UsageError(program + ": --resume: " + why);
+    std::printf("continuing the run from %d to %d iterations\n", stored_config.iterations, l.config.iterations);
+  }
+  // Not finished any more (the launcher and the coordinator read this to know the run is over).
+  if (state.value("done", false) && l.config.iterations > done) {
+    state["done"] = false;
+    std::string error;
+    if (!nn::AtomicWriteFile(l.out + "/run_state.json", state.dump(2) + "\n", &error))
+      throw UsageError(program + ": --resume: " + error);
+  }
+}
 }  // namespace
 
 std::string StoredRunId(const std::string& out) {
@@ -117,6 +183,7 @@ void PrepareRunDirectory(const TttLaunch& l, const std::string& program) {
     const std::string stored = StoredRunId(l.out);
     if (!stored.empty() && stored != l.run_id)
       throw UsageError(program + ": --resume: " + l.out + " holds run '" + stored + "', not '" + l.run_id + "'");
+    CheckResumedConfig(l, program);
   }
   mkdir(l.out.c_str(), 0755);
   mkdir((l.out + "/logs").c_str(), 0755);
@@ -265,6 +332,16 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
     return fail("the learner did not finish cleanly (" + ProcessGroup::Describe(lp) + ")");
   result.finished = true;
   return result;
+}
+
+std::string RetireEndEvaluation(const std::string& run_dir, int iterations, int checkpoint_every) {
+  const std::string after = run_dir + "/eval_after.json";
+  if (access(after.c_str(), F_OK) != 0) return "";
+  const std::string kept_eval = IterationEvalPath(run_dir, iterations);
+  const bool kept = checkpoint_every > 0 && iterations % checkpoint_every == 0 && access(kept_eval.c_str(), F_OK) != 0;
+  if (kept ? std::rename(after.c_str(), kept_eval.c_str()) != 0 : std::remove(after.c_str()) != 0)
+    return "cannot move " + after + " aside: " + std::strerror(errno);
+  return "";
 }
 
 std::string IterationEvalPath(const std::string& run_dir, int iterations) {

@@ -48,7 +48,12 @@ struct TttRunResult {
 /// Creates the run directory and logs/, writes config.json and run.json (the run id);
 /// throws UsageError when the directory cannot be written, when it holds a previous run
 /// and `launch.resume` is false (naming the directory, what was found and the flag), and
-/// when `launch.resume` is true but it holds no run or a run of another id.
+/// when `launch.resume` is true but it holds no run or a run of another id, or the stored
+/// config.json differs from `launch.config` in a key other than the iterations,
+/// checkpoint_every and the transport's timings (naming each key with both values), or the
+/// iterations are fewer than the run has done. A finished run resumed with more iterations
+/// is continued: its eval_after.json becomes the kept point's evaluation of its old end
+/// (where checkpoint_every divides it) or is removed.
 void PrepareRunDirectory(const TttLaunch& launch, const std::string& program);
 
 /// The demonstration anchor's frames of `config` (TttConfig::demo_loss): demo_data's first
@@ -65,6 +70,13 @@ std::string StoredRunId(const std::string& out);
 
 /// Runs the processes to the end (or Ctrl-C). `verbose` draws a progress bar.
 TttRunResult RunDistributed(const TttLaunch& launch, bool verbose);
+
+/// A finished run of `iterations` in `run_dir`, to be continued to more: its end's evaluation
+/// (eval_after.json) becomes the kept point's (IterationEvalPath; the same weights, kept as
+/// policy_iter_NNNN.ckpt) where `checkpoint_every` divides `iterations`, and is removed
+/// otherwise, so that the continued run's end is evaluated. "" on success (also when there
+/// is none), else why not.
+std::string RetireEndEvaluation(const std::string& run_dir, int iterations, int checkpoint_every);
 
 /// Where `evolve ttt` writes its evaluation of the weights kept after `iterations`
 /// (TttConfig::checkpoint_every): RUN_DIR/eval_iter_0016.json for 16.

@@ -98,6 +98,18 @@ class DistributedTest : public ::testing::Test {
             "--critics", std::to_string(critics), "--run-id", run_id.empty() ? run_id_ : run_id, "--lcm-url", Url()};
   }
 
+  // `evolve ttt` on one actor and one critic worker into dir_ / "run" (continuing the run
+  // there with `resume`), its output in dir_ / log: how it ended ("exit 0"), or "did not
+  // finish in N s".
+  std::string RunTttOnOneActor(bool resume, const std::string& log, int timeout_s = 240) {
+    std::vector<std::string> args = TttArgs(1, 1, run_id_, "run");
+    if (resume) args.push_back("--resume");
+    ProcessGroup g;
+    const size_t t = g.Spawn("ttt", args, dir_ / log);
+    if (!g.Wait(t, timeout_s)) return "did not finish in " + std::to_string(timeout_s) + " s";
+    return ProcessGroup::Describe(g.processes()[t]);
+  }
+
   static json Read(const fs::path& p) {
     std::ifstream f(p);
     EXPECT_TRUE(f) << p;
@@ -184,10 +196,7 @@ class DistributedTest : public ::testing::Test {
   // dir_ / "run": it finishes cleanly and ends on the weights of `evolve ttt-local`.
   void RunOnOneActorAndMatchTttLocal(const json& config) {
     WriteConfig(config);
-    ProcessGroup g;
-    const size_t t = g.Spawn("ttt", TttArgs(1, 1, run_id_, "run"), dir_ / "ttt.log");
-    ASSERT_TRUE(g.Wait(t, 240)) << "the run did not finish in 240 s";
-    ASSERT_EQ(ProcessGroup::Describe(g.processes()[t]), "exit 0") << "see " << dir_ / "ttt.log";
+    ASSERT_EQ(RunTttOnOneActor(false, "ttt.log"), "exit 0") << "see " << dir_ / "ttt.log";
     CheckRun(2, 2, 1);
     ExpectTheWeightsOfTttLocal("run");
   }
@@ -597,10 +606,7 @@ TEST_F(DistributedTest, TheLearnerKeepsTheWeightsOfEveryNthIterationAsOneProcess
   const json config = {{"suite", "object"},  {"tasks", {0, 1}},         {"iterations", 3},
                        {"max_horizon", 64}, {"horizon_stages", false}, {"checkpoint_every", 2}};
   WriteConfig(config);
-  ProcessGroup g;
-  const size_t t = g.Spawn("ttt", TttArgs(1, 1, run_id_, "run"), dir_ / "ttt.log");
-  ASSERT_TRUE(g.Wait(t, 240)) << "the run did not finish in 240 s";
-  ASSERT_EQ(ProcessGroup::Describe(g.processes()[t]), "exit 0") << "see " << dir_ / "ttt.log";
+  ASSERT_EQ(RunTttOnOneActor(false, "ttt.log"), "exit 0") << "see " << dir_ / "ttt.log";
   EXPECT_FALSE(fs::exists(dir_ / "run" / "policy_iter_0001.ckpt"));
   EXPECT_FALSE(fs::exists(dir_ / "run" / "policy_iter_0003.ckpt")) << "3 is not a multiple of checkpoint_every 2";
   auto load = [&](const fs::path& p) {
@@ -622,15 +628,43 @@ TEST_F(DistributedTest, TheLearnerKeepsTheWeightsOfEveryNthIterationAsOneProcess
   // checkpoint it resumes from (iteration 3) is one to keep and has no copy yet.
   WriteConfig({{"suite", "object"},       {"tasks", {0, 1}},       {"iterations", 3}, {"max_horizon", 64},
                {"horizon_stages", false}, {"checkpoint_every", 3}});
-  std::vector<std::string> args = TttArgs(1, 1, run_id_, "run");
-  args.push_back("--resume");
-  ProcessGroup again;
-  const size_t r = again.Spawn("ttt", args, dir_ / "ttt_resume.log");
-  ASSERT_TRUE(again.Wait(r, 240)) << "the resumed run did not finish in 240 s";
-  ASSERT_EQ(ProcessGroup::Describe(again.processes()[r]), "exit 0") << "see " << dir_ / "ttt_resume.log";
+  ASSERT_EQ(RunTttOnOneActor(true, "ttt_resume.log"), "exit 0") << "see " << dir_ / "ttt_resume.log";
   ASSERT_TRUE(fs::exists(dir_ / "run" / nn::IterationCheckpointName(3))) << "the resumed learner kept no copy";
   EXPECT_TRUE(load(dir_ / "run" / nn::IterationCheckpointName(3)).params == final_weights);
   EXPECT_TRUE(RunWeights("run") == final_weights) << "resuming a finished run moved its weights";
+}
+
+// A finished run continued to more iterations (`--resume` with a larger "iterations", issue
+// 16's longer runs without running the first part again) ends on the weights of a run given
+// that many from the start; its metrics go on from where they stopped, and the old end's
+// evaluation becomes its kept point's (the same weights: policy_iter_0002.ckpt).
+TEST_F(DistributedTest, AFinishedRunContinuedToMoreIterationsEndsWhereALongerRunEnds) {
+  json config = {{"suite", "object"},        {"tasks", {0, 1}},    {"iterations", 2}, {"max_horizon", 64},
+                 {"horizon_stages", false},  {"lr", 1e-3},         {"checkpoint_every", 2}};
+  WriteConfig(config);
+  ASSERT_EQ(RunTttOnOneActor(false, "ttt.log"), "exit 0") << "see " << dir_ / "ttt.log";
+  const nn::Vec after_two = RunWeights("run");
+  std::ofstream(dir_ / "run" / "eval_after.json") << R"({"success_rate": 0.5})";  // as evolve ttt leaves it
+  config["iterations"] = 3;
+  WriteConfig(config);
+  ASSERT_EQ(RunTttOnOneActor(true, "ttt_resume.log"), "exit 0") << "see " << dir_ / "ttt_resume.log";
+  EXPECT_FALSE(RunWeights("run") == after_two) << "the third iteration changed no weight";
+  ExpectTheWeightsOfTttLocal("run");
+  std::ifstream metrics(dir_ / "run" / "metrics.jsonl");
+  std::vector<int> iterations;
+  for (std::string line; std::getline(metrics, line);) iterations.push_back(json::parse(line)["iteration"].get<int>());
+  EXPECT_EQ(iterations, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(Read(dir_ / "run" / "run_state.json")["iterations_done"], 3);
+  EXPECT_FALSE(fs::exists(dir_ / "run" / "eval_after.json")) << "the old end's evaluation left as the new end's";
+  EXPECT_EQ(Read(dir_ / "run" / "eval_iter_0002.json")["success_rate"], 0.5);
+  // A change that decides what the run learns is refused, and the run is left as it was.
+  config["lr"] = 2e-3;
+  config["iterations"] = 4;
+  WriteConfig(config);
+  EXPECT_EQ(RunTttOnOneActor(true, "ttt_refused.log", 60), "exit 2") << "see " << dir_ / "ttt_refused.log";
+  EXPECT_NE(TextOf(dir_ / "ttt_refused.log").find("began with another configuration (lr"), std::string::npos)
+      << TextOf(dir_ / "ttt_refused.log");
+  EXPECT_EQ(Read(dir_ / "run" / "config.json")["iterations"], 3);
 }
 
 // The demonstration anchor (demo_loss, issue 16 §4): evolve ttt writes the demonstrations'

@@ -88,7 +88,14 @@ TEST(ExperimentSpec, AFileSpecExpandsSeedsAndItsErrorsNameTheKey) {
   ASSERT_TRUE(ParseExperimentSpec(R"({"name": "i", "critic_image": 128, "cells": [{"suite": "spatial"}]})", "i.json", &e,
                                   &error)) << error;
   EXPECT_EQ(e.critic_image, 128);
+  EXPECT_EQ(e.continues, "");
+  ASSERT_TRUE(ParseExperimentSpec(R"({"name": "more", "continues": "less", "cells": [{"suite": "long"}]})", "more.json", &e,
+                                  &error)) << error;
+  EXPECT_EQ(e.continues, "less");
   const std::pair<const char*, const char*> bad[] = {
+      {R"({"name": "x", "continues": "x", "cells": [{"suite": "object"}]})", "'continues': names this experiment itself ('x')"},
+      {R"({"name": "x", "continues": 3, "cells": [{"suite": "object"}]})", "'continues': an experiment name is required, got 3"},
+      {R"({"name": "x", "continues": "../y", "cells": [{"suite": "object"}]})", "'continues': an experiment name (letters, digits, '_' and '-'), got '../y'"},
       {R"({"name": "x", "critic_image": 96, "cells": [{"suite": "object"}]})", "'critic_image': 32, 64 or 128 (pixels; they divide the 128 px camera frames) is required, got 96"},
       {R"({"name": "x", "critic_wrong_object": 1, "cells": [{"suite": "object"}]})", "'critic_wrong_object': true or false is required, got 1"},
       {R"({"name": "x", "critic_mismatch_fraction": 0.6, "cells": [{"suite": "object"}]})", "'critic_mismatch_fraction': a number in [0, 0.5] is required, got 0.6"},

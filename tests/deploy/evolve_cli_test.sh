@@ -278,6 +278,14 @@ expect_fail "ttt resume of nothing" "holds no run to continue" "$evolve" ttt --s
 # The oracle baseline needs no critic: it gets past the critic check to the run directory's.
 expect_fail "ttt oracle without a critic" "holds no run to continue" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --reward oracle --out "$tmp/empty" --resume
 [ ! -e "$tmp/prev/config.json" ] && ok "a refused run directory is left untouched" || bad "the refused run directory was written"
+# A resume goes on with the configuration the run began with (only the iterations, which are
+# kept and the transport's timings may change), and never to fewer iterations than it has done.
+mkdir -p "$tmp/began" && echo '{"run_id": "began_run"}' > "$tmp/began/run.json"
+"$bin/evolve-coordinator" --print-config | python3 -c "import json,sys; c=json.load(sys.stdin); c['reward']='oracle'; print(json.dumps(c))" > "$tmp/began/config.json"
+echo '{"iterations": 3, "done": false, "iterations_done": 3}' > "$tmp/began/run_state.json"
+echo '{"lr": 0.001}' > "$tmp/lr.json"
+expect_fail "ttt resume with another lr" 'began with another configuration (lr 2.*-> 0.001' "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --reward oracle --out "$tmp/began" --resume --config "$tmp/lr.json"
+expect_fail "ttt resume to fewer iterations than done" "has done 3 iterations; iterations 2 would undo them" "$evolve" ttt --suite object --policy "$tmp/p.ckpt" --reward oracle --out "$tmp/began" --resume --iterations 2
 
 # Without a run key a process refuses a URL that can leave the host; a key file must be
 # private and long enough (checked before anything starts).

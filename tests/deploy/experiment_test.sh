@@ -185,6 +185,31 @@ for suite in ("object", "goal"):
 assert not os.path.exists(os.path.join(figures, "results_kept_kept.png")) and "results_kept_kept.png" not in md
 assert "| SFT + TTT (goal), seed 0 |" in md and "| SFT + TTT (object), seed 0 |" in md, md
 PY
+# An experiment that continues another's finished run to more iterations (kept: 2, here 3)
+# starts from a copy of its run directory: the first two iterations are not run again, the
+# old end's evaluation is the kept point's, and the result says where it came from. One
+# whose run is another (here another lr) is refused, naming the key.
+sed 's/"name": "kept"/"name": "kept_more", "continues": "kept"/; s/"iterations": 2,/"iterations": 3,/' "$tmp/kept.json" > "$tmp/kept_more.json"
+"$evolve" experiment run --spec "$tmp/kept_more.json" --out "$res" > "$tmp/kept_more.log" 2>&1 && python3 - "$res" <<'PY' && ok "continues: a finished run taken on to more iterations" || { bad "continues"; cat "$tmp/kept_more.log"; }
+import json, sys
+res = sys.argv[1]
+r = json.load(open(res + "/kept_more/object_1demo_interval_s0/result.json"))
+k = json.load(open(res + "/kept/object_1demo_interval_s0/result.json"))
+assert r["continued_from"] == "kept/object_1demo_interval_s0" and r["continued_from_iterations"] == 2, r.get("continued_from")
+assert [b["iterations"] for b in r["ttt_by_iteration"]] == [1, 2, 3], r["ttt_by_iteration"]
+assert r["ttt_by_iteration"][0] == k["ttt_by_iteration"][0]
+assert r["ttt_by_iteration"][1]["success"] == k["ttt_success"], "the old end's evaluation is the kept point's"
+assert len(r["reward_by_iteration"]) == 3 and r["reward_by_iteration"][:2] == k["reward_by_iteration"], r["reward_by_iteration"]
+ttt = [x for x in r["commands"] if x.startswith("evolve ttt")]
+assert len(ttt) == 1 and "--resume" in ttt[0], ttt
+assert any(x.startswith("evolve ttt") for x in r["continued_from_commands"])
+assert len(r["audit_by_iteration"]) == 3, "the audit covers every iteration"
+# Not run again: the first two iterations' metrics lines are the source's, timings included.
+m = open(res + "/kept_more/object_1demo_interval_s0/run/metrics.jsonl").read().splitlines()
+assert m[:2] == open(res + "/kept/object_1demo_interval_s0/run/metrics.jsonl").read().splitlines(), m
+PY
+sed 's/"name": "kept_more"/"name": "kept_lr"/; s/"iterations": 3,/"iterations": 3, "lr": 0.002,/' "$tmp/kept_more.json" > "$tmp/kept_lr.json"
+expect_exit "continues: another run refused" 1 "not this run with fewer iterations (2 against 3; differing: config.lr)" "$evolve" experiment run --spec "$tmp/kept_lr.json" --out "$res"
 # A per-suite execution (TttConfig "execution" as an object of suite: words): the cell's run
 # and its SFT evaluation act that way (an evaluation of its own, named for it), no audit
 # (evolve audit cannot replay one plan per 8 steps), the result says the execution.
