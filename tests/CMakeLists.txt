@@ -23,7 +23,7 @@ target_link_libraries(lcmtypes_test PRIVATE evolve_lcm)
 list(LENGTH EVOLVE_LCM_TYPES num_lcm_types)
 target_compile_definitions(lcmtypes_test PRIVATE EVOLVE_NUM_LCM_TYPES=${num_lcm_types})
 
-evolve_test(cli_test deploy/flag_parser_test.cc deploy/run_main_test.cc deploy/eval_execution_test.cc)
+evolve_test(cli_test deploy/flag_parser_test.cc deploy/progress_bar_test.cc deploy/run_main_test.cc deploy/eval_execution_test.cc)
 target_link_libraries(cli_test PRIVATE evolve_cli evolve_eval_execution)
 
 evolve_test(run_monitor_test deploy/run_monitor_test.cc)

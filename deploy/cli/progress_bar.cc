@@ -7,8 +7,12 @@
 
 namespace evolve {
 
-ProgressBar::ProgressBar(std::string label, long total)
-    : label_(std::move(label)), total_(std::max(1L, total)), tty_(isatty(STDERR_FILENO)) {
+ProgressBar::ProgressBar(std::string label, long total, long already_done)
+    : label_(std::move(label)),
+      total_(std::max(1L, total)),
+      base_(std::clamp(already_done, 0L, total_)),
+      done_(base_),
+      tty_(isatty(STDERR_FILENO)) {
   start_ = last_draw_ = std::chrono::steady_clock::now();
   Draw(true);
 }
@@ -42,7 +46,7 @@ void ProgressBar::Draw(bool force) {
   last_drawn_ = done_;
   const int width = 30;
   const int filled = static_cast<int>(width * done_ / total_);
-  const double rate = elapsed > 0 ? done_ / elapsed : 0.0;
+  const double rate = elapsed > 0 ? (done_ - base_) / elapsed : 0.0;
   const double eta = rate > 0 ? (total_ - done_) / rate : 0.0;
   std::string bar(filled, '#');
   bar += std::string(width - filled, '.');

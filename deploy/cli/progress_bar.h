@@ -12,7 +12,9 @@ namespace evolve {
 class ProgressBar {
  public:
   /// @param total number of units of work (> 0).
-  ProgressBar(std::string label, long total);
+  /// @param already_done units done before this bar began (a resumed job's): they fill the
+  ///   bar but are not counted in the rate and the eta.
+  ProgressBar(std::string label, long total, long already_done = 0);
   ~ProgressBar();
   /// Advances by `n` units and sets the trailing note (e.g. "loss 0.31").
   void Add(long n = 1, const std::string& note = "");
@@ -22,7 +24,7 @@ class ProgressBar {
  private:
   void Draw(bool force);
   std::string label_, note_;
-  long total_, done_ = 0, last_drawn_ = -1;
+  long total_, base_, done_, last_drawn_ = -1;
   int last_decile_ = -1;
   bool tty_, finished_ = false;
   std::chrono::steady_clock::time_point start_, last_draw_;

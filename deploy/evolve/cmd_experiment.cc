@@ -219,13 +219,12 @@ int Run(int argc, char** argv) {
   for (const auto& c : spec.cells)
     if (flags.Get("cell").empty() || c.Id() == flags.Get("cell")) todo.push_back(c);
   if (todo.empty()) throw UsageError(prog + ": no cell '" + flags.Get("cell") + "' in " + spec.name + " (see evolve experiment list)");
-  ProgressBar bar(spec.name, static_cast<long>(todo.size()));
+  long done_before = 0;
+  for (const auto& c : todo) done_before += runner.CellDone(c);
+  ProgressBar bar(spec.name, static_cast<long>(todo.size()), done_before);
   int ran = 0;
   for (const auto& c : todo) {
-    if (runner.CellDone(c)) {
-      bar.Add(1, c.Id() + ": done before");
-      continue;
-    }
+    if (runner.CellDone(c)) continue;
     runner.RunCell(c, [&](const std::string& stage) { bar.Add(0, c.Id() + ": " + stage); });
     ++ran;
     bar.Add(1, c.Id() + ": done");

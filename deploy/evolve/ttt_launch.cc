@@ -265,9 +265,11 @@ TttRunResult RunDistributed(const TttLaunch& l, bool verbose) {
     status = std::make_unique<TypedSubscription<learner_status_t>>(
         &lcm, RunChannel(l.run_id, "STATUS"), [&](const learner_status_t& m) { watch.On(m); },
         &malformed, RunScope{l.run_id, nullptr}, "learner");
+  // A resumed run's iterations done before: on the bar, not in its rate.
+  size_t shown = l.resume ? ReadMetrics(l.out + "/metrics.jsonl").size() : 0;
   std::unique_ptr<ProgressBar> bar;
-  if (verbose) bar = std::make_unique<ProgressBar>("ttt " + l.config.suite, l.config.iterations);
-  size_t shown = 0;
+  if (verbose)
+    bar = std::make_unique<ProgressBar>("ttt " + l.config.suite, l.config.iterations, static_cast<long>(shown));
   const auto start = std::chrono::steady_clock::now();
   auto fail = [&](const std::string& why) {
     result.error = why;
