@@ -103,11 +103,20 @@ int List(int argc, char** argv) {
         std::ifstream in(runner.ResultPath(c));
         const auto r = nlohmann::json::parse(in);
         const std::string reused = r.value("reused_from", std::string());
+        const std::string continued = r.value("continued_from", std::string());
+        const std::string from = !reused.empty()    ? "  (the run of " + reused + ")"
+                                 : !continued.empty() ? "  (continued from " + continued + ")"
+                                                      : "";
         std::printf("  done     %-44s SFT %5.1f%% -> %5.1f%%  cpu %6.1f min%s\n", c.Id().c_str(),
                     100 * r["sft_success"].get<double>(), 100 * r["ttt_success"].get<double>(), r.value("cpu_s", 0.0) / 60,
-                    reused.empty() ? "" : ("  (the run of " + reused + ")").c_str());
+                    from.c_str());
       } else {
-        std::printf("  %-8s %s\n", fs::exists(runner.CellDir(c)) ? "started" : "to run", c.Id().c_str());
+        const bool started = fs::exists(runner.CellDir(c));
+        const std::string from = started && fs::exists(runner.CellDir(c) + "/continued_from.json")
+                                     ? "  (continuing " + e.continues + "/" + c.Id() + ")"
+                                 : !started && !e.continues.empty() ? "  (to continue " + e.continues + "'s run if finished)"
+                                                                    : "";
+        std::printf("  %-8s %s%s\n", started ? "started" : "to run", c.Id().c_str(), from.c_str());
       }
     }
   }

@@ -208,6 +208,8 @@ assert len(r["audit_by_iteration"]) == 3, "the audit covers every iteration"
 m = open(res + "/kept_more/object_1demo_interval_s0/run/metrics.jsonl").read().splitlines()
 assert m[:2] == open(res + "/kept/object_1demo_interval_s0/run/metrics.jsonl").read().splitlines(), m
 PY
+"$evolve" experiment list --spec "$tmp/kept_more.json" --out "$res" | grep -q "object_1demo_interval_s0 .*(continued from kept/object_1demo_interval_s0)" \
+  && ok "list names the run a cell continued" || bad "list of the continued cell"
 sed 's/"name": "kept_more"/"name": "kept_lr"/; s/"iterations": 3,/"iterations": 3, "lr": 0.002,/' "$tmp/kept_more.json" > "$tmp/kept_lr.json"
 expect_exit "continues: another run refused" 1 "not this run with fewer iterations (2 against 3; differing: config.lr)" "$evolve" experiment run --spec "$tmp/kept_lr.json" --out "$res"
 # A per-suite execution (TttConfig "execution" as an object of suite: words): the cell's run
