@@ -3,7 +3,7 @@ add_subdirectory(sim)
 # The policy stepping a scene (evaluation and test-time rollouts) and one test-time rollout
 # scored by accumulative progress estimation (the actor's job and the single-process loop's
 # inner step); and the offline replay of a logged rollout (the audit).
-add_library(evolve_rollout policy_rollout.cc scored_rollout.cc lockstep_rollouts.cc rollout_replay.cc rollout_audit.cc)
+add_library(evolve_rollout policy_rollout.cc scored_rollout.cc lockstep_rollouts.cc rollout_replay.cc rollout_audit.cc replay_cache.cc)
 target_include_directories(evolve_rollout PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evolve_rollout PUBLIC evolve_policy evolve_sim evolve_progress)
 

@@ -46,7 +46,8 @@ target_link_libraries(nn_test PRIVATE evolve_nn)
 evolve_test(policy_test learner/policy_test.cc)
 target_link_libraries(policy_test PRIVATE evolve_sft)
 
-evolve_test(rollout_test actor/policy_rollout_test.cc actor/lockstep_rollouts_test.cc actor/rollout_replay_test.cc actor/rollout_audit_test.cc)
+evolve_test(rollout_test actor/policy_rollout_test.cc actor/lockstep_rollouts_test.cc actor/rollout_replay_test.cc actor/rollout_audit_test.cc
+  actor/replay_cache_test.cc)
 target_link_libraries(rollout_test PRIVATE evolve_rollout)
 
 evolve_test(critic_failures_test actor/critic_failures_test.cc actor/policy_critic_rollouts_test.cc actor/validation_set_test.cc

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "actor/rollout_audit.h"
+#include "actor/replay_cache.h"
 #include "actor/rollout_replay.h"
 #include "actor/sim/init_states.h"
 #include "actor/sim/suites.h"
@@ -108,6 +109,9 @@ int Audit(int argc, char** argv) {
             "write a PNG of each task's oracle success over iterations (default RUN/audit_tasks.png)");
   flags.Add("tau", "", "the threshold that ends a rollout as done (default: the run's config)");
   flags.Add("workers", "2", "threads replaying rollouts, [1, 64] (the table is the same for any count)");
+  flags.Add("replays", "", "file of the rollouts already replayed, read and appended to, so that an audit cut off or of a "
+                           "run continued to more iterations replays only the rest (default RUN/audit_replays.jsonl)");
+  flags.AddSwitch("no-replays", "replay every rollout, reading and writing no file of replays");
   if (!flags.Parse(argc, argv)) return 0;
   const std::string run = flags.Get("run");
   const std::string json_path = flags.Get("json").empty() ? run + "/audit.json" : flags.Get("json");
@@ -137,14 +141,31 @@ int Audit(int argc, char** argv) {
   const int workers = static_cast<int>(flags.GetInt("workers", 1, 64));
   std::vector<AuditedRollout> audited(entries.size());
   std::vector<char> unstable_differs(entries.size(), 0);
+  // The rollouts replayed before (an audit cut off, or of the same run before it was
+  // continued) are taken from the file of replays; the rest are replayed and added to it.
+  ReplayCache cache;
+  const bool use_replays = !flags.Switch("no-replays");
+  const std::string replays_path = flags.Get("replays").empty() ? run + "/audit_replays.jsonl" : flags.Get("replays");
+  if (use_replays && !cache.Open(replays_path, &error)) throw UsageError(prog + ": --replays: " + error);
+  std::vector<ReplayOutcome> outcomes(entries.size());
+  std::vector<size_t> todo;
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const ReplayOutcome* known = use_replays ? cache.Find(entries[i]) : nullptr;
+    if (known) outcomes[i] = *known;
+    else todo.push_back(i);
+  }
+  if (use_replays)
+    std::printf("replays: %zu of %zu rollouts replayed before (%s), %zu to replay\n", entries.size() - todo.size(),
+                entries.size(), replays_path.c_str(), todo.size());
   std::atomic<size_t> next{0};
-  std::mutex mu;  // scene loading and the bar
+  std::mutex mu;  // scene loading, the file of replays and the bar
   std::exception_ptr failure;
-  ProgressBar bar("audit", static_cast<long>(entries.size()));
+  ProgressBar bar("audit", static_cast<long>(entries.size()), static_cast<long>(entries.size() - todo.size()));
   auto work = [&] {
     std::map<std::pair<std::string, int>, std::unique_ptr<SimEnv>> envs;
     try {
-      for (size_t i = next++; i < entries.size(); i = next++) {
+      for (size_t k = next++; k < todo.size(); k = next++) {
+        const size_t i = todo[k];
         const RolloutLogEntry& e = entries[i];
         auto& env = envs[{e.suite, e.task}];
         if (!env) {
@@ -160,28 +181,16 @@ int Audit(int argc, char** argv) {
           if (!env) throw std::runtime_error(create_error);
         }
         // Clamped as the actor did, when the run recorded the limits (an older run had none).
-        const ReplayOutcome out = ReplayRollout(*env, static_cast<uint64_t>(e.init_seed), e.action_tokens, e.steps,
-                                                e.clamped_actions >= 0 ? &env->task().limits : nullptr);
-        unstable_differs[i] = out.unstable != e.unstable;
-        AuditedRollout& a = audited[i];
-        a.iteration = TttIterationOfInitSeed(config.seed, static_cast<uint64_t>(e.init_seed));
-        a.staleness = e.learner_version - e.weight_version;
-        a.reward = e.reward;
-        a.oracle_success = out.success_any;
-        a.oracle_success_end = out.success_end;
-        a.oracle_progress = out.success_any ? 1.0 : out.final_progress;
-        a.steps = e.steps;
-        a.clamped_actions = std::max(0, e.clamped_actions);
-        a.unsafe = e.unsafe;
-        a.group_id = e.group_id;
-        a.task = e.task;
+        outcomes[i] = ReplayRollout(*env, static_cast<uint64_t>(e.init_seed), e.action_tokens, e.steps,
+                                    e.clamped_actions >= 0 ? &env->task().limits : nullptr);
         std::lock_guard<std::mutex> lock(mu);
+        if (use_replays) cache.Append(e, outcomes[i]);
         bar.Add();
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(mu);
       if (!failure) failure = std::current_exception();
-      next = entries.size();  // the others stop at their next rollout
+      next = todo.size();  // the others stop at their next rollout
     }
   };
   std::vector<std::thread> threads;
@@ -190,6 +199,23 @@ int Audit(int argc, char** argv) {
   for (std::thread& t : threads) t.join();
   if (failure) std::rethrow_exception(failure);
   bar.Finish();
+  for (size_t i = 0; i < entries.size(); ++i) {
+    const RolloutLogEntry& e = entries[i];
+    const ReplayOutcome& out = outcomes[i];
+    unstable_differs[i] = out.unstable != e.unstable;
+    AuditedRollout& a = audited[i];
+    a.iteration = TttIterationOfInitSeed(config.seed, static_cast<uint64_t>(e.init_seed));
+    a.staleness = e.learner_version - e.weight_version;
+    a.reward = e.reward;
+    a.oracle_success = out.success_any;
+    a.oracle_success_end = out.success_end;
+    a.oracle_progress = out.success_any ? 1.0 : out.final_progress;
+    a.steps = e.steps;
+    a.clamped_actions = std::max(0, e.clamped_actions);
+    a.unsafe = e.unsafe;
+    a.group_id = e.group_id;
+    a.task = e.task;
+  }
   const int unstable_mismatch = static_cast<int>(std::count(unstable_differs.begin(), unstable_differs.end(), 1));
   const std::vector<AuditRow> rows = AuditTable(audited, tau);
   std::printf("audit of %s: %zu rollouts (%d torn line%s skipped), reward mode %s, tau %.2f\n", run.c_str(),

@@ -449,20 +449,33 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
   EXPECT_TRUE(fs::file_size(dir_ / "run" / "audit_tasks.png") > 1000) << "the per-task plot is drawn";
   for (const char* left : {"audit.png.gp", "audit.png.dat", "audit_tasks.png.gp", "audit_tasks.png.dat"})
     EXPECT_FALSE(fs::exists(dir_ / "run" / left)) << left << ": only the plot is left beside it";
-  // One replay thread instead of the default two (and three): the same table, byte for byte.
-  for (const char* workers : {"1", "3"}) {
-    const std::string json_path = (dir_ / ("audit_w" + std::string(workers) + ".json")).string();
+  // One replay thread instead of the default two (and three), every rollout replayed again
+  // (--no-replays): the same table, byte for byte. Then from the file of replays the first
+  // audit left (every rollout taken from it, nothing replayed), and from that file cut off
+  // in the middle of a line as a killed audit leaves it (the rest replayed): the same table.
+  const std::string first = TextOf(dir_ / "run" / "audit.json");
+  auto audit_again = [&](const std::string& name, std::vector<std::string> extra) {
+    const std::string json_path = (dir_ / (name + ".json")).string();
+    std::vector<std::string> args = {EVOLVE_BIN_DIR "/evolve", "audit", "--run", (dir_ / "run").string(), "--json",
+                                     json_path, "--plot", (dir_ / "a.png").string(), "--task-plot",
+                                     (dir_ / "b.png").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
     ProcessGroup again;
-    const size_t w = again.Spawn("audit", {EVOLVE_BIN_DIR "/evolve", "audit", "--run", (dir_ / "run").string(), "--workers",
-                                           workers, "--json", json_path, "--plot", (dir_ / "a.png").string(),
-                                           "--task-plot", (dir_ / "b.png").string()},
-                                 dir_ / "audit_again.log");
-    ASSERT_TRUE(again.Wait(w, 120));
-    ASSERT_EQ(ProcessGroup::Describe(again.processes()[w]), "exit 0") << "see " << dir_ / "audit_again.log";
-    std::ifstream x(dir_ / "run" / "audit.json"), y(json_path);
-    const std::string a((std::istreambuf_iterator<char>(x)), {}), b((std::istreambuf_iterator<char>(y)), {});
-    EXPECT_EQ(a, b) << "the audit with " << workers << " workers against the default two";
-  }
+    const size_t w = again.Spawn("audit", args, dir_ / (name + ".log"));
+    EXPECT_TRUE(again.Wait(w, 120));
+    EXPECT_EQ(ProcessGroup::Describe(again.processes()[w]), "exit 0") << "see " << dir_ / (name + ".log");
+    EXPECT_EQ(TextOf(json_path), first) << name << " against the first audit";
+    return TextOf(dir_ / (name + ".log"));
+  };
+  for (const char* workers : {"1", "3"}) audit_again("audit_w" + std::string(workers), {"--workers", workers, "--no-replays"});
+  const std::string replays = (dir_ / "run" / "audit_replays.jsonl").string();
+  const long n = static_cast<long>(report["rollouts"].get<double>());
+  const std::string all = std::to_string(n) + " of " + std::to_string(n) + " rollouts replayed before";
+  EXPECT_NE(audit_again("audit_cached", {}).find(all), std::string::npos) << TextOf(dir_ / "audit_cached.log");
+  fs::resize_file(replays, fs::file_size(replays) / 2);
+  const std::string cut = audit_again("audit_cut", {});
+  EXPECT_EQ(cut.find(all), std::string::npos) << "half the file gave every rollout: " << cut;
+  EXPECT_NE(cut.find(" to replay"), std::string::npos) << cut;
 }
 
 // Synchronous GRPO (the default): a run is a function of its seeds alone. The same run on
