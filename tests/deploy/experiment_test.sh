@@ -204,6 +204,11 @@ ttt = [x for x in r["commands"] if x.startswith("evolve ttt")]
 assert len(ttt) == 1 and "--resume" in ttt[0], ttt
 assert any(x.startswith("evolve ttt") for x in r["continued_from_commands"])
 assert len(r["audit_by_iteration"]) == 3, "the audit covers every iteration"
+# The audit took the first two iterations' replays from the source's file of replays.
+import re
+log = open(res + "/kept_more/object_1demo_interval_s0/logs/audit.log").read()
+m = re.search(r"replays: (\d+) of (\d+) rollouts replayed before", log)
+assert m and 0 < int(m.group(1)) < int(m.group(2)), log[-2000:]
 # Not run again: the first two iterations' metrics lines are the source's, timings included.
 m = open(res + "/kept_more/object_1demo_interval_s0/run/metrics.jsonl").read().splitlines()
 assert m[:2] == open(res + "/kept/object_1demo_interval_s0/run/metrics.jsonl").read().splitlines(), m
