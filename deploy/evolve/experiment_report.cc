@@ -51,9 +51,20 @@ void PlotSeries(const std::map<std::string, std::map<int, std::vector<double>>>&
   std::ofstream f(data, std::ios::trunc);
   std::string plot = "plot ";
   int block = 0;
+  double lo = 0, hi = 0;
+  int first_it = 0, last_it = 0;
+  bool any = false;
   for (const auto& [name, by_it] : groups) {
     f << "# " << name << "\n";
-    for (const auto& [it, v] : by_it) f << it << " " << Of(v).mean << "\n";
+    for (const auto& [it, v] : by_it) {
+      const double m = Of(v).mean;
+      f << it << " " << m << "\n";
+      lo = any ? std::min(lo, m) : m;
+      hi = any ? std::max(hi, m) : m;
+      first_it = any ? std::min(first_it, it) : it;
+      last_it = any ? std::max(last_it, it) : it;
+      any = true;
+    }
     f << "\n\n";
     plot += std::string(block ? ", \\\n     " : "") + "'" + data + "' index " + std::to_string(block) +
             " using 1:2 with linespoints lw 2 title \"" + name + "\" noenhanced";
@@ -61,8 +72,14 @@ void PlotSeries(const std::map<std::string, std::map<int, std::vector<double>>>&
   }
   f.close();
   const std::string partial = PartialPath(png);
+  // A flat series (every hacking share 0, say) or one iteration gets a range around its
+  // value: gnuplot would warn "empty y range" (or x) and pick one itself.
+  const double pad = std::max(0.05, 0.1 * std::abs(hi));
+  std::string yrange = any && lo == hi ? "set yrange [" + Fmt("%g", lo - pad) + ":" + Fmt("%g", hi + pad) + "]\n" : "";
+  if (any && first_it == last_it)
+    yrange += "set xrange [" + std::to_string(first_it - 1) + ":" + std::to_string(last_it + 1) + "]\n";
   const std::string script = PngPreamble(partial, title, 900, 560) + "set xlabel 'TTT iteration'\nset ylabel \"" + ylabel +
-                             "\" noenhanced\nset grid\nset key below\n" + plot + "\n";
+                             "\" noenhanced\nset grid\nset key below\n" + yrange + plot + "\n";
   std::string error;
   if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve experiment report: " + error);
 }
@@ -85,6 +102,8 @@ const char* const kColours[] = {"#9400d3", "#009e73", "#56b4e9", "#e69f00"};  //
 void PlotGlance(const std::vector<GlanceRow>& rows, const std::string& png) {
   const std::string data = png + ".dat";
   std::ofstream f(data, std::ios::trunc);
+  double lo = 0, hi = 0;
+  bool any = false;
   f << "# experiment";
   for (const char* suite : kSuites) f << " " << suite << "_mean " << suite << "_sd";
   f << "\n";
@@ -98,10 +117,15 @@ void PlotGlance(const std::vector<GlanceRow>& rows, const std::string& png) {
       }
       const Stats st = Of(*g);
       f << " " << st.mean << " " << st.sd;
+      lo = any ? std::min(lo, st.mean - st.sd) : st.mean - st.sd;
+      hi = any ? std::max(hi, st.mean + st.sd) : st.mean + st.sd;
+      any = true;
     }
     f << "\n";
   }
   f.close();
+  // Every gain 0 (a tiny experiment): a range around it, as PlotSeries does.
+  const std::string yrange = any && lo == hi ? "set yrange [" + Fmt("%g", lo - 1) + ":" + Fmt("%g", hi + 1) + "]\n" : "";
   const std::string partial = PartialPath(png);
   // Only the suites some experiment measured: gnuplot refuses a histogram with no valid point.
   std::string plot = "plot ";
@@ -119,7 +143,7 @@ void PlotGlance(const std::vector<GlanceRow>& rows, const std::string& png) {
                   1400, 620) +
       "set ylabel 'points'\nset grid ytics\nset key top left\nset style data histograms\n"
       "set style histogram errorbars gap 2 lw 1\nset style fill solid 0.8 border -1\nset boxwidth 0.9\n"
-      "set xtics rotate by -30 noenhanced font ',9'\nset xzeroaxis lt -1\n" + plot + "\n";
+      "set xtics rotate by -30 noenhanced font ',9'\nset xzeroaxis lt -1\n" + yrange + plot + "\n";
   std::string error;
   if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve experiment report: " + error);
 }

@@ -60,13 +60,15 @@ PY
 "$evolve" experiment list --spec "$tmp/tiny.json" --out "$res" | grep -c "^  done" | grep -q 2 && ok "list shows both done" || bad "list"
 "$evolve" experiment report --spec "$tmp/tiny.json" --out "$res" --md "$tmp/docs/RESULTS.md" --figures "$tmp/docs/figures" > /dev/null 2>&1 && \
   cp "$tmp/docs/RESULTS.md" "$tmp/first.md" && \
-  "$evolve" experiment report --spec "$tmp/tiny.json" --out "$res" --md "$tmp/docs/RESULTS.md" --figures "$tmp/docs/figures" > /dev/null 2>&1 && \
+  "$evolve" experiment report --spec "$tmp/tiny.json" --out "$res" --md "$tmp/docs/RESULTS.md" --figures "$tmp/docs/figures" > /dev/null 2> "$tmp/report.err" && \
   cmp -s "$tmp/first.md" "$tmp/docs/RESULTS.md" && grep -q "Cells done: 2 of 2" "$tmp/docs/RESULTS.md" && \
   grep -q "| SFT + TTT | object | .* (n = 2) | .* | 0: .*, 1: .* | 40.1 -> 70.0 |" "$tmp/docs/RESULTS.md" && \
   python3 -c "assert open('$tmp/docs/figures/results_tiny_reward.png','rb').read(8)==b'\x89PNG\r\n\x1a\n'" && \
   grep -q "^| tiny | - | [+-][0-9.]* ± [0-9.]* (n = 2) | - | - | [+-][0-9.]* (1 suite) | [+-][0-9.]* |$" "$tmp/docs/RESULTS.md" && \
   python3 -c "assert open('$tmp/docs/figures/results_glance.png','rb').read(8)==b'\x89PNG\r\n\x1a\n'" && \
   ok "report complete, the same twice, with its plots and the table at a glance" || { bad "report"; cat "$tmp/docs/RESULTS.md"; }
+# One iteration, two seeds: flat series (a share of 0 every iteration) drawn without a gnuplot warning.
+[ ! -s "$tmp/report.err" ] && ok "report: nothing on stderr" || { bad "report wrote to stderr"; head -5 "$tmp/report.err"; }
 # A critic ensemble of two members that also learned from the cell's SFT policy, scored
 # offline (critic_eval) as TTT uses it: every member and the ensemble under the run's rule,
 # with the policy's own failures (sampled at 0.5) in the set. Same scale as tiny: its demos and SFT are reused.
