@@ -56,13 +56,18 @@ std::vector<nlohmann::json> ReadMetrics(const std::string& path) {
   return out;
 }
 
+// The coordinator's run_state.json in `out`; an empty object when there is none.
+nlohmann::json RunState(const std::string& out) {
+  std::ifstream f(out + "/run_state.json");
+  const nlohmann::json j = f ? nlohmann::json::parse(f, nullptr, false) : nlohmann::json();
+  return j.is_object() ? j : nlohmann::json::object();
+}
+
 // The coordinator's run_state.json says the run is over (its processes may exit first).
 bool RunStateDone(const std::string& out) {
-  std::ifstream f(out + "/run_state.json");
-  if (!f) return false;
   try {
-    return nlohmann::json::parse(f).value("done", false);
-  } catch (const nlohmann::json::exception&) {
+    return RunState(out).value("done", false);
+  } catch (const nlohmann::json::exception&) {  // "done" not a boolean
     return false;
   }
 }
@@ -83,13 +88,6 @@ const std::set<std::string> kResumeMayChange = {
     "iterations",         "checkpoint_every", "actor_timeout_s",  "deadman_s",     "heartbeat_period_s",
     "job_timeout_s",      "status_period_s",  "retransmit_first_s", "retransmit_max_s", "pace_mb_per_s",
     "chunk_bytes",        "frames_hz",        "envs_per_actor",   "jobs_per_actor"};
-
-// The coordinator's run_state.json in `out`; an empty object when there is none.
-nlohmann::json RunState(const std::string& out) {
-  std::ifstream f(out + "/run_state.json");
-  const nlohmann::json j = f ? nlohmann::json::parse(f, nullptr, false) : nlohmann::json();
-  return j.is_object() ? j : nlohmann::json::object();
-}
 
 // A resume must go on with the configuration the run began with, except kResumeMayChange;
 // `iterations` may not go below what the run has done. A finished run continued to more
