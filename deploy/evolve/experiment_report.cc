@@ -43,6 +43,27 @@ std::string Fmt(const char* f, double a, double b = 0) {
   return buf;
 }
 
+// The smallest and largest of the values added so far.
+struct Extent {
+  bool any = false;
+  double lo = 0, hi = 0;
+  void Add(double v) {
+    lo = any ? std::min(lo, v) : v;
+    hi = any ? std::max(hi, v) : v;
+    any = true;
+  }
+  void Add(double a, double b) {
+    Add(a);
+    Add(b);
+  }
+  // gnuplot's "set Xrange [lo-pad:hi+pad]" when every value is the same (gnuplot would warn
+  // "empty X range" and pick one itself); otherwise nothing, and gnuplot's own range.
+  std::string RangeIfFlat(const char* axis, double pad) const {
+    if (!any || lo != hi) return "";
+    return std::string("set ") + axis + "range [" + Fmt("%g", lo - pad) + ":" + Fmt("%g", hi + pad) + "]\n";
+  }
+};
+
 // Mean over seeds of `series` (iteration -> value) per group, as a gnuplot data file with
 // one block per group, then the plot.
 void PlotSeries(const std::map<std::string, std::map<int, std::vector<double>>>& groups, const std::string& title,
@@ -51,19 +72,14 @@ void PlotSeries(const std::map<std::string, std::map<int, std::vector<double>>>&
   std::ofstream f(data, std::ios::trunc);
   std::string plot = "plot ";
   int block = 0;
-  double lo = 0, hi = 0;
-  int first_it = 0, last_it = 0;
-  bool any = false;
+  Extent y, x;
   for (const auto& [name, by_it] : groups) {
     f << "# " << name << "\n";
     for (const auto& [it, v] : by_it) {
       const double m = Of(v).mean;
       f << it << " " << m << "\n";
-      lo = any ? std::min(lo, m) : m;
-      hi = any ? std::max(hi, m) : m;
-      first_it = any ? std::min(first_it, it) : it;
-      last_it = any ? std::max(last_it, it) : it;
-      any = true;
+      y.Add(m);
+      x.Add(it);
     }
     f << "\n\n";
     plot += std::string(block ? ", \\\n     " : "") + "'" + data + "' index " + std::to_string(block) +
@@ -74,10 +90,7 @@ void PlotSeries(const std::map<std::string, std::map<int, std::vector<double>>>&
   const std::string partial = PartialPath(png);
   // A flat series (every hacking share 0, say) or one iteration gets a range around its
   // value: gnuplot would warn "empty y range" (or x) and pick one itself.
-  const double pad = std::max(0.05, 0.1 * std::abs(hi));
-  std::string yrange = any && lo == hi ? "set yrange [" + Fmt("%g", lo - pad) + ":" + Fmt("%g", hi + pad) + "]\n" : "";
-  if (any && first_it == last_it)
-    yrange += "set xrange [" + std::to_string(first_it - 1) + ":" + std::to_string(last_it + 1) + "]\n";
+  const std::string yrange = y.RangeIfFlat("y", std::max(0.05, 0.1 * std::abs(y.hi))) + x.RangeIfFlat("x", 1);
   const std::string script = PngPreamble(partial, title, 900, 560) + "set xlabel 'TTT iteration'\nset ylabel \"" + ylabel +
                              "\" noenhanced\nset grid\nset key below\n" + yrange + plot + "\n";
   std::string error;
@@ -102,8 +115,7 @@ const char* const kColours[] = {"#9400d3", "#009e73", "#56b4e9", "#e69f00"};  //
 void PlotGlance(const std::vector<GlanceRow>& rows, const std::string& png) {
   const std::string data = png + ".dat";
   std::ofstream f(data, std::ios::trunc);
-  double lo = 0, hi = 0;
-  bool any = false;
+  Extent y;
   f << "# experiment";
   for (const char* suite : kSuites) f << " " << suite << "_mean " << suite << "_sd";
   f << "\n";
@@ -117,15 +129,13 @@ void PlotGlance(const std::vector<GlanceRow>& rows, const std::string& png) {
       }
       const Stats st = Of(*g);
       f << " " << st.mean << " " << st.sd;
-      lo = any ? std::min(lo, st.mean - st.sd) : st.mean - st.sd;
-      hi = any ? std::max(hi, st.mean + st.sd) : st.mean + st.sd;
-      any = true;
+      y.Add(st.mean - st.sd, st.mean + st.sd);
     }
     f << "\n";
   }
   f.close();
   // Every gain 0 (a tiny experiment): a range around it, as PlotSeries does.
-  const std::string yrange = any && lo == hi ? "set yrange [" + Fmt("%g", lo - 1) + ":" + Fmt("%g", hi + 1) + "]\n" : "";
+  const std::string yrange = y.RangeIfFlat("y", 1);
   const std::string partial = PartialPath(png);
   // Only the suites some experiment measured: gnuplot refuses a histogram with no valid point.
   std::string plot = "plot ";
