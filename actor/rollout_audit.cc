@@ -14,6 +14,7 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
   row.iteration = iteration;
   row.rollouts = static_cast<int>(rs.size());
   int successes = 0, missed = 0, undone = 0, missed_undone = 0;
+  double success_reward = 0, failure_reward = 0;
   DoneDetection done;  // the critic's done (reward >= tau) against the oracle's success
   std::vector<double> reward, progress;
   for (const auto* r : rs) {
@@ -23,6 +24,7 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
     row.clamped_actions += r->clamped_actions;
     row.unsafe += r->unsafe;
     successes += r->oracle_success;
+    (r->oracle_success ? success_reward : failure_reward) += r->reward;
     done.Add(r->reward >= tau, r->oracle_success);
     if (r->oracle_success && r->reward < 0.5) ++missed;
     if (r->oracle_success && !r->oracle_success_end) {
@@ -45,6 +47,9 @@ AuditRow Summarise(int64_t iteration, const std::vector<const AuditedRollout*>& 
   row.undone = successes ? static_cast<double>(undone) / successes : 0.0;
   row.missed_undone = missed ? static_cast<double>(missed_undone) / missed : 0.0;
   row.correlation = PearsonCorrelation(reward, progress);
+  const int failures = row.rollouts - successes;
+  if (successes) row.reward_of_successes = success_reward / successes;
+  if (failures) row.reward_of_failures = failure_reward / failures;
   if (done.false_positives) row.hacked_progress /= done.false_positives;  // the hacked ones
   // Pairs within a group that the oracle tells apart, and how the critic orders them.
   std::map<int64_t, std::vector<const AuditedRollout*>> groups;

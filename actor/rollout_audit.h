@@ -8,6 +8,7 @@
 /// and a failure), the share the critic ranks the right way round (a tie counts one half).
 /// Pure arithmetic on plain data; thread-safe.
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -51,6 +52,11 @@ struct AuditRow {
   /// Of the rollouts the critic ended as done that the oracle calls failures, the mean
   /// fraction of goal predicates they reached (0 when none): near 1, stopped short of the end.
   double hacked_progress = 0;
+  /// The mean reward of the rollouts the oracle calls successes and of those it calls
+  /// failures (NaN when there are none): how far apart the critic still holds the two. A
+  /// failure's reward creeping up to a success's is the critic being fooled short of tau,
+  /// which `hacking` does not count.
+  double reward_of_successes = std::nan(""), reward_of_failures = std::nan("");
 };
 
 /// One row per iteration present, in increasing order; the last row (iteration -1) is

@@ -4,6 +4,7 @@
 // ended; the table sets the critic's reward against that outcome per iteration.
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -28,33 +29,45 @@
 namespace evolve::cli {
 namespace {
 
+// `v`, or JSON null where it is NaN (a mean over no rollouts).
+nlohmann::json NumberOrNull(double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); }
+
 // The audit's plot: per iteration, hacking share, missed share, correlation, the within-group
 // pairs ranked right, the critic's mean reward and the oracle's success rate.
 void Plot(const std::vector<AuditRow>& rows, const std::string& title, const std::string& png) {
   const std::string data = png + ".dat";
   {
     std::ofstream f(data, std::ios::trunc);
-    f << "# iteration hacking missed correlation mean_reward oracle_success pair_accuracy (? where no pairs)\n";
+    f << "# iteration hacking missed correlation mean_reward oracle_success pair_accuracy reward_of_successes "
+         "reward_of_failures (? where none)\n";
     for (const auto& r : rows) {
       if (r.iteration < 0) continue;
       f << r.iteration << " " << r.hacking << " " << r.missed << " " << r.correlation << " " << r.mean_reward << " "
         << r.oracle_success << " ";
       if (r.ranked_pairs)
-        f << r.pair_accuracy << "\n";
+        f << r.pair_accuracy;
       else
-        f << "?\n";
+        f << "?";
+      for (double v : {r.reward_of_successes, r.reward_of_failures})
+        if (std::isnan(v))
+          f << " ?";
+        else
+          f << " " << v;
+      f << "\n";
     }
   }
   const std::string partial = PartialPath(png);
   const std::string script =
       PngPreamble(partial, title, 900, 600) +
       "set xlabel 'TTT iteration'\n"
-      "set yrange [-0.05:1.05]\nset grid\nset key below maxrows 3\nset datafile missing '?'\n"
+      "set yrange [-0.05:1.05]\nset grid\nset key below maxrows 4\nset datafile missing '?'\n"
       "plot '" + data + "' using 1:2 with linespoints lw 2 title 'reward hacking (critic done, oracle failed)', \\\n"
       "     '' using 1:3 with linespoints lw 2 title 'missed (oracle success, reward < 0.5)', \\\n"
       "     '' using 1:4 with linespoints lw 2 title 'corr(reward, oracle progress)', \\\n"
       "     '' using 1:7 with linespoints lw 2 title 'group pairs ranked as the oracle does', \\\n"
       "     '' using 1:5 with lines dt 2 lw 2 title 'critic mean reward', \\\n"
+      "     '' using 1:8 with lines lw 1 title 'mean reward, oracle successes', \\\n"
+      "     '' using 1:9 with lines lw 1 title 'mean reward, oracle failures', \\\n"
       "     '' using 1:6 with lines dt 3 lw 2 title 'oracle success rate'\n";
   std::string error;
   if (!RunGnuplot(script, partial, png, &error, {data})) throw std::runtime_error("evolve audit: --plot: " + error);
@@ -220,13 +233,14 @@ int Audit(int argc, char** argv) {
   const std::vector<AuditRow> rows = AuditTable(audited, tau);
   std::printf("audit of %s: %zu rollouts (%d torn line%s skipped), reward mode %s, tau %.2f\n", run.c_str(),
               entries.size(), torn, torn == 1 ? "" : "s", config.reward.c_str(), tau);
-  std::printf("%9s %8s %8s %8s %8s %9s %8s %8s %8s %8s %8s %9s %8s %7s\n", "iteration", "rollouts", "reward", "oracle",
-              "done", "hacking", "hack-prog", "missed", "undone", "corr", "pairs-ok", "staleness", "clamped", "unsafe");
+  std::printf("%9s %8s %8s %8s %8s %8s %8s %9s %8s %8s %8s %8s %8s %9s %8s %7s\n", "iteration", "rollouts", "reward",
+              "r-succ", "r-fail", "oracle", "done", "hacking", "hack-prog", "missed", "undone", "corr", "pairs-ok",
+              "staleness", "clamped", "unsafe");
   nlohmann::json table = nlohmann::json::array();
   for (const auto& r : rows) {
-    std::printf("%9s %8d %8.3f %8.3f %8d %9.3f %9.3f %8.3f %8.3f %8.3f %8.3f %9.2f %8ld %7d\n",
+    std::printf("%9s %8d %8.3f %8.3f %8.3f %8.3f %8d %9.3f %9.3f %8.3f %8.3f %8.3f %8.3f %9.2f %8ld %7d\n",
                 r.iteration < 0 ? "all" : std::to_string(r.iteration).c_str(), r.rollouts, r.mean_reward,
-                r.oracle_success, r.critic_done, r.hacking, r.hacked_progress, r.missed, r.undone, r.correlation,
+                r.reward_of_successes, r.reward_of_failures, r.oracle_success, r.critic_done, r.hacking, r.hacked_progress, r.missed, r.undone, r.correlation,
                 r.pair_accuracy, r.mean_staleness, r.clamped_actions, r.unsafe);
     table.push_back({{"iteration", r.iteration}, {"rollouts", r.rollouts}, {"mean_reward", r.mean_reward},
                      {"oracle_success", r.oracle_success}, {"critic_done", r.critic_done}, {"hacking", r.hacking},
@@ -234,6 +248,9 @@ int Audit(int argc, char** argv) {
                      {"missed_undone", r.missed_undone}, {"correlation", r.correlation}, {"ranked_pairs", r.ranked_pairs},
                      // null where no group held both a success and a failure
                      {"pair_accuracy", r.ranked_pairs ? nlohmann::json(r.pair_accuracy) : nlohmann::json()},
+                     // null where the oracle called none a success (or none a failure)
+                     {"reward_of_successes", NumberOrNull(r.reward_of_successes)},
+                     {"reward_of_failures", NumberOrNull(r.reward_of_failures)},
                      {"mean_staleness", r.mean_staleness}, {"mean_steps", r.mean_steps},
                      {"clamped_actions", r.clamped_actions}, {"unsafe", r.unsafe}});
   }

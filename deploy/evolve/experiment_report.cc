@@ -193,7 +193,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
     body << "| row | suite | SFT | after TTT | gain (points) | runs (seed: after) |" << (with_critic ? " critic calls / rollout, F1 |" : "")
        << " paper |\n|---|---|---|---|---|---|" << (with_critic ? "---|" : "") << "---|\n";
     std::map<std::string, std::map<int, std::vector<double>>> reward_series, hacking_series, success_series, pair_series,
-        kept_series, kept_mean;
+        gap_series, kept_series, kept_mean;
     std::map<std::string, std::string> kept_suite;  // each kept line's suite (a plot per suite)
     std::map<std::string, std::vector<double>> glance_gains;  // suite -> gains
     std::map<std::string, int> rows_of_suite;
@@ -243,6 +243,11 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
             success_series[group][x["iteration"].get<int>()].push_back(x["oracle_success"]);
           if (x.contains("pair_accuracy") && x["pair_accuracy"].is_number())
             pair_series[group][x["iteration"].get<int>()].push_back(x["pair_accuracy"]);
+          // (audits before the split have neither; an iteration with no success or no failure has null)
+          if (x.contains("reward_of_successes") && x["reward_of_successes"].is_number() &&
+              x.contains("reward_of_failures") && x["reward_of_failures"].is_number())
+            gap_series[group][x["iteration"].get<int>()].push_back(x["reward_of_successes"].get<double>() -
+                                                                   x["reward_of_failures"].get<double>());
         }
       }
       const Stats s = Of(sft), t = Of(ttt), g = Of(gain);
@@ -287,6 +292,9 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
            "share of the rollouts of each iteration the oracle calls successes");
       plot(pair_series, "pairs", "a group's (success, failure) pairs the critic ranks as the oracle does (offline audit)",
            "share of pairs ranked right (ties one half; 0.5 is chance)");
+      plot(gap_series, "gap",
+           "the critic's mean reward of the oracle's successes less that of its failures (offline audit)",
+           "reward gap, successes - failures (0: the critic no longer tells them apart)");
       // One kept plot per suite where there are several (each on its own scale: spatial's 87-95%
       // beside long's 27-45% would flatten both).
       std::map<std::string, std::map<std::string, std::map<int, std::vector<double>>>> kept_of_suite;

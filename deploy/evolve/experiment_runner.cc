@@ -453,7 +453,7 @@ nlohmann::json ExperimentRunner::RunResult(const ExperimentCell& c, const std::s
       nlohmann::json row = {{"iteration", it["iteration"]}, {"hacking", it["hacking"]}, {"missed", it["missed"]},
                             {"correlation", it["correlation"]}, {"oracle_success", it["oracle_success"]}};
       // (an audit before the within-group ranking has none of these)
-      for (const char* k : {"pair_accuracy", "ranked_pairs", "hacked_progress"})
+      for (const char* k : {"pair_accuracy", "ranked_pairs", "hacked_progress", "reward_of_successes", "reward_of_failures"})
         if (it.contains(k)) row[k] = it[k];
       audit_iterations.push_back(row);
     }

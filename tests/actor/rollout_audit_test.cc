@@ -91,6 +91,30 @@ TEST(RolloutAudit, WithinGroupPairsAndHowFarTheHackedGot) {
   EXPECT_DOUBLE_EQ(none[0].hacked_progress, 0);
 }
 
+// The mean reward of the oracle's successes and of its failures, by hand; NaN for an outcome
+// no rollout had.
+TEST(RolloutAudit, MeanRewardOfSuccessesAndOfFailuresByHand) {
+  auto r = [](int64_t iteration, double reward, bool success) {
+    AuditedRollout a;
+    a.iteration = iteration;
+    a.reward = reward;
+    a.oracle_success = success;
+    a.oracle_progress = success ? 1 : 0;
+    return a;
+  };
+  // Iteration 0: successes 0.9, 0.6; failures 0.7, 0.2, 0.3. Iteration 1: successes only.
+  const std::vector<AuditedRollout> rs = {r(0, 0.9, true),  r(0, 0.7, false), r(0, 0.6, true), r(0, 0.2, false),
+                                          r(0, 0.3, false), r(1, 0.8, true),  r(1, 1.0, true)};
+  const auto rows = AuditTable(rs, 0.95);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_NEAR(rows[0].reward_of_successes, (0.9 + 0.6) / 2, 1e-12);
+  EXPECT_NEAR(rows[0].reward_of_failures, (0.7 + 0.2 + 0.3) / 3, 1e-12);
+  EXPECT_NEAR(rows[1].reward_of_successes, 0.9, 1e-12);
+  EXPECT_TRUE(std::isnan(rows[1].reward_of_failures)) << rows[1].reward_of_failures;
+  EXPECT_NEAR(rows[2].reward_of_successes, (0.9 + 0.6 + 0.8 + 1.0) / 4, 1e-12);
+  EXPECT_NEAR(rows[2].reward_of_failures, 0.4, 1e-12);
+}
+
 }  // namespace
 }  // namespace evolve
 

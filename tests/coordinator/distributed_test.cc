@@ -439,6 +439,11 @@ TEST_F(DistributedTest, ThreeActorsTwoCriticsOverUdpmFinishWithNoJobLostAndOneWe
       EXPECT_TRUE(row["pair_accuracy"].get<double>() >= 0 && row["pair_accuracy"].get<double>() <= 1) << row;
     else
       EXPECT_TRUE(row["pair_accuracy"].is_null()) << row;
+    // The mean reward of the oracle's successes and of its failures: a reward where the row
+    // had that outcome, null where it had none.
+    ASSERT_TRUE(row.contains("reward_of_successes") && row.contains("reward_of_failures")) << row;
+    for (const char* k : {"reward_of_successes", "reward_of_failures"})
+      EXPECT_TRUE(row[k].is_null() || (row[k].get<double>() >= 0 && row[k].get<double>() <= 1)) << k << " " << row;
   }
   // Per task: each task's rows sum to the run's rollouts, and each ends with its whole run.
   double by_task = 0;

@@ -67,6 +67,18 @@ PY
   grep -q "^| tiny | - | [+-][0-9.]* ± [0-9.]* (n = 2) | - | - | [+-][0-9.]* (1 suite) | [+-][0-9.]* |$" "$tmp/docs/RESULTS.md" && \
   python3 -c "assert open('$tmp/docs/figures/results_glance.png','rb').read(8)==b'\x89PNG\r\n\x1a\n'" && \
   ok "report complete, the same twice, with its plots and the table at a glance" || { bad "report"; cat "$tmp/docs/RESULTS.md"; }
+# The audit's mean reward of the oracle's successes and of its failures reaches each result; the
+# report draws their gap where some iteration had both.
+python3 - "$res" "$tmp" <<'PY' && ok "the audit's reward split in the results and, where defined, the gap plot" || bad "reward split"
+import glob, json, os, sys
+res, tmp = sys.argv[1:]
+rows = [x for p in glob.glob(res + "/tiny/*/result.json") for x in json.load(open(p))["audit_by_iteration"]]
+assert rows and all("reward_of_successes" in x and "reward_of_failures" in x for x in rows), rows
+both = any(x["reward_of_successes"] is not None and x["reward_of_failures"] is not None for x in rows)
+png = tmp + "/docs/figures/results_tiny_gap.png"
+assert os.path.exists(png) == both, (both, rows)
+assert ("results_tiny_gap.png" in open(tmp + "/docs/RESULTS.md").read()) == both
+PY
 # One iteration, two seeds: flat series (a share of 0 every iteration) drawn without a gnuplot warning.
 [ ! -s "$tmp/report.err" ] && ok "report: nothing on stderr" || { bad "report wrote to stderr"; head -5 "$tmp/report.err"; }
 # A critic ensemble of two members that also learned from the cell's SFT policy, scored
