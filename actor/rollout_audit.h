@@ -54,8 +54,9 @@ struct AuditRow {
   double hacked_progress = 0;
   /// The mean reward of the rollouts the oracle calls successes and of those it calls
   /// failures (NaN when there are none): how far apart the critic still holds the two. A
-  /// failure's reward creeping up to a success's is the critic being fooled short of tau,
-  /// which `hacking` does not count.
+  /// failure's reward creeping up to a success's, short of tau, is what `hacking` does not
+  /// count (the critic fooled, or failures that come nearer: oracle_progress tells which
+  /// only on tasks of several predicates).
   double reward_of_successes = std::nan(""), reward_of_failures = std::nan("");
 };
 
