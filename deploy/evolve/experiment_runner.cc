@@ -119,20 +119,23 @@ void ExperimentRunner::Stage(const std::string& name, const std::string& output,
   const double cpu0 = ChildrenCpuSeconds();
   ProcessGroup g;
   const size_t i = g.Spawn(name, argv, log);
+  // Every attempt's stages, a stage stopped part way included, so a cell's CPU time and its
+  // commands count what earlier attempts ran too (a runner killed outright logs nothing of
+  // the stage it was in).
+  auto log_stage = [&](const std::string& exit) {
+    const double cpu = ChildrenCpuSeconds() - cpu0;
+    cpu_s_ += cpu;
+    std::ofstream(stages_log_, std::ios::app)
+        << nlohmann::json{{"stage", name}, {"cpu_s", cpu}, {"exit", exit}, {"command", commands_.back()}}.dump() << "\n";
+  };
   while (!g.Wait(i, 0.2)) {
     if (StopRequested()) {
       g.StopAll(10.0);
+      log_stage("stopped");
       throw std::runtime_error("stopped during " + name + " (it goes on from here when run again)");
     }
   }
-  const double cpu = ChildrenCpuSeconds() - cpu0;
-  cpu_s_ += cpu;
-  {
-    // Every attempt's stages, so a cell's CPU time counts what earlier attempts spent too.
-    std::ofstream(stages_log_, std::ios::app) << nlohmann::json{{"stage", name}, {"cpu_s", cpu},
-                                                                {"exit", ProcessGroup::Describe(g.processes()[i])}}.dump()
-                                             << "\n";
-  }
+  log_stage(ProcessGroup::Describe(g.processes()[i]));
   if (g.processes()[i].status != 0)
     throw std::runtime_error(name + " failed (" + ProcessGroup::Describe(g.processes()[i]) + "), see " + log);
   if (!partial.empty()) {
@@ -311,7 +314,6 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
             {evolve_, "audit", "--run", run, "--json", PartialPath(cell + "/audit.json")}, logs + "/audit.log", false);
     result = RunResult(c, run, eval_before, execution.empty() ? cell + "/audit.json" : "");
     if (!execution.empty()) result["execution"] = execution;
-    result["commands"] = commands_;
     if (fs::exists(cell + "/continued_from.json")) {
       const nlohmann::json from = ReadJson(cell + "/continued_from.json");
       result["continued_from"] = from["cell"];
@@ -332,17 +334,30 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   result["run_key"] = run_key;
 
   double total_cpu = 0;
+  nlohmann::json all_commands = nlohmann::json::array();
   {
     std::ifstream in(stages_log_);
     std::string line;
     while (std::getline(in, line)) {
       try {
-        total_cpu += nlohmann::json::parse(line).value("cpu_s", 0.0);
+        const auto j = nlohmann::json::parse(line);
+        total_cpu += j.value("cpu_s", 0.0);
+        // (a stage logged before the log kept commands says which stage it was)
+        all_commands.push_back(j.contains("command") ? j["command"].get<std::string>()
+                                                     : "(" + j.value("stage", std::string("?")) +
+                                                           " of an earlier attempt: its command was not recorded)");
       } catch (const std::exception&) {  // a line torn by a kill
       }
     }
   }
   result["cpu_s"] = total_cpu;
+  // Every attempt's commands, so a cell cut off and resumed names the stages it ran before
+  // the cut too (`commands_this_attempt`: this attempt's alone). A reused run's commands are
+  // its source's, and what this cell ran is apart.
+  if (!result.contains("reused_from")) {
+    result["commands"] = all_commands;
+    result["commands_this_attempt"] = commands_;
+  }
   result["cpu_s_this_attempt"] = cpu_s_;
   result["wall_s_this_attempt"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!critic_eval.empty()) {

@@ -67,6 +67,27 @@ PY
   grep -q "^| tiny | - | [+-][0-9.]* ± [0-9.]* (n = 2) | - | - | [+-][0-9.]* (1 suite) | [+-][0-9.]* |$" "$tmp/docs/RESULTS.md" && \
   python3 -c "assert open('$tmp/docs/figures/results_glance.png','rb').read(8)==b'\x89PNG\r\n\x1a\n'" && \
   ok "report complete, the same twice, with its plots and the table at a glance" || { bad "report"; cat "$tmp/docs/RESULTS.md"; }
+# A cell stopped (SIGTERM) in its TTT run and run again: its result names every attempt's
+# commands, the stopped run's included, and counts its CPU; this attempt's alone apart.
+sed 's/"name": "tiny"/"name": "stopped"/; s/"iterations": 1/"iterations": 2/; s/"seeds": "0,1"/"seeds": "0"/' "$tmp/tiny.json" > "$tmp/stopped.json"
+stopped="$res/stopped/object_1demo_interval_s0"
+"$evolve" experiment run --spec "$tmp/stopped.json" --out "$res" > "$tmp/stopped1.log" 2>&1 &
+pid=$!
+for i in $(seq 1 600); do [ -f "$stopped/run/coordinator_state.json" ] && break; sleep 0.2; done
+kill -TERM $pid; wait $pid 2>/dev/null
+"$evolve" experiment run --spec "$tmp/stopped.json" --out "$res" > "$tmp/stopped2.log" 2>&1 && python3 - "$stopped" <<'PY' && ok "a stopped and resumed cell lists both attempts' commands" || { bad "stopped cell's commands"; tail -5 "$tmp/stopped1.log" "$tmp/stopped2.log"; cat "$stopped/stages.jsonl"; }
+import json, sys
+cell = sys.argv[1]
+stages = [json.loads(l) for l in open(cell + "/stages.jsonl")]
+stopped = [s for s in stages if s["stage"] == "ttt" and s["exit"] == "stopped"]
+assert len(stopped) == 1 and "--resume" not in stopped[0]["command"], stages
+r = json.load(open(cell + "/result.json"))
+ttt = [x for x in r["commands"] if x.startswith("evolve ttt")]
+assert len(ttt) == 2 and "--resume" not in ttt[0] and "--resume" in ttt[1], r["commands"]
+assert [x for x in r["commands_this_attempt"] if x.startswith("evolve ttt")] == [ttt[1]], r["commands_this_attempt"]
+assert set(r["commands_this_attempt"]) <= set(r["commands"])
+assert abs(r["cpu_s"] - sum(s["cpu_s"] for s in stages)) < 1e-6 and r["cpu_s"] > r["cpu_s_this_attempt"], r
+PY
 # The audit's mean reward of the oracle's successes and of its failures reaches each result; the
 # report draws their gap where some iteration had both.
 python3 - "$res" "$tmp" <<'PY' && ok "the audit's reward split in the results and, where defined, the gap plot" || bad "reward split"
