@@ -29,7 +29,7 @@
 namespace evolve::cli {
 namespace {
 
-// `v`, or JSON null where it is NaN (a mean over no rollouts).
+// `v`, or JSON null where it is NaN (a mean or a share over no rollouts or pairs).
 nlohmann::json NumberOrNull(double v) { return std::isnan(v) ? nlohmann::json() : nlohmann::json(v); }
 
 // The audit's plot: per iteration, hacking share, missed share, correlation, the within-group
@@ -43,12 +43,9 @@ void Plot(const std::vector<AuditRow>& rows, const std::string& title, const std
     for (const auto& r : rows) {
       if (r.iteration < 0) continue;
       f << r.iteration << " " << r.hacking << " " << r.missed << " " << r.correlation << " " << r.mean_reward << " "
-        << r.oracle_success << " ";
-      if (r.ranked_pairs)
-        f << r.pair_accuracy;
-      else
-        f << "?";
-      for (double v : {r.reward_of_successes, r.reward_of_failures})
+        << r.oracle_success;
+      // (pair_accuracy is NaN where no group held both outcomes)
+      for (double v : {r.pair_accuracy, r.reward_of_successes, r.reward_of_failures})
         if (std::isnan(v))
           f << " ?";
         else
@@ -240,14 +237,14 @@ int Audit(int argc, char** argv) {
   for (const auto& r : rows) {
     std::printf("%9s %8d %8.3f %8.3f %8.3f %8.3f %8d %9.3f %9.3f %8.3f %8.3f %8.3f %8.3f %9.2f %8ld %7d\n",
                 r.iteration < 0 ? "all" : std::to_string(r.iteration).c_str(), r.rollouts, r.mean_reward,
-                r.reward_of_successes, r.reward_of_failures, r.oracle_success, r.critic_done, r.hacking, r.hacked_progress, r.missed, r.undone, r.correlation,
-                r.pair_accuracy, r.mean_staleness, r.clamped_actions, r.unsafe);
+                r.reward_of_successes, r.reward_of_failures, r.oracle_success, r.critic_done, r.hacking,
+                r.hacked_progress, r.missed, r.undone, r.correlation, r.pair_accuracy, r.mean_staleness, r.clamped_actions, r.unsafe);
     table.push_back({{"iteration", r.iteration}, {"rollouts", r.rollouts}, {"mean_reward", r.mean_reward},
                      {"oracle_success", r.oracle_success}, {"critic_done", r.critic_done}, {"hacking", r.hacking},
                      {"hacked_progress", r.hacked_progress}, {"missed", r.missed}, {"undone", r.undone},
                      {"missed_undone", r.missed_undone}, {"correlation", r.correlation}, {"ranked_pairs", r.ranked_pairs},
                      // null where no group held both a success and a failure
-                     {"pair_accuracy", r.ranked_pairs ? nlohmann::json(r.pair_accuracy) : nlohmann::json()},
+                     {"pair_accuracy", NumberOrNull(r.pair_accuracy)},
                      // null where the oracle called none a success (or none a failure)
                      {"reward_of_successes", NumberOrNull(r.reward_of_successes)},
                      {"reward_of_failures", NumberOrNull(r.reward_of_failures)},

@@ -325,7 +325,6 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
     // The figures are that run's, and so are the commands that made them; what this cell ran
     // (shared stages its source did not need) is listed apart.
     if (!result.contains("reused_from")) result["reused_from"] = source;
-    result["commands_this_attempt"] = commands_;
     result.erase("critic_eval");
   }
   result["experiment"] = spec_.name;
@@ -354,10 +353,8 @@ void ExperimentRunner::RunCell(const ExperimentCell& c, const std::function<void
   // Every attempt's commands, so a cell cut off and resumed names the stages it ran before
   // the cut too (`commands_this_attempt`: this attempt's alone). A reused run's commands are
   // its source's, and what this cell ran is apart.
-  if (!result.contains("reused_from")) {
-    result["commands"] = all_commands;
-    result["commands_this_attempt"] = commands_;
-  }
+  if (!result.contains("reused_from")) result["commands"] = all_commands;
+  result["commands_this_attempt"] = commands_;
   result["cpu_s_this_attempt"] = cpu_s_;
   result["wall_s_this_attempt"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!critic_eval.empty()) {
