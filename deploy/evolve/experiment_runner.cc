@@ -398,6 +398,14 @@ void ExperimentRunner::CopyRunToContinue(const ExperimentCell& c, const nlohmann
   if (source.contains("reused_from"))
     throw std::runtime_error("experiment " + spec_.name + ", cell " + c.Id() + ": " + name + " took its figures from " +
                              source["reused_from"].get<std::string>() + " and holds no run; continue that one");
+  // A clone holds a result's result.json but not its run directory (results/.gitignore).
+  if (!fs::exists(from + "/run/run.json")) {
+    std::fprintf(stderr,
+                 "experiment %s: %s has a result but no run directory here (%s/run: a clone keeps only result.json); %s "
+                 "runs from the start\n",
+                 spec_.name.c_str(), name.c_str(), from.c_str(), c.Id().c_str());
+    return;
+  }
   // Copied (the continued run appends to its files), under a partial name, then renamed.
   const std::string partial = run + ".partial";
   std::error_code ec;

@@ -252,6 +252,24 @@ PY
   && ok "list names the run a cell continued" || bad "list of the continued cell"
 sed 's/"name": "kept_more"/"name": "kept_lr"/; s/"iterations": 3,/"iterations": 3, "lr": 0.002,/' "$tmp/kept_more.json" > "$tmp/kept_lr.json"
 expect_exit "continues: another run refused" 1 "not this run with fewer iterations (2 against 3; differing: config.lr)" "$evolve" experiment run --spec "$tmp/kept_lr.json" --out "$res"
+# A clone has a result's result.json but not its run directory: the continuing cell runs from
+# the start, and (synchronous: a run is a function of its seeds) ends where the continued one did.
+mv "$res/kept_more" "$tmp/kept_more_continued" && mv "$res/kept/object_1demo_interval_s0/run" "$tmp/kept_run"
+"$evolve" experiment run --spec "$tmp/kept_more.json" --out "$res" > "$tmp/clone.log" 2>&1 && python3 - "$res" "$tmp" <<'PY' && ok "continues: no run directory here, so run from the start to the same end" || { bad "continues without a run directory"; cat "$tmp/clone.log"; }
+import json, sys
+res, tmp = sys.argv[1], sys.argv[2]
+log = open(tmp + "/clone.log").read()
+assert "kept/object_1demo_interval_s0 has a result but no run directory here" in log and "runs from the start" in log, log[-2000:]
+r = json.load(open(res + "/kept_more/object_1demo_interval_s0/result.json"))
+c = json.load(open(tmp + "/kept_more_continued/object_1demo_interval_s0/result.json"))
+assert "continued_from" not in r, r.get("continued_from")
+ttt = [x for x in r["commands"] if x.startswith("evolve ttt")]
+assert len(ttt) == 1 and "--resume" not in ttt[0], ttt
+assert [b["iterations"] for b in r["ttt_by_iteration"]] == [1, 2, 3], r["ttt_by_iteration"]
+assert [b["success"] for b in r["ttt_by_iteration"]] == [b["success"] for b in c["ttt_by_iteration"]], (r["ttt_by_iteration"], c["ttt_by_iteration"])
+assert r["reward_by_iteration"] == c["reward_by_iteration"], (r["reward_by_iteration"], c["reward_by_iteration"])
+PY
+mv "$tmp/kept_run" "$res/kept/object_1demo_interval_s0/run"
 # A per-suite execution (TttConfig "execution" as an object of suite: words): the cell's run
 # and its SFT evaluation act that way (an evaluation of its own, named for it), no audit
 # (evolve audit cannot replay one plan per 8 steps), the result says the execution.
