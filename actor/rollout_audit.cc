@@ -1,8 +1,10 @@
 #include "actor/rollout_audit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <set>
 
 #include "critic/detection_metrics.h"
 
@@ -105,6 +107,65 @@ std::vector<TaskAuditRow> AuditByTask(const std::vector<AuditedRollout>& rollout
     rows.push_back(c);
   }
   return rows;
+}
+
+std::vector<TaskTrend> AuditTaskTrends(const std::vector<AuditedRollout>& rollouts) {
+  std::set<int64_t> present;
+  std::set<int> tasks;
+  for (const auto& r : rollouts) {
+    present.insert(r.iteration);
+    tasks.insert(r.task);
+  }
+  if (present.empty()) return {};
+  const std::vector<int64_t> iterations(present.begin(), present.end());
+  const size_t quarter = std::max<size_t>(1, iterations.size() / 4);
+  const int64_t first_to = iterations[quarter - 1], last_from = iterations[iterations.size() - quarter];
+  std::map<int, TaskTrend> trends;
+  for (int t : tasks) {
+    TaskTrend& tr = trends[t];
+    tr.task = t;
+    tr.first_from = iterations.front();
+    tr.first_to = first_to;
+    tr.last_from = last_from;
+    tr.last_to = iterations.back();
+  }
+  // Sums per task and quarter: rollouts, successes, reward, failures and their reward.
+  struct Sums { int n = 0, successes = 0, failures = 0; double reward = 0, failure_reward = 0; };
+  std::map<int, Sums> first, last;
+  for (const auto& r : rollouts)
+    for (auto* sums : {r.iteration <= first_to ? &first : nullptr, r.iteration >= last_from ? &last : nullptr}) {
+      if (!sums) continue;
+      Sums& s = (*sums)[r.task];
+      ++s.n;
+      s.reward += r.reward;
+      if (r.oracle_success) {
+        ++s.successes;
+      } else {
+        ++s.failures;
+        s.failure_reward += r.reward;
+      }
+    }
+  std::vector<TaskTrend> out;
+  for (auto& [t, tr] : trends) {
+    auto fill = [](const Sums& s, int* n, double* success, double* reward, double* failure_reward) {
+      *n = s.n;
+      if (s.n) {
+        *success = static_cast<double>(s.successes) / s.n;
+        *reward = s.reward / s.n;
+      }
+      if (s.failures) *failure_reward = s.failure_reward / s.failures;
+    };
+    fill(first[t], &tr.rollouts_first, &tr.success_first, &tr.reward_first, &tr.failure_reward_first);
+    fill(last[t], &tr.rollouts_last, &tr.success_last, &tr.reward_last, &tr.failure_reward_last);
+    if (tr.rollouts_first && tr.rollouts_last)
+      tr.success_change_se = std::sqrt(tr.success_first * (1 - tr.success_first) / tr.rollouts_first +
+                                       tr.success_last * (1 - tr.success_last) / tr.rollouts_last);
+    // (comparisons with NaN are false: no verdict without both quarters' failures)
+    tr.fooled = tr.failure_reward_last > tr.failure_reward_first &&
+                tr.success_first - tr.success_last > 2 * tr.success_change_se;
+    out.push_back(tr);
+  }
+  return out;
 }
 
 }  // namespace evolve

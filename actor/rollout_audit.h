@@ -79,4 +79,28 @@ struct TaskAuditRow {
 /// rows end with its whole-run row (iteration -1).
 std::vector<TaskAuditRow> AuditByTask(const std::vector<AuditedRollout>& rollouts);
 
+/// One task's course over a run: its rollouts of the first quarter of the run's iterations
+/// against those of the last quarter (a quarter of the iterations present in the whole run,
+/// at least one; with one iteration both are it). A task whose failures' reward rose while
+/// its oracle success fell, by more than chance would (two standard errors of the difference
+/// of two shares), is one the critic was fooled on, more as TTT went on.
+struct TaskTrend {
+  int task = 0;
+  int64_t first_from = 0, first_to = 0;  ///< iterations of the first quarter, inclusive
+  int64_t last_from = 0, last_to = 0;    ///< iterations of the last quarter, inclusive
+  int rollouts_first = 0, rollouts_last = 0;  ///< the task's rollouts in each (0: the task had none)
+  double success_first = std::nan(""), success_last = std::nan("");  ///< oracle success share (NaN: no rollouts)
+  double reward_first = std::nan(""), reward_last = std::nan("");    ///< mean reward (NaN: no rollouts)
+  /// Mean reward of the rollouts the oracle calls failures (NaN: none).
+  double failure_reward_first = std::nan(""), failure_reward_last = std::nan("");
+  /// The standard error of success_last - success_first (binomial shares; NaN where either
+  /// quarter has no rollouts).
+  double success_change_se = std::nan("");
+  /// The failures' reward rose and the oracle success fell by more than 2 success_change_se.
+  bool fooled = false;
+};
+
+/// One trend per task present, by task.
+std::vector<TaskTrend> AuditTaskTrends(const std::vector<AuditedRollout>& rollouts);
+
 }  // namespace evolve

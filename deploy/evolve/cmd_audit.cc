@@ -280,6 +280,42 @@ int Audit(int argc, char** argv) {
     }
     std::printf("\n");
   }
+  // Per task: the first quarter of the iterations against the last (the critic fooled where
+  // the failures' reward rose while the oracle success fell by more than two standard errors).
+  const std::vector<TaskTrend> trends = AuditTaskTrends(audited);
+  nlohmann::json task_trends = nlohmann::json::array();
+  if (!trends.empty()) {
+    const TaskTrend& q = trends.front();
+    std::printf("\nper task, iterations %ld-%ld against %ld-%ld: oracle success (%%), mean reward, mean reward of the "
+                "failures (fooled: the failures' reward up, the success down by more than 2 standard errors)\n%4s %13s %13s %13s\n",
+                static_cast<long>(q.first_from), static_cast<long>(q.first_to), static_cast<long>(q.last_from),
+                static_cast<long>(q.last_to), "task", "success", "reward", "r-fail");
+    // a share in percent or a reward, '-' where there was none
+    auto cell = [](double v, bool percent) -> std::string {
+      if (std::isnan(v)) return "-";
+      char b[16];
+      std::snprintf(b, sizeof b, percent ? "%.0f" : "%.2f", percent ? 100 * v : v);
+      return b;
+    };
+    int fooled = 0;
+    for (const auto& t : trends) {
+      std::printf("%4d %6s->%-6s %6s->%-6s %6s->%-6s  %s\n", t.task, cell(t.success_first, true).c_str(),
+                  cell(t.success_last, true).c_str(), cell(t.reward_first, false).c_str(),
+                  cell(t.reward_last, false).c_str(), cell(t.failure_reward_first, false).c_str(),
+                  cell(t.failure_reward_last, false).c_str(),
+                  t.fooled ? "fooled: its failures rewarded more, fewer successes" : "");
+      fooled += t.fooled;
+      task_trends.push_back({{"task", t.task}, {"first", {t.first_from, t.first_to}}, {"last", {t.last_from, t.last_to}},
+                             {"rollouts_first", t.rollouts_first}, {"rollouts_last", t.rollouts_last},
+                             {"success_first", NumberOrNull(t.success_first)},
+                             {"success_last", NumberOrNull(t.success_last)},
+                             {"reward_first", NumberOrNull(t.reward_first)}, {"reward_last", NumberOrNull(t.reward_last)},
+                             {"failure_reward_first", NumberOrNull(t.failure_reward_first)},
+                             {"failure_reward_last", NumberOrNull(t.failure_reward_last)},
+                             {"success_change_se", NumberOrNull(t.success_change_se)}, {"fooled", t.fooled}});
+    }
+    std::printf("fooled on %d of %zu tasks\n", fooled, trends.size());
+  }
   if (unstable_mismatch) {
     std::printf("warning: %d replays ended unstable where the run did not, or the other way round: the replay "
                 "does not match the run for them\n", unstable_mismatch);
@@ -287,7 +323,7 @@ int Audit(int argc, char** argv) {
   const nlohmann::json out = {{"run", run}, {"reward_mode", config.reward}, {"tau", tau},
                               {"rollouts", entries.size()}, {"torn_lines", torn},
                               {"unstable_mismatch", unstable_mismatch}, {"iterations", table},
-                              {"by_task", by_task}};
+                              {"by_task", by_task}, {"task_trends", task_trends}};
   if (!nn::AtomicWriteFile(json_path, out.dump(2) + "\n", &error)) throw std::runtime_error("evolve audit: --json: " + error);
   Plot(rows, "audit of " + run + " (" + config.reward + " reward)", plot_path);
   // Titled by the run's own folders (results/EXPERIMENT/CELL/run: EXPERIMENT/CELL), short enough to fit.

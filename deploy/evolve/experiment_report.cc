@@ -199,6 +199,7 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
     std::map<std::string, int> rows_of_suite;
     for (const auto& [row, suite] : keys) ++rows_of_suite[suite];
     bool any_async = false, any_reused = false;
+    std::string trend_rows;  // the audit's per-task trends, a table row per cell that has them
     for (const auto& [row, suite] : keys) {
       std::vector<double> sft, ttt, gain;
       std::string runs, critic;
@@ -235,6 +236,25 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
           for (const auto& x : r["ttt_by_iteration"])
             seed_line[x["iterations"].get<int>()].push_back(100 * x["success"].get<double>());
           for (const auto& [it, v] : seed_line) kept_mean[group][it].push_back(v.back());
+        }
+        if (r.contains("audit_task_trends") && !r["audit_task_trends"].empty()) {
+          const auto& trends = r["audit_task_trends"];
+          std::string fooled;
+          int rose = 0, fell = 0;
+          for (const auto& t : trends) {
+            if (t["fooled"].get<bool>()) fooled += (fooled.empty() ? "" : " ") + std::to_string(t["task"].get<int>());
+            rose += t["failure_reward_first"].is_number() && t["failure_reward_last"].is_number() &&
+                    t["failure_reward_last"].get<double>() > t["failure_reward_first"].get<double>();
+            fell += t["success_first"].is_number() && t["success_last"].is_number() &&
+                    t["success_last"].get<double>() < t["success_first"].get<double>();
+          }
+          const auto& q = trends[0];
+          const std::string of = " of " + std::to_string(trends.size());
+          trend_rows += "| " + group + ", seed " + std::to_string(c.seed) + " | " +
+                        std::to_string(q["first"][0].get<int>()) + "-" + std::to_string(q["first"][1].get<int>()) +
+                        " against " + std::to_string(q["last"][0].get<int>()) + "-" +
+                        std::to_string(q["last"][1].get<int>()) + " | " + std::to_string(rose) + of + " | " +
+                        std::to_string(fell) + of + " | " + (fooled.empty() ? "none" : fooled) + " |\n";
         }
         for (const auto& x : r["audit_by_iteration"]) {
           if (x["iteration"].get<int>() < 0) continue;
@@ -324,6 +344,11 @@ void WriteExperimentReport(const std::vector<ExperimentSpec>& specs, const std::
           body << "\n";
         }
       }
+      if (!trend_rows.empty())
+        body << "\n| audit per task (sampled rollouts) | iterations, first quarter against last | tasks whose "
+                "failures' reward rose | tasks whose success fell | fooled on tasks (failures' reward up, success down "
+                "by more than 2 standard errors) |\n|---|---|---|---|---|\n"
+             << trend_rows;
       body << "\nThe success plot is of the rollouts TTT sampled (temperature, horizon stage and init states of each "
             "iteration), judged offline by the audit; the greedy policy is evaluated on the 50 fixed init states per "
             "task before and after"

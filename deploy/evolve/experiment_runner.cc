@@ -503,6 +503,8 @@ nlohmann::json ExperimentRunner::RunResult(const ExperimentCell& c, const std::s
           {"ttt_success", after["success_rate"]}, {"tasks", tasks}, {"reward_by_iteration", rewards},
           {"audit_by_iteration", audit_iterations}};
   if (!by_iteration.empty()) out["ttt_by_iteration"] = by_iteration;
+  // Each task's first quarter of iterations against its last (an older audit has none).
+  if (audit.contains("task_trends")) out["audit_task_trends"] = audit["task_trends"];
   return out;
 }
 

@@ -121,18 +121,21 @@ TEST(RolloutAudit, MeanRewardOfSuccessesAndOfFailuresByHand) {
 namespace evolve {
 namespace {
 
+// A rollout of `task` sampled in `iteration`, as the per-task tables see it.
+AuditedRollout TaskRollout(int task, int64_t iteration, double reward, bool success, int steps = 0) {
+  AuditedRollout a;
+  a.task = task;
+  a.iteration = iteration;
+  a.reward = reward;
+  a.oracle_success = success;
+  a.steps = steps;
+  return a;
+}
+
 // Per task and iteration, by hand: task 3 in iterations 0 and 1, task 1 in iteration 1 only;
 // each task's rows end with its whole run.
 TEST(RolloutAudit, ByTaskSharesAndMeansByHand) {
-  auto r = [](int task, int64_t it, double reward, bool success, int steps) {
-    AuditedRollout a;
-    a.task = task;
-    a.iteration = it;
-    a.reward = reward;
-    a.oracle_success = success;
-    a.steps = steps;
-    return a;
-  };
+  const auto r = TaskRollout;
   const std::vector<AuditedRollout> rs = {r(3, 0, 0.9, true, 100), r(3, 0, 0.2, false, 200), r(3, 1, 0.4, false, 300),
                                           r(1, 1, 0.8, true, 50),  r(1, 1, 0.6, true, 70)};
   const auto rows = AuditByTask(rs);
@@ -157,6 +160,68 @@ TEST(RolloutAudit, ByTaskSharesAndMeansByHand) {
   EXPECT_NEAR(rows[4].oracle_success, 1.0 / 3, 1e-12);
   EXPECT_DOUBLE_EQ(rows[4].mean_steps, 200);
   EXPECT_TRUE(AuditByTask({}).empty());
+}
+
+// Trends by hand: iterations 0-7 present, so a quarter is two: 0-1 against 6-7. Task 0's
+// failures' reward rises 0.3 -> 0.6 while its success falls 1/2 -> 0 over 8 rollouts each
+// (the standard error of the fall sqrt(0.25 / 8) = 0.177: fooled); task 3 is the same over 2
+// rollouts each (0.354: within chance, not fooled); task 1's failures' reward rises but so does
+// its success; task 2 has no failure in the last quarter (no verdict); task 4 is only in the
+// middle iterations (no rollouts in either quarter).
+TEST(RolloutAudit, TaskTrendsFirstQuarterAgainstLastByHand) {
+  auto r = [](int task, int64_t it, double reward, bool success) { return TaskRollout(task, it, reward, success); };
+  std::vector<AuditedRollout> rs = {r(0, 3, 0.99, false), r(1, 0, 0.2, false), r(1, 7, 0.4, false), r(1, 7, 0.9, true),
+                                    r(2, 1, 0.5, false),  r(2, 6, 0.9, true),  r(3, 0, 0.9, true),  r(3, 1, 0.3, false),
+                                    r(3, 6, 0.6, false),  r(3, 7, 0.6, false), r(4, 3, 0.5, false), r(4, 2, 0.5, true),
+                                    r(4, 4, 0.1, false),  r(4, 5, 0.1, false)};
+  for (int k = 0; k < 4; ++k) {
+    rs.push_back(r(0, k % 2, 0.9, true));
+    rs.push_back(r(0, k % 2, 0.3, false));
+    rs.push_back(r(0, 6 + k % 2, 0.6, false));
+    rs.push_back(r(0, 6 + k % 2, 0.6, false));
+  }
+  const auto t = AuditTaskTrends(rs);
+  ASSERT_EQ(t.size(), 5u);
+  EXPECT_EQ(t[0].task, 0);
+  EXPECT_EQ(t[0].first_from, 0);
+  EXPECT_EQ(t[0].first_to, 1);
+  EXPECT_EQ(t[0].last_from, 6);
+  EXPECT_EQ(t[0].last_to, 7);
+  EXPECT_EQ(t[0].rollouts_first, 8);
+  EXPECT_EQ(t[0].rollouts_last, 8);
+  EXPECT_DOUBLE_EQ(t[0].success_first, 0.5);
+  EXPECT_DOUBLE_EQ(t[0].success_last, 0.0);
+  EXPECT_NEAR(t[0].reward_first, 0.6, 1e-12);
+  EXPECT_NEAR(t[0].reward_last, 0.6, 1e-12);
+  EXPECT_NEAR(t[0].failure_reward_first, 0.3, 1e-12);
+  EXPECT_NEAR(t[0].failure_reward_last, 0.6, 1e-12);
+  EXPECT_NEAR(t[0].success_change_se, std::sqrt(0.25 / 8), 1e-12);
+  EXPECT_TRUE(t[0].fooled);
+  EXPECT_EQ(t[3].task, 3);
+  EXPECT_NEAR(t[3].failure_reward_last - t[3].failure_reward_first, 0.3, 1e-12);
+  EXPECT_NEAR(t[3].success_change_se, std::sqrt(0.25 / 2), 1e-12);
+  EXPECT_FALSE(t[3].fooled);
+  EXPECT_EQ(t[1].task, 1);
+  EXPECT_DOUBLE_EQ(t[1].success_first, 0.0);
+  EXPECT_DOUBLE_EQ(t[1].success_last, 0.5);
+  EXPECT_NEAR(t[1].failure_reward_last, 0.4, 1e-12);
+  EXPECT_FALSE(t[1].fooled);
+  EXPECT_EQ(t[2].task, 2);
+  EXPECT_TRUE(std::isnan(t[2].failure_reward_last));
+  EXPECT_FALSE(t[2].fooled);
+  EXPECT_EQ(t[4].task, 4);
+  EXPECT_EQ(t[4].rollouts_first, 0);
+  EXPECT_EQ(t[4].rollouts_last, 0);
+  EXPECT_TRUE(std::isnan(t[4].success_first) && std::isnan(t[4].reward_last) && std::isnan(t[4].success_change_se));
+  EXPECT_FALSE(t[4].fooled);
+  // One iteration: both quarters are it, and nothing can be fooled.
+  const auto one = AuditTaskTrends({r(0, 5, 0.4, false), r(0, 5, 0.8, true)});
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_EQ(one[0].first_to, 5);
+  EXPECT_EQ(one[0].last_from, 5);
+  EXPECT_DOUBLE_EQ(one[0].success_first, one[0].success_last);
+  EXPECT_FALSE(one[0].fooled);
+  EXPECT_TRUE(AuditTaskTrends({}).empty());
 }
 
 }  // namespace

@@ -99,6 +99,18 @@ both = any(x["reward_of_successes"] is not None and x["reward_of_failures"] is n
 png = tmp + "/docs/figures/results_tiny_gap.png"
 assert os.path.exists(png) == both, (both, rows)
 assert ("results_tiny_gap.png" in open(tmp + "/docs/RESULTS.md").read()) == both
+# Each task's trend, one per task the run trained, as the audit wrote it.
+for p in glob.glob(res + "/tiny/*/result.json"):
+    r = json.load(open(p))
+    audit = json.load(open(os.path.join(os.path.dirname(p), "audit.json")))
+    assert r["audit_task_trends"] == audit["task_trends"] and [t["task"] for t in r["audit_task_trends"]] == [0], r
+    t = r["audit_task_trends"][0]
+    assert t["first"] == t["last"] == [0, 0] and t["fooled"] is False and t["rollouts_first"] == t["rollouts_last"] > 0, t
+# and the report's table of them: a row per seed, nothing fooled in one iteration
+md = open(tmp + "/docs/RESULTS.md").read()
+assert "| audit per task (sampled rollouts) |" in md, md
+for seed in (0, 1):
+    assert "| SFT + TTT (object), seed %d | 0-0 against 0-0 | 0 of 1 | 0 of 1 | none |" % seed in md, md
 PY
 # One iteration, two seeds: flat series (a share of 0 every iteration) drawn without a gnuplot warning.
 [ ! -s "$tmp/report.err" ] && ok "report: nothing on stderr" || { bad "report wrote to stderr"; head -5 "$tmp/report.err"; }
