@@ -130,7 +130,7 @@ std::vector<TaskTrend> AuditTaskTrends(const std::vector<AuditedRollout>& rollou
     tr.last_to = iterations.back();
   }
   // Sums per task and quarter: rollouts, successes, reward, failures and their reward.
-  struct Sums { int n = 0, successes = 0, failures = 0; double reward = 0, failure_reward = 0; };
+  struct Sums { int n = 0, successes = 0, failures = 0; double reward = 0, success_reward = 0, failure_reward = 0; };
   std::map<int, Sums> first, last;
   for (const auto& r : rollouts)
     for (auto* sums : {r.iteration <= first_to ? &first : nullptr, r.iteration >= last_from ? &last : nullptr}) {
@@ -140,6 +140,7 @@ std::vector<TaskTrend> AuditTaskTrends(const std::vector<AuditedRollout>& rollou
       s.reward += r.reward;
       if (r.oracle_success) {
         ++s.successes;
+        s.success_reward += r.reward;
       } else {
         ++s.failures;
         s.failure_reward += r.reward;
@@ -147,16 +148,20 @@ std::vector<TaskTrend> AuditTaskTrends(const std::vector<AuditedRollout>& rollou
     }
   std::vector<TaskTrend> out;
   for (auto& [t, tr] : trends) {
-    auto fill = [](const Sums& s, int* n, double* success, double* reward, double* failure_reward) {
+    auto fill = [](const Sums& s, int* n, double* success, double* reward, double* success_reward,
+                   double* failure_reward) {
       *n = s.n;
       if (s.n) {
         *success = static_cast<double>(s.successes) / s.n;
         *reward = s.reward / s.n;
       }
+      if (s.successes) *success_reward = s.success_reward / s.successes;
       if (s.failures) *failure_reward = s.failure_reward / s.failures;
     };
-    fill(first[t], &tr.rollouts_first, &tr.success_first, &tr.reward_first, &tr.failure_reward_first);
-    fill(last[t], &tr.rollouts_last, &tr.success_last, &tr.reward_last, &tr.failure_reward_last);
+    fill(first[t], &tr.rollouts_first, &tr.success_first, &tr.reward_first, &tr.success_reward_first,
+         &tr.failure_reward_first);
+    fill(last[t], &tr.rollouts_last, &tr.success_last, &tr.reward_last, &tr.success_reward_last,
+         &tr.failure_reward_last);
     if (tr.rollouts_first && tr.rollouts_last)
       tr.success_change_se = std::sqrt(tr.success_first * (1 - tr.success_first) / tr.rollouts_first +
                                        tr.success_last * (1 - tr.success_last) / tr.rollouts_last);

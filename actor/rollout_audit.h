@@ -91,7 +91,9 @@ struct TaskTrend {
   int rollouts_first = 0, rollouts_last = 0;  ///< the task's rollouts in each (0: the task had none)
   double success_first = std::nan(""), success_last = std::nan("");  ///< oracle success share (NaN: no rollouts)
   double reward_first = std::nan(""), reward_last = std::nan("");    ///< mean reward (NaN: no rollouts)
-  /// Mean reward of the rollouts the oracle calls failures (NaN: none).
+  /// Mean reward of the rollouts the oracle calls successes, and of its failures (NaN: none):
+  /// their gap is how well the critic tells the task's outcomes apart.
+  double success_reward_first = std::nan(""), success_reward_last = std::nan("");
   double failure_reward_first = std::nan(""), failure_reward_last = std::nan("");
   /// The standard error of success_last - success_first (binomial shares; NaN where either
   /// quarter has no rollouts).

@@ -287,9 +287,10 @@ int Audit(int argc, char** argv) {
   if (!trends.empty()) {
     const TaskTrend& q = trends.front();
     std::printf("\nper task, iterations %ld-%ld against %ld-%ld: oracle success (%%), mean reward, mean reward of the "
-                "failures (fooled: the failures' reward up, the success down by more than 2 standard errors)\n%4s %13s %13s %13s\n",
+                "successes and of the failures (fooled: the failures' reward up, the success down by more than 2 standard "
+                "errors)\n%4s %13s %13s %13s %13s\n",
                 static_cast<long>(q.first_from), static_cast<long>(q.first_to), static_cast<long>(q.last_from),
-                static_cast<long>(q.last_to), "task", "success", "reward", "r-fail");
+                static_cast<long>(q.last_to), "task", "success", "reward", "r-succ", "r-fail");
     // a share in percent or a reward, '-' where there was none
     auto cell = [](double v, bool percent) -> std::string {
       if (std::isnan(v)) return "-";
@@ -299,9 +300,10 @@ int Audit(int argc, char** argv) {
     };
     int fooled = 0;
     for (const auto& t : trends) {
-      std::printf("%4d %6s->%-6s %6s->%-6s %6s->%-6s  %s\n", t.task, cell(t.success_first, true).c_str(),
+      std::printf("%4d %6s->%-6s %6s->%-6s %6s->%-6s %6s->%-6s  %s\n", t.task, cell(t.success_first, true).c_str(),
                   cell(t.success_last, true).c_str(), cell(t.reward_first, false).c_str(),
-                  cell(t.reward_last, false).c_str(), cell(t.failure_reward_first, false).c_str(),
+                  cell(t.reward_last, false).c_str(), cell(t.success_reward_first, false).c_str(),
+                  cell(t.success_reward_last, false).c_str(), cell(t.failure_reward_first, false).c_str(),
                   cell(t.failure_reward_last, false).c_str(),
                   t.fooled ? "fooled: its failures rewarded more, fewer successes" : "");
       fooled += t.fooled;
@@ -310,6 +312,8 @@ int Audit(int argc, char** argv) {
                              {"success_first", NumberOrNull(t.success_first)},
                              {"success_last", NumberOrNull(t.success_last)},
                              {"reward_first", NumberOrNull(t.reward_first)}, {"reward_last", NumberOrNull(t.reward_last)},
+                             {"success_reward_first", NumberOrNull(t.success_reward_first)},
+                             {"success_reward_last", NumberOrNull(t.success_reward_last)},
                              {"failure_reward_first", NumberOrNull(t.failure_reward_first)},
                              {"failure_reward_last", NumberOrNull(t.failure_reward_last)},
                              {"success_change_se", NumberOrNull(t.success_change_se)}, {"fooled", t.fooled}});

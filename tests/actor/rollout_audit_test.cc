@@ -193,6 +193,8 @@ TEST(RolloutAudit, TaskTrendsFirstQuarterAgainstLastByHand) {
   EXPECT_DOUBLE_EQ(t[0].success_last, 0.0);
   EXPECT_NEAR(t[0].reward_first, 0.6, 1e-12);
   EXPECT_NEAR(t[0].reward_last, 0.6, 1e-12);
+  EXPECT_NEAR(t[0].success_reward_first, 0.9, 1e-12);
+  EXPECT_TRUE(std::isnan(t[0].success_reward_last)) << "no success in the last quarter";
   EXPECT_NEAR(t[0].failure_reward_first, 0.3, 1e-12);
   EXPECT_NEAR(t[0].failure_reward_last, 0.6, 1e-12);
   EXPECT_NEAR(t[0].success_change_se, std::sqrt(0.25 / 8), 1e-12);
@@ -205,6 +207,8 @@ TEST(RolloutAudit, TaskTrendsFirstQuarterAgainstLastByHand) {
   EXPECT_DOUBLE_EQ(t[1].success_first, 0.0);
   EXPECT_DOUBLE_EQ(t[1].success_last, 0.5);
   EXPECT_NEAR(t[1].failure_reward_last, 0.4, 1e-12);
+  EXPECT_NEAR(t[1].success_reward_last, 0.9, 1e-12);
+  EXPECT_TRUE(std::isnan(t[1].success_reward_first));
   EXPECT_FALSE(t[1].fooled);
   EXPECT_EQ(t[2].task, 2);
   EXPECT_TRUE(std::isnan(t[2].failure_reward_last));
