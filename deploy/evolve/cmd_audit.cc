@@ -111,7 +111,8 @@ int Audit(int argc, char** argv) {
   const std::string prog = "evolve audit";
   FlagParser flags(prog,
                    "Replay every rollout of a TTT run in the simulator and set the critic's reward against the "
-                   "oracle's outcome, per iteration (offline: the live run never asked the oracle).");
+                   "oracle's outcome, per iteration, and per task its first quarter of iterations against its last (offline: "
+                   "the live run never asked the oracle).");
   flags.Add("run", "", "run directory of evolve ttt (holds rollouts.jsonl and config.json)", true);
   flags.Add("json", "", "write the table as JSON (default RUN/audit.json)");
   flags.Add("plot", "", "write a PNG of the table over iterations with gnuplot (default RUN/audit.png)");
