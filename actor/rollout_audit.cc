@@ -111,56 +111,40 @@ std::vector<TaskAuditRow> AuditByTask(const std::vector<AuditedRollout>& rollout
 
 std::vector<TaskTrend> AuditTaskTrends(const std::vector<AuditedRollout>& rollouts) {
   std::set<int64_t> present;
-  std::set<int> tasks;
-  for (const auto& r : rollouts) {
-    present.insert(r.iteration);
-    tasks.insert(r.task);
-  }
+  for (const auto& r : rollouts) present.insert(r.iteration);
   if (present.empty()) return {};
   const std::vector<int64_t> iterations(present.begin(), present.end());
   const size_t quarter = std::max<size_t>(1, iterations.size() / 4);
   const int64_t first_to = iterations[quarter - 1], last_from = iterations[iterations.size() - quarter];
-  std::map<int, TaskTrend> trends;
-  for (int t : tasks) {
-    TaskTrend& tr = trends[t];
-    tr.task = t;
+  // Each task's rollouts of the first and of the last quarter (empty where it had none).
+  std::map<int, std::pair<std::vector<const AuditedRollout*>, std::vector<const AuditedRollout*>>> quarters;
+  for (const auto& r : rollouts) {
+    auto& [first, last] = quarters[r.task];
+    if (r.iteration <= first_to) first.push_back(&r);
+    if (r.iteration >= last_from) last.push_back(&r);
+  }
+  // A quarter's shares and means as the audit's rows have them (tau plays no part in these).
+  auto fill = [](const std::vector<const AuditedRollout*>& rs, int* n, double* success, double* reward,
+                 double* success_reward, double* failure_reward) {
+    const AuditRow row = Summarise(-1, rs, 1.0);
+    *n = row.rollouts;
+    if (rs.empty()) return;  // NaN: no rollouts
+    *success = row.oracle_success;
+    *reward = row.mean_reward;
+    *success_reward = row.reward_of_successes;
+    *failure_reward = row.reward_of_failures;
+  };
+  std::vector<TaskTrend> out;
+  for (const auto& [task, q] : quarters) {
+    TaskTrend tr;
+    tr.task = task;
     tr.first_from = iterations.front();
     tr.first_to = first_to;
     tr.last_from = last_from;
     tr.last_to = iterations.back();
-  }
-  // Sums per task and quarter: rollouts, successes, reward, failures and their reward.
-  struct Sums { int n = 0, successes = 0, failures = 0; double reward = 0, success_reward = 0, failure_reward = 0; };
-  std::map<int, Sums> first, last;
-  for (const auto& r : rollouts)
-    for (auto* sums : {r.iteration <= first_to ? &first : nullptr, r.iteration >= last_from ? &last : nullptr}) {
-      if (!sums) continue;
-      Sums& s = (*sums)[r.task];
-      ++s.n;
-      s.reward += r.reward;
-      if (r.oracle_success) {
-        ++s.successes;
-        s.success_reward += r.reward;
-      } else {
-        ++s.failures;
-        s.failure_reward += r.reward;
-      }
-    }
-  std::vector<TaskTrend> out;
-  for (auto& [t, tr] : trends) {
-    auto fill = [](const Sums& s, int* n, double* success, double* reward, double* success_reward,
-                   double* failure_reward) {
-      *n = s.n;
-      if (s.n) {
-        *success = static_cast<double>(s.successes) / s.n;
-        *reward = s.reward / s.n;
-      }
-      if (s.successes) *success_reward = s.success_reward / s.successes;
-      if (s.failures) *failure_reward = s.failure_reward / s.failures;
-    };
-    fill(first[t], &tr.rollouts_first, &tr.success_first, &tr.reward_first, &tr.success_reward_first,
+    fill(q.first, &tr.rollouts_first, &tr.success_first, &tr.reward_first, &tr.success_reward_first,
          &tr.failure_reward_first);
-    fill(last[t], &tr.rollouts_last, &tr.success_last, &tr.reward_last, &tr.success_reward_last,
+    fill(q.second, &tr.rollouts_last, &tr.success_last, &tr.reward_last, &tr.success_reward_last,
          &tr.failure_reward_last);
     if (tr.rollouts_first && tr.rollouts_last)
       tr.success_change_se = std::sqrt(tr.success_first * (1 - tr.success_first) / tr.rollouts_first +
